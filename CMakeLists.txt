@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.20)
+project(rodflow VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Optimised but reproducible: -O3, no -ffast-math, no FMA contraction so that
+# results do not depend on which instructions the compiler happens to fuse.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+
+option(RODFLOW_BUILD_TESTS "Build the tests" ON)
+option(RODFLOW_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+execute_process(COMMAND git rev-parse --short HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE RODFLOW_GIT_HASH
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RODFLOW_GIT_HASH)
+  set(RODFLOW_GIT_HASH "unknown")
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(jobrunner)
+
+if(RODFLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(RODFLOW_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  add_subdirectory(bench)
+endif()

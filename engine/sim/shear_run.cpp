@@ -1,0 +1,375 @@
+#include "sim/shear_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "observe/orientation.hpp"
+#include "sim/packing.hpp"
+#include "system/shape.hpp"
+
+namespace rodflow {
+
+namespace {
+
+constexpr double kPackingGuess = 0.6;  // sets L_x = L_z in stress control
+constexpr double kDilute = 0.15;       // volume fraction of the random placement
+constexpr double kSlowDown = 0.45;     // compression slows down above this volume fraction
+
+std::string num(double x) {
+  std::ostringstream os;
+  os.precision(6);
+  os << x;
+  return os.str();
+}
+
+[[noreturn]] void bad(const std::string& key, double value, const std::string& allowed) {
+  throw ParameterError(key + " = " + num(value) + " is not allowed: " + allowed);
+}
+
+double longest_particle(const RunParams& p) {
+  return p.aspect_ratio * (1.0 + p.polydispersity * std::sqrt(3.0));
+}
+
+double box_side(const RunParams& p) {
+  const double vmean = shape::volume(0.5, shape::half_length(0.5, p.aspect_ratio));
+  // Mean volume over the uniform radius distribution scales as <r^3>.
+  const double a = p.polydispersity * std::sqrt(3.0);
+  const double r3 = (std::pow(1 + a, 4) - std::pow(1 - a, 4)) / (8 * a);  // <(r/R)^3>
+  const double phi = p.volume_fraction > 0 ? p.volume_fraction : kPackingGuess;
+  return std::cbrt(static_cast<double>(p.particles) * vmean * (a > 0 ? r3 : 1.0) / phi);
+}
+
+}  // namespace
+
+void validate(const RunParams& p) {
+  auto finite = [](double x) { return std::isfinite(x); };
+  if (!finite(p.aspect_ratio) || p.aspect_ratio < 1.0)
+    bad("aspect ratio q", p.aspect_ratio, "Q = l / 2R must be >= 1 (1 is a sphere)");
+  if (p.aspect_ratio > 20.0) bad("aspect ratio q", p.aspect_ratio, "Q must be <= 20");
+  if (!finite(p.inertial_number) || p.inertial_number <= 0.0)
+    bad("inertial number I", p.inertial_number, "I must be > 0");
+  if (p.inertial_number > 1.0) bad("inertial number I", p.inertial_number, "I must be <= 1");
+  if (!finite(p.restitution) || p.restitution <= 0.0 || p.restitution > 1.0)
+    bad("restitution e", p.restitution, "e must be in (0, 1]");
+  if (!finite(p.pressure) || p.pressure <= 0.0 || p.pressure > 1.0)
+    bad("pressure p_y", p.pressure, "p_y must be in (0, 1] (units of k/d)");
+  if (!finite(p.volume_fraction) || p.volume_fraction < 0.0 || p.volume_fraction >= 0.9)
+    bad("volume fraction", p.volume_fraction, "0 (stress control) or in (0, 0.9)");
+  if (!finite(p.strain_equilibrate) || p.strain_equilibrate < 0.0)
+    bad("strain-equilibrate", p.strain_equilibrate, "must be >= 0");
+  if (!finite(p.strain_average) || p.strain_average <= 0.0)
+    bad("strain-average", p.strain_average, "must be > 0");
+  if (!finite(p.dt_fraction) || p.dt_fraction <= 0.0 || p.dt_fraction > 0.5)
+    bad("dt-fraction", p.dt_fraction, "dt / t_c must be in (0, 0.5]");
+  if (!finite(p.polydispersity) || p.polydispersity < 0.0 || p.polydispersity > 0.5)
+    bad("polydispersity", p.polydispersity, "std/mean of the radius must be in [0, 0.5]");
+  if (!finite(p.skin) || p.skin <= 0.0 || p.skin > 2.0)
+    bad("skin", p.skin, "Verlet skin must be in (0, 2] mean diameters");
+  if (!finite(p.sample_strain) || p.sample_strain <= 0.0 || p.sample_strain > p.strain_average)
+    bad("sample-strain", p.sample_strain, "must be > 0 and <= strain-average");
+  if (!finite(p.controller_time) || p.controller_time <= 0.0)
+    bad("controller-time", p.controller_time, "must be > 0");
+  if (!finite(p.overlap_limit) || p.overlap_limit <= 0.0 || p.overlap_limit > 1.0)
+    bad("overlap-limit", p.overlap_limit, "fraction of the radius in (0, 1]");
+  if (p.theta_bins < 1 || p.theta_bins > 3600)
+    bad("theta-bins", p.theta_bins, "must be in [1, 3600]");
+  if (p.profile_bins < 1 || p.profile_bins > 1000)
+    bad("profile-bins", p.profile_bins, "must be in [1, 1000]");
+  if (p.particles < 2)
+    bad("particles", static_cast<double>(p.particles), "at least 2 particles are needed");
+  if (p.particles > 10'000'000)
+    bad("particles", static_cast<double>(p.particles), "at most 10^7 particles");
+  const double side = box_side(p), lmax = longest_particle(p);
+  if (side < 2.0 * lmax) {
+    // Smallest N whose box is twice the longest particle.
+    const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / side, 3.0);
+    throw ParameterError("particles = " + std::to_string(p.particles) + " gives a box side " +
+                         num(side) + " smaller than twice the longest particle (" +
+                         num(lmax) + "): too few particles for the box, use at least " +
+                         std::to_string(static_cast<long long>(std::ceil(need))) +
+                         " particles for Q = " + num(p.aspect_ratio));
+  }
+}
+
+double reference_mass(double aspect_ratio) {
+  return shape::volume(0.5, shape::half_length(0.5, aspect_ratio));
+}
+
+contact::NormalContactParams contact_for(const RunParams& p) {
+  return contact::NormalContactParams::from_restitution(1.0, p.restitution,
+                                                        0.5 * reference_mass(p.aspect_ratio));
+}
+
+const char* phase_name(Phase ph) noexcept {
+  switch (ph) {
+    case Phase::Prepare: return "prepare";
+    case Phase::Equilibrate: return "equilibrate";
+    case Phase::Average: return "average";
+    case Phase::Done: return "done";
+  }
+  return "?";
+}
+
+const std::vector<double>& TimeSeries::column(const std::string& name) const {
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == name) return columns[k];
+  throw std::out_of_range("no time series named " + name);
+}
+
+const observe::Estimate& RunResult::get(const std::string& name) const {
+  for (const auto& e : estimates)
+    if (e.name == name) return e.value;
+  throw std::out_of_range("no estimate named " + name);
+}
+
+ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed) {
+  validate(params_);
+  const auto contact = contact_for(params_);
+  dt_ = params_.dt_fraction * contact.collision_time;
+  gamma_dot_ = params_.inertial_number * std::sqrt(params_.pressure);
+  l_max_ = longest_particle(params_);
+
+  Particles p = make_particles(params_.particles, params_.aspect_ratio, params_.polydispersity,
+                               rng_);
+  const double side = box_side(params_);
+  geometry::ShearedBox box;
+  box.lx = box.lz = side;
+  const double phi_end = params_.volume_fraction > 0 ? params_.volume_fraction : kPackingGuess;
+  ly_target_ = particle_volume(p) / (params_.volume_fraction > 0 ? params_.volume_fraction : 1.0) /
+               (side * side);
+  box.ly = side * phi_end / std::min(kDilute, 0.5 * phi_end);
+  place_randomly(p, box, rng_);
+  particle_volume_ = particle_volume(p);
+
+  StepSettings s;
+  s.dt = dt_;
+  s.gamma_dot = 0.0;
+  s.skin = params_.skin;
+  s.target_pressure = params_.pressure;
+  s.overlap_limit = params_.overlap_limit;
+  // Preparation: compress at a fixed slow rate with strong drag
+  // (overdamped: the velocity relaxes within a few collision times).
+  s.control = ShearControl::Volume;
+  s.max_box_rate = 0.01 / contact.collision_time;
+  s.imposed_box_rate = -s.max_box_rate;
+  s.drag_rate = 1.0 / contact.collision_time;
+  s.controller_time = params_.controller_time * side;
+  const bool sphere = params_.aspect_ratio == 1.0 && params_.path == PathChoice::Auto;
+  sim_.emplace(std::move(p), box, contact, s, sphere ? ShapePath::Sphere : ShapePath::Rod);
+  window_steps_ = std::max<std::uint64_t>(
+      1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_));
+
+  series_.names = {"strain", "mu",   "n1", "n2",       "phi", "z",  "z_nr",
+                   "p",      "sxx",  "syy", "szz",     "sxy", "syx", "ly",
+                   "theta_av", "s",  "ke", "inertial", "dissipation"};
+  series_.columns.assign(series_.names.size(), {});
+  theta_hist_.assign(static_cast<std::size_t>(params_.theta_bins), 0.0);
+  profile_sum_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
+  profile_count_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
+  const double strain_per_step = gamma_dot_ * dt_;
+  sample_every_ = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::llround(params_.sample_strain / strain_per_step)));
+}
+
+std::uint64_t ShearRun::remaining_shear_steps() const noexcept {
+  const double left = std::max(0.0, total_strain() - strain());
+  return static_cast<std::uint64_t>(left / (gamma_dot_ * dt_));
+}
+
+void ShearRun::prepare_steps(std::uint64_t n) {
+  Simulation& sim = *sim_;
+  StepSettings& s = sim.settings_mutable();
+  const bool stress = params_.volume_fraction <= 0.0;
+  for (std::uint64_t k = 0; k < n && phase_ == Phase::Prepare; ++k) {
+    sim.step(false);
+    ++prep_steps_;
+    if (prep_stage_ == 0) {
+      // Compress fast while dilute. Beyond kSlowDown, stress control goes
+      // over to a proportional loop, d ln L_y / dt = G (P_yy - p_y) / p_y
+      // with G a tenth of the fast rate: a slow compression while P_yy << p_y
+      // (the pressure of an unjammed packing is mostly viscous), settling on
+      // p_y without overshoot. Volume control compresses at rate G until the
+      // target volume fraction.
+      const double phi = particle_volume_ / sim.box().volume();
+      if (phi <= kSlowDown && !(!stress && sim.box().ly <= ly_target_)) continue;
+      const double slow = 0.1 * s.max_box_rate;
+      if (stress) {
+        s.control = ShearControl::Stress;
+        s.controller_time = params_.pressure / (sim.contact_params().stiffness * slow);
+        prep_stage_ = 1;
+      } else if (sim.box().ly <= ly_target_) {
+        s.imposed_box_rate = 0.0;
+        sim.scale_ly(ly_target_ / sim.box().ly);
+        prep_stage_ = 1;
+      } else {
+        s.imposed_box_rate = -slow;
+      }
+      continue;
+    }
+    window_pressure_ += sim.pressure_yy();
+    if (++window_count_ < window_steps_) continue;
+    // End of a settling window: converged when the mean P_yy is within 1 %
+    // of p_y (stress control) and the packing has come to rest.
+    const double mean_p = window_pressure_ / static_cast<double>(window_count_);
+    window_pressure_ = 0.0;
+    window_count_ = 0;
+    ++windows_;
+    const double ke = sim.kinetic_energy() / static_cast<double>(params_.particles);
+    const bool settled = ke < 1e-3 * params_.pressure;  // per particle, p d^3 units
+    const bool on_target = !stress || std::abs(mean_p - params_.pressure) < 0.01 * params_.pressure;
+    if (settled && on_target) {
+      start_shear();
+    } else if (windows_ > 400) {
+      throw PreparationError("preparation did not converge after " +
+                             std::to_string(prep_steps_) + " steps: mean P_yy = " +
+                             num(mean_p) + " for target p_y = " + num(params_.pressure) +
+                             ", kinetic energy per particle " + num(ke));
+    }
+  }
+}
+
+void ShearRun::start_shear() {
+  Simulation& sim = *sim_;
+  StepSettings& s = sim.settings_mutable();
+  s.drag_rate = 0.0;
+  s.gamma_dot = gamma_dot_;
+  s.controller_time = params_.controller_time * sim.box().lx;
+  s.control = params_.volume_fraction > 0.0 ? ShearControl::Volume : ShearControl::Stress;
+  s.imposed_box_rate = 0.0;
+  // Follow dilatancy at any I: allow box strain rates up to the shear rate.
+  s.max_box_rate = std::max(s.max_box_rate, gamma_dot_);
+  sim.impose_shear_profile();
+  sim.set_clock(sim.time(), 0.0, sim.steps());
+  phase_ = params_.strain_equilibrate > 0.0 ? Phase::Equilibrate : Phase::Average;
+}
+
+void ShearRun::advance(std::uint64_t max_steps) {
+  std::uint64_t left = max_steps;
+  while (left > 0 && phase_ != Phase::Done) {
+    if (phase_ == Phase::Prepare) {
+      const std::uint64_t before = prep_steps_;
+      prepare_steps(left);
+      left -= std::min(left, prep_steps_ - before);
+      continue;
+    }
+    Simulation& sim = *sim_;
+    if (sim.box().ly < 2.0 * l_max_) {
+      throw NumericalBlowUp("box collapsed at step " + std::to_string(sim.steps()) +
+                            ": L_y = " + num(sim.box().ly) +
+                            " is below twice the longest particle " + num(l_max_));
+    }
+    if (phase_ == Phase::Equilibrate) {
+      sim.step(false);
+      --left;
+      if (sim.strain() >= params_.strain_equilibrate) phase_ = Phase::Average;
+      continue;
+    }
+    // Average: only every sample_every-th step measures anything.
+    const bool sample = (sim.steps() % sample_every_) == 0;
+    sim.step(sample);
+    --left;
+    if (sample) record_sample();
+    if (sim.strain() >= total_strain()) phase_ = Phase::Done;
+  }
+}
+
+void ShearRun::record_sample() {
+  const Simulation& sim = *sim_;
+  const auto st = sim.last_stress();
+  const Mat3 sigma = st.sigma();
+  const bool stress = params_.volume_fraction <= 0.0;
+  const double py = stress ? params_.pressure : -sigma(1, 1);
+  const auto& p = sim.particles();
+  const auto n = static_cast<double>(p.size());
+
+  double vol = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) vol += shape::volume(p.radius[i], p.half_length[i]);
+  const double phi = vol / sim.box().volume();
+  const auto& counts = sim.contact_counts();
+  double nonrattler = 0.0, nonrattler_contacts = 0.0;
+  for (auto c : counts) {
+    if (c >= 2) {
+      nonrattler += 1.0;
+      nonrattler_contacts += c;
+    }
+  }
+  double theta_av = 0.0, order_s = 0.0;
+  if (sim.path() == ShapePath::Rod && params_.aspect_ratio > 1.0) {
+    const auto o = observe::orientation_sample(p.u, theta_hist_);
+    theta_av = o.theta_mean_deg;
+    order_s = o.order_s;
+  }
+  // Velocity profile across y (to check for shear banding).
+  const double ly = sim.box().ly;
+  const auto bins = profile_sum_.size();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto b = std::min(bins - 1, static_cast<std::size_t>(p.x[i].y() / ly * bins));
+    profile_sum_[b] += p.v[i].x();
+    profile_count_[b] += 1.0;
+  }
+  const double pressure = -sigma.trace() / 3.0;
+  const double values[] = {
+      sim.strain(),
+      sigma(0, 1) / py,
+      (sigma(0, 0) - sigma(1, 1)) / py,
+      (sigma(1, 1) - sigma(2, 2)) / py,
+      phi,
+      2.0 * static_cast<double>(sim.last_contact_total()) / n,
+      nonrattler > 0 ? nonrattler_contacts / nonrattler : 0.0,
+      pressure,
+      sigma(0, 0),
+      sigma(1, 1),
+      sigma(2, 2),
+      sigma(0, 1),
+      sigma(1, 0),
+      ly,
+      theta_av,
+      order_s,
+      sim.kinetic_energy() / n,
+      -sigma(1, 1) > 0 ? gamma_dot_ / std::sqrt(-sigma(1, 1)) : 0.0,
+      sim.last_dissipation(),
+  };
+  for (std::size_t k = 0; k < series_.columns.size(); ++k) series_.columns[k].push_back(values[k]);
+}
+
+RunResult ShearRun::result() const {
+  RunResult r;
+  const Simulation& sim = *sim_;
+  for (std::size_t k = 1; k < series_.names.size(); ++k) {
+    r.estimates.push_back({series_.names[k], observe::block_average(series_.columns[k])});
+  }
+  const std::size_t bins = theta_hist_.size();
+  double total = 0.0;
+  for (double h : theta_hist_) total += h;
+  const double width = 180.0 / static_cast<double>(bins);
+  for (std::size_t b = 0; b < bins; ++b) {
+    r.theta_bin_centres_deg.push_back(-90.0 + (static_cast<double>(b) + 0.5) * width);
+    r.theta_pdf.push_back(total > 0 ? theta_hist_[b] / (total * width) : 0.0);
+  }
+  const double ly = sim.box().ly;
+  const auto pb = profile_sum_.size();
+  for (std::size_t b = 0; b < pb; ++b) {
+    const double y = (static_cast<double>(b) + 0.5) / static_cast<double>(pb) - 0.5;
+    const double vx =
+        profile_count_[b] > 0 ? profile_sum_[b] / profile_count_[b] / (gamma_dot_ * ly) : 0.0;
+    r.profile_y.push_back(y);
+    r.profile_vx.push_back(vx);
+    r.profile_max_deviation = std::max(r.profile_max_deviation, std::abs(vx - y));
+  }
+  r.samples = series_.columns[0].size();
+  r.strain_averaged = r.samples ? series_.columns[0].back() - params_.strain_equilibrate : 0.0;
+  r.steps = sim.steps();
+  r.preparation_steps = prep_steps_;
+  r.neighbor_builds = sim.neighbor_builds();
+  r.dt = dt_;
+  r.collision_time = sim.contact_params().collision_time;
+  r.damping = sim.contact_params().damping;
+  r.gamma_dot = gamma_dot_;
+  r.lx = sim.box().lx;
+  r.lz = sim.box().lz;
+  return r;
+}
+
+}  // namespace rodflow

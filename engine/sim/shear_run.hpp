@@ -1,0 +1,148 @@
+// One simulation of the study: preparation (random placement, overdamped
+// compression to p_y or to a volume fraction), shear at constant gamma_dot
+// until the steady state, then time averages with block-averaged errors.
+//
+// The run advances in chunks (advance(max_steps)) so that the caller can
+// report progress and checkpoint between chunks; the engine itself does no
+// I/O. Units: mean diameter 1, density 1, stiffness 1 (SPEC.md).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "observe/block_average.hpp"
+#include "sim/simulation.hpp"
+#include "system/random.hpp"
+
+namespace rodflow {
+
+// A parameter outside its allowed range; the message names key, value, range.
+class ParameterError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// Raised when the overdamped compression does not reach the target.
+class PreparationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Which contact/integration path to use.
+enum class PathChoice {
+  Auto,  // sphere path for Q = 1, rod path otherwise
+  Rod,   // rod path even for Q = 1 (for checks of the sphere shortcut)
+};
+
+struct RunParams {
+  double aspect_ratio = 1.0;        // Q = l / 2R >= 1
+  double inertial_number = 1e-2;    // I = gamma_dot d / sqrt(p_y / rho) > 0
+  std::uint64_t seed = 1;
+  std::size_t particles = 1000;
+  double restitution = 0.5;         // e in (0, 1]
+  double pressure = 1e-3;           // p_y, in k / d
+  // > 0 switches to volume control at this volume fraction (L_y fixed);
+  // gamma_dot is then still I sqrt(p_y) / d with p_y = `pressure`.
+  double volume_fraction = 0.0;
+  double strain_equilibrate = 25.0;
+  double strain_average = 5.0;
+  double dt_fraction = 0.01;        // dt = dt_fraction * t_c
+  double polydispersity = 0.1;      // std / mean of the radius
+  double skin = 0.3;                // Verlet skin, mean diameters
+  double sample_strain = 0.01;      // strain between samples
+  double controller_time = 2.0;     // L_y feedback time, in units of L_x sqrt(rho d / k)
+  double overlap_limit = 0.5;       // blow-up guard, fraction of the smaller radius
+  int theta_bins = 36;
+  int profile_bins = 10;
+  PathChoice path = PathChoice::Auto;
+};
+
+// Checks every parameter; throws ParameterError naming the first bad one.
+void validate(const RunParams& p);
+
+// Mean particle (radius 0.5) mass, and the contact law derived from it.
+double reference_mass(double aspect_ratio);
+contact::NormalContactParams contact_for(const RunParams& p);
+
+enum class Phase { Prepare, Equilibrate, Average, Done };
+const char* phase_name(Phase ph) noexcept;
+
+struct NamedEstimate {
+  std::string name;
+  observe::Estimate value;
+};
+
+// Time series of the sampled quantities, one column per name.
+struct TimeSeries {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  const std::vector<double>& column(const std::string& name) const;
+};
+
+struct RunResult {
+  std::vector<NamedEstimate> estimates;  // mu, n1, n2, phi, z, z_nr, theta_av, s, ...
+  const observe::Estimate& get(const std::string& name) const;
+  std::vector<double> theta_bin_centres_deg, theta_pdf;  // pdf per degree
+  std::vector<double> profile_y, profile_vx;  // y / L_y - 1/2 and <v_x> / (gamma_dot L_y)
+  double profile_max_deviation = 0.0;         // max |profile_vx - profile_y|
+  double strain_averaged = 0.0;
+  std::uint64_t steps = 0, preparation_steps = 0, samples = 0, neighbor_builds = 0;
+  double dt = 0.0, collision_time = 0.0, damping = 0.0, gamma_dot = 0.0;
+  double lx = 0.0, lz = 0.0;
+};
+
+class ShearRun {
+ public:
+  explicit ShearRun(const RunParams& params);
+
+  // Runs up to max_steps more steps (fewer if the run ends). Throws
+  // NumericalBlowUp or PreparationError.
+  void advance(std::uint64_t max_steps);
+
+  Phase phase() const noexcept { return phase_; }
+  bool done() const noexcept { return phase_ == Phase::Done; }
+  // Strain of the shear phase so far and its total target.
+  double strain() const noexcept { return sim_ ? sim_->strain() : 0.0; }
+  double total_strain() const noexcept {
+    return params_.strain_equilibrate + params_.strain_average;
+  }
+  std::uint64_t total_steps() const noexcept { return sim_->steps(); }
+  std::uint64_t preparation_steps() const noexcept { return prep_steps_; }
+  // Estimated steps still needed for the shear phase.
+  std::uint64_t remaining_shear_steps() const noexcept;
+
+  const Simulation& simulation() const { return *sim_; }
+  const RunParams& params() const noexcept { return params_; }
+  const TimeSeries& series() const noexcept { return series_; }
+
+  // Averages so far (also usable before Done for a preview). Requires at
+  // least one sample.
+  RunResult result() const;
+
+ private:
+  void start_shear();
+  void record_sample();
+  void prepare_steps(std::uint64_t n);
+
+  RunParams params_;
+  Random rng_;
+  std::optional<Simulation> sim_;
+  Phase phase_ = Phase::Prepare;
+  double gamma_dot_ = 0.0, dt_ = 0.0, ly_target_ = 0.0, l_max_ = 0.0, particle_volume_ = 0.0;
+  std::uint64_t sample_every_ = 1, prep_steps_ = 0;
+
+  // Preparation state.
+  int prep_stage_ = 0;  // 0 compress, 1 settle under feedback (or at fixed L_y)
+  std::uint64_t window_steps_ = 0, window_count_ = 0, windows_ = 0;
+  double window_pressure_ = 0.0;
+
+  // Averaging accumulators.
+  TimeSeries series_;
+  std::vector<double> theta_hist_;
+  std::vector<double> profile_sum_, profile_count_;
+};
+
+}  // namespace rodflow

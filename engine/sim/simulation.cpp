@@ -1,0 +1,384 @@
+#include "sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "geometry/segment_distance.hpp"
+#include "integrate/free_rotation.hpp"
+
+namespace rodflow {
+
+Simulation::Simulation(Particles particles, geometry::ShearedBox box,
+                       contact::NormalContactParams contact, StepSettings settings,
+                       ShapePath path)
+    : p_(std::move(particles)), box_(box), c_(contact), s_(settings), path_(path) {
+  if (!(s_.dt > 0.0)) throw std::invalid_argument("time step must be positive");
+  const std::size_t n = p_.size();
+  disp_.assign(n, Vec3::Zero());
+  u_ref_ = p_.u;
+  contacts_.assign(n, 0);
+  r_min_ = n ? *std::min_element(p_.radius.begin(), p_.radius.end()) : 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.u[i] = integrate::axis_of(p_.q[i]);
+    p_.omega[i] = angular_velocity(p_.ang_mom[i], p_.u[i], p_.i_par[i], p_.i_perp[i]);
+  }
+  rebuild_neighbors();
+  compute_forces(false);
+}
+
+void Simulation::rebuild_neighbors() {
+  list_.build(p_, box_, s_.skin);
+  std::fill(disp_.begin(), disp_.end(), Vec3::Zero());
+  u_ref_ = p_.u;
+  offset_travel_ = 0.0;
+  ly_at_build_ = box_.ly;
+  max_move_ = 0.0;
+}
+
+// ---------------------------------------------------------------------------
+// Forces. One kernel, specialised at compile time for spheres / rods and for
+// ordinary / sample steps, so that nothing unused is computed in the loop.
+template <bool Rod, bool Sample>
+void Simulation::force_kernel() {
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) p_.f[i].setZero();
+  if constexpr (Rod) {
+    for (std::size_t i = 0; i < n; ++i) p_.torque[i].setZero();
+  }
+  if constexpr (Sample) {
+    std::fill(contacts_.begin(), contacts_.end(), 0);
+    virial_.setZero();
+    contact_total_ = 0;
+    dissipation_ = 0.0;
+  }
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  const double k = c_.stiffness, b = c_.damping;
+  const double image_speed = s_.gamma_dot * box_.ly;
+  const double limit = s_.overlap_limit;
+  double vyy = 0.0;
+  Mat3 vir = Mat3::Zero();
+  std::uint64_t count = 0;
+  double diss = 0.0;
+
+  for (std::size_t m = 0; m < first.size(); ++m) {
+    const std::uint32_t i = first[m], j = second[m];
+    Vec3 r = p_.x[i] - p_.x[j];
+    const int image = box_.minimum_image(r);
+    const double ri = p_.radius[i], rj = p_.radius[j];
+    const double sum_r = ri + rj;
+    Vec3 d;
+    double dist2;
+    [[maybe_unused]] double s = 0.0, t = 0.0;
+    if constexpr (Rod) {
+      const double hi = p_.half_length[i], hj = p_.half_length[j];
+      const double reach = sum_r + hi + hj;
+      if (r.squaredNorm() >= reach * reach) continue;
+      const auto cp = geometry::closest_points(r, p_.u[i], hi, p_.u[j], hj);
+      if (cp.dist2 >= sum_r * sum_r) continue;
+      d = cp.d;
+      dist2 = cp.dist2;
+      s = cp.s;
+      t = cp.t;
+    } else {
+      d = r;
+      dist2 = r.squaredNorm();
+      if (dist2 >= sum_r * sum_r) continue;
+    }
+    const double dist = std::sqrt(dist2);
+    const double delta = sum_r - dist;
+    if (!(delta <= limit * std::min(ri, rj))) bad_overlap_ = true;
+    // Coincident axes have no defined normal: push along y (never happens in
+    // a sane state; the overlap guard reports it).
+    const Vec3 nrm = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitY();
+    Vec3 vrel = p_.v[i] - p_.v[j];
+    vrel.x() -= image * image_speed;
+    [[maybe_unused]] Vec3 arm_i, arm_j;
+    if constexpr (Rod) {
+      // Contact point midway through the overlap, measured from each centre.
+      arm_i = s * p_.u[i] - (ri - 0.5 * delta) * nrm;
+      arm_j = t * p_.u[j] + (rj - 0.5 * delta) * nrm;
+      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
+    }
+    const double vn = vrel.dot(nrm);
+    const double fmag = k * delta - b * vn;
+    const Vec3 force = fmag * nrm;
+    p_.f[i] += force;
+    p_.f[j] -= force;
+    if constexpr (Rod) {
+      p_.torque[i] += arm_i.cross(force);
+      p_.torque[j] -= arm_j.cross(force);
+    }
+    vyy += r.y() * force.y();
+    if constexpr (Sample) {
+      vir += r * force.transpose();
+      ++contacts_[i];
+      ++contacts_[j];
+      ++count;
+      diss += b * vn * vn;
+    }
+  }
+  virial_yy_ = vyy;
+  if constexpr (Sample) {
+    virial_ = vir;
+    contact_total_ = count;
+    dissipation_ = diss;
+  }
+}
+
+void Simulation::compute_forces(bool sample) {
+  if (path_ == ShapePath::Rod) {
+    sample ? force_kernel<true, true>() : force_kernel<true, false>();
+  } else {
+    sample ? force_kernel<false, true>() : force_kernel<false, false>();
+  }
+  if (bad_overlap_) report_overlap();
+}
+
+// ---------------------------------------------------------------------------
+// Integration.
+template <bool Rod>
+void Simulation::drift() {
+  const std::size_t n = p_.size();
+  const double dt = s_.dt, hdt = 0.5 * s_.dt;
+  const double scale = 1.0 + box_rate_ * dt;  // L_y' = scale * L_y
+  const double ly_old = box_.ly;
+  const double gd = s_.gamma_dot;
+  box_.ly *= scale;
+  const double dx_offset = gd * box_.ly * dt;
+  box_.advance_offset(dx_offset);
+  offset_travel_ += std::abs(dx_offset);
+  const double lx = box_.lx, ly = box_.ly, lz = box_.lz, off = box_.offset;
+  const double jump = gd * ly;
+  double max_move2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3& v = p_.v[i];
+    v += p_.f[i] * (p_.inv_mass[i] * hdt);
+    Vec3 x = p_.x[i] + v * dt;
+    Vec3 moved = v * dt;
+    if (scale != 1.0) {
+      // Affine y strain about the box centre, keeping the velocity relative
+      // to the mean flow gamma_dot (y - L_y/2) unchanged.
+      const double dy = (scale - 1.0) * x.y();
+      v.x() += gd * (scale - 1.0) * (x.y() - 0.5 * ly_old);
+      x.y() += dy;
+      moved.y() += dy;
+    }
+    if (x.y() >= ly) {
+      x.y() -= ly;
+      x.x() -= off;
+      v.x() -= jump;
+    } else if (x.y() < 0.0) {
+      x.y() += ly;
+      x.x() += off;
+      v.x() += jump;
+    }
+    x.x() -= lx * std::floor(x.x() / lx);
+    x.z() -= lz * std::floor(x.z() / lz);
+    p_.x[i] = x;
+    disp_[i] += moved;
+    double move = disp_[i].norm();
+    if constexpr (Rod) {
+      Vec3& lm = p_.ang_mom[i];
+      lm += p_.torque[i] * hdt;
+      p_.q[i] = integrate::free_rotation(p_.q[i], lm, p_.u[i], p_.i_par[i], p_.i_perp[i], dt);
+      p_.u[i] = integrate::axis_of(p_.q[i]);
+      p_.omega[i] = angular_velocity(lm, p_.u[i], p_.i_par[i], p_.i_perp[i]);
+      move += p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
+    }
+    max_move2 = std::max(max_move2, move * move);
+  }
+  max_move_ = std::sqrt(max_move2);
+}
+
+template <bool Rod>
+void Simulation::kick() {
+  const std::size_t n = p_.size();
+  const double hdt = 0.5 * s_.dt;
+  const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
+  const double vmax2 = vmax * vmax;
+  double kyy = 0.0;
+  bool bad = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3& v = p_.v[i];
+    v += p_.f[i] * (p_.inv_mass[i] * hdt);
+    kyy += p_.mass[i] * v.y() * v.y();
+    if (!(v.squaredNorm() <= vmax2)) bad = true;
+    if constexpr (Rod) {
+      p_.ang_mom[i] += p_.torque[i] * hdt;
+      p_.omega[i] = angular_velocity(p_.ang_mom[i], p_.u[i], p_.i_par[i], p_.i_perp[i]);
+    }
+  }
+  kinetic_yy_ = kyy;
+  bad_speed_ = bad;
+}
+
+void Simulation::check_neighbors() {
+  const double drift_bound = 2.0 * max_move_ + offset_travel_ + std::abs(box_.ly - ly_at_build_);
+  if (drift_bound > s_.skin) rebuild_neighbors();
+}
+
+void Simulation::update_box_rate() {
+  pressure_yy_ = (virial_yy_ + kinetic_yy_) / box_.volume();
+  if (s_.control != ShearControl::Stress) {
+    box_rate_ = s_.imposed_box_rate;
+    return;
+  }
+  // Integral feedback: L_y grows when P_yy exceeds p_y. The modulus scale
+  // k/d = 1 converts the stress error into a strain; controller_time sets
+  // how fast it is corrected.
+  const double rate = (pressure_yy_ - s_.target_pressure) / (c_.stiffness * s_.controller_time);
+  box_rate_ = std::clamp(rate, -s_.max_box_rate, s_.max_box_rate);
+}
+
+void Simulation::step(bool sample) {
+  if (path_ == ShapePath::Rod) {
+    drift<true>();
+  } else {
+    drift<false>();
+  }
+  check_neighbors();
+  compute_forces(sample);
+  if (path_ == ShapePath::Rod) {
+    kick<true>();
+  } else {
+    kick<false>();
+  }
+  if (s_.drag_rate > 0.0) {
+    const double keep = std::exp(-s_.drag_rate * s_.dt);
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      p_.v[i] *= keep;
+      if (path_ == ShapePath::Rod) {
+        p_.ang_mom[i] *= keep;
+        p_.omega[i] *= keep;
+      }
+    }
+  }
+  if (bad_speed_) report_speed();
+  time_ += s_.dt;
+  strain_ += s_.gamma_dot * s_.dt;
+  ++steps_;
+  update_box_rate();
+}
+
+// ---------------------------------------------------------------------------
+InstantStress Simulation::last_stress() const {
+  InstantStress out;
+  out.contact = virial_;
+  out.volume = box_.volume();
+  // Velocity fluctuations about the mean flow, centre-of-mass drift removed.
+  const std::size_t n = p_.size();
+  Vec3 mean = Vec3::Zero();
+  double mtot = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 vp = p_.v[i];
+    vp.x() -= s_.gamma_dot * (p_.x[i].y() - 0.5 * box_.ly);
+    mean += p_.mass[i] * vp;
+    mtot += p_.mass[i];
+  }
+  if (mtot > 0.0) mean /= mtot;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 vp = p_.v[i];
+    vp.x() -= s_.gamma_dot * (p_.x[i].y() - 0.5 * box_.ly);
+    vp -= mean;
+    out.kinetic += p_.mass[i] * vp * vp.transpose();
+  }
+  return out;
+}
+
+double Simulation::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    e += 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
+    if (path_ == ShapePath::Rod) e += 0.5 * p_.ang_mom[i].dot(p_.omega[i]);
+  }
+  return e;
+}
+
+double Simulation::potential_energy() const {
+  double e = 0.0;
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  for (std::size_t m = 0; m < first.size(); ++m) {
+    const auto i = first[m], j = second[m];
+    Vec3 r = p_.x[i] - p_.x[j];
+    box_.minimum_image(r);
+    const auto cp =
+        geometry::closest_points(r, p_.u[i], p_.half_length[i], p_.u[j], p_.half_length[j]);
+    const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2);
+    if (delta > 0.0) e += 0.5 * c_.stiffness * delta * delta;
+  }
+  return e;
+}
+
+void Simulation::scale_ly(double factor) {
+  const double ly_old = box_.ly;
+  box_.ly *= factor;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    p_.x[i].y() *= factor;
+    p_.v[i].x() += s_.gamma_dot * (factor - 1.0) * (p_.x[i].y() / factor - 0.5 * ly_old);
+    if (p_.x[i].y() >= box_.ly) p_.x[i].y() -= box_.ly;
+  }
+  rebuild_neighbors();
+}
+
+void Simulation::impose_shear_profile() {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    p_.v[i] = Vec3(s_.gamma_dot * (p_.x[i].y() - 0.5 * box_.ly), 0.0, 0.0);
+    p_.ang_mom[i].setZero();
+    p_.omega[i].setZero();
+  }
+}
+
+// ---------------------------------------------------------------------------
+void Simulation::report_overlap() const {
+  // Find the worst pair again (only on failure, so no cost on normal steps).
+  double worst = -1.0;
+  std::uint32_t wi = 0, wj = 0;
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  for (std::size_t m = 0; m < first.size(); ++m) {
+    const auto i = first[m], j = second[m];
+    Vec3 r = p_.x[i] - p_.x[j];
+    box_.minimum_image(r);
+    const auto cp =
+        geometry::closest_points(r, p_.u[i], p_.half_length[i], p_.u[j], p_.half_length[j]);
+    double frac = (p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2)) /
+                  std::min(p_.radius[i], p_.radius[j]);
+    if (std::isnan(frac)) frac = 1e300;
+    if (frac > worst) {
+      worst = frac;
+      wi = i;
+      wj = j;
+    }
+  }
+  std::ostringstream os;
+  os << "numerical blow-up at step " << steps_ << " (strain " << strain_ << "): overlap of "
+     << "particles " << wi << " and " << wj << " is " << worst
+     << " of the smaller radius, beyond the limit " << s_.overlap_limit
+     << " (time step too large, shear rate or pressure too high?)";
+  throw NumericalBlowUp(os.str());
+}
+
+void Simulation::report_speed() const {
+  std::size_t worst = 0;
+  double vmax = -1.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    double sp = p_.v[i].norm();
+    if (std::isnan(sp)) sp = 1e300;
+    if (sp > vmax) {
+      vmax = sp;
+      worst = i;
+    }
+  }
+  std::ostringstream os;
+  os << "numerical blow-up at step " << steps_ << " (strain " << strain_
+     << "): runaway kinetic energy, particle " << worst << " at position ("
+     << p_.x[worst].transpose() << ") has speed " << vmax << ", moving "
+     << vmax * s_.dt / r_min_ << " of the smallest radius per step (limit "
+     << s_.max_step_fraction << ")";
+  throw NumericalBlowUp(os.str());
+}
+
+}  // namespace rodflow

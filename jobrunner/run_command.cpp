@@ -1,0 +1,177 @@
+#include "run_command.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "json_writer.hpp"
+#include "version.hpp"
+
+namespace rodflow::jobrunner {
+
+void add_run_options(CLI::App& app, RunOptions& o) {
+  RunParams& p = o.params;
+  app.set_config("--config", "", "TOML file with the same keys as these options");
+  app.allow_config_extras(CLI::config_extras_mode::error);
+  app.add_option("--q", p.aspect_ratio, "aspect ratio Q = l / 2R (>= 1; 1 = spheres)")
+      ->capture_default_str();
+  auto* inertial = app.add_option("--inertial", p.inertial_number,
+                                  "inertial number I = gamma_dot d / sqrt(p_y / rho)")
+                       ->capture_default_str();
+  auto* log_inertial =
+      app.add_option("--log10-inertial", o.log10_inertial, "log10 of the inertial number");
+  inertial->excludes(log_inertial);
+  app.add_option("--seed", p.seed, "random seed")->capture_default_str();
+  app.add_option("--particles", p.particles, "number of particles")->capture_default_str();
+  app.add_option("--restitution", p.restitution, "restitution coefficient e in (0, 1]")
+      ->capture_default_str();
+  app.add_option("--pressure", p.pressure, "imposed normal stress p_y, units of k/d")
+      ->capture_default_str();
+  app.add_option("--volume-fraction", p.volume_fraction,
+                 "volume control at this volume fraction (0: stress control)")
+      ->capture_default_str();
+  app.add_option("--strain-equilibrate", p.strain_equilibrate,
+                 "shear strain before averaging")->capture_default_str();
+  app.add_option("--strain-average", p.strain_average, "shear strain of the averages")
+      ->capture_default_str();
+  app.add_option("--dt-fraction", p.dt_fraction, "time step as a fraction of t_c")
+      ->capture_default_str();
+  app.add_option("--polydispersity", p.polydispersity, "std / mean of the radius")
+      ->capture_default_str();
+  app.add_option("--skin", p.skin, "Verlet skin, mean diameters")->capture_default_str();
+  app.add_option("--sample-strain", p.sample_strain, "strain between samples")
+      ->capture_default_str();
+  app.add_option("--controller-time", p.controller_time,
+                 "L_y feedback time, units of L_x sqrt(rho d / k)")->capture_default_str();
+  app.add_option("--overlap-limit", p.overlap_limit,
+                 "blow-up guard: largest overlap, fraction of the smaller radius")
+      ->capture_default_str();
+  app.add_option("--theta-bins", p.theta_bins, "bins of the orientation histogram")
+      ->capture_default_str();
+  app.add_option("--profile-bins", p.profile_bins, "bins of the velocity profile")
+      ->capture_default_str();
+  app.add_flag("--rod-path", o.force_rod_path,
+               "use the general rod path even for Q = 1 (checks the sphere shortcut)");
+}
+
+RunParams finalize(const RunOptions& o) {
+  RunParams p = o.params;
+  if (o.log10_inertial) p.inertial_number = std::pow(10.0, *o.log10_inertial);
+  if (o.force_rod_path) p.path = PathChoice::Rod;
+  validate(p);
+  return p;
+}
+
+namespace {
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const auto s = static_cast<long long>(seconds);
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof buf, "%lldh%02lldm", s / 3600, (s / 60) % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%lldm%02llds", s / 60, s % 60);
+  }
+  return buf;
+}
+
+std::string result_json(const RunParams& p, const RunResult& r, double wall) {
+  JsonObject j;
+  j.number("q", p.aspect_ratio).number("inertial", p.inertial_number).integer(
+      "seed", static_cast<long long>(p.seed));
+  j.integer("particles", static_cast<long long>(p.particles));
+  j.string("control", p.volume_fraction > 0 ? "volume" : "stress");
+  for (const auto& e : r.estimates) {
+    j.number(e.name, e.value.mean);
+    j.number(e.name + "_err", e.value.error);
+  }
+  std::string unconverged = "[";
+  bool first = true;
+  for (const auto& e : r.estimates) {
+    if (!e.value.converged) {
+      unconverged += (first ? "" : ", ") + json_escape(e.name);
+      first = false;
+    }
+  }
+  j.raw("errors_not_converged", unconverged + "]");
+  j.integer("samples", static_cast<long long>(r.samples));
+  j.number("strain_averaged", r.strain_averaged);
+  j.integer("steps", static_cast<long long>(r.steps));
+  j.integer("preparation_steps", static_cast<long long>(r.preparation_steps));
+  j.integer("neighbor_builds", static_cast<long long>(r.neighbor_builds));
+  j.number("dt", r.dt).number("t_c", r.collision_time).number("b", r.damping);
+  j.number("gamma_dot", r.gamma_dot).number("lx", r.lx).number("lz", r.lz);
+  j.array("velocity_profile_y", r.profile_y).array("velocity_profile_vx", r.profile_vx);
+  j.number("velocity_profile_max_deviation", r.profile_max_deviation);
+  if (p.aspect_ratio > 1.0) {
+    j.array("theta_bins_deg", r.theta_bin_centres_deg).array("theta_pdf", r.theta_pdf);
+  }
+  j.number("wall_seconds", wall);
+  j.number("particle_steps_per_second",
+           wall > 0 ? static_cast<double>(r.steps) * static_cast<double>(p.particles) / wall : 0);
+  j.string("version", build::version).string("git_hash", build::git_hash);
+  return j.str();
+}
+
+void print_table(const RunParams& p, const RunResult& r, double wall) {
+  std::printf("rodflow run: Q = %g, I = %g, seed %llu, N = %zu, %s control\n", p.aspect_ratio,
+              p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles,
+              p.volume_fraction > 0 ? "volume" : "stress");
+  std::printf("steady state over strain %.3g, %llu samples\n", r.strain_averaged,
+              static_cast<unsigned long long>(r.samples));
+  for (const auto& e : r.estimates) {
+    if (p.aspect_ratio == 1.0 && (e.name == "theta_av" || e.name == "s")) continue;
+    std::printf("  %-12s %14.6g +- %-12.3g%s\n", e.name.c_str(), e.value.mean, e.value.error,
+                e.value.converged ? "" : " (error not converged: average longer)");
+  }
+  std::printf("velocity profile max deviation from linear: %.3g (units of gamma_dot L_y)\n",
+              r.profile_max_deviation);
+  std::printf("%llu steps (%llu preparation) in %.1f s: %.3g particle-steps/s\n",
+              static_cast<unsigned long long>(r.steps),
+              static_cast<unsigned long long>(r.preparation_steps), wall,
+              static_cast<double>(r.steps) * static_cast<double>(p.particles) / wall);
+}
+
+}  // namespace
+
+int run_simulation(const RunOptions& o) {
+  const RunParams p = finalize(o);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  ShearRun run(p);
+  double last_report = 0.0;
+  std::uint64_t last_steps = 0;
+  double last_time = 0.0;
+  while (!run.done()) {
+    run.advance(2000);
+    const double now = elapsed();
+    if (!o.quiet && (now - last_report > 2.0 || run.done())) {
+      const std::uint64_t steps = run.total_steps();
+      const double rate = static_cast<double>(steps - last_steps) / std::max(1e-9, now - last_time);
+      const double eta = run.phase() == Phase::Prepare
+                             ? NAN
+                             : static_cast<double>(run.remaining_shear_steps()) / rate;
+      std::fprintf(stderr, "[%s] strain %.3f / %.3f, step %llu, %.3g particle-steps/s, ETA %s\n",
+                   phase_name(run.phase()), run.strain(), run.total_strain(),
+                   static_cast<unsigned long long>(steps),
+                   rate * static_cast<double>(p.particles), format_duration(eta).c_str());
+      last_report = now;
+      last_steps = steps;
+      last_time = now;
+    }
+  }
+  const double wall = elapsed();
+  const RunResult r = run.result();
+  if (o.json) {
+    std::cout << result_json(p, r, wall) << std::endl;
+  } else {
+    print_table(p, r, wall);
+  }
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner

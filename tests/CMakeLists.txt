@@ -1,0 +1,12 @@
+include(GoogleTest)
+
+# One executable per component test file; label "unit" or "integration".
+# Long physics validations carry the label "slow" and are excluded from the
+# default run (scripts/test.sh); run them with `ctest -L slow`.
+function(rodflow_unit_test name)
+  add_executable(${name} unit/${name}.cpp)
+  target_link_libraries(${name} PRIVATE rodflow::engine GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endfunction()
+
+rodflow_unit_test(test_segment_distance)
