@@ -1,6 +1,7 @@
 // rodflow: command-line entry point. Subcommands: run (one simulation in
 // the foreground).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -20,8 +21,22 @@ int main(int argc, char** argv) {
   run->add_flag("--json", run_opts.json, "print the results as one JSON object");
   run->add_flag("--quiet", run_opts.quiet, "no progress on stderr");
 
+  // Expand --config FILE of the subcommand into options before parsing.
+  std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    app.parse(argc, argv);
+    if (!args.empty() && args[0] == "run") {
+      std::vector<std::string> rest(args.begin() + 1, args.end());
+      rest = jobrunner::expand_config(rest, *run);
+      args.resize(1);
+      args.insert(args.end(), rest.begin(), rest.end());
+    }
+  } catch (const jobrunner::ConfigError& e) {
+    std::fprintf(stderr, "rodflow: %s\n", e.what());
+    return 2;
+  }
+  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+  try {
+    app.parse(args);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }

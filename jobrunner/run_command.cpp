@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "json_writer.hpp"
@@ -12,8 +13,11 @@ namespace rodflow::jobrunner {
 
 void add_run_options(CLI::App& app, RunOptions& o) {
   RunParams& p = o.params;
-  app.set_config("--config", "", "TOML file with the same keys as these options");
-  app.allow_config_extras(CLI::config_extras_mode::error);
+  // A repeated option takes the last value: command-line options given after
+  // --config override the file's keys (see expand_config).
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.add_option("--config", o.config_file,
+                 "TOML file with the same keys as these options (unknown keys are rejected)");
   app.add_option("--q", p.aspect_ratio, "aspect ratio Q = l / 2R (>= 1; 1 = spheres)")
       ->capture_default_str();
   auto* inertial = app.add_option("--inertial", p.inertial_number,
@@ -53,6 +57,54 @@ void add_run_options(CLI::App& app, RunOptions& o) {
       ->capture_default_str();
   app.add_flag("--rod-path", o.force_rod_path,
                "use the general rod path even for Q = 1 (checks the sphere shortcut)");
+}
+
+std::vector<std::string> expand_config(const std::vector<std::string>& args,
+                                       const CLI::App& app) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    std::string file;
+    if (args[k] == "--config") {
+      if (k + 1 >= args.size()) throw ConfigError("--config needs a file name");
+      file = args[++k];
+    } else if (args[k].rfind("--config=", 0) == 0) {
+      file = args[k].substr(9);
+    } else {
+      out.push_back(args[k]);
+      continue;
+    }
+    std::ifstream in(file);
+    if (!in) throw ConfigError("cannot read config file '" + file + "'");
+    std::vector<CLI::ConfigItem> items;
+    try {
+      items = CLI::ConfigTOML().from_config(in);
+    } catch (const std::exception& e) {
+      throw ConfigError("cannot parse config file '" + file + "': " + e.what());
+    }
+    for (const auto& item : items) {
+      if (item.name == "++" || item.name == "--") continue;  // section markers
+      const std::string key = item.fullname();
+      const CLI::Option* opt = app.get_option_no_throw("--" + key);
+      if (opt == nullptr || key == "config") {
+        std::string allowed;
+        for (const CLI::Option* o : app.get_options()) {
+          const auto& names = o->get_lnames();
+          if (names.empty() || names[0] == "help" || names[0] == "config") continue;
+          allowed += (allowed.empty() ? "" : ", ") + names[0];
+        }
+        throw ConfigError("unknown key '" + key + "' in config file '" + file +
+                          "'; allowed keys: " + allowed);
+      }
+      if (opt->get_type_size() == 0) {  // a flag
+        const std::string v = item.inputs.empty() ? "true" : item.inputs.front();
+        if (v == "true" || v == "1") out.push_back("--" + key);
+        continue;
+      }
+      out.push_back("--" + key);
+      for (const auto& v : item.inputs) out.push_back(v);
+    }
+  }
+  return out;
 }
 
 RunParams finalize(const RunOptions& o) {

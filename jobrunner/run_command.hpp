@@ -3,23 +3,39 @@
 
 #include <CLI/CLI.hpp>
 #include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
 
 // The run options shared by `run` (and later `submit`), bound to params.
+// A bad or unreadable config file.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct RunOptions {
   RunParams params;
   std::optional<double> log10_inertial;
   bool json = false;
   bool quiet = false;
   bool force_rod_path = false;
+  std::string config_file;  // consumed by expand_config before parsing
 };
 
 // Adds every run option (and --config FILE for a TOML file with the same
 // keys; unknown keys are rejected) to the subcommand.
 void add_run_options(CLI::App& app, RunOptions& o);
+
+// Replaces every `--config FILE` in args (the arguments after the
+// subcommand) by the file's keys as options, in place, so that options after
+// it override the file. Throws ConfigError for an unknown key (naming it and
+// the allowed keys) or an unreadable file.
+std::vector<std::string> expand_config(const std::vector<std::string>& args, const CLI::App& app);
 
 // Applies the derived options (log10 inertial, path) and validates.
 RunParams finalize(const RunOptions& o);

@@ -10,3 +10,8 @@ function(rodflow_unit_test name)
 endfunction()
 
 rodflow_unit_test(test_segment_distance)
+rodflow_unit_test(test_collisions)
+rodflow_unit_test(test_conservation)
+rodflow_unit_test(test_neighbor_list)
+rodflow_unit_test(test_block_average)
+rodflow_unit_test(test_shear_run)

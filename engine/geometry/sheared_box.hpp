@@ -21,8 +21,12 @@ struct ShearedBox {
   // Minimum image of r = x_i - x_j. Returns the number of L_y images added
   // to j (-1, 0 or +1): the image of j used is x_j + n (offset, L_y, 0) + ...,
   // and its velocity is v_j + n gamma_dot L_y x_hat. Valid when every contact
-  // distance is below half of each box length.
+  // distance is below half of each box length. Precondition: both positions
+  // inside the box ([0, L) per axis).
   int minimum_image(Vec3& r) const noexcept {
+    // Branches instead of round(): r comes from two positions inside the box,
+    // so each component needs at most one shift (two in x after the
+    // Lees-Edwards offset), and this is the innermost loop.
     int n = 0;
     if (r.y() > 0.5 * ly) {
       r.y() -= ly;
@@ -33,8 +37,18 @@ struct ShearedBox {
       r.x() += offset;
       n = -1;
     }
-    r.x() -= lx * std::nearbyint(r.x() / lx);
-    r.z() -= lz * std::nearbyint(r.z() / lz);
+    if (r.x() > 0.5 * lx) {
+      r.x() -= lx;
+      if (r.x() > 0.5 * lx) r.x() -= lx;
+    } else if (r.x() < -0.5 * lx) {
+      r.x() += lx;
+      if (r.x() < -0.5 * lx) r.x() += lx;
+    }
+    if (r.z() > 0.5 * lz) {
+      r.z() -= lz;
+    } else if (r.z() < -0.5 * lz) {
+      r.z() += lz;
+    }
     return n;
   }
 

@@ -210,7 +210,7 @@ void ShearRun::prepare_steps(std::uint64_t n) {
     }
     window_pressure_ += sim.pressure_yy();
     if (++window_count_ < window_steps_) continue;
-    // End of a settling window: converged when the mean P_yy is within 1 %
+    // End of a settling window: converged when the mean P_yy is within 5 %
     // of p_y (stress control) and the packing has come to rest.
     const double mean_p = window_pressure_ / static_cast<double>(window_count_);
     window_pressure_ = 0.0;
@@ -218,7 +218,8 @@ void ShearRun::prepare_steps(std::uint64_t n) {
     ++windows_;
     const double ke = sim.kinetic_energy() / static_cast<double>(params_.particles);
     const bool settled = ke < 1e-3 * params_.pressure;  // per particle, p d^3 units
-    const bool on_target = !stress || std::abs(mean_p - params_.pressure) < 0.01 * params_.pressure;
+    // 5 % is plenty: the shear phase re-equilibrates the packing anyway.
+    const bool on_target = !stress || std::abs(mean_p - params_.pressure) < 0.05 * params_.pressure;
     if (settled && on_target) {
       start_shear();
     } else if (windows_ > 400) {

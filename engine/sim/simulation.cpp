@@ -174,20 +174,27 @@ void Simulation::drift() {
       x.x() += off;
       v.x() += jump;
     }
-    x.x() -= lx * std::floor(x.x() / lx);
-    x.z() -= lz * std::floor(x.z() / lz);
+    // One period at most per step (the speed guard bounds the motion); the
+    // Lees-Edwards shift above may need two in x.
+    if (x.x() >= lx) x.x() -= lx;
+    if (x.x() >= lx) x.x() -= lx;
+    if (x.x() < 0.0) x.x() += lx;
+    if (x.x() < 0.0) x.x() += lx;
+    if (x.z() >= lz) x.z() -= lz;
+    if (x.z() < 0.0) x.z() += lz;
     p_.x[i] = x;
     disp_[i] += moved;
-    double move = disp_[i].norm();
+    double move2 = disp_[i].squaredNorm();
     if constexpr (Rod) {
       Vec3& lm = p_.ang_mom[i];
       lm += p_.torque[i] * hdt;
       p_.q[i] = integrate::free_rotation(p_.q[i], lm, p_.u[i], p_.i_par[i], p_.i_perp[i], dt);
       p_.u[i] = integrate::axis_of(p_.q[i]);
       p_.omega[i] = angular_velocity(lm, p_.u[i], p_.i_par[i], p_.i_perp[i]);
-      move += p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
+      const double move = std::sqrt(move2) + p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
+      move2 = move * move;
     }
-    max_move2 = std::max(max_move2, move * move);
+    max_move2 = std::max(max_move2, move2);
   }
   max_move_ = std::sqrt(max_move2);
 }

@@ -1,0 +1,94 @@
+// Block averaging: the error of the mean of correlated data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "observe/block_average.hpp"
+#include "system/random.hpp"
+
+namespace rodflow::observe {
+namespace {
+
+// Standard normal deviate (Box-Muller) from our generator.
+double gauss(Random& rng) {
+  const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+TEST(BlockAverage, MeanIsTheArithmeticMean) {
+  const std::vector<double> x = {1.0, 2.0, 3.0, 4.0, 10.0};
+  EXPECT_DOUBLE_EQ(block_average(x).mean, (1.0 + 2.0 + 3.0 + 4.0 + 10.0) / 5.0);
+}
+
+TEST(BlockAverage, ConstantSeriesHasZeroError) {
+  const std::vector<double> x(100, 3.5);
+  const auto e = block_average(x);
+  EXPECT_DOUBLE_EQ(e.mean, 3.5);
+  EXPECT_EQ(e.error, 0.0);
+}
+
+TEST(BlockAverage, UncorrelatedDataGivesTheNaiveError) {
+  // sigma / sqrt(n) for independent unit-variance samples.
+  Random rng(7);
+  const std::size_t n = 1 << 14;
+  std::vector<double> x(n);
+  for (auto& v : x) v = gauss(rng);
+  const auto e = block_average(x);
+  const double expected = 1.0 / std::sqrt(static_cast<double>(n));
+  EXPECT_NEAR(e.error, expected, 0.15 * expected);
+  EXPECT_TRUE(e.converged);
+}
+
+TEST(BlockAverage, Ar1ProcessGivesTheCorrelatedError) {
+  // x_k = a x_{k-1} + sqrt(1 - a^2) g_k has unit variance and integrated
+  // autocorrelation time (1 + a) / (1 - a): the error of the mean is
+  // sqrt((1 + a) / (1 - a) / n).
+  const double a = 0.9;
+  const std::size_t n = 1 << 17;
+  const double expected = std::sqrt((1.0 + a) / (1.0 - a) / static_cast<double>(n));
+  Random rng(11);
+  std::vector<double> x(n);
+  double prev = gauss(rng);
+  for (auto& v : x) {
+    prev = a * prev + std::sqrt(1.0 - a * a) * gauss(rng);
+    v = prev;
+  }
+  const auto e = block_average(x);
+  EXPECT_NEAR(e.error, expected, 0.25 * expected);
+  EXPECT_GT(e.block_size, 1u);
+  // The naive error would be wrong by the factor sqrt(19).
+  EXPECT_GT(e.error, 3.0 / std::sqrt(static_cast<double>(n)));
+}
+
+TEST(BlockAverage, ErrorsMatchTheSpreadOfMeansOverRepeats) {
+  // Over many independent AR(1) series the reported errors agree with the
+  // observed spread of the means.
+  const double a = 0.8;
+  const std::size_t n = 4096, repeats = 200;
+  Random rng(3);
+  double sum = 0.0, sum2 = 0.0, err2 = 0.0;
+  for (std::size_t r = 0; r < repeats; ++r) {
+    std::vector<double> x(n);
+    double prev = gauss(rng);
+    for (auto& v : x) {
+      prev = a * prev + std::sqrt(1.0 - a * a) * gauss(rng);
+      v = prev;
+    }
+    const auto e = block_average(x);
+    sum += e.mean;
+    sum2 += e.mean * e.mean;
+    err2 += e.error * e.error;
+  }
+  const double spread = std::sqrt(sum2 / repeats - (sum / repeats) * (sum / repeats));
+  const double reported = std::sqrt(err2 / repeats);
+  EXPECT_NEAR(reported / spread, 1.0, 0.2);
+}
+
+TEST(BlockAverage, FewSamplesAreFlaggedNotConverged) {
+  EXPECT_FALSE(block_average({1.0, 2.0}).converged);
+  EXPECT_FALSE(block_average({}).converged);
+}
+
+}  // namespace
+}  // namespace rodflow::observe
