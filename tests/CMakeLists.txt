@@ -15,3 +15,6 @@ rodflow_unit_test(test_conservation)
 rodflow_unit_test(test_neighbor_list)
 rodflow_unit_test(test_block_average)
 rodflow_unit_test(test_shear_run)
+
+add_test(NAME cli_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_run.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(cli_run PROPERTIES LABELS integration TIMEOUT 300)

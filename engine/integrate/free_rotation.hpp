@@ -16,13 +16,29 @@
 
 namespace rodflow::integrate {
 
+// sin(x) / x and cos(x). Per-step rotation angles are tiny (|omega| dt of
+// order 1e-4), where the Taylor series to x^8 is exact in double precision
+// (the next term is below 1e-20 relative for |x| < 1e-2); that saves the
+// libm sincos call in the innermost rotation loop.
+struct SinCos {
+  double sinc;  // sin(x) / x
+  double cos;
+};
+inline SinCos sinc_cos(double x) noexcept {
+  if (std::abs(x) < 1e-2) {
+    const double x2 = x * x;
+    return {1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))),
+            1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)))};
+  }
+  return {std::sin(x) / x, std::cos(x)};
+}
+
 // Quaternion from a rotation vector theta (axis * angle), exact.
 inline Quat rotation_quaternion(const Vec3& theta) noexcept {
-  const double angle = theta.norm();
-  if (angle == 0.0) return Quat::Identity();
-  const double half = 0.5 * angle;
-  const Vec3 axis = theta * (std::sin(half) / angle);
-  return Quat(std::cos(half), axis.x(), axis.y(), axis.z());
+  const double half = 0.5 * theta.norm();
+  const SinCos sc = sinc_cos(half);
+  const Vec3 v = theta * (0.5 * sc.sinc);  // axis * sin(angle / 2)
+  return Quat(sc.cos, v.x(), v.y(), v.z());
 }
 
 // Orientation after free rotation over dt. u = q * e_z is the current axis.
@@ -31,7 +47,8 @@ inline Quat free_rotation(const Quat& q, const Vec3& ang_mom, const Vec3& u, dou
   const Quat space = rotation_quaternion(ang_mom * (dt / i_perp));
   const double spin = (1.0 / i_par - 1.0 / i_perp) * ang_mom.dot(u) * dt;
   const double half = 0.5 * spin;
-  const Quat body(std::cos(half), 0.0, 0.0, std::sin(half));
+  const SinCos sc = sinc_cos(half);
+  const Quat body(sc.cos, 0.0, 0.0, half * sc.sinc);
   return (space * q * body).normalized();
 }
 

@@ -67,7 +67,16 @@ void place_randomly(Particles& p, const geometry::ShearedBox& box, Random& rng) 
       for (int dx = -sx; dx <= sx && !clash; ++dx)
         for (int dy = -sy; dy <= sy && !clash; ++dy)
           for (int dz = -sz; dz <= sz && !clash; ++dz) {
-            const int c = (wrap(cy + dy, ny) * nz + wrap(cz + dz, nz)) * nx + wrap(cx + dx, nx);
+            // Rows beyond the y boundary are Lees-Edwards images shifted in x.
+            int cx_row = cx;
+            if (cy + dy >= ny || cy + dy < 0) {
+              const double shift = cy + dy >= ny ? 1.0 : -1.0;
+              double xs = x.x() - shift * box.offset;
+              xs -= box.lx * std::floor(xs / box.lx);
+              cx_row = std::min(nx - 1, static_cast<int>(xs / box.lx * nx));
+            }
+            const int c =
+                (wrap(cy + dy, ny) * nz + wrap(cz + dz, nz)) * nx + wrap(cx_row + dx, nx);
             // With fewer than 3 cells along an axis, all cells of that axis.
             auto check_cell = [&](std::size_t cell) {
               for (auto j : cells[cell]) {

@@ -81,12 +81,14 @@ void validate(const RunParams& p) {
     bad("particles", static_cast<double>(p.particles), "at least 2 particles are needed");
   if (p.particles > 10'000'000)
     bad("particles", static_cast<double>(p.particles), "at most 10^7 particles");
-  const double side = box_side(p), lmax = longest_particle(p);
+  // The minimum image must be unique for every listed pair: box sides of at
+  // least twice (longest particle + skin).
+  const double side = box_side(p), lmax = longest_particle(p) + p.skin;
   if (side < 2.0 * lmax) {
-    // Smallest N whose box is twice the longest particle.
+    // Smallest N whose box is twice that.
     const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / side, 3.0);
     throw ParameterError("particles = " + std::to_string(p.particles) + " gives a box side " +
-                         num(side) + " smaller than twice the longest particle (" +
+                         num(side) + " smaller than twice the longest particle plus skin (" +
                          num(lmax) + "): too few particles for the box, use at least " +
                          std::to_string(static_cast<long long>(std::ceil(need))) +
                          " particles for Q = " + num(p.aspect_ratio));
@@ -129,7 +131,7 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   const auto contact = contact_for(params_);
   dt_ = params_.dt_fraction * contact.collision_time;
   gamma_dot_ = params_.inertial_number * std::sqrt(params_.pressure);
-  l_max_ = longest_particle(params_);
+  l_max_ = longest_particle(params_) + params_.skin;
 
   Particles p = make_particles(params_.particles, params_.aspect_ratio, params_.polydispersity,
                                rng_);
@@ -201,6 +203,7 @@ void ShearRun::prepare_steps(std::uint64_t n) {
         prep_stage_ = 1;
       } else if (sim.box().ly <= ly_target_) {
         s.imposed_box_rate = 0.0;
+        sim.set_box_rate(0.0);
         sim.scale_ly(ly_target_ / sim.box().ly);
         prep_stage_ = 1;
       } else {
@@ -259,7 +262,7 @@ void ShearRun::advance(std::uint64_t max_steps) {
     if (sim.box().ly < 2.0 * l_max_) {
       throw NumericalBlowUp("box collapsed at step " + std::to_string(sim.steps()) +
                             ": L_y = " + num(sim.box().ly) +
-                            " is below twice the longest particle " + num(l_max_));
+                            " is below twice the longest particle plus skin " + num(l_max_));
     }
     if (phase_ == Phase::Equilibrate) {
       sim.step(false);

@@ -6,8 +6,9 @@
 //
 // Every expectation is a formula. A head-on collision is the damped
 // oscillator m ddelta/dt^2 = -k delta - b ddelta/dt for the overlap, with m
-// the effective mass of the contact point,
-//   1/m = 1/m_i + 1/m_j + |s_i u_i x n|^2 / I_i + |s_j u_j x n|^2 / I_j,
+// the effective mass of the contact point (lever s along each axis u, u
+// normal to the contact normal n, I_perp the moment about u x n),
+//   1/m = 1/m_i + 1/m_j + s_i^2 / I_perp,i + s_j^2 / I_perp,j,
 // which ends after t = pi / sqrt(k/m - (b/2m)^2) with the normal velocity
 // reversed and scaled by exp(-b t / 2m). For a pure translational collision
 // (no lever arm) m is the reduced mass and these are e and
@@ -132,19 +133,17 @@ double total_energy(const Simulation& sim) { return sim.kinetic_energy() + sim.p
 
 // One collision followed step by step until the pair has separated.
 struct Collision {
-  double v_n_before = 0.0;  // normal relative velocity at the contact point, before
-  double v_n_after = 0.0;   // ... and at the first step after separation
+  double v_n_before = 0.0;           // normal relative velocity at the contact point, before
+  double v_n_after = 0.0;            // ... and at the first step after separation
   double t_in = -1.0, t_out = -1.0;  // interpolated times where the overlap crosses 0
-  int contacts = 0;          // number of separate contact episodes
-  double max_delta = 0.0;
+  int contacts = 0;                  // number of separate contact episodes
   double energy_before = 0.0, energy_after = 0.0;
   double kinetic_before = 0.0;
   double max_energy = 0.0;         // largest total energy seen, any step
   double max_kinetic_after = 0.0;  // largest kinetic energy once the first contact is over
   Vec3 l0_after = Vec3::Zero(), l1_after = Vec3::Zero();  // spin angular momenta
-  Probe first_contact{};           // geometry at the first step in contact
-  Probe last_contact{};            // geometry at the last step in contact
-  bool separated = false;          // no overlap at the end of the run
+  Probe first_contact{};                                  // geometry at the first step in contact
+  bool separated = false;                                 // no overlap at the end of the run
 };
 
 // Runs until the first contact has ended and then `tail` more steps (which
@@ -163,7 +162,6 @@ Collision run_collision(Simulation& sim, int max_steps, int tail = 0) {
     const Probe now = probe(sim);
     const double e = total_energy(sim);
     c.max_energy = std::max(c.max_energy, e);
-    c.max_delta = std::max(c.max_delta, now.delta);
     if (now.delta > 0.0 && prev.delta <= 0.0) {
       ++c.contacts;
       if (c.contacts == 1) {
@@ -171,7 +169,6 @@ Collision run_collision(Simulation& sim, int max_steps, int tail = 0) {
         c.first_contact = now;
       }
     }
-    if (now.delta > 0.0) c.last_contact = now;
     if (now.delta <= 0.0 && prev.delta > 0.0 && c.contacts == 1 && c.t_out < 0.0) {
       c.t_out = dt * (k - 1 + prev.delta / (prev.delta - now.delta));
       c.v_n_after = now.v_n;
@@ -264,8 +261,8 @@ double expect_head_on(Body b0, Body b1, const Vec3& dir, double e, double steps_
   const double v_rel = 0.1;
   double max_spin = 0.0;
   for (double phase : kPhases) {
-    SCOPED_TRACE(testing::Message() << "e = " << e << ", dt = t_c / " << steps_per_tc
-                                    << ", entry phase " << phase);
+    SCOPED_TRACE(testing::Message()
+                 << "e = " << e << ", dt = t_c / " << steps_per_tc << ", entry phase " << phase);
     approach(b0, b1, dir, v_rel, dt, 5.0, phase);
     Simulation sim = make_simulation({b0, b1}, e, m_eff, path);
     sim.settings_mutable().dt = dt;
@@ -286,8 +283,8 @@ double expect_head_on(Body b0, Body b1, const Vec3& dir, double e, double steps_
 double expect_head_on_all(const Body& b0, const Body& b1, const Vec3& dir, ShapePath path) {
   double worst = 0.0;
   for (double e : {0.3, 0.5, 0.9, 1.0}) {
-    const double spin = expect_head_on(b0, b1, dir, e, steps_per_collision(e), path,
-                                       kTolerance, kTolerance);
+    const double spin =
+        expect_head_on(b0, b1, dir, e, steps_per_collision(e), path, kTolerance, kTolerance);
     worst = std::max(worst, spin / (reduced_mass(b0, b1) * 0.1 * (b0.radius + b0.h)));
   }
   return worst;
@@ -334,7 +331,9 @@ TEST(SphereHeadOn, RestitutionErrorIsFirstOrderInTheTimeStep) {
       EXPECT_NEAR(c.t_out - c.t_in, t_c, kTolerance * t_c);
     }
     EXPECT_LE(worst, b * dt / m_eff) << "dt = t_c / " << steps;
-    if (previous_worst > 0.0) EXPECT_LT(worst, 0.6 * previous_worst) << "dt = t_c / " << steps;
+    if (previous_worst > 0.0) {
+      EXPECT_LT(worst, 0.6 * previous_worst) << "dt = t_c / " << steps;
+    }
     previous_worst = worst;
   }
 }
@@ -358,8 +357,7 @@ TEST(RodHeadOn, SideOnParallelRodsCollideLikeSpheres) {
   EXPECT_LT(expect_head_on_all(b0, b1, Vec3::UnitX(), ShapePath::Rod), 1e-12);
   // Unequal rods, axes along y, approach along an axis in the x-z plane.
   const Body c0 = rod(0.55, 2.0, Vec3::UnitY()), c1 = rod(0.4, 2.0, -Vec3::UnitY());
-  EXPECT_LT(expect_head_on_all(c0, c1, Vec3(3.0, 0.0, 4.0).normalized(), ShapePath::Rod),
-            1e-12);
+  EXPECT_LT(expect_head_on_all(c0, c1, Vec3(3.0, 0.0, 4.0).normalized(), ShapePath::Rod), 1e-12);
 }
 
 TEST(RodHeadOn, EndOnCollinearRodsCollideLikeSpheres) {
@@ -382,8 +380,9 @@ TEST(RodHeadOn, EndOnCollinearRodsCollideLikeSpheres) {
 //   1/m_c = 1/m_0 + 1/m_1 + s_0^2 / I_perp + s_1^2 / I_perp,
 // with b from the reduced mass: e_c = exp(-b t / 2 m_c), t = pi / omega_c.
 // A small approach speed keeps the tilt during contact (proportional to it)
-// negligible. dt = t_c / 400: with m_c < m_eff the sampled-dashpot error
-// b dt / m_c exceeds 1 % at t_c / 100 (see steps_per_collision).
+// negligible. The time step is four times finer than in the head-on tests:
+// the sampled-dashpot error b dt / m_c (see steps_per_collision) is up to
+// 1.7 times b dt / m_eff here, since m_c < m_eff.
 TEST(RodOffset, AxiallyOffsetRodsReboundWithTheContactPointMass) {
   const double v_rel = 1e-3;
   for (double e : {0.3, 0.5, 0.9, 1.0}) {
@@ -392,20 +391,20 @@ TEST(RodOffset, AxiallyOffsetRodsReboundWithTheContactPointMass) {
       const double m_eff = reduced_mass(b0, b1);
       const double i_perp = shape::inertia(b0.radius, b0.h).perpendicular;
       const double lever = 0.5 * shift;
-      const double m_c = 1.0 / (1.0 / mass_of(b0) + 1.0 / mass_of(b1) +
-                                2.0 * lever * lever / i_perp);
+      const double m_c =
+          1.0 / (1.0 / mass_of(b0) + 1.0 / mass_of(b1) + 2.0 * lever * lever / i_perp);
       const double b = contact::NormalContactParams::from_restitution(1.0, e, m_eff).damping;
       const double e_c = oscillator_restitution(1.0, b, m_c);
       const double t_contact = oscillator_duration(1.0, b, m_c);
-      const double dt = formula_collision_time(e, m_eff) / 400.0;
+      const double dt = formula_collision_time(e, m_eff) / (4.0 * steps_per_collision(e));
       for (double phase : kPhases) {
-        SCOPED_TRACE(testing::Message() << "e = " << e << ", shift " << shift << ", phase "
-                                        << phase);
+        SCOPED_TRACE(testing::Message()
+                     << "e = " << e << ", shift " << shift << ", phase " << phase);
         approach(b0, b1, Vec3::UnitX(), v_rel, dt, 5.0, phase, Vec3(0.0, 0.0, -shift));
         Simulation sim = make_simulation({b0, b1}, e, m_eff, ShapePath::Rod);
         sim.settings_mutable().dt = dt;
         const Vec3 p0_before = mass_of(b0) * b0.v;
-        const Collision c = run_collision(sim, 2000);
+        const Collision c = run_collision(sim, static_cast<int>(12 * steps_per_collision(e)));
         ASSERT_EQ(c.contacts, 1);
         ASSERT_TRUE(c.separated);
         // Contact point at the midpoint of the overlap.
@@ -494,9 +493,9 @@ TEST(NearParallelRods, EnergyErrorAtTheParallelKinkIsFirstOrder) {
   for (double steps : {100.0, 1600.0}) {
     const double bound = 0.03 * 100.0 / steps;
     for (const auto& np : cases) {
-      SCOPED_TRACE(testing::Message() << "angle " << np.angle << " about ("
-                                      << np.tilt_axis.transpose() << "), shift " << np.shift
-                                      << ", dt = t_c / " << steps);
+      SCOPED_TRACE(testing::Message()
+                   << "angle " << np.angle << " about (" << np.tilt_axis.transpose() << "), shift "
+                   << np.shift << ", dt = t_c / " << steps);
       const Collision c = near_parallel_collision(np, 1.0, steps);
       EXPECT_NEAR(c.energy_after, c.energy_before, bound * c.energy_before);
       EXPECT_LE(c.max_energy, (1.0 + bound) * c.energy_before);
@@ -512,7 +511,7 @@ TEST(NearParallelRods, DampedCollisionNeverGainsEnergy) {
   std::vector<NearParallel> cases;
   for (double angle : {0.0, 1e-14, 1e-10, 1e-6, 1e-4, 1e-2, 0.05}) {
     for (double shift : {0.0, 0.5}) {
-      for (const Vec3& axis_dir : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(1, 1, 0)}) {
+      for (const Vec3& axis_dir : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(1.0, 1.0, 0.0)}) {
         cases.push_back({axis_dir, angle, shift});
       }
     }

@@ -12,8 +12,8 @@
 //     pair in contact, equals the brute force right after each rebuild, and
 //     is rebuilt rarely;
 //  4. each term of the list's validity bound (Lees-Edwards offset,
-//     translation, change of L_y, rotation) alone keeps a pair that comes into contact
-//     listed.
+//     translation, change of L_y, rotation) alone keeps a pair that comes into
+//     contact listed.
 //
 // Image lattice: the image (n_x, n_y, n_z) of a point x is
 //   x + n_x L_x x_hat + n_y (offset, L_y, 0) + n_z L_z z_hat,
@@ -64,8 +64,8 @@ Vec3 image_shift(const ShearedBox& box, int nx, int ny, int nz) {
 // (i != j), or between i and its own images other than itself (i == j).
 // Images whose centre distance is at least `centre_cut` are skipped: their
 // segment distance is at least centre_cut - h_i - h_j.
-double smallest_dist2(const Particles& p, const ShearedBox& box, std::uint32_t i,
-                      std::uint32_t j, double centre_cut) {
+double smallest_dist2(const Particles& p, const ShearedBox& box, std::uint32_t i, std::uint32_t j,
+                      double centre_cut) {
   double best = std::numeric_limits<double>::infinity();
   const Vec3 r0 = p.x[i] - p.x[j];
   for (int ny = -1; ny <= 1; ++ny) {
@@ -123,9 +123,9 @@ std::string describe(const Particles& p, const ShearedBox& box, const Pair& pr, 
   const double reach = p.radius[i] + p.radius[j] + skin;
   const double cut = reach + p.half_length[i] + p.half_length[j];
   std::ostringstream os;
-  os << "(" << i << ", " << j << ") segment distance " << std::sqrt(smallest_dist2(p, box, i, j, cut))
-     << " reach " << reach << " x_i = (" << p.x[i].transpose() << ") x_j = ("
-     << p.x[j].transpose() << ")";
+  os << "(" << i << ", " << j << ") segment distance "
+     << std::sqrt(smallest_dist2(p, box, i, j, cut)) << " reach " << reach << " x_i = ("
+     << p.x[i].transpose() << ") x_j = (" << p.x[j].transpose() << ")";
   return os.str();
 }
 
@@ -143,8 +143,8 @@ void expect_same_pairs(const PairSet& listed, const PairSet& expected, const Par
   for (std::size_t k = 0; k < std::min<std::size_t>(extra.size(), 5); ++k)
     os << "\n  extra " << describe(p, box, extra[k], skin);
   EXPECT_TRUE(missing.empty() && extra.empty())
-      << what << ": " << missing.size() << " pairs missing, " << extra.size()
-      << " extra, of " << expected.size() << os.str();
+      << what << ": " << missing.size() << " pairs missing, " << extra.size() << " extra, of "
+      << expected.size() << os.str();
 }
 
 // Largest possible centre-to-centre cut-off 2 (R_max + h_max) + skin.
@@ -181,8 +181,13 @@ bool is_identity(const std::vector<std::uint32_t>& order) {
 // Offsets tried in every box: zero, near zero, L_x/2 and just below, a
 // generic value, near L_x and the largest double below L_x.
 std::vector<double> offsets_for(double lx) {
-  return {0.0,          1e-13 * lx, 0.5 * lx, std::nextafter(0.5 * lx, 0.0),
-          0.2718 * lx,  (1.0 - 1e-13) * lx, std::nextafter(lx, 0.0)};
+  return {0.0,
+          1e-13 * lx,
+          0.5 * lx,
+          std::nextafter(0.5 * lx, 0.0),
+          0.2718 * lx,
+          (1.0 - 1e-13) * lx,
+          std::nextafter(lx, 0.0)};
 }
 
 // ---------------------------------------------------------------------------
@@ -264,7 +269,9 @@ INSTANTIATE_TEST_SUITE_P(
         ListCase{"thin_x_q2", 500, 2.0, 6.0, 14.0, 14.0, 0.3, true, false},
         ListCase{"big_skin_falls_back", 800, 2.0, 12.0, 12.0, 12.0, 2.0, true, false},
         ListCase{"dilute_small_q1_05", 30, 1.05, 4.5, 4.5, 4.5, 0.3, false, false}),
-    [](const ::testing::TestParamInfo<ListCase>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<ListCase>& case_info) {
+      return std::string(case_info.param.name);
+    });
 
 // Particles exactly on the faces (coordinate 0 or the largest double below
 // L), in every axis and in corners, where the cell index and the
@@ -279,8 +286,10 @@ TEST(VerletList, ParticlesOnFacesAndCorners) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       for (int a = 0; a < 3; ++a) {
         const double dice = rng.uniform();
-        if (dice < 0.2) p.x[i][a] = 0.0;
-        else if (dice < 0.4) p.x[i][a] = std::nextafter(len[a], 0.0);
+        if (dice < 0.2)
+          p.x[i][a] = 0.0;
+        else if (dice < 0.4)
+          p.x[i][a] = std::nextafter(len[a], 0.0);
       }
     }
     for (double offset : offsets_for(box.lx)) {
@@ -289,8 +298,7 @@ TEST(VerletList, ParticlesOnFacesAndCorners) {
       list.build(p, box, 0.3);
       std::ostringstream what;
       what << "faces, L = " << l << ", offset " << offset;
-      expect_same_pairs(list_pairs(list), brute_force_pairs(p, box, 0.3), p, box, 0.3,
-                        what.str());
+      expect_same_pairs(list_pairs(list), brute_force_pairs(p, box, 0.3), p, box, 0.3, what.str());
     }
   }
 }
@@ -416,8 +424,8 @@ TEST_P(ForcesEqualUnfolded, ForceAndTorque) {
     if (rod) {
       worst_t = std::max(worst_t, (sp.torque[i] - torque).norm());
       EXPECT_LE((sp.torque[i] - torque).norm(), tol_t)
-          << "torque on " << i << ": simulation (" << sp.torque[i].transpose()
-          << "), unfolded (" << torque.transpose() << ")";
+          << "torque on " << i << ": simulation (" << sp.torque[i].transpose() << "), unfolded ("
+          << torque.transpose() << ")";
     }
   }
   // The configuration exercises what it should: many contacts, some through
@@ -442,9 +450,10 @@ INSTANTIATE_TEST_SUITE_P(
         ForceCase{"rods_q3_all_pairs", 170, 3.0, 8.5, 8.5, 8.5, 0.63, ShapePath::Rod},
         ForceCase{"spheres_rod_path", 400, 1.0, 7.5, 7.0, 8.0, 0.44, ShapePath::Rod},
         ForceCase{"spheres_sphere_path", 400, 1.0, 7.5, 7.0, 8.0, 0.44, ShapePath::Sphere},
-        ForceCase{"spheres_sphere_path_near_lx", 400, 1.0, 7.5, 7.0, 8.0, 1.0,
-                  ShapePath::Sphere}),
-    [](const ::testing::TestParamInfo<ForceCase>& info) { return std::string(info.param.name); });
+        ForceCase{"spheres_sphere_path_near_lx", 400, 1.0, 7.5, 7.0, 8.0, 1.0, ShapePath::Sphere}),
+    [](const ::testing::TestParamInfo<ForceCase>& case_info) {
+      return std::string(case_info.param.name);
+    });
 
 // ---------------------------------------------------------------------------
 // 3. The list stays complete during a sheared run with a changing L_y.
@@ -452,11 +461,11 @@ INSTANTIATE_TEST_SUITE_P(
 struct RunCase {
   const char* name;
   double gamma_dot;
-  double box_rate;      // imposed d ln L_y / dt: +box_rate, then -box_rate
-  bool shear_profile;   // start on the mean flow (else at rest in the lab frame)
-  double noise;         // random velocity amplitude
+  double box_rate;     // imposed d ln L_y / dt: +box_rate, then -box_rate
+  bool shear_profile;  // start on the mean flow (else at rest in the lab frame)
+  double noise;        // random velocity amplitude
   int steps;
-  int min_steps_per_build;  // "rare": at most steps / min_steps_per_build rebuilds
+  int min_steps_per_build;  // rebuilds are rare: at most steps / this many
 };
 
 void PrintTo(const RunCase& c, std::ostream* os) { *os << c.name; }
@@ -488,7 +497,7 @@ TEST_P(ListCompleteDuringRun, ContactsAlwaysListed) {
 
   const int check_every = 5;
   std::size_t contacts_seen = 0, contacts_across_y = 0, rebuild_checks = 0;
-  double offset_travel = 0.0, max_step_travel = 0.0;
+  double offset_travel = 0.0, max_step_travel = 0.0, ly_mid = 0.0;
   for (int step = 1; step <= c.steps; ++step) {
     if (step == c.steps / 2 + 1) sim.settings_mutable().imposed_box_rate = -c.box_rate;
     const std::uint64_t builds_before = sim.neighbor_builds();
@@ -497,6 +506,7 @@ TEST_P(ListCompleteDuringRun, ContactsAlwaysListed) {
     const double travel = std::abs(c.gamma_dot) * box.ly * s.dt;
     offset_travel += travel;
     max_step_travel = std::max(max_step_travel, travel);
+    if (step == c.steps / 2) ly_mid = box.ly;
     const Particles& sp = sim.particles();
     if (sim.neighbor_builds() != builds_before) {
       // Rebuilt in this step, after the drift: the list must be exact now.
@@ -531,15 +541,16 @@ TEST_P(ListCompleteDuringRun, ContactsAlwaysListed) {
   // The run exercised what it should.
   EXPECT_GT(contacts_seen, 200u);
   EXPECT_GT(contacts_across_y, 10u);
-  // L_y changed: d ln L_y / dt = +rate for one half, -rate for the other;
-  // the rate of a step's drift is the one set at the end of the step before
-  // (none before the first step), hence a tolerance of two steps.
+  // L_y changed every step: L_y *= 1 + rate dt, rate = +box_rate for one
+  // half, -box_rate for the other. The rate of a step's drift is the one set
+  // at the end of the step before (none before the first step), hence a
+  // tolerance of two steps.
   const double rdt = c.box_rate * s.dt;
   const int half = c.steps / 2;
-  const double ly_expected = box0.ly * std::pow(1.0 + rdt, half) * std::pow(1.0 - rdt, c.steps - half);
-  const double ly_max = box0.ly * std::pow(1.0 + rdt, half);
-  EXPECT_NEAR(sim.box().ly, ly_expected, 2.5 * std::abs(rdt) * ly_max);
-  EXPECT_GT(std::abs(ly_max - box0.ly), 0.5 * half * std::abs(rdt) * box0.ly);
+  const double ly_mid_expected = box0.ly * std::pow(1.0 + rdt, half);
+  const double ly_end_expected = ly_mid_expected * std::pow(1.0 - rdt, c.steps - half);
+  EXPECT_NEAR(ly_mid, ly_mid_expected, 2.0 * std::abs(rdt) * ly_mid_expected);
+  EXPECT_NEAR(sim.box().ly, ly_end_expected, 2.0 * std::abs(rdt) * ly_mid_expected);
   // Rebuilds are rare, but at least as frequent as the Lees-Edwards offset
   // alone demands: each interval between builds lets the offset travel at
   // most skin plus one step.
@@ -551,25 +562,26 @@ TEST_P(ListCompleteDuringRun, ContactsAlwaysListed) {
   RecordProperty("contacts_seen", std::to_string(contacts_seen));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Runs, ListCompleteDuringRun,
-    ::testing::Values(
-        // As in production: on the mean flow, slowly changing L_y.
-        RunCase{"sheared_slow_ly", 0.01, 1e-4, true, 0.05, 2000, 20},
-        // L_y changing fast (compression then expansion).
-        RunCase{"sheared_fast_ly", 0.01, 3e-3, true, 0.05, 2000, 20},
-        // Particles at rest in the lab frame while the images sweep past at
-        // gamma_dot L_y: only the offset term of the validity bound sees it.
-        // The offset alone needs a build every skin / (gamma_dot L_y dt) ~ 21
-        // steps here.
-        RunCase{"images_sweep_past_rest", 0.05, -1e-4, false, 0.0, 1500, 5}),
-    [](const ::testing::TestParamInfo<RunCase>& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Runs, ListCompleteDuringRun,
+                         ::testing::Values(
+                             // As in production: on the mean flow, slowly changing L_y.
+                             RunCase{"sheared_slow_ly", 0.01, 1e-4, true, 0.05, 2000, 20},
+                             // L_y changing fast (expansion, then compression).
+                             RunCase{"sheared_fast_ly", 0.01, 3e-3, true, 0.05, 2000, 20},
+                             // Particles start at rest in the lab frame while the images sweep
+                             // past at gamma_dot L_y (the offset term alone: see
+                             // NeighborListValidity.ImageSweepsOntoParticleAtRest). The offset
+                             // alone needs a build every skin / (gamma_dot L_y dt) ~ 21 steps.
+                             RunCase{"images_sweep_past_rest", 0.05, -1e-4, false, 0.0, 1500, 5}),
+                         [](const ::testing::TestParamInfo<RunCase>& case_info) {
+                           return std::string(case_info.param.name);
+                         });
 
 // ---------------------------------------------------------------------------
 // 4. Each term of the validity bound, alone: two particles approach each
 // other only by the Lees-Edwards offset, only by translation, only by the
-// change of L_y, or only by rotation, starting just beyond the skin. After every step each pair in
-// contact must be in the list.
+// change of L_y, or only by rotation, starting just beyond the skin. After
+// every step each pair in contact must be in the list.
 
 StepSettings settings_for(const Particles& p, double gamma_dot,
                           contact::NormalContactParams& params) {
@@ -590,8 +602,9 @@ int steps_in_contact(Simulation& sim, int steps) {
     const PairSet contacts = brute_force_pairs(sim.particles(), sim.box(), 0.0);
     const PairSet listed = list_pairs(sim.neighbor_list());
     for (const Pair& pr : contacts) {
-      EXPECT_TRUE(listed.count(pr)) << "step " << k << ": contact not in the list: "
-                                    << describe(sim.particles(), sim.box(), pr, 0.0);
+      EXPECT_TRUE(listed.count(pr))
+          << "step " << k
+          << ": contact not in the list: " << describe(sim.particles(), sim.box(), pr, 0.0);
       if (!listed.count(pr)) return -1;
     }
     in_contact += static_cast<int>(contacts.count({0, 1}));
@@ -657,8 +670,7 @@ TEST(NeighborListValidity, ImageApproachesAsLyShrinks) {
   p.v[0] = Vec3(0.0, -s.imposed_box_rate * p.x[0].y(), 0.0);
   Simulation sim(p, box, params, s, ShapePath::Sphere);
   EXPECT_EQ(sim.neighbor_list().size(), 0u);
-  const int steps =
-      static_cast<int>((s.skin + 0.05) / (-s.imposed_box_rate * box.ly * s.dt)) + 100;
+  const int steps = static_cast<int>((s.skin + 0.05) / (-s.imposed_box_rate * box.ly * s.dt)) + 100;
   EXPECT_GT(steps_in_contact(sim, steps), 0);
 }
 

@@ -1,1 +1,165 @@
+// The simulation protocol: parameter validation, determinism, stress and
+// volume control, measured quantities of a short sheared run.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "sim/shear_run.hpp"
+
+namespace rodflow {
+namespace {
+
+RunParams small_run() {
+  RunParams p;
+  p.aspect_ratio = 1.0;
+  p.inertial_number = 0.1;
+  p.particles = 150;
+  p.strain_equilibrate = 0.5;
+  p.strain_average = 0.5;
+  p.sample_strain = 0.02;
+  return p;
+}
+
+// The message of the ParameterError thrown for p (empty if none).
+std::string error_of(const RunParams& p) {
+  try {
+    validate(p);
+  } catch (const ParameterError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Validate, AcceptsTheDefaults) { EXPECT_EQ(error_of(RunParams{}), ""); }
+
+TEST(Validate, RejectsBadValuesNamingThem) {
+  RunParams p;
+  p.aspect_ratio = 0.9;
+  EXPECT_NE(error_of(p).find("aspect ratio q = 0.9"), std::string::npos) << error_of(p);
+  p = RunParams{};
+  p.inertial_number = 0.0;
+  EXPECT_NE(error_of(p).find("inertial number I = 0"), std::string::npos);
+  p = RunParams{};
+  p.inertial_number = -1e-3;
+  EXPECT_NE(error_of(p).find("I must be > 0"), std::string::npos);
+  p = RunParams{};
+  p.restitution = 0.0;
+  EXPECT_NE(error_of(p).find("restitution e = 0"), std::string::npos);
+  p.restitution = 1.2;
+  EXPECT_NE(error_of(p).find("(0, 1]"), std::string::npos);
+  p = RunParams{};
+  p.aspect_ratio = NAN;
+  EXPECT_NE(error_of(p), "");
+  p = RunParams{};
+  p.dt_fraction = 0.0;
+  EXPECT_NE(error_of(p).find("dt-fraction"), std::string::npos);
+}
+
+TEST(Validate, RejectsABoxSmallerThanTwiceTheLongestParticle) {
+  RunParams p;
+  p.aspect_ratio = 3.0;
+  p.particles = 50;
+  const std::string msg = error_of(p);
+  EXPECT_NE(msg.find("twice the longest particle"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("particles = 50"), std::string::npos) << msg;
+  p.particles = 200;
+  EXPECT_EQ(error_of(p), "");
+}
+
+TEST(ContactLaw, DampingAndCollisionTimeFromRestitution) {
+  // SPEC.md: e = 0.5, Q = 1: t_c = 1.6461, b = 0.22048 (m = pi/6, m_eff = m/2).
+  RunParams p;
+  const auto c = contact_for(p);
+  const double m_eff = 0.5 * M_PI / 6.0, ln_e = std::log(0.5);
+  EXPECT_NEAR(c.collision_time, std::sqrt(M_PI * M_PI + ln_e * ln_e) * std::sqrt(m_eff), 1e-12);
+  EXPECT_NEAR(c.damping, -2.0 * ln_e * std::sqrt(m_eff) / std::sqrt(M_PI * M_PI + ln_e * ln_e),
+              1e-12);
+  EXPECT_NEAR(c.collision_time, 1.6461, 1e-4);
+  EXPECT_NEAR(c.damping, 0.22048, 1e-5);
+}
+
+TEST(ShearRun, IdenticalInputsGiveBitIdenticalOutputs) {
+  const RunParams p = small_run();
+  ShearRun a(p), b(p);
+  while (!a.done()) a.advance(5000);
+  while (!b.done()) b.advance(777);  // chunking must not matter
+  ASSERT_EQ(a.series().columns.size(), b.series().columns.size());
+  for (std::size_t k = 0; k < a.series().columns.size(); ++k) {
+    ASSERT_EQ(a.series().columns[k].size(), b.series().columns[k].size());
+    for (std::size_t i = 0; i < a.series().columns[k].size(); ++i)
+      ASSERT_EQ(a.series().columns[k][i], b.series().columns[k][i]) << a.series().names[k];
+  }
+  EXPECT_EQ(a.total_steps(), b.total_steps());
+}
+
+TEST(ShearRun, DifferentSeedsGiveDifferentRuns) {
+  RunParams p = small_run();
+  ShearRun a(p);
+  p.seed = 2;
+  ShearRun b(p);
+  while (!a.done()) a.advance(5000);
+  while (!b.done()) b.advance(5000);
+  EXPECT_NE(a.result().get("mu").mean, b.result().get("mu").mean);
+}
+
+TEST(ShearRun, ShortStressControlledRunGivesPhysicalValues) {
+  RunParams p = small_run();
+  p.particles = 200;
+  p.strain_equilibrate = 1.0;
+  p.strain_average = 2.0;
+  ShearRun run(p);
+  while (!run.done()) run.advance(10000);
+  const auto r = run.result();
+  // Sheared dense frictionless spheres at I = 0.1: dense, jammed-ish, a
+  // positive friction coefficient; loose bounds, not numbers from a run.
+  EXPECT_GT(r.get("phi").mean, 0.5);
+  EXPECT_LT(r.get("phi").mean, 0.7);
+  EXPECT_GT(r.get("mu").mean, 0.05);
+  EXPECT_LT(r.get("mu").mean, 0.6);
+  EXPECT_GT(r.get("z").mean, 2.0);
+  EXPECT_LT(r.get("z").mean, 7.0);
+  EXPECT_GE(r.get("z_nr").mean, r.get("z").mean);
+  // The controller holds sigma_yy near -p_y (a short run, barely
+  // equilibrated: 10 %; the slow group checks 1 % over a long run).
+  EXPECT_NEAR(-r.get("syy").mean, p.pressure, 0.1 * p.pressure);
+  // sigma is symmetric on average for spheres (no torques).
+  EXPECT_NEAR(r.get("sxy").mean, r.get("syx").mean, 1e-12);
+  // No shear banding: the velocity profile is linear within 10 % of the
+  // velocity difference across the box.
+  EXPECT_LT(r.profile_max_deviation, 0.1);
+  EXPECT_EQ(r.samples, run.series().columns[0].size());
+  EXPECT_GT(r.samples, 50u);
+}
+
+TEST(ShearRun, VolumeControlKeepsTheVolumeFraction) {
+  RunParams p = small_run();
+  p.volume_fraction = 0.6;
+  ShearRun run(p);
+  while (!run.done()) run.advance(10000);
+  const auto r = run.result();
+  EXPECT_NEAR(r.get("phi").mean, 0.6, 1e-12);
+  EXPECT_LT(r.get("phi").error, 1e-12);
+  EXPECT_GT(-r.get("syy").mean, 0.0);
+}
+
+TEST(ShearRun, RodsReportOrientation) {
+  RunParams p = small_run();
+  p.aspect_ratio = 2.0;
+  p.particles = 200;
+  ShearRun run(p);
+  while (!run.done()) run.advance(10000);
+  const auto r = run.result();
+  EXPECT_GE(r.get("s").mean, 0.0);
+  EXPECT_LE(r.get("s").mean, 1.0);
+  EXPECT_GT(r.get("theta_av").mean, -90.0);
+  EXPECT_LT(r.get("theta_av").mean, 90.0);
+  // The orientation pdf integrates to one over the 180 degrees.
+  double integral = 0.0;
+  const double width = 180.0 / static_cast<double>(r.theta_pdf.size());
+  for (double v : r.theta_pdf) integral += v * width;
+  EXPECT_NEAR(integral, 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace rodflow

@@ -1,0 +1,70 @@
+// Speed benchmark: particle-steps per second on one core for a dense
+// sheared system (Lees-Edwards, stress control on, I = 1e-2, e = 0.5),
+// for several aspect ratios and system sizes. Prints a table.
+//
+// The packing is prepared under volume control (quick), then stress control
+// is switched on and the system is sheared for a warm-up before timing.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "sim/shear_run.hpp"
+
+using namespace rodflow;
+
+int main(int argc, char** argv) {
+  std::vector<double> qs = {1.0, 1.05, 2.0, 3.0};
+  std::vector<std::size_t> ns = {1000, 8000};
+  double seconds = 3.0;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--quick") {
+      ns = {1000};
+      seconds = 1.0;
+    } else if (a.rfind("--q=", 0) == 0) {
+      qs = {std::atof(a.c_str() + 4)};
+    } else if (a.rfind("--n=", 0) == 0) {
+      ns = {static_cast<std::size_t>(std::atol(a.c_str() + 4))};
+    } else {
+      std::fprintf(stderr, "usage: rodflow_bench [--quick] [--q=Q] [--n=N]\n");
+      return 2;
+    }
+  }
+  std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",
+              "rebuilds", "particle-steps/s");
+  for (double q : qs) {
+    for (std::size_t n : ns) {
+      RunParams p;
+      p.aspect_ratio = q;
+      p.particles = n;
+      p.inertial_number = 1e-2;
+      p.volume_fraction = 0.58;
+      ShearRun prep(p);
+      while (prep.phase() == Phase::Prepare) prep.advance(10000);
+      Simulation sim = prep.simulation();
+      StepSettings& s = sim.settings_mutable();
+      s.control = ShearControl::Stress;
+      s.target_pressure = p.pressure;
+      // Warm up: reach the sheared state and let the controller act.
+      for (int k = 0; k < 5000; ++k) sim.step(false);
+      const auto builds0 = sim.neighbor_builds();
+      std::uint64_t steps = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      double elapsed = 0.0;
+      while (elapsed < seconds) {
+        for (int k = 0; k < 200; ++k) sim.step(k == 0);  // one sample step in 200
+        steps += 200;
+        elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+      std::printf("%-6g %-7zu %-10llu %-12.2f %-10llu %-14.3g\n", q, n,
+                  static_cast<unsigned long long>(steps),
+                  static_cast<double>(sim.neighbor_list().size()) / static_cast<double>(n),
+                  static_cast<unsigned long long>(sim.neighbor_builds() - builds0),
+                  static_cast<double>(steps) * static_cast<double>(n) / elapsed);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

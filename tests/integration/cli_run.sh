@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Integration test of `rodflow run`: drives the real executable.
+# Usage: cli_run.sh path/to/rodflow
+set -uo pipefail
+RODFLOW="$1"
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+fails=0
+pass=0
+check() {  # check NAME CONDITION...
+  local name="$1"; shift
+  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
+}
+
+# Version.
+"$RODFLOW" --version > "$TMP/version" 2>&1
+check "version prints rodflow" grep -q "^rodflow [0-9]" "$TMP/version"
+
+# A tiny run with --json: every documented key is present, numbers finite.
+SMALL=(--q 1 --inertial 0.1 --particles 120 --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02)
+"$RODFLOW" run "${SMALL[@]}" --json > "$TMP/a.json" 2> "$TMP/a.err"
+check "small run exits 0" test $? -eq 0
+for key in mu mu_err n1 n1_err n2 n2_err phi phi_err z z_err z_nr theta_av s steps \
+           wall_seconds particle_steps_per_second velocity_profile_vx; do
+  check "json has $key" grep -q "\"$key\":" "$TMP/a.json"
+done
+check "json has no NaN" bash -c "! grep -qiE 'nan|inf' '$TMP/a.json'"
+check "progress on stderr" grep -q "strain" "$TMP/a.err"
+
+# Identical inputs give bit-identical outputs (apart from the timings).
+"$RODFLOW" run "${SMALL[@]}" --json --quiet > "$TMP/b.json" 2>/dev/null
+strip() { grep -vE '"(wall_seconds|particle_steps_per_second)"' "$1"; }
+check "identical inputs, identical outputs" diff <(strip "$TMP/a.json") <(strip "$TMP/b.json")
+
+# The same run from a TOML file, and a command-line override after it.
+cat > "$TMP/run.toml" <<TOML
+q = 1
+inertial = 0.1
+particles = 120
+strain-equilibrate = 0.2
+strain-average = 0.3
+sample-strain = 0.02
+TOML
+"$RODFLOW" run --config "$TMP/run.toml" --json --quiet > "$TMP/c.json" 2>/dev/null
+check "config file equals options" diff <(strip "$TMP/a.json") <(strip "$TMP/c.json")
+
+# Bad values: exit 2, a message naming the value and the allowed range.
+bad() {  # bad NAME EXPECTED_TEXT ARGS...
+  local name="$1" text="$2"; shift 2
+  "$RODFLOW" run "$@" > "$TMP/out" 2> "$TMP/err"
+  local rc=$?
+  check "$name: exit code 2 (got $rc)" test $rc -eq 2
+  check "$name: message" grep -q -- "$text" "$TMP/err"
+}
+bad "Q < 1" "aspect ratio q = 0.5" --q 0.5
+bad "I = 0" "inertial number I = 0" --inertial 0
+bad "I < 0" "inertial number I = -0.1" --inertial=-0.1
+bad "e > 1" "restitution e = 1.5" --restitution 1.5
+bad "e = 0" "restitution e = 0" --restitution 0
+bad "too few particles" "too few particles for the box" --q 3 --particles 40
+printf 'q = 1\nbogus = 3\n' > "$TMP/bad.toml"
+bad "unknown config key" "unknown key 'bogus'" --config "$TMP/bad.toml"
+bad "missing config" "cannot read config file" --config "$TMP/none.toml"
+"$RODFLOW" run --no-such-option > /dev/null 2> "$TMP/err"
+check "unknown option rejected" test $? -ne 0
+
+# A run that blows up is reported as such (exit 3), with no result.
+"$RODFLOW" run --q 1 --inertial 0.1 --particles 120 --dt-fraction 0.5 --pressure 0.5 \
+  --strain-equilibrate 0.5 --strain-average 0.5 --json > "$TMP/blow.json" 2> "$TMP/blow.err"
+rc=$?
+check "blow-up exit code 3 (got $rc)" test $rc -eq 3
+check "blow-up message" grep -q "numerical blow-up at step" "$TMP/blow.err"
+check "blow-up writes no result" test ! -s "$TMP/blow.json"
+
+echo "$pass passed, $fails failed"
+test $fails -eq 0
