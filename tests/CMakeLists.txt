@@ -16,5 +16,10 @@ rodflow_unit_test(test_neighbor_list)
 rodflow_unit_test(test_block_average)
 rodflow_unit_test(test_shear_run)
 
+add_executable(test_slow_validation unit/test_slow_validation.cpp)
+target_link_libraries(test_slow_validation PRIVATE rodflow::engine GTest::gtest_main)
+gtest_discover_tests(test_slow_validation PROPERTIES LABELS slow TIMEOUT 1800 DISCOVERY_TIMEOUT 60)
+
 add_test(NAME cli_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_run.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(cli_run PROPERTIES LABELS integration TIMEOUT 300)
+rodflow_unit_test(test_checkpoint)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "geometry/sheared_box.hpp"
+#include "system/archive.hpp"
 #include "system/particles.hpp"
 
 namespace rodflow::neighbor {
@@ -30,6 +31,18 @@ class VerletList {
   // The cell ordering of the last build (particles sorted by cell), useful to
   // permute the particle store for locality.
   const std::vector<std::uint32_t>& cell_order() const noexcept { return cell_particles_; }
+
+  // The pair order fixes the order of the force sums, so it is part of the
+  // state for a bit-identical continuation.
+  template <class Archive>
+  void checkpoint(Archive& ar) {
+    io_version(ar, "neighbor/version", 1);
+    ar.io("neighbor/first", first_);
+    ar.io("neighbor/second", second_);
+    std::uint64_t b = builds_;
+    ar.io("neighbor/builds", b);
+    builds_ = b;
+  }
 
  private:
   void build_cells(const Particles& p, const geometry::ShearedBox& box, double skin, double rc);

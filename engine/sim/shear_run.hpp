@@ -118,6 +118,12 @@ class ShearRun {
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
 
+  // The whole state of the run (the simulation, the phase, the random
+  // generator, every accumulator and time series) for an exact
+  // continuation. To restore: construct from the same parameters, then load.
+  template <class Archive>
+  void checkpoint(Archive& ar);
+
   // Averages so far (also usable before Done for a preview). Requires at
   // least one sample.
   RunResult result() const;
@@ -144,5 +150,34 @@ class ShearRun {
   std::vector<double> theta_hist_;
   std::vector<double> profile_sum_, profile_count_;
 };
+
+template <class Archive>
+void ShearRun::checkpoint(Archive& ar) {
+  io_version(ar, "run/version", 1);
+  sim_->checkpoint(ar);
+  auto state = rng_.state();
+  std::vector<std::uint64_t> words(state.begin(), state.end());
+  for (int k = 0; k < 4; ++k) ar.io("run/rng_" + std::to_string(k), words[k]);
+  for (int k = 0; k < 4; ++k) state[k] = words[k];
+  rng_.set_state(state);
+  io_enum(ar, "run/phase", phase_);
+  ar.io("run/gamma_dot", gamma_dot_);
+  ar.io("run/dt", dt_);
+  ar.io("run/ly_target", ly_target_);
+  ar.io("run/l_max", l_max_);
+  ar.io("run/particle_volume", particle_volume_);
+  ar.io("run/sample_every", sample_every_);
+  ar.io("run/preparation_steps", prep_steps_);
+  ar.io("run/preparation_stage", prep_stage_);
+  ar.io("run/window_steps", window_steps_);
+  ar.io("run/window_count", window_count_);
+  ar.io("run/windows", windows_);
+  ar.io("run/window_pressure", window_pressure_);
+  ar.io("series/names", series_.names);
+  ar.io("series/columns", series_.columns);
+  ar.io("run/theta_histogram", theta_hist_);
+  ar.io("run/profile_sum", profile_sum_);
+  ar.io("run/profile_count", profile_count_);
+}
 
 }  // namespace rodflow

@@ -13,6 +13,7 @@
 #include "contact/normal_contact.hpp"
 #include "geometry/sheared_box.hpp"
 #include "neighbor/verlet_list.hpp"
+#include "system/archive.hpp"
 #include "system/particles.hpp"
 
 namespace rodflow {
@@ -114,6 +115,12 @@ class Simulation {
   void set_box_rate(double rate) { box_rate_ = rate; }
   void set_box(const geometry::ShearedBox& b) { box_ = b; rebuild_neighbors(); }
 
+  // Everything the future of the trajectory depends on, including the
+  // forces of the last step (the next half kick uses them), the neighbour
+  // list and its validity tracking.
+  template <class Archive>
+  void checkpoint(Archive& ar);
+
  private:
   template <bool Rod, bool Sample>
   void force_kernel();
@@ -153,5 +160,65 @@ class Simulation {
   bool bad_overlap_ = false, bad_speed_ = false;
   double r_min_ = 0.0;
 };
+
+template <class Archive>
+void Simulation::checkpoint(Archive& ar) {
+  io_version(ar, "simulation/version", 1);
+  ar.io("particles/x", p_.x);
+  ar.io("particles/v", p_.v);
+  ar.io("particles/q", p_.q);
+  ar.io("particles/u", p_.u);
+  ar.io("particles/angular_momentum", p_.ang_mom);
+  ar.io("particles/omega", p_.omega);
+  ar.io("particles/force", p_.f);
+  ar.io("particles/torque", p_.torque);
+  ar.io("particles/radius", p_.radius);
+  ar.io("particles/half_length", p_.half_length);
+  ar.io("particles/mass", p_.mass);
+  ar.io("particles/inv_mass", p_.inv_mass);
+  ar.io("particles/i_par", p_.i_par);
+  ar.io("particles/i_perp", p_.i_perp);
+  ar.io("box/lx", box_.lx);
+  ar.io("box/ly", box_.ly);
+  ar.io("box/lz", box_.lz);
+  ar.io("box/offset", box_.offset);
+  ar.io("contact/stiffness", c_.stiffness);
+  ar.io("contact/damping", c_.damping);
+  ar.io("contact/collision_time", c_.collision_time);
+  ar.io("settings/dt", s_.dt);
+  ar.io("settings/gamma_dot", s_.gamma_dot);
+  ar.io("settings/skin", s_.skin);
+  io_enum(ar, "settings/control", s_.control);
+  ar.io("settings/target_pressure", s_.target_pressure);
+  ar.io("settings/controller_time", s_.controller_time);
+  ar.io("settings/max_box_rate", s_.max_box_rate);
+  ar.io("settings/imposed_box_rate", s_.imposed_box_rate);
+  ar.io("settings/drag_rate", s_.drag_rate);
+  ar.io("settings/overlap_limit", s_.overlap_limit);
+  ar.io("settings/max_step_fraction", s_.max_step_fraction);
+  io_enum(ar, "simulation/path", path_);
+  ar.io("clock/time", time_);
+  ar.io("clock/strain", strain_);
+  ar.io("clock/steps", steps_);
+  ar.io("control/box_rate", box_rate_);
+  ar.io("control/virial_yy", virial_yy_);
+  ar.io("control/kinetic_yy", kinetic_yy_);
+  ar.io("control/pressure_yy", pressure_yy_);
+  list_.checkpoint(ar);
+  ar.io("neighbor/displacement", disp_);
+  ar.io("neighbor/axis_at_build", u_ref_);
+  ar.io("neighbor/offset_travel", offset_travel_);
+  ar.io("neighbor/ly_at_build", ly_at_build_);
+  ar.io("neighbor/max_move", max_move_);
+  ar.io("simulation/r_min", r_min_);
+  if (ar.loading()) {
+    contacts_.assign(p_.size(), 0);
+    const std::size_t n = p_.size();
+    if (p_.v.size() != n || p_.q.size() != n || p_.radius.size() != n || disp_.size() != n ||
+        u_ref_.size() != n) {
+      throw CheckpointError("checkpoint particle arrays have inconsistent lengths");
+    }
+  }
+}
 
 }  // namespace rodflow

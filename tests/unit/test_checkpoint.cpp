@@ -1,0 +1,148 @@
+// Exact continuation: a run of 2N steps equals N steps, checkpoint, restore
+// into a fresh object, N steps, bit for bit. Uses an in-memory archive with
+// the same contract as the HDF5 one (system/archive.hpp).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "sim/shear_run.hpp"
+
+namespace rodflow {
+namespace {
+
+class MemoryArchive {
+ public:
+  bool loading() const { return loading_; }
+  void start_loading() { loading_ = true; }
+
+  template <class T>
+  void io(const std::string& name, T& value) {
+    if (loading_) {
+      auto it = data_.find(name);
+      if (it == data_.end()) throw CheckpointError("missing " + name);
+      std::size_t pos = 0;
+      read(it->second, pos, value);
+    } else {
+      std::vector<unsigned char> bytes;
+      write(bytes, value);
+      data_[name] = std::move(bytes);
+    }
+  }
+  std::size_t entries() const { return data_.size(); }
+
+ private:
+  template <class T>
+  static constexpr bool raw = std::is_trivially_copyable_v<T> || std::is_same_v<T, Quat> ||
+                              std::is_same_v<T, Vec3> || std::is_same_v<T, Mat3>;
+  template <class T>
+  static void write(std::vector<unsigned char>& b, const T& v) {
+    if constexpr (raw<T>) {
+      const auto* p = reinterpret_cast<const unsigned char*>(&v);
+      b.insert(b.end(), p, p + sizeof(T));
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      write(b, v.size());
+      b.insert(b.end(), v.begin(), v.end());
+    } else {  // a vector
+      write(b, v.size());
+      for (const auto& x : v) write(b, x);
+    }
+  }
+  template <class T>
+  static void read(const std::vector<unsigned char>& b, std::size_t& pos, T& v) {
+    if constexpr (raw<T>) {
+      std::memcpy(&v, b.data() + pos, sizeof(T));
+      pos += sizeof(T);
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      std::size_t n = 0;
+      read(b, pos, n);
+      v.assign(b.begin() + static_cast<long>(pos), b.begin() + static_cast<long>(pos + n));
+      pos += n;
+    } else {
+      std::size_t n = 0;
+      read(b, pos, n);
+      v.resize(n);
+      for (auto& x : v) read(b, pos, x);
+    }
+  }
+  bool loading_ = false;
+  std::map<std::string, std::vector<unsigned char>> data_;
+};
+
+RunParams params(double q) {
+  RunParams p;
+  p.aspect_ratio = q;
+  p.inertial_number = 0.1;
+  p.particles = 150;
+  p.strain_equilibrate = 0.3;
+  p.strain_average = 0.4;
+  p.sample_strain = 0.02;
+  return p;
+}
+
+void expect_same(const ShearRun& a, const ShearRun& b) {
+  ASSERT_EQ(a.total_steps(), b.total_steps());
+  const auto& pa = a.simulation().particles();
+  const auto& pb = b.simulation().particles();
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.v[i], pb.v[i]) << i;
+    ASSERT_EQ(pa.ang_mom[i], pb.ang_mom[i]) << i;
+    ASSERT_EQ(pa.q[i].coeffs(), pb.q[i].coeffs()) << i;
+  }
+  EXPECT_EQ(a.simulation().box().ly, b.simulation().box().ly);
+  EXPECT_EQ(a.simulation().box().offset, b.simulation().box().offset);
+  ASSERT_EQ(a.series().columns, b.series().columns);
+}
+
+// Split the run at `split` steps (in some phase), restore, finish; compare
+// with the uninterrupted run.
+void check_split(double q, std::uint64_t split) {
+  const RunParams p = params(q);
+  ShearRun whole(p);
+  while (!whole.done()) whole.advance(100000);
+
+  ShearRun first(p);
+  first.advance(split);
+  MemoryArchive ar;
+  first.checkpoint(ar);
+  ShearRun resumed(p);  // fresh object from the same parameters
+  ar.start_loading();
+  resumed.checkpoint(ar);
+  while (!resumed.done()) resumed.advance(100000);
+  expect_same(whole, resumed);
+  const auto ra = whole.result(), rb = resumed.result();
+  for (std::size_t k = 0; k < ra.estimates.size(); ++k) {
+    EXPECT_EQ(ra.estimates[k].value.mean, rb.estimates[k].value.mean);
+    EXPECT_EQ(ra.estimates[k].value.error, rb.estimates[k].value.error);
+  }
+}
+
+TEST(Checkpoint, ResumeDuringPreparationIsBitIdentical) { check_split(1.0, 3001); }
+TEST(Checkpoint, ResumeDuringShearIsBitIdenticalSpheres) {
+  ShearRun probe(params(1.0));
+  while (probe.phase() == Phase::Prepare) probe.advance(1000);
+  check_split(1.0, probe.total_steps() + 4567);
+}
+TEST(Checkpoint, ResumeDuringAveragingIsBitIdenticalRods) {
+  ShearRun probe(params(2.0));
+  while (probe.phase() != Phase::Average) probe.advance(1000);
+  check_split(2.0, probe.total_steps() + 1234);
+}
+
+TEST(Checkpoint, VersionMismatchIsRejected) {
+  ShearRun run(params(1.0));
+  MemoryArchive ar;
+  run.checkpoint(ar);
+  int bad = 99;
+  ar.io("run/version", bad);
+  ar.start_loading();
+  ShearRun other(params(1.0));
+  EXPECT_THROW(other.checkpoint(ar), CheckpointError);
+}
+
+}  // namespace
+}  // namespace rodflow
