@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(rodflow VERSION 0.1.0 LANGUAGES CXX)
+project(rodflow VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -20,6 +20,8 @@ option(RODFLOW_BUILD_BENCHMARKS "Build the benchmarks" ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SQLite3 REQUIRED)
 
 execute_process(COMMAND git rev-parse --short HEAD
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE RODFLOW_GIT_HASH
@@ -29,6 +31,7 @@ if(NOT RODFLOW_GIT_HASH)
 endif()
 
 add_subdirectory(engine)
+add_subdirectory(db)
 add_subdirectory(jobrunner)
 
 if(RODFLOW_BUILD_TESTS)

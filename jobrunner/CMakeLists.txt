@@ -3,11 +3,17 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp 
 add_library(rodflow_jobrunner
   run_command.cpp
   json_writer.cpp
+  h5_archive.cpp
+  task_files.cpp
+  params_codec.cpp
+  worker.cpp
+  queue_commands.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(rodflow_jobrunner PUBLIC rodflow::engine CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(rodflow_jobrunner PUBLIC rodflow::engine rodflow::db CLI11::CLI11
+  spdlog::spdlog HDF5::HDF5)
 
 add_executable(rodflow main.cpp)
 target_link_libraries(rodflow PRIVATE rodflow::jobrunner)

@@ -1,12 +1,16 @@
-// rodflow: command-line entry point. Subcommands: run (one simulation in
-// the foreground).
+// rodflow: command-line entry point. Subcommands: run (one simulation in the
+// foreground), submit / worker / status / results / cancel / retry (the
+// SQLite job queue).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
 
+#include "queue_commands.hpp"
 #include "run_command.hpp"
+#include "store.hpp"
 #include "version.hpp"
+#include "worker.hpp"
 
 int main(int argc, char** argv) {
   using namespace rodflow;
@@ -21,12 +25,59 @@ int main(int argc, char** argv) {
   run->add_flag("--json", run_opts.json, "print the results as one JSON object");
   run->add_flag("--quiet", run_opts.quiet, "no progress on stderr");
 
-  // Expand --config FILE of the subcommand into options before parsing.
+  jobrunner::SubmitOptions submit_opts;
+  CLI::App* submit = app.add_subcommand("submit", "add (Q, I, seed) tasks or sweeps to the queue");
+  jobrunner::add_submit_options(*submit, submit_opts);
+
+  jobrunner::WorkerOptions worker_opts;
+  CLI::App* worker = app.add_subcommand("worker", "run queued tasks");
+  worker->add_option("--db", worker_opts.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  worker->add_option("--workdir", worker_opts.workdir, "checkpoints, task files and logs")
+      ->capture_default_str();
+  worker->add_flag("--until-empty", worker_opts.until_empty, "stop when the queue is empty");
+  worker->add_option("--max-tasks", worker_opts.max_tasks, "stop after N tasks (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  worker->add_option("--checkpoint-minutes", worker_opts.checkpoint_minutes,
+                     "wall time between checkpoints, minutes (fractions allowed)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  worker->add_option("--lease-seconds", worker_opts.lease_seconds, "lease duration")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  worker->add_option("--heartbeat-seconds", worker_opts.heartbeat_seconds, "heartbeat interval")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  worker->add_option("--max-attempts", worker_opts.max_attempts, "attempts before a task fails")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  worker->add_flag("--quiet", worker_opts.quiet, "log to the log file only");
+
+  jobrunner::QueryOptions status_opts, results_opts, cancel_opts, retry_opts;
+  CLI::App* status = app.add_subcommand("status", "task counts, running tasks, failures");
+  jobrunner::add_filter_options(*status, status_opts);
+  status->add_option("--watch", status_opts.watch, "refresh every SECONDS");
+  CLI::App* results = app.add_subcommand("results", "steady-state averages with errors");
+  jobrunner::add_filter_options(*results, results_opts);
+  results->add_option("--format", results_opts.format, "table, csv or json")
+      ->capture_default_str();
+  CLI::App* cancel = app.add_subcommand("cancel", "cancel queued or running tasks");
+  jobrunner::add_filter_options(*cancel, cancel_opts);
+  CLI::App* retry = app.add_subcommand("retry", "queue failed or cancelled tasks again");
+  jobrunner::add_filter_options(*retry, retry_opts);
+  for (auto [cmd, o] : {std::pair{cancel, &cancel_opts}, std::pair{retry, &retry_opts}}) {
+    cmd->add_option("ids", o->ids, "task ids");
+    cmd->add_option("--state", o->state, "only tasks in this state");
+    cmd->add_flag("--all", o->all, "every task");
+  }
+
+  // Expand --config FILE of run / submit into options before parsing.
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    if (!args.empty() && args[0] == "run") {
+    if (!args.empty() && (args[0] == "run" || args[0] == "submit")) {
       std::vector<std::string> rest(args.begin() + 1, args.end());
-      rest = jobrunner::expand_config(rest, *run);
+      rest = jobrunner::expand_config(rest, args[0] == "run" ? *run : *submit);
       args.resize(1);
       args.insert(args.end(), rest.begin(), rest.end());
     }
@@ -47,6 +98,12 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return jobrunner::run_simulation(run_opts);
+    if (*submit) return jobrunner::submit(submit_opts, *submit);
+    if (*worker) return jobrunner::run_worker(worker_opts);
+    if (*status) return jobrunner::status(status_opts);
+    if (*results) return jobrunner::results(results_opts);
+    if (*cancel) return jobrunner::cancel(cancel_opts);
+    if (*retry) return jobrunner::retry(retry_opts);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

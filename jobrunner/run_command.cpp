@@ -11,22 +11,24 @@
 
 namespace rodflow::jobrunner {
 
-void add_run_options(CLI::App& app, RunOptions& o) {
+void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   RunParams& p = o.params;
   // A repeated option takes the last value: command-line options given after
   // --config override the file's keys (see expand_config).
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--config", o.config_file,
                  "TOML file with the same keys as these options (unknown keys are rejected)");
-  app.add_option("--q", p.aspect_ratio, "aspect ratio Q = l / 2R (>= 1; 1 = spheres)")
-      ->capture_default_str();
-  auto* inertial = app.add_option("--inertial", p.inertial_number,
-                                  "inertial number I = gamma_dot d / sqrt(p_y / rho)")
-                       ->capture_default_str();
-  auto* log_inertial =
-      app.add_option("--log10-inertial", o.log10_inertial, "log10 of the inertial number");
-  inertial->excludes(log_inertial);
-  app.add_option("--seed", p.seed, "random seed")->capture_default_str();
+  if (task_keys) {
+    app.add_option("--q", p.aspect_ratio, "aspect ratio Q = l / 2R (>= 1; 1 = spheres)")
+        ->capture_default_str();
+    auto* inertial = app.add_option("--inertial", p.inertial_number,
+                                    "inertial number I = gamma_dot d / sqrt(p_y / rho)")
+                         ->capture_default_str();
+    auto* log_inertial =
+        app.add_option("--log10-inertial", o.log10_inertial, "log10 of the inertial number");
+    inertial->excludes(log_inertial);
+    app.add_option("--seed", p.seed, "random seed")->capture_default_str();
+  }
   app.add_option("--particles", p.particles, "number of particles")->capture_default_str();
   app.add_option("--restitution", p.restitution, "restitution coefficient e in (0, 1]")
       ->capture_default_str();

@@ -28,8 +28,9 @@ struct RunOptions {
 };
 
 // Adds every run option (and --config FILE for a TOML file with the same
-// keys; unknown keys are rejected) to the subcommand.
-void add_run_options(CLI::App& app, RunOptions& o);
+// keys; unknown keys are rejected) to the subcommand. task_keys = false
+// leaves out --q, --inertial, --log10-inertial, --seed (submit takes lists).
+void add_run_options(CLI::App& app, RunOptions& o, bool task_keys = true);
 
 // Replaces every `--config FILE` in args (the arguments after the
 // subcommand) by the file's keys as options, in place, so that options after

@@ -175,6 +175,24 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
       1, static_cast<std::uint64_t>(std::llround(params_.sample_strain / strain_per_step)));
 }
 
+void ShearRun::warm_start_from(const ShearRun& parent) {
+  const RunParams& q = parent.params_;
+  if (q.particles != params_.particles || q.aspect_ratio != params_.aspect_ratio ||
+      q.pressure != params_.pressure || q.volume_fraction != params_.volume_fraction ||
+      q.polydispersity != params_.polydispersity || q.restitution != params_.restitution) {
+    throw ParameterError("warm start needs a parent of the same Q, N, p_y, e, polydispersity "
+                         "and control: parent has Q = " + num(q.aspect_ratio) + ", N = " +
+                         std::to_string(q.particles) + ", this task Q = " +
+                         num(params_.aspect_ratio) + ", N = " + std::to_string(params_.particles));
+  }
+  if (parent.phase_ == Phase::Prepare) {
+    throw ParameterError("warm start from a run that is still in preparation");
+  }
+  sim_ = parent.sim_;
+  prep_steps_ = 0;
+  start_shear();
+}
+
 std::uint64_t ShearRun::remaining_shear_steps() const noexcept {
   const double left = std::max(0.0, total_strain() - strain());
   return static_cast<std::uint64_t>(left / (gamma_dot_ * dt_));

@@ -118,6 +118,13 @@ class ShearRun {
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
 
+  // Warm start (paper: steady state of another shear rate, then strain 10):
+  // takes over the configuration and box of `parent`, a run of the same Q,
+  // N and p_y, and starts this run's shear phase from it at this run's
+  // shear rate, with fresh strain, accumulators and time series. Throws
+  // ParameterError when the parent does not match.
+  void warm_start_from(const ShearRun& parent);
+
   // The whole state of the run (the simulation, the phase, the random
   // generator, every accumulator and time series) for an exact
   // continuation. To restore: construct from the same parameters, then load.

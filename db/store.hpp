@@ -1,0 +1,227 @@
+// The task store and queue: one SQLite file shared by every worker of a
+// campaign. Tasks are (Q, I, seed) runs identified by the hash of their
+// canonical parameters; a worker claims one under a lease, heartbeats it,
+// records checkpoints and finally completes, fails or releases it. Every
+// write of a worker is fenced by its lease token, so a worker that lost its
+// lease (expired and reclaimed, or cancelled) changes nothing.
+//
+// Concurrency: each process (or thread) opens its own Store; a Store is not
+// meant to be shared between threads, nor carried across fork(). The file is
+// in WAL mode; writes are BEGIN IMMEDIATE transactions retried on
+// SQLITE_BUSY for up to the busy timeout (10 s).
+//
+// Times: leases and heartbeats are unix seconds (REAL) from the clock given
+// to the constructor; submitted_at, started_at, ended_at and finished_at are
+// ISO-8601 UTC text ("2024-05-01T12:00:00.000Z") of the same clock.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+struct sqlite3;
+
+namespace rodflow::db {
+
+// Any failure of the store: a SQLite error (the message names what was
+// attempted, the SQL and SQLite's message and code), a schema newer than this
+// code, or a bad argument (the message names it and the allowed values).
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Stored as text: 'queued', 'running', 'done', 'failed', 'cancelled'.
+enum class TaskState { Queued, Running, Done, Failed, Cancelled };
+
+std::string_view state_name(TaskState s) noexcept;
+// The state of a name as stored; nullopt for any other text.
+std::optional<TaskState> parse_task_state(std::string_view name) noexcept;
+
+// What `submit` adds. params_json is opaque to the store; hash identifies the
+// task (the caller's hash of the canonical parameters, non-empty).
+struct TaskSpec {
+  double q = 1.0;         // aspect ratio (dimensionless)
+  double inertial = 0.0;  // inertial number I (dimensionless)
+  std::uint64_t seed = 0;
+  std::string params_json;
+  std::string hash;
+  std::optional<std::int64_t> parent_id;  // runnable only once this task is done
+};
+
+struct Task {
+  std::int64_t id = 0;
+  double q = 0.0, inertial = 0.0;
+  std::uint64_t seed = 0;  // stored as the bit pattern of a signed 64-bit integer
+  std::string params_json, hash;
+  TaskState state = TaskState::Queued;
+  int attempts = 0;  // attempts spent (released ones are given back)
+  std::string lease_owner, lease_token;  // "host:pid" and the fence; empty when not held
+  double lease_expiry = 0.0, heartbeat = 0.0;  // unix seconds; 0 when never set
+  double progress = 0.0;  // as given by the worker (the store does not interpret it)
+  std::string progress_text;
+  std::string checkpoint_path;
+  std::int64_t checkpoint_step = 0;  // 0: no checkpoint
+  std::string last_error;
+  std::optional<std::int64_t> parent_id;
+  std::string submitted_at;  // ISO-8601 UTC
+};
+
+// A claimed task: the task as it is after the claim, its lease token and the
+// id of the attempt row opened for it.
+struct Claim {
+  Task task;
+  std::string token;
+  std::int64_t attempt_id = 0;
+};
+
+// What `complete` stores. values: any of result_value_columns() by name;
+// text: any of result_text_columns(). Missing ones are stored as NULL; an
+// unknown or repeated name is a StoreError.
+struct ResultRow {
+  std::vector<std::pair<std::string, double>> values;
+  std::vector<std::pair<std::string, std::string>> text;
+};
+
+// The numeric result columns in their fixed order: mu, mu_err, n1, n1_err,
+// n2, n2_err, phi, phi_err, z, z_err, z_nr, z_nr_err, theta_av,
+// theta_av_err, s, s_err, p, p_err, inertial_measured,
+// inertial_measured_err, strain_averaged, steps, samples, wall_seconds,
+// particle_steps_per_second.
+std::span<const std::string_view> result_value_columns() noexcept;
+// The text result columns a caller may set, in order: version, git_hash,
+// build_type, compiler, host, extra_json. (finished_at is set by the store.)
+std::span<const std::string_view> result_text_columns() noexcept;
+
+// Selects tasks; every empty field matches all. q and inertial match with a
+// relative tolerance of 1e-9.
+struct Filter {
+  std::optional<double> q;
+  std::optional<double> inertial;
+  std::vector<std::int64_t> ids;
+  std::optional<TaskState> state;
+};
+
+// Unix seconds now (system clock).
+double unix_now();
+
+class Store {
+ public:
+  using Clock = std::function<double()>;  // unix seconds
+
+  // Opens or creates the database file and creates or migrates the schema
+  // (PRAGMA user_version). Throws StoreError if the file cannot be opened or
+  // its schema is newer than this code.
+  explicit Store(const std::string& path, Clock clock = unix_now);
+  ~Store();
+  Store(Store&&) noexcept;
+  Store& operator=(Store&&) noexcept;
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // Adds a task unless one with the same hash exists: {id, inserted}; the id
+  // is the existing task's when not inserted. A parent_id that names no task
+  // is a StoreError.
+  std::pair<std::int64_t, bool> submit(const TaskSpec& spec);
+
+  // Claims the runnable task of lowest id in one transaction. Runnable: a
+  // queued task; a running task whose lease has expired; a running task
+  // whose lease owner is `host:<pid>` with this host and a pid that no
+  // longer exists (kill(pid, 0) fails with ESRCH). A task with a parent is
+  // runnable only once the parent is done; queued tasks whose parent failed
+  // or was cancelled are failed first ("parent task N failed"). The claim
+  // sets the lease (owner "host:pid", a fresh random token, expiry now +
+  // lease_seconds), attempts += 1, closes any attempt still open on the
+  // task with outcome 'lost', and opens a new attempt (resumed_from_step =
+  // the task's checkpoint step). nullopt when nothing is runnable.
+  // Preconditions: host non-empty, lease_seconds > 0 (seconds).
+  std::optional<Claim> claim(const std::string& host, int pid, double lease_seconds);
+
+  // Fenced writes: each changes nothing and returns false unless task `id`
+  // is running with exactly this lease token.
+
+  // Records progress and extends the lease to now + lease_seconds.
+  bool heartbeat(std::int64_t id, const std::string& token, double progress,
+                 const std::string& progress_text, double lease_seconds);
+  // Records the newest checkpoint (file path, simulation step).
+  bool record_checkpoint(std::int64_t id, const std::string& token, const std::string& path,
+                         std::int64_t step);
+  // In one transaction: stores (replaces) the results row, task done, lease
+  // cleared, attempt outcome 'done' with its end time. A bad column name or
+  // an attempt_id that is not the open attempt of this task is a StoreError
+  // (nothing is changed).
+  bool complete(std::int64_t id, const std::string& token, std::int64_t attempt_id,
+                const ResultRow& r);
+  // Fails the attempt (outcome 'failed') and records the error. A
+  // deterministic failure fails the task at once; otherwise it is queued
+  // again while attempts < max_attempts, else failed. Queued descendants of
+  // a failed task are failed too. Precondition: max_attempts >= 1.
+  bool fail(std::int64_t id, const std::string& token, std::int64_t attempt_id,
+            const std::string& error, bool deterministic, int max_attempts);
+  // Hands the task back without spending an attempt (SIGINT/SIGTERM): state
+  // queued, attempts -= 1, lease cleared, attempt outcome 'released'.
+  bool release(std::int64_t id, const std::string& token, std::int64_t attempt_id);
+
+  // Queued or running matching tasks -> cancelled (lease cleared, the open
+  // attempt closed 'cancelled'; the holder's next fenced write fails).
+  // Queued descendants of cancelled tasks are failed. Returns the count.
+  int cancel(const Filter& f);
+  // Failed or cancelled matching tasks -> queued with attempts = 0;
+  // last_error and the checkpoint are kept. Returns the count.
+  int retry(const Filter& f);
+
+  std::vector<Task> tasks(const Filter& f) const;  // by id
+  std::optional<Task> task(std::int64_t id) const;
+  std::map<std::string, int> counts() const;  // every state name, 0 included
+
+  // A done task's results joined with the task. values: every
+  // result_value_columns() entry in order, NaN where NULL; text: every
+  // result_text_columns() entry in order then finished_at, "" where NULL.
+  struct ResultRecord {
+    std::int64_t task_id = 0;
+    double q = 0.0, inertial = 0.0;
+    std::uint64_t seed = 0;
+    std::vector<std::pair<std::string, double>> values;
+    std::vector<std::pair<std::string, std::string>> text;
+  };
+  std::vector<ResultRecord> results(const Filter& f) const;  // by task id
+
+  // outcome: 'running', 'done', 'failed', 'released', 'lost' (reclaimed
+  // after its lease expired or its process died) or 'cancelled'.
+  struct Attempt {
+    std::int64_t id = 0, task_id = 0;
+    std::string host;
+    int pid = 0;
+    std::string owner, started_at, ended_at;  // ended_at empty while running
+    std::int64_t resumed_from_step = 0;
+    std::string outcome;
+  };
+  std::vector<Attempt> attempts(std::int64_t task_id) const;  // by id
+
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  struct CloseConnection {
+    void operator()(sqlite3* db) const noexcept;
+  };
+
+  std::string what(std::string_view op) const;
+  void migrate();
+  void fail_orphans(double now);
+  void close_attempt(std::int64_t task_id, std::int64_t attempt_id, std::string_view outcome,
+                     double now, std::string_view op);
+
+  std::string path_;
+  Clock clock_;
+  std::unique_ptr<sqlite3, CloseConnection> db_;
+};
+
+}  // namespace rodflow::db

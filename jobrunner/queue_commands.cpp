@@ -1,0 +1,231 @@
+#include "queue_commands.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <thread>
+
+#include "json_writer.hpp"
+#include "params_codec.hpp"
+#include "store.hpp"
+
+namespace rodflow::jobrunner {
+
+void add_submit_options(CLI::App& app, SubmitOptions& o) {
+  add_run_options(app, o.run, false);
+  app.add_option("--db", o.db, "SQLite database file (created if missing)")->required();
+  app.add_option("--q", o.q, "aspect ratios, comma separated")->delimiter(',');
+  auto* in = app.add_option("--inertial", o.inertial, "inertial numbers, comma separated")
+                 ->delimiter(',');
+  auto* li = app.add_option("--log10-inertial", o.log10_inertial,
+                            "log10 of the inertial numbers, comma separated")
+                 ->delimiter(',');
+  in->excludes(li);
+  app.add_option("--seeds", o.seeds, "random seeds, comma separated")->delimiter(',');
+  app.add_flag("--warm-start", o.warm_start,
+               "chain each (Q, seed)'s rates from the highest I down: each task starts from the "
+               "final state of the previous one (strain-equilibrate 10 unless given)");
+}
+
+namespace {
+
+[[noreturn]] void usage(const std::string& msg) { throw ParameterError(msg); }
+
+std::string fmt(double v, const char* f = "%.6g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+db::Filter filter_of(const QueryOptions& o) {
+  db::Filter f;
+  f.q = o.q;
+  f.inertial = o.inertial;
+  for (auto id : o.ids) f.ids.push_back(id);
+  if (!o.state.empty()) {
+    auto s = db::parse_task_state(o.state);
+    if (!s) usage("--state " + o.state + ": allowed queued, running, done, failed, cancelled");
+    f.state = *s;
+  }
+  return f;
+}
+
+}  // namespace
+
+int submit(const SubmitOptions& o, const CLI::App& app) {
+  // Validate everything before writing anything.
+  std::vector<double> qs = o.q.empty() ? std::vector<double>{o.run.params.aspect_ratio} : o.q;
+  std::vector<double> is = o.inertial;
+  for (double l : o.log10_inertial) is.push_back(std::pow(10.0, l));
+  if (is.empty()) is.push_back(o.run.params.inertial_number);
+  std::vector<std::uint64_t> seeds = o.seeds.empty() ? std::vector<std::uint64_t>{o.run.params.seed}
+                                                     : o.seeds;
+  if (app.count("--q") && o.q.empty()) usage("--q: empty list, give at least one aspect ratio");
+  if ((app.count("--inertial") && o.inertial.empty()) ||
+      (app.count("--log10-inertial") && o.log10_inertial.empty()))
+    usage("--inertial: empty list, give at least one inertial number");
+  if (app.count("--seeds") && o.seeds.empty()) usage("--seeds: empty list, give at least one seed");
+  // Highest I first, so that warm-start chains run down in I.
+  std::sort(is.begin(), is.end(), std::greater<>());
+  RunParams base = finalize(o.run);
+  const bool explicit_equilibrate = app.count("--strain-equilibrate") > 0;
+  struct Planned {
+    RunParams p;
+    bool has_parent;
+  };
+  std::vector<Planned> plan;
+  for (double q : qs)
+    for (auto seed : seeds)
+      for (std::size_t k = 0; k < is.size(); ++k) {
+        RunParams p = base;
+        p.aspect_ratio = q;
+        p.inertial_number = is[k];
+        p.seed = seed;
+        const bool child = o.warm_start && k > 0;
+        if (child && !explicit_equilibrate) p.strain_equilibrate = 10.0;
+        validate(p);
+        plan.push_back({p, child});
+      }
+  db::Store store(o.db);
+  int added = 0, present = 0;
+  std::optional<std::int64_t> parent;
+  for (const auto& t : plan) {
+    db::TaskSpec spec;
+    spec.q = t.p.aspect_ratio;
+    spec.inertial = t.p.inertial_number;
+    spec.seed = t.p.seed;
+    spec.params_json = to_json(t.p);
+    spec.hash = params_hash(t.p);
+    if (t.has_parent) spec.parent_id = parent;
+    const auto [id, inserted] = store.submit(spec);
+    std::printf("%s task %lld: Q = %g, I = %g, seed %llu%s\n", inserted ? "added" : "exists",
+                static_cast<long long>(id), spec.q, spec.inertial,
+                static_cast<unsigned long long>(spec.seed),
+                spec.parent_id ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
+                               : "");
+    (inserted ? added : present)++;
+    parent = id;
+  }
+  std::printf("%d task(s) added, %d already present (same parameters)\n", added, present);
+  return 0;
+}
+
+void add_filter_options(CLI::App& app, QueryOptions& o) {
+  app.add_option("--db", o.db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  app.add_option("--q", o.q, "only this aspect ratio");
+  app.add_option("--inertial", o.inertial, "only this inertial number");
+}
+
+int status(const QueryOptions& o) {
+  db::Store store(o.db);
+  do {
+    if (o.watch > 0) std::printf("\033[H\033[2J");
+    const auto counts = store.counts();
+    std::printf("tasks:");
+    for (const char* s : {"queued", "running", "done", "failed", "cancelled"})
+      std::printf("  %s %d", s, counts.count(s) ? counts.at(s) : 0);
+    std::printf("\n");
+    db::Filter running = filter_of(o);
+    running.state = db::TaskState::Running;
+    const auto now = db::unix_now();
+    for (const auto& t : store.tasks(running)) {
+      std::printf("  running %lld (Q = %g, I = %g, seed %llu) on %s, heartbeat %.0f s ago: %s\n",
+                  static_cast<long long>(t.id), t.q, t.inertial,
+                  static_cast<unsigned long long>(t.seed), t.lease_owner.c_str(),
+                  now - t.heartbeat, t.progress_text.c_str());
+    }
+    db::Filter failed = filter_of(o);
+    failed.state = db::TaskState::Failed;
+    for (const auto& t : store.tasks(failed)) {
+      std::printf("  failed %lld (Q = %g, I = %g, seed %llu) after %d attempt(s): %s\n",
+                  static_cast<long long>(t.id), t.q, t.inertial,
+                  static_cast<unsigned long long>(t.seed), t.attempts, t.last_error.c_str());
+    }
+    std::fflush(stdout);
+    if (o.watch > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o.watch));
+  } while (o.watch > 0);
+  return 0;
+}
+
+int results(const QueryOptions& o) {
+  db::Store store(o.db);
+  const auto rows = store.results(filter_of(o));
+  static const char* cols[] = {"mu", "n1", "n2", "phi", "z", "z_nr", "theta_av", "s"};
+  auto value = [](const db::Store::ResultRecord& r, const std::string& name) {
+    for (const auto& [k, v] : r.values)
+      if (k == name) return v;
+    return static_cast<double>(NAN);
+  };
+  if (o.format == "csv") {
+    std::printf("task_id,q,inertial,seed");
+    for (const char* c : cols) std::printf(",%s,%s_err", c, c);
+    std::printf(",strain_averaged,steps,wall_seconds\n");
+    for (const auto& r : rows) {
+      std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id), fmt(r.q, "%.17g").c_str(),
+                  fmt(r.inertial, "%.17g").c_str(), static_cast<unsigned long long>(r.seed));
+      for (const char* c : cols)
+        std::printf(",%s,%s", fmt(value(r, c), "%.17g").c_str(),
+                    fmt(value(r, std::string(c) + "_err"), "%.17g").c_str());
+      std::printf(",%s,%s,%s\n", fmt(value(r, "strain_averaged"), "%.17g").c_str(),
+                  fmt(value(r, "steps"), "%.17g").c_str(),
+                  fmt(value(r, "wall_seconds"), "%.17g").c_str());
+    }
+  } else if (o.format == "json") {
+    std::printf("[");
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& r = rows[k];
+      JsonObject j;
+      j.integer("task_id", r.task_id).number("q", r.q).number("inertial", r.inertial);
+      j.integer("seed", static_cast<long long>(r.seed));
+      for (const auto& [name, v] : r.values) j.number(name, v);
+      for (const auto& [name, v] : r.text)
+        if (name != "extra_json") j.string(name, v);
+      std::printf("%s%s", k ? ",\n" : "\n", j.str().c_str());
+    }
+    std::printf("\n]\n");
+  } else if (o.format == "table") {
+    std::printf("%-5s %-6s %-9s %-5s", "task", "Q", "I", "seed");
+    for (const char* c : cols) std::printf(" %-21s", c);
+    std::printf("\n");
+    for (const auto& r : rows) {
+      std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
+                  static_cast<unsigned long long>(r.seed));
+      for (const char* c : cols) {
+        const std::string cell =
+            fmt(value(r, c), "%.4g") + " +- " + fmt(value(r, std::string(c) + "_err"), "%.2g");
+        std::printf(" %-21s", cell.c_str());
+      }
+      std::printf("\n");
+    }
+  } else {
+    usage("--format " + o.format + ": allowed table, csv, json");
+  }
+  return 0;
+}
+
+namespace {
+void require_selection(const QueryOptions& o) {
+  if (!o.all && o.ids.empty() && !o.q && !o.inertial && o.state.empty())
+    usage("select tasks: give task ids, --q, --inertial, --state, or --all");
+}
+}  // namespace
+
+int cancel(const QueryOptions& o) {
+  require_selection(o);
+  db::Store store(o.db);
+  std::printf("%d task(s) cancelled\n", store.cancel(filter_of(o)));
+  return 0;
+}
+
+int retry(const QueryOptions& o) {
+  require_selection(o);
+  db::Store store(o.db);
+  std::printf("%d task(s) queued again\n", store.retry(filter_of(o)));
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner

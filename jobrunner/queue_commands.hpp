@@ -1,0 +1,38 @@
+// The queue subcommands: submit, status, results, cancel, retry.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "run_command.hpp"
+
+namespace rodflow::jobrunner {
+
+struct SubmitOptions {
+  RunOptions run;  // every run option; q / inertial / seed come from the lists
+  std::string db;
+  std::vector<double> q, inertial, log10_inertial;
+  std::vector<std::uint64_t> seeds;
+  bool warm_start = false;
+};
+void add_submit_options(CLI::App& app, SubmitOptions& o);
+int submit(const SubmitOptions& o, const CLI::App& app);
+
+struct QueryOptions {
+  std::string db;
+  std::optional<double> q, inertial;
+  std::vector<long long> ids;
+  std::string state;
+  std::string format = "table";
+  bool all = false;
+  double watch = 0.0;  // status --watch SECONDS
+};
+void add_filter_options(CLI::App& app, QueryOptions& o);
+int status(const QueryOptions& o);
+int results(const QueryOptions& o);
+int cancel(const QueryOptions& o);
+int retry(const QueryOptions& o);
+
+}  // namespace rodflow::jobrunner

@@ -1,0 +1,711 @@
+// The SQLite task store and queue: real database files in a fresh temporary
+// directory per test. Expectations follow from the queue semantics (db/store.hpp).
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "store.hpp"
+
+namespace rodflow::db {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kLease = 60.0;  // s
+constexpr double kT0 = 1.7e9;    // s, an arbitrary unix time for the injected clock
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "rodflow_store_XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+    path_ = (dir_ / "queue.db").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A store whose clock reads now_ (seconds), settable by the test.
+  Store open() {
+    return Store(path_, [this] { return now_; });
+  }
+
+  static TaskSpec spec(double q, double inertial, std::uint64_t seed,
+                       std::optional<std::int64_t> parent = std::nullopt) {
+    TaskSpec s;
+    s.q = q;
+    s.inertial = inertial;
+    s.seed = seed;
+    s.params_json = "{\"q\":" + std::to_string(q) + "}";
+    s.hash = "h-" + std::to_string(q) + "-" + std::to_string(inertial) + "-" + std::to_string(seed);
+    s.parent_id = parent;
+    return s;
+  }
+
+  static Filter by_id(std::int64_t id) {
+    Filter f;
+    f.ids = {id};
+    return f;
+  }
+
+  fs::path dir_;
+  std::string path_;
+  double now_ = kT0;
+};
+
+// The pid of this test process: a lease owner on the same host that is alive
+// (a made-up pid would be taken for a dead worker and reclaimed).
+int self() { return static_cast<int>(::getpid()); }
+
+// A pid that certainly belonged to a process of this host and is gone now:
+// a child that exited and was reaped.
+int dead_pid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return static_cast<int>(child);
+}
+
+double value_of(const Store::ResultRecord& r, std::string_view name) {
+  for (const auto& [n, v] : r.values) {
+    if (n == name) return v;
+  }
+  ADD_FAILURE() << "no result column " << name;
+  return std::nan("");
+}
+
+TEST(TaskStateNames, RoundTrip) {
+  for (auto s : {TaskState::Queued, TaskState::Running, TaskState::Done, TaskState::Failed,
+                 TaskState::Cancelled}) {
+    EXPECT_EQ(parse_task_state(state_name(s)), s);
+  }
+  EXPECT_EQ(state_name(TaskState::Cancelled), "cancelled");
+  EXPECT_FALSE(parse_task_state("paused").has_value());
+}
+
+TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
+  { Store s = open(); }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+  auto scalar = [&](const char* sql) {
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(raw, sql, -1, &st, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_step(st), SQLITE_ROW);
+    std::string v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+    return v;
+  };
+  EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
+  EXPECT_EQ(scalar("PRAGMA user_version"), "1");
+  // A schema newer than the code is refused rather than misread.
+  ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  EXPECT_THROW(open(), StoreError);
+}
+
+TEST_F(StoreTest, ReopeningKeepsTheTasks) {
+  std::int64_t id = 0;
+  {
+    Store s = open();
+    id = s.submit(spec(2.0, 1e-2, 7)).first;
+  }
+  Store s = open();
+  const auto t = s.task(id);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_EQ(t->q, 2.0);
+  EXPECT_EQ(t->inertial, 1e-2);
+  EXPECT_EQ(t->seed, 7u);
+  EXPECT_EQ(t->state, TaskState::Queued);
+}
+
+TEST_F(StoreTest, SubmitTwiceWithTheSameHashAddsOneTask) {
+  Store s = open();
+  const auto [id1, inserted1] = s.submit(spec(1.5, 1e-3, 1));
+  const auto [id2, inserted2] = s.submit(spec(1.5, 1e-3, 1));
+  EXPECT_TRUE(inserted1);
+  EXPECT_FALSE(inserted2);
+  EXPECT_EQ(id1, id2);
+  EXPECT_EQ(s.tasks({}).size(), 1u);
+  EXPECT_EQ(s.counts().at("queued"), 1);
+}
+
+TEST_F(StoreTest, SubmitStoresTheSpecExactly) {
+  Store s = open();
+  TaskSpec sp = spec(1.05, 3.16e-3, 0xfedcba9876543210ULL);  // seed above 2^63
+  sp.params_json = R"({"a": [1, 2], "b": "x'y"})";
+  const auto id = s.submit(sp).first;
+  const Task t = *s.task(id);
+  EXPECT_EQ(t.q, 1.05);
+  EXPECT_EQ(t.inertial, 3.16e-3);
+  EXPECT_EQ(t.seed, 0xfedcba9876543210ULL);
+  EXPECT_EQ(t.params_json, sp.params_json);
+  EXPECT_EQ(t.hash, sp.hash);
+  EXPECT_EQ(t.attempts, 0);
+  EXPECT_FALSE(t.parent_id.has_value());
+  EXPECT_EQ(t.submitted_at.size(), std::string("2023-11-14T22:13:20.000Z").size());
+  EXPECT_EQ(t.submitted_at, "2023-11-14T22:13:20.000Z");  // 1.7e9 s after the epoch
+}
+
+TEST_F(StoreTest, BadSubmissionsAreRejected) {
+  Store s = open();
+  TaskSpec no_hash = spec(1.0, 1e-2, 1);
+  no_hash.hash.clear();
+  EXPECT_THROW(s.submit(no_hash), StoreError);
+  EXPECT_THROW(s.submit(spec(1.0, 1e-2, 2, 12345)), StoreError);  // no such parent
+  EXPECT_TRUE(s.tasks({}).empty());
+}
+
+TEST_F(StoreTest, ClaimTakesTheLowestIdAndSetsTheLease) {
+  Store s = open();
+  const auto a = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto b = s.submit(spec(1.0, 1e-2, 2)).first;
+  ASSERT_LT(a, b);
+
+  const auto c = s.claim("hostA", self(), kLease);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->task.id, a);
+  EXPECT_EQ(c->task.state, TaskState::Running);
+  EXPECT_EQ(c->task.attempts, 1);
+  EXPECT_EQ(c->task.lease_owner, "hostA:" + std::to_string(self()));
+  EXPECT_EQ(c->task.lease_token, c->token);
+  EXPECT_EQ(c->token.size(), 32u);  // 16 bytes as hex
+  EXPECT_EQ(c->token.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_DOUBLE_EQ(c->task.lease_expiry, kT0 + kLease);
+  EXPECT_DOUBLE_EQ(c->task.heartbeat, kT0);
+
+  const auto att = s.attempts(a);
+  ASSERT_EQ(att.size(), 1u);
+  EXPECT_EQ(att[0].id, c->attempt_id);
+  EXPECT_EQ(att[0].host, "hostA");
+  EXPECT_EQ(att[0].pid, self());
+  EXPECT_EQ(att[0].owner, "hostA:" + std::to_string(self()));
+  EXPECT_EQ(att[0].outcome, "running");
+  EXPECT_EQ(att[0].resumed_from_step, 0);
+  EXPECT_TRUE(att[0].ended_at.empty());
+
+  const auto d = s.claim("hostA", self(), kLease);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->task.id, b);
+  EXPECT_NE(d->token, c->token);
+  EXPECT_FALSE(s.claim("hostA", self(), kLease).has_value());  // both leased, none expired
+
+  EXPECT_EQ(s.counts().at("running"), 2);
+  EXPECT_EQ(s.counts().at("queued"), 0);
+}
+
+TEST_F(StoreTest, HeartbeatAndCheckpointUpdateTheTask) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  now_ = kT0 + 30.0;
+  EXPECT_TRUE(s.heartbeat(id, c.token, 0.25, "strain 2.5 of 10", 100.0));
+  EXPECT_TRUE(s.record_checkpoint(id, c.token, "/work/task1/ck.h5", 5000));
+  const Task t = *s.task(id);
+  EXPECT_DOUBLE_EQ(t.progress, 0.25);
+  EXPECT_EQ(t.progress_text, "strain 2.5 of 10");
+  EXPECT_DOUBLE_EQ(t.heartbeat, kT0 + 30.0);
+  EXPECT_DOUBLE_EQ(t.lease_expiry, kT0 + 30.0 + 100.0);
+  EXPECT_EQ(t.checkpoint_path, "/work/task1/ck.h5");
+  EXPECT_EQ(t.checkpoint_step, 5000);
+}
+
+TEST_F(StoreTest, FencedWritesWithAWrongTokenChangeNothing) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  const Task before = *s.task(id);
+  const std::string wrong = "00000000000000000000000000000000";
+  ResultRow r;
+  r.values = {{"mu", 0.4}};
+
+  EXPECT_FALSE(s.heartbeat(id, wrong, 0.9, "x", kLease));
+  EXPECT_FALSE(s.record_checkpoint(id, wrong, "/bad", 99));
+  EXPECT_FALSE(s.complete(id, wrong, c.attempt_id, r));
+  EXPECT_FALSE(s.fail(id, wrong, c.attempt_id, "boom", true, 3));
+  EXPECT_FALSE(s.release(id, wrong, c.attempt_id));
+  // The right token on another task is no fence either.
+  const auto other = s.submit(spec(1.0, 1e-2, 2)).first;
+  EXPECT_FALSE(s.heartbeat(other, c.token, 0.9, "x", kLease));
+
+  const Task after = *s.task(id);
+  EXPECT_EQ(after.state, TaskState::Running);
+  EXPECT_EQ(after.lease_token, before.lease_token);
+  EXPECT_EQ(after.progress, before.progress);
+  EXPECT_EQ(after.checkpoint_step, before.checkpoint_step);
+  EXPECT_EQ(after.attempts, 1);
+  EXPECT_TRUE(after.last_error.empty());
+  EXPECT_TRUE(s.results({}).empty());
+  EXPECT_EQ(s.attempts(id).at(0).outcome, "running");
+  EXPECT_EQ(s.task(other)->state, TaskState::Queued);
+}
+
+TEST_F(StoreTest, ExpiredLeaseIsReclaimedAndTheOldHolderIsFencedOut) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto old = *s.claim("hostA", 10, kLease);
+
+  now_ = kT0 + kLease - 1.0;  // still leased
+  EXPECT_FALSE(s.claim("hostB", 20, kLease).has_value());
+
+  now_ = kT0 + kLease + 1.0;  // expired
+  const auto fresh = s.claim("hostB", 20, kLease);
+  ASSERT_TRUE(fresh.has_value());
+  EXPECT_EQ(fresh->task.id, id);
+  EXPECT_NE(fresh->token, old.token);
+  EXPECT_EQ(fresh->task.attempts, 2);
+  EXPECT_EQ(fresh->task.lease_owner, "hostB:20");
+  EXPECT_DOUBLE_EQ(fresh->task.lease_expiry, now_ + kLease);
+
+  EXPECT_FALSE(s.heartbeat(id, old.token, 0.5, "late", kLease));
+  EXPECT_FALSE(s.complete(id, old.token, old.attempt_id, {}));
+  EXPECT_TRUE(s.heartbeat(id, fresh->token, 0.5, "ok", kLease));
+
+  const auto att = s.attempts(id);
+  ASSERT_EQ(att.size(), 2u);
+  EXPECT_EQ(att[0].outcome, "lost");
+  EXPECT_FALSE(att[0].ended_at.empty());
+  EXPECT_EQ(att[1].outcome, "running");
+  EXPECT_EQ(att[1].id, fresh->attempt_id);
+}
+
+TEST_F(StoreTest, HeartbeatKeepsTheLeaseAlive) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("hostA", 10, kLease);
+  now_ = kT0 + 0.9 * kLease;
+  ASSERT_TRUE(s.heartbeat(id, c.token, 0.1, "", kLease));
+  now_ = kT0 + 1.5 * kLease;  // past the first expiry, within the extended one
+  EXPECT_FALSE(s.claim("hostB", 20, kLease).has_value());
+}
+
+TEST_F(StoreTest, DeadPidOnTheSameHostIsReclaimedAtOnce) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const int gone = dead_pid();
+  const auto old = *s.claim("node1", gone, kLease);
+
+  // Another host cannot judge node1's pids: it waits for the lease.
+  EXPECT_FALSE(s.claim("node2", self(), kLease).has_value());
+
+  const auto fresh = s.claim("node1", self(), kLease);
+  ASSERT_TRUE(fresh.has_value());  // long before the lease expiry
+  EXPECT_EQ(fresh->task.id, id);
+  EXPECT_EQ(fresh->task.attempts, 2);
+  EXPECT_FALSE(s.heartbeat(id, old.token, 0.5, "", kLease));
+  EXPECT_EQ(s.attempts(id).at(0).outcome, "lost");
+}
+
+TEST_F(StoreTest, LivePidOnTheSameHostIsNotReclaimed) {
+  Store s = open();
+  s.submit(spec(1.0, 1e-2, 1));
+  s.claim("node1", self(), kLease);  // this test process: alive
+  EXPECT_FALSE(s.claim("node1", self(), kLease).has_value());
+  EXPECT_FALSE(s.claim("node1", 1, kLease).has_value());
+}
+
+TEST_F(StoreTest, DeterministicFailureFailsAtOnce) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  EXPECT_TRUE(s.fail(id, c.token, c.attempt_id, "numerical blow-up at step 12", true, 5));
+  const Task t = *s.task(id);
+  EXPECT_EQ(t.state, TaskState::Failed);
+  EXPECT_EQ(t.attempts, 1);
+  EXPECT_EQ(t.last_error, "numerical blow-up at step 12");
+  EXPECT_TRUE(t.lease_token.empty());
+  EXPECT_EQ(s.attempts(id).at(0).outcome, "failed");
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+}
+
+TEST_F(StoreTest, RetryableFailureRequeuesUntilMaxAttempts) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  constexpr int kMax = 3;
+  for (int k = 1; k <= kMax; ++k) {
+    const auto c = s.claim("h", self(), kLease);
+    ASSERT_TRUE(c.has_value()) << "attempt " << k;
+    EXPECT_EQ(c->task.attempts, k);
+    ASSERT_TRUE(s.fail(id, c->token, c->attempt_id, "io error " + std::to_string(k), false, kMax));
+    const Task t = *s.task(id);
+    EXPECT_EQ(t.state, k < kMax ? TaskState::Queued : TaskState::Failed) << "attempt " << k;
+    EXPECT_EQ(t.last_error, "io error " + std::to_string(k));
+  }
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+  const auto att = s.attempts(id);
+  ASSERT_EQ(att.size(), static_cast<std::size_t>(kMax));
+  for (const auto& a : att) EXPECT_EQ(a.outcome, "failed");
+}
+
+TEST_F(StoreTest, ReleaseDoesNotSpendAnAttemptAndResumesFromTheCheckpoint) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  ASSERT_TRUE(s.record_checkpoint(id, c.token, "/w/ck.h5", 4200));
+  ASSERT_TRUE(s.release(id, c.token, c.attempt_id));
+  const Task t = *s.task(id);
+  EXPECT_EQ(t.state, TaskState::Queued);
+  EXPECT_EQ(t.attempts, 0);
+  EXPECT_TRUE(t.lease_token.empty());
+  EXPECT_FALSE(s.heartbeat(id, c.token, 0.5, "", kLease));  // the lease is gone
+
+  const auto again = *s.claim("h", self(), kLease);
+  EXPECT_EQ(again.task.attempts, 1);
+  const auto att = s.attempts(id);
+  ASSERT_EQ(att.size(), 2u);
+  EXPECT_EQ(att[0].outcome, "released");
+  EXPECT_EQ(att[1].resumed_from_step, 4200);
+}
+
+TEST_F(StoreTest, WrongAttemptIdIsAnErrorAndChangesNothing) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  EXPECT_THROW(s.release(id, c.token, c.attempt_id + 1000), StoreError);
+  EXPECT_EQ(s.task(id)->state, TaskState::Running);
+  EXPECT_TRUE(s.release(id, c.token, c.attempt_id));
+}
+
+TEST_F(StoreTest, ChildWaitsForItsParent) {
+  Store s = open();
+  const auto parent = s.submit(spec(2.0, 1e-2, 1)).first;
+  const auto child = s.submit(spec(2.0, 3e-3, 1, parent)).first;
+  const auto other = s.submit(spec(3.0, 1e-2, 1)).first;
+  EXPECT_EQ(s.task(child)->parent_id, parent);
+
+  const auto p = *s.claim("h", self(), kLease);
+  EXPECT_EQ(p.task.id, parent);
+  const auto o = *s.claim("h", self(), kLease);
+  EXPECT_EQ(o.task.id, other);  // the child, though of lower id, is not runnable
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+
+  ASSERT_TRUE(s.complete(parent, p.token, p.attempt_id, {}));
+  const auto c = s.claim("h", self(), kLease);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->task.id, child);
+}
+
+TEST_F(StoreTest, FailedParentFailsItsDescendants) {
+  Store s = open();
+  const auto parent = s.submit(spec(2.0, 1e-2, 1)).first;
+  const auto child = s.submit(spec(2.0, 3e-3, 1, parent)).first;
+  const auto grandchild = s.submit(spec(2.0, 1e-3, 1, child)).first;
+  const auto p = *s.claim("h", self(), kLease);
+  ASSERT_TRUE(s.fail(parent, p.token, p.attempt_id, "bad parameters", true, 3));
+
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+  EXPECT_EQ(s.task(child)->state, TaskState::Failed);
+  EXPECT_EQ(s.task(child)->last_error, "parent task " + std::to_string(parent) + " failed");
+  EXPECT_EQ(s.task(grandchild)->state, TaskState::Failed);
+  EXPECT_EQ(s.task(grandchild)->last_error, "parent task " + std::to_string(child) + " failed");
+  EXPECT_EQ(s.task(child)->attempts, 0);  // never ran
+}
+
+TEST_F(StoreTest, CancelledParentFailsItsChild) {
+  Store s = open();
+  const auto parent = s.submit(spec(2.0, 1e-2, 1)).first;
+  const auto child = s.submit(spec(2.0, 3e-3, 1, parent)).first;
+  EXPECT_EQ(s.cancel(by_id(parent)), 1);
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+  EXPECT_EQ(s.task(child)->state, TaskState::Failed);
+  EXPECT_EQ(s.task(child)->last_error, "parent task " + std::to_string(parent) + " failed");
+}
+
+TEST_F(StoreTest, CancelFencesOutTheRunningWorker) {
+  Store s = open();
+  const auto running = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto queued = s.submit(spec(1.0, 1e-2, 2)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  ASSERT_EQ(c.task.id, running);
+
+  Filter all;
+  EXPECT_EQ(s.cancel(all), 2);
+  EXPECT_EQ(s.task(running)->state, TaskState::Cancelled);
+  EXPECT_EQ(s.task(queued)->state, TaskState::Cancelled);
+  EXPECT_FALSE(s.heartbeat(running, c.token, 0.5, "", kLease));
+  EXPECT_FALSE(s.complete(running, c.token, c.attempt_id, {}));
+  EXPECT_EQ(s.task(running)->state, TaskState::Cancelled);
+  EXPECT_EQ(s.attempts(running).at(0).outcome, "cancelled");
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+  EXPECT_EQ(s.cancel(all), 0);  // nothing left to cancel
+}
+
+TEST_F(StoreTest, CancelLeavesFinishedTasksAlone) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  ASSERT_TRUE(s.complete(id, c.token, c.attempt_id, {}));
+  EXPECT_EQ(s.cancel({}), 0);
+  EXPECT_EQ(s.task(id)->state, TaskState::Done);
+}
+
+TEST_F(StoreTest, RetryRequeuesFailedAndCancelledOnly) {
+  Store s = open();
+  const auto failed = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto cancelled = s.submit(spec(1.0, 1e-2, 2)).first;
+  const auto done = s.submit(spec(1.0, 1e-2, 3)).first;
+  const auto queued = s.submit(spec(1.0, 1e-2, 4)).first;
+  {
+    const auto c = *s.claim("h", self(), kLease);
+    ASSERT_EQ(c.task.id, failed);
+    ASSERT_TRUE(s.fail(failed, c.token, c.attempt_id, "diverged", true, 3));
+  }
+  ASSERT_EQ(s.cancel(by_id(cancelled)), 1);
+  {
+    const auto c = *s.claim("h", self(), kLease);
+    ASSERT_EQ(c.task.id, done);
+    ASSERT_TRUE(s.complete(done, c.token, c.attempt_id, {}));
+  }
+
+  EXPECT_EQ(s.retry({}), 2);
+  const Task f = *s.task(failed);
+  EXPECT_EQ(f.state, TaskState::Queued);
+  EXPECT_EQ(f.attempts, 0);
+  EXPECT_EQ(f.last_error, "diverged");  // kept for the record
+  EXPECT_EQ(s.task(cancelled)->state, TaskState::Queued);
+  EXPECT_EQ(s.task(done)->state, TaskState::Done);
+  EXPECT_EQ(s.task(queued)->state, TaskState::Queued);
+  EXPECT_EQ(s.retry({}), 0);
+}
+
+TEST_F(StoreTest, FiltersSelectByQInertialIdsAndState) {
+  Store s = open();
+  const auto a = s.submit(spec(1.05, 1e-2, 1)).first;
+  const auto b = s.submit(spec(1.05, 1e-3, 1)).first;
+  const auto c = s.submit(spec(2.0, 1e-2, 1)).first;
+  auto ids = [&](const Filter& f) {
+    std::vector<std::int64_t> out;
+    for (const auto& t : s.tasks(f)) out.push_back(t.id);
+    return out;
+  };
+  Filter fq;
+  fq.q = 1.05 * (1.0 + 1e-12);  // within the relative tolerance 1e-9
+  EXPECT_EQ(ids(fq), (std::vector<std::int64_t>{a, b}));
+  fq.q = 1.05 * (1.0 + 1e-7);  // outside
+  EXPECT_TRUE(ids(fq).empty());
+
+  Filter fi;
+  fi.inertial = 1e-2;
+  EXPECT_EQ(ids(fi), (std::vector<std::int64_t>{a, c}));
+  fi.q = 2.0;
+  EXPECT_EQ(ids(fi), (std::vector<std::int64_t>{c}));
+
+  Filter fid;
+  fid.ids = {c, a};
+  EXPECT_EQ(ids(fid), (std::vector<std::int64_t>{a, c}));
+
+  s.claim("h", self(), kLease);  // a
+  Filter fs;
+  fs.state = TaskState::Running;
+  EXPECT_EQ(ids(fs), (std::vector<std::int64_t>{a}));
+  fs.state = TaskState::Queued;
+  EXPECT_EQ(ids(fs), (std::vector<std::int64_t>{b, c}));
+
+  // Cancel by filter: only q = 1.05 tasks still queued or running.
+  Filter fc;
+  fc.q = 1.05;
+  EXPECT_EQ(s.cancel(fc), 2);
+  EXPECT_EQ(s.task(c)->state, TaskState::Queued);
+
+  const auto n = s.counts();
+  EXPECT_EQ(n.at("cancelled"), 2);
+  EXPECT_EQ(n.at("queued"), 1);
+  EXPECT_EQ(n.at("running"), 0);
+  EXPECT_EQ(n.at("done"), 0);
+  EXPECT_EQ(n.at("failed"), 0);
+}
+
+TEST_F(StoreTest, ResultsRoundTripEveryColumn) {
+  Store s = open();
+  const auto id = s.submit(spec(2.5, 1e-3, 42)).first;
+  const auto c = *s.claim("h", self(), kLease);
+
+  ResultRow r;
+  const auto names = result_value_columns();
+  ASSERT_EQ(names.size(), 25u);
+  // Given in reverse order: the store returns them in its fixed order.
+  for (std::size_t i = names.size(); i-- > 0;) {
+    r.values.emplace_back(std::string(names[i]), 0.125 * static_cast<double>(i) - 1.0);
+  }
+  for (const auto name : result_text_columns()) r.text.emplace_back(std::string(name), "v-" + std::string(name));
+  now_ = kT0 + 3600.0;
+  ASSERT_TRUE(s.complete(id, c.token, c.attempt_id, r));
+
+  const Task t = *s.task(id);
+  EXPECT_EQ(t.state, TaskState::Done);
+  EXPECT_TRUE(t.lease_token.empty());
+  EXPECT_TRUE(t.lease_owner.empty());
+  const auto att = s.attempts(id);
+  ASSERT_EQ(att.size(), 1u);
+  EXPECT_EQ(att[0].outcome, "done");
+  EXPECT_EQ(att[0].ended_at, "2023-11-14T23:13:20.000Z");  // kT0 + 1 h
+
+  const auto res = s.results({});
+  ASSERT_EQ(res.size(), 1u);
+  const auto& rec = res[0];
+  EXPECT_EQ(rec.task_id, id);
+  EXPECT_EQ(rec.q, 2.5);
+  EXPECT_EQ(rec.inertial, 1e-3);
+  EXPECT_EQ(rec.seed, 42u);
+  ASSERT_EQ(rec.values.size(), names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(rec.values[i].first, names[i]);
+    EXPECT_EQ(rec.values[i].second, 0.125 * static_cast<double>(i) - 1.0) << names[i];
+  }
+  const auto text_names = result_text_columns();
+  ASSERT_EQ(rec.text.size(), text_names.size() + 1);
+  for (std::size_t i = 0; i < text_names.size(); ++i) {
+    EXPECT_EQ(rec.text[i].first, text_names[i]);
+    EXPECT_EQ(rec.text[i].second, "v-" + std::string(text_names[i]));
+  }
+  EXPECT_EQ(rec.text.back().first, "finished_at");
+  EXPECT_EQ(rec.text.back().second, "2023-11-14T23:13:20.000Z");
+
+  Filter other_q;
+  other_q.q = 1.0;
+  EXPECT_TRUE(s.results(other_q).empty());
+  Filter this_q;
+  this_q.q = 2.5;
+  EXPECT_EQ(s.results(this_q).size(), 1u);
+}
+
+TEST_F(StoreTest, MissingResultColumnsAreNull) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  ResultRow r;
+  r.values = {{"mu", 0.38}, {"mu_err", 0.01}};
+  ASSERT_TRUE(s.complete(id, c.token, c.attempt_id, r));
+  const auto rec = s.results({}).at(0);
+  for (const auto& [name, value] : rec.values) {
+    if (name == "mu") {
+      EXPECT_EQ(value, 0.38);
+    } else if (name == "mu_err") {
+      EXPECT_EQ(value, 0.01);
+    } else {
+      EXPECT_TRUE(std::isnan(value)) << name;
+    }
+  }
+  for (std::size_t i = 0; i + 1 < rec.text.size(); ++i) EXPECT_EQ(rec.text[i].second, "");
+}
+
+TEST_F(StoreTest, UnknownResultColumnIsRejectedAndChangesNothing) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto c = *s.claim("h", self(), kLease);
+  ResultRow bad;
+  bad.values = {{"mu", 0.4}, {"mu; DROP TABLE tasks", 1.0}};
+  EXPECT_THROW(s.complete(id, c.token, c.attempt_id, bad), StoreError);
+  ResultRow twice;
+  twice.values = {{"mu", 0.4}, {"mu", 0.5}};
+  EXPECT_THROW(s.complete(id, c.token, c.attempt_id, twice), StoreError);
+  ResultRow bad_text;
+  bad_text.text = {{"finished_at", "yesterday"}};  // set by the store only
+  EXPECT_THROW(s.complete(id, c.token, c.attempt_id, bad_text), StoreError);
+
+  EXPECT_EQ(s.task(id)->state, TaskState::Running);
+  EXPECT_TRUE(s.results({}).empty());
+  ResultRow good;
+  good.values = {{"mu", 0.4}};
+  EXPECT_TRUE(s.complete(id, c.token, c.attempt_id, good));  // the lease survived
+}
+
+TEST_F(StoreTest, TwoStoresNeverClaimTheSameTask) {
+  Store s1 = open();
+  Store s2 = open();
+  for (int k = 0; k < 6; ++k) s1.submit(spec(1.0, 1e-2, static_cast<std::uint64_t>(k)));
+  std::set<std::int64_t> seen;
+  for (;;) {
+    const auto a = s1.claim("h", self(), kLease);
+    const auto b = s2.claim("h", self(), kLease);
+    if (a) {
+      EXPECT_TRUE(seen.insert(a->task.id).second);
+    }
+    if (b) {
+      EXPECT_TRUE(seen.insert(b->task.id).second);
+    }
+    if (!a && !b) break;
+  }
+  EXPECT_EQ(seen.size(), 6u);
+}
+
+TEST_F(StoreTest, ConcurrentWorkersDoEveryTaskExactlyOnce) {
+  constexpr int kTasks = 40;
+  constexpr int kWorkers = 4;
+  {
+    Store s(path_);  // created before the fork; children open their own
+    for (int k = 0; k < kTasks; ++k) s.submit(spec(1.0 + 0.01 * k, 1e-2, 1));
+  }
+  std::vector<pid_t> children;
+  for (int w = 0; w < kWorkers; ++w) {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      int done = 0;
+      try {
+        Store s(path_);
+        const int pid = self();
+        while (auto c = s.claim("host", pid, kLease)) {
+          if (!s.heartbeat(c->task.id, c->token, 0.5, "half", kLease)) ::_exit(101);
+          ResultRow r;
+          r.values = {{"mu", c->task.q}, {"steps", static_cast<double>(pid)}};
+          if (!s.complete(c->task.id, c->token, c->attempt_id, r)) ::_exit(102);
+          ++done;
+        }
+      } catch (...) {
+        ::_exit(103);
+      }
+      ::_exit(done);
+    }
+    children.push_back(child);
+  }
+  int total = 0;
+  std::map<int, int> done_by;
+  for (const pid_t child : children) {
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    const int code = WEXITSTATUS(status);
+    ASSERT_LE(code, kTasks) << "worker failed with code " << code;
+    total += code;
+    done_by[static_cast<int>(child)] = code;
+  }
+  EXPECT_EQ(total, kTasks);
+
+  Store s(path_);
+  EXPECT_EQ(s.counts().at("done"), kTasks);
+  const auto tasks = s.tasks({});
+  ASSERT_EQ(tasks.size(), static_cast<std::size_t>(kTasks));
+  std::map<int, int> attempts_by;
+  for (const auto& t : tasks) {
+    EXPECT_EQ(t.state, TaskState::Done);
+    EXPECT_EQ(t.attempts, 1);
+    const auto att = s.attempts(t.id);
+    ASSERT_EQ(att.size(), 1u) << "task " << t.id;
+    EXPECT_EQ(att[0].outcome, "done");
+    EXPECT_EQ(att[0].owner, "host:" + std::to_string(att[0].pid));
+    EXPECT_TRUE(done_by.count(att[0].pid)) << "owner is one of the workers";
+    ++attempts_by[att[0].pid];
+  }
+  // Each worker's count of finished tasks matches its attempts rows.
+  for (const auto& [pid, n] : done_by) EXPECT_EQ(attempts_by[pid], n) << "pid " << pid;
+
+  const auto res = s.results({});
+  ASSERT_EQ(res.size(), static_cast<std::size_t>(kTasks));
+  for (const auto& r : res) {
+    EXPECT_EQ(value_of(r, "mu"), r.q);
+    // Written by the worker that claimed the task.
+    EXPECT_EQ(static_cast<int>(value_of(r, "steps")), s.attempts(r.task_id).at(0).pid);
+  }
+}
+
+}  // namespace
+}  // namespace rodflow::db
