@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <thread>
 
@@ -18,14 +19,12 @@ namespace rodflow::jobrunner {
 void add_submit_options(CLI::App& app, SubmitOptions& o) {
   add_run_options(app, o.run, false);
   app.add_option("--db", o.db, "SQLite database file (created if missing)")->required();
-  app.add_option("--q", o.q, "aspect ratios, comma separated")->delimiter(',');
-  auto* in = app.add_option("--inertial", o.inertial, "inertial numbers, comma separated")
-                 ->delimiter(',');
+  app.add_option("--q", o.q, "aspect ratios, comma separated");
+  auto* in = app.add_option("--inertial", o.inertial, "inertial numbers, comma separated");
   auto* li = app.add_option("--log10-inertial", o.log10_inertial,
-                            "log10 of the inertial numbers, comma separated")
-                 ->delimiter(',');
+                            "log10 of the inertial numbers, comma separated");
   in->excludes(li);
-  app.add_option("--seeds", o.seeds, "random seeds, comma separated")->delimiter(',');
+  app.add_option("--seeds", o.seeds, "random seeds, comma separated");
   app.add_flag("--warm-start", o.warm_start,
                "chain each (Q, seed)'s rates from the highest I down: each task starts from the "
                "final state of the previous one (strain-equilibrate 10 unless given)");
@@ -54,21 +53,49 @@ db::Filter filter_of(const QueryOptions& o) {
   return f;
 }
 
+// "1,1.05, 2" -> {1, 1.05, 2}; names the option and the bad item.
+std::vector<double> parse_list(const std::string& option, const std::string& text) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = text.find(',', start);
+    std::string item = text.substr(start, end == std::string::npos ? end : end - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (item.empty()) {
+      usage(option + " '" + text + "': empty list or empty item; give comma-separated numbers");
+    }
+    char* stop = nullptr;
+    const double v = std::strtod(item.c_str(), &stop);
+    if (*stop != '\0') usage(option + ": '" + item + "' is not a number");
+    out.push_back(v);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 int submit(const SubmitOptions& o, const CLI::App& app) {
   // Validate everything before writing anything.
-  std::vector<double> qs = o.q.empty() ? std::vector<double>{o.run.params.aspect_ratio} : o.q;
-  std::vector<double> is = o.inertial;
-  for (double l : o.log10_inertial) is.push_back(std::pow(10.0, l));
+  std::vector<double> qs = app.count("--q") ? parse_list("--q", o.q)
+                                            : std::vector<double>{o.run.params.aspect_ratio};
+  std::vector<double> is;
+  if (app.count("--inertial")) is = parse_list("--inertial", o.inertial);
+  if (app.count("--log10-inertial"))
+    for (double l : parse_list("--log10-inertial", o.log10_inertial)) is.push_back(std::pow(10.0, l));
   if (is.empty()) is.push_back(o.run.params.inertial_number);
-  std::vector<std::uint64_t> seeds = o.seeds.empty() ? std::vector<std::uint64_t>{o.run.params.seed}
-                                                     : o.seeds;
-  if (app.count("--q") && o.q.empty()) usage("--q: empty list, give at least one aspect ratio");
-  if ((app.count("--inertial") && o.inertial.empty()) ||
-      (app.count("--log10-inertial") && o.log10_inertial.empty()))
-    usage("--inertial: empty list, give at least one inertial number");
-  if (app.count("--seeds") && o.seeds.empty()) usage("--seeds: empty list, give at least one seed");
+  std::vector<std::uint64_t> seeds;
+  if (app.count("--seeds")) {
+    for (double s : parse_list("--seeds", o.seeds)) {
+      if (s < 0 || s != std::floor(s) || s > 9e15)
+        usage("--seeds: " + fmt(s) + " is not allowed: seeds are integers >= 0");
+      seeds.push_back(static_cast<std::uint64_t>(s));
+    }
+  } else {
+    seeds.push_back(o.run.params.seed);
+  }
   // Highest I first, so that warm-start chains run down in I.
   std::sort(is.begin(), is.end(), std::greater<>());
   RunParams base = finalize(o.run);

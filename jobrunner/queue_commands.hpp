@@ -13,8 +13,9 @@ namespace rodflow::jobrunner {
 struct SubmitOptions {
   RunOptions run;  // every run option; q / inertial / seed come from the lists
   std::string db;
-  std::vector<double> q, inertial, log10_inertial;
-  std::vector<std::uint64_t> seeds;
+  // Comma-separated lists, parsed in submit() so that a bad item gets a
+  // message naming it.
+  std::string q, inertial, log10_inertial, seeds;
   bool warm_start = false;
 };
 void add_submit_options(CLI::App& app, SubmitOptions& o);

@@ -150,6 +150,7 @@ class Worker {
         log_->info("task {}: resumed from {} at step {}", id, restored.from, run->total_steps());
       } else {
         run = std::make_unique<ShearRun>(params);
+        if (c.task.parent_id) warm_start(*run, *c.task.parent_id);
       }
       const double t0 = now_seconds();
       double last_beat = t0, last_checkpoint = t0;
@@ -220,6 +221,24 @@ class Worker {
     } catch (const std::exception& e) {
       return failed(c, e.what(), false);
     }
+  }
+
+  // Starts `run` from the final state of its parent task (kept as the
+  // parent's last checkpoint in the shared work directory).
+  void warm_start(ShearRun& run, std::int64_t parent_id) {
+    const auto parent = store_.task(parent_id);
+    if (!parent) throw std::runtime_error("parent task " + std::to_string(parent_id) + " is gone");
+    const RunParams parent_params = params_from_json(parent->params_json);
+    auto restored = load_checkpoint(CheckpointPaths(task_dir(o_.workdir, parent_id)),
+                                    parent_params);
+    if (!restored.run || !restored.run->done()) {
+      throw std::runtime_error("warm start: the final state of parent task " +
+                               std::to_string(parent_id) + " is not in " +
+                               task_dir(o_.workdir, parent_id) +
+                               " (workers of a chain must share --workdir) " + restored.problems);
+    }
+    run.warm_start_from(*restored.run);
+    log_->info("task warm-started from the final state of task {}", parent_id);
   }
 
   Outcome failed(const db::Claim& c, const std::string& why, bool deterministic) {

@@ -23,3 +23,5 @@ gtest_discover_tests(test_slow_validation PROPERTIES LABELS slow TIMEOUT 1800 DI
 add_test(NAME cli_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_run.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(cli_run PROPERTIES LABELS integration TIMEOUT 300)
 rodflow_unit_test(test_checkpoint)
+add_test(NAME job_service COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/job_service.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(job_service PROPERTIES LABELS integration TIMEOUT 600)

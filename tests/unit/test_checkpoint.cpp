@@ -54,7 +54,7 @@ class MemoryArchive {
   template <class T>
   static void read(const std::vector<unsigned char>& b, std::size_t& pos, T& v) {
     if constexpr (raw<T>) {
-      std::memcpy(&v, b.data() + pos, sizeof(T));
+      std::memcpy(static_cast<void*>(&v), b.data() + pos, sizeof(T));
       pos += sizeof(T);
     } else if constexpr (std::is_same_v<T, std::string>) {
       std::size_t n = 0;

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# Integration tests of the job service: the real executable against real
+# SQLite files in a temporary directory.
+# Usage: job_service.sh path/to/rodflow
+set -uo pipefail
+RODFLOW="$(realpath "$1")"
+TMP="$(mktemp -d)"
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$TMP"' EXIT
+cd "$TMP"
+fails=0
+pass=0
+check() {  # check NAME COMMAND...
+  local name="$1"; shift
+  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
+}
+sql() { sqlite3 -batch -noheader "$@"; }
+# The physics columns of the results, every digit (not the timings).
+physics() {
+  sql "$1" "select task_id, printf('%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g', mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, z_nr, z_nr_err, theta_av, s, strain_averaged, samples) from results order by task_id"
+}
+
+SMALL=(--particles 150 --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02)
+
+# --- a sweep run by two workers at once: every task done exactly once ------
+"$RODFLOW" submit --db sweep.db --q 1,1.5 --inertial 0.1,0.05 --seeds 1,2 "${SMALL[@]}" > submit.out
+check "sweep: 8 tasks added" grep -q "8 task(s) added" submit.out
+"$RODFLOW" worker --db sweep.db --workdir sweep --until-empty --quiet & w1=$!
+"$RODFLOW" worker --db sweep.db --workdir sweep --until-empty --quiet & w2=$!
+wait $w1; rc1=$?
+wait $w2; rc2=$?
+check "sweep: workers exit 0 ($rc1, $rc2)" test $rc1 -eq 0 -a $rc2 -eq 0
+check "sweep: all 8 done" test "$(sql sweep.db "select count(*) from tasks where state='done'")" = 8
+check "sweep: 8 results" test "$(sql sweep.db "select count(*) from results")" = 8
+check "sweep: one attempt per task" test \
+  "$(sql sweep.db "select count(*) from attempts where outcome='done'")" = 8
+check "sweep: both workers worked" test \
+  "$(sql sweep.db "select count(distinct owner) from attempts")" = 2
+check "sweep: a log file per worker" test "$(ls sweep/logs/*.log | wc -l)" = 2
+"$RODFLOW" results --db sweep.db --format csv > results.csv
+check "results csv: 8 rows + header" test "$(wc -l < results.csv)" = 9
+"$RODFLOW" results --db sweep.db --q 1.5 --format json > q15.json
+check "results filter by Q" test "$(grep -c '"task_id"' q15.json)" = 4
+"$RODFLOW" status --db sweep.db > status.out
+check "status counts" grep -q "done 8" status.out
+
+# --- duplicate and bad submissions ----------------------------------------
+"$RODFLOW" submit --db sweep.db --q 1,1.5 --inertial 0.1,0.05 --seeds 1,2 "${SMALL[@]}" > dup.out
+check "duplicates add nothing" grep -q "0 task(s) added, 8 already present" dup.out
+before="$(sql sweep.db "select count(*) from tasks")"
+bad() {  # bad NAME TEXT ARGS...
+  local name="$1" text="$2"; shift 2
+  "$RODFLOW" submit --db sweep.db "$@" > bad.out 2> bad.err
+  local rc=$?
+  check "$name: rejected (rc $rc)" test $rc -ne 0
+  check "$name: message" grep -q -- "$text" bad.err
+  check "$name: nothing written" test "$(sql sweep.db "select count(*) from tasks")" = "$before"
+}
+bad "Q < 1" "aspect ratio q = 0.5" --q 1,0.5 --inertial 0.1
+bad "unknown option" "no-such-option" --q 1 --no-such-option 3
+bad "empty Q list" "empty list" --q "" --inertial 0.1
+bad "I <= 0" "inertial number I = 0" --q 1 --inertial 0.1,0
+
+# --- kill -9 twice and resume: bit-identical to an uninterrupted run --------
+LONG=(--q 1 --inertial 0.1 --seeds 7 --particles 300 --strain-equilibrate 1 --strain-average 4
+      --sample-strain 0.02)
+"$RODFLOW" submit --db ref.db "${LONG[@]}" > /dev/null
+"$RODFLOW" worker --db ref.db --workdir ref --until-empty --quiet
+"$RODFLOW" submit --db kill.db "${LONG[@]}" > /dev/null
+kills=0
+for delay in 1.5 2.5; do
+  "$RODFLOW" worker --db kill.db --workdir kill --until-empty --quiet \
+    --checkpoint-minutes 0.005 & w=$!
+  sleep "$delay"
+  if kill -9 $w 2>/dev/null; then kills=$((kills + 1)); fi
+  wait $w 2>/dev/null
+done
+check "kill: worker was killed mid-run ($kills times)" test $kills -ge 1
+check "kill: task not done after the kills" test \
+  "$(sql kill.db "select state from tasks where id=1")" != done
+# Corrupt the newest checkpoint: the resume falls back to the previous one.
+if [ -f kill/task-1/checkpoint.h5 ]; then
+  size=$(stat -c %s kill/task-1/checkpoint.h5)
+  head -c $((size / 2)) /dev/urandom | dd of=kill/task-1/checkpoint.h5 bs=1 \
+    seek=$((size / 4)) conv=notrunc 2>/dev/null
+  corrupted=1
+fi
+"$RODFLOW" worker --db kill.db --workdir kill --until-empty --quiet
+check "kill: done after resume" test "$(sql kill.db "select state from tasks where id=1")" = done
+check "kill: resumed from a checkpoint" test \
+  "$(sql kill.db "select max(resumed_from_step) from attempts where task_id=1")" -gt 0
+if [ "${corrupted:-0}" = 1 ]; then
+  check "kill: corrupted checkpoint detected" grep -qE "checksum|cannot" kill/logs/*.log
+  check "kill: fell back to the previous checkpoint" grep -q "resumed from kill/task-1/checkpoint.prev.h5" kill/logs/*.log
+fi
+check "kill: results bit-identical to the uninterrupted run" \
+  diff <(physics ref.db) <(physics kill.db)
+
+# --- SIGTERM: checkpoint, hand back without spending an attempt -------------
+"$RODFLOW" submit --db term.db "${LONG[@]}" > /dev/null
+"$RODFLOW" worker --db term.db --workdir term --until-empty --quiet & w=$!
+sleep 2
+kill -TERM $w
+wait $w
+rc=$?
+check "term: exit code 143 (got $rc)" test $rc -eq 143
+check "term: task queued again" test "$(sql term.db "select state from tasks where id=1")" = queued
+check "term: no attempt spent" test "$(sql term.db "select attempts from tasks where id=1")" = 0
+check "term: attempt released" test \
+  "$(sql term.db "select outcome from attempts where task_id=1")" = released
+"$RODFLOW" worker --db term.db --workdir term --until-empty --quiet
+check "term: results bit-identical after the hand-back" diff <(physics ref.db) <(physics term.db)
+
+# --- a failing task fails at once with its reason --------------------------
+"$RODFLOW" submit --db fail.db --q 1 --inertial 0.1 --particles 150 --dt-fraction 0.5 \
+  --pressure 0.5 --strain-equilibrate 0.5 --strain-average 0.5 > /dev/null
+"$RODFLOW" worker --db fail.db --workdir fail --until-empty --quiet
+check "blow-up: task failed" test "$(sql fail.db "select state from tasks where id=1")" = failed
+check "blow-up: one attempt" test "$(sql fail.db "select attempts from tasks where id=1")" = 1
+check "blow-up: reason recorded" grep -q "numerical blow-up" <(sql fail.db "select last_error from tasks")
+check "blow-up: no result" test "$(sql fail.db "select count(*) from results")" = 0
+"$RODFLOW" status --db fail.db > fstatus.out
+check "status shows the failure" grep -q "numerical blow-up" fstatus.out
+
+# --- warm start chain -------------------------------------------------------
+"$RODFLOW" submit --db warm.db --q 1 --inertial 0.05,0.1 --seeds 1 "${SMALL[@]}" --warm-start > warm.out
+check "warm: chain recorded" test "$(sql warm.db "select parent_id from tasks where id=2")" = 1
+check "warm: highest I first" test "$(sql warm.db "select inertial_number from tasks where id=1")" = 0.1
+"$RODFLOW" worker --db warm.db --workdir warm --until-empty --quiet
+check "warm: both done" test "$(sql warm.db "select count(*) from tasks where state='done'")" = 2
+check "warm: child started from the parent" grep -q "warm-started from the final state of task 1" warm/logs/*.log
+
+# --- cancel and retry -------------------------------------------------------
+"$RODFLOW" submit --db cancel.db --q 1 --inertial 0.1,0.05 "${SMALL[@]}" > /dev/null
+"$RODFLOW" cancel --db cancel.db 2 > cancel.out
+check "cancel by id" test "$(sql cancel.db "select state from tasks where id=2")" = cancelled
+"$RODFLOW" retry --db cancel.db --state cancelled > /dev/null
+check "retry by filter" test "$(sql cancel.db "select state from tasks where id=2")" = queued
+
+echo "$pass passed, $fails failed"
+test $fails -eq 0
