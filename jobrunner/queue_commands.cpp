@@ -222,8 +222,10 @@ int results(const QueryOptions& o) {
       std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
                   static_cast<unsigned long long>(r.seed));
       for (const char* c : cols) {
+        const double v = value(r, c);
         const std::string cell =
-            fmt(value(r, c), "%.4g") + " +- " + fmt(value(r, std::string(c) + "_err"), "%.2g");
+            std::isnan(v) ? "-"
+                          : fmt(v, "%.4g") + " +- " + fmt(value(r, std::string(c) + "_err"), "%.2g");
         std::printf(" %-21s", cell.c_str());
       }
       std::printf("\n");

@@ -60,8 +60,10 @@ db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, st
   put("phi", "phi");
   put("z", "z");
   put("z_nr", "z_nr");
-  put("theta_av", "theta_av");
-  put("s", "s");
+  if (p.aspect_ratio > 1.0) {  // orientation is undefined for spheres: NULL
+    put("theta_av", "theta_av");
+    put("s", "s");
+  }
   put("p", "p");
   put("inertial_measured", "inertial");
   row.values.push_back({"strain_averaged", r.strain_averaged});

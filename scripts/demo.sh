@@ -1,8 +1,18 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs a small built-in example: 500 frictionless
-# spheres sheared at I = 10^-1.5 under p_y = 1e-3, then prints the steady
-# state mu, phi, Z with error bars (about a minute on one core).
+# Sets up, builds and runs a tiny campaign on the built-in example: a sweep
+# of frictionless spheres and rods (Q = 1, 1.5; I = 10^-1.5, 10^-1.25),
+# two workers sharing one SQLite database, then `status` and `results`.
+# Takes a few minutes on 2 cores. Everything goes to demo-campaign/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh build
-./build/jobrunner/rodflow run --config config/demo.toml
+R=./build/jobrunner/rodflow
+OUT=demo-campaign
+rm -rf "$OUT"
+mkdir -p "$OUT"
+$R submit --db "$OUT/campaign.db" --config config/demo.toml --q 1,1.5 --log10-inertial=-1.25,-1.5
+$R worker --db "$OUT/campaign.db" --workdir "$OUT/work" --until-empty --quiet &
+$R worker --db "$OUT/campaign.db" --workdir "$OUT/work" --until-empty --quiet &
+wait
+$R status --db "$OUT/campaign.db"
+$R results --db "$OUT/campaign.db"

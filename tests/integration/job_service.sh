@@ -40,6 +40,14 @@ check "sweep: a log file per worker" test "$(ls sweep/logs/*.log | wc -l)" = 2
 check "results csv: 8 rows + header" test "$(wc -l < results.csv)" = 9
 "$RODFLOW" results --db sweep.db --q 1.5 --format json > q15.json
 check "results filter by Q" test "$(grep -c '"task_id"' q15.json)" = 4
+out_h5="$(ls sweep/task-*/output.h5 | head -1)"
+check "per-task HDF5 output exists" test -s "$out_h5"
+if command -v h5dump > /dev/null; then
+  h5dump -H "$out_h5" > h5.out 2>&1
+  check "output.h5 readable by h5dump" grep -q 'DATASET "mu"' h5.out
+  check "output.h5 has units" grep -q 'ATTRIBUTE "units"' h5.out
+  check "output.h5 has the final configuration" grep -q 'DATASET "positions"' h5.out
+fi
 "$RODFLOW" status --db sweep.db > status.out
 check "status counts" grep -q "done 8" status.out
 
