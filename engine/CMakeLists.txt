@@ -6,6 +6,7 @@ add_library(rodflow_engine
   sim/shear_run.cpp
   observe/block_average.cpp
   observe/orientation.cpp
+  observe/power_law_fit.cpp
 )
 add_library(rodflow::engine ALIAS rodflow_engine)
 target_include_directories(rodflow_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
