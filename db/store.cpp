@@ -22,7 +22,7 @@ using detail::exec;
 using detail::Statement;
 using detail::Transaction;
 
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -92,15 +92,47 @@ CREATE TABLE results (
 );
 )sql";
 
+// Version 2: the fitted quasi-static curves and views for common questions.
+constexpr std::string_view kSchemaV2 = R"sql(
+CREATE TABLE curves (
+  q REAL NOT NULL,
+  quantity TEXT NOT NULL,
+  fit TEXT NOT NULL CHECK (fit IN ('fixed', 'free')),
+  value REAL, error REAL,
+  coefficient REAL, coefficient_error REAL,
+  alpha REAL, alpha_error REAL,
+  i_min REAL, i_max REAL,
+  points INTEGER,
+  reduced_chi2 REAL,
+  PRIMARY KEY (q, quantity, fit)
+);
+CREATE VIEW results_full AS
+  SELECT t.id AS task_id, t.q AS q, t.inertial_number AS inertial, t.seed AS seed, r.*
+  FROM results r JOIN tasks t ON t.id = r.task_id;
+CREATE VIEW results_by_point AS
+  SELECT t.q AS q, t.inertial_number AS inertial, count(*) AS seeds,
+    avg(r.mu) AS mu, sqrt(sum(r.mu_err * r.mu_err)) / count(*) AS mu_err,
+    avg(r.n1) AS n1, sqrt(sum(r.n1_err * r.n1_err)) / count(*) AS n1_err,
+    avg(r.n2) AS n2, sqrt(sum(r.n2_err * r.n2_err)) / count(*) AS n2_err,
+    avg(r.phi) AS phi, sqrt(sum(r.phi_err * r.phi_err)) / count(*) AS phi_err,
+    avg(r.z) AS z, sqrt(sum(r.z_err * r.z_err)) / count(*) AS z_err,
+    avg(r.z_nr) AS z_nr, sqrt(sum(r.z_nr_err * r.z_nr_err)) / count(*) AS z_nr_err,
+    avg(r.theta_av) AS theta_av, sqrt(sum(r.theta_av_err * r.theta_av_err)) / count(*) AS theta_av_err,
+    avg(r.s) AS s, sqrt(sum(r.s_err * r.s_err)) / count(*) AS s_err
+  FROM results r JOIN tasks t ON t.id = r.task_id
+  GROUP BY t.q, t.inertial_number;
+CREATE VIEW curves_fixed AS
+  SELECT q, quantity, value, error, coefficient, alpha, points, reduced_chi2
+  FROM curves WHERE fit = 'fixed';
+)sql";
+
+// clang-format off
 constexpr std::array<std::string_view, 25> kValueColumns = {
-    "mu",       "mu_err",          "n1",        "n1_err",
-    "n2",       "n2_err",          "phi",       "phi_err",
-    "z",        "z_err",           "z_nr",      "z_nr_err",
-    "theta_av", "theta_av_err",    "s",         "s_err",
-    "p",        "p_err",           "inertial_measured",
-    "inertial_measured_err",       "strain_averaged",
-    "steps",    "samples",         "wall_seconds",
-    "particle_steps_per_second"};
+    "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
+    "z_nr", "z_nr_err", "theta_av", "theta_av_err", "s", "s_err", "p", "p_err",
+    "inertial_measured", "inertial_measured_err",
+    "strain_averaged", "steps", "samples", "wall_seconds", "particle_steps_per_second"};
+// clang-format on
 constexpr std::array<std::string_view, 6> kTextColumns = {"version",  "git_hash", "build_type",
                                                           "compiler", "host",     "extra_json"};
 
@@ -166,7 +198,9 @@ bool process_gone(int pid) {
   return ::kill(pid, 0) == -1 && errno == ESRCH;
 }
 
-double real_or_zero(const Statement& s, int col) { return s.is_null(col) ? 0.0 : s.column_double(col); }
+double real_or_zero(const Statement& s, int col) {
+  return s.is_null(col) ? 0.0 : s.column_double(col);
+}
 
 TaskState state_of_text(const std::string& text) {
   const auto s = parse_task_state(text);
@@ -272,8 +306,7 @@ std::span<const std::string_view> result_value_columns() noexcept { return kValu
 std::span<const std::string_view> result_text_columns() noexcept { return kTextColumns; }
 
 double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 void Store::CloseConnection::operator()(sqlite3* db) const noexcept { sqlite3_close_v2(db); }
@@ -296,8 +329,8 @@ Store::Store(const std::string& path, Clock clock) : path_(path), clock_(std::mo
     // An in-memory database (tests) cannot be WAL; a file must be, or
     // concurrent workers would block each other's reads.
     if (mode != "wal" && mode != "memory") {
-      throw StoreError(what("open") + ": could not switch to WAL mode (journal_mode is '" +
-                       mode + "'); is the file on a file system without shared memory?");
+      throw StoreError(what("open") + ": could not switch to WAL mode (journal_mode is '" + mode +
+                       "'); is the file on a file system without shared memory?");
     }
   }
   // NORMAL is durable across process crashes in WAL mode; a power loss may
@@ -325,7 +358,7 @@ void Store::migrate() {
                      "; use a newer rodflow");
   }
   if (version < 1) exec(db_.get(), kSchemaV1, w + " (create version 1)");
-  // Later versions: if (version < 2) { ALTER TABLE ... }
+  if (version < 2) exec(db_.get(), kSchemaV2, w + " (migrate to version 2)");
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }
@@ -342,8 +375,7 @@ std::pair<std::int64_t, bool> Store::submit(const TaskSpec& spec) {
     Statement p(db, "SELECT 1 FROM tasks WHERE id = ?", w);
     p.bind_int64(1, *spec.parent_id);
     if (!p.step()) {
-      throw StoreError(w + ": parent task " + std::to_string(*spec.parent_id) +
-                       " does not exist");
+      throw StoreError(w + ": parent task " + std::to_string(*spec.parent_id) + " does not exist");
     }
   }
   Statement ins(db,
@@ -400,8 +432,10 @@ void Store::close_attempt(std::int64_t task_id, std::int64_t attempt_id, std::st
               "UPDATE attempts SET outcome = ?, ended_at = ? "
               "WHERE id = ? AND task_id = ? AND outcome = 'running'",
               what(op));
-  s.bind_text(1, outcome).bind_text(2, iso8601_utc(now)).bind_int64(3, attempt_id).bind_int64(
-      4, task_id);
+  s.bind_text(1, outcome)
+      .bind_text(2, iso8601_utc(now))
+      .bind_int64(3, attempt_id)
+      .bind_int64(4, task_id);
   s.run();
   if (sqlite3_changes(db_.get()) != 1) {
     throw StoreError(what(op) + ": attempt " + std::to_string(attempt_id) +
@@ -482,8 +516,8 @@ std::optional<Claim> Store::claim(const std::string& host, int pid, double lease
                 "outcome) SELECT id, ?, ?, ?, ?, checkpoint_step, 'running' FROM tasks "
                 "WHERE id = ?",
                 w);
-    s.bind_text(1, host).bind_int64(2, pid).bind_text(3, owner).bind_text(4, stamp).bind_int64(
-        5, id);
+    s.bind_text(1, host).bind_int64(2, pid).bind_text(3, owner);
+    s.bind_text(4, stamp).bind_int64(5, id);
     s.run();
   }
   Claim c;
@@ -591,8 +625,7 @@ bool Store::fail(std::int64_t id, const std::string& token, std::int64_t attempt
                  const std::string& error, bool deterministic, int max_attempts) {
   const std::string w = what("fail");
   if (max_attempts < 1) {
-    throw StoreError(w + ": max_attempts = " + std::to_string(max_attempts) +
-                     "; it must be >= 1");
+    throw StoreError(w + ": max_attempts = " + std::to_string(max_attempts) + "; it must be >= 1");
   }
   sqlite3* db = db_.get();
   Transaction tx(db, w);
@@ -734,10 +767,62 @@ std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
     r.seed = static_cast<std::uint64_t>(s.column_int64(3));
     int col = 4;
     r.values.reserve(kValueColumns.size());
-    for (const auto c : kValueColumns) r.values.emplace_back(std::string(c), s.column_double(col++));
+    for (const auto c : kValueColumns) {
+      r.values.emplace_back(std::string(c), s.column_double(col++));
+    }
     r.text.reserve(kTextColumns.size() + 1);
     for (const auto c : kTextColumns) r.text.emplace_back(std::string(c), s.column_text(col++));
     r.text.emplace_back("finished_at", s.column_text(col++));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+void Store::replace_curves(const std::vector<CurveRow>& rows) {
+  const std::string w = what("replace_curves");
+  Transaction tx(db_.get(), w);
+  exec(db_.get(), "DELETE FROM curves", w);
+  for (const auto& r : rows) {
+    if (r.fit != "fixed" && r.fit != "free") {
+      throw StoreError(w + ": fit '" + r.fit + "' is not allowed: fixed or free");
+    }
+    Statement s(db_.get(),
+                "INSERT INTO curves (q, quantity, fit, value, error, coefficient, "
+                "coefficient_error, alpha, alpha_error, i_min, i_max, points, reduced_chi2) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                w);
+    s.bind_double(1, r.q).bind_text(2, r.quantity).bind_text(3, r.fit);
+    s.bind_double(4, r.value).bind_double(5, r.error).bind_double(6, r.coefficient);
+    s.bind_double(7, r.coefficient_error).bind_double(8, r.alpha).bind_double(9, r.alpha_error);
+    s.bind_double(10, r.i_min).bind_double(11, r.i_max).bind_int64(12, r.points);
+    s.bind_double(13, r.reduced_chi2);
+    s.run();
+  }
+  tx.commit();
+}
+
+std::vector<CurveRow> Store::curves() const {
+  Statement s(db_.get(),
+              "SELECT q, quantity, fit, value, error, coefficient, coefficient_error, alpha, "
+              "alpha_error, i_min, i_max, points, reduced_chi2 FROM curves "
+              "ORDER BY quantity, fit, q",
+              what("curves"));
+  std::vector<CurveRow> out;
+  while (s.step()) {
+    CurveRow r;
+    r.q = s.column_double(0);
+    r.quantity = s.column_text(1);
+    r.fit = s.column_text(2);
+    r.value = s.column_double(3);
+    r.error = s.column_double(4);
+    r.coefficient = s.column_double(5);
+    r.coefficient_error = s.column_double(6);
+    r.alpha = s.column_double(7);
+    r.alpha_error = s.column_double(8);
+    r.i_min = s.column_double(9);
+    r.i_max = s.column_double(10);
+    r.points = static_cast<int>(s.column_int64(11));
+    r.reduced_chi2 = s.column_double(12);
     out.push_back(std::move(r));
   }
   return out;

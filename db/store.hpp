@@ -63,10 +63,11 @@ struct Task {
   std::uint64_t seed = 0;  // stored as the bit pattern of a signed 64-bit integer
   std::string params_json, hash;
   TaskState state = TaskState::Queued;
-  int attempts = 0;  // attempts spent (released ones are given back)
+  int attempts = 0;                      // attempts spent (released ones are given back)
   std::string lease_owner, lease_token;  // "host:pid" and the fence; empty when not held
-  double lease_expiry = 0.0, heartbeat = 0.0;  // unix seconds; 0 when never set
-  double progress = 0.0;  // as given by the worker (the store does not interpret it)
+  double lease_expiry = 0.0;             // unix seconds; 0 while not held
+  double heartbeat = 0.0;  // unix seconds of the last claim or heartbeat; 0 before any
+  double progress = 0.0;   // as given by the worker (the store does not interpret it)
   std::string progress_text;
   std::string checkpoint_path;
   std::int64_t checkpoint_step = 0;  // 0: no checkpoint
@@ -108,6 +109,21 @@ struct Filter {
   std::optional<double> inertial;
   std::vector<std::int64_t> ids;
   std::optional<TaskState> state;
+};
+
+// One fitted quasi-static value (table `curves`): y(I) = value +
+// coefficient I^alpha over [i_min, i_max]; fit 'fixed' (alpha given) or
+// 'free' (alpha fitted, alpha_error set).
+struct CurveRow {
+  double q = 0.0;
+  std::string quantity;  // mu, n1, n2, phi, z
+  std::string fit;       // "fixed" or "free"
+  double value = 0.0, error = 0.0;
+  double coefficient = 0.0, coefficient_error = 0.0;
+  double alpha = 0.0, alpha_error = 0.0;
+  double i_min = 0.0, i_max = 0.0;
+  int points = 0;
+  double reduced_chi2 = 0.0;
 };
 
 // Unix seconds now (system clock).
@@ -193,6 +209,10 @@ class Store {
     std::vector<std::pair<std::string, std::string>> text;
   };
   std::vector<ResultRecord> results(const Filter& f) const;  // by task id
+
+  // Replaces the whole curves table in one transaction.
+  void replace_curves(const std::vector<CurveRow>& rows);
+  std::vector<CurveRow> curves() const;
 
   // outcome: 'running', 'done', 'failed', 'released', 'lost' (reclaimed
   // after its lease expired or its process died) or 'cancelled'.

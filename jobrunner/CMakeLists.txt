@@ -8,6 +8,7 @@ add_library(rodflow_jobrunner
   params_codec.cpp
   worker.cpp
   queue_commands.cpp
+  aggregate_command.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

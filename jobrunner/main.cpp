@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "aggregate_command.hpp"
 #include "queue_commands.hpp"
 #include "run_command.hpp"
 #include "store.hpp"
@@ -72,6 +73,19 @@ int main(int argc, char** argv) {
     cmd->add_flag("--all", o->all, "every task");
   }
 
+  jobrunner::AggregateOptions agg_opts;
+  CLI::App* aggregate =
+      app.add_subcommand("aggregate", "fit the quasi-static curves per Q into table curves");
+  aggregate->add_option("--db", agg_opts.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  aggregate->add_option("--i-min", agg_opts.i_min, "smallest I of the fits")->capture_default_str();
+  aggregate->add_option("--i-max", agg_opts.i_max, "largest I of the fits")->capture_default_str();
+  aggregate->add_option("--alpha", agg_opts.alpha, "fixed exponent for mu, N1, N2, phi")
+      ->capture_default_str();
+  aggregate->add_option("--alpha-z", agg_opts.alpha_z, "fixed exponent for Z")
+      ->capture_default_str();
+
   // Expand --config FILE of run / submit into options before parsing.
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -104,6 +118,7 @@ int main(int argc, char** argv) {
     if (*results) return jobrunner::results(results_opts);
     if (*cancel) return jobrunner::cancel(cancel_opts);
     if (*retry) return jobrunner::retry(retry_opts);
+    if (*aggregate) return jobrunner::aggregate(agg_opts);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

@@ -16,6 +16,10 @@ rodflow_unit_test(test_neighbor_list)
 rodflow_unit_test(test_block_average)
 rodflow_unit_test(test_shear_run)
 
+add_executable(test_store unit/test_store.cpp)
+target_link_libraries(test_store PRIVATE rodflow::db SQLite::SQLite3 GTest::gtest_main)
+gtest_discover_tests(test_store PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
 add_executable(test_slow_validation unit/test_slow_validation.cpp)
 target_link_libraries(test_slow_validation PRIVATE rodflow::engine GTest::gtest_main)
 gtest_discover_tests(test_slow_validation PROPERTIES LABELS slow TIMEOUT 1800 DISCOVERY_TIMEOUT 60)

@@ -41,15 +41,19 @@ inline Quat rotation_quaternion(const Vec3& theta) noexcept {
   return Quat(sc.cos, v.x(), v.y(), v.z());
 }
 
-// Orientation after free rotation over dt. u = q * e_z is the current axis.
-inline Quat free_rotation(const Quat& q, const Vec3& ang_mom, const Vec3& u, double i_par,
-                          double i_perp, double dt) noexcept {
-  const Quat space = rotation_quaternion(ang_mom * (dt / i_perp));
-  const double spin = (1.0 / i_par - 1.0 / i_perp) * ang_mom.dot(u) * dt;
-  const double half = 0.5 * spin;
+// Orientation after free rotation over dt. u = q * e_z is the current axis;
+// inv_par, inv_perp the inverse moments of inertia.
+inline Quat free_rotation_inv(const Quat& q, const Vec3& ang_mom, const Vec3& u, double inv_par,
+                              double inv_perp, double dt) noexcept {
+  const Quat space = rotation_quaternion(ang_mom * (dt * inv_perp));
+  const double half = 0.5 * (inv_par - inv_perp) * ang_mom.dot(u) * dt;
   const SinCos sc = sinc_cos(half);
   const Quat body(sc.cos, 0.0, 0.0, half * sc.sinc);
   return (space * q * body).normalized();
+}
+inline Quat free_rotation(const Quat& q, const Vec3& ang_mom, const Vec3& u, double i_par,
+                          double i_perp, double dt) noexcept {
+  return free_rotation_inv(q, ang_mom, u, 1.0 / i_par, 1.0 / i_perp, dt);
 }
 
 // Space-frame axis of orientation q: q * e_z (third column of the rotation).

@@ -19,12 +19,23 @@ Simulation::Simulation(Particles particles, geometry::ShearedBox box,
   u_ref_ = p_.u;
   contacts_.assign(n, 0);
   r_min_ = n ? *std::min_element(p_.radius.begin(), p_.radius.end()) : 0.0;
+  refresh_derived();
   for (std::size_t i = 0; i < n; ++i) {
     p_.u[i] = integrate::axis_of(p_.q[i]);
     p_.omega[i] = angular_velocity(p_.ang_mom[i], p_.u[i], p_.i_par[i], p_.i_perp[i]);
   }
   rebuild_neighbors();
   compute_forces(false);
+}
+
+void Simulation::refresh_derived() {
+  const std::size_t n = p_.size();
+  inv_i_par_.resize(n);
+  inv_i_perp_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    inv_i_par_[i] = 1.0 / p_.i_par[i];
+    inv_i_perp_[i] = 1.0 / p_.i_perp[i];
+  }
 }
 
 void Simulation::rebuild_neighbors() {
@@ -91,7 +102,7 @@ void Simulation::force_kernel() {
     if (!(delta <= limit * std::min(ri, rj))) bad_overlap_ = true;
     // Coincident axes have no defined normal: push along y (never happens in
     // a sane state; the overlap guard reports it).
-    const Vec3 nrm = dist > 0.0 ? Vec3(d / dist) : Vec3::UnitY();
+    const Vec3 nrm = dist > 0.0 ? Vec3(d * (1.0 / dist)) : Vec3::UnitY();
     Vec3 vrel = p_.v[i] - p_.v[j];
     vrel.x() -= image * image_speed;
     [[maybe_unused]] Vec3 arm_i, arm_j;
@@ -188,9 +199,10 @@ void Simulation::drift() {
     if constexpr (Rod) {
       Vec3& lm = p_.ang_mom[i];
       lm += p_.torque[i] * hdt;
-      p_.q[i] = integrate::free_rotation(p_.q[i], lm, p_.u[i], p_.i_par[i], p_.i_perp[i], dt);
+      p_.q[i] = integrate::free_rotation_inv(p_.q[i], lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i],
+                                             dt);
       p_.u[i] = integrate::axis_of(p_.q[i]);
-      p_.omega[i] = angular_velocity(lm, p_.u[i], p_.i_par[i], p_.i_perp[i]);
+      p_.omega[i] = angular_velocity_inv(lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
       const double move = std::sqrt(move2) + p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
       move2 = move * move;
     }
@@ -214,7 +226,7 @@ void Simulation::kick() {
     if (!(v.squaredNorm() <= vmax2)) bad = true;
     if constexpr (Rod) {
       p_.ang_mom[i] += p_.torque[i] * hdt;
-      p_.omega[i] = angular_velocity(p_.ang_mom[i], p_.u[i], p_.i_par[i], p_.i_perp[i]);
+      p_.omega[i] = angular_velocity_inv(p_.ang_mom[i], p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
     }
   }
   kinetic_yy_ = kyy;

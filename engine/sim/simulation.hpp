@@ -129,6 +129,7 @@ class Simulation {
   template <bool Rod>
   void kick();
   void check_neighbors();
+  void refresh_derived();  // inverse moments of inertia
   void update_box_rate();
   [[noreturn]] void report_overlap() const;
   [[noreturn]] void report_speed() const;
@@ -159,6 +160,7 @@ class Simulation {
   double dissipation_ = 0.0;
   bool bad_overlap_ = false, bad_speed_ = false;
   double r_min_ = 0.0;
+  std::vector<double> inv_i_par_, inv_i_perp_;
 };
 
 template <class Archive>
@@ -212,6 +214,7 @@ void Simulation::checkpoint(Archive& ar) {
   ar.io("neighbor/max_move", max_move_);
   ar.io("simulation/r_min", r_min_);
   if (ar.loading()) {
+    refresh_derived();
     contacts_.assign(p_.size(), 0);
     const std::size_t n = p_.size();
     if (p_.v.size() != n || p_.q.size() != n || p_.radius.size() != n || disp_.size() != n ||

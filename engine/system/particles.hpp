@@ -40,11 +40,16 @@ struct Particles {
   void permute(const std::vector<std::uint32_t>& order);
 };
 
-// Angular velocity of a symmetric top from its angular momentum and axis:
+// Angular velocity of a symmetric top from its angular momentum and axis,
+// given the inverse moments of inertia (the hot loop precomputes them):
 // omega = L / I_perp + (1/I_par - 1/I_perp) (L . u) u.
+inline Vec3 angular_velocity_inv(const Vec3& ang_mom, const Vec3& u, double inv_par,
+                                 double inv_perp) noexcept {
+  return ang_mom * inv_perp + ((inv_par - inv_perp) * ang_mom.dot(u)) * u;
+}
 inline Vec3 angular_velocity(const Vec3& ang_mom, const Vec3& u, double i_par,
                              double i_perp) noexcept {
-  return ang_mom / i_perp + (1.0 / i_par - 1.0 / i_perp) * ang_mom.dot(u) * u;
+  return angular_velocity_inv(ang_mom, u, 1.0 / i_par, 1.0 / i_perp);
 }
 
 }  // namespace rodflow

@@ -105,7 +105,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "1");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "2");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -151,7 +151,6 @@ TEST_F(StoreTest, SubmitStoresTheSpecExactly) {
   EXPECT_EQ(t.hash, sp.hash);
   EXPECT_EQ(t.attempts, 0);
   EXPECT_FALSE(t.parent_id.has_value());
-  EXPECT_EQ(t.submitted_at.size(), std::string("2023-11-14T22:13:20.000Z").size());
   EXPECT_EQ(t.submitted_at, "2023-11-14T22:13:20.000Z");  // 1.7e9 s after the epoch
 }
 
@@ -535,7 +534,9 @@ TEST_F(StoreTest, ResultsRoundTripEveryColumn) {
   for (std::size_t i = names.size(); i-- > 0;) {
     r.values.emplace_back(std::string(names[i]), 0.125 * static_cast<double>(i) - 1.0);
   }
-  for (const auto name : result_text_columns()) r.text.emplace_back(std::string(name), "v-" + std::string(name));
+  for (const auto name : result_text_columns()) {
+    r.text.emplace_back(std::string(name), "v-" + std::string(name));
+  }
   now_ = kT0 + 3600.0;
   ASSERT_TRUE(s.complete(id, c.token, c.attempt_id, r));
 
@@ -705,6 +706,56 @@ TEST_F(StoreTest, ConcurrentWorkersDoEveryTaskExactlyOnce) {
     // Written by the worker that claimed the task.
     EXPECT_EQ(static_cast<int>(value_of(r, "steps")), s.attempts(r.task_id).at(0).pid);
   }
+}
+
+TEST_F(StoreTest, CurvesRoundTripAndReplace) {
+  Store s = open();
+  std::vector<CurveRow> rows = {
+      {1.0, "mu", "fixed", 0.1, 0.002, 0.5, 0.05, 0.4, 0.0, 3e-4, 1e-2, 5, 1.1},
+      {1.0, "mu", "free", 0.098, 0.004, 0.45, 0.1, 0.37, 0.05, 3e-4, 1e-2, 5, 1.3},
+      {2.0, "phi", "fixed", 0.7, 0.001, -0.3, 0.02, 0.4, 0.0, 3e-4, 1e-2, 4, 0.8}};
+  s.replace_curves(rows);
+  auto got = s.curves();
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].quantity, "mu");
+  EXPECT_EQ(got[0].fit, "fixed");
+  EXPECT_DOUBLE_EQ(got[0].value, 0.1);
+  EXPECT_DOUBLE_EQ(got[1].alpha_error, 0.05);
+  EXPECT_EQ(got[2].points, 4);
+  // Replacing drops the old rows.
+  s.replace_curves({rows[2]});
+  EXPECT_EQ(s.curves().size(), 1u);
+  CurveRow bad = rows[0];
+  bad.fit = "other";
+  EXPECT_THROW(s.replace_curves({bad}), StoreError);
+  EXPECT_EQ(s.curves().size(), 1u);  // the failed replace changed nothing
+}
+
+TEST_F(StoreTest, ResultsByPointViewAveragesSeeds) {
+  Store s = open();
+  // Two seeds at the same (Q, I): the view averages them and combines the
+  // errors as sqrt(sum err^2) / n.
+  for (std::uint64_t seed : {1u, 2u}) {
+    const auto id = s.submit(spec(2.0, 1e-2, seed)).first;
+    const auto c = s.claim("host", static_cast<int>(::getpid()), 60.0);
+    ASSERT_TRUE(c);
+    ASSERT_EQ(c->task.id, id);
+    ResultRow r;
+    r.values = {{"mu", seed == 1 ? 0.3 : 0.5}, {"mu_err", seed == 1 ? 0.03 : 0.04}};
+    ASSERT_TRUE(s.complete(id, c->token, c->attempt_id, r));
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT seeds, mu, mu_err FROM results_by_point", -1, &st,
+                               nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), 2);
+  EXPECT_DOUBLE_EQ(sqlite3_column_double(st, 1), 0.4);
+  EXPECT_NEAR(sqlite3_column_double(st, 2), std::sqrt(0.03 * 0.03 + 0.04 * 0.04) / 2, 1e-15);
+  sqlite3_finalize(st);
+  sqlite3_close(raw);
 }
 
 }  // namespace

@@ -1,0 +1,109 @@
+#include "aggregate_command.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+#include "json_writer.hpp"
+#include "observe/power_law_fit.hpp"
+#include "sim/shear_run.hpp"
+#include "store.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace {
+
+struct Quantity {
+  const char* name;  // results column
+  bool use_z_alpha;
+};
+constexpr Quantity kQuantities[] = {
+    {"mu", false}, {"n1", false}, {"n2", false}, {"phi", false}, {"z", true}};
+
+double value_of(const db::Store::ResultRecord& r, const std::string& name) {
+  for (const auto& [k, v] : r.values)
+    if (k == name) return v;
+  return NAN;
+}
+
+}  // namespace
+
+int aggregate(const AggregateOptions& o) {
+  if (!(o.i_min > 0) || !(o.i_max > o.i_min))
+    throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
+                         "] is not allowed: need 0 < i-min < i-max");
+  db::Store store(o.db);
+  const auto rows = store.results({});
+  // (q, I) -> seeds combined: mean, and error sqrt(sum err^2) / n (the
+  // seeds are independent runs), as in the results_by_point view.
+  struct Point {
+    double sum = 0, err2 = 0;
+    int n = 0;
+  };
+  std::map<double, std::map<double, std::map<std::string, Point>>> grid;
+  for (const auto& r : rows) {
+    for (const auto& q : kQuantities) {
+      const double v = value_of(r, q.name), e = value_of(r, std::string(q.name) + "_err");
+      if (!std::isfinite(v) || !std::isfinite(e)) continue;
+      auto& p = grid[r.q][r.inertial][q.name];
+      p.sum += v;
+      p.err2 += e * e;
+      ++p.n;
+    }
+  }
+  std::vector<db::CurveRow> curves;
+  std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s | %-22s %-16s\n", "Q", "qty", "value (I->0)",
+              "coefficient", "alpha", "n", "chi2/dof", "free alpha", "free value");
+  int messages = 0;
+  for (const auto& [q, by_i] : grid) {
+    for (const auto& qty : kQuantities) {
+      std::vector<observe::FitPoint> pts;
+      for (const auto& [inertial, by_name] : by_i) {
+        if (inertial < o.i_min * (1 - 1e-9) || inertial > o.i_max * (1 + 1e-9)) continue;
+        auto it = by_name.find(qty.name);
+        if (it == by_name.end()) continue;
+        const auto& p = it->second;
+        pts.push_back({inertial, p.sum / p.n, std::sqrt(p.err2) / p.n});
+      }
+      const double alpha = qty.use_z_alpha ? o.alpha_z : o.alpha;
+      observe::PowerLawFit fixed;
+      try {
+        fixed = observe::fit_fixed_alpha(pts, alpha);
+      } catch (const observe::FitError& e) {
+        std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", q, qty.name, o.i_min, o.i_max,
+                    e.what());
+        ++messages;
+        continue;
+      }
+      db::CurveRow row{q,        qty.name,     "fixed",       fixed.c,      fixed.c_error,
+                       fixed.a,  fixed.a_error, alpha,        0.0,          o.i_min,
+                       o.i_max,  fixed.points, fixed.reduced_chi2};
+      curves.push_back(row);
+      std::string free_text = "(needs 4 points)", free_value;
+      try {
+        const auto fr = observe::fit_free_alpha(pts);
+        curves.push_back({q, qty.name, "free", fr.c, fr.c_error, fr.a, fr.a_error, fr.alpha,
+                          fr.alpha_error, o.i_min, o.i_max, fr.points, fr.reduced_chi2});
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3g +- %.2g", fr.alpha, fr.alpha_error);
+        free_text = buf;
+        std::snprintf(buf, sizeof buf, "%.4g +- %.2g", fr.c, fr.c_error);
+        free_value = buf;
+      } catch (const observe::FitError&) {
+      }
+      char value[64], coef[64];
+      std::snprintf(value, sizeof value, "%.5g +- %.2g", fixed.c, fixed.c_error);
+      std::snprintf(coef, sizeof coef, "%.4g +- %.2g", fixed.a, fixed.a_error);
+      std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g | %-22s %-16s\n", q, qty.name, value,
+                  coef, alpha, fixed.points, fixed.reduced_chi2, free_text.c_str(),
+                  free_value.c_str());
+    }
+  }
+  store.replace_curves(curves);
+  std::printf("%zu curve value(s) stored in table curves%s\n", curves.size(),
+              messages ? " (some quantities had too few points: see above)" : "");
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner
