@@ -9,6 +9,7 @@ add_library(rodflow_jobrunner
   worker.cpp
   queue_commands.cpp
   aggregate_command.cpp
+  plot_command.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

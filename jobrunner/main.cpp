@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "aggregate_command.hpp"
+#include "plot_command.hpp"
 #include "queue_commands.hpp"
 #include "run_command.hpp"
 #include "store.hpp"
@@ -86,6 +87,15 @@ int main(int argc, char** argv) {
   aggregate->add_option("--alpha-z", agg_opts.alpha_z, "fixed exponent for Z")
       ->capture_default_str();
 
+  jobrunner::PlotOptions plot_opts;
+  CLI::App* plot = app.add_subcommand("plot", "figures (PNG, SVG) of a campaign, like the paper's");
+  plot->add_option("--db", plot_opts.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  plot->add_option("--out", plot_opts.out, "output folder")->required();
+  plot->add_option("--workdir", plot_opts.workdir,
+                   "the workers' --workdir, for the orientation distributions");
+
   // Expand --config FILE of run / submit into options before parsing.
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -119,6 +129,7 @@ int main(int argc, char** argv) {
     if (*cancel) return jobrunner::cancel(cancel_opts);
     if (*retry) return jobrunner::retry(retry_opts);
     if (*aggregate) return jobrunner::aggregate(agg_opts);
+    if (*plot) return jobrunner::plot(plot_opts);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

@@ -1,0 +1,188 @@
+#!/usr/bin/env python3
+"""Figures of a rodflow campaign, like the paper's (Nagy et al. 2017).
+
+Reads the SQLite store (results, the results_by_point view and the curves
+table written by `rodflow aggregate`) and, with --workdir, the per-task
+HDF5 files for the orientation distributions. Writes PNG and SVG files:
+
+  rheology_vs_I.*     mu, N1/p_y, N2/p_y against I per Q, with the fits
+  quasistatic_vs_Q.*  mu_c, N1_c, N2_c, phi_c, Z_c against Q
+  orientation.*       theta_av and S against Q (lowest I of each Q), and the
+                      theta distributions when --workdir is given
+
+Usage: plot_campaign.py --db campaign.db --out DIR [--workdir WORK]
+Needs Debian's python3-matplotlib and python3-numpy (python3-h5py for
+--workdir).
+"""
+import argparse
+import os
+import sqlite3
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+LABELS = {
+    "mu": r"$\mu = \sigma_{xy}/p_y$",
+    "n1": r"$N_1/p_y$",
+    "n2": r"$N_2/p_y$",
+    "phi": r"$\phi$",
+    "z": r"$Z$",
+}
+
+
+QS_LABELS = {
+    "mu": r"$\mu_c$",
+    "n1": r"$N_{1,c}/p_y$",
+    "n2": r"$N_{2,c}/p_y$",
+    "phi": r"$\phi_c$",
+    "z": r"$Z_c$",
+}
+
+
+def save(fig, out, name):
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    print(f"wrote {os.path.join(out, name)}.png/.svg")
+
+
+def points(con):
+    rows = con.execute(
+        "select q, inertial, mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, "
+        "theta_av, theta_av_err, s, s_err from results_by_point order by q, inertial"
+    ).fetchall()
+    cols = ["q", "i", "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z",
+            "z_err", "theta_av", "theta_av_err", "s", "s_err"]
+    return [dict(zip(cols, r)) for r in rows]
+
+
+def curves(con):
+    try:
+        rows = con.execute(
+            "select q, quantity, value, error, coefficient, alpha, i_min, i_max "
+            "from curves where fit = 'fixed' order by q").fetchall()
+    except sqlite3.OperationalError:
+        return []
+    return [dict(zip(["q", "quantity", "value", "error", "coef", "alpha", "i_min", "i_max"], r))
+            for r in rows]
+
+
+def plot_rheology(pts, fits, out):
+    qs = sorted({p["q"] for p in pts})
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, len(qs))))
+    for ax, qty in zip(axes, ["mu", "n1", "n2"]):
+        for q, c in zip(qs, colors):
+            sel = [p for p in pts if p["q"] == q and p[qty] is not None]
+            if not sel:
+                continue
+            ax.errorbar([p["i"] for p in sel], [p[qty] for p in sel],
+                        yerr=[p[qty + "_err"] or 0 for p in sel], fmt="o", color=c, ms=4,
+                        capsize=2, label=f"Q = {q:g}")
+            for f in fits:
+                if f["q"] == q and f["quantity"] == qty:
+                    x = np.logspace(np.log10(f["i_min"]), np.log10(f["i_max"]), 50)
+                    ax.plot(x, f["value"] + f["coef"] * x ** f["alpha"], "-", color=c, lw=1)
+        ax.set_xscale("log")
+        ax.set_xlabel(r"inertial number $I$")
+        ax.set_ylabel(LABELS[qty])
+    axes[0].legend(fontsize=7)
+    fig.suptitle("steady-state rheology (lines: fits $y_c + y_1 I^\\alpha$)")
+    save(fig, out, "rheology_vs_I")
+
+
+def plot_quasistatic(fits, out):
+    if not fits:
+        print("no curves table (run `rodflow aggregate` first): skipping quasistatic_vs_Q")
+        return
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
+    for qty, ax in [("mu", axes[0]), ("n1", axes[1]), ("n2", axes[1]), ("phi", axes[2]),
+                    ("z", axes[3])]:
+        sel = [f for f in fits if f["quantity"] == qty]
+        if not sel:
+            continue
+        ax.errorbar([f["q"] for f in sel], [f["value"] for f in sel],
+                    yerr=[f["error"] for f in sel], fmt="o-", ms=4, capsize=2,
+                    label=QS_LABELS[qty])
+        ax.set_xlabel(r"aspect ratio $Q$")
+    axes[0].set_ylabel(r"$\mu_c$")
+    axes[1].set_ylabel(r"$N_{1,c}/p_y$, $N_{2,c}/p_y$")
+    axes[1].legend(fontsize=7)
+    axes[1].axhline(0, color="gray", lw=0.5)
+    axes[2].set_ylabel(r"$\phi_c$")
+    axes[3].set_ylabel(r"$Z_c$")
+    fig.suptitle(r"quasi-static values ($I \to 0$ extrapolation)")
+    save(fig, out, "quasistatic_vs_Q")
+
+
+def plot_orientation(con, pts, workdir, out):
+    rods = [p for p in pts if p["q"] > 1 and p["theta_av"] is not None]
+    if not rods:
+        print("no rods (Q > 1) in the campaign: skipping orientation")
+        return
+    lowest = {}
+    for p in rods:
+        if p["q"] not in lowest or p["i"] < lowest[p["q"]]["i"]:
+            lowest[p["q"]] = p
+    sel = [lowest[q] for q in sorted(lowest)]
+    ncols = 3 if workdir else 2
+    fig, axes = plt.subplots(1, ncols, figsize=(4.5 * ncols, 3.6))
+    axes[0].errorbar([p["q"] for p in sel], [p["theta_av"] for p in sel],
+                     yerr=[p["theta_av_err"] for p in sel], fmt="o-", capsize=2)
+    axes[0].set_xlabel(r"aspect ratio $Q$")
+    axes[0].set_ylabel(r"$\theta_{av}$ (degrees)")
+    axes[1].errorbar([p["q"] for p in sel], [p["s"] for p in sel],
+                     yerr=[p["s_err"] for p in sel], fmt="o-", capsize=2)
+    axes[1].set_xlabel(r"aspect ratio $Q$")
+    axes[1].set_ylabel(r"nematic order $S$")
+    if workdir:
+        try:
+            import h5py
+        except ImportError:
+            print("python3-h5py missing: no theta distributions", file=sys.stderr)
+            h5py = None
+        if h5py:
+            for p in sel:
+                row = con.execute(
+                    "select id from tasks where state = 'done' and abs(q - ?) < 1e-9 and "
+                    "abs(inertial_number - ?) < 1e-12 * ? order by id limit 1",
+                    (p["q"], p["i"], p["i"])).fetchone()
+                path = os.path.join(workdir, f"task-{row[0]}", "output.h5") if row else None
+                if not path or not os.path.exists(path):
+                    continue
+                with h5py.File(path, "r") as f:
+                    axes[2].plot(f["orientation/theta_bins"][:], f["orientation/theta_pdf"][:],
+                                 label=f"Q = {p['q']:g}")
+            axes[2].set_xlabel(r"$\theta$ (degrees)")
+            axes[2].set_ylabel(r"$P(\theta)$ (1/degree)")
+            axes[2].legend(fontsize=7)
+    fig.suptitle("orientation at the lowest I of each Q")
+    fig.tight_layout()
+    save(fig, out, "orientation")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--db", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--workdir", default=None)
+    a = ap.parse_args()
+    if not os.path.exists(a.db):
+        sys.exit(f"plot: database {a.db} does not exist")
+    os.makedirs(a.out, exist_ok=True)
+    con = sqlite3.connect(a.db)
+    pts = points(con)
+    if not pts:
+        sys.exit("plot: no results in the database yet")
+    fits = curves(con)
+    plot_rheology(pts, fits, a.out)
+    plot_quasistatic(fits, a.out)
+    plot_orientation(con, pts, a.workdir, a.out)
+
+
+if __name__ == "__main__":
+    main()
