@@ -7,6 +7,7 @@ add_library(rodflow_engine
   observe/block_average.cpp
   observe/orientation.cpp
   observe/power_law_fit.cpp
+  observe/dissipation_map.cpp
 )
 add_library(rodflow::engine ALIAS rodflow_engine)
 target_include_directories(rodflow_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

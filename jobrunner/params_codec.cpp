@@ -27,7 +27,10 @@ std::string to_json(const RunParams& p) {
       .number("overlap_limit", p.overlap_limit)
       .integer("theta_bins", p.theta_bins)
       .integer("profile_bins", p.profile_bins)
-      .string("path", p.path == PathChoice::Rod ? "rod" : "auto");
+      .string("path", p.path == PathChoice::Rod ? "rod" : "auto")
+      .integer("dissipation_map", p.dissipation_map == DissipationMapMode::On ? 1 : 0)
+      .integer("map_band_rings", p.map_band_rings)
+      .integer("map_cap_rings", p.map_cap_rings);
   return j.str();
 }
 
@@ -91,13 +94,15 @@ RunParams params_from_json(const std::string& json) {
     if (end == it->second.c_str() || *end != '\0')
       throw ParameterError("task parameter " + key + " = '" + it->second + "' is not a number");
   };
-  double seed = 1, particles = 1000, theta_bins = 36, profile_bins = 10;
+  double seed = 1, particles = 1000, theta_bins = 36, profile_bins = 10, map = 0,
+         band_rings = 8, cap_rings = 8;
   for (const auto& [key, value] : kv) {
     static const char* known[] = {"q", "inertial", "seed", "particles", "restitution", "pressure",
                                   "volume_fraction", "strain_equilibrate", "strain_average",
                                   "dt_fraction", "polydispersity", "skin", "sample_strain",
                                   "controller_time", "overlap_limit", "theta_bins",
-                                  "profile_bins", "path"};
+                                  "profile_bins", "path", "dissipation_map",
+                                  "map_band_rings", "map_cap_rings"};
     bool ok = false;
     for (const char* k : known) ok = ok || key == k;
     if (!ok) throw ParameterError("unknown task parameter '" + key + "'");
@@ -119,6 +124,12 @@ RunParams params_from_json(const std::string& json) {
   num("overlap_limit", p.overlap_limit);
   num("theta_bins", theta_bins);
   num("profile_bins", profile_bins);
+  num("dissipation_map", map);
+  num("map_band_rings", band_rings);
+  num("map_cap_rings", cap_rings);
+  p.dissipation_map = map != 0 ? DissipationMapMode::On : DissipationMapMode::Off;
+  p.map_band_rings = static_cast<int>(band_rings);
+  p.map_cap_rings = static_cast<int>(cap_rings);
   // Integers were written exactly; the seed keeps all 64 bits via strtoull.
   if (auto it = kv.find("seed"); it != kv.end()) p.seed = std::strtoull(it->second.c_str(), nullptr, 10);
   p.particles = static_cast<std::size_t>(particles);

@@ -27,7 +27,10 @@ void add_submit_options(CLI::App& app, SubmitOptions& o) {
   app.add_option("--seeds", o.seeds, "random seeds, comma separated");
   app.add_flag("--warm-start", o.warm_start,
                "chain each (Q, seed)'s rates from the highest I down: each task starts from the "
-               "final state of the previous one (strain-equilibrate 10 unless given)");
+               "final state of the previous one");
+  app.add_option("--strain-equilibrate-warm", o.strain_equilibrate_warm,
+                 "with --warm-start: shear strain before averaging for the chained tasks")
+      ->capture_default_str();
 }
 
 namespace {
@@ -99,7 +102,8 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
   // Highest I first, so that warm-start chains run down in I.
   std::sort(is.begin(), is.end(), std::greater<>());
   RunParams base = finalize(o.run);
-  const bool explicit_equilibrate = app.count("--strain-equilibrate") > 0;
+  if (!(o.strain_equilibrate_warm >= 0.0))
+    usage("--strain-equilibrate-warm = " + fmt(o.strain_equilibrate_warm) + ": must be >= 0");
   struct Planned {
     RunParams p;
     bool has_parent;
@@ -113,7 +117,7 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
         p.inertial_number = is[k];
         p.seed = seed;
         const bool child = o.warm_start && k > 0;
-        if (child && !explicit_equilibrate) p.strain_equilibrate = 10.0;
+        if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
         validate(p);
         plan.push_back({p, child});
       }

@@ -17,6 +17,7 @@ struct SubmitOptions {
   // message naming it.
   std::string q, inertial, log10_inertial, seeds;
   bool warm_start = false;
+  double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
 };
 void add_submit_options(CLI::App& app, SubmitOptions& o);
 int submit(const SubmitOptions& o, const CLI::App& app);

@@ -57,6 +57,12 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
       ->capture_default_str();
   app.add_option("--profile-bins", p.profile_bins, "bins of the velocity profile")
       ->capture_default_str();
+  app.add_flag("--dissipation-map", o.dissipation_map,
+               "accumulate the dissipation map on the particle surface (Q > 1)");
+  app.add_option("--map-band-rings", p.map_band_rings, "map rings over half the band")
+      ->capture_default_str();
+  app.add_option("--map-cap-rings", p.map_cap_rings, "map rings over a cap")
+      ->capture_default_str();
   app.add_flag("--rod-path", o.force_rod_path,
                "use the general rod path even for Q = 1 (checks the sphere shortcut)");
 }
@@ -113,6 +119,7 @@ RunParams finalize(const RunOptions& o) {
   RunParams p = o.params;
   if (o.log10_inertial) p.inertial_number = std::pow(10.0, *o.log10_inertial);
   if (o.force_rod_path) p.path = PathChoice::Rod;
+  if (o.dissipation_map) p.dissipation_map = DissipationMapMode::On;
   validate(p);
   return p;
 }
@@ -131,7 +138,8 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-std::string result_json(const RunParams& p, const RunResult& r, double wall) {
+std::string result_json(const RunParams& p, const RunResult& r, double wall,
+                        const observe::DissipationMap* map) {
   JsonObject j;
   j.number("q", p.aspect_ratio).number("inertial", p.inertial_number).integer(
       "seed", static_cast<long long>(p.seed));
@@ -161,6 +169,12 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall) {
   j.number("velocity_profile_max_deviation", r.profile_max_deviation);
   if (p.aspect_ratio > 1.0) {
     j.array("theta_bins_deg", r.theta_bin_centres_deg).array("theta_pdf", r.theta_pdf);
+  }
+  if (map != nullptr) {
+    j.array("dissipation_ring_lower", map->ring_lower());
+    j.array("dissipation_ring_upper", map->ring_upper());
+    j.array("dissipation_power_density", map->power_density());
+    j.array("dissipation_contact_density", map->contact_density());
   }
   j.number("wall_seconds", wall);
   j.number("particle_steps_per_second",
@@ -221,7 +235,9 @@ int run_simulation(const RunOptions& o) {
   const double wall = elapsed();
   const RunResult r = run.result();
   if (o.json) {
-    std::cout << result_json(p, r, wall) << std::endl;
+    const auto* map =
+        p.dissipation_map == DissipationMapMode::On ? &run.dissipation_map() : nullptr;
+    std::cout << result_json(p, r, wall, map) << std::endl;
   } else {
     print_table(p, r, wall);
   }

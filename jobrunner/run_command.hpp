@@ -24,6 +24,7 @@ struct RunOptions {
   bool json = false;
   bool quiet = false;
   bool force_rod_path = false;
+  bool dissipation_map = false;
   std::string config_file;  // consumed by expand_config before parsing
 };
 

@@ -108,6 +108,27 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
     write_vector(f, "averages/mean", means, "see series units");
     write_vector(f, "averages/error", errors, "see series units");
     h5_attribute(f, "averages/mean", "names", names);
+    if (run.params().dissipation_map == DissipationMapMode::On) {
+      const auto& m = run.dissipation_map();
+      write_vector(f, "dissipation/ring_lower", m.ring_lower(),
+                   "band rings: |z|/h; cap rings: latitude (radian)");
+      write_vector(f, "dissipation/ring_upper", m.ring_upper(),
+                   "band rings: |z|/h; cap rings: latitude (radian)");
+      write_vector(f, "dissipation/power_density", m.power_density(),
+                   "k d^2 / sqrt(rho d^3 / k) per d^2 per particle");
+      write_vector(f, "dissipation/contact_density", m.contact_density(),
+                   "contacts per d^2 per particle");
+      const auto mesh = m.mesh(24);
+      std::vector<double> verts;
+      for (const auto& v : mesh.vertices) verts.insert(verts.end(), {v.x(), v.y(), v.z()});
+      h5_write(f, "dissipation/mesh_vertices", H5T_NATIVE_DOUBLE, {mesh.vertices.size(), 3},
+               verts.data());
+      h5_attribute(f, "dissipation/mesh_vertices", "units", "d (mean particle, body frame)");
+      h5_write(f, "dissipation/mesh_triangles", H5T_NATIVE_UINT32, {mesh.triangles.size() / 3, 3},
+               mesh.triangles.data());
+      h5_write(f, "dissipation/mesh_triangle_ring", H5T_NATIVE_UINT32,
+               {mesh.triangle_ring.size()}, mesh.triangle_ring.data());
+    }
   }
   fsync_file(tmp);
   fs::rename(tmp, path);

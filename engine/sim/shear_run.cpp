@@ -77,6 +77,11 @@ void validate(const RunParams& p) {
     bad("theta-bins", p.theta_bins, "must be in [1, 3600]");
   if (p.profile_bins < 1 || p.profile_bins > 1000)
     bad("profile-bins", p.profile_bins, "must be in [1, 1000]");
+  if (p.dissipation_map == DissipationMapMode::On && p.aspect_ratio <= 1.0)
+    bad("aspect ratio q", p.aspect_ratio, "the dissipation map needs Q > 1 (a sphere has no axis)");
+  if (p.map_band_rings < 1 || p.map_band_rings > 1000 || p.map_cap_rings < 1 ||
+      p.map_cap_rings > 1000)
+    bad("map rings", std::min(p.map_band_rings, p.map_cap_rings), "must be in [1, 1000]");
   if (p.particles < 2)
     bad("particles", static_cast<double>(p.particles), "at least 2 particles are needed");
   if (p.particles > 10'000'000)
@@ -170,6 +175,9 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   theta_hist_.assign(static_cast<std::size_t>(params_.theta_bins), 0.0);
   profile_sum_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
   profile_count_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
+  if (params_.dissipation_map == DissipationMapMode::On)
+    map_ = observe::DissipationMap(params_.aspect_ratio, params_.map_band_rings,
+                                   params_.map_cap_rings);
   const double strain_per_step = gamma_dot_ * dt_;
   sample_every_ = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(std::llround(params_.sample_strain / strain_per_step)));
@@ -268,6 +276,8 @@ void ShearRun::start_shear() {
 }
 
 void ShearRun::advance(std::uint64_t max_steps) {
+  // (Re)attach the map: the simulation may have been copied from elsewhere.
+  sim_->set_dissipation_map(params_.dissipation_map == DissipationMapMode::On ? &map_ : nullptr);
   std::uint64_t left = max_steps;
   while (left > 0 && phase_ != Phase::Done) {
     if (phase_ == Phase::Prepare) {
@@ -354,6 +364,7 @@ void ShearRun::record_sample() {
       sim.last_dissipation(),
   };
   for (std::size_t k = 0; k < series_.columns.size(); ++k) series_.columns[k].push_back(values[k]);
+  if (params_.dissipation_map == DissipationMapMode::On) map_.end_sample(p.size());
 }
 
 RunResult ShearRun::result() const {

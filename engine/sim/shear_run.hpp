@@ -37,6 +37,9 @@ enum class PathChoice {
   Rod,   // rod path even for Q = 1 (for checks of the sphere shortcut)
 };
 
+// Whether a run accumulates the dissipation map (costs nothing when off).
+enum class DissipationMapMode { Off, On };
+
 struct RunParams {
   double aspect_ratio = 1.0;        // Q = l / 2R >= 1
   double inertial_number = 1e-2;    // I = gamma_dot d / sqrt(p_y / rho) > 0
@@ -58,6 +61,9 @@ struct RunParams {
   int theta_bins = 36;
   int profile_bins = 10;
   PathChoice path = PathChoice::Auto;
+  DissipationMapMode dissipation_map = DissipationMapMode::Off;  // needs Q > 1
+  int map_band_rings = 8;  // rings over half the cylindrical band
+  int map_cap_rings = 8;   // rings over a cap, equator to pole
 };
 
 // Checks every parameter; throws ParameterError naming the first bad one.
@@ -117,6 +123,7 @@ class ShearRun {
   const Simulation& simulation() const { return *sim_; }
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
+  const observe::DissipationMap& dissipation_map() const noexcept { return map_; }
 
   // Warm start (paper: steady state of another shear rate, then strain 10):
   // takes over the configuration and box of `parent`, a run of the same Q,
@@ -156,6 +163,7 @@ class ShearRun {
   TimeSeries series_;
   std::vector<double> theta_hist_;
   std::vector<double> profile_sum_, profile_count_;
+  observe::DissipationMap map_;
 };
 
 template <class Archive>
@@ -185,6 +193,7 @@ void ShearRun::checkpoint(Archive& ar) {
   ar.io("run/theta_histogram", theta_hist_);
   ar.io("run/profile_sum", profile_sum_);
   ar.io("run/profile_count", profile_count_);
+  if (params_.dissipation_map == DissipationMapMode::On) map_.checkpoint(ar);
 }
 
 }  // namespace rodflow

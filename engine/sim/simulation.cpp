@@ -128,6 +128,15 @@ void Simulation::force_kernel() {
       ++contacts_[j];
       ++count;
       diss += b * vn * vn;
+      if constexpr (Rod) {
+        if (map_ != nullptr) {
+          // Half of the power to each particle, at its own surface point
+          // (outward normal -n on i, +n on j).
+          const double half = 0.5 * b * vn * vn;
+          map_->add(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half);
+          map_->add(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half);
+        }
+      }
     }
   }
   virial_yy_ = vyy;

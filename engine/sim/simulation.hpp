@@ -13,6 +13,7 @@
 #include "contact/normal_contact.hpp"
 #include "geometry/sheared_box.hpp"
 #include "neighbor/verlet_list.hpp"
+#include "observe/dissipation_map.hpp"
 #include "system/archive.hpp"
 #include "system/particles.hpp"
 
@@ -106,6 +107,10 @@ class Simulation {
   // Invalidate the neighbour list (after changing positions from outside).
   void rebuild_neighbors();
 
+  // Accumulate the dissipation map on sample steps (rod path only); null:
+  // off, and nothing is computed for it.
+  void set_dissipation_map(observe::DissipationMap* map) noexcept { map_ = map; }
+
   // Expose the raw state for exact checkpoint / restore.
   void set_clock(double time, double strain, std::uint64_t steps) {
     time_ = time;
@@ -161,6 +166,7 @@ class Simulation {
   bool bad_overlap_ = false, bad_speed_ = false;
   double r_min_ = 0.0;
   std::vector<double> inv_i_par_, inv_i_perp_;
+  observe::DissipationMap* map_ = nullptr;
 };
 
 template <class Archive>
