@@ -101,7 +101,7 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
   }
   // Highest I first, so that warm-start chains run down in I.
   std::sort(is.begin(), is.end(), std::greater<>());
-  RunParams base = finalize(o.run);
+  RunParams base = finalize(o.run, false);  // each task is validated below
   if (!(o.strain_equilibrate_warm >= 0.0))
     usage("--strain-equilibrate-warm = " + fmt(o.strain_equilibrate_warm) + ": must be >= 0");
   struct Planned {

@@ -40,7 +40,8 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys = true);
 std::vector<std::string> expand_config(const std::vector<std::string>& args, const CLI::App& app);
 
 // Applies the derived options (log10 inertial, path) and validates.
-RunParams finalize(const RunOptions& o);
+// check = false leaves validation to the caller (submit validates each task).
+RunParams finalize(const RunOptions& o, bool check = true);
 
 // Runs the simulation, prints the result; returns the process exit code.
 int run_simulation(const RunOptions& o);

@@ -9,6 +9,8 @@ HDF5 files for the orientation distributions. Writes PNG and SVG files:
   quasistatic_vs_Q.*  mu_c, N1_c, N2_c, phi_c, Z_c against Q
   orientation.*       theta_av and S against Q (lowest I of each Q), and the
                       theta distributions when --workdir is given
+  dissipation_maps.*  the dissipation maps of tasks run with --dissipation-map,
+                      rendered on the particle surface (with --workdir)
 
 Usage: plot_campaign.py --db campaign.db --out DIR [--workdir WORK]
 Needs Debian's python3-matplotlib and python3-numpy (python3-h5py for
@@ -165,6 +167,52 @@ def plot_orientation(con, pts, workdir, out):
     save(fig, out, "orientation")
 
 
+def plot_dissipation(con, workdir, out):
+    """Render the dissipation maps (tasks run with --dissipation-map) on the
+    particle surface, the lowest I of each Q."""
+    if not workdir:
+        return
+    try:
+        import h5py
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    except ImportError:
+        return
+    found = {}
+    for tid, q, inertial in con.execute(
+            "select id, q, inertial_number from tasks where state = 'done' and q > 1 "
+            "order by q, inertial_number"):
+        path = os.path.join(workdir, f"task-{tid}", "output.h5")
+        if q in found or not os.path.exists(path):
+            continue
+        with h5py.File(path, "r") as f:
+            if "dissipation" not in f:
+                continue
+            found[q] = (inertial, f["dissipation/mesh_vertices"][:],
+                        f["dissipation/mesh_triangles"][:], f["dissipation/mesh_triangle_ring"][:],
+                        f["dissipation/power_density"][:])
+    if not found:
+        print("no task with a dissipation map: skipping dissipation_maps")
+        return
+    fig = plt.figure(figsize=(3.2 * len(found), 3.6))
+    for k, (q, (inertial, verts, tris, ring, dens)) in enumerate(sorted(found.items())):
+        ax = fig.add_subplot(1, len(found), k + 1, projection="3d")
+        values = dens[ring]
+        norm = matplotlib.colors.Normalize(vmin=values.min(), vmax=values.max())
+        polys = Poly3DCollection(verts[tris], facecolors=plt.cm.inferno(norm(values)),
+                                 edgecolor="none")
+        ax.add_collection3d(polys)
+        lim = np.abs(verts).max()
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_zlim(-lim, lim)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_axis_off()
+        ax.set_title(f"Q = {q:g}, I = {inertial:.2g}", fontsize=9)
+        sm = plt.cm.ScalarMappable(norm=norm, cmap="inferno")
+        fig.colorbar(sm, ax=ax, shrink=0.6, label="dissipated power per area")
+    save(fig, out, "dissipation_maps")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--db", required=True)
@@ -182,6 +230,7 @@ def main():
     plot_rheology(pts, fits, a.out)
     plot_quasistatic(fits, a.out)
     plot_orientation(con, pts, a.workdir, a.out)
+    plot_dissipation(con, a.workdir, a.out)
 
 
 if __name__ == "__main__":

@@ -18,10 +18,14 @@ sql() { sqlite3 -batch -noheader "$@"; }
 SMALL=(--particles 120 --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02)
 "$RODFLOW" submit --db c.db --q 1,1.5 --inertial 0.2,0.1,0.05,0.025 --seeds 1 "${SMALL[@]}" > /dev/null
 "$RODFLOW" submit --db c.db --q 1 --inertial 0.2 --seeds 2 "${SMALL[@]}" > /dev/null
-"$RODFLOW" submit --db c.db --q 2 --inertial 0.2,0.1 --seeds 1 "${SMALL[@]}" --particles 200 > /dev/null
+"$RODFLOW" submit --db c.db --q 2 --inertial 0.2,0.1 --seeds 1 "${SMALL[@]}" --particles 200 \
+  --dissipation-map > /dev/null
 "$RODFLOW" worker --db c.db --workdir w --until-empty --quiet &
 "$RODFLOW" worker --db c.db --workdir w --until-empty --quiet &
 wait
+out2="$(ls w/task-*/output.h5 | tail -1)"
+check "dissipation map stored in the task's HDF5 file" \
+  bash -c "h5dump -H '$out2' 2>/dev/null | grep -q 'power_density' || ! command -v h5dump >/dev/null"
 check "campaign done" test "$(sql c.db "select count(*) from tasks where state='done'")" = 11
 
 # Seeds of the same (Q, I) are combined in the view.
@@ -51,7 +55,7 @@ if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   "$RODFLOW" plot --db c.db --out figs --workdir w > plot.out 2>&1
   rc=$?
   check "plot exits 0 (got $rc)" test $rc -eq 0
-  for f in rheology_vs_I quasistatic_vs_Q orientation; do
+  for f in rheology_vs_I quasistatic_vs_Q orientation dissipation_maps; do
     check "figure $f.png non-empty" test -s "figs/$f.png"
     check "figure $f.svg non-empty" test -s "figs/$f.svg"
   done
