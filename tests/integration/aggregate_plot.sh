@@ -23,7 +23,7 @@ SMALL=(--particles 120 --strain-equilibrate 0.2 --strain-average 0.3 --sample-st
 "$RODFLOW" worker --db c.db --workdir w --until-empty --quiet &
 "$RODFLOW" worker --db c.db --workdir w --until-empty --quiet &
 wait
-out2="$(ls w/task-*/output.h5 | tail -1)"
+out2="w/task-$(sql c.db "select max(id) from tasks where q = 2")/output.h5"
 check "dissipation map stored in the task's HDF5 file" \
   bash -c "h5dump -H '$out2' 2>/dev/null | grep -q 'power_density' || ! command -v h5dump >/dev/null"
 check "campaign done" test "$(sql c.db "select count(*) from tasks where state='done'")" = 11
