@@ -4,6 +4,8 @@
 //
 // The packing is prepared under volume control (quick), then stress control
 // is switched on and the system is sheared for a warm-up before timing.
+// Q = 1 is also run through the general rod path ("1/rod"): the ratio of
+// the two rows is the speed-up of the sphere shortcut.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -34,9 +36,20 @@ int main(int argc, char** argv) {
   }
   std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",
               "rebuilds", "particle-steps/s");
+  // Q = 1 also through the general rod path, to measure the sphere shortcut.
+  struct Case {
+    double q;
+    PathChoice path;
+  };
+  std::vector<Case> cases;
   for (double q : qs) {
+    cases.push_back({q, PathChoice::Auto});
+    if (q == 1.0) cases.push_back({q, PathChoice::Rod});
+  }
+  for (const auto& [q, path] : cases) {
     for (std::size_t n : ns) {
       RunParams p;
+      p.path = path;
       p.aspect_ratio = q;
       p.particles = n;
       p.inertial_number = 1e-2;
@@ -58,7 +71,9 @@ int main(int argc, char** argv) {
         steps += 200;
         elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
-      std::printf("%-6g %-7zu %-10llu %-12.2f %-10llu %-14.3g\n", q, n,
+      const std::string label =
+          path == PathChoice::Rod ? "1/rod" : std::to_string(q).substr(0, 4);
+      std::printf("%-6s %-7zu %-10llu %-12.2f %-10llu %-14.3g\n", label.c_str(), n,
                   static_cast<unsigned long long>(steps),
                   static_cast<double>(sim.neighbor_list().size()) / static_cast<double>(n),
                   static_cast<unsigned long long>(sim.neighbor_builds() - builds0),

@@ -204,8 +204,25 @@ void print_table(const RunParams& p, const RunResult& r, double wall) {
 
 }  // namespace
 
+std::vector<std::string> stability_warnings(const RunParams& p) {
+  std::vector<std::string> w;
+  if (p.dt_fraction > 0.05)
+    w.push_back("dt-fraction " + std::to_string(p.dt_fraction) +
+                " is beyond t_c/20: collisions are poorly resolved (restitution off by more "
+                "than ~-2 ln(e) dt/t_c) and large pressures may blow up; the paper uses 0.01");
+  if (p.pressure > 0.05)
+    w.push_back("pressure " + std::to_string(p.pressure) +
+                " is far from the rigid limit (overlaps of order p_y d/k): results depend on "
+                "the stiffness; the paper uses 1e-3");
+  if (p.inertial_number > 0.3)
+    w.push_back("inertial number " + std::to_string(p.inertial_number) +
+                " is in the collisional regime, beyond the dense-flow range");
+  return w;
+}
+
 int run_simulation(const RunOptions& o) {
   const RunParams p = finalize(o);
+  for (const auto& w : stability_warnings(p)) std::fprintf(stderr, "rodflow: warning: %s\n", w.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -43,6 +43,9 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args, con
 // check = false leaves validation to the caller (submit validates each task).
 RunParams finalize(const RunOptions& o, bool check = true);
 
+// Settings outside the validated range (see scripts/stress_test.sh).
+std::vector<std::string> stability_warnings(const RunParams& p);
+
 // Runs the simulation, prints the result; returns the process exit code.
 int run_simulation(const RunOptions& o);
 

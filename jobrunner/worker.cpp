@@ -14,6 +14,7 @@
 
 #include "json_writer.hpp"
 #include "params_codec.hpp"
+#include "run_command.hpp"
 #include "store.hpp"
 #include "task_files.hpp"
 #include "version.hpp"
@@ -141,6 +142,7 @@ class Worker {
                   o_.max_attempts);
       return Outcome::Failed;
     }
+    for (const auto& w : stability_warnings(params)) log_->warn("task {}: {}", id, w);
     try {
       fs::create_directories(dir);
       const CheckpointPaths paths(dir);

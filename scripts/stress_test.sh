@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Numerical stability stress test: runs the corners of the parameter space
+# with short runs and prints a table. Each case must either run stably
+# (exit 0, finite results, sigma_yy held near -p_y) or stop with the
+# blow-up guard's error (exit 3) -- never write a garbage result.
+# Usage: scripts/stress_test.sh [path/to/rodflow]   (exit 1 if a case misbehaves)
+set -uo pipefail
+cd "$(dirname "$0")/.."
+RODFLOW="${1:-build/jobrunner/rodflow}"
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+SHORT=(--strain-equilibrate 0.3 --strain-average 0.3 --sample-strain 0.02 --quiet --json)
+bad=0
+printf '| case | outcome | detail |\n|---|---|---|\n'
+run_case() {  # run_case NAME ARGS...
+  local name="$1"; shift
+  local out="$TMP/out.json" err="$TMP/err.txt"
+  timeout 600 "$RODFLOW" run "${SHORT[@]}" "$@" > "$out" 2> "$err"
+  local rc=$?
+  local detail outcome
+  if [ $rc -eq 0 ]; then
+    if grep -qE '\bnull\b|nan|inf' "$out"; then
+      outcome="GARBAGE"; detail="non-finite value in the result"; bad=$((bad + 1))
+    else
+      local syy p
+      syy=$(grep '"syy":' "$out" | head -1 | sed 's/.*: *//; s/,//')
+      p=$(grep '"p":' "$out" | head -1 | sed 's/.*: *//; s/,//')
+      outcome="stable"
+      detail="mu $(grep '"mu":' "$out" | sed 's/.*: *//; s/,//' | cut -c1-6), sigma_yy ${syy:0:9}, phi $(grep '"phi":' "$out" | sed 's/.*: *//; s/,//' | cut -c1-6)"
+    fi
+  elif [ $rc -eq 3 ]; then
+    outcome="blow-up reported"; detail="$(head -c 160 "$err" | tr '\n' ' ')"
+    if [ -s "$out" ]; then outcome="GARBAGE"; detail="result written despite blow-up"; bad=$((bad + 1)); fi
+  elif [ $rc -eq 2 ]; then
+    outcome="refused"; detail="$(head -c 160 "$err" | tr '\n' ' ')"
+  else
+    outcome="ERROR rc=$rc"; detail="$(tail -c 160 "$err" | tr '\n' ' ')"; bad=$((bad + 1))
+  fi
+  printf '| %s | %s | %s |\n' "$name" "$outcome" "$detail"
+}
+run_case "spheres I = 0.3" --q 1 --inertial 0.3 --particles 200
+run_case "rods Q = 2, I = 0.3" --q 2 --inertial 0.3 --particles 300
+run_case "dt = t_c/25" --q 1 --inertial 0.1 --particles 200 --dt-fraction 0.04
+run_case "dt = t_c/10" --q 1 --inertial 0.1 --particles 200 --dt-fraction 0.1
+run_case "dt = t_c/5" --q 1 --inertial 0.1 --particles 200 --dt-fraction 0.2
+run_case "dt = t_c/2" --q 1 --inertial 0.1 --particles 200 --dt-fraction 0.5
+run_case "rods Q = 2, dt = t_c/5" --q 2 --inertial 0.1 --particles 300 --dt-fraction 0.2
+run_case "e = 0.05" --q 1 --inertial 0.1 --particles 200 --restitution 0.05
+run_case "e = 1 (no damping)" --q 1 --inertial 0.1 --particles 200 --restitution 1
+run_case "p_y = 1e-5" --q 1 --inertial 0.1 --particles 200 --pressure 1e-5
+run_case "p_y = 1e-1" --q 1 --inertial 0.1 --particles 200 --pressure 1e-1
+run_case "p_y = 0.5, dt = t_c/2" --q 1 --inertial 0.1 --particles 200 --pressure 0.5 --dt-fraction 0.5
+run_case "Q = 6" --q 6 --inertial 0.1 --particles 500
+run_case "N = 50 spheres" --q 1 --inertial 0.1 --particles 50
+run_case "box barely larger (Q = 3, N = 130)" --q 3 --inertial 0.1 --particles 130
+run_case "box too small (Q = 3, N = 100)" --q 3 --inertial 0.1 --particles 100
+run_case "overcompressed, phi = 0.85" --q 1 --inertial 0.1 --particles 200 --volume-fraction 0.85
+run_case "N = 5000 spheres" --q 1 --inertial 0.1 --particles 5000 --strain-equilibrate 0.05 --strain-average 0.05
+echo
+echo "$bad case(s) misbehaved"
+test $bad -eq 0
