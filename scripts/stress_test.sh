@@ -22,11 +22,20 @@ run_case() {  # run_case NAME ARGS...
     if grep -qE '\bnull\b|nan|inf' "$out"; then
       outcome="GARBAGE"; detail="non-finite value in the result"; bad=$((bad + 1))
     else
-      local syy p
+      local syy py ratio mu phi
       syy=$(grep '"syy":' "$out" | head -1 | sed 's/.*: *//; s/,//')
-      p=$(grep '"p":' "$out" | head -1 | sed 's/.*: *//; s/,//')
-      outcome="stable"
-      detail="mu $(grep '"mu":' "$out" | sed 's/.*: *//; s/,//' | cut -c1-6), sigma_yy ${syy:0:9}, phi $(grep '"phi":' "$out" | sed 's/.*: *//; s/,//' | cut -c1-6)"
+      py=$(printf '%s\n' "$@" | grep -A1 -- '--pressure' | tail -1)
+      [ -z "$py" ] || [ "$py" = "--pressure" ] && py=1e-3
+      ratio=$(awk -v s="$syy" -v p="$py" 'BEGIN { printf "%.3g", -s / p }')
+      mu=$(grep '"mu":' "$out" | sed 's/.*: *//; s/,//')
+      phi=$(grep '"phi":' "$out" | sed 's/.*: *//; s/,//')
+      detail=$(awk -v m="$mu" -v f="$phi" -v r="$ratio" \
+        'BEGIN { printf "mu %.3g, phi %.3g, -sigma_yy/p_y %s", m, f, r }')
+      if awk -v r="$ratio" 'BEGIN { exit !(r > 0.7 && r < 1.3) }'; then
+        outcome="stable"
+      else
+        outcome="stable, sigma_yy NOT HELD (controller lags: equilibrate longer)"
+      fi
     fi
   elif [ $rc -eq 3 ]; then
     outcome="blow-up reported"; detail="$(head -c 160 "$err" | tr '\n' ' ')"
