@@ -38,10 +38,10 @@ run_case() {  # run_case NAME ARGS...
       fi
     fi
   elif [ $rc -eq 3 ]; then
-    outcome="blow-up reported"; detail="$(head -c 160 "$err" | tr '\n' ' ')"
+    outcome="blow-up reported"; detail="$(grep -v warning "$err" | head -c 160 | tr '\n' ' ')"
     if [ -s "$out" ]; then outcome="GARBAGE"; detail="result written despite blow-up"; bad=$((bad + 1)); fi
   elif [ $rc -eq 2 ]; then
-    outcome="refused"; detail="$(head -c 160 "$err" | tr '\n' ' ')"
+    outcome="refused"; detail="$(grep -v warning "$err" | head -c 160 | tr '\n' ' ')"
   else
     outcome="ERROR rc=$rc"; detail="$(tail -c 160 "$err" | tr '\n' ' ')"; bad=$((bad + 1))
   fi

@@ -290,7 +290,8 @@ void ShearRun::advance(std::uint64_t max_steps) {
     if (sim.box().ly < 2.0 * l_max_) {
       throw NumericalBlowUp("box collapsed at step " + std::to_string(sim.steps()) +
                             ": L_y = " + num(sim.box().ly) +
-                            " is below twice the longest particle plus skin " + num(l_max_));
+                            " is below twice (longest particle + skin) = " +
+                            num(2.0 * l_max_) + " (the shear dilated too little or p_y is too high)");
     }
     if (phase_ == Phase::Equilibrate) {
       sim.step(false);
