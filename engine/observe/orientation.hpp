@@ -22,7 +22,9 @@ inline double flow_angle_deg(const Vec3& u) noexcept {
 }
 
 struct OrientationSample {
-  double theta_mean_deg = 0.0;  // mean of theta over particles
+  // Mean flow angle of the directors: half the circular mean of 2 theta, in
+  // (-90, 90] degrees (the arithmetic mean would depend on the cut at +-90).
+  double theta_mean_deg = 0.0;
   double order_s = 0.0;         // nematic order parameter S
   double director_angle_deg = 0.0;  // flow angle of the director
 };
