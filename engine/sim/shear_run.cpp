@@ -156,6 +156,7 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   s.skin = params_.skin;
   s.target_pressure = params_.pressure;
   s.overlap_limit = params_.overlap_limit;
+  s.sort_interval = 20;
   // Preparation: compress at a fixed slow rate with strong drag
   // (overdamped: the velocity relaxes within a few collision times).
   s.control = ShearControl::Volume;

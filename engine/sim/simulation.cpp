@@ -40,6 +40,16 @@ void Simulation::refresh_derived() {
 
 void Simulation::rebuild_neighbors() {
   list_.build(p_, box_, s_.skin);
+  if (s_.sort_interval > 0 && ++builds_since_sort_ >= s_.sort_interval) {
+    // Particles close in space close in memory: the force loop then reads
+    // neighbours from cache. Deterministic (the cell order is), so runs and
+    // checkpoint continuations stay bit-identical.
+    builds_since_sort_ = 0;
+    const std::vector<std::uint32_t> order = list_.cell_order();
+    p_.permute(order);
+    refresh_derived();
+    list_.build(p_, box_, s_.skin);
+  }
   std::fill(disp_.begin(), disp_.end(), Vec3::Zero());
   u_ref_ = p_.u;
   offset_travel_ = 0.0;

@@ -48,6 +48,9 @@ struct StepSettings {
   double drag_rate = 0.0;         // velocity drag (preparation only), 1/time
   double overlap_limit = 0.5;     // blow-up: overlap beyond this fraction of the smaller radius
   double max_step_fraction = 0.5; // blow-up: a particle moving more than this fraction of R_min per step
+  // Every this many neighbour-list builds, reorder the particle store by
+  // cell for memory locality (0: never; indices then change).
+  int sort_interval = 0;
 };
 
 // What a sample step measures, instantaneous values.
@@ -167,6 +170,7 @@ class Simulation {
   double r_min_ = 0.0;
   std::vector<double> inv_i_par_, inv_i_perp_;
   observe::DissipationMap* map_ = nullptr;
+  int builds_since_sort_ = 0;
 };
 
 template <class Archive>
@@ -204,6 +208,8 @@ void Simulation::checkpoint(Archive& ar) {
   ar.io("settings/drag_rate", s_.drag_rate);
   ar.io("settings/overlap_limit", s_.overlap_limit);
   ar.io("settings/max_step_fraction", s_.max_step_fraction);
+  ar.io("settings/sort_interval", s_.sort_interval);
+  ar.io("neighbor/builds_since_sort", builds_since_sort_);
   io_enum(ar, "simulation/path", path_);
   ar.io("clock/time", time_);
   ar.io("clock/strain", strain_);
