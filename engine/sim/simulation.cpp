@@ -283,6 +283,7 @@ void Simulation::step(bool sample) {
   } else {
     kick<false>();
   }
+  if (bad_speed_) report_speed();  // before the drag changes the speeds it reports
   if (s_.drag_rate > 0.0) {
     const double keep = std::exp(-s_.drag_rate * s_.dt);
     for (std::size_t i = 0; i < p_.size(); ++i) {
@@ -293,7 +294,6 @@ void Simulation::step(bool sample) {
       }
     }
   }
-  if (bad_speed_) report_speed();
   time_ += s_.dt;
   strain_ += s_.gamma_dot * s_.dt;
   ++steps_;
