@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -207,6 +208,12 @@ class Store {
     std::uint64_t seed = 0;
     std::vector<std::pair<std::string, double>> values;
     std::vector<std::pair<std::string, std::string>> text;
+    // The value of a numeric column by name; NaN if NULL or not a column.
+    double value(std::string_view name) const noexcept {
+      for (const auto& [k, v] : values)
+        if (k == name) return v;
+      return std::numeric_limits<double>::quiet_NaN();
+    }
   };
   std::vector<ResultRecord> results(const Filter& f) const;  // by task id
 

@@ -21,12 +21,6 @@ struct Quantity {
 constexpr Quantity kQuantities[] = {
     {"mu", false}, {"n1", false}, {"n2", false}, {"phi", false}, {"z", true}};
 
-double value_of(const db::Store::ResultRecord& r, const std::string& name) {
-  for (const auto& [k, v] : r.values)
-    if (k == name) return v;
-  return NAN;
-}
-
 }  // namespace
 
 int aggregate(const AggregateOptions& o) {
@@ -44,7 +38,7 @@ int aggregate(const AggregateOptions& o) {
   std::map<double, std::map<double, std::map<std::string, Point>>> grid;
   for (const auto& r : rows) {
     for (const auto& q : kQuantities) {
-      const double v = value_of(r, q.name), e = value_of(r, std::string(q.name) + "_err");
+      const double v = r.value(q.name), e = r.value(std::string(q.name) + "_err");
       if (!std::isfinite(v) || !std::isfinite(e)) continue;
       auto& p = grid[r.q][r.inertial][q.name];
       p.sum += v;

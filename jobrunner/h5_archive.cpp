@@ -93,14 +93,8 @@ H5Archive::H5Archive(const std::string& path, bool loading)
     : loading_(loading), file_(path, !loading) {}
 
 void H5Archive::mix(const std::string& name, const void* data, std::size_t bytes) {
-  auto step = [this](const unsigned char* p, std::size_t n) {
-    for (std::size_t k = 0; k < n; ++k) {
-      hash_ ^= p[k];
-      hash_ *= 1099511628211ULL;
-    }
-  };
-  step(reinterpret_cast<const unsigned char*>(name.data()), name.size());
-  step(static_cast<const unsigned char*>(data), bytes);
+  hash_ = fnv1a(hash_, name.data(), name.size());
+  hash_ = fnv1a(hash_, data, bytes);
 }
 
 template <class T>

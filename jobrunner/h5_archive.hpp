@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "fnv1a.hpp"
 #include "geometry/vec.hpp"
 #include "system/archive.hpp"
 
@@ -71,7 +72,7 @@ class H5Archive {
 
   bool loading_;
   H5File file_;
-  std::uint64_t hash_ = 1469598103934665603ULL;
+  std::uint64_t hash_ = kFnvOffset;
 };
 
 // Makes `path` durable: fsync the file, then its directory.

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "fnv1a.hpp"
 #include "json_writer.hpp"
 
 namespace rodflow::jobrunner {
@@ -147,11 +148,7 @@ RunParams params_from_json(const std::string& json) {
 
 std::string params_hash(const RunParams& p) {
   const std::string s = to_json(p);
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
+  const std::uint64_t h = fnv1a(kFnvOffset, s.data(), s.size());
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;

@@ -186,11 +186,6 @@ int results(const QueryOptions& o) {
   db::Store store(o.db);
   const auto rows = store.results(filter_of(o));
   static const char* cols[] = {"mu", "n1", "n2", "phi", "z", "z_nr", "theta_av", "s"};
-  auto value = [](const db::Store::ResultRecord& r, const std::string& name) {
-    for (const auto& [k, v] : r.values)
-      if (k == name) return v;
-    return static_cast<double>(NAN);
-  };
   if (o.format == "csv") {
     std::printf("task_id,q,inertial,seed");
     for (const char* c : cols) std::printf(",%s,%s_err", c, c);
@@ -199,11 +194,11 @@ int results(const QueryOptions& o) {
       std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id), fmt(r.q, "%.17g").c_str(),
                   fmt(r.inertial, "%.17g").c_str(), static_cast<unsigned long long>(r.seed));
       for (const char* c : cols)
-        std::printf(",%s,%s", fmt(value(r, c), "%.17g").c_str(),
-                    fmt(value(r, std::string(c) + "_err"), "%.17g").c_str());
-      std::printf(",%s,%s,%s\n", fmt(value(r, "strain_averaged"), "%.17g").c_str(),
-                  fmt(value(r, "steps"), "%.17g").c_str(),
-                  fmt(value(r, "wall_seconds"), "%.17g").c_str());
+        std::printf(",%s,%s", fmt(r.value(c), "%.17g").c_str(),
+                    fmt(r.value(std::string(c) + "_err"), "%.17g").c_str());
+      std::printf(",%s,%s,%s\n", fmt(r.value("strain_averaged"), "%.17g").c_str(),
+                  fmt(r.value("steps"), "%.17g").c_str(),
+                  fmt(r.value("wall_seconds"), "%.17g").c_str());
     }
   } else if (o.format == "json") {
     std::printf("[");
@@ -226,10 +221,10 @@ int results(const QueryOptions& o) {
       std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
                   static_cast<unsigned long long>(r.seed));
       for (const char* c : cols) {
-        const double v = value(r, c);
+        const double v = r.value(c);
         const std::string cell =
             std::isnan(v) ? "-"
-                          : fmt(v, "%.4g") + " +- " + fmt(value(r, std::string(c) + "_err"), "%.2g");
+                          : fmt(v, "%.4g") + " +- " + fmt(r.value(std::string(c) + "_err"), "%.2g");
         std::printf(" %-21s", cell.c_str());
       }
       std::printf("\n");

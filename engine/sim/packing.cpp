@@ -41,8 +41,8 @@ void place_randomly(Particles& p, const geometry::ShearedBox& box, Random& rng) 
   double reach = 0.0;  // largest centre distance at which two particles can touch
   for (std::size_t i = 0; i < n; ++i)
     reach = std::max(reach, 2.0 * (p.radius[i] + p.half_length[i]));
-  // Cell hash with cells at least `reach` wide; fewer than 3 cells along an
-  // axis means checking everything along that axis.
+  // Cell hash with cells at least `reach` wide; with fewer than 3 cells
+  // along an axis every cell is checked.
   const int nx = std::max(1, static_cast<int>(box.lx / reach));
   const int ny = std::max(1, static_cast<int>(box.ly / reach));
   const int nz = std::max(1, static_cast<int>(box.lz / reach));
@@ -62,41 +62,37 @@ void place_randomly(Particles& p, const geometry::ShearedBox& box, Random& rng) 
       const Vec3 u = integrate::axis_of(q);
       int cx, cy, cz;
       cell_of(x, cx, cy, cz);
+      auto clashes_in = [&](std::size_t cell) {
+        for (auto j : cells[cell]) {
+          Vec3 r = x - p.x[j];
+          box.minimum_image(r);
+          const auto cp =
+              geometry::closest_points(r, u, p.half_length[i], p.u[j], p.half_length[j]);
+          const double touch = p.radius[i] + p.radius[j];
+          if (cp.dist2 < touch * touch) return true;
+        }
+        return false;
+      };
       bool clash = false;
-      const int sx = nx < 3 ? 0 : 1, sy = ny < 3 ? 0 : 1, sz = nz < 3 ? 0 : 1;
-      for (int dx = -sx; dx <= sx && !clash; ++dx)
-        for (int dy = -sy; dy <= sy && !clash; ++dy)
-          for (int dz = -sz; dz <= sz && !clash; ++dz) {
-            // Rows beyond the y boundary are Lees-Edwards images shifted in x.
-            int cx_row = cx;
-            if (cy + dy >= ny || cy + dy < 0) {
-              const double shift = cy + dy >= ny ? 1.0 : -1.0;
-              double xs = x.x() - shift * box.offset;
-              xs -= box.lx * std::floor(xs / box.lx);
-              cx_row = std::min(nx - 1, static_cast<int>(xs / box.lx * nx));
-            }
-            const int c =
-                (wrap(cy + dy, ny) * nz + wrap(cz + dz, nz)) * nx + wrap(cx_row + dx, nx);
-            // With fewer than 3 cells along an axis, all cells of that axis.
-            auto check_cell = [&](std::size_t cell) {
-              for (auto j : cells[cell]) {
-                Vec3 r = x - p.x[j];
-                box.minimum_image(r);
-                const auto cp =
-                    geometry::closest_points(r, u, p.half_length[i], p.u[j], p.half_length[j]);
-                const double touch = p.radius[i] + p.radius[j];
-                if (cp.dist2 < touch * touch) return true;
-              }
-              return false;
-            };
-            if (nx >= 3 && ny >= 3 && nz >= 3) {
-              clash = check_cell(static_cast<std::size_t>(c));
-            } else {
-              for (std::size_t cell = 0; cell < cells.size() && !clash; ++cell)
-                clash = check_cell(cell);
-              dx = dy = dz = 2;  // checked everything once
-            }
+      if (nx < 3 || ny < 3 || nz < 3) {
+        // Too few cells for a stencil: check them all.
+        for (std::size_t cell = 0; cell < cells.size() && !clash; ++cell) clash = clashes_in(cell);
+      } else {
+        for (int dy = -1; dy <= 1 && !clash; ++dy) {
+          // Rows beyond the y boundary are Lees-Edwards images shifted in x.
+          int cx_row = cx;
+          if (cy + dy >= ny || cy + dy < 0) {
+            const double shift = cy + dy >= ny ? 1.0 : -1.0;
+            double xs = x.x() - shift * box.offset;
+            xs -= box.lx * std::floor(xs / box.lx);
+            cx_row = std::min(nx - 1, static_cast<int>(xs / box.lx * nx));
           }
+          for (int dx = -1; dx <= 1 && !clash; ++dx)
+            for (int dz = -1; dz <= 1 && !clash; ++dz)
+              clash = clashes_in(static_cast<std::size_t>(
+                  (wrap(cy + dy, ny) * nz + wrap(cz + dz, nz)) * nx + wrap(cx_row + dx, nx)));
+        }
+      }
       if (clash) continue;
       p.x[i] = x;
       p.q[i] = q;

@@ -318,9 +318,7 @@ void ShearRun::record_sample() {
   const auto& p = sim.particles();
   const auto n = static_cast<double>(p.size());
 
-  double vol = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) vol += shape::volume(p.radius[i], p.half_length[i]);
-  const double phi = vol / sim.box().volume();
+  const double phi = particle_volume_ / sim.box().volume();
   const auto& counts = sim.contact_counts();
   double nonrattler = 0.0, nonrattler_contacts = 0.0;
   for (auto c : counts) {

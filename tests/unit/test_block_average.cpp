@@ -16,6 +16,17 @@ double gauss(Random& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+// n samples of x_k = a x_{k-1} + sqrt(1 - a^2) g_k (unit variance).
+std::vector<double> ar1(double a, std::size_t n, Random& rng) {
+  std::vector<double> x(n);
+  double prev = gauss(rng);
+  for (auto& v : x) {
+    prev = a * prev + std::sqrt(1.0 - a * a) * gauss(rng);
+    v = prev;
+  }
+  return x;
+}
+
 TEST(BlockAverage, MeanIsTheArithmeticMean) {
   const std::vector<double> x = {1.0, 2.0, 3.0, 4.0, 10.0};
   EXPECT_DOUBLE_EQ(block_average(x).mean, (1.0 + 2.0 + 3.0 + 4.0 + 10.0) / 5.0);
@@ -48,12 +59,7 @@ TEST(BlockAverage, Ar1ProcessGivesTheCorrelatedError) {
   const std::size_t n = 1 << 17;
   const double expected = std::sqrt((1.0 + a) / (1.0 - a) / static_cast<double>(n));
   Random rng(11);
-  std::vector<double> x(n);
-  double prev = gauss(rng);
-  for (auto& v : x) {
-    prev = a * prev + std::sqrt(1.0 - a * a) * gauss(rng);
-    v = prev;
-  }
+  const std::vector<double> x = ar1(a, n, rng);
   const auto e = block_average(x);
   EXPECT_NEAR(e.error, expected, 0.25 * expected);
   EXPECT_GT(e.block_size, 1u);
@@ -69,12 +75,7 @@ TEST(BlockAverage, ErrorsMatchTheSpreadOfMeansOverRepeats) {
   Random rng(3);
   double sum = 0.0, sum2 = 0.0, err2 = 0.0;
   for (std::size_t r = 0; r < repeats; ++r) {
-    std::vector<double> x(n);
-    double prev = gauss(rng);
-    for (auto& v : x) {
-      prev = a * prev + std::sqrt(1.0 - a * a) * gauss(rng);
-      v = prev;
-    }
+    const std::vector<double> x = ar1(a, n, rng);
     const auto e = block_average(x);
     sum += e.mean;
     sum2 += e.mean * e.mean;
