@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   jobrunner::add_run_options(*run, run_opts);
   run->add_flag("--json", run_opts.json, "print the results as one JSON object");
   run->add_flag("--quiet", run_opts.quiet, "no progress on stderr");
+  run->add_option("--output", run_opts.output_file,
+                  "also write the HDF5 output (time series, averages, final configuration)");
 
   jobrunner::SubmitOptions submit_opts;
   CLI::App* submit = app.add_subcommand("submit", "add (Q, I, seed) tasks or sweeps to the queue");

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "json_writer.hpp"
+#include "task_files.hpp"
 #include "version.hpp"
 
 namespace rodflow::jobrunner {
@@ -138,7 +139,7 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-std::string result_json(const RunParams& p, const RunResult& r, double wall,
+std::string result_json(const RunParams& p, const RunResult& r, double wall, double shear_wall,
                         const observe::DissipationMap* map) {
   JsonObject j;
   j.number("q", p.aspect_ratio).number("inertial", p.inertial_number).integer(
@@ -179,6 +180,11 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall,
   j.number("wall_seconds", wall);
   j.number("particle_steps_per_second",
            wall > 0 ? static_cast<double>(r.steps) * static_cast<double>(p.particles) / wall : 0);
+  // The shear phase alone (no preparation): the figure to compare with other codes.
+  const auto shear_steps = static_cast<double>(r.steps - r.preparation_steps);
+  j.number("shear_wall_seconds", shear_wall);
+  j.number("shear_particle_steps_per_second",
+           shear_wall > 0 ? shear_steps * static_cast<double>(p.particles) / shear_wall : 0);
   j.string("version", build::version).string("git_hash", build::git_hash);
   return j.str();
 }
@@ -231,9 +237,12 @@ int run_simulation(const RunOptions& o) {
   double last_report = 0.0;
   std::uint64_t last_steps = 0;
   double last_time = 0.0;
+  double shear_start = -1.0;
   while (!run.done()) {
-    run.advance(2000);
+    // Small chunks while preparing, so that the shear phase is timed from its start.
+    run.advance(run.phase() == Phase::Prepare ? 200 : 2000);
     const double now = elapsed();
+    if (shear_start < 0 && run.phase() != Phase::Prepare) shear_start = now;
     if (!o.quiet && (now - last_report > 2.0 || run.done())) {
       const std::uint64_t steps = run.total_steps();
       const double rate = static_cast<double>(steps - last_steps) / std::max(1e-9, now - last_time);
@@ -250,11 +259,13 @@ int run_simulation(const RunOptions& o) {
     }
   }
   const double wall = elapsed();
+  const double shear_wall = wall - std::max(0.0, shear_start);
   const RunResult r = run.result();
+  if (!o.output_file.empty()) write_output(o.output_file, run, r);
   if (o.json) {
     const auto* map =
         p.dissipation_map == DissipationMapMode::On ? &run.dissipation_map() : nullptr;
-    std::cout << result_json(p, r, wall, map) << std::endl;
+    std::cout << result_json(p, r, wall, shear_wall, map) << std::endl;
   } else {
     print_table(p, r, wall);
   }

@@ -84,11 +84,14 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
     write_vector(f, "velocity_profile/y", result.profile_y, "L_y");
     write_vector(f, "velocity_profile/vx", result.profile_vx, "gamma_dot L_y");
     const auto& p = run.simulation().particles();
-    std::vector<double> pos, axis;
+    std::vector<double> pos, axis, vel;
     for (std::size_t i = 0; i < p.size(); ++i) {
       pos.insert(pos.end(), {p.x[i].x(), p.x[i].y(), p.x[i].z()});
       axis.insert(axis.end(), {p.u[i].x(), p.u[i].y(), p.u[i].z()});
+      vel.insert(vel.end(), {p.v[i].x(), p.v[i].y(), p.v[i].z()});
     }
+    h5_write(f, "final/velocities", H5T_NATIVE_DOUBLE, {p.size(), 3}, vel.data());
+    h5_attribute(f, "final/velocities", "units", "sqrt(k / (rho d)) (lab frame, shear flow included)");
     h5_write(f, "final/positions", H5T_NATIVE_DOUBLE, {p.size(), 3}, pos.data());
     h5_attribute(f, "final/positions", "units", "d (mean diameter)");
     h5_write(f, "final/axes", H5T_NATIVE_DOUBLE, {p.size(), 3}, axis.data());
