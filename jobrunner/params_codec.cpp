@@ -25,6 +25,7 @@ std::string to_json(const RunParams& p) {
       .number("skin", p.skin)
       .number("sample_strain", p.sample_strain)
       .number("controller_time", p.controller_time)
+      .number("controller_gain", p.controller_gain)
       .number("overlap_limit", p.overlap_limit)
       .integer("theta_bins", p.theta_bins)
       .integer("profile_bins", p.profile_bins)
@@ -101,7 +102,7 @@ RunParams params_from_json(const std::string& json) {
     static const char* known[] = {"q", "inertial", "seed", "particles", "restitution", "pressure",
                                   "volume_fraction", "strain_equilibrate", "strain_average",
                                   "dt_fraction", "polydispersity", "skin", "sample_strain",
-                                  "controller_time", "overlap_limit", "theta_bins",
+                                  "controller_time", "controller_gain", "overlap_limit", "theta_bins",
                                   "profile_bins", "path", "dissipation_map",
                                   "map_band_rings", "map_cap_rings"};
     bool ok = false;
@@ -122,6 +123,9 @@ RunParams params_from_json(const std::string& json) {
   num("skin", p.skin);
   num("sample_strain", p.sample_strain);
   num("controller_time", p.controller_time);
+  // Tasks written before the strain-based loop existed ran the elastic loop only.
+  if (kv.find("controller_gain") == kv.end()) p.controller_gain = 0.0;
+  num("controller_gain", p.controller_gain);
   num("overlap_limit", p.overlap_limit);
   num("theta_bins", theta_bins);
   num("profile_bins", profile_bins);

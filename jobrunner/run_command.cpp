@@ -51,6 +51,10 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
       ->capture_default_str();
   app.add_option("--controller-time", p.controller_time,
                  "L_y feedback time, units of L_x sqrt(rho d / k)")->capture_default_str();
+  app.add_option("--controller-gain", p.controller_gain,
+                 "L_y feedback per unit strain: a relative stress error of 1 changes ln L_y by "
+                 "this much per unit shear strain (0: elastic loop only)")
+      ->capture_default_str();
   app.add_option("--overlap-limit", p.overlap_limit,
                  "blow-up guard: largest overlap, fraction of the smaller radius")
       ->capture_default_str();

@@ -71,6 +71,8 @@ void validate(const RunParams& p) {
     bad("sample-strain", p.sample_strain, "must be > 0 and <= strain-average");
   if (!finite(p.controller_time) || p.controller_time <= 0.0)
     bad("controller-time", p.controller_time, "must be > 0");
+  if (!finite(p.controller_gain) || p.controller_gain < 0.0 || p.controller_gain > 10.0)
+    bad("controller-gain", p.controller_gain, "must be in [0, 10] (0: elastic loop only)");
   if (!finite(p.overlap_limit) || p.overlap_limit <= 0.0 || p.overlap_limit > 1.0)
     bad("overlap-limit", p.overlap_limit, "fraction of the radius in (0, 1]");
   if (p.theta_bins < 1 || p.theta_bins > 3600)
@@ -267,6 +269,7 @@ void ShearRun::start_shear() {
   s.drag_rate = 0.0;
   s.gamma_dot = gamma_dot_;
   s.controller_time = params_.controller_time * sim.box().lx;
+  s.controller_gain = params_.controller_gain;
   s.control = params_.volume_fraction > 0.0 ? ShearControl::Volume : ShearControl::Stress;
   s.imposed_box_rate = 0.0;
   // Follow dilatancy at any I: allow box strain rates up to the shear rate.

@@ -57,6 +57,7 @@ struct RunParams {
   double skin = 0.3;                // Verlet skin, mean diameters
   double sample_strain = 0.01;      // strain between samples
   double controller_time = 2.0;     // L_y feedback time, in units of L_x sqrt(rho d / k)
+  double controller_gain = 1.0;     // L_y feedback per unit strain (StepSettings)
   double overlap_limit = 0.5;       // blow-up guard, fraction of the smaller radius
   int theta_bins = 36;
   int profile_bins = 10;

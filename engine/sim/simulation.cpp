@@ -263,10 +263,10 @@ void Simulation::update_box_rate() {
     box_rate_ = s_.imposed_box_rate;
     return;
   }
-  // Integral feedback: L_y grows when P_yy exceeds p_y. The modulus scale
-  // k/d = 1 converts the stress error into a strain; controller_time sets
-  // how fast it is corrected.
-  const double rate = (pressure_yy_ - s_.target_pressure) / (c_.stiffness * s_.controller_time);
+  // Integral feedback: L_y grows when P_yy exceeds p_y (see StepSettings).
+  const double elastic = 1.0 / (c_.stiffness * s_.controller_time);
+  const double strain_based = s_.controller_gain * s_.gamma_dot / s_.target_pressure;
+  const double rate = (pressure_yy_ - s_.target_pressure) * std::max(elastic, strain_based);
   box_rate_ = std::clamp(rate, -s_.max_box_rate, s_.max_box_rate);
 }
 

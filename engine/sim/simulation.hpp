@@ -40,9 +40,16 @@ struct StepSettings {
   double skin = 0.3;         // Verlet skin, in mean diameters
   ShearControl control = ShearControl::Volume;
   double target_pressure = 1e-3;  // p_y, for ShearControl::Stress
-  // Box strain rate of L_y: (P_yy - p_y) / (k/d) / controller_time, clamped
-  // to +-max_box_rate.
+  // Integral feedback on L_y: d ln L_y / dt = (P_yy - p_y) * g, clamped to
+  // +-max_box_rate, with g = max(1 / (k controller_time),
+  // controller_gain gamma_dot / p_y). The first term is the elastic loop
+  // (a stress error of k/d corrected in controller_time), right in the
+  // quasi-static limit; the second measures time in strain (a relative stress
+  // error of 1 corrects ln L_y by controller_gain per unit strain), right
+  // where the pressure is collisional (high I, low p_y) and the elastic loop
+  // lags by strains of order one.
   double controller_time = 100.0;
+  double controller_gain = 0.0;
   double max_box_rate = 1e-3;
   double imposed_box_rate = 0.0;  // d ln L_y / dt in ShearControl::Volume (0: fixed L_y)
   double drag_rate = 0.0;         // velocity drag (preparation only), 1/time
@@ -175,7 +182,7 @@ class Simulation {
 
 template <class Archive>
 void Simulation::checkpoint(Archive& ar) {
-  io_version(ar, "simulation/version", 1);
+  const int version = io_version_since(ar, "simulation/version", 2, 1);
   ar.io("particles/x", p_.x);
   ar.io("particles/v", p_.v);
   ar.io("particles/q", p_.q);
@@ -203,6 +210,11 @@ void Simulation::checkpoint(Archive& ar) {
   io_enum(ar, "settings/control", s_.control);
   ar.io("settings/target_pressure", s_.target_pressure);
   ar.io("settings/controller_time", s_.controller_time);
+  if (version >= 2) {
+    ar.io("settings/controller_gain", s_.controller_gain);
+  } else {
+    s_.controller_gain = 0.0;  // version 1: the elastic loop only
+  }
   ar.io("settings/max_box_rate", s_.max_box_rate);
   ar.io("settings/imposed_box_rate", s_.imposed_box_rate);
   ar.io("settings/drag_rate", s_.drag_rate);

@@ -43,4 +43,19 @@ void io_version(Archive& ar, const std::string& name, int version) {
   }
 }
 
+// Like io_version, but also accepts the older versions oldest..version-1
+// on loading; returns the version found (version when writing), so that the
+// caller can give fields that older checkpoints lack their old meaning.
+template <class Archive>
+int io_version_since(Archive& ar, const std::string& name, int version, int oldest) {
+  int v = version;
+  ar.io(name, v);
+  if (ar.loading() && (v < oldest || v > version)) {
+    throw CheckpointError("checkpoint component " + name + " has version " + std::to_string(v) +
+                          ", this build reads versions " + std::to_string(oldest) + " to " +
+                          std::to_string(version));
+  }
+  return v;
+}
+
 }  // namespace rodflow

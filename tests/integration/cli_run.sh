@@ -29,7 +29,7 @@ check "progress on stderr" grep -q "strain" "$TMP/a.err"
 
 # Identical inputs give bit-identical outputs (apart from the timings).
 "$RODFLOW" run "${SMALL[@]}" --json --quiet > "$TMP/b.json" 2>/dev/null
-strip() { grep -vE '"(wall_seconds|particle_steps_per_second)"' "$1"; }
+strip() { grep -vE '"(shear_)?(wall_seconds|particle_steps_per_second)"' "$1"; }
 check "identical inputs, identical outputs" diff <(strip "$TMP/a.json") <(strip "$TMP/b.json")
 
 # The same run from a TOML file, and a command-line override after it.

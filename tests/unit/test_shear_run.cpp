@@ -132,6 +132,34 @@ TEST(ShearRun, ShortStressControlledRunGivesPhysicalValues) {
   EXPECT_GT(r.samples, 50u);
 }
 
+// The strain-based feedback holds sigma_yy where the elastic loop alone
+// lags by strains of order one: the collisional end (I = 0.3) and a low
+// p_y. Measured with the elastic loop only (controller_gain = 0) the same
+// runs give -sigma_yy / p_y = 2.2 and 0.0 (the box dilates and stays loose).
+TEST(ShearRun, StrainBasedControllerHoldsSigmaYyAtHighIAndLowPressure) {
+  struct Case {
+    double inertial, pressure;
+  };
+  for (const Case c : {Case{0.3, 1e-3}, Case{0.1, 1e-5}}) {
+    RunParams p = small_run();
+    p.particles = 200;
+    p.inertial_number = c.inertial;
+    p.pressure = c.pressure;
+    p.strain_equilibrate = 1.0;
+    p.strain_average = 1.0;
+    ShearRun run(p);
+    while (!run.done()) run.advance(10000);
+    const auto r = run.result();
+    EXPECT_NEAR(-r.get("syy").mean / p.pressure, 1.0, 0.03)
+        << "I = " << c.inertial << ", p_y = " << c.pressure;
+    p.controller_gain = 0.0;
+    ShearRun lagging(p);
+    while (!lagging.done()) lagging.advance(10000);
+    EXPECT_GT(std::abs(-lagging.result().get("syy").mean / p.pressure - 1.0), 0.1)
+        << "the elastic loop alone should lag here (else this test shows nothing)";
+  }
+}
+
 TEST(ShearRun, VolumeControlKeepsTheVolumeFraction) {
   RunParams p = small_run();
   p.volume_fraction = 0.6;

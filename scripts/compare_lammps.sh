@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# Runs the same sheared granular system in rodflow and in Debian's LAMMPS
+# (lmp, package lammps) and prints one table: the speed of each code
+# (particle-steps per second, one core each), their ratio, and mu, p and Z of
+# each with block-averaged errors and whether they agree (docs/lammps.md).
+#
+# System: frictionless polydisperse spheres (radius std 10 % of the mean),
+# linear spring k = 1 with one velocity damping b for all pairs (e = 0.5),
+# volume control at phi, Lees-Edwards shear at gamma_dot = I sqrt(p_y),
+# dt = t_c/100, Verlet skin 0.3 in both codes.
+#
+# Protocol: (1) rodflow prepares the packing and shears it over
+# --strain-prep (run "prep"); its final state is the common start, written as
+# a LAMMPS data file (triclinic box, xy = Lees-Edwards offset). (2) LAMMPS runs
+# the measured segment (--strain-measure) from that start. (3) rodflow, which
+# cannot start from a given configuration, reruns with the same seed and
+# strain-equilibrate = the exact strain of run "prep": it is deterministic, so
+# it passes through the same start state bit for bit, then averages over the
+# same segment. Both timed runs are pinned to core 0, one after the other.
+#
+# Usage: scripts/compare_lammps.sh [--build-dir build] [--workdir DIR]
+#          [--particles 2000] [--phi 0.62] [--inertial 1e-2] [--seed 1]
+#          [--strain-prep 2] [--strain-measure 8]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BUILD_DIR=build
+WORK=""
+N=2000
+PHI=0.62
+INERTIAL=1e-2
+SEED=1
+STRAIN_PREP=2
+STRAIN_MEASURE=8
+SKIN=0.3
+while (($#)); do
+  case "$1" in
+    --build-dir) BUILD_DIR="$2"; shift 2 ;;
+    --workdir) WORK="$2"; shift 2 ;;
+    --particles) N="$2"; shift 2 ;;
+    --phi) PHI="$2"; shift 2 ;;
+    --inertial) INERTIAL="$2"; shift 2 ;;
+    --seed) SEED="$2"; shift 2 ;;
+    --strain-prep) STRAIN_PREP="$2"; shift 2 ;;
+    --strain-measure) STRAIN_MEASURE="$2"; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+log() { echo "compare_lammps: $*" >&2; }
+T0=$SECONDS
+
+# Build rodflow (and install its packages) exactly as the other scripts do.
+scripts/setup.sh "$BUILD_DIR" >/dev/null
+R="$BUILD_DIR/jobrunner/rodflow"
+PY=/usr/bin/python3   # Debian's python3 with numpy and h5py (setup.sh installs them)
+HELPER=scripts/compare_lammps.py
+
+if ! command -v lmp >/dev/null 2>&1; then
+  log "installing lammps (apt-get)"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq lammps >/dev/null
+fi
+LMP="$(command -v lmp)"
+
+# One core each, never concurrently.
+PIN=()
+if command -v taskset >/dev/null 2>&1 && taskset -c 0 true 2>/dev/null; then PIN=(taskset -c 0); fi
+export OMP_NUM_THREADS=1
+
+if [ -z "$WORK" ]; then WORK="$(mktemp -d /tmp/compare_lammps.XXXXXX)"; fi
+mkdir -p "$WORK"
+log "work files in $WORK"
+
+RUN_ARGS=(run --q 1 --volume-fraction "$PHI" --inertial "$INERTIAL" --particles "$N"
+          --seed "$SEED" --skin "$SKIN" --json --quiet)
+
+# 1. rodflow: preparation + shear to steady state -> the common start state.
+log "rodflow: prepare and shear over strain $STRAIN_PREP (start state)"
+"${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$STRAIN_PREP" --strain-average 0.01 \
+  --output "$WORK/start.h5" > "$WORK/start.json"
+read -r GAMMA_DOT DT B SAMPLE STEPS START_STRAIN FIRST_STEP < <("$PY" "$HELPER" plan "$WORK/start.json" "$STRAIN_MEASURE")
+"$PY" "$HELPER" datafile "$WORK/start.h5" "$WORK/start.data"
+LY=$("$PY" -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['ly']))" "$WORK/start.data.json")
+
+# 2. LAMMPS: is the installed contact law the intended one? (two particles, seconds)
+mkdir -p "$WORK/collision"
+"$PY" "$HELPER" collision-input "$WORK/collision" --k 1 --b "$B" --dt "$DT"
+for t in headon oblique; do
+  (cd "$WORK/collision" && "$LMP" -in "$t.in" -log "$t.log" -screen none -nocite)
+done
+"$PY" "$HELPER" collision-check "$WORK/collision" --b "$B" --e 0.5 >&2
+
+# 3. LAMMPS: the measured segment from the start state.
+"$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/lammps_series.txt" \
+  --input "$WORK/segment.in" --k 1 --b "$B" --dt "$DT" --gamma-dot "$GAMMA_DOT" \
+  --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo 1000 --first-step "$FIRST_STEP"
+log "LAMMPS: $STEPS steps (strain $STRAIN_MEASURE) from the start state"
+(cd "$WORK" && "${PIN[@]}" "$LMP" -in segment.in -log lammps.log -screen none -nocite)
+
+# 4. rodflow: the same trajectory up to the start state, then the same segment.
+log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRAIN_MEASURE"
+"${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$START_STRAIN" \
+  --strain-average "$STRAIN_MEASURE" --output "$WORK/rodflow.h5" > "$WORK/rodflow.json"
+
+# 5. The table.
+"$PY" "$HELPER" report --rodflow-prep-json "$WORK/start.json" --rodflow-json "$WORK/rodflow.json" \
+  --rodflow-h5 "$WORK/rodflow.h5" --start-h5 "$WORK/start.h5" --data-json "$WORK/start.data.json" \
+  --lammps-log "$WORK/lammps.log" --lammps-series "$WORK/lammps_series.txt" \
+  --gamma-dot "$GAMMA_DOT" --dt "$DT" --b "$B" --skin "$SKIN" --sample "$SAMPLE" \
+  --json-out "$WORK/table.json" | tee "$WORK/table.md"
+echo
+echo "LAMMPS: $("$LMP" -h | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -1)" \
+     "($(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')); rodflow $(git rev-parse --short HEAD 2>/dev/null || echo '?');" \
+     "pinned: ${PIN[*]:-no}; script time $((SECONDS - T0)) s; files in $WORK"
