@@ -22,7 +22,7 @@ using detail::exec;
 using detail::Statement;
 using detail::Transaction;
 
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -126,15 +126,24 @@ CREATE VIEW curves_fixed AS
   FROM curves WHERE fit = 'fixed';
 )sql";
 
+// Version 3: how each run ended (automatic stopping) and where its
+// averages began.
+constexpr std::string_view kSchemaV3 = R"sql(
+ALTER TABLE results ADD COLUMN strain_steady REAL;
+ALTER TABLE results ADD COLUMN strain_total REAL;
+ALTER TABLE results ADD COLUMN stop_reason TEXT;
+)sql";
+
 // clang-format off
-constexpr std::array<std::string_view, 25> kValueColumns = {
+constexpr std::array<std::string_view, 27> kValueColumns = {
     "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
     "z_nr", "z_nr_err", "theta_av", "theta_av_err", "s", "s_err", "p", "p_err",
     "inertial_measured", "inertial_measured_err",
-    "strain_averaged", "steps", "samples", "wall_seconds", "particle_steps_per_second"};
+    "strain_averaged", "steps", "samples", "wall_seconds", "particle_steps_per_second",
+    "strain_steady", "strain_total"};
 // clang-format on
-constexpr std::array<std::string_view, 6> kTextColumns = {"version",  "git_hash", "build_type",
-                                                          "compiler", "host",     "extra_json"};
+constexpr std::array<std::string_view, 7> kTextColumns = {
+    "version", "git_hash", "build_type", "compiler", "host", "extra_json", "stop_reason"};
 
 constexpr std::array<std::string_view, 5> kStateNames = {"queued", "running", "done", "failed",
                                                          "cancelled"};
@@ -359,6 +368,7 @@ void Store::migrate() {
   }
   if (version < 1) exec(db_.get(), kSchemaV1, w + " (create version 1)");
   if (version < 2) exec(db_.get(), kSchemaV2, w + " (migrate to version 2)");
+  if (version < 3) exec(db_.get(), kSchemaV3, w + " (migrate to version 3)");
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }

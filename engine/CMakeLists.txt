@@ -5,6 +5,7 @@ add_library(rodflow_engine
   sim/packing.cpp
   sim/shear_run.cpp
   observe/block_average.cpp
+  observe/steady_state.cpp
   observe/orientation.cpp
   observe/power_law_fit.cpp
   observe/dissipation_map.cpp

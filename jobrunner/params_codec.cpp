@@ -33,6 +33,13 @@ std::string to_json(const RunParams& p) {
       .integer("dissipation_map", p.dissipation_map == DissipationMapMode::On ? 1 : 0)
       .integer("map_band_rings", p.map_band_rings)
       .integer("map_cap_rings", p.map_cap_rings);
+  // Automatic stopping only when asked for, so that fixed-protocol tasks
+  // keep their canonical form.
+  if (p.target_error > 0.0) {
+    j.number("target_error", p.target_error)
+        .string("target_quantity", p.target_quantity)
+        .number("strain_max", p.strain_max);
+  }
   return j.str();
 }
 
@@ -104,7 +111,8 @@ RunParams params_from_json(const std::string& json) {
                                   "dt_fraction", "polydispersity", "skin", "sample_strain",
                                   "controller_time", "controller_gain", "overlap_limit", "theta_bins",
                                   "profile_bins", "path", "dissipation_map",
-                                  "map_band_rings", "map_cap_rings"};
+                                  "map_band_rings", "map_cap_rings", "target_error",
+                                  "target_quantity", "strain_max"};
     bool ok = false;
     for (const char* k : known) ok = ok || key == k;
     if (!ok) throw ParameterError("unknown task parameter '" + key + "'");
@@ -132,6 +140,9 @@ RunParams params_from_json(const std::string& json) {
   num("dissipation_map", map);
   num("map_band_rings", band_rings);
   num("map_cap_rings", cap_rings);
+  num("target_error", p.target_error);
+  num("strain_max", p.strain_max);
+  if (auto it = kv.find("target_quantity"); it != kv.end()) p.target_quantity = it->second;
   p.dissipation_map = map != 0 ? DissipationMapMode::On : DissipationMapMode::Off;
   p.map_band_rings = static_cast<int>(band_rings);
   p.map_cap_rings = static_cast<int>(cap_rings);

@@ -55,6 +55,16 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
                  "L_y feedback per unit strain: a relative stress error of 1 changes ln L_y by "
                  "this much per unit shear strain (0: elastic loop only)")
       ->capture_default_str();
+  app.add_option("--target-error", p.target_error,
+                 "automatic stopping: detect the steady state, average until the error of "
+                 "--target-quantity is at most this (0: fixed strains)")
+      ->capture_default_str();
+  app.add_option("--target-quantity", p.target_quantity,
+                 "quantity of --target-error: mu, n1, n2, phi, z, p, theta_av or s")
+      ->capture_default_str();
+  app.add_option("--strain-max", p.strain_max,
+                 "with --target-error: stop at this total shear strain in any case")
+      ->capture_default_str();
   app.add_option("--overlap-limit", p.overlap_limit,
                  "blow-up guard: largest overlap, fraction of the smaller radius")
       ->capture_default_str();
@@ -165,6 +175,8 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
   j.raw("errors_not_converged", unconverged + "]");
   j.integer("samples", static_cast<long long>(r.samples));
   j.number("strain_averaged", r.strain_averaged);
+  j.number("strain_steady", r.strain_steady).number("strain_total", r.strain_total);
+  j.string("stop_reason", stop_reason_name(r.stop_reason));
   j.integer("steps", static_cast<long long>(r.steps));
   j.integer("preparation_steps", static_cast<long long>(r.preparation_steps));
   j.integer("neighbor_builds", static_cast<long long>(r.neighbor_builds));
@@ -197,8 +209,9 @@ void print_table(const RunParams& p, const RunResult& r, double wall) {
   std::printf("rodflow run: Q = %g, I = %g, seed %llu, N = %zu, %s control\n", p.aspect_ratio,
               p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles,
               p.volume_fraction > 0 ? "volume" : "stress");
-  std::printf("steady state over strain %.3g, %llu samples\n", r.strain_averaged,
-              static_cast<unsigned long long>(r.samples));
+  std::printf("steady state from strain %.3g, averaged over strain %.3g, %llu samples (%s)\n",
+              r.strain_steady, r.strain_averaged, static_cast<unsigned long long>(r.samples),
+              stop_reason_name(r.stop_reason));
   for (const auto& e : r.estimates) {
     if (p.aspect_ratio == 1.0 && (e.name == "theta_av" || e.name == "s")) continue;
     std::printf("  %-12s %14.6g +- %-12.3g%s\n", e.name.c_str(), e.value.mean, e.value.error,

@@ -111,6 +111,11 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
     write_vector(f, "averages/mean", means, "see series units");
     write_vector(f, "averages/error", errors, "see series units");
     h5_attribute(f, "averages/mean", "names", names);
+    const std::vector<double> strains = {result.strain_steady, result.strain_averaged,
+                                          result.strain_total};
+    write_vector(f, "averages/strains", strains,
+                 "shear strain: averages begin, averaged, total (series/strain is the same clock)");
+    h5_attribute(f, "averages/mean", "stop_reason", stop_reason_name(result.stop_reason));
     if (run.params().dissipation_map == DissipationMapMode::On) {
       const auto& m = run.dissipation_map();
       write_vector(f, "dissipation/ring_lower", m.ring_lower(),

@@ -68,6 +68,8 @@ db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, st
   put("p", "p");
   put("inertial_measured", "inertial");
   row.values.push_back({"strain_averaged", r.strain_averaged});
+  row.values.push_back({"strain_steady", r.strain_steady});
+  row.values.push_back({"strain_total", r.strain_total});
   row.values.push_back({"steps", static_cast<double>(r.steps)});
   row.values.push_back({"samples", static_cast<double>(r.samples)});
   row.values.push_back({"wall_seconds", wall});
@@ -83,7 +85,8 @@ db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, st
   extra.integer("preparation_steps", static_cast<long long>(r.preparation_steps));
   row.text = {{"version", build::version},       {"git_hash", build::git_hash},
               {"build_type", build::build_type}, {"compiler", build::compiler},
-              {"host", host},                    {"extra_json", extra.str()}};
+              {"host", host},                    {"extra_json", extra.str()},
+              {"stop_reason", stop_reason_name(r.stop_reason)}};
   return row;
 }
 

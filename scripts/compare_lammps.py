@@ -105,7 +105,14 @@ def datafile(args):
     spin (frictionless: no torque), so omega = 0."""
     x, v, r, box = read_final(args.h5)
     lx, ly, lz, off = (float(b) for b in box)
-    xy = off if off < 0.5 * lx else off - lx
+    # fix deform sets the box of step n at the end of step n, so the forces
+    # (and the periodic wrapping) of step n+1 use the tilt of step n, while
+    # rodflow advances its offset before the forces. A tilt one step ahead
+    # (args.lead = gamma_dot L_y dt) gives both codes the same image offset
+    # at every force evaluation.
+    lead = args.lead if args.lead is not None else 0.0
+    xy = math.fmod(off + lead, lx)
+    xy = xy if xy < 0.5 * lx else xy - lx
     n = len(r)
     # Wrap x into the slanted cell at each height (a shift by L_x only: no
     # velocity change, the Lees-Edwards jump belongs to y crossings).
@@ -121,7 +128,8 @@ def datafile(args):
         for i in range(n):
             out.write(f"{i + 1} {v[i, 0]!r} {v[i, 1]!r} {v[i, 2]!r} 0 0 0\n")
     mass = float(np.sum(4.0 / 3.0 * math.pi * r ** 3))
-    json.dump({"n": n, "lx": lx, "ly": ly, "lz": lz, "xy": xy, "offset": off, "mass": mass,
+    json.dump({"n": n, "lx": lx, "ly": ly, "lz": lz, "xy": xy, "offset": off, "lead": lead,
+               "mass": mass,
                "phi": mass / (lx * ly * lz)}, open(args.data + ".json", "w"))
 
 
@@ -151,7 +159,6 @@ neigh_modify delay 0 every 1 check yes
 timestep {args.dt!r}
 fix integrate all nve/sphere
 fix shear all deform 1 xy erate {g!r} remap v
-compute tdef all temp/deform
 compute wvir all pressure NULL virial
 compute cont all contact/atom
 compute zsum all reduce sum c_cont
@@ -172,12 +179,10 @@ fix series all ave/time {args.sample} 1 {args.sample} c_wvir[1] c_wvir[2] c_wvir
 # fix ave/time samples (multiples of {args.sample}) fall on the states rodflow
 # samples (during global steps that are multiples of its sample interval).
 reset_timestep {args.first_step}
-# The start state itself, printed in full, for the check against rodflow.
+# Thermo rarely, in full and not normalised: its first row is the start
+# state, checked against rodflow's configuration.
 thermo_style custom step c_wvir[1] c_wvir[2] c_wvir[3] c_wvir[4] c_wvir[5] c_wvir[6] c_ksum[1] c_ksum[2] c_ksum[3] c_ksum[4] c_ksum[5] c_ksum[6] c_ksum[7] c_ksum[8] c_ksum[9] c_zsum v_vol
-thermo_modify format float %.17g
-run 0
-# The measured segment; thermo output rarely, so that it costs nothing.
-thermo_style custom step c_tdef xy
+thermo_modify format float %.17g norm no
 thermo {args.thermo}
 run {args.steps}
 """
@@ -293,13 +298,15 @@ def _thermo_rows(text):
     return []
 
 
-def start_state_stress(h5name, k, b, gamma_dot):
+def start_state_stress(h5name, k, b, gamma_dot, lead=0.0):
     """sigma (xx yy zz xy xz yz) and Z of rodflow's final configuration,
     computed here from SPEC.md's definitions with rodflow's Lees-Edwards
     minimum image, independently of both codes: LAMMPS's sample at step 0
-    (the start state, before any step) must reproduce it to rounding."""
+    (the start state, before any step) must reproduce it to rounding. `lead`
+    is added to the offset, as in the data file."""
     x, v, r, box = read_final(h5name)
     lx, ly, lz, off = (float(c) for c in box)
+    off += lead
     n = len(r)
     w = np.zeros((3, 3))
     contacts = 0
@@ -331,21 +338,21 @@ def start_state_stress(h5name, k, b, gamma_dot):
     return np.array([sig[0, 0], sig[1, 1], sig[2, 2], sig[0, 1], sig[0, 2], sig[1, 2]]), 2.0 * contacts / n
 
 
-def lammps_series(path, mass, first_step=None):
+def lammps_series(path, mass, n, first_step=None):
     """Per-sample stress tensor (tension positive, rodflow's convention),
     p = -trace/3, mu = sigma_xy / (-sigma_yy), Z."""
     d = np.loadtxt(path, comments="#", ndmin=2)
     if first_step is not None:
         d = d[d[:, 0] > first_step]  # the start state itself is not part of the segment
-    return stress_from_rows(d, mass)
+    return stress_from_rows(d, mass, n)
 
 
-def stress_from_rows(d, mass):
+def stress_from_rows(d, mass, n):
     """Rows: step, W/V (xx yy zz xy xz yz), sum m v'v' (same order), sum m v', contacts x 2, V."""
     w = d[:, 1:7]
     kin = d[:, 7:13]
     mom = d[:, 13:16]
-    z = d[:, 16]
+    z = d[:, 16] / n  # sum of contact/atom = 2 x pairs in contact
     vol = d[:, 17]
     # Centre-of-mass drift of v' removed, as rodflow does: K - P P^T / M.
     pp = np.stack([mom[:, 0] ** 2, mom[:, 1] ** 2, mom[:, 2] ** 2, mom[:, 0] * mom[:, 1],
@@ -363,7 +370,7 @@ def report(args):
     n = info["n"]
     first = r1["steps"] - 1  # LAMMPS timestep of the start state (see lammps_input)
     lg = lammps_log(args.lammps_log)
-    ls = lammps_series(args.lammps_series, info["mass"], first_step=first)
+    ls = lammps_series(args.lammps_series, info["mass"], n, first_step=first)
     with h5py.File(args.rodflow_h5, "r") as f:
         rs = {k: np.array(f["series/" + k]) for k in ("mu", "p", "z", "strain", "sxy", "syy")}
     inc = args.gamma_dot * args.dt
@@ -421,12 +428,13 @@ def report(args):
 
     # The common start: LAMMPS's stress at the start state (run 0) against
     # SPEC.md's formulas applied to rodflow's final configuration.
-    sig0, z0 = start_state_stress(args.start_h5, 1.0, args.b, args.gamma_dot)
+    sig0, z0 = start_state_stress(args.start_h5, 1.0, args.b, args.gamma_dot, info["lead"])
     if lg["start_row"] is not None:
-        l0 = stress_from_rows(np.array(lg["start_row"])[None, :], info["mass"])
+        l0 = stress_from_rows(np.array(lg["start_row"])[None, :], info["mass"], n)
         rel = float(np.max(np.abs(l0["sigma"][0] - sig0)) / np.max(np.abs(sig0)))
-        print(f"- start state: LAMMPS's stress tensor at step 0 matches the one computed from "
-              f"rodflow's configuration to {rel:.1e} (relative), Z {l0['z'][0] / n:.4f} vs {z0:.4f}")
+        print(f"- start state: LAMMPS's stress tensor at step 0 matches SPEC.md's formulas applied "
+              f"to rodflow's final configuration to {rel:.1e} (relative), Z {l0['z'][0]:.4f} vs "
+              f"{z0:.4f} (box tilt = offset + {info['lead']:.3g}, one step ahead, in both)")
     # The first samples after the start: the two trajectories leave the same
     # state; how far they still agree shows it (they decorrelate by chaos).
     if len(rs["mu"]) and len(ls["mu"]):
@@ -462,6 +470,7 @@ def main():
     s = sub.add_parser("datafile")
     s.add_argument("h5")
     s.add_argument("data")
+    s.add_argument("--lead", type=float, help="tilt ahead of rodflow's offset (gamma_dot L_y dt)")
     s.set_defaults(fn=datafile)
     s = sub.add_parser("input")
     for a in ("--data", "--series", "--input"):

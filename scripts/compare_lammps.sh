@@ -12,7 +12,8 @@
 # Protocol: (1) rodflow prepares the packing and shears it over
 # --strain-prep (run "prep"); its final state is the common start, written as
 # a LAMMPS data file (triclinic box, xy = Lees-Edwards offset). (2) LAMMPS runs
-# the measured segment (--strain-measure) from that start. (3) rodflow, which
+# a two-particle check of its contact law (e, no tangential force), then the
+# measured segment (--strain-measure) from that start. (3) rodflow, which
 # cannot start from a given configuration, reruns with the same seed and
 # strain-equilibrate = the exact strain of run "prep": it is deterministic, so
 # it passes through the same start state bit for bit, then averages over the
@@ -21,6 +22,8 @@
 # Usage: scripts/compare_lammps.sh [--build-dir build] [--workdir DIR]
 #          [--particles 2000] [--phi 0.62] [--inertial 1e-2] [--seed 1]
 #          [--strain-prep 2] [--strain-measure 8]
+# Work files (data file, inputs, logs, series, table.md) go to --workdir
+# (default: a new /tmp/compare_lammps.XXXXXX). About 9 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -43,7 +46,7 @@ while (($#)); do
     --seed) SEED="$2"; shift 2 ;;
     --strain-prep) STRAIN_PREP="$2"; shift 2 ;;
     --strain-measure) STRAIN_MEASURE="$2"; shift 2 ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -83,8 +86,13 @@ log "rodflow: prepare and shear over strain $STRAIN_PREP (start state)"
 "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$STRAIN_PREP" --strain-average 0.01 \
   --output "$WORK/start.h5" > "$WORK/start.json"
 read -r GAMMA_DOT DT B SAMPLE STEPS START_STRAIN FIRST_STEP < <("$PY" "$HELPER" plan "$WORK/start.json" "$STRAIN_MEASURE")
-"$PY" "$HELPER" datafile "$WORK/start.h5" "$WORK/start.data"
-LY=$("$PY" -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['ly']))" "$WORK/start.data.json")
+[ -n "${FIRST_STEP:-}" ] || { log "cannot read $WORK/start.json"; exit 1; }
+# fix deform updates the box at the end of a step, rodflow its offset before
+# the forces: a tilt one step ahead (gamma_dot L_y dt) makes the image offset
+# the same in both codes at every force evaluation.
+LY=$("$PY" -c "import h5py,sys; print(repr(float(h5py.File(sys.argv[1])['final/box'][1])))" "$WORK/start.h5")
+LEAD=$("$PY" -c "import sys; print(repr(float(sys.argv[1]) * float(sys.argv[2]) * float(sys.argv[3])))" "$GAMMA_DOT" "$LY" "$DT")
+"$PY" "$HELPER" datafile "$WORK/start.h5" "$WORK/start.data" --lead "$LEAD"
 
 # 2. LAMMPS: is the installed contact law the intended one? (two particles, seconds)
 mkdir -p "$WORK/collision"
@@ -97,12 +105,14 @@ done
 # 3. LAMMPS: the measured segment from the start state.
 "$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/lammps_series.txt" \
   --input "$WORK/segment.in" --k 1 --b "$B" --dt "$DT" --gamma-dot "$GAMMA_DOT" \
-  --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo 1000 --first-step "$FIRST_STEP"
+  --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo $((10 * SAMPLE)) --first-step "$FIRST_STEP"
 log "LAMMPS: $STEPS steps (strain $STRAIN_MEASURE) from the start state"
+LOAD_L=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 (cd "$WORK" && "${PIN[@]}" "$LMP" -in segment.in -log lammps.log -screen none -nocite)
 
 # 4. rodflow: the same trajectory up to the start state, then the same segment.
 log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRAIN_MEASURE"
+LOAD_R=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$START_STRAIN" \
   --strain-average "$STRAIN_MEASURE" --output "$WORK/rodflow.h5" > "$WORK/rodflow.json"
 
@@ -113,6 +123,8 @@ log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRA
   --gamma-dot "$GAMMA_DOT" --dt "$DT" --b "$B" --skin "$SKIN" --sample "$SAMPLE" \
   --json-out "$WORK/table.json" | tee "$WORK/table.md"
 echo
+ROD_HASH=$("$PY" -c "import json,sys; print(json.load(open(sys.argv[1])).get('git_hash', '?'))" "$WORK/rodflow.json")
 echo "LAMMPS: $("$LMP" -h | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -1)" \
-     "($(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')); rodflow $(git rev-parse --short HEAD 2>/dev/null || echo '?');" \
-     "pinned: ${PIN[*]:-no}; script time $((SECONDS - T0)) s; files in $WORK"
+     "(Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')); rodflow $ROD_HASH;" \
+     "pinned: ${PIN[*]:-no}; 1-min load average before the LAMMPS / rodflow timed runs: $LOAD_L / $LOAD_R" \
+     "(on $(nproc) cores; above ~1 means something else was running); script time $((SECONDS - T0)) s; files in $WORK"

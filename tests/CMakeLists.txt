@@ -34,3 +34,4 @@ add_test(NAME aggregate_plot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/agg
 set_tests_properties(aggregate_plot PROPERTIES LABELS integration TIMEOUT 600)
 rodflow_unit_test(test_dissipation_map)
 rodflow_unit_test(test_orientation)
+rodflow_unit_test(test_steady_state)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "observe/orientation.hpp"
+#include "observe/steady_state.hpp"
 #include "sim/packing.hpp"
 #include "system/shape.hpp"
 
@@ -84,6 +85,22 @@ void validate(const RunParams& p) {
   if (p.map_band_rings < 1 || p.map_band_rings > 1000 || p.map_cap_rings < 1 ||
       p.map_cap_rings > 1000)
     bad("map rings", std::min(p.map_band_rings, p.map_cap_rings), "must be in [1, 1000]");
+  if (!finite(p.target_error) || p.target_error < 0.0)
+    bad("target-error", p.target_error, "must be >= 0 (0: fixed strains)");
+  if (p.target_error > 0.0) {
+    static const char* quantities[] = {"mu", "n1", "n2", "phi", "z", "p", "theta_av", "s"};
+    bool known = false;
+    for (const char* q : quantities) known = known || p.target_quantity == q;
+    if (!known)
+      throw ParameterError("target-quantity = '" + p.target_quantity +
+                           "' is not allowed: one of mu, n1, n2, phi, z, p, theta_av, s");
+    if ((p.target_quantity == "theta_av" || p.target_quantity == "s") && p.aspect_ratio <= 1.0)
+      throw ParameterError("target-quantity = '" + p.target_quantity +
+                           "' is not allowed for spheres (Q = 1): no orientation");
+    if (!finite(p.strain_max) || p.strain_max < p.strain_average || p.strain_max > 1e6)
+      bad("strain-max", p.strain_max, "must be >= strain-average (" + num(p.strain_average) +
+                                          ") and <= 1e6");
+  }
   if (p.particles < 2)
     bad("particles", static_cast<double>(p.particles), "at least 2 particles are needed");
   if (p.particles > 10'000'000)
@@ -117,6 +134,16 @@ const char* phase_name(Phase ph) noexcept {
     case Phase::Equilibrate: return "equilibrate";
     case Phase::Average: return "average";
     case Phase::Done: return "done";
+  }
+  return "?";
+}
+
+const char* stop_reason_name(StopReason r) noexcept {
+  switch (r) {
+    case StopReason::FixedStrain: return "fixed_strain";
+    case StopReason::TargetError: return "target_error";
+    case StopReason::MaxStrain: return "max_strain";
+    case StopReason::MaxStrainNotSteady: return "max_strain_not_steady";
   }
   return "?";
 }
@@ -184,6 +211,20 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   const double strain_per_step = gamma_dot_ * dt_;
   sample_every_ = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(std::llround(params_.sample_strain / strain_per_step)));
+  // Automatic stopping looks at the series every strain 0.5 (>= 20 samples).
+  check_every_ = std::max<std::uint64_t>(
+      20, static_cast<std::uint64_t>(std::llround(0.5 / params_.sample_strain)));
+}
+
+double ShearRun::total_strain() const noexcept {
+  if (!adaptive()) return params_.strain_equilibrate + params_.strain_average;
+  if (!steady_found_ || last_error_ <= 0.0) return params_.strain_max;
+  const auto& strain = series_.columns[0];
+  const double start = strain[steady_index_];
+  const double averaged = std::max(strain.back() - start, params_.sample_strain);
+  const double ratio = last_error_ / params_.target_error;
+  const double needed = std::max(params_.strain_average, averaged * ratio * ratio);
+  return std::min(params_.strain_max, start + needed);
 }
 
 void ShearRun::warm_start_from(const ShearRun& parent) {
@@ -276,7 +317,60 @@ void ShearRun::start_shear() {
   s.max_box_rate = std::max(s.max_box_rate, gamma_dot_);
   sim.impose_shear_profile();
   sim.set_clock(sim.time(), 0.0, sim.steps());
-  phase_ = params_.strain_equilibrate > 0.0 ? Phase::Equilibrate : Phase::Average;
+  // With a target error the samples start at once: the steady state is
+  // found in the series, not assumed.
+  phase_ = params_.strain_equilibrate > 0.0 && !adaptive() ? Phase::Equilibrate : Phase::Average;
+}
+
+void ShearRun::reset_accumulators() {
+  std::fill(theta_hist_.begin(), theta_hist_.end(), 0.0);
+  std::fill(profile_sum_.begin(), profile_sum_.end(), 0.0);
+  std::fill(profile_count_.begin(), profile_count_.end(), 0.0);
+  if (params_.dissipation_map == DissipationMapMode::On)
+    map_ = observe::DissipationMap(params_.aspect_ratio, params_.map_band_rings,
+                                   params_.map_cap_rings);
+  accumulated_from_ = series_.columns[0].size();
+}
+
+void ShearRun::check_steady_state() {
+  const std::size_t n = series_.columns[0].size();
+  const auto& strain = series_.columns[0];
+  // The transient ends where the slowest of these has settled.
+  std::vector<std::string> watched = {"mu", "phi", "z", "p", params_.target_quantity};
+  if (params_.aspect_ratio > 1.0 && sim_->path() == ShapePath::Rod) watched.push_back("s");
+  std::size_t index = 0;
+  bool steady = true;
+  for (const auto& name : watched) {
+    const auto t = observe::mser_truncation(series_.column(name));
+    steady = steady && t.steady;
+    index = std::max(index, t.index);
+  }
+  if (steady) {
+    steady_found_ = 1;
+    steady_index_ = index;
+    // The histograms must not hold transient samples.
+    if (steady_index_ > accumulated_from_) reset_accumulators();
+    const auto& column = series_.column(params_.target_quantity);
+    const std::vector<double> tail(column.begin() + static_cast<std::ptrdiff_t>(steady_index_),
+                                   column.end());
+    const auto e = observe::block_average(tail);
+    last_error_ = e.error;
+    const bool long_enough = strain[n - 1] - strain[steady_index_] >= params_.strain_average;
+    if (long_enough && e.converged && e.error <= params_.target_error) {
+      stop_reason_ = StopReason::TargetError;
+      phase_ = Phase::Done;
+      return;
+    }
+  }
+  if (sim_->strain() >= params_.strain_max) {
+    if (!steady_found_) {
+      steady_index_ = n / 2;
+      stop_reason_ = StopReason::MaxStrainNotSteady;
+    } else {
+      stop_reason_ = StopReason::MaxStrain;
+    }
+    phase_ = Phase::Done;
+  }
 }
 
 void ShearRun::advance(std::uint64_t max_steps) {
@@ -308,7 +402,12 @@ void ShearRun::advance(std::uint64_t max_steps) {
     sim.step(sample);
     --left;
     if (sample) record_sample();
-    if (sim.strain() >= total_strain()) phase_ = Phase::Done;
+    if (adaptive()) {
+      const bool check = sample && series_.columns[0].size() % check_every_ == 0;
+      if (check || sim.strain() >= params_.strain_max) check_steady_state();
+    } else if (sim.strain() >= total_strain()) {
+      phase_ = Phase::Done;
+    }
   }
 }
 
@@ -373,8 +472,13 @@ void ShearRun::record_sample() {
 RunResult ShearRun::result() const {
   RunResult r;
   const Simulation& sim = *sim_;
+  // Fixed protocol: every sample is steady; automatic: from steady_index_.
+  const auto first = static_cast<std::ptrdiff_t>(
+      std::min<std::uint64_t>(steady_index_, series_.columns[0].size() - 1));
   for (std::size_t k = 1; k < series_.names.size(); ++k) {
-    r.estimates.push_back({series_.names[k], observe::block_average(series_.columns[k])});
+    const auto& c = series_.columns[k];
+    r.estimates.push_back(
+        {series_.names[k], observe::block_average(std::vector<double>(c.begin() + first, c.end()))});
   }
   const std::size_t bins = theta_hist_.size();
   double total = 0.0;
@@ -395,7 +499,13 @@ RunResult ShearRun::result() const {
     r.profile_max_deviation = std::max(r.profile_max_deviation, std::abs(vx - y));
   }
   r.samples = series_.columns[0].size();
-  r.strain_averaged = r.samples ? series_.columns[0].back() - params_.strain_equilibrate : 0.0;
+  const auto& strain = series_.columns[0];
+  r.strain_steady = adaptive() ? (r.samples ? strain[static_cast<std::size_t>(first)] : 0.0)
+                               : params_.strain_equilibrate;
+  r.strain_averaged = r.samples ? strain.back() - r.strain_steady : 0.0;
+  r.strain_total = sim.strain();
+  r.stop_reason = stop_reason_;
+  r.samples = r.samples - static_cast<std::uint64_t>(first);
   r.steps = sim.steps();
   r.preparation_steps = prep_steps_;
   r.neighbor_builds = sim.neighbor_builds();

@@ -40,6 +40,16 @@ enum class PathChoice {
 // Whether a run accumulates the dissipation map (costs nothing when off).
 enum class DissipationMapMode { Off, On };
 
+// How the shear phase ended. FixedStrain: the paper's protocol
+// (strain_equilibrate, then strain_average). The others need target_error > 0:
+// the steady state was detected from the time series and averaging stopped
+// when the error of target_quantity fell below target_error (TargetError),
+// or strain_max was reached first, in the steady state (MaxStrain) or
+// without ever detecting one (MaxStrainNotSteady: averages over the second
+// half, not to be trusted).
+enum class StopReason { FixedStrain, TargetError, MaxStrain, MaxStrainNotSteady };
+const char* stop_reason_name(StopReason r) noexcept;
+
 struct RunParams {
   double aspect_ratio = 1.0;        // Q = l / 2R >= 1
   double inertial_number = 1e-2;    // I = gamma_dot d / sqrt(p_y / rho) > 0
@@ -58,6 +68,14 @@ struct RunParams {
   double sample_strain = 0.01;      // strain between samples
   double controller_time = 2.0;     // L_y feedback time, in units of L_x sqrt(rho d / k)
   double controller_gain = 1.0;     // L_y feedback per unit strain (StepSettings)
+  // Automatic stopping (0: off, the fixed protocol). With a target, the
+  // steady state is detected (MSER) instead of assumed after
+  // strain_equilibrate, averaging lasts at least strain_average and stops
+  // when the error of target_quantity is <= target_error, or at a total shear
+  // strain of strain_max.
+  double target_error = 0.0;
+  std::string target_quantity = "mu";
+  double strain_max = 100.0;
   double overlap_limit = 0.5;       // blow-up guard, fraction of the smaller radius
   int theta_bins = 36;
   int profile_bins = 10;
@@ -96,6 +114,9 @@ struct RunResult {
   std::vector<double> profile_y, profile_vx;  // y / L_y - 1/2 and <v_x> / (gamma_dot L_y)
   double profile_max_deviation = 0.0;         // max |profile_vx - profile_y|
   double strain_averaged = 0.0;
+  double strain_steady = 0.0;  // shear strain where the averages begin
+  double strain_total = 0.0;   // shear strain at the end
+  StopReason stop_reason = StopReason::FixedStrain;
   std::uint64_t steps = 0, preparation_steps = 0, samples = 0, neighbor_builds = 0;
   double dt = 0.0, collision_time = 0.0, damping = 0.0, gamma_dot = 0.0;
   double lx = 0.0, lz = 0.0;
@@ -113,9 +134,9 @@ class ShearRun {
   bool done() const noexcept { return phase_ == Phase::Done; }
   // Strain of the shear phase so far and its total target.
   double strain() const noexcept { return sim_ ? sim_->strain() : 0.0; }
-  double total_strain() const noexcept {
-    return params_.strain_equilibrate + params_.strain_average;
-  }
+  // With a target error: strain_max until the steady state is found, then
+  // an estimate from the error so far (error ~ 1/sqrt(strain)).
+  double total_strain() const noexcept;
   std::uint64_t total_steps() const noexcept { return sim_->steps(); }
   std::uint64_t preparation_steps() const noexcept { return prep_steps_; }
   // Estimated steps still needed for the shear phase.
@@ -146,6 +167,9 @@ class ShearRun {
  private:
   void start_shear();
   void record_sample();
+  bool adaptive() const noexcept { return params_.target_error > 0.0; }
+  void check_steady_state();
+  void reset_accumulators();
   void prepare_steps(std::uint64_t n);
 
   RunParams params_;
@@ -165,11 +189,19 @@ class ShearRun {
   std::vector<double> theta_hist_;
   std::vector<double> profile_sum_, profile_count_;
   observe::DissipationMap map_;
+
+  // Automatic stopping state: samples before steady_index_ are the
+  // transient; the histograms, profile and map hold samples from
+  // accumulated_from_ on (>= steady_index_ once steady).
+  std::uint64_t check_every_ = 50, steady_index_ = 0, accumulated_from_ = 0;
+  int steady_found_ = 0;
+  double last_error_ = 0.0;
+  StopReason stop_reason_ = StopReason::FixedStrain;
 };
 
 template <class Archive>
 void ShearRun::checkpoint(Archive& ar) {
-  io_version(ar, "run/version", 1);
+  const int version = io_version_since(ar, "run/version", 2, 1);
   sim_->checkpoint(ar);
   auto state = rng_.state();
   std::vector<std::uint64_t> words(state.begin(), state.end());
@@ -195,6 +227,14 @@ void ShearRun::checkpoint(Archive& ar) {
   ar.io("run/profile_sum", profile_sum_);
   ar.io("run/profile_count", profile_count_);
   if (params_.dissipation_map == DissipationMapMode::On) map_.checkpoint(ar);
+  if (version >= 2) {
+    ar.io("run/check_every", check_every_);
+    ar.io("run/steady_index", steady_index_);
+    ar.io("run/accumulated_from", accumulated_from_);
+    ar.io("run/steady_found", steady_found_);
+    ar.io("run/last_error", last_error_);
+    io_enum(ar, "run/stop_reason", stop_reason_);
+  }  // version 1: the fixed protocol, whose defaults these are
 }
 
 }  // namespace rodflow

@@ -44,6 +44,19 @@ TOML
 "$RODFLOW" run --config "$TMP/run.toml" --json --quiet > "$TMP/c.json" 2>/dev/null
 check "config file equals options" diff <(strip "$TMP/a.json") <(strip "$TMP/c.json")
 
+# Automatic stopping: the JSON says why the run stopped and where the
+# averages began; --output writes the HDF5 file with the same record.
+"$RODFLOW" run --q 1 --inertial 0.1 --particles 150 --target-error 0.02 --strain-average 0.5 \
+  --strain-max 6 --json --quiet --output "$TMP/auto.h5" > "$TMP/auto.json" 2>/dev/null
+check "target-error run exits 0" test $? -eq 0
+check "stop reason recorded" grep -qE '"stop_reason": "(target_error|max_strain)"' "$TMP/auto.json"
+check "steady-state strain recorded" grep -q '"strain_steady":' "$TMP/auto.json"
+check "fixed runs say so" grep -q '"stop_reason": "fixed_strain"' "$TMP/a.json"
+check "output file written" test -s "$TMP/auto.h5"
+if command -v h5dump > /dev/null; then
+  check "output file has the stop reason" bash -c "h5dump -a /averages/mean/stop_reason '$TMP/auto.h5' | grep -qE 'target_error|max_strain'"
+fi
+
 # Bad values: exit 2, a message naming the value and the allowed range.
 bad() {  # bad NAME EXPECTED_TEXT ARGS...
   local name="$1" text="$2"; shift 2
@@ -58,6 +71,9 @@ bad "I < 0" "inertial number I = -0.1" --inertial=-0.1
 bad "e > 1" "restitution e = 1.5" --restitution 1.5
 bad "e = 0" "restitution e = 0" --restitution 0
 bad "too few particles" "too few particles for the box" --q 3 --particles 40
+bad "unknown target quantity" "target-quantity = 'eta'" --target-error 0.01 --target-quantity eta
+bad "max strain below the averaging" "strain-max = 1" --target-error 0.01 --strain-max 1
+bad "negative controller gain" "controller-gain = -1" --controller-gain=-1
 printf 'q = 1\nbogus = 3\n' > "$TMP/bad.toml"
 bad "unknown config key" "unknown key 'bogus'" --config "$TMP/bad.toml"
 bad "missing config" "cannot read config file" --config "$TMP/none.toml"

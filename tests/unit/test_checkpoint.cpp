@@ -100,8 +100,7 @@ void expect_same(const ShearRun& a, const ShearRun& b) {
 
 // Split the run at `split` steps (in some phase), restore, finish; compare
 // with the uninterrupted run.
-void check_split(double q, std::uint64_t split) {
-  const RunParams p = params(q);
+void check_split(const RunParams& p, std::uint64_t split) {
   ShearRun whole(p);
   while (!whole.done()) whole.advance(100000);
 
@@ -119,7 +118,10 @@ void check_split(double q, std::uint64_t split) {
     EXPECT_EQ(ra.estimates[k].value.mean, rb.estimates[k].value.mean);
     EXPECT_EQ(ra.estimates[k].value.error, rb.estimates[k].value.error);
   }
+  EXPECT_EQ(ra.stop_reason, rb.stop_reason);
+  EXPECT_EQ(ra.strain_steady, rb.strain_steady);
 }
+void check_split(double q, std::uint64_t split) { check_split(params(q), split); }
 
 TEST(Checkpoint, ResumeDuringPreparationIsBitIdentical) { check_split(1.0, 3001); }
 TEST(Checkpoint, ResumeDuringShearIsBitIdenticalSpheres) {
@@ -131,6 +133,35 @@ TEST(Checkpoint, ResumeDuringAveragingIsBitIdenticalRods) {
   ShearRun probe(params(2.0));
   while (probe.phase() != Phase::Average) probe.advance(1000);
   check_split(2.0, probe.total_steps() + 1234);
+}
+
+TEST(Checkpoint, ResumeWithAutomaticStoppingIsBitIdentical) {
+  RunParams p = params(1.0);
+  p.target_error = 0.003;
+  p.strain_average = 0.5;
+  p.strain_max = 8.0;
+  ShearRun probe(p);
+  // Split mid-way, after several steady-state checks (every strain 0.5).
+  while (!probe.done() && probe.strain() < 2.2) probe.advance(500);
+  ASSERT_FALSE(probe.done());
+  check_split(p, probe.total_steps() + 777);
+}
+
+// Checkpoints written before automatic stopping and the strain-based loop
+// (component versions 1) still load, with the old meaning of the new fields.
+TEST(Checkpoint, Version1CheckpointsStillLoad) {
+  ShearRun run(params(1.0));
+  run.advance(4000);
+  MemoryArchive ar;
+  run.checkpoint(ar);
+  int one = 1;
+  ar.io("run/version", one);
+  ar.io("simulation/version", one);
+  ar.start_loading();
+  ShearRun other(params(1.0));
+  EXPECT_NO_THROW(other.checkpoint(ar));
+  EXPECT_EQ(other.simulation().settings().controller_gain, 0.0);
+  EXPECT_EQ(other.total_steps(), run.total_steps());
 }
 
 TEST(Checkpoint, VersionMismatchIsRejected) {

@@ -160,6 +160,61 @@ TEST(ShearRun, StrainBasedControllerHoldsSigmaYyAtHighIAndLowPressure) {
   }
 }
 
+TEST(AutomaticStopping, StopsWhenTheErrorReachesTheTarget) {
+  RunParams p = small_run();
+  p.particles = 200;
+  p.target_error = 0.01;
+  p.strain_average = 0.5;
+  p.strain_max = 20.0;
+  ShearRun run(p);
+  while (!run.done()) run.advance(20000);
+  const auto r = run.result();
+  EXPECT_EQ(r.stop_reason, StopReason::TargetError);
+  EXPECT_LE(r.get("mu").error, p.target_error);
+  EXPECT_TRUE(r.get("mu").converged);
+  EXPECT_GE(r.strain_averaged, p.strain_average);
+  EXPECT_LT(r.strain_total, p.strain_max);
+  EXPECT_NEAR(r.strain_total, r.strain_steady + r.strain_averaged, 0.02);
+  // The averages cover only the samples from the detected steady state on.
+  const auto& strain = run.series().column("strain");
+  std::size_t steady = 0;
+  while (strain[steady] < r.strain_steady) ++steady;
+  EXPECT_EQ(r.samples, strain.size() - steady);
+  EXPECT_GT(r.get("mu").mean, 0.05);
+}
+
+TEST(AutomaticStopping, ReportsAnUnreachableTargetAtTheMaximumStrain) {
+  RunParams p = small_run();
+  p.target_error = 1e-6;
+  p.strain_average = 0.5;
+  p.strain_max = 2.0;
+  ShearRun run(p);
+  while (!run.done()) run.advance(20000);
+  const auto r = run.result();
+  EXPECT_TRUE(r.stop_reason == StopReason::MaxStrain ||
+              r.stop_reason == StopReason::MaxStrainNotSteady);
+  EXPECT_GE(r.strain_total, p.strain_max);
+  EXPECT_GT(r.get("mu").error, p.target_error);
+}
+
+TEST(AutomaticStopping, BadSettingsAreRefusedNamingThem) {
+  RunParams p;
+  p.target_error = 0.01;
+  p.target_quantity = "viscosity";
+  EXPECT_NE(error_of(p).find("target-quantity = 'viscosity'"), std::string::npos);
+  p.target_quantity = "s";
+  EXPECT_NE(error_of(p).find("spheres"), std::string::npos);
+  p.target_quantity = "mu";
+  p.strain_max = 1.0;
+  EXPECT_NE(error_of(p).find("strain-max = 1"), std::string::npos);
+  p.strain_max = 50.0;
+  p.target_error = -1.0;
+  EXPECT_NE(error_of(p).find("target-error = -1"), std::string::npos);
+  p.target_error = 0.0;
+  p.target_quantity = "anything";  // ignored without a target
+  EXPECT_EQ(error_of(p), "");
+}
+
 TEST(ShearRun, VolumeControlKeepsTheVolumeFraction) {
   RunParams p = small_run();
   p.volume_fraction = 0.6;

@@ -105,11 +105,36 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "2");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "3");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
   EXPECT_THROW(open(), StoreError);
+}
+
+// A version-2 database (before the stop-reason columns) is migrated on
+// open, keeping its results.
+TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
+  {
+    Store s = open();
+    const auto id = s.submit(spec(2.0, 1e-2, 7)).first;
+    const auto c = *s.claim("h", self(), kLease);
+    ResultRow r;
+    r.values = {{"mu", 0.25}};
+    ASSERT_TRUE(s.complete(id, c.token, c.attempt_id, r));
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+  for (const char* sql : {"ALTER TABLE results DROP COLUMN strain_steady",
+                          "ALTER TABLE results DROP COLUMN strain_total",
+                          "ALTER TABLE results DROP COLUMN stop_reason", "PRAGMA user_version = 2"})
+    ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+  sqlite3_close(raw);
+  Store s = open();
+  const auto res = s.results({});
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].value("mu"), 0.25);
+  EXPECT_TRUE(std::isnan(res[0].value("strain_steady")));
 }
 
 TEST_F(StoreTest, ReopeningKeepsTheTasks) {
@@ -529,7 +554,7 @@ TEST_F(StoreTest, ResultsRoundTripEveryColumn) {
 
   ResultRow r;
   const auto names = result_value_columns();
-  ASSERT_EQ(names.size(), 25u);
+  ASSERT_EQ(names.size(), 27u);
   // Given in reverse order: the store returns them in its fixed order.
   for (std::size_t i = names.size(); i-- > 0;) {
     r.values.emplace_back(std::string(names[i]), 0.125 * static_cast<double>(i) - 1.0);
