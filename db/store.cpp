@@ -126,21 +126,22 @@ CREATE VIEW curves_fixed AS
   FROM curves WHERE fit = 'fixed';
 )sql";
 
-// Version 3: how each run ended (automatic stopping) and where its
-// averages began.
+// Version 3: how each run ended (automatic stopping), where its averages
+// began, and the CPU time of its last attempt.
 constexpr std::string_view kSchemaV3 = R"sql(
 ALTER TABLE results ADD COLUMN strain_steady REAL;
 ALTER TABLE results ADD COLUMN strain_total REAL;
 ALTER TABLE results ADD COLUMN stop_reason TEXT;
+ALTER TABLE results ADD COLUMN cpu_seconds REAL;
 )sql";
 
 // clang-format off
-constexpr std::array<std::string_view, 27> kValueColumns = {
+constexpr std::array<std::string_view, 28> kValueColumns = {
     "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
     "z_nr", "z_nr_err", "theta_av", "theta_av_err", "s", "s_err", "p", "p_err",
     "inertial_measured", "inertial_measured_err",
     "strain_averaged", "steps", "samples", "wall_seconds", "particle_steps_per_second",
-    "strain_steady", "strain_total"};
+    "strain_steady", "strain_total", "cpu_seconds"};
 // clang-format on
 constexpr std::array<std::string_view, 7> kTextColumns = {
     "version", "git_hash", "build_type", "compiler", "host", "extra_json", "stop_reason"};

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -47,8 +48,15 @@ std::string format_eta(double s) {
   return buf;
 }
 
-db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, std::uint64_t steps,
-                         const std::string& host) {
+// CPU time of the calling thread (the simulation runs on one thread).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, double cpu,
+                         std::uint64_t steps, const std::string& host) {
   db::ResultRow row;
   auto put = [&](const std::string& column, const std::string& name) {
     const auto& e = r.get(name);
@@ -73,6 +81,7 @@ db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, st
   row.values.push_back({"steps", static_cast<double>(r.steps)});
   row.values.push_back({"samples", static_cast<double>(r.samples)});
   row.values.push_back({"wall_seconds", wall});
+  row.values.push_back({"cpu_seconds", cpu});
   row.values.push_back(
       {"particle_steps_per_second",
        wall > 0 ? static_cast<double>(steps) * static_cast<double>(p.particles) / wall : 0.0});
@@ -159,7 +168,7 @@ class Worker {
         run = std::make_unique<ShearRun>(params);
         if (c.task.parent_id) warm_start(*run, *c.task.parent_id);
       }
-      const double t0 = now_seconds();
+      const double t0 = now_seconds(), cpu0 = thread_cpu_seconds();
       double last_beat = t0, last_checkpoint = t0;
       std::uint64_t steps_at_start = run->total_steps(), last_steps = steps_at_start;
       double last_rate_time = t0;
@@ -207,10 +216,10 @@ class Worker {
         }
       }
       const RunResult r = run->result();
-      const double wall = now_seconds() - t0;
+      const double wall = now_seconds() - t0, cpu = thread_cpu_seconds() - cpu0;
       write_output(dir + "/output.h5", *run, r);
       save_checkpoint(paths, *run);  // the final state, for warm starts
-      const auto row = result_row(params, r, wall, run->total_steps() - steps_at_start, host_);
+      const auto row = result_row(params, r, wall, cpu, run->total_steps() - steps_at_start, host_);
       if (!store_.complete(id, c.token, c.attempt_id, row)) {
         log_->warn("task {}: lease lost before completion; result dropped", id);
         return Outcome::LostLease;

@@ -127,7 +127,8 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
   for (const char* sql : {"ALTER TABLE results DROP COLUMN strain_steady",
                           "ALTER TABLE results DROP COLUMN strain_total",
-                          "ALTER TABLE results DROP COLUMN stop_reason", "PRAGMA user_version = 2"})
+                          "ALTER TABLE results DROP COLUMN stop_reason",
+                          "ALTER TABLE results DROP COLUMN cpu_seconds", "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -554,7 +555,7 @@ TEST_F(StoreTest, ResultsRoundTripEveryColumn) {
 
   ResultRow r;
   const auto names = result_value_columns();
-  ASSERT_EQ(names.size(), 27u);
+  ASSERT_EQ(names.size(), 28u);
   // Given in reverse order: the store returns them in its fixed order.
   for (std::size_t i = names.size(); i-- > 0;) {
     r.values.emplace_back(std::string(names[i]), 0.125 * static_cast<double>(i) - 1.0);
