@@ -5,16 +5,98 @@
 // The packing is prepared under volume control (quick), then stress control
 // is switched on and the system is sheared for a warm-up before timing.
 // Q = 1 is also run through the general rod path ("1/rod"): the ratio of
-// the two rows is the speed-up of the sphere shortcut.
+// the two rows is the speed-up of the sphere shortcut. --shortcuts measures
+// every shortcut against its full path instead (median of 3, alternating).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "observe/dissipation_map.hpp"
 #include "sim/shear_run.hpp"
 
 using namespace rodflow;
+
+namespace {
+
+// A dense sheared packing under stress control, warmed up.
+Simulation prepared(double q, std::size_t n, PathChoice path) {
+  RunParams p;
+  p.path = path;
+  p.aspect_ratio = q;
+  p.particles = n;
+  p.inertial_number = 1e-2;
+  p.volume_fraction = 0.58;
+  ShearRun prep(p);
+  while (prep.phase() == Phase::Prepare) prep.advance(10000);
+  Simulation sim = prep.simulation();
+  StepSettings& s = sim.settings_mutable();
+  s.control = ShearControl::Stress;
+  s.target_pressure = p.pressure;
+  for (int k = 0; k < 5000; ++k) sim.step(false);
+  return sim;
+}
+
+// Particle-steps per second of `seconds` of stepping a copy of sim, with
+// one sample step in sample_every.
+double rate(const Simulation& start, int sample_every, double seconds,
+            const std::function<void(Simulation&)>& setup) {
+  Simulation sim = start;
+  setup(sim);
+  std::uint64_t steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double elapsed = 0.0;
+  while (elapsed < seconds) {
+    for (int k = 0; k < 200; ++k) sim.step(k % sample_every == 0);
+    steps += 200;
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return static_cast<double>(steps) * static_cast<double>(sim.particles().size()) / elapsed;
+}
+
+// Every shortcut the engine takes, against the full path on the same
+// scene: median of three alternating timings of each.
+int shortcuts(double seconds) {
+  std::printf("%-46s %-14s %-12s %-12s %-8s\n", "shortcut", "scene", "full path", "shortcut",
+              "speed-up");
+  auto row = [&](const char* name, const char* scene, const Simulation& a, const Simulation& b,
+                 int sample_full, int sample_short, const std::function<void(Simulation&)>& full,
+                 const std::function<void(Simulation&)>& fast) {
+    std::vector<double> rf, rs;
+    for (int k = 0; k < 3; ++k) {
+      rf.push_back(rate(a, sample_full, seconds, full));
+      rs.push_back(rate(b, sample_short, seconds, fast));
+    }
+    std::sort(rf.begin(), rf.end());
+    std::sort(rs.begin(), rs.end());
+    std::printf("%-46s %-14s %-12.3g %-12.3g %-8.2f\n", name, scene, rf[1], rs[1], rs[1] / rf[1]);
+    std::fflush(stdout);
+  };
+  const auto none = [](Simulation&) {};
+  const Simulation s1 = prepared(1.0, 1000, PathChoice::Auto);
+  const Simulation s1rod = prepared(1.0, 1000, PathChoice::Rod);
+  const Simulation s2 = prepared(2.0, 1000, PathChoice::Auto);
+  row("sphere path (no rotation, point distance)", "Q=1 N=1000", s1rod, s1, 200, 200, none, none);
+  row("observables on sample steps only (1 in 200)", "Q=1 N=1000", s1, s1, 1, 200, none, none);
+  row("observables on sample steps only (1 in 200)", "Q=2 N=1000", s2, s2, 1, 200, none, none);
+  observe::DissipationMap map(2.0, 8, 8);
+  row("dissipation map off (cost per sample step)", "Q=2 N=1000", s2, s2, 1, 1,
+      [&](Simulation& sim) { sim.set_dissipation_map(&map); }, none);
+  auto every_step = [](Simulation& sim) { sim.settings_mutable().rebuild_interval = 1; };
+  row("neighbour list rebuilt on demand (skin 0.3)", "Q=1 N=1000", s1, s1, 200, 200, every_step,
+      none);
+  row("neighbour list rebuilt on demand (skin 0.3)", "Q=2 N=1000", s2, s2, 200, 200, every_step,
+      none);
+  const Simulation s2big = prepared(2.0, 8000, PathChoice::Auto);
+  row("locality sort (every 20 list builds)", "Q=2 N=8000", s2big, s2big, 200, 200,
+      [](Simulation& sim) { sim.settings_mutable().sort_interval = 0; }, none);
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::vector<double> qs = {1.0, 1.05, 2.0, 3.0};
@@ -25,12 +107,14 @@ int main(int argc, char** argv) {
     if (a == "--quick") {
       ns = {1000};
       seconds = 1.0;
+    } else if (a == "--shortcuts") {
+      return shortcuts(seconds);
     } else if (a.rfind("--q=", 0) == 0) {
       qs = {std::atof(a.c_str() + 4)};
     } else if (a.rfind("--n=", 0) == 0) {
       ns = {static_cast<std::size_t>(std::atol(a.c_str() + 4))};
     } else {
-      std::fprintf(stderr, "usage: rodflow_bench [--quick] [--q=Q] [--n=N]\n");
+      std::fprintf(stderr, "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts\n");
       return 2;
     }
   }

@@ -237,6 +237,10 @@ std::vector<std::string> stability_warnings(const RunParams& p) {
     w.push_back("pressure " + std::to_string(p.pressure) +
                 " is far from the rigid limit (overlaps of order p_y d/k): results depend on "
                 "the stiffness; the paper uses 1e-3");
+  if (p.restitution > 0.95)
+    w.push_back("restitution " + std::to_string(p.restitution) +
+                " dissipates (almost) nothing: frictionless grains then heat up under shear "
+                "without reaching a steady state");
   if (p.inertial_number > 0.3)
     w.push_back("inertial number " + std::to_string(p.inertial_number) +
                 " is in the collisional regime, beyond the dense-flow range");

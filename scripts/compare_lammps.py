@@ -34,6 +34,12 @@ def _naive_error(v, mean):
     return math.sqrt(float(np.sum((v - mean) ** 2)) / (n * (n - 1)))
 
 
+def _blocks(series, size):
+    x = np.asarray(series, dtype=float)
+    m = len(x) // size
+    return x[:m * size].reshape(m, size).mean(axis=1)
+
+
 def block_average(series):
     x = np.asarray(series, dtype=float)
     n = len(x)
@@ -448,6 +454,20 @@ def report(args):
               f"{k} {v:.5g} ± {e:.2g}" for (k, _, _, _, _, v, e) in rows))
     print("- errors: block averaging (Flyvbjerg-Petersen, block size by Lee et al.), the same "
           "code path for both series; (nc) = not converged")
+    # A cross-check of the error bars: the plain standard error of the means
+    # of the longest blocks that still leave at least 8 of them.
+    nb = min(len(rs["mu"]), len(ls["mu"]))
+    big = 1
+    while nb // (2 * big) >= 8:
+        big *= 2
+    parts = []
+    for key, _, a, b, _, _, _ in rows:
+        ea = _naive_error(_blocks(rs[key], big), a["mean"])
+        eb = _naive_error(_blocks(ls[key], big), b["mean"])
+        parts.append(f"{key} {ea / abs(a['mean']):.1%} / {eb / abs(b['mean']):.1%} "
+                     f"(|diff| = {abs(a['mean'] - b['mean']) / math.hypot(ea, eb):.2f} of those)")
+    print(f"- error cross-check, relative standard error from {nb // big} blocks of strain "
+          f"{big * 0.01:.2f} (rodflow / LAMMPS): " + "; ".join(parts))
     if args.json_out:
         json.dump({"n": n, "phi": info["phi"], "gamma_dot": args.gamma_dot, "dt": args.dt,
                    "strain": strain_l, "rodflow_speed": rod_speed, "rodflow_segment_speed": seg_speed,

@@ -127,4 +127,4 @@ ROD_HASH=$("$PY" -c "import json,sys; print(json.load(open(sys.argv[1])).get('gi
 echo "LAMMPS: $("$LMP" -h | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -1)" \
      "(Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')); rodflow $ROD_HASH;" \
      "pinned: ${PIN[*]:-no}; 1-min load average before the LAMMPS / rodflow timed runs: $LOAD_L / $LOAD_R" \
-     "(on $(nproc) cores; above ~1 means something else was running); script time $((SECONDS - T0)) s; files in $WORK"
+     "(on $(nproc --all) cores; above ~1 means something else was running); script time $((SECONDS - T0)) s; files in $WORK"

@@ -35,3 +35,11 @@ set_tests_properties(aggregate_plot PROPERTIES LABELS integration TIMEOUT 600)
 rodflow_unit_test(test_dissipation_map)
 rodflow_unit_test(test_orientation)
 rodflow_unit_test(test_steady_state)
+rodflow_unit_test(test_shortcuts)
+
+# Stability stress tests over the corners of the parameter space (label
+# "stress", not in the default run): ctest -L stress.
+add_executable(test_stress unit/test_stress.cpp)
+target_link_libraries(test_stress PRIVATE rodflow::engine GTest::gtest_main)
+gtest_discover_tests(test_stress NO_PRETTY_VALUES PROPERTIES LABELS stress TIMEOUT 1200
+  DISCOVERY_TIMEOUT 60)

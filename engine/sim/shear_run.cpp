@@ -62,8 +62,12 @@ void validate(const RunParams& p) {
     bad("strain-equilibrate", p.strain_equilibrate, "must be >= 0");
   if (!finite(p.strain_average) || p.strain_average <= 0.0)
     bad("strain-average", p.strain_average, "must be > 0");
-  if (!finite(p.dt_fraction) || p.dt_fraction <= 0.0 || p.dt_fraction > 0.5)
-    bad("dt-fraction", p.dt_fraction, "dt / t_c must be in (0, 0.5]");
+  // Beyond t_c/4 runs blow up (rods from t_c/3, spheres at t_c/2: see
+  // scripts/stress_test.sh), so such steps are refused, not just warned of.
+  if (!finite(p.dt_fraction) || p.dt_fraction <= 0.0 || p.dt_fraction > 0.25)
+    bad("dt-fraction", p.dt_fraction,
+        "dt / t_c must be in (0, 0.25]: beyond t_c/4 the integration is unstable (the paper "
+        "uses 0.01)");
   if (!finite(p.polydispersity) || p.polydispersity < 0.0 || p.polydispersity > 0.5)
     bad("polydispersity", p.polydispersity, "std/mean of the radius must be in [0, 0.5]");
   if (!finite(p.skin) || p.skin <= 0.0 || p.skin > 2.0)

@@ -254,7 +254,9 @@ void Simulation::kick() {
 
 void Simulation::check_neighbors() {
   const double drift_bound = 2.0 * max_move_ + offset_travel_ + std::abs(box_.ly - ly_at_build_);
-  if (drift_bound > s_.skin) rebuild_neighbors();
+  const bool forced = s_.rebuild_interval > 0 &&
+                      steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
+  if (drift_bound > s_.skin || forced) rebuild_neighbors();
 }
 
 void Simulation::update_box_rate() {

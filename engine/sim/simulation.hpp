@@ -58,6 +58,9 @@ struct StepSettings {
   // Every this many neighbour-list builds, reorder the particle store by
   // cell for memory locality (0: never; indices then change).
   int sort_interval = 0;
+  // > 0: also rebuild the neighbour list every this many steps, needed or
+  // not (to measure and check the on-demand rebuild; 0 in production).
+  int rebuild_interval = 0;
 };
 
 // What a sample step measures, instantaneous values.
@@ -212,6 +215,7 @@ void Simulation::checkpoint(Archive& ar) {
   ar.io("settings/controller_time", s_.controller_time);
   if (version >= 2) {
     ar.io("settings/controller_gain", s_.controller_gain);
+    ar.io("settings/rebuild_interval", s_.rebuild_interval);
   } else {
     s_.controller_gain = 0.0;  // version 1: the elastic loop only
   }

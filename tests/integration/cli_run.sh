@@ -81,7 +81,7 @@ bad "missing config" "cannot read config file" --config "$TMP/none.toml"
 check "unknown option rejected" test $? -ne 0
 
 # A run that blows up is reported as such (exit 3), with no result.
-"$RODFLOW" run --q 1 --inertial 0.1 --particles 120 --dt-fraction 0.5 --pressure 0.5 \
+"$RODFLOW" run --q 1 --inertial 0.1 --particles 120 --dt-fraction 0.25 --pressure 0.5 \
   --strain-equilibrate 0.5 --strain-average 0.5 --json > "$TMP/blow.json" 2> "$TMP/blow.err"
 rc=$?
 check "blow-up exit code 3 (got $rc)" test $rc -eq 3

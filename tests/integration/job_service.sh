@@ -119,7 +119,7 @@ check "term: attempt released" test \
 check "term: results bit-identical after the hand-back" diff <(physics ref.db) <(physics term.db)
 
 # --- a failing task fails at once with its reason --------------------------
-"$RODFLOW" submit --db fail.db --q 1 --inertial 0.1 --particles 150 --dt-fraction 0.5 \
+"$RODFLOW" submit --db fail.db --q 1 --inertial 0.1 --particles 150 --dt-fraction 0.25 \
   --pressure 0.5 --strain-equilibrate 0.5 --strain-average 0.5 > /dev/null
 "$RODFLOW" worker --db fail.db --workdir fail --until-empty --quiet
 check "blow-up: task failed" test "$(sql fail.db "select state from tasks where id=1")" = failed

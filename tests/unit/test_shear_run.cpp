@@ -54,6 +54,8 @@ TEST(Validate, RejectsBadValuesNamingThem) {
   p = RunParams{};
   p.dt_fraction = 0.0;
   EXPECT_NE(error_of(p).find("dt-fraction"), std::string::npos);
+  p.dt_fraction = 0.3;  // known to blow up for rods: refused
+  EXPECT_NE(error_of(p).find("dt-fraction = 0.3"), std::string::npos);
 }
 
 TEST(Validate, RejectsABoxSmallerThanTwiceTheLongestParticle) {
