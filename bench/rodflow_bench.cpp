@@ -132,20 +132,7 @@ int main(int argc, char** argv) {
   }
   for (const auto& [q, path] : cases) {
     for (std::size_t n : ns) {
-      RunParams p;
-      p.path = path;
-      p.aspect_ratio = q;
-      p.particles = n;
-      p.inertial_number = 1e-2;
-      p.volume_fraction = 0.58;
-      ShearRun prep(p);
-      while (prep.phase() == Phase::Prepare) prep.advance(10000);
-      Simulation sim = prep.simulation();
-      StepSettings& s = sim.settings_mutable();
-      s.control = ShearControl::Stress;
-      s.target_pressure = p.pressure;
-      // Warm up: reach the sheared state and let the controller act.
-      for (int k = 0; k < 5000; ++k) sim.step(false);
+      Simulation sim = prepared(q, n, path);
       const auto builds0 = sim.neighbor_builds();
       std::uint64_t steps = 0;
       const auto t0 = std::chrono::steady_clock::now();
