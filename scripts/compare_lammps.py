@@ -2,14 +2,17 @@
 """Helper of scripts/compare_lammps.sh: rodflow <-> LAMMPS on the same system.
 
 Subcommands (all file names are explicit; nothing is hidden in globals):
-  shear-strain JSON                 exact double strain rodflow holds at the end
-                                    of the run described by JSON (its
-                                    --strain-equilibrate for the continuation)
-  datafile H5 DATA                  rodflow's final state -> LAMMPS data file
-  input   ...                       LAMMPS input of the measured segment
+  plan JSON STRAIN                  from the start run's JSON: gamma_dot, dt, b, the
+                                    sample interval, the segment's steps, the exact
+                                    start strain and the LAMMPS start timestep
+  shear-strain JSON                 only the exact double strain rodflow holds at the
+                                    end of that run (its --strain-equilibrate for
+                                    the continuation)
+  datafile H5 DATA [--lead X]       rodflow's final state -> LAMMPS data file
+  input ...                         LAMMPS input of the measured segment
   collision-input DIR ...           LAMMPS inputs of the two-particle checks
-  collision-check DIR ...           reads them back, prints e and the tangential check
-  report  ...                       the comparison table
+  collision-check DIR ...           reads them back: mass, e, spin (exit 1 on failure)
+  report ...                        the comparison table (markdown) and notes
 
 Units everywhere: mean diameter 1, density 1, stiffness k = 1 (SPEC.md);
 LAMMPS runs in `units lj` with these numbers, so its pressure is in k/d.
@@ -198,8 +201,8 @@ run {args.steps}
 # ---------------------------------------------------------------------------
 # Two-particle checks of the contact law in the installed LAMMPS: two mean
 # spheres (d = 1, mass pi/6) with dt = t_c/100. Head-on: restitution e.
-# Oblique (impact parameter 0.5 d): a frictionless contact must leave the
-# tangential relative velocity and the spins untouched.
+# Oblique (impact parameter 0.5 d): any tangential force would exert a torque
+# R n x F_t on a sphere, so a frictionless contact leaves the spins exactly 0.
 def collision_input(args):
     for name, impact in (("headon", 0.0), ("oblique", 0.5)):
         v0 = 0.01
@@ -257,10 +260,6 @@ def collision_check(args):
     mass = h[0]["v_m1"]
     e = -h[-1]["v_dvx"] / h[0]["v_dvx"]
     o = _thermo_last(f"{args.dir}/oblique.log")
-    # Oblique: n at contact is along (x-distance, 0.5): the normal part of the
-    # relative velocity is damped, the tangential part must stay. Project the
-    # final relative velocity on the initial direction's normal/tangent is
-    # geometry-dependent; the clean frictionless test is the spin: none.
     spin = max(r["c_wmax"] for r in o)
     ok &= abs(mass - math.pi / 6.0) < 1e-12
     ok &= abs(e - args.e) < 0.01

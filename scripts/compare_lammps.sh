@@ -23,7 +23,7 @@
 #          [--particles 2000] [--phi 0.62] [--inertial 1e-2] [--seed 1]
 #          [--strain-prep 2] [--strain-measure 8]
 # Work files (data file, inputs, logs, series, table.md) go to --workdir
-# (default: a new /tmp/compare_lammps.XXXXXX). About 9 minutes on 2 cores.
+# (default: a new /tmp/compare_lammps.XXXXXX). About 9-11 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
