@@ -77,7 +77,8 @@ run_case "Q = 6" --q 6 --inertial 0.1 --particles 500
 run_case "N = 50 spheres" --q 1 --inertial 0.1 --particles 50
 run_case "N = 20000 spheres (strain 0.3 + 0.2)" --q 1 --inertial 0.1 --particles 20000 \
   --strain-equilibrate 0.3 --strain-average 0.2
-run_case "box barely larger (Q = 3, N = 130)" --q 3 --inertial 0.1 --particles 130
+run_case "box barely larger (Q = 3, N = 250)" --q 3 --inertial 0.1 --particles 250
+run_case "box too small after compression (Q = 3, N = 130)" --q 3 --inertial 0.1 --particles 130
 run_case "box too small (Q = 3, N = 100)" --q 3 --inertial 0.1 --particles 100
 run_case "overcompressed, phi = 0.85" --q 1 --inertial 0.1 --particles 200 --volume-fraction 0.85
 echo

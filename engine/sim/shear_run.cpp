@@ -111,12 +111,22 @@ void validate(const RunParams& p) {
     bad("particles", static_cast<double>(p.particles), "at most 10^7 particles");
   // The minimum image must be unique for every listed pair: box sides of at
   // least twice (longest particle + skin).
+  // Under stress control L_y shrinks from the cube of the packing guess to
+  // the sheared packing's volume fraction: up to 0.66 for spheres, 0.75 for
+  // rods (scripts/stress_test.sh: Q = 3, N = 130 passed the cube test and
+  // collapsed after the preparation).
+  const double phi_dense = p.aspect_ratio > 1.0 ? 0.75 : 0.66;
   const double side = box_side(p), lmax = longest_particle(p) + p.skin;
-  if (side < 2.0 * lmax) {
+  const double smallest =
+      p.volume_fraction > 0.0 ? side : side * std::min(1.0, kPackingGuess / phi_dense);
+  if (smallest < 2.0 * lmax) {
     // Smallest N whose box is twice that.
-    const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / side, 3.0);
+    const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / smallest, 3.0);
     throw ParameterError("particles = " + std::to_string(p.particles) + " gives a box side " +
-                         num(side) + " smaller than twice the longest particle plus skin (" +
+                         num(side) +
+                         (smallest < side ? " (L_y about " + num(smallest) + " once compressed)"
+                                          : std::string()) +
+                         " smaller than twice the longest particle plus skin (" +
                          num(lmax) + "): too few particles for the box, use at least " +
                          std::to_string(static_cast<long long>(std::ceil(need))) +
                          " particles for Q = " + num(p.aspect_ratio));

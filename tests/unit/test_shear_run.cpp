@@ -65,7 +65,17 @@ TEST(Validate, RejectsABoxSmallerThanTwiceTheLongestParticle) {
   const std::string msg = error_of(p);
   EXPECT_NE(msg.find("twice the longest particle"), std::string::npos) << msg;
   EXPECT_NE(msg.find("particles = 50"), std::string::npos) << msg;
-  p.particles = 200;
+  // Passes the cube test but not after compression to a rod packing's
+  // volume fraction (collapsed after the preparation before this check).
+  p.particles = 130;
+  const std::string dense = error_of(p);
+  EXPECT_NE(dense.find("twice the longest particle"), std::string::npos) << dense;
+  // The N the message suggests is accepted.
+  const auto at = dense.find("use at least ");
+  ASSERT_NE(at, std::string::npos) << dense;
+  p.particles = std::stoul(dense.substr(at + 13));
+  EXPECT_EQ(error_of(p), "") << "suggested N = " << p.particles;
+  p.particles = 250;
   EXPECT_EQ(error_of(p), "");
 }
 

@@ -107,7 +107,9 @@ INSTANTIATE_TEST_SUITE_P(Stress, Corners, ::testing::Values(
     make("N = 50 spheres", Expect::Stable, [](RunParams& p) { p.particles = 50; }),
     make("N = 20000 spheres", Expect::Stable, [](RunParams& p) {
       p.particles = 20000; p.strain_equilibrate = 0.3; p.strain_average = 0.2; }),
-    make("box barely larger (Q = 3, N = 130)", Expect::StableOrBlowUp, [](RunParams& p) {
+    make("box barely larger (Q = 3, N = 250)", Expect::Stable, [](RunParams& p) {
+      p.aspect_ratio = 3; p.particles = 250; }),
+    make("box too small after compression (Q = 3, N = 130)", Expect::Refused, [](RunParams& p) {
       p.aspect_ratio = 3; p.particles = 130; }),
     make("box too small (Q = 3, N = 100)", Expect::Refused, [](RunParams& p) {
       p.aspect_ratio = 3; p.particles = 100; }),
