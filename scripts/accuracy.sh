@@ -7,6 +7,7 @@
 #   strain  (equilibrate, average) = (1, 2), base, (5, 10), (25, 5) = the paper's protocol (reference)
 #   skin    Verlet skin 0.1 ... 0.8 (the physics is the same: cost only)
 #   seeds   10 seeds of the base run: is the spread of the means the reported error?
+#           (rods also 8 seeds after a longer equilibration: strain 1 is transient for them)
 #   auto    --target-error set to the paper protocol's error of mu, 3 seeds each:
 #           CPU of automatic stopping against the fixed protocol for the same error
 # then prints the table (scripts/accuracy.py) and plots error against cost.
@@ -33,11 +34,11 @@ while [ $# -gt 0 ]; do
 done
 case "$SCALE" in
   reduced) N=250; EQ=1; AV=3; NS=250,500,1000; LOW_I_STUDIES="dt"; PEQ=25; PAV=5
-           SEEDS=1,2,3,4,5,6,7,8,9,10; STRAINS="1:2 5:10" ;;
+           SEEDS=1,2,3,4,5,6,7,8,9,10; STRAINS="1:2 5:10"; LONG_EQ=6 ;;
   full) N=1000; EQ=5; AV=10; NS=250,500,1000,2000,4000; LOW_I_STUDIES="dt n strain skin"
-        PEQ=25; PAV=5; SEEDS=1,2,3,4,5,6,7,8,9,10; STRAINS="1:2 2:4 10:20" ;;
+        PEQ=25; PAV=5; SEEDS=1,2,3,4,5,6,7,8,9,10; STRAINS="1:2 2:4 10:20"; LONG_EQ=25 ;;
   smoke) N=150; EQ=0.3; AV=0.6; NS=150,300; LOW_I_STUDIES="dt"; PEQ=1; PAV=1
-         SEEDS=1,2,3,4; STRAINS="0.2:0.4" ;;  # a minute: checks the script, measures nothing
+         SEEDS=1,2,3,4; STRAINS="0.2:0.4"; LONG_EQ=0.6 ;;  # a minute: checks the script, measures nothing
   *) echo "accuracy.sh: --scale '$SCALE' is not allowed: reduced, full or smoke" >&2; exit 2 ;;
 esac
 if ! [[ "$WORKERS" =~ ^[1-9][0-9]*$ ]]; then
@@ -71,6 +72,8 @@ sub_point() {
       skin) for s in 0.1 0.2 0.5 0.8; do sub "${base[@]}" --skin "$s"; done ;;
       seeds) sub --q "$q" --log10-inertial="$li" --seeds "$SEEDS" --particles "$N" \
                --strain-equilibrate "$EQ" --strain-average "$AV" ;;
+      seeds_long) sub --q "$q" --log10-inertial="$li" --seeds 1,2,3,4,5,6,7,8 --particles "$N" \
+                    --strain-equilibrate "$LONG_EQ" --strain-average "$AV" ;;
       auto) sub --q "$q" --log10-inertial="$li" --seeds 1,2,3 --particles "$N" \
               --strain-equilibrate "$PEQ" --strain-average "$PAV" ;;
     esac
@@ -86,7 +89,10 @@ run_workers() {
 
 start=$(date +%s)
 for q in 1 2; do
-  sub_point "$q" -2 dt n strain skin seeds auto
+  extra=""
+  [ "$q" = 2 ] && extra=seeds_long  # rods order slowly: the calibration needs the steady state
+  # shellcheck disable=SC2086
+  sub_point "$q" -2 dt n strain skin seeds auto $extra
   # shellcheck disable=SC2086
   sub_point "$q" -2.5 $LOW_I_STUDIES
 done
