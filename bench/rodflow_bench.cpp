@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,7 @@ Simulation prepared(double q, std::size_t n, PathChoice path) {
   StepSettings& s = sim.settings_mutable();
   s.control = ShearControl::Stress;
   s.target_pressure = p.pressure;
+  if (std::getenv("GAIN0")) s.controller_gain = 0.0;
   for (int k = 0; k < 5000; ++k) sim.step(false);
   return sim;
 }
@@ -90,9 +93,21 @@ int shortcuts(double seconds) {
       none);
   row("neighbour list rebuilt on demand (skin 0.3)", "Q=2 N=1000", s2, s2, 200, 200, every_step,
       none);
+  // The sort pays once the store's order has decayed (particles diffuse):
+  // both start from a shuffled store, one sorts every 20 builds, one never.
+  auto shuffled = [](const Simulation& sim, int sort_interval) {
+    Particles p = sim.particles();
+    std::vector<std::uint32_t> order(p.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::shuffle(order.begin(), order.end(), std::mt19937(1));
+    p.permute(order);
+    StepSettings st = sim.settings();
+    st.sort_interval = sort_interval;
+    return Simulation(std::move(p), sim.box(), sim.contact_params(), st, sim.path());
+  };
   const Simulation s2big = prepared(2.0, 8000, PathChoice::Auto);
-  row("locality sort (every 20 list builds)", "Q=2 N=8000", s2big, s2big, 200, 200,
-      [](Simulation& sim) { sim.settings_mutable().sort_interval = 0; }, none);
+  row("locality sort (every 20 list builds)", "Q=2 N=8000", shuffled(s2big, 0),
+      shuffled(s2big, 20), 200, 200, none, none);
   return 0;
 }
 

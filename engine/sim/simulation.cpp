@@ -32,10 +32,14 @@ void Simulation::refresh_derived() {
   const std::size_t n = p_.size();
   inv_i_par_.resize(n);
   inv_i_perp_.resize(n);
+  double longest = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     inv_i_par_[i] = 1.0 / p_.i_par[i];
     inv_i_perp_[i] = 1.0 / p_.i_perp[i];
+    longest = std::max(longest, 2.0 * (p_.half_length[i] + p_.radius[i]));
   }
+  // Centre distance beyond which no pair can touch within one skin.
+  reach_ = longest + s_.skin;
 }
 
 void Simulation::rebuild_neighbors() {
@@ -190,10 +194,12 @@ void Simulation::drift() {
     if (scale != 1.0) {
       // Affine y strain about the box centre, keeping the velocity relative
       // to the mean flow gamma_dot (y - L_y/2) unchanged.
+      // The affine part is not counted in the displacement since the list
+      // build: it changes every separation by the same factor, bounded in
+      // check_neighbors by reach_ |L_y / L_y(build) - 1|.
       const double dy = (scale - 1.0) * x.y();
       v.x() += gd * (scale - 1.0) * (x.y() - 0.5 * ly_old);
       x.y() += dy;
-      moved.y() += dy;
     }
     if (x.y() >= ly) {
       x.y() -= ly;
@@ -253,7 +259,12 @@ void Simulation::kick() {
 }
 
 void Simulation::check_neighbors() {
-  const double drift_bound = 2.0 * max_move_ + offset_travel_ + std::abs(box_.ly - ly_at_build_);
+  // Separations change by the particles' own moves (2 max_move_), the
+  // Lees-Edwards offset (image pairs) and the affine y strain of the box,
+  // which scales every separation: at most reach_ |L_y / L_y(build) - 1| for
+  // the pairs that matter (closer than reach_).
+  const double drift_bound = 2.0 * max_move_ + offset_travel_ +
+                             reach_ * std::abs(box_.ly / ly_at_build_ - 1.0);
   const bool forced = s_.rebuild_interval > 0 &&
                       steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
   if (drift_bound > s_.skin || forced) rebuild_neighbors();
