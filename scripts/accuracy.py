@@ -237,12 +237,15 @@ def main():
         for pt, study, qn, c, d, e in plot_rows:
             ax = axes[QUANTITIES.index(qn)]
             col = colors.setdefault(pt, "C%d" % len(colors))
-            ax.errorbar(c, d, yerr=e, fmt=markers[study], color=col, ms=5, alpha=0.8, capsize=2)
+            # filled: the difference; open, joined to it: the statistical error
+            ax.plot([c, c], [max(d, 1e-7), e], color=col, lw=0.6, alpha=0.5)
+            ax.plot(c, max(d, 1e-7), markers[study], color=col, ms=5, alpha=0.85)
+            ax.plot(c, e, markers[study], color=col, ms=5, mfc="none", alpha=0.85)
         for ax, qn in zip(axes, QUANTITIES):
             ax.set_xscale("log")
-            ax.set_yscale("symlog", linthresh={"mu": 1e-3, "phi": 1e-4, "z": 1e-2}[qn])
-            ax.set_xlabel("CPU seconds")
-            ax.set_ylabel("|%s − reference| (bars: combined stat. error)" % qn)
+            ax.set_yscale("log")
+            ax.set_xlabel("CPU seconds (one core)")
+            ax.set_ylabel("|%s − reference| (filled), combined stat. error (open)" % qn)
         from matplotlib.lines import Line2D
         handles = [Line2D([], [], marker=m, ls="", color="k", label=s) for s, m in markers.items()]
         handles += [Line2D([], [], marker="o", ls="", color=c, label="Q=%g, log10 I=%g" % pt)
