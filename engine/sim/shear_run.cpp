@@ -113,9 +113,12 @@ void validate(const RunParams& p) {
   // least twice (longest particle + skin).
   // Under stress control L_y shrinks from the cube of the packing guess to
   // the sheared packing's volume fraction: up to 0.66 for spheres, 0.75 for
-  // rods (scripts/stress_test.sh: Q = 3, N = 130 passed the cube test and
-  // collapsed after the preparation).
-  const double phi_dense = p.aspect_ratio > 1.0 ? 0.75 : 0.66;
+  // 1 < Q <= 3 (campaign and stress test; Q = 3, N = 130 passed the cube
+  // test and collapsed after the preparation). Longer rods pack loosely in
+  // flow (Q = 6: 0.54 at I = 0.1), and there is too little data to bound
+  // them: the cube test only, and the collapse check after the preparation.
+  const double phi_dense =
+      p.aspect_ratio == 1.0 ? 0.66 : (p.aspect_ratio <= 3.0 ? 0.75 : kPackingGuess);
   const double side = box_side(p), lmax = longest_particle(p) + p.skin;
   const double smallest =
       p.volume_fraction > 0.0 ? side : side * std::min(1.0, kPackingGuess / phi_dense);
