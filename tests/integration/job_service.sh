@@ -69,13 +69,13 @@ bad "empty Q list" "empty list" --q "" --inertial 0.1
 bad "I <= 0" "inertial number I = 0" --q 1 --inertial 0.1,0
 
 # --- kill -9 twice and resume: bit-identical to an uninterrupted run --------
-LONG=(--q 1 --inertial 0.1 --seeds 7 --particles 300 --strain-equilibrate 1 --strain-average 4
+LONG=(--q 1 --inertial 0.1 --seeds 7 --particles 300 --strain-equilibrate 1 --strain-average 12
       --sample-strain 0.02)
 "$RODFLOW" submit --db ref.db "${LONG[@]}" > /dev/null
 "$RODFLOW" worker --db ref.db --workdir ref --until-empty --quiet
 "$RODFLOW" submit --db kill.db "${LONG[@]}" > /dev/null
 kills=0
-for delay in 1.5 2.5; do
+for delay in 1.0 1.5; do  # well inside the ~6 s the task takes on one idle core
   "$RODFLOW" worker --db kill.db --workdir kill --until-empty --quiet \
     --checkpoint-minutes 0.005 & w=$!
   sleep "$delay"
