@@ -13,6 +13,7 @@ combined statistical error of the two runs: a difference within about two
 combined errors is not resolved.
 """
 import argparse
+import collections
 import json
 import math
 import sqlite3
@@ -212,9 +213,7 @@ def main():
             continue
         fixed_cpu = statistics.mean(cost(r) for r in fixed)
         for name, group in [("fixed %g + %g" % tuple(PAPER), fixed), ("target error", auto)]:
-            reasons = {}
-            for r in group:
-                reasons[r.get("stop_reason") or "fixed_strain"] = reasons.get(r.get("stop_reason") or "fixed_strain", 0) + 1
+            reasons = collections.Counter(r.get("stop_reason") or "fixed_strain" for r in group)
             total = [r.get("strain_total") or (r["params"]["strain_equilibrate"] + r["params"]["strain_average"]) for r in group]
             steady = [r.get("strain_steady") if r.get("strain_steady") is not None else r["params"]["strain_equilibrate"] for r in group]
             cpu = statistics.mean(cost(r) for r in group)

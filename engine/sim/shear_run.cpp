@@ -353,8 +353,10 @@ void ShearRun::check_steady_state() {
   const std::size_t n = series_.columns[0].size();
   const auto& strain = series_.columns[0];
   // The transient ends where the slowest of these has settled.
-  std::vector<std::string> watched = {"mu", "phi", "z", "p", params_.target_quantity};
+  std::vector<std::string> watched = {"mu", "phi", "z", "p"};
   if (params_.aspect_ratio > 1.0 && sim_->path() == ShapePath::Rod) watched.push_back("s");
+  if (std::find(watched.begin(), watched.end(), params_.target_quantity) == watched.end())
+    watched.push_back(params_.target_quantity);
   std::size_t index = 0;
   bool steady = true;
   for (const auto& name : watched) {

@@ -38,8 +38,7 @@ void Simulation::refresh_derived() {
     inv_i_perp_[i] = 1.0 / p_.i_perp[i];
     longest = std::max(longest, 2.0 * (p_.half_length[i] + p_.radius[i]));
   }
-  // Centre distance beyond which no pair can touch within one skin.
-  reach_ = longest + s_.skin;
+  longest_ = longest;
 }
 
 void Simulation::rebuild_neighbors() {
@@ -196,7 +195,7 @@ void Simulation::drift() {
       // to the mean flow gamma_dot (y - L_y/2) unchanged.
       // The affine part is not counted in the displacement since the list
       // build: it changes every separation by the same factor, bounded in
-      // check_neighbors by reach_ |L_y / L_y(build) - 1|.
+      // check_neighbors by (longest particle + skin) |L_y / L_y(build) - 1|.
       const double dy = (scale - 1.0) * x.y();
       v.x() += gd * (scale - 1.0) * (x.y() - 0.5 * ly_old);
       x.y() += dy;
@@ -261,10 +260,11 @@ void Simulation::kick() {
 void Simulation::check_neighbors() {
   // Separations change by the particles' own moves (2 max_move_), the
   // Lees-Edwards offset (image pairs) and the affine y strain of the box,
-  // which scales every separation: at most reach_ |L_y / L_y(build) - 1| for
-  // the pairs that matter (closer than reach_).
+  // which scales every separation: at most reach |L_y / L_y(build) - 1| for
+  // the pairs that matter (closer than reach).
+  const double reach = longest_ + s_.skin;  // no pair farther apart can touch within a skin
   const double drift_bound = 2.0 * max_move_ + offset_travel_ +
-                             reach_ * std::abs(box_.ly / ly_at_build_ - 1.0);
+                             reach * std::abs(box_.ly / ly_at_build_ - 1.0);
   const bool forced = s_.rebuild_interval > 0 &&
                       steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
   if (drift_bound > s_.skin || forced) rebuild_neighbors();

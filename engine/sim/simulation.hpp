@@ -168,7 +168,7 @@ class Simulation {
   std::vector<Vec3> u_ref_;   // axis at the last build
   double offset_travel_ = 0.0;
   double ly_at_build_ = 0.0;
-  double reach_ = 0.0;  // longest particle + skin (refresh_derived)
+  double longest_ = 0.0;  // longest particle, 2 (h + R) (refresh_derived)
   double max_move_ = 0.0;
 
   // Per-step measurements.

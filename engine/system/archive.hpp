@@ -32,30 +32,28 @@ void io_enum(Archive& ar, const std::string& name, Enum& e) {
   e = static_cast<Enum>(v);
 }
 
-// Writes the component's version, or checks it on loading.
-template <class Archive>
-void io_version(Archive& ar, const std::string& name, int version) {
-  int v = version;
-  ar.io(name, v);
-  if (ar.loading() && v != version) {
-    throw CheckpointError("checkpoint component " + name + " has version " + std::to_string(v) +
-                          ", this build reads version " + std::to_string(version));
-  }
-}
-
-// Like io_version, but also accepts the older versions oldest..version-1
-// on loading; returns the version found (version when writing), so that the
-// caller can give fields that older checkpoints lack their old meaning.
+// Writes the component's version (on loading: reads it and accepts the
+// versions oldest..version); returns the version found (version when
+// writing), so that the caller can give fields that older checkpoints lack
+// their old meaning.
 template <class Archive>
 int io_version_since(Archive& ar, const std::string& name, int version, int oldest) {
   int v = version;
   ar.io(name, v);
   if (ar.loading() && (v < oldest || v > version)) {
     throw CheckpointError("checkpoint component " + name + " has version " + std::to_string(v) +
-                          ", this build reads versions " + std::to_string(oldest) + " to " +
-                          std::to_string(version));
+                          ", this build reads version " +
+                          (oldest == version ? std::to_string(version)
+                                             : std::to_string(oldest) + " to " +
+                                                   std::to_string(version)));
   }
   return v;
+}
+
+// Writes the component's version, or checks it on loading (one version).
+template <class Archive>
+void io_version(Archive& ar, const std::string& name, int version) {
+  io_version_since(ar, name, version, version);
 }
 
 }  // namespace rodflow
