@@ -36,6 +36,7 @@ rodflow_unit_test(test_dissipation_map)
 rodflow_unit_test(test_orientation)
 rodflow_unit_test(test_steady_state)
 rodflow_unit_test(test_shortcuts)
+rodflow_unit_test(test_pair_kernel)
 
 # Stability stress tests over the corners of the parameter space (label
 # "stress", not in the default run): ctest -L stress.

@@ -41,10 +41,41 @@ struct NormalContactParams {
   }
 };
 
+// The contact law as an evaluator (after HOOMD-blue's EvaluatorPair*): a
+// param_type with the constants, and the force, dissipated power and stored
+// energy of one contact, templated on the number type so that the scalar
+// kernels and the SIMD kernels (engine/sim/pair_simd_*.cpp, one lane per
+// pair) inline the same expressions, operation for operation: every path
+// gives the same bits.
+//   force(delta, v_n)   = k delta - b v_n   along n, positive repulsive
+//   dissipation(v_n)    = b v_n^2           power lost by the dashpot
+//   energy(delta)       = k delta^2 / 2     stored in the spring
+// delta > 0 is the overlap, v_n the normal relative velocity at the contact
+// point (positive when separating).
+class NormalContactEvaluator {
+ public:
+  using param_type = NormalContactParams;
+  explicit NormalContactEvaluator(const param_type& p) noexcept
+      : k_(p.stiffness), b_(p.damping) {}
+  // The law for any number type (double, or a SIMD lane vector), given k, b.
+  template <class T>
+  static T force(T delta, T v_n, T k, T b) noexcept {
+    return k * delta - b * v_n;
+  }
+  double force(double delta, double v_n) const noexcept { return force<double>(delta, v_n, k_, b_); }
+  double dissipation(double v_n) const noexcept { return b_ * v_n * v_n; }
+  double energy(double delta) const noexcept { return 0.5 * k_ * delta * delta; }
+  double stiffness() const noexcept { return k_; }
+  double damping() const noexcept { return b_; }
+
+ private:
+  double k_, b_;
+};
+
 // Magnitude of the normal force along n for overlap delta > 0 and normal
 // relative velocity v_n. Positive is repulsive.
 inline double normal_force(const NormalContactParams& p, double delta, double v_n) noexcept {
-  return p.stiffness * delta - p.damping * v_n;
+  return NormalContactEvaluator(p).force(delta, v_n);
 }
 
 }  // namespace rodflow::contact

@@ -6,6 +6,7 @@
 
 #include "geometry/segment_distance.hpp"
 #include "integrate/free_rotation.hpp"
+#include "sim/pair_kernel.hpp"
 
 namespace rodflow {
 
@@ -20,6 +21,7 @@ Simulation::Simulation(Particles particles, geometry::ShearedBox box,
   contacts_.assign(n, 0);
   r_min_ = n ? *std::min_element(p_.radius.begin(), p_.radius.end()) : 0.0;
   refresh_derived();
+  set_force_backend(ForceBackend::Auto);
   for (std::size_t i = 0; i < n; ++i) {
     p_.u[i] = integrate::axis_of(p_.q[i]);
     p_.omega[i] = angular_velocity(p_.ang_mom[i], p_.u[i], p_.i_par[i], p_.i_perp[i]);
@@ -55,6 +57,7 @@ void Simulation::rebuild_neighbors() {
   }
   std::fill(disp_.begin(), disp_.end(), Vec3::Zero());
   u_ref_ = p_.u;
+  index_pairs();
   offset_travel_ = 0.0;
   ly_at_build_ = box_.ly;
   max_move_ = 0.0;
@@ -79,6 +82,7 @@ void Simulation::force_kernel() {
   const auto& first = list_.first();
   const auto& second = list_.second();
   const double k = c_.stiffness, b = c_.damping;
+  [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
   const double image_speed = s_.gamma_dot * box_.ly;
   const double limit = s_.overlap_limit;
   double vyy = 0.0;
@@ -126,7 +130,7 @@ void Simulation::force_kernel() {
       vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
     }
     const double vn = vrel.dot(nrm);
-    const double fmag = k * delta - b * vn;
+    const double fmag = contact::NormalContactEvaluator::force(delta, vn, k, b);
     const Vec3 force = fmag * nrm;
     p_.f[i] += force;
     p_.f[j] -= force;
@@ -140,12 +144,13 @@ void Simulation::force_kernel() {
       ++contacts_[i];
       ++contacts_[j];
       ++count;
-      diss += b * vn * vn;
+      const double power = law.dissipation(vn);
+      diss += power;
       if constexpr (Rod) {
         if (map_ != nullptr) {
           // Half of the power to each particle, at its own surface point
           // (outward normal -n on i, +n on j).
-          const double half = 0.5 * b * vn * vn;
+          const double half = 0.5 * power;
           map_->add(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half);
           map_->add(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half);
         }
@@ -160,11 +165,174 @@ void Simulation::force_kernel() {
   }
 }
 
+void Simulation::set_threads(int threads) {
+  if (threads < 1 || threads > 1024)
+    throw std::invalid_argument("threads = " + std::to_string(threads) +
+                                " is not allowed: must be in [1, 1024]");
+  threads_ = threads;
+}
+
+void Simulation::set_force_backend(ForceBackend backend) {
+  if (backend == ForceBackend::Avx512 && !kernel::available(kernel::Backend::Avx512))
+    throw std::invalid_argument(
+        "force backend avx512 is not available: this CPU (or this build) has no AVX-512F/DQ/VL");
+  backend_ = backend;
+  use_pair_kernel_ = backend != ForceBackend::Reference;
+  simd_ = backend == ForceBackend::Avx512 ||
+          (backend == ForceBackend::Auto && kernel::best_backend() == kernel::Backend::Avx512);
+}
+
+void Simulation::index_pairs() {
+  // Rows of the half list (it is sorted by first) and its transpose, each in
+  // list order: the gather then adds a particle's contributions in exactly
+  // the order of the scatter loop (as second, then as first).
+  const std::size_t n = p_.size(), np = list_.size();
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  row_start_.assign(n + 1, 0);
+  trans_start_.assign(n + 1, 0);
+  for (std::size_t m = 0; m < np; ++m) {
+    ++row_start_[first[m] + 1];
+    ++trans_start_[second[m] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    row_start_[i + 1] += row_start_[i];
+    trans_start_[i + 1] += trans_start_[i];
+  }
+  for (std::size_t m = 1; m < np; ++m) {
+    if (first[m] < first[m - 1])
+      throw std::logic_error("neighbour list is not sorted by its first index");
+  }
+  trans_pair_.resize(np);
+  std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
+  for (std::size_t m = 0; m < np; ++m) trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
+  slot_of_.resize(np);
+  for (auto& a : slot_u32_) a.resize(np);
+  for (auto& a : slot_d_) a.resize(np);
+}
+
+void Simulation::pair_kernel_forces() {
+  const bool rod = path_ == ShapePath::Rod;
+  const std::size_t n = p_.size(), np = list_.size();
+  kernel::PairInput in;
+  in.x = p_.x.empty() ? nullptr : p_.x[0].data();
+  in.v = p_.v.empty() ? nullptr : p_.v[0].data();
+  in.u = p_.u.empty() ? nullptr : p_.u[0].data();
+  in.omega = p_.omega.empty() ? nullptr : p_.omega[0].data();
+  in.radius = p_.radius.data();
+  in.half_length = p_.half_length.data();
+  in.first = list_.first().data();
+  in.second = list_.second().data();
+  in.lx = box_.lx;
+  in.ly = box_.ly;
+  in.lz = box_.lz;
+  in.offset = box_.offset;
+  in.image_speed = s_.gamma_dot * box_.ly;
+  in.stiffness = c_.stiffness;
+  in.damping = c_.damping;
+  in.overlap_limit = s_.overlap_limit;
+  kernel::ContactSlots out;
+  out.pair = slot_u32_[0].data();
+  out.i = slot_u32_[1].data();
+  out.j = slot_u32_[2].data();
+  double* d[18];
+  for (int k = 0; k < 18; ++k) d[k] = slot_d_[k].data();
+  out.dx = d[0], out.dy = d[1], out.dz = d[2], out.dist2 = d[3];
+  out.s = d[4], out.t = d[5], out.image = d[6], out.ry = d[7];
+  out.fx = d[8], out.fy = d[9], out.fz = d[10];
+  out.tix = d[11], out.tiy = d[12], out.tiz = d[13];
+  out.tjx = d[14], out.tjy = d[15], out.tjz = d[16], out.ryfy = d[17];
+  const kernel::ChunkFunction chunk = kernel::chunk_function(
+      simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+
+  // Pairs split into a few chunks per thread (multiples of 8 pairs); the
+  // split changes which slots hold a contact, never a sum.
+  const std::size_t chunks = static_cast<std::size_t>(threads_ > 1 ? 4 * threads_ : 1);
+  chunk_begin_.resize(chunks + 1);
+  chunk_count_.assign(chunks, 0);
+  chunk_bad_.assign(chunks, 0);
+  for (std::size_t q = 0; q <= chunks; ++q)
+    chunk_begin_[q] = q == chunks ? np : std::min(np, (np * q / chunks) & ~std::size_t{7});
+  const int nthreads = threads_;
+  std::int32_t* const slot_of = slot_of_.data();
+  Vec3* const f = p_.f.data();
+  Vec3* const torque = p_.torque.data();
+  const std::uint32_t* const rows = row_start_.data();
+  const std::uint32_t* const tstart = trans_start_.data();
+  const std::uint32_t* const tpair = trans_pair_.data();
+
+#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
+  {
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t q = 0; q < chunks; ++q) {
+      const std::size_t m0 = chunk_begin_[q], m1 = chunk_begin_[q + 1];
+      bool bad = false;
+      const std::size_t count = chunk(in, out, m0, m1, &bad);
+      chunk_count_[q] = count;
+      chunk_bad_[q] = bad;
+      for (std::size_t m = m0; m < m1; ++m) slot_of[m] = -1;
+      for (std::size_t c = m0; c < m0 + count; ++c)
+        slot_of[out.pair[c]] = static_cast<std::int32_t>(c);
+    }
+    // Each particle's force and torque from its slots, in list order.
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) {
+      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+      for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
+        const std::int32_t c = slot_of[tpair[q]];
+        if (c < 0) continue;
+        fx -= out.fx[c];
+        fy -= out.fy[c];
+        fz -= out.fz[c];
+        if (rod) {
+          tx -= out.tjx[c];
+          ty -= out.tjy[c];
+          tz -= out.tjz[c];
+        }
+      }
+      for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
+        const std::int32_t c = slot_of[m];
+        if (c < 0) continue;
+        fx += out.fx[c];
+        fy += out.fy[c];
+        fz += out.fz[c];
+        if (rod) {
+          tx += out.tix[c];
+          ty += out.tiy[c];
+          tz += out.tiz[c];
+        }
+      }
+      f[k] = Vec3(fx, fy, fz);
+      if (rod) torque[k] = Vec3(tx, ty, tz);
+    }
+  }
+  // r_y F_y summed over the contacts in list order (as the scatter loop).
+  double vyy = 0.0;
+  for (std::size_t q = 0; q < chunks; ++q) {
+    const std::size_t m0 = chunk_begin_[q];
+    for (std::size_t c = m0; c < m0 + chunk_count_[q]; ++c) vyy += out.ryfy[c];
+    if (chunk_bad_[q]) bad_overlap_ = true;
+  }
+  virial_yy_ = vyy;
+}
+
 void Simulation::compute_forces(bool sample) {
   if (path_ == ShapePath::Rod) {
-    sample ? force_kernel<true, true>() : force_kernel<true, false>();
+    if (sample) {
+      force_kernel<true, true>();
+    } else if (use_pair_kernel_) {
+      pair_kernel_forces();
+    } else {
+      force_kernel<true, false>();
+    }
   } else {
-    sample ? force_kernel<false, true>() : force_kernel<false, false>();
+    if (sample) {
+      force_kernel<false, true>();
+    } else if (use_pair_kernel_) {
+      pair_kernel_forces();
+    } else {
+      force_kernel<false, false>();
+    }
   }
   if (bad_overlap_) report_overlap();
 }
@@ -185,6 +353,9 @@ void Simulation::drift() {
   const double lx = box_.lx, ly = box_.ly, lz = box_.lz, off = box_.offset;
   const double jump = gd * ly;
   double max_move2 = 0.0;
+  // Each particle on its own: threads change nothing (max is exact).
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= 256) \
+    reduction(max : max_move2) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& v = p_.v[i];
     v += p_.f[i] * (p_.inv_mass[i] * hdt);
@@ -241,18 +412,21 @@ void Simulation::kick() {
   const double hdt = 0.5 * s_.dt;
   const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
   const double vmax2 = vmax * vmax;
-  double kyy = 0.0;
   bool bad = false;
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= 256) \
+    reduction(|| : bad) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& v = p_.v[i];
     v += p_.f[i] * (p_.inv_mass[i] * hdt);
-    kyy += p_.mass[i] * v.y() * v.y();
     if (!(v.squaredNorm() <= vmax2)) bad = true;
     if constexpr (Rod) {
       p_.ang_mom[i] += p_.torque[i] * hdt;
       p_.omega[i] = angular_velocity_inv(p_.ang_mom[i], p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
     }
   }
+  // In particle order, whatever the threads.
+  double kyy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) kyy += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
   kinetic_yy_ = kyy;
   bad_speed_ = bad;
 }
@@ -358,7 +532,7 @@ double Simulation::potential_energy() const {
     const auto cp =
         geometry::closest_points(r, p_.u[i], p_.half_length[i], p_.u[j], p_.half_length[j]);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2);
-    if (delta > 0.0) e += 0.5 * c_.stiffness * delta * delta;
+    if (delta > 0.0) e += contact::NormalContactEvaluator(c_).energy(delta);
   }
   return e;
 }

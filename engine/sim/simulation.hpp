@@ -28,6 +28,14 @@ enum class ShearControl {
 // Which kernels run: spheres need no rotation and use the point distance.
 enum class ShapePath { Sphere, Rod };
 
+// Which code computes the forces of ordinary (non-sample) steps. Every
+// choice gives the same bits (tests/unit/test_pair_kernel.cpp): Reference is
+// the one-pair-at-a-time scatter loop (also used on sample steps, which
+// measure the full stress, contacts and dissipation); Scalar and Avx512 are
+// the two-pass pair kernel (sim/pair_kernel.hpp) with a per-particle gather,
+// threaded; Auto picks Avx512 when the CPU has it.
+enum class ForceBackend { Auto, Reference, Scalar, Avx512 };
+
 // A numerical blow-up detected by the guard: what, where, at which step.
 class NumericalBlowUp : public std::runtime_error {
  public:
@@ -124,6 +132,14 @@ class Simulation {
   // off, and nothing is computed for it.
   void set_dissipation_map(observe::DissipationMap* map) noexcept { map_ = map; }
 
+  // Threads for one step (>= 1; results do not depend on it, bit for bit).
+  void set_threads(int threads);
+  int threads() const noexcept { return threads_; }
+  // Force code of ordinary steps (see ForceBackend); throws
+  // std::invalid_argument when the CPU cannot run it.
+  void set_force_backend(ForceBackend backend);
+  ForceBackend force_backend() const noexcept { return backend_; }
+
   // Expose the raw state for exact checkpoint / restore.
   void set_clock(double time, double strain, std::uint64_t steps) {
     time_ = time;
@@ -142,6 +158,8 @@ class Simulation {
  private:
   template <bool Rod, bool Sample>
   void force_kernel();
+  void pair_kernel_forces();
+  void index_pairs();  // per-particle views of the list (after each build)
   template <bool Rod>
   void drift();
   template <bool Rod>
@@ -182,6 +200,20 @@ class Simulation {
   std::vector<double> inv_i_par_, inv_i_perp_;
   observe::DissipationMap* map_ = nullptr;
   int builds_since_sort_ = 0;
+
+  // Pair kernel (not part of the state: rebuilt with the list).
+  int threads_ = 1;
+  ForceBackend backend_ = ForceBackend::Auto;
+  bool use_pair_kernel_ = false;
+  bool simd_ = false;
+  std::vector<std::uint32_t> row_start_;    // pairs of i as first: [row_start_[i], row_start_[i+1])
+  std::vector<std::uint32_t> trans_start_;  // pairs of j as second, in list order:
+  std::vector<std::uint32_t> trans_pair_;   //   trans_pair_[trans_start_[j] ...]
+  std::vector<std::int32_t> slot_of_;       // contact slot of each pair, -1: no contact
+  std::vector<std::uint32_t> slot_u32_[3];  // pair, i, j
+  std::vector<double> slot_d_[18];          // geometry and results per slot
+  std::vector<std::size_t> chunk_begin_, chunk_count_;
+  std::vector<char> chunk_bad_;
 };
 
 template <class Archive>

@@ -1,0 +1,96 @@
+#include "sim/pair_kernel.hpp"
+
+#include <cmath>
+
+#include "sim/pair_pipeline.hpp"
+
+namespace rodflow::kernel {
+
+namespace {
+
+// One lane: the reference arithmetic itself.
+struct Scalar {
+  static constexpr int W = 1;
+  using V = double;
+  using M = bool;
+  using I = std::uint32_t;
+  static V set1(double x) { return x; }
+  static M first_n(int n) { return n > 0; }
+  static I load_idx(const std::uint32_t* p, M valid) { return valid ? *p : 0u; }
+  static I times3(I i) { return 3u * i; }
+  static I iota(std::uint32_t m) { return m; }
+  static V gather(const double* base, I idx) { return base[idx]; }
+  static V load(const double* p, M valid) { return valid ? *p : 0.0; }
+  static void store(double* p, V v, M valid) {
+    if (valid) *p = v;
+  }
+  static void compress_store(double* p, M m, V v) {
+    if (m) *p = v;
+  }
+  static void compress_store_idx(std::uint32_t* p, M m, I v) {
+    if (m) *p = v;
+  }
+  static std::size_t popcount(M m) { return m ? 1 : 0; }
+  static bool any(M m) { return m; }
+  static M lt(V a, V b) { return a < b; }
+  static M le(V a, V b) { return a <= b; }
+  static M gt(V a, V b) { return a > b; }
+  static M ge(V a, V b) { return a >= b; }
+  static M mand(M a, M b) { return a && b; }
+  static M mor(M a, M b) { return a || b; }
+  static M mnot(M a) { return !a; }
+  static M mandnot(M a, M b) { return !a && b; }  // (not a) and b
+  static V select(M m, V a, V b) { return m ? a : b; }
+  static V max(V a, V b) { return (a < b) ? b : a; }  // std::max
+  static V min(V a, V b) { return (b < a) ? b : a; }  // std::min
+  static V sqrt(V a) { return std::sqrt(a); }
+};
+
+std::size_t scalar_rod(const PairInput& in, const ContactSlots& out, std::size_t m0,
+                       std::size_t m1, bool* bad) {
+  return pipeline::pair_chunk<Scalar, true>(in, out, m0, m1, bad);
+}
+std::size_t scalar_sphere(const PairInput& in, const ContactSlots& out, std::size_t m0,
+                          std::size_t m1, bool* bad) {
+  return pipeline::pair_chunk<Scalar, false>(in, out, m0, m1, bad);
+}
+
+bool cpu_has_avx512() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
+}  // namespace
+
+bool available(Backend b) noexcept {
+  switch (b) {
+    case Backend::Scalar: return true;
+    case Backend::Avx512:
+      return detail::avx512_chunk_function(true) != nullptr && cpu_has_avx512();
+  }
+  return false;
+}
+
+Backend best_backend() noexcept {
+  return available(Backend::Avx512) ? Backend::Avx512 : Backend::Scalar;
+}
+
+const char* backend_name(Backend b) noexcept {
+  switch (b) {
+    case Backend::Scalar: return "scalar";
+    case Backend::Avx512: return "avx512";
+  }
+  return "?";
+}
+
+ChunkFunction chunk_function(Backend b, bool rod) noexcept {
+  if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod);
+  return rod ? scalar_rod : scalar_sphere;
+}
+
+}  // namespace rodflow::kernel

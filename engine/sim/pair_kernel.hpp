@@ -1,0 +1,78 @@
+// The production pair kernel: contact forces of a chunk of the Verlet list,
+// one SIMD lane per pair, in two passes.
+//   1. geometry: minimum image, closest points of the axes (spheres: the
+//      centres), overlap test; the pairs in contact are compacted into slots;
+//   2. force: for each contact, normal, relative velocity at the contact
+//      point, the contact law (contact::NormalContactEvaluator), the force on
+//      i and the torques on i and j, stored per slot.
+// The caller then gathers each particle's force from its slots in the order
+// of the list (Simulation), so that the sums are those of the one-pair-at-a-
+// time scatter loop, bit for bit, for any backend and any number of threads:
+// each lane performs the same IEEE operations, in the same order, as the
+// scalar code (no FMA: -ffp-contract=off; std::min/max semantics kept).
+//
+// Backends: Scalar (any x86-64, and the reference for the others) and
+// Avx512 (AVX-512F/DQ/VL, chosen at run time when the CPU has it; the file
+// that holds it is compiled with those flags alone and shares no inline
+// function with the rest of the program).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rodflow::kernel {
+
+enum class Backend { Scalar, Avx512 };
+
+// Particle and pair data as raw arrays: x, v, u, omega hold 3 doubles per
+// particle (x0 y0 z0 x1 ...), as std::vector<Eigen::Vector3d> stores them.
+struct PairInput {
+  const double* x = nullptr;
+  const double* v = nullptr;
+  const double* u = nullptr;      // rods only
+  const double* omega = nullptr;  // rods only
+  const double* radius = nullptr;
+  const double* half_length = nullptr;  // rods only
+  const std::uint32_t* first = nullptr;
+  const std::uint32_t* second = nullptr;
+  double lx = 0, ly = 0, lz = 0, offset = 0;
+  double image_speed = 0;  // gamma_dot L_y: speed of the image above
+  double stiffness = 0, damping = 0;
+  double overlap_limit = 0;  // fraction of the smaller radius
+};
+
+// Per-slot arrays, each at least as long as the pair list. A chunk of pairs
+// [m0, m1) writes its contacts to slots m0, m0 + 1, ... (never beyond m1),
+// so chunks run in parallel without sharing a slot.
+struct ContactSlots {
+  std::uint32_t* pair = nullptr;  // list index m of the contact
+  std::uint32_t* i = nullptr;
+  std::uint32_t* j = nullptr;
+  // geometry (pass 1)
+  double *dx = nullptr, *dy = nullptr, *dz = nullptr, *dist2 = nullptr;
+  double *s = nullptr, *t = nullptr, *image = nullptr, *ry = nullptr;
+  // results (pass 2): force on i (j gets minus it), torques, r_y F_y
+  double *fx = nullptr, *fy = nullptr, *fz = nullptr;
+  double *tix = nullptr, *tiy = nullptr, *tiz = nullptr;
+  double *tjx = nullptr, *tjy = nullptr, *tjz = nullptr;
+  double* ryfy = nullptr;
+};
+
+// Contacts of pairs [m0, m1): returns their number; sets *bad_overlap when an
+// overlap exceeds overlap_limit times the smaller radius (or is NaN).
+using ChunkFunction = std::size_t (*)(const PairInput&, const ContactSlots&, std::size_t m0,
+                                      std::size_t m1, bool* bad_overlap);
+
+// Whether this CPU (and this build) can run the backend.
+bool available(Backend b) noexcept;
+// The fastest available backend.
+Backend best_backend() noexcept;
+const char* backend_name(Backend b) noexcept;
+ChunkFunction chunk_function(Backend b, bool rod) noexcept;
+
+namespace detail {
+// Defined in pair_kernel_avx512.cpp (null when the compiler cannot build it).
+ChunkFunction avx512_chunk_function(bool rod) noexcept;
+}  // namespace detail
+
+}  // namespace rodflow::kernel

@@ -1,0 +1,186 @@
+// The two passes of the pair kernel (pair_kernel.hpp), written once for any
+// backend B: a lane type V of B::W doubles, a mask M, an index vector I,
+// and the operations below. Included only by the backend files; everything
+// is a template on B, so that no inline function is shared between files
+// compiled for different instruction sets.
+//
+// Each expression repeats the scalar reference (Simulation::force_kernel,
+// geometry::closest_points, ShearedBox::minimum_image) operation for
+// operation, so that every lane gives the reference's bits:
+//   std::max(a, b) is B::max(a, b) ((a < b) ? b : a), std::min likewise;
+//   dot products sum (x + y) + z; cross products as Eigen's.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "contact/normal_contact.hpp"
+#include "sim/pair_kernel.hpp"
+
+namespace rodflow::kernel::pipeline {
+
+template <class B>
+struct Vec {
+  typename B::V x, y, z;
+};
+
+template <class B>
+inline typename B::V dot(const Vec<B>& a, const Vec<B>& b) {
+  return (a.x * b.x + a.y * b.y) + a.z * b.z;
+}
+template <class B>
+inline Vec<B> cross(const Vec<B>& a, const Vec<B>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+template <class B>
+inline Vec<B> gather3(const double* base, typename B::I idx3) {
+  return {B::gather(base, idx3), B::gather(base + 1, idx3), B::gather(base + 2, idx3)};
+}
+
+// clamp(x, h) = std::min(std::max(x, -h), h)
+template <class B>
+inline typename B::V clamp(typename B::V x, typename B::V h) {
+  return B::min(B::max(x, -h), h);
+}
+
+template <class B, bool Rod>
+std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t m0,
+                       std::size_t m1, bool* bad_overlap) {
+  using V = typename B::V;
+  using M = typename B::M;
+  using I = typename B::I;
+  constexpr int W = B::W;
+  const V lx = B::set1(in.lx), ly = B::set1(in.ly), lz = B::set1(in.lz);
+  const V hlx = B::set1(0.5 * in.lx), hly = B::set1(0.5 * in.ly), hlz = B::set1(0.5 * in.lz);
+  const V off = B::set1(in.offset);
+  const V zero = B::set1(0.0), one = B::set1(1.0), minus_one = B::set1(-1.0);
+  [[maybe_unused]] const V par_tol = B::set1(1e-26);  // geometry::kParallelSin2
+  [[maybe_unused]] const V half = B::set1(0.5);
+
+  // Pass 1: geometry of every listed pair, contacts compacted into slots.
+  std::size_t slot = m0;
+  for (std::size_t m = m0; m < m1; m += W) {
+    const M valid = B::first_n(m1 - m < W ? static_cast<int>(m1 - m) : W);
+    const I ii = B::load_idx(in.first + m, valid);
+    const I jj = B::load_idx(in.second + m, valid);
+    const I i3 = B::times3(ii), j3 = B::times3(jj);
+    const Vec<B> xi = gather3<B>(in.x, i3), xj = gather3<B>(in.x, j3);
+    V rx = xi.x - xj.x, ry = xi.y - xj.y, rz = xi.z - xj.z;
+    // Minimum image (ShearedBox::minimum_image).
+    const M up = B::gt(ry, hly), down = B::mandnot(up, B::lt(ry, -hly));
+    ry = B::select(up, ry - ly, B::select(down, ry + ly, ry));
+    rx = B::select(up, rx - off, B::select(down, rx + off, rx));
+    const V image = B::select(up, one, B::select(down, minus_one, zero));
+    const M gx = B::gt(rx, hlx);
+    rx = B::select(gx, rx - lx, rx);
+    rx = B::select(B::mand(gx, B::gt(rx, hlx)), rx - lx, rx);
+    const M sx = B::mandnot(gx, B::lt(rx, -hlx));
+    rx = B::select(sx, rx + lx, rx);
+    rx = B::select(B::mand(sx, B::lt(rx, -hlx)), rx + lx, rx);
+    const M gz = B::gt(rz, hlz), sz = B::mandnot(gz, B::lt(rz, -hlz));
+    rz = B::select(gz, rz - lz, B::select(sz, rz + lz, rz));
+
+    const V ri = B::gather(in.radius, ii), rj = B::gather(in.radius, jj);
+    const V sum_r = ri + rj;
+    const Vec<B> r{rx, ry, rz};
+    V dx = rx, dy = ry, dz = rz, dist2, s = zero, t = zero;
+    M contact;
+    if constexpr (Rod) {
+      const V hi = B::gather(in.half_length, ii), hj = B::gather(in.half_length, jj);
+      const V reach = sum_r + hi + hj;
+      // NaN separations count as contacts, as in the reference (the overlap
+      // guard then reports them).
+      const M near = B::mnot(B::ge(dot<B>(r, r), reach * reach));
+      // geometry::closest_points
+      const Vec<B> ui = gather3<B>(in.u, i3), uj = gather3<B>(in.u, j3);
+      const V a = dot<B>(ui, uj);
+      const V r_i = dot<B>(r, ui);
+      const V r_j = dot<B>(r, uj);
+      const Vec<B> c = cross<B>(ui, uj);
+      const V sin2 = dot<B>(c, c);
+      const M parallel = B::lt(sin2, par_tol);
+      const V s_line = (a * r_j - r_i) / B::max(sin2, par_tol);
+      const V s_mid = half * (B::max(-hi, -r_i - hj) + B::min(hi, -r_i + hj));
+      const V s_0 = clamp<B>(B::select(parallel, s_mid, s_line), hi);
+      t = clamp<B>(a * s_0 + r_j, hj);
+      s = clamp<B>(a * t - r_i, hi);
+      dx = (rx + s * ui.x) - t * uj.x;
+      dy = (ry + s * ui.y) - t * uj.y;
+      dz = (rz + s * ui.z) - t * uj.z;
+      dist2 = (dx * dx + dy * dy) + dz * dz;
+      contact = B::mand(valid, B::mand(near, B::mnot(B::ge(dist2, sum_r * sum_r))));
+    } else {
+      dist2 = (dx * dx + dy * dy) + dz * dz;
+      contact = B::mand(valid, B::mnot(B::ge(dist2, sum_r * sum_r)));
+    }
+    if (!B::any(contact)) continue;
+    B::compress_store_idx(out.pair + slot, contact, B::iota(static_cast<std::uint32_t>(m)));
+    B::compress_store_idx(out.i + slot, contact, ii);
+    B::compress_store_idx(out.j + slot, contact, jj);
+    B::compress_store(out.dx + slot, contact, dx);
+    B::compress_store(out.dy + slot, contact, dy);
+    B::compress_store(out.dz + slot, contact, dz);
+    B::compress_store(out.dist2 + slot, contact, dist2);
+    B::compress_store(out.image + slot, contact, image);
+    B::compress_store(out.ry + slot, contact, ry);
+    if constexpr (Rod) {
+      B::compress_store(out.s + slot, contact, s);
+      B::compress_store(out.t + slot, contact, t);
+    }
+    slot += B::popcount(contact);
+  }
+
+  // Pass 2: forces and torques of the contacts (Simulation::force_kernel).
+  const V k = B::set1(in.stiffness), b = B::set1(in.damping);
+  const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
+  M bad = B::first_n(0);
+  for (std::size_t c = m0; c < slot; c += W) {
+    const M valid = B::first_n(slot - c < W ? static_cast<int>(slot - c) : W);
+    const I ii = B::load_idx(out.i + c, valid), jj = B::load_idx(out.j + c, valid);
+    const I i3 = B::times3(ii), j3 = B::times3(jj);
+    const V ri = B::gather(in.radius, ii), rj = B::gather(in.radius, jj);
+    const V sum_r = ri + rj;
+    const V dist = B::sqrt(B::load(out.dist2 + c, valid));
+    const V delta = sum_r - dist;
+    bad = B::mor(bad, B::mand(valid, B::mnot(B::le(delta, limit * B::min(ri, rj)))));
+    const M positive = B::gt(dist, zero);
+    const V inv = one / B::select(positive, dist, one);
+    const Vec<B> nrm{B::select(positive, B::load(out.dx + c, valid) * inv, zero),
+                     B::select(positive, B::load(out.dy + c, valid) * inv, one),
+                     B::select(positive, B::load(out.dz + c, valid) * inv, zero)};
+    const Vec<B> vi = gather3<B>(in.v, i3), vj = gather3<B>(in.v, j3);
+    Vec<B> vrel{vi.x - vj.x, vi.y - vj.y, vi.z - vj.z};
+    vrel.x = vrel.x - B::load(out.image + c, valid) * speed;
+    [[maybe_unused]] Vec<B> arm_i, arm_j;
+    if constexpr (Rod) {
+      const V s = B::load(out.s + c, valid), t = B::load(out.t + c, valid);
+      const Vec<B> ui = gather3<B>(in.u, i3), uj = gather3<B>(in.u, j3);
+      const V ci = ri - half * delta, cj = rj - half * delta;
+      arm_i = {s * ui.x - ci * nrm.x, s * ui.y - ci * nrm.y, s * ui.z - ci * nrm.z};
+      arm_j = {t * uj.x + cj * nrm.x, t * uj.y + cj * nrm.y, t * uj.z + cj * nrm.z};
+      const Vec<B> wi = cross<B>(gather3<B>(in.omega, i3), arm_i);
+      const Vec<B> wj = cross<B>(gather3<B>(in.omega, j3), arm_j);
+      vrel = {vrel.x + (wi.x - wj.x), vrel.y + (wi.y - wj.y), vrel.z + (wi.z - wj.z)};
+    }
+    const V vn = dot<B>(vrel, nrm);
+    const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
+    const Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
+    B::store(out.fx + c, force.x, valid);
+    B::store(out.fy + c, force.y, valid);
+    B::store(out.fz + c, force.z, valid);
+    B::store(out.ryfy + c, B::load(out.ry + c, valid) * force.y, valid);
+    if constexpr (Rod) {
+      const Vec<B> ti = cross<B>(arm_i, force), tj = cross<B>(arm_j, force);
+      B::store(out.tix + c, ti.x, valid);
+      B::store(out.tiy + c, ti.y, valid);
+      B::store(out.tiz + c, ti.z, valid);
+      B::store(out.tjx + c, tj.x, valid);
+      B::store(out.tjy + c, tj.y, valid);
+      B::store(out.tjz + c, tj.z, valid);
+    }
+  }
+  if (B::any(bad)) *bad_overlap = true;
+  return slot - m0;
+}
+
+}  // namespace rodflow::kernel::pipeline

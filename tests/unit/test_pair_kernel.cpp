@@ -1,0 +1,110 @@
+// The production pair kernel (sim/pair_kernel.hpp) against the one-pair-at-
+// a-time reference loop: for every backend the CPU has and for 1, 2 and 3
+// threads, a sheared trajectory (Lees-Edwards images, stress control, list
+// rebuilds and locality sorts included) equals the reference bit for bit.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sim/pair_kernel.hpp"
+#include "sim/shear_run.hpp"
+
+namespace rodflow {
+namespace {
+
+// A dense sheared packing under stress control, prepared once per Q.
+const Simulation& sheared(double q) {
+  static std::map<double, Simulation> cache;
+  if (auto it = cache.find(q); it != cache.end()) return it->second;
+  RunParams p;
+  p.aspect_ratio = q;
+  p.particles = 300;
+  p.inertial_number = 0.1;
+  p.volume_fraction = 0.6;
+  ShearRun run(p);
+  while (run.phase() == Phase::Prepare) run.advance(10000);
+  Simulation sim = run.simulation();
+  StepSettings& s = sim.settings_mutable();
+  s.control = ShearControl::Stress;
+  s.target_pressure = p.pressure;
+  s.controller_gain = 1.0;
+  sim.set_force_backend(ForceBackend::Reference);
+  for (int k = 0; k < 500; ++k) sim.step(false);
+  return cache.emplace(q, std::move(sim)).first->second;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+struct Case {
+  double q;
+  ForceBackend backend;
+  int threads;
+};
+
+std::string name_of(const ::testing::TestParamInfo<Case>& info) {
+  std::string q = info.param.q == 1.0 ? "spheres" : (info.param.q < 1.5 ? "q1_05" : "q2");
+  const char* b = info.param.backend == ForceBackend::Scalar ? "scalar" : "avx512";
+  return q + "_" + b + "_" + std::to_string(info.param.threads) + "threads";
+}
+
+class PairKernel : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PairKernel, TrajectoryEqualsTheReferenceBitForBit) {
+  const Case c = GetParam();
+  if (c.backend == ForceBackend::Avx512 && !kernel::available(kernel::Backend::Avx512))
+    GTEST_SKIP() << "this CPU has no AVX-512";
+  Simulation ref = sheared(c.q), fast = sheared(c.q);
+  fast.set_force_backend(c.backend);
+  fast.set_threads(c.threads);
+  const auto builds0 = ref.neighbor_builds();
+  for (int k = 0; k < 3000; ++k) {
+    const bool sample = k % 500 == 0;
+    ref.step(sample);
+    fast.step(sample);
+  }
+  EXPECT_GT(ref.neighbor_builds(), builds0 + 2) << "the run should rebuild its list";
+  const auto& a = ref.particles();
+  const auto& b = fast.particles();
+  EXPECT_TRUE(same_bits(a.x, b.x));
+  EXPECT_TRUE(same_bits(a.v, b.v));
+  EXPECT_TRUE(same_bits(a.f, b.f));
+  EXPECT_TRUE(same_bits(a.torque, b.torque));
+  EXPECT_TRUE(same_bits(a.ang_mom, b.ang_mom));
+  EXPECT_TRUE(same_bits(a.q, b.q));
+  EXPECT_EQ(std::memcmp(&ref.box().ly, &fast.box().ly, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&ref.box().offset, &fast.box().offset, sizeof(double)), 0);
+  EXPECT_EQ(ref.neighbor_builds(), fast.neighbor_builds());
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (double q : {1.0, 1.05, 2.0})
+    for (ForceBackend b : {ForceBackend::Scalar, ForceBackend::Avx512})
+      for (int t : {1, 2, 3}) out.push_back({q, b, t});
+  return out;
+}
+INSTANTIATE_TEST_SUITE_P(Backends, PairKernel, ::testing::ValuesIn(cases()), name_of);
+
+TEST(PairKernelChoice, UnavailableBackendIsRefusedWithItsName) {
+  Simulation sim = sheared(1.0);
+  if (kernel::available(kernel::Backend::Avx512)) {
+    EXPECT_NO_THROW(sim.set_force_backend(ForceBackend::Avx512));
+  } else {
+    try {
+      sim.set_force_backend(ForceBackend::Avx512);
+      FAIL() << "expected a refusal";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("avx512"), std::string::npos);
+    }
+  }
+  EXPECT_THROW(sim.set_threads(0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rodflow
