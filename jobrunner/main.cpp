@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "run one simulation in the foreground, no database");
   jobrunner::add_run_options(*run, run_opts);
   run->add_flag("--json", run_opts.json, "print the results as one JSON object");
+  run->add_option("--threads", run_opts.threads,
+                  "cores for the run (results are bit-identical for any number)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_opts.quiet, "no progress on stderr");
   run->add_option("--output", run_opts.output_file,
                   "also write the HDF5 output (time series, averages, final configuration)");
@@ -57,6 +61,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   worker->add_flag("--quiet", worker_opts.quiet, "log to the log file only");
+  worker->add_option("--threads", worker_opts.threads,
+                     "cores for each task (results are bit-identical for any number)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
 
   jobrunner::QueryOptions status_opts, results_opts, cancel_opts, retry_opts;
   CLI::App* status = app.add_subcommand("status", "task counts, running tasks, failures");

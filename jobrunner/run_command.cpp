@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "json_writer.hpp"
+#include "sim/pair_kernel.hpp"
 #include "task_files.hpp"
 #include "version.hpp"
 
@@ -154,7 +155,7 @@ std::string format_duration(double seconds) {
 }
 
 std::string result_json(const RunParams& p, const RunResult& r, double wall, double shear_wall,
-                        const observe::DissipationMap* map) {
+                        const observe::DissipationMap* map, int threads, const char* kernel) {
   JsonObject j;
   j.number("q", p.aspect_ratio).number("inertial", p.inertial_number).integer(
       "seed", static_cast<long long>(p.seed));
@@ -193,6 +194,8 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
     j.array("dissipation_power_density", map->power_density());
     j.array("dissipation_contact_density", map->contact_density());
   }
+  j.integer("threads", threads);
+  j.string("kernel", kernel);
   j.number("wall_seconds", wall);
   j.number("particle_steps_per_second",
            wall > 0 ? static_cast<double>(r.steps) * static_cast<double>(p.particles) / wall : 0);
@@ -247,6 +250,16 @@ std::vector<std::string> stability_warnings(const RunParams& p) {
   return w;
 }
 
+static const char* kernel_name(const Simulation& sim) {
+  switch (sim.force_backend()) {
+    case ForceBackend::Reference: return "reference";
+    case ForceBackend::Scalar: return "scalar";
+    case ForceBackend::Avx512: return "avx512";
+    case ForceBackend::Auto: break;
+  }
+  return kernel::backend_name(kernel::best_backend());
+}
+
 int run_simulation(const RunOptions& o) {
   const RunParams p = finalize(o);
   for (const auto& w : stability_warnings(p)) std::fprintf(stderr, "rodflow: warning: %s\n", w.c_str());
@@ -255,6 +268,7 @@ int run_simulation(const RunOptions& o) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   ShearRun run(p);
+  run.set_threads(o.threads);
   double last_report = 0.0;
   std::uint64_t last_steps = 0;
   double last_time = 0.0;
@@ -286,7 +300,8 @@ int run_simulation(const RunOptions& o) {
   if (o.json) {
     const auto* map =
         p.dissipation_map == DissipationMapMode::On ? &run.dissipation_map() : nullptr;
-    std::cout << result_json(p, r, wall, shear_wall, map) << std::endl;
+    std::cout << result_json(p, r, wall, shear_wall, map, run.threads(),
+                             kernel_name(run.simulation())) << std::endl;
   } else {
     print_table(p, r, wall);
   }

@@ -25,6 +25,7 @@ struct RunOptions {
   bool quiet = false;
   bool force_rod_path = false;
   bool dissipation_map = false;
+  int threads = 1;          // cores for one step (results do not depend on it)
   std::string output_file;  // `run --output`: the task's output.h5 (series, final state)
   std::string config_file;  // consumed by expand_config before parsing
 };

@@ -48,10 +48,11 @@ std::string format_eta(double s) {
   return buf;
 }
 
-// CPU time of the calling thread (the simulation runs on one thread).
-double thread_cpu_seconds() {
+// CPU time of the process: all the threads of the task (--threads), and the
+// worker runs one task at a time.
+double process_cpu_seconds() {
   timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
@@ -168,7 +169,8 @@ class Worker {
         run = std::make_unique<ShearRun>(params);
         if (c.task.parent_id) warm_start(*run, *c.task.parent_id);
       }
-      const double t0 = now_seconds(), cpu0 = thread_cpu_seconds();
+      run->set_threads(o_.threads);
+      const double t0 = now_seconds(), cpu0 = process_cpu_seconds();
       double last_beat = t0, last_checkpoint = t0;
       std::uint64_t steps_at_start = run->total_steps(), last_steps = steps_at_start;
       double last_rate_time = t0;
@@ -216,7 +218,7 @@ class Worker {
         }
       }
       const RunResult r = run->result();
-      const double wall = now_seconds() - t0, cpu = thread_cpu_seconds() - cpu0;
+      const double wall = now_seconds() - t0, cpu = process_cpu_seconds() - cpu0;
       write_output(dir + "/output.h5", *run, r);
       save_checkpoint(paths, *run);  // the final state, for warm starts
       const auto row = result_row(params, r, wall, cpu, run->total_steps() - steps_at_start, host_);

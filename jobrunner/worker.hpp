@@ -18,6 +18,7 @@ struct WorkerOptions {
   int max_attempts = 3;
   double poll_seconds = 2;
   bool quiet = false;              // no log to stderr (the log file is kept)
+  int threads = 1;                 // cores for one task
 };
 
 // Returns the process exit code (0: stopped normally, 130/143: by signal).

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "integrate/drift_pipeline.hpp"
 #include "sim/pair_pipeline.hpp"
 
 namespace rodflow::kernel {
@@ -44,6 +45,27 @@ struct Scalar {
   static V max(V a, V b) { return (a < b) ? b : a; }  // std::max
   static V min(V a, V b) { return (b < a) ? b : a; }  // std::min
   static V sqrt(V a) { return std::sqrt(a); }
+  static V abs(V a) { return std::abs(a); }
+  static bool all(M m) { return m; }
+  static I iota_masked(std::uint32_t m, M valid) { return valid ? m : 0u; }
+  static I times4(I i) { return 4u * i; }
+  static void scatter(double* base, I idx, V v, M valid) {
+    if (valid) base[idx] = v;
+  }
+  static void scatter3(double* base, I idx3, const pipeline::Vec<Scalar>& v, M valid) {
+    if (valid) {
+      base[idx3] = v.x;
+      base[idx3 + 1] = v.y;
+      base[idx3 + 2] = v.z;
+    }
+  }
+  static double reduce_max(V a) { return a; }
+  static void sinc_cos_large(V x, M small, V& sinc, V& cosine) {
+    if (!small) {
+      sinc = std::sin(x) / x;
+      cosine = std::cos(x);
+    }
+  }
 };
 
 std::size_t scalar_rod(const PairInput& in, const ContactSlots& out, std::size_t m0,
@@ -53,6 +75,13 @@ std::size_t scalar_rod(const PairInput& in, const ContactSlots& out, std::size_t
 std::size_t scalar_sphere(const PairInput& in, const ContactSlots& out, std::size_t m0,
                           std::size_t m1, bool* bad) {
   return pipeline::pair_chunk<Scalar, false>(in, out, m0, m1, bad);
+}
+
+double scalar_drift_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::drift_range<Scalar, true>(in, i0, i1);
+}
+double scalar_drift_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::drift_range<Scalar, false>(in, i0, i1);
 }
 
 bool cpu_has_avx512() noexcept {
@@ -91,6 +120,11 @@ const char* backend_name(Backend b) noexcept {
 ChunkFunction chunk_function(Backend b, bool rod) noexcept {
   if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod);
   return rod ? scalar_rod : scalar_sphere;
+}
+
+DriftFunction drift_function(Backend b, bool rod) noexcept {
+  if (b == Backend::Avx512 && available(b)) return detail::avx512_drift_function(rod);
+  return rod ? scalar_drift_rod : scalar_drift_sphere;
 }
 
 }  // namespace rodflow::kernel

@@ -3,14 +3,19 @@
 // runs only after a run-time CPU check, and keeps everything it instantiates
 // local (anonymous namespace, templates on its own lane type), so that no
 // AVX-512 code can stand in for a generic inline function elsewhere.
+#include "integrate/drift_kernel.hpp"
 #include "sim/pair_kernel.hpp"
 
 #if defined(RODFLOW_HAVE_AVX512)
 // GCC 12 warns inside its own gather intrinsic (an unset pass-through
 // operand it never reads).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <immintrin.h>
 
+#include <cmath>
+
+#include "integrate/drift_pipeline.hpp"
 #include "sim/pair_pipeline.hpp"
 
 namespace rodflow::kernel {
@@ -56,6 +61,34 @@ struct Avx512 {
   static V max(V a, V b) { return _mm512_max_pd(b, a); }
   static V min(V a, V b) { return _mm512_min_pd(b, a); }
   static V sqrt(V a) { return _mm512_sqrt_pd(a); }
+  static V abs(V a) { return _mm512_abs_pd(a); }
+  static bool all(M m) { return m == 0xFF; }
+  static I iota_masked(std::uint32_t m, M valid) { return _mm256_maskz_mov_epi32(valid, iota(m)); }
+  static I times4(I i) { return _mm256_slli_epi32(i, 2); }
+  static void scatter(double* base, I idx, V v, M valid) {
+    _mm512_mask_i32scatter_pd(base, valid, idx, v, 8);
+  }
+  static void scatter3(double* base, I idx3, const pipeline::Vec<Avx512>& v, M valid) {
+    scatter(base, idx3, v.x, valid);
+    scatter(base + 1, idx3, v.y, valid);
+    scatter(base + 2, idx3, v.z, valid);
+  }
+  static double reduce_max(V a) { return _mm512_reduce_max_pd(a); }
+  // Lanes beyond the series' range: libm, lane by lane (rare: a particle
+  // turning by more than 0.02 rad in one step).
+  static void sinc_cos_large(V x, M small, V& sinc, V& cosine) {
+    alignas(64) double xs[8], ss[8], cs[8];
+    _mm512_store_pd(xs, x);
+    _mm512_store_pd(ss, sinc);
+    _mm512_store_pd(cs, cosine);
+    for (int l = 0; l < 8; ++l) {
+      if (small & (1u << l)) continue;
+      ss[l] = std::sin(xs[l]) / xs[l];
+      cs[l] = std::cos(xs[l]);
+    }
+    sinc = _mm512_load_pd(ss);
+    cosine = _mm512_load_pd(cs);
+  }
 };
 
 std::size_t avx512_rod(const PairInput& in, const ContactSlots& out, std::size_t m0,
@@ -67,15 +100,26 @@ std::size_t avx512_sphere(const PairInput& in, const ContactSlots& out, std::siz
   return pipeline::pair_chunk<Avx512, false>(in, out, m0, m1, bad);
 }
 
+double avx512_drift_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::drift_range<Avx512, true>(in, i0, i1);
+}
+double avx512_drift_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::drift_range<Avx512, false>(in, i0, i1);
+}
+
 }  // namespace
 
 namespace detail {
 ChunkFunction avx512_chunk_function(bool rod) noexcept { return rod ? avx512_rod : avx512_sphere; }
+DriftFunction avx512_drift_function(bool rod) noexcept {
+  return rod ? avx512_drift_rod : avx512_drift_sphere;
+}
 }  // namespace detail
 }  // namespace rodflow::kernel
 
 #else
 namespace rodflow::kernel::detail {
 ChunkFunction avx512_chunk_function(bool) noexcept { return nullptr; }
+DriftFunction avx512_drift_function(bool) noexcept { return nullptr; }
 }  // namespace rodflow::kernel::detail
 #endif

@@ -244,6 +244,11 @@ double ShearRun::total_strain() const noexcept {
   return std::min(params_.strain_max, start + needed);
 }
 
+void ShearRun::set_threads(int threads) {
+  sim_->set_threads(threads);  // checks the range
+  threads_ = threads;
+}
+
 void ShearRun::warm_start_from(const ShearRun& parent) {
   const RunParams& q = parent.params_;
   if (q.particles != params_.particles || q.aspect_ratio != params_.aspect_ratio ||
@@ -258,6 +263,7 @@ void ShearRun::warm_start_from(const ShearRun& parent) {
     throw ParameterError("warm start from a run that is still in preparation");
   }
   sim_ = parent.sim_;
+  sim_->set_threads(threads_);
   prep_steps_ = 0;
   start_shear();
 }

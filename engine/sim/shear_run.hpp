@@ -143,6 +143,10 @@ class ShearRun {
   std::uint64_t remaining_shear_steps() const noexcept;
 
   const Simulation& simulation() const { return *sim_; }
+  // Threads of each step (>= 1). Not a parameter of the run: results are
+  // bit-identical for every thread count, and it is not checkpointed.
+  void set_threads(int threads);
+  int threads() const noexcept { return threads_; }
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }
@@ -173,6 +177,7 @@ class ShearRun {
   void prepare_steps(std::uint64_t n);
 
   RunParams params_;
+  int threads_ = 1;
   Random rng_;
   std::optional<Simulation> sim_;
   Phase phase_ = Phase::Prepare;

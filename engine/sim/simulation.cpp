@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geometry/segment_distance.hpp"
+#include "integrate/drift_kernel.hpp"
 #include "integrate/free_rotation.hpp"
 #include "sim/pair_kernel.hpp"
 
@@ -406,6 +407,57 @@ void Simulation::drift() {
   max_move_ = std::sqrt(max_move2);
 }
 
+void Simulation::drift_kernel() {
+  const bool rod = path_ == ShapePath::Rod;
+  const std::size_t n = p_.size();
+  kernel::DriftInput in;
+  in.dt = s_.dt;
+  in.hdt = 0.5 * s_.dt;
+  in.scale = 1.0 + box_rate_ * in.dt;
+  in.ly_old = box_.ly;
+  in.gamma_dot = s_.gamma_dot;
+  box_.ly *= in.scale;
+  const double dx_offset = s_.gamma_dot * box_.ly * in.dt;
+  box_.advance_offset(dx_offset);
+  offset_travel_ += std::abs(dx_offset);
+  in.lx = box_.lx;
+  in.ly = box_.ly;
+  in.lz = box_.lz;
+  in.offset = box_.offset;
+  in.jump = s_.gamma_dot * box_.ly;
+  if (n == 0) {
+    max_move_ = 0.0;
+    return;
+  }
+  in.x = p_.x[0].data();
+  in.v = p_.v[0].data();
+  in.f = p_.f[0].data();
+  in.disp = disp_[0].data();
+  in.inv_mass = p_.inv_mass.data();
+  in.q = p_.q[0].coeffs().data();
+  in.u = p_.u[0].data();
+  in.ang_mom = p_.ang_mom[0].data();
+  in.omega = p_.omega[0].data();
+  in.torque = p_.torque[0].data();
+  in.u_ref = u_ref_[0].data();
+  in.inv_i_par = inv_i_par_.data();
+  in.inv_i_perp = inv_i_perp_.data();
+  in.half_length = p_.half_length.data();
+  const kernel::DriftFunction fn =
+      kernel::drift_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+  const int nthreads = threads_;
+  const std::size_t chunks = static_cast<std::size_t>(nthreads);
+  double max_move2 = 0.0;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && n >= 256) \
+    reduction(max : max_move2) schedule(static)
+  for (std::size_t q = 0; q < chunks; ++q) {
+    const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
+    const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
+    max_move2 = std::max(max_move2, fn(in, i0, i1));
+  }
+  max_move_ = std::sqrt(max_move2);
+}
+
 template <bool Rod>
 void Simulation::kick() {
   const std::size_t n = p_.size();
@@ -458,7 +510,9 @@ void Simulation::update_box_rate() {
 }
 
 void Simulation::step(bool sample) {
-  if (path_ == ShapePath::Rod) {
+  if (use_pair_kernel_) {
+    drift_kernel();
+  } else if (path_ == ShapePath::Rod) {
     drift<true>();
   } else {
     drift<false>();

@@ -162,6 +162,7 @@ class Simulation {
   void index_pairs();  // per-particle views of the list (after each build)
   template <bool Rod>
   void drift();
+  void drift_kernel();  // the same, through integrate/drift_kernel.hpp
   template <bool Rod>
   void kick();
   void check_neighbors();
