@@ -37,6 +37,8 @@ rodflow_unit_test(test_orientation)
 rodflow_unit_test(test_steady_state)
 rodflow_unit_test(test_shortcuts)
 rodflow_unit_test(test_pair_kernel)
+rodflow_unit_test(test_virial)
+rodflow_unit_test(test_power_balance)
 
 # Stability stress tests over the corners of the parameter space (label
 # "stress", not in the default run): ctest -L stress.

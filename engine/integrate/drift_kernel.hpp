@@ -37,14 +37,22 @@ struct DriftInput {
   double ly_old = 0;     // L_y before the step
   double lx = 0, ly = 0, lz = 0, offset = 0;  // the box after the step
   double jump = 0;       // gamma_dot L_y
+  double vmax2 = 0;      // kick: the speed guard's limit, squared
 };
 
 // Drifts particles [i0, i1); returns the largest squared move bound.
 using DriftFunction = double (*)(const DriftInput&, std::size_t i0, std::size_t i1);
 DriftFunction drift_function(Backend b, bool rod) noexcept;
 
+// The closing half kick of particles [i0, i1) (Simulation::kick): velocity,
+// angular momentum and angular velocity; returns true when a speed exceeds
+// the guard (sqrt(vmax2)) or is NaN.
+using KickFunction = bool (*)(const DriftInput&, std::size_t i0, std::size_t i1);
+KickFunction kick_function(Backend b, bool rod) noexcept;
+
 namespace detail {
 DriftFunction avx512_drift_function(bool rod) noexcept;  // null if not built
+KickFunction avx512_kick_function(bool rod) noexcept;
 }  // namespace detail
 
 }  // namespace rodflow::kernel

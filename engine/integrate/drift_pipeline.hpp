@@ -59,11 +59,11 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     const I ii = B::iota_masked(static_cast<std::uint32_t>(i), valid);  // 0 beyond the end
     const I i3 = B::times3(ii);
     const V im = B::load(in.inv_mass + i, valid);
-    Vec<B> v = gather3<B>(in.v, i3);
-    const Vec<B> f = gather3<B>(in.f, i3);
+    Vec<B> v = B::load3(in.v, i, valid, i3);
+    const Vec<B> f = B::load3(in.f, i, valid, i3);
     const V kick = im * hdt;
     v = {v.x + f.x * kick, v.y + f.y * kick, v.z + f.z * kick};
-    const Vec<B> x0 = gather3<B>(in.x, i3);
+    const Vec<B> x0 = B::load3(in.x, i, valid, i3);
     const Vec<B> moved{v.x * dt, v.y * dt, v.z * dt};
     Vec<B> x{x0.x + moved.x, x0.y + moved.y, x0.z + moved.z};
     if (scaled) {
@@ -82,20 +82,20 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     x.x = B::select(B::lt(x.x, zero), x.x + lx, x.x);
     x.z = B::select(B::ge(x.z, lz), x.z - lz, x.z);
     x.z = B::select(B::lt(x.z, zero), x.z + lz, x.z);
-    B::scatter3(in.x, i3, x, valid);
-    B::scatter3(in.v, i3, v, valid);
-    Vec<B> disp = gather3<B>(in.disp, i3);
+    B::store3(in.x, i, x, valid, i3);
+    B::store3(in.v, i, v, valid, i3);
+    Vec<B> disp = B::load3(in.disp, i, valid, i3);
     disp = {disp.x + moved.x, disp.y + moved.y, disp.z + moved.z};
-    B::scatter3(in.disp, i3, disp, valid);
+    B::store3(in.disp, i, disp, valid, i3);
     V move2 = dot<B>(disp, disp);
     if constexpr (Rod) {
       const V inv_par = B::load(in.inv_i_par + i, valid);
       const V inv_perp = B::load(in.inv_i_perp + i, valid);
-      Vec<B> lm = gather3<B>(in.ang_mom, i3);
-      const Vec<B> tq = gather3<B>(in.torque, i3);
+      Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
+      const Vec<B> tq = B::load3(in.torque, i, valid, i3);
       lm = {lm.x + tq.x * hdt, lm.y + tq.y * hdt, lm.z + tq.z * hdt};
-      B::scatter3(in.ang_mom, i3, lm, valid);
-      const Vec<B> u0 = gather3<B>(in.u, i3);
+      B::store3(in.ang_mom, i, lm, valid, i3);
+      const Vec<B> u0 = B::load3(in.u, i, valid, i3);
       // free_rotation_inv: space-frame rotation about L, body rotation about u.
       const V c_perp = dt * inv_perp;
       const Vec<B> theta{lm.x * c_perp, lm.y * c_perp, lm.z * c_perp};
@@ -108,8 +108,7 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
       sinc_cos<B>(body_half, bsinc, bcos);
       const Quat4<B> body{zero, zero, body_half * bsinc, bcos};
       const I i4 = B::times4(ii);
-      const Quat4<B> q0{B::gather(in.q, i4), B::gather(in.q + 1, i4), B::gather(in.q + 2, i4),
-                        B::gather(in.q + 3, i4)};
+      const Quat4<B> q0 = B::load4(in.q, i, valid, i4);
       Quat4<B> q = quat_mul<B>(quat_mul<B>(space, q0), body);
       // Eigen's normalized(): divide by the norm when it is positive.
       const V n2 = (q.x * q.x + q.z * q.z) + (q.y * q.y + q.w * q.w);
@@ -117,21 +116,18 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
       const V norm = B::sqrt(B::select(pos, n2, one));
       q = {B::select(pos, q.x / norm, q.x), B::select(pos, q.y / norm, q.y),
            B::select(pos, q.z / norm, q.z), B::select(pos, q.w / norm, q.w)};
-      B::scatter(in.q, i4, q.x, valid);
-      B::scatter(in.q + 1, i4, q.y, valid);
-      B::scatter(in.q + 2, i4, q.z, valid);
-      B::scatter(in.q + 3, i4, q.w, valid);
+      B::store4(in.q, i, q, valid, i4);
       // axis_of
       const V two = B::set1(2.0);
       const Vec<B> u{two * (q.x * q.z + q.w * q.y), two * (q.y * q.z - q.w * q.x),
                      one - two * (q.x * q.x + q.y * q.y)};
-      B::scatter3(in.u, i3, u, valid);
+      B::store3(in.u, i, u, valid, i3);
       // angular_velocity_inv
       const V along = (inv_par - inv_perp) * dot<B>(lm, u);
       const Vec<B> w{lm.x * inv_perp + along * u.x, lm.y * inv_perp + along * u.y,
                      lm.z * inv_perp + along * u.z};
-      B::scatter3(in.omega, i3, w, valid);
-      const Vec<B> ur = gather3<B>(in.u_ref, i3);
+      B::store3(in.omega, i, w, valid, i3);
+      const Vec<B> ur = B::load3(in.u_ref, i, valid, i3);
       const Vec<B> du{u.x - ur.x, u.y - ur.y, u.z - ur.z};
       const V move = B::sqrt(move2) + B::load(in.half_length + i, valid) * B::sqrt(dot<B>(du, du));
       move2 = move * move;
@@ -140,6 +136,41 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     max_move2 = B::select(valid, B::max(max_move2, move2), max_move2);
   }
   return B::reduce_max(max_move2);
+}
+
+template <class B, bool Rod>
+bool kick_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  using V = typename B::V;
+  using M = typename B::M;
+  using I = typename B::I;
+  constexpr int W = B::W;
+  const V hdt = B::set1(in.hdt), vmax2 = B::set1(in.vmax2);
+  M bad = B::first_n(0);
+  for (std::size_t i = i0; i < i1; i += W) {
+    const M valid = B::first_n(i1 - i < W ? static_cast<int>(i1 - i) : W);
+    const I ii = B::iota_masked(static_cast<std::uint32_t>(i), valid);
+    const I i3 = B::times3(ii);
+    const V kick = B::load(in.inv_mass + i, valid) * hdt;
+    Vec<B> v = B::load3(in.v, i, valid, i3);
+    const Vec<B> f = B::load3(in.f, i, valid, i3);
+    v = {v.x + f.x * kick, v.y + f.y * kick, v.z + f.z * kick};
+    B::store3(in.v, i, v, valid, i3);
+    bad = B::mor(bad, B::mand(valid, B::mnot(B::le(dot<B>(v, v), vmax2))));
+    if constexpr (Rod) {
+      Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
+      const Vec<B> tq = B::load3(in.torque, i, valid, i3);
+      lm = {lm.x + tq.x * hdt, lm.y + tq.y * hdt, lm.z + tq.z * hdt};
+      B::store3(in.ang_mom, i, lm, valid, i3);
+      const V inv_par = B::load(in.inv_i_par + i, valid);
+      const V inv_perp = B::load(in.inv_i_perp + i, valid);
+      const Vec<B> u = B::load3(in.u, i, valid, i3);
+      const V along = (inv_par - inv_perp) * dot<B>(lm, u);
+      const Vec<B> w{lm.x * inv_perp + along * u.x, lm.y * inv_perp + along * u.y,
+                     lm.z * inv_perp + along * u.z};
+      B::store3(in.omega, i, w, valid, i3);
+    }
+  }
+  return B::any(bad);
 }
 
 }  // namespace rodflow::kernel::pipeline

@@ -60,6 +60,23 @@ struct Scalar {
     }
   }
   static double reduce_max(V a) { return a; }
+  static pipeline::Vec<Scalar> load3(const double* base, std::size_t, M valid, I i3) {
+    if (!valid) return {0.0, 0.0, 0.0};
+    return {base[i3], base[i3 + 1], base[i3 + 2]};
+  }
+  static pipeline::Quat4<Scalar> load4(const double* base, std::size_t, M, I i4) {
+    return {base[i4], base[i4 + 1], base[i4 + 2], base[i4 + 3]};
+  }
+  static void store4(double* base, std::size_t, const pipeline::Quat4<Scalar>& q, M valid, I i4) {
+    if (!valid) return;
+    base[i4] = q.x;
+    base[i4 + 1] = q.y;
+    base[i4 + 2] = q.z;
+    base[i4 + 3] = q.w;
+  }
+  static void store3(double* base, std::size_t, const pipeline::Vec<Scalar>& v, M valid, I i3) {
+    scatter3(base, i3, v, valid);
+  }
   static void sinc_cos_large(V x, M small, V& sinc, V& cosine) {
     if (!small) {
       sinc = std::sin(x) / x;
@@ -68,11 +85,11 @@ struct Scalar {
   }
 };
 
-std::size_t scalar_rod(const PairInput& in, const ContactSlots& out, std::size_t m0,
+std::size_t scalar_rod(const PairInput& in, const PairForces& out, std::size_t m0,
                        std::size_t m1, bool* bad) {
   return pipeline::pair_chunk<Scalar, true>(in, out, m0, m1, bad);
 }
-std::size_t scalar_sphere(const PairInput& in, const ContactSlots& out, std::size_t m0,
+std::size_t scalar_sphere(const PairInput& in, const PairForces& out, std::size_t m0,
                           std::size_t m1, bool* bad) {
   return pipeline::pair_chunk<Scalar, false>(in, out, m0, m1, bad);
 }
@@ -82,6 +99,13 @@ double scalar_drift_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
 }
 double scalar_drift_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
   return pipeline::drift_range<Scalar, false>(in, i0, i1);
+}
+
+bool scalar_kick_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::kick_range<Scalar, true>(in, i0, i1);
+}
+bool scalar_kick_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::kick_range<Scalar, false>(in, i0, i1);
 }
 
 bool cpu_has_avx512() noexcept {
@@ -125,6 +149,11 @@ ChunkFunction chunk_function(Backend b, bool rod) noexcept {
 DriftFunction drift_function(Backend b, bool rod) noexcept {
   if (b == Backend::Avx512 && available(b)) return detail::avx512_drift_function(rod);
   return rod ? scalar_drift_rod : scalar_drift_sphere;
+}
+
+KickFunction kick_function(Backend b, bool rod) noexcept {
+  if (b == Backend::Avx512 && available(b)) return detail::avx512_kick_function(rod);
+  return rod ? scalar_kick_rod : scalar_kick_sphere;
 }
 
 }  // namespace rodflow::kernel

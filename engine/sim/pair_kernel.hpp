@@ -1,11 +1,10 @@
 // The production pair kernel: contact forces of a chunk of the Verlet list,
-// one SIMD lane per pair, in two passes.
-//   1. geometry: minimum image, closest points of the axes (spheres: the
-//      centres), overlap test; the pairs in contact are compacted into slots;
-//   2. force: for each contact, normal, relative velocity at the contact
-//      point, the contact law (contact::NormalContactEvaluator), the force on
-//      i and the torques on i and j, stored per slot.
-// The caller then gathers each particle's force from its slots in the order
+// one SIMD lane per pair: minimum image, closest points of the axes
+// (spheres: the centres), overlap test, and for the pairs in contact the
+// normal, the relative velocity at the contact point, the contact law
+// (contact::NormalContactEvaluator), the force on i and the torques on i and
+// j, stored per pair (PairForces).
+// The caller then gathers each particle's force from its pairs in the order
 // of the list (Simulation), so that the sums are those of the one-pair-at-a-
 // time scatter loop, bit for bit, for any backend and any number of threads:
 // each lane performs the same IEEE operations, in the same order, as the
@@ -41,26 +40,20 @@ struct PairInput {
   double overlap_limit = 0;  // fraction of the smaller radius
 };
 
-// Per-slot arrays, each at least as long as the pair list. A chunk of pairs
-// [m0, m1) writes its contacts to slots m0, m0 + 1, ... (never beyond m1),
-// so chunks run in parallel without sharing a slot.
-struct ContactSlots {
-  std::uint32_t* pair = nullptr;  // list index m of the contact
-  std::uint32_t* i = nullptr;
-  std::uint32_t* j = nullptr;
-  // geometry (pass 1)
-  double *dx = nullptr, *dy = nullptr, *dz = nullptr, *dist2 = nullptr;
-  double *s = nullptr, *t = nullptr, *image = nullptr, *ry = nullptr;
-  // results (pass 2): force on i (j gets minus it), torques, r_y F_y
+// Per-pair results, each array as long as the pair list: the force on i
+// (j gets minus it), the torques on i and j, and r_y F_y; exact zeros for
+// pairs not in contact (adding them leaves any sum unchanged: the sums start
+// at +0 and never become -0). Chunks of pairs write disjoint ranges.
+struct PairForces {
   double *fx = nullptr, *fy = nullptr, *fz = nullptr;
-  double *tix = nullptr, *tiy = nullptr, *tiz = nullptr;
-  double *tjx = nullptr, *tjy = nullptr, *tjz = nullptr;
+  double *tix = nullptr, *tiy = nullptr, *tiz = nullptr;  // rods only
+  double *tjx = nullptr, *tjy = nullptr, *tjz = nullptr;  // rods only
   double* ryfy = nullptr;
 };
 
 // Contacts of pairs [m0, m1): returns their number; sets *bad_overlap when an
 // overlap exceeds overlap_limit times the smaller radius (or is NaN).
-using ChunkFunction = std::size_t (*)(const PairInput&, const ContactSlots&, std::size_t m0,
+using ChunkFunction = std::size_t (*)(const PairInput&, const PairForces&, std::size_t m0,
                                       std::size_t m1, bool* bad_overlap);
 
 // Whether this CPU (and this build) can run the backend.

@@ -74,6 +74,68 @@ struct Avx512 {
     scatter(base + 2, idx3, v.z, valid);
   }
   static double reduce_max(V a) { return _mm512_reduce_max_pd(a); }
+  // 3-vectors of 8 consecutive particles (x0 y0 z0 x1 ...): three loads and
+  // six permutes instead of three gathers; a partial block gathers.
+  static pipeline::Vec<Avx512> load3(const double* base, std::size_t i, M valid, I i3) {
+    if (valid != 0xFF) return {gather(base, i3), gather(base + 1, i3), gather(base + 2, i3)};
+    const double* p = base + 3 * i;
+    const V a0 = _mm512_loadu_pd(p), a1 = _mm512_loadu_pd(p + 8), a2 = _mm512_loadu_pd(p + 16);
+    const V tx = _mm512_permutex2var_pd(a0, _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), a1);
+    const V ty = _mm512_permutex2var_pd(a0, _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), a1);
+    const V tz = _mm512_permutex2var_pd(a0, _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), a1);
+    return {_mm512_permutex2var_pd(tx, _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13), a2),
+            _mm512_permutex2var_pd(ty, _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14), a2),
+            _mm512_permutex2var_pd(tz, _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15), a2)};
+  }
+  // Quaternions (x y z w) of 8 consecutive particles: four loads, 12 permutes.
+  static pipeline::Quat4<Avx512> load4(const double* base, std::size_t i, M valid, I i4) {
+    if (valid != 0xFF)
+      return {gather(base, i4), gather(base + 1, i4), gather(base + 2, i4), gather(base + 3, i4)};
+    const double* p = base + 4 * i;
+    const V a0 = _mm512_loadu_pd(p), a1 = _mm512_loadu_pd(p + 8);
+    const V a2 = _mm512_loadu_pd(p + 16), a3 = _mm512_loadu_pd(p + 24);
+    const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+    V out[4];
+    for (int c = 0; c < 4; ++c) {
+      const __m512i idx = _mm512_setr_epi64(c, 4 + c, 8 + c, 12 + c, 0, 0, 0, 0);
+      out[c] = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a0, idx, a1), low,
+                                      _mm512_permutex2var_pd(a2, idx, a3));
+    }
+    return {out[0], out[1], out[2], out[3]};
+  }
+  static void store4(double* base, std::size_t i, const pipeline::Quat4<Avx512>& q, M valid,
+                     I i4) {
+    if (valid != 0xFF) {
+      scatter(base, i4, q.x, valid);
+      scatter(base + 1, i4, q.y, valid);
+      scatter(base + 2, i4, q.z, valid);
+      scatter(base + 3, i4, q.w, valid);
+      return;
+    }
+    double* p = base + 4 * i;
+    const __m512i mix = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+    for (int k = 0; k < 4; ++k) {
+      const __m512i idx = _mm512_setr_epi64(2 * k, 8 + 2 * k, 0, 0, 2 * k + 1, 9 + 2 * k, 0, 0);
+      const V xy = _mm512_permutex2var_pd(q.x, idx, q.y);
+      const V zw = _mm512_permutex2var_pd(q.z, idx, q.w);
+      _mm512_storeu_pd(p + 8 * k, _mm512_permutex2var_pd(xy, mix, zw));
+    }
+  }
+  static void store3(double* base, std::size_t i, const pipeline::Vec<Avx512>& v, M valid, I i3) {
+    if (valid != 0xFF) {
+      scatter3(base, i3, v, valid);
+      return;
+    }
+    double* p = base + 3 * i;
+    const V t0 = _mm512_permutex2var_pd(v.x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), v.y);
+    const V t1 = _mm512_permutex2var_pd(v.x, _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5), v.y);
+    const V t2 = _mm512_permutex2var_pd(v.x, _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0), v.y);
+    _mm512_storeu_pd(p, _mm512_permutex2var_pd(t0, _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), v.z));
+    _mm512_storeu_pd(p + 8,
+                     _mm512_permutex2var_pd(t1, _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), v.z));
+    _mm512_storeu_pd(p + 16,
+                     _mm512_permutex2var_pd(t2, _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), v.z));
+  }
   // Lanes beyond the series' range: libm, lane by lane (rare: a particle
   // turning by more than 0.02 rad in one step).
   static void sinc_cos_large(V x, M small, V& sinc, V& cosine) {
@@ -91,11 +153,11 @@ struct Avx512 {
   }
 };
 
-std::size_t avx512_rod(const PairInput& in, const ContactSlots& out, std::size_t m0,
+std::size_t avx512_rod(const PairInput& in, const PairForces& out, std::size_t m0,
                        std::size_t m1, bool* bad) {
   return pipeline::pair_chunk<Avx512, true>(in, out, m0, m1, bad);
 }
-std::size_t avx512_sphere(const PairInput& in, const ContactSlots& out, std::size_t m0,
+std::size_t avx512_sphere(const PairInput& in, const PairForces& out, std::size_t m0,
                           std::size_t m1, bool* bad) {
   return pipeline::pair_chunk<Avx512, false>(in, out, m0, m1, bad);
 }
@@ -106,6 +168,12 @@ double avx512_drift_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
 double avx512_drift_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
   return pipeline::drift_range<Avx512, false>(in, i0, i1);
 }
+bool avx512_kick_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::kick_range<Avx512, true>(in, i0, i1);
+}
+bool avx512_kick_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
+  return pipeline::kick_range<Avx512, false>(in, i0, i1);
+}
 
 }  // namespace
 
@@ -114,6 +182,9 @@ ChunkFunction avx512_chunk_function(bool rod) noexcept { return rod ? avx512_rod
 DriftFunction avx512_drift_function(bool rod) noexcept {
   return rod ? avx512_drift_rod : avx512_drift_sphere;
 }
+KickFunction avx512_kick_function(bool rod) noexcept {
+  return rod ? avx512_kick_rod : avx512_kick_sphere;
+}
 }  // namespace detail
 }  // namespace rodflow::kernel
 
@@ -121,5 +192,6 @@ DriftFunction avx512_drift_function(bool rod) noexcept {
 namespace rodflow::kernel::detail {
 ChunkFunction avx512_chunk_function(bool) noexcept { return nullptr; }
 DriftFunction avx512_drift_function(bool) noexcept { return nullptr; }
+KickFunction avx512_kick_function(bool) noexcept { return nullptr; }
 }  // namespace rodflow::kernel::detail
 #endif

@@ -1,4 +1,4 @@
-// The two passes of the pair kernel (pair_kernel.hpp), written once for any
+// The pair kernel (pair_kernel.hpp), written once for any
 // backend B: a lane type V of B::W doubles, a mask M, an index vector I,
 // and the operations below. Included only by the backend files; everything
 // is a template on B, so that no inline function is shared between files
@@ -44,7 +44,7 @@ inline typename B::V clamp(typename B::V x, typename B::V h) {
 }
 
 template <class B, bool Rod>
-std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t m0,
+std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0,
                        std::size_t m1, bool* bad_overlap) {
   using V = typename B::V;
   using M = typename B::M;
@@ -54,11 +54,12 @@ std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t
   const V hlx = B::set1(0.5 * in.lx), hly = B::set1(0.5 * in.ly), hlz = B::set1(0.5 * in.lz);
   const V off = B::set1(in.offset);
   const V zero = B::set1(0.0), one = B::set1(1.0), minus_one = B::set1(-1.0);
+  const V half = B::set1(0.5);
   [[maybe_unused]] const V par_tol = B::set1(1e-26);  // geometry::kParallelSin2
-  [[maybe_unused]] const V half = B::set1(0.5);
-
-  // Pass 1: geometry of every listed pair, contacts compacted into slots.
-  std::size_t slot = m0;
+  const V k = B::set1(in.stiffness), b = B::set1(in.damping);
+  const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
+  M bad = B::first_n(0);
+  std::size_t contacts = 0;
   for (std::size_t m = m0; m < m1; m += W) {
     const M valid = B::first_n(m1 - m < W ? static_cast<int>(m1 - m) : W);
     const I ii = B::load_idx(in.first + m, valid);
@@ -83,7 +84,9 @@ std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t
     const V ri = B::gather(in.radius, ii), rj = B::gather(in.radius, jj);
     const V sum_r = ri + rj;
     const Vec<B> r{rx, ry, rz};
-    V dx = rx, dy = ry, dz = rz, dist2, s = zero, t = zero;
+    V dx = rx, dy = ry, dz = rz, dist2;
+    [[maybe_unused]] V s, t;
+    [[maybe_unused]] Vec<B> ui, uj;
     M contact;
     if constexpr (Rod) {
       const V hi = B::gather(in.half_length, ii), hj = B::gather(in.half_length, jj);
@@ -92,7 +95,8 @@ std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t
       // guard then reports them).
       const M near = B::mnot(B::ge(dot<B>(r, r), reach * reach));
       // geometry::closest_points
-      const Vec<B> ui = gather3<B>(in.u, i3), uj = gather3<B>(in.u, j3);
+      ui = gather3<B>(in.u, i3);
+      uj = gather3<B>(in.u, j3);
       const V a = dot<B>(ui, uj);
       const V r_i = dot<B>(r, ui);
       const V r_j = dot<B>(r, uj);
@@ -113,48 +117,37 @@ std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t
       dist2 = (dx * dx + dy * dy) + dz * dz;
       contact = B::mand(valid, B::mnot(B::ge(dist2, sum_r * sum_r)));
     }
-    if (!B::any(contact)) continue;
-    B::compress_store_idx(out.pair + slot, contact, B::iota(static_cast<std::uint32_t>(m)));
-    B::compress_store_idx(out.i + slot, contact, ii);
-    B::compress_store_idx(out.j + slot, contact, jj);
-    B::compress_store(out.dx + slot, contact, dx);
-    B::compress_store(out.dy + slot, contact, dy);
-    B::compress_store(out.dz + slot, contact, dz);
-    B::compress_store(out.dist2 + slot, contact, dist2);
-    B::compress_store(out.image + slot, contact, image);
-    B::compress_store(out.ry + slot, contact, ry);
-    if constexpr (Rod) {
-      B::compress_store(out.s + slot, contact, s);
-      B::compress_store(out.t + slot, contact, t);
+    if (!B::any(contact)) {
+      // No force: zeros, which leave every sum of the gather unchanged.
+      B::store(out.fx + m, zero, valid);
+      B::store(out.fy + m, zero, valid);
+      B::store(out.fz + m, zero, valid);
+      B::store(out.ryfy + m, zero, valid);
+      if constexpr (Rod) {
+        B::store(out.tix + m, zero, valid);
+        B::store(out.tiy + m, zero, valid);
+        B::store(out.tiz + m, zero, valid);
+        B::store(out.tjx + m, zero, valid);
+        B::store(out.tjy + m, zero, valid);
+        B::store(out.tjz + m, zero, valid);
+      }
+      continue;
     }
-    slot += B::popcount(contact);
-  }
+    contacts += B::popcount(contact);
 
-  // Pass 2: forces and torques of the contacts (Simulation::force_kernel).
-  const V k = B::set1(in.stiffness), b = B::set1(in.damping);
-  const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
-  M bad = B::first_n(0);
-  for (std::size_t c = m0; c < slot; c += W) {
-    const M valid = B::first_n(slot - c < W ? static_cast<int>(slot - c) : W);
-    const I ii = B::load_idx(out.i + c, valid), jj = B::load_idx(out.j + c, valid);
-    const I i3 = B::times3(ii), j3 = B::times3(jj);
-    const V ri = B::gather(in.radius, ii), rj = B::gather(in.radius, jj);
-    const V sum_r = ri + rj;
-    const V dist = B::sqrt(B::load(out.dist2 + c, valid));
+    // Force and torques (Simulation::force_kernel), kept on contact lanes.
+    const V dist = B::sqrt(dist2);
     const V delta = sum_r - dist;
-    bad = B::mor(bad, B::mand(valid, B::mnot(B::le(delta, limit * B::min(ri, rj)))));
+    bad = B::mor(bad, B::mand(contact, B::mnot(B::le(delta, limit * B::min(ri, rj)))));
     const M positive = B::gt(dist, zero);
     const V inv = one / B::select(positive, dist, one);
-    const Vec<B> nrm{B::select(positive, B::load(out.dx + c, valid) * inv, zero),
-                     B::select(positive, B::load(out.dy + c, valid) * inv, one),
-                     B::select(positive, B::load(out.dz + c, valid) * inv, zero)};
+    const Vec<B> nrm{B::select(positive, dx * inv, zero), B::select(positive, dy * inv, one),
+                     B::select(positive, dz * inv, zero)};
     const Vec<B> vi = gather3<B>(in.v, i3), vj = gather3<B>(in.v, j3);
     Vec<B> vrel{vi.x - vj.x, vi.y - vj.y, vi.z - vj.z};
-    vrel.x = vrel.x - B::load(out.image + c, valid) * speed;
+    vrel.x = vrel.x - image * speed;
     [[maybe_unused]] Vec<B> arm_i, arm_j;
     if constexpr (Rod) {
-      const V s = B::load(out.s + c, valid), t = B::load(out.t + c, valid);
-      const Vec<B> ui = gather3<B>(in.u, i3), uj = gather3<B>(in.u, j3);
       const V ci = ri - half * delta, cj = rj - half * delta;
       arm_i = {s * ui.x - ci * nrm.x, s * ui.y - ci * nrm.y, s * ui.z - ci * nrm.z};
       arm_j = {t * uj.x + cj * nrm.x, t * uj.y + cj * nrm.y, t * uj.z + cj * nrm.z};
@@ -165,22 +158,22 @@ std::size_t pair_chunk(const PairInput& in, const ContactSlots& out, std::size_t
     const V vn = dot<B>(vrel, nrm);
     const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
     const Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
-    B::store(out.fx + c, force.x, valid);
-    B::store(out.fy + c, force.y, valid);
-    B::store(out.fz + c, force.z, valid);
-    B::store(out.ryfy + c, B::load(out.ry + c, valid) * force.y, valid);
+    B::store(out.fx + m, B::select(contact, force.x, zero), valid);
+    B::store(out.fy + m, B::select(contact, force.y, zero), valid);
+    B::store(out.fz + m, B::select(contact, force.z, zero), valid);
+    B::store(out.ryfy + m, B::select(contact, ry * force.y, zero), valid);
     if constexpr (Rod) {
       const Vec<B> ti = cross<B>(arm_i, force), tj = cross<B>(arm_j, force);
-      B::store(out.tix + c, ti.x, valid);
-      B::store(out.tiy + c, ti.y, valid);
-      B::store(out.tiz + c, ti.z, valid);
-      B::store(out.tjx + c, tj.x, valid);
-      B::store(out.tjy + c, tj.y, valid);
-      B::store(out.tjz + c, tj.z, valid);
+      B::store(out.tix + m, B::select(contact, ti.x, zero), valid);
+      B::store(out.tiy + m, B::select(contact, ti.y, zero), valid);
+      B::store(out.tiz + m, B::select(contact, ti.z, zero), valid);
+      B::store(out.tjx + m, B::select(contact, tj.x, zero), valid);
+      B::store(out.tjy + m, B::select(contact, tj.y, zero), valid);
+      B::store(out.tjz + m, B::select(contact, tj.z, zero), valid);
     }
   }
   if (B::any(bad)) *bad_overlap = true;
-  return slot - m0;
+  return contacts;
 }
 
 }  // namespace rodflow::kernel::pipeline

@@ -207,9 +207,7 @@ void Simulation::index_pairs() {
   trans_pair_.resize(np);
   std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
   for (std::size_t m = 0; m < np; ++m) trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
-  slot_of_.resize(np);
-  for (auto& a : slot_u32_) a.resize(np);
-  for (auto& a : slot_d_) a.resize(np);
+  for (auto& a : pair_d_) a.resize(np);
 }
 
 void Simulation::pair_kernel_forces() {
@@ -232,30 +230,23 @@ void Simulation::pair_kernel_forces() {
   in.stiffness = c_.stiffness;
   in.damping = c_.damping;
   in.overlap_limit = s_.overlap_limit;
-  kernel::ContactSlots out;
-  out.pair = slot_u32_[0].data();
-  out.i = slot_u32_[1].data();
-  out.j = slot_u32_[2].data();
-  double* d[18];
-  for (int k = 0; k < 18; ++k) d[k] = slot_d_[k].data();
-  out.dx = d[0], out.dy = d[1], out.dz = d[2], out.dist2 = d[3];
-  out.s = d[4], out.t = d[5], out.image = d[6], out.ry = d[7];
-  out.fx = d[8], out.fy = d[9], out.fz = d[10];
-  out.tix = d[11], out.tiy = d[12], out.tiz = d[13];
-  out.tjx = d[14], out.tjy = d[15], out.tjz = d[16], out.ryfy = d[17];
+  kernel::PairForces out;
+  double* d[10];
+  for (int k = 0; k < 10; ++k) d[k] = pair_d_[k].data();
+  out.fx = d[0], out.fy = d[1], out.fz = d[2];
+  out.tix = d[3], out.tiy = d[4], out.tiz = d[5];
+  out.tjx = d[6], out.tjy = d[7], out.tjz = d[8], out.ryfy = d[9];
   const kernel::ChunkFunction chunk = kernel::chunk_function(
       simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
 
   // Pairs split into a few chunks per thread (multiples of 8 pairs); the
-  // split changes which slots hold a contact, never a sum.
+  // split changes no sum.
   const std::size_t chunks = static_cast<std::size_t>(threads_ > 1 ? 4 * threads_ : 1);
   chunk_begin_.resize(chunks + 1);
-  chunk_count_.assign(chunks, 0);
   chunk_bad_.assign(chunks, 0);
   for (std::size_t q = 0; q <= chunks; ++q)
     chunk_begin_[q] = q == chunks ? np : std::min(np, (np * q / chunks) & ~std::size_t{7});
   const int nthreads = threads_;
-  std::int32_t* const slot_of = slot_of_.data();
   Vec3* const f = p_.f.data();
   Vec3* const torque = p_.torque.data();
   const std::uint32_t* const rows = row_start_.data();
@@ -266,54 +257,45 @@ void Simulation::pair_kernel_forces() {
   {
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t q = 0; q < chunks; ++q) {
-      const std::size_t m0 = chunk_begin_[q], m1 = chunk_begin_[q + 1];
       bool bad = false;
-      const std::size_t count = chunk(in, out, m0, m1, &bad);
-      chunk_count_[q] = count;
+      chunk(in, out, chunk_begin_[q], chunk_begin_[q + 1], &bad);
       chunk_bad_[q] = bad;
-      for (std::size_t m = m0; m < m1; ++m) slot_of[m] = -1;
-      for (std::size_t c = m0; c < m0 + count; ++c)
-        slot_of[out.pair[c]] = static_cast<std::int32_t>(c);
     }
-    // Each particle's force and torque from its slots, in list order.
+    // Each particle's force and torque from its pairs, in list order (as
+    // second, then as first: the order of the scatter loop).
 #pragma omp for schedule(static)
     for (std::size_t k = 0; k < n; ++k) {
       double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
       for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
-        const std::int32_t c = slot_of[tpair[q]];
-        if (c < 0) continue;
-        fx -= out.fx[c];
-        fy -= out.fy[c];
-        fz -= out.fz[c];
+        const std::uint32_t m = tpair[q];
+        fx -= out.fx[m];
+        fy -= out.fy[m];
+        fz -= out.fz[m];
         if (rod) {
-          tx -= out.tjx[c];
-          ty -= out.tjy[c];
-          tz -= out.tjz[c];
+          tx -= out.tjx[m];
+          ty -= out.tjy[m];
+          tz -= out.tjz[m];
         }
       }
       for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
-        const std::int32_t c = slot_of[m];
-        if (c < 0) continue;
-        fx += out.fx[c];
-        fy += out.fy[c];
-        fz += out.fz[c];
+        fx += out.fx[m];
+        fy += out.fy[m];
+        fz += out.fz[m];
         if (rod) {
-          tx += out.tix[c];
-          ty += out.tiy[c];
-          tz += out.tiz[c];
+          tx += out.tix[m];
+          ty += out.tiy[m];
+          tz += out.tiz[m];
         }
       }
       f[k] = Vec3(fx, fy, fz);
       if (rod) torque[k] = Vec3(tx, ty, tz);
     }
   }
-  // r_y F_y summed over the contacts in list order (as the scatter loop).
+  // r_y F_y summed in list order (as the scatter loop).
   double vyy = 0.0;
-  for (std::size_t q = 0; q < chunks; ++q) {
-    const std::size_t m0 = chunk_begin_[q];
-    for (std::size_t c = m0; c < m0 + chunk_count_[q]; ++c) vyy += out.ryfy[c];
-    if (chunk_bad_[q]) bad_overlap_ = true;
-  }
+  for (std::size_t m = 0; m < np; ++m) vyy += out.ryfy[m];
+  for (char bad : chunk_bad_)
+    if (bad) bad_overlap_ = true;
   virial_yy_ = vyy;
 }
 
@@ -458,6 +440,42 @@ void Simulation::drift_kernel() {
   max_move_ = std::sqrt(max_move2);
 }
 
+void Simulation::kick_kernel() {
+  const bool rod = path_ == ShapePath::Rod;
+  const std::size_t n = p_.size();
+  if (n == 0) return;
+  kernel::DriftInput in;
+  in.hdt = 0.5 * s_.dt;
+  const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
+  in.vmax2 = vmax * vmax;
+  in.v = p_.v[0].data();
+  in.f = p_.f[0].data();
+  in.inv_mass = p_.inv_mass.data();
+  in.u = p_.u[0].data();
+  in.ang_mom = p_.ang_mom[0].data();
+  in.omega = p_.omega[0].data();
+  in.torque = p_.torque[0].data();
+  in.inv_i_par = inv_i_par_.data();
+  in.inv_i_perp = inv_i_perp_.data();
+  const kernel::KickFunction fn =
+      kernel::kick_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+  const int nthreads = threads_;
+  const std::size_t chunks = static_cast<std::size_t>(nthreads);
+  bool bad = false;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && n >= 256) \
+    reduction(|| : bad) schedule(static)
+  for (std::size_t q = 0; q < chunks; ++q) {
+    const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
+    const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
+    if (fn(in, i0, i1)) bad = true;
+  }
+  // In particle order, whatever the threads.
+  double kyy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) kyy += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
+  kinetic_yy_ = kyy;
+  bad_speed_ = bad;
+}
+
 template <bool Rod>
 void Simulation::kick() {
   const std::size_t n = p_.size();
@@ -519,7 +537,9 @@ void Simulation::step(bool sample) {
   }
   check_neighbors();
   compute_forces(sample);
-  if (path_ == ShapePath::Rod) {
+  if (use_pair_kernel_) {
+    kick_kernel();
+  } else if (path_ == ShapePath::Rod) {
     kick<true>();
   } else {
     kick<false>();

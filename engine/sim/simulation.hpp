@@ -163,6 +163,7 @@ class Simulation {
   template <bool Rod>
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
+  void kick_kernel();
   template <bool Rod>
   void kick();
   void check_neighbors();
@@ -210,10 +211,8 @@ class Simulation {
   std::vector<std::uint32_t> row_start_;    // pairs of i as first: [row_start_[i], row_start_[i+1])
   std::vector<std::uint32_t> trans_start_;  // pairs of j as second, in list order:
   std::vector<std::uint32_t> trans_pair_;   //   trans_pair_[trans_start_[j] ...]
-  std::vector<std::int32_t> slot_of_;       // contact slot of each pair, -1: no contact
-  std::vector<std::uint32_t> slot_u32_[3];  // pair, i, j
-  std::vector<double> slot_d_[18];          // geometry and results per slot
-  std::vector<std::size_t> chunk_begin_, chunk_count_;
+  std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
+  std::vector<std::size_t> chunk_begin_;
   std::vector<char> chunk_bad_;
 };
 
