@@ -21,6 +21,9 @@ struct Scalar {
   static I times3(I i) { return 3u * i; }
   static I iota(std::uint32_t m) { return m; }
   static V gather(const double* base, I idx) { return base[idx]; }
+  static void load_records(const double* rec, I idx, V out[8]) {
+    for (int c = 0; c < 8; ++c) out[c] = rec[8 * static_cast<std::size_t>(idx) + c];
+  }
   static V load(const double* p, M valid) { return valid ? *p : 0.0; }
   static void store(double* p, V v, M valid) {
     if (valid) *p = v;

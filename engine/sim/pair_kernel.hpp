@@ -32,6 +32,11 @@ struct PairInput {
   const double* omega = nullptr;  // rods only
   const double* radius = nullptr;
   const double* half_length = nullptr;  // rods only
+  // The same per-particle data packed, 8 doubles (one cache line) per
+  // particle, 64-byte aligned, built before each force pass: a lane loads a
+  // whole record at once (and transposes) instead of gathering each value.
+  const double* rec_pos = nullptr;  // x y z R ux uy uz h
+  const double* rec_vel = nullptr;  // vx vy vz wx wy wz 0 0
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
   double lx = 0, ly = 0, lz = 0, offset = 0;

@@ -35,6 +35,39 @@ struct Avx512 {
                             _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
   }
   static V gather(const double* base, I idx) { return _mm512_i32gather_pd(idx, base, 8); }
+  // Records of 8 doubles, one per lane: eight loads and an 8 x 8 transpose
+  // (24 permutes) instead of eight gathers.
+  static void load_records(const double* rec, I idx, V out[8]) {
+    alignas(32) std::uint32_t k[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(k), idx);
+    V r[8];
+    for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * static_cast<std::size_t>(k[l]));
+    const __m512i lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11);
+    const __m512i hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
+    V a[8];  // a[2p]: components 0-3 of rows 2p, 2p+1 interleaved; a[2p+1]: 4-7
+    for (int p = 0; p < 4; ++p) {
+      a[2 * p] = _mm512_permutex2var_pd(r[2 * p], lo, r[2 * p + 1]);
+      a[2 * p + 1] = _mm512_permutex2var_pd(r[2 * p], hi, r[2 * p + 1]);
+    }
+    const __m512i lo2 = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+    const __m512i hi2 = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+    // b[4h + 2g + e]: rows 4g..4g+3, components 4h + 2e, 4h + 2e + 1
+    V b[8];
+    for (int h = 0; h < 2; ++h) {
+      for (int g = 0; g < 2; ++g) {
+        b[4 * h + 2 * g] = _mm512_permutex2var_pd(a[4 * g + h], lo2, a[4 * g + 2 + h]);
+        b[4 * h + 2 * g + 1] = _mm512_permutex2var_pd(a[4 * g + h], hi2, a[4 * g + 2 + h]);
+      }
+    }
+    const __m512i lo3 = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+    const __m512i hi3 = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+    for (int h = 0; h < 2; ++h) {
+      for (int e = 0; e < 2; ++e) {
+        out[4 * h + 2 * e] = _mm512_permutex2var_pd(b[4 * h + e], lo3, b[4 * h + 2 + e]);
+        out[4 * h + 2 * e + 1] = _mm512_permutex2var_pd(b[4 * h + e], hi3, b[4 * h + 2 + e]);
+      }
+    }
+  }
   static V load(const double* p, M valid) { return _mm512_maskz_loadu_pd(valid, p); }
   static void store(double* p, V v, M valid) { _mm512_mask_storeu_pd(p, valid, v); }
   // Compress in registers, then a masked store (the memory form of

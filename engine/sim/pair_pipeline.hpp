@@ -64,9 +64,10 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const M valid = B::first_n(m1 - m < W ? static_cast<int>(m1 - m) : W);
     const I ii = B::load_idx(in.first + m, valid);
     const I jj = B::load_idx(in.second + m, valid);
-    const I i3 = B::times3(ii), j3 = B::times3(jj);
-    const Vec<B> xi = gather3<B>(in.x, i3), xj = gather3<B>(in.x, j3);
-    V rx = xi.x - xj.x, ry = xi.y - xj.y, rz = xi.z - xj.z;
+    V pi[8], pj[8];  // x y z R ux uy uz h of i and j
+    B::load_records(in.rec_pos, ii, pi);
+    B::load_records(in.rec_pos, jj, pj);
+    V rx = pi[0] - pj[0], ry = pi[1] - pj[1], rz = pi[2] - pj[2];
     // Minimum image (ShearedBox::minimum_image).
     const M up = B::gt(ry, hly), down = B::mandnot(up, B::lt(ry, -hly));
     ry = B::select(up, ry - ly, B::select(down, ry + ly, ry));
@@ -81,7 +82,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const M gz = B::gt(rz, hlz), sz = B::mandnot(gz, B::lt(rz, -hlz));
     rz = B::select(gz, rz - lz, B::select(sz, rz + lz, rz));
 
-    const V ri = B::gather(in.radius, ii), rj = B::gather(in.radius, jj);
+    const V ri = pi[3], rj = pj[3];
     const V sum_r = ri + rj;
     const Vec<B> r{rx, ry, rz};
     V dx = rx, dy = ry, dz = rz, dist2;
@@ -89,14 +90,14 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     [[maybe_unused]] Vec<B> ui, uj;
     M contact;
     if constexpr (Rod) {
-      const V hi = B::gather(in.half_length, ii), hj = B::gather(in.half_length, jj);
+      const V hi = pi[7], hj = pj[7];
       const V reach = sum_r + hi + hj;
       // NaN separations count as contacts, as in the reference (the overlap
       // guard then reports them).
       const M near = B::mnot(B::ge(dot<B>(r, r), reach * reach));
       // geometry::closest_points
-      ui = gather3<B>(in.u, i3);
-      uj = gather3<B>(in.u, j3);
+      ui = {pi[4], pi[5], pi[6]};
+      uj = {pj[4], pj[5], pj[6]};
       const V a = dot<B>(ui, uj);
       const V r_i = dot<B>(r, ui);
       const V r_j = dot<B>(r, uj);
@@ -143,16 +144,18 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const V inv = one / B::select(positive, dist, one);
     const Vec<B> nrm{B::select(positive, dx * inv, zero), B::select(positive, dy * inv, one),
                      B::select(positive, dz * inv, zero)};
-    const Vec<B> vi = gather3<B>(in.v, i3), vj = gather3<B>(in.v, j3);
-    Vec<B> vrel{vi.x - vj.x, vi.y - vj.y, vi.z - vj.z};
+    V vi[8], vj[8];  // vx vy vz wx wy wz of i and j
+    B::load_records(in.rec_vel, ii, vi);
+    B::load_records(in.rec_vel, jj, vj);
+    Vec<B> vrel{vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
     vrel.x = vrel.x - image * speed;
     [[maybe_unused]] Vec<B> arm_i, arm_j;
     if constexpr (Rod) {
       const V ci = ri - half * delta, cj = rj - half * delta;
       arm_i = {s * ui.x - ci * nrm.x, s * ui.y - ci * nrm.y, s * ui.z - ci * nrm.z};
       arm_j = {t * uj.x + cj * nrm.x, t * uj.y + cj * nrm.y, t * uj.z + cj * nrm.z};
-      const Vec<B> wi = cross<B>(gather3<B>(in.omega, i3), arm_i);
-      const Vec<B> wj = cross<B>(gather3<B>(in.omega, j3), arm_j);
+      const Vec<B> wi = cross<B>(Vec<B>{vi[3], vi[4], vi[5]}, arm_i);
+      const Vec<B> wj = cross<B>(Vec<B>{vj[3], vj[4], vj[5]}, arm_j);
       vrel = {vrel.x + (wi.x - wj.x), vrel.y + (wi.y - wj.y), vrel.z + (wi.z - wj.z)};
     }
     const V vn = dot<B>(vrel, nrm);

@@ -183,6 +183,13 @@ void Simulation::set_force_backend(ForceBackend backend) {
           (backend == ForceBackend::Auto && kernel::best_backend() == kernel::Backend::Avx512);
 }
 
+namespace {
+double* align64(double* p) {
+  const auto a = reinterpret_cast<std::uintptr_t>(p);
+  return reinterpret_cast<double*>((a + 63) & ~std::uintptr_t{63});
+}
+}  // namespace
+
 void Simulation::index_pairs() {
   // Rows of the half list (it is sorted by first) and its transpose, each in
   // list order: the gather then adds a particle's contributions in exactly
@@ -220,6 +227,34 @@ void Simulation::pair_kernel_forces() {
   in.omega = p_.omega.empty() ? nullptr : p_.omega[0].data();
   in.radius = p_.radius.data();
   in.half_length = p_.half_length.data();
+  // Packed records (pair_kernel.hpp), rebuilt every step from the store.
+  rec_.resize(16 * n + 8);
+  double* const rec_pos = align64(rec_.data());
+  double* const rec_vel = rec_pos + 8 * n;
+  {
+    const int nthreads = threads_;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && n >= 256) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double* a = rec_pos + 8 * i;
+      double* b = rec_vel + 8 * i;
+      const Vec3& x = p_.x[i];
+      const Vec3& v = p_.v[i];
+      a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+      if (rod) {
+        const Vec3& u = p_.u[i];
+        const Vec3& w = p_.omega[i];
+        a[4] = u.x(), a[5] = u.y(), a[6] = u.z(), a[7] = p_.half_length[i];
+        b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
+      } else {
+        a[4] = a[5] = a[6] = a[7] = 0.0;
+        b[3] = b[4] = b[5] = 0.0;
+      }
+      b[6] = b[7] = 0.0;
+    }
+  }
+  in.rec_pos = rec_pos;
+  in.rec_vel = rec_vel;
   in.first = list_.first().data();
   in.second = list_.second().data();
   in.lx = box_.lx;

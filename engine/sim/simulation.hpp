@@ -212,6 +212,7 @@ class Simulation {
   std::vector<std::uint32_t> trans_start_;  // pairs of j as second, in list order:
   std::vector<std::uint32_t> trans_pair_;   //   trans_pair_[trans_start_[j] ...]
   std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
+  std::vector<double> rec_;                 // packed particle records (+ alignment slack)
   std::vector<std::size_t> chunk_begin_;
   std::vector<char> chunk_bad_;
 };
