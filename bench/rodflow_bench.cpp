@@ -19,6 +19,7 @@
 
 #include "observe/dissipation_map.hpp"
 #include "sim/shear_run.hpp"
+#include "system/thread_placement.hpp"
 
 using namespace rodflow;
 
@@ -111,15 +112,121 @@ int shortcuts(double seconds) {
   return 0;
 }
 
+// Production: the shear phase of a real run (stress control, I = 1e-2,
+// seed 3, sampling every strain 0.01) in its steady packing, reached by the
+// run's own preparation and a shear strain of `warm`. Times ShearRun::advance
+// (the loop of `rodflow run`) on copies of that state, alternating the
+// variants (reference kernel on one thread, production kernel on 1 and 2
+// threads) `reps` times; prints the medians and their ratios.
+int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns, double seconds,
+               int reps, double warm, const std::vector<int>& thread_counts) {
+  std::printf("%-6s %-7s %-8s %-7s %-12s %-11s", "Q", "N", "phi", "Z", "pairs/part.",
+              "reference");
+  for (int t : thread_counts) std::printf(" %-9s", (std::to_string(t) + " thr").c_str());
+  std::printf(" %-9s", "new/ref");
+  for (std::size_t k = 1; k < thread_counts.size(); ++k)
+    std::printf(" %-9s", (std::to_string(thread_counts[k]) + "/1 thr").c_str());
+  std::printf("   (particle-steps/s, medians of %d)\n", reps);
+  for (double q : qs) {
+    for (std::size_t n : ns) {
+      RunParams p;
+      p.aspect_ratio = q;
+      p.particles = n;
+      p.inertial_number = 1e-2;
+      p.seed = 3;
+      p.strain_equilibrate = 0.5 * warm;
+      p.strain_average = 1e6;
+      ShearRun start(p);
+      start.set_threads(thread_counts.back());
+      while (start.phase() == Phase::Prepare || start.strain() < warm) start.advance(2000);
+      struct Variant {
+        ForceBackend backend;
+        int threads;
+      };
+      std::vector<Variant> variants = {{ForceBackend::Reference, 1}};
+      for (int t : thread_counts) variants.push_back({ForceBackend::Auto, t});
+      std::vector<std::vector<double>> rates(variants.size());
+      for (int r = 0; r < reps; ++r) {
+        for (std::size_t v = 0; v < variants.size(); ++v) {
+          place_threads(variants[v].threads);
+          ShearRun run = start;
+          run.set_threads(variants[v].threads);
+          run.set_force_backend(variants[v].backend);
+          const std::uint64_t steps0 = run.total_steps();
+          const auto t0 = std::chrono::steady_clock::now();
+          double elapsed = 0.0;
+          while (elapsed < seconds) {
+            run.advance(2000);
+            elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          }
+          rates[v].push_back(static_cast<double>(run.total_steps() - steps0) *
+                             static_cast<double>(n) / elapsed);
+        }
+      }
+      auto median = [](std::vector<double> x) {
+        std::sort(x.begin(), x.end());
+        return x[x.size() / 2];
+      };
+      const auto res = start.result();
+      std::printf("%-6.3g %-7zu %-8.4f %-7.3f %-12.2f %-11.3g", q, n, res.get("phi").mean,
+                  res.get("z").mean,
+                  static_cast<double>(start.simulation().neighbor_list().size()) /
+                      static_cast<double>(n),
+                  median(rates[0]));
+      for (std::size_t v = 1; v < variants.size(); ++v) std::printf(" %-9.3g", median(rates[v]));
+      std::printf(" %-9.2f", median(rates[1]) / median(rates[0]));
+      for (std::size_t v = 2; v < variants.size(); ++v)
+        std::printf(" %-9.2f", median(rates[v]) / median(rates[1]));
+      std::printf("\n");
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
+std::vector<double> parse_list(const std::string& s) {
+  std::vector<double> out;
+  std::size_t k = 0;
+  while (k < s.size()) {
+    const std::size_t e = s.find(',', k);
+    out.push_back(std::atof(s.substr(k, e - k).c_str()));
+    if (e == std::string::npos) break;
+    k = e + 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<double> qs = {1.0, 1.05, 2.0, 3.0};
   std::vector<std::size_t> ns = {1000, 8000};
   double seconds = 3.0;
+  bool prod = false;
+  int reps = 3;
+  double warm = 1.0;
+  std::vector<int> thread_counts = {1};
+  bool threads_given = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
-    if (a == "--quick") {
+    if (a == "--production") {
+      prod = true;
+    } else if (a.rfind("--q=", 0) == 0 && a.find(',') != std::string::npos) {
+      qs = parse_list(a.substr(4));
+    } else if (a.rfind("--n=", 0) == 0 && a.find(',') != std::string::npos) {
+      ns.clear();
+      for (double x : parse_list(a.substr(4))) ns.push_back(static_cast<std::size_t>(x));
+    } else if (a.rfind("--threads=", 0) == 0) {
+      thread_counts.clear();
+      for (double x : parse_list(a.substr(10))) thread_counts.push_back(static_cast<int>(x));
+      threads_given = true;
+    } else if (a.rfind("--seconds=", 0) == 0) {
+      seconds = std::atof(a.c_str() + 10);
+    } else if (a.rfind("--reps=", 0) == 0) {
+      reps = std::atoi(a.c_str() + 7);
+    } else if (a.rfind("--warm=", 0) == 0) {
+      warm = std::atof(a.c_str() + 7);
+    } else if (a == "--quick") {
       ns = {1000};
       seconds = 1.0;
     } else if (a == "--shortcuts") {
@@ -129,9 +236,16 @@ int main(int argc, char** argv) {
     } else if (a.rfind("--n=", 0) == 0) {
       ns = {static_cast<std::size_t>(std::atol(a.c_str() + 4))};
     } else {
-      std::fprintf(stderr, "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts\n");
+      std::fprintf(stderr,
+                   "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts |\n"
+                   "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
+                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN]\n");
       return 2;
     }
+  }
+  if (prod) {
+    if (!threads_given) thread_counts = {1, 2};
+    return production(qs, ns, seconds, reps, warm, thread_counts);
   }
   std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",
               "rebuilds", "particle-steps/s");

@@ -1,5 +1,6 @@
 add_library(rodflow_engine
   system/particles.cpp
+  system/thread_placement.cpp
   neighbor/verlet_list.cpp
   sim/simulation.cpp
   sim/pair_kernel.cpp

@@ -8,6 +8,7 @@
 
 #include "json_writer.hpp"
 #include "sim/pair_kernel.hpp"
+#include "system/thread_placement.hpp"
 #include "task_files.hpp"
 #include "version.hpp"
 
@@ -269,6 +270,10 @@ int run_simulation(const RunOptions& o) {
   };
   ShearRun run(p);
   run.set_threads(o.threads);
+  if (o.threads > 1) {
+    const ThreadPlacement placed = place_threads(o.threads);
+    if (!o.quiet) std::fprintf(stderr, "rodflow: %d threads: %s\n", o.threads, placed.detail.c_str());
+  }
   double last_report = 0.0;
   std::uint64_t last_steps = 0;
   double last_time = 0.0;

@@ -1,3 +1,4 @@
+#include "system/thread_placement.hpp"
 #include "worker.hpp"
 
 #include <signal.h>
@@ -287,7 +288,9 @@ int run_worker(const WorkerOptions& o) {
   if (!o.quiet) sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
   auto log = std::make_shared<spdlog::logger>("worker", sinks.begin(), sinks.end());
   log->flush_on(spdlog::level::info);
-  log->info("worker {}:{} started, db {}, workdir {}", hostname(), getpid(), o.db, o.workdir);
+  log->info("worker {}:{} started, db {}, workdir {}, {} thread(s) per task", hostname(), getpid(),
+            o.db, o.workdir, o.threads);
+  if (o.threads > 1) log->info("threads: {}", place_threads(o.threads).detail);
 
   struct sigaction sa = {};
   sa.sa_handler = on_signal;

@@ -147,6 +147,9 @@ class ShearRun {
   // bit-identical for every thread count, and it is not checkpointed.
   void set_threads(int threads);
   int threads() const noexcept { return threads_; }
+  // Force code of ordinary steps (Simulation::set_force_backend); for
+  // benchmarks and checks: every choice gives the same bits.
+  void set_force_backend(ForceBackend b) { sim_->set_force_backend(b); }
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }

@@ -9,7 +9,17 @@
 #include "integrate/free_rotation.hpp"
 #include "sim/pair_kernel.hpp"
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 namespace rodflow {
+
+namespace {
+// Sums over pairs or particles are taken in blocks of this many terms, in
+// order, then the block sums in order: the same bits for any thread count.
+constexpr std::size_t kSumBlock = 512;
+}  // namespace
 
 Simulation::Simulation(Particles particles, geometry::ShearedBox box,
                        contact::NormalContactParams contact, StepSettings settings,
@@ -86,7 +96,8 @@ void Simulation::force_kernel() {
   [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
   const double image_speed = s_.gamma_dot * box_.ly;
   const double limit = s_.overlap_limit;
-  double vyy = 0.0;
+  double vyy = 0.0, block_sum = 0.0;
+  std::size_t block = 0;
   Mat3 vir = Mat3::Zero();
   std::uint64_t count = 0;
   double diss = 0.0;
@@ -139,7 +150,14 @@ void Simulation::force_kernel() {
       p_.torque[i] += arm_i.cross(force);
       p_.torque[j] -= arm_j.cross(force);
     }
-    vyy += r.y() * force.y();
+    // Summed in blocks of kSumBlock pairs, then the block sums in order: the
+    // order the threaded kernel can keep (pair_kernel_forces).
+    if (m / kSumBlock != block) {
+      vyy += block_sum;
+      block_sum = 0.0;
+      block = m / kSumBlock;
+    }
+    block_sum += r.y() * force.y();
     if constexpr (Sample) {
       vir += r * force.transpose();
       ++contacts_[i];
@@ -158,7 +176,7 @@ void Simulation::force_kernel() {
       }
     }
   }
-  virial_yy_ = vyy;
+  virial_yy_ = vyy + block_sum;
   if constexpr (Sample) {
     virial_ = vir;
     contact_total_ = count;
@@ -217,7 +235,7 @@ void Simulation::index_pairs() {
   for (auto& a : pair_d_) a.resize(np);
 }
 
-void Simulation::pair_kernel_forces() {
+void Simulation::pair_kernel_forces(bool kick) {
   const bool rod = path_ == ShapePath::Rod;
   const std::size_t n = p_.size(), np = list_.size();
   kernel::PairInput in;
@@ -231,28 +249,6 @@ void Simulation::pair_kernel_forces() {
   rec_.resize(16 * n + 8);
   double* const rec_pos = align64(rec_.data());
   double* const rec_vel = rec_pos + 8 * n;
-  {
-    const int nthreads = threads_;
-#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && n >= 256) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      double* a = rec_pos + 8 * i;
-      double* b = rec_vel + 8 * i;
-      const Vec3& x = p_.x[i];
-      const Vec3& v = p_.v[i];
-      a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
-      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
-      if (rod) {
-        const Vec3& u = p_.u[i];
-        const Vec3& w = p_.omega[i];
-        a[4] = u.x(), a[5] = u.y(), a[6] = u.z(), a[7] = p_.half_length[i];
-        b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
-      } else {
-        a[4] = a[5] = a[6] = a[7] = 0.0;
-        b[3] = b[4] = b[5] = 0.0;
-      }
-      b[6] = b[7] = 0.0;
-    }
-  }
   in.rec_pos = rec_pos;
   in.rec_vel = rec_vel;
   in.first = list_.first().data();
@@ -274,13 +270,13 @@ void Simulation::pair_kernel_forces() {
   const kernel::ChunkFunction chunk = kernel::chunk_function(
       simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
 
-  // Pairs split into a few chunks per thread (multiples of 8 pairs); the
-  // split changes no sum.
-  const std::size_t chunks = static_cast<std::size_t>(threads_ > 1 ? 4 * threads_ : 1);
-  chunk_begin_.resize(chunks + 1);
-  chunk_bad_.assign(chunks, 0);
-  for (std::size_t q = 0; q <= chunks; ++q)
-    chunk_begin_[q] = q == chunks ? np : std::min(np, (np * q / chunks) & ~std::size_t{7});
+  // Pairs in blocks of kSumBlock, the unit of work of a thread and of the
+  // r_y F_y sum.
+  const std::size_t blocks = (np + kSumBlock - 1) / kSumBlock;
+  block_sums_.assign(blocks, 0.0);
+  chunk_bad_.assign(blocks, 0);
+  double* const sums = block_sums_.data();
+  char* const bads = chunk_bad_.data();
   const int nthreads = threads_;
   Vec3* const f = p_.f.data();
   Vec3* const torque = p_.torque.data();
@@ -288,49 +284,120 @@ void Simulation::pair_kernel_forces() {
   const std::uint32_t* const tstart = trans_start_.data();
   const std::uint32_t* const tpair = trans_pair_.data();
 
-#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
+  // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and the
+  // pair blocks that start in their rows: what a thread writes in one phase
+  // it mostly reads itself in the next (particles are sorted by cell), so
+  // little data moves between cores.
+  const std::size_t team = static_cast<std::size_t>(nthreads);
+  split_.resize(2 * (team + 1));
+  std::size_t* const ps = split_.data();
+  std::size_t* const bs = ps + team + 1;
+  for (std::size_t t = 0; t <= team; ++t) {
+    ps[t] = t == team ? n : (n * t / team) & ~std::size_t{7};
+    bs[t] = t == team ? blocks : (rows[ps[t]] + kSumBlock - 1) / kSumBlock;
+  }
+
+  kernel::DriftInput kin;
+  kernel::KickFunction kick_fn = nullptr;
+  if (kick && n > 0) {
+    kin.hdt = 0.5 * s_.dt;
+    const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
+    kin.vmax2 = vmax * vmax;
+    kin.v = p_.v[0].data();
+    kin.f = p_.f[0].data();
+    kin.inv_mass = p_.inv_mass.data();
+    kin.u = p_.u[0].data();
+    kin.ang_mom = p_.ang_mom[0].data();
+    kin.omega = p_.omega[0].data();
+    kin.torque = p_.torque[0].data();
+    kin.inv_i_par = inv_i_par_.data();
+    kin.inv_i_perp = inv_i_perp_.data();
+    kick_fn = kernel::kick_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+  }
+  bool bad_speed = false;
+
+#pragma omp parallel num_threads(nthreads) if (nthreads > 1) reduction(|| : bad_speed)
   {
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t q = 0; q < chunks; ++q) {
-      bool bad = false;
-      chunk(in, out, chunk_begin_[q], chunk_begin_[q + 1], &bad);
-      chunk_bad_[q] = bad;
+#if defined(_OPENMP)
+    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t size = static_cast<std::size_t>(omp_get_num_threads());
+#else
+    const std::size_t tid = 0, size = 1;
+#endif
+    for (std::size_t t = tid; t < team; t += size) {
+      for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
+        double* a = rec_pos + 8 * i;
+        double* b = rec_vel + 8 * i;
+        const Vec3& x = p_.x[i];
+        const Vec3& v = p_.v[i];
+        a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+        b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+        if (rod) {
+          const Vec3& u = p_.u[i];
+          const Vec3& w = p_.omega[i];
+          a[4] = u.x(), a[5] = u.y(), a[6] = u.z(), a[7] = p_.half_length[i];
+          b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
+        } else {
+          a[4] = a[5] = a[6] = a[7] = 0.0;
+          b[3] = b[4] = b[5] = 0.0;
+        }
+        b[6] = b[7] = 0.0;
+      }
     }
+#pragma omp barrier
+    for (std::size_t t = tid; t < team; t += size) {
+      for (std::size_t q = bs[t]; q < bs[t + 1]; ++q) {
+        const std::size_t m0 = q * kSumBlock, m1 = std::min(np, m0 + kSumBlock);
+        bool bad = false;
+        chunk(in, out, m0, m1, &bad);
+        bads[q] = bad;
+        double sum = 0.0;
+        for (std::size_t m = m0; m < m1; ++m) sum += out.ryfy[m];
+        sums[q] = sum;
+      }
+    }
+#pragma omp barrier
     // Each particle's force and torque from its pairs, in list order (as
     // second, then as first: the order of the scatter loop).
-#pragma omp for schedule(static)
-    for (std::size_t k = 0; k < n; ++k) {
-      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-      for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
-        const std::uint32_t m = tpair[q];
-        fx -= out.fx[m];
-        fy -= out.fy[m];
-        fz -= out.fz[m];
-        if (rod) {
-          tx -= out.tjx[m];
-          ty -= out.tjy[m];
-          tz -= out.tjz[m];
+    for (std::size_t t = tid; t < team; t += size) {
+      for (std::size_t k = ps[t]; k < ps[t + 1]; ++k) {
+        double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+        for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
+          const std::uint32_t m = tpair[q];
+          fx -= out.fx[m];
+          fy -= out.fy[m];
+          fz -= out.fz[m];
+          if (rod) {
+            tx -= out.tjx[m];
+            ty -= out.tjy[m];
+            tz -= out.tjz[m];
+          }
         }
-      }
-      for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
-        fx += out.fx[m];
-        fy += out.fy[m];
-        fz += out.fz[m];
-        if (rod) {
-          tx += out.tix[m];
-          ty += out.tiy[m];
-          tz += out.tiz[m];
+        for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
+          fx += out.fx[m];
+          fy += out.fy[m];
+          fz += out.fz[m];
+          if (rod) {
+            tx += out.tix[m];
+            ty += out.tiy[m];
+            tz += out.tiz[m];
+          }
         }
+        f[k] = Vec3(fx, fy, fz);
+        if (rod) torque[k] = Vec3(tx, ty, tz);
       }
-      f[k] = Vec3(fx, fy, fz);
-      if (rod) torque[k] = Vec3(tx, ty, tz);
+      if (kick_fn != nullptr && kick_fn(kin, ps[t], ps[t + 1])) bad_speed = true;
     }
   }
-  // r_y F_y summed in list order (as the scatter loop).
+  if (kick) {
+    kinetic_yy_ = kinetic_yy_sum();
+    bad_speed_ = bad_speed;
+  }
   double vyy = 0.0;
-  for (std::size_t m = 0; m < np; ++m) vyy += out.ryfy[m];
-  for (char bad : chunk_bad_)
-    if (bad) bad_overlap_ = true;
+  for (std::size_t q = 0; q < blocks; ++q) {
+    vyy += sums[q];
+    if (bads[q]) bad_overlap_ = true;
+  }
   virial_yy_ = vyy;
 }
 
@@ -504,11 +571,28 @@ void Simulation::kick_kernel() {
     const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
     if (fn(in, i0, i1)) bad = true;
   }
-  // In particle order, whatever the threads.
-  double kyy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) kyy += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
-  kinetic_yy_ = kyy;
+  kinetic_yy_ = kinetic_yy_sum();
   bad_speed_ = bad;
+}
+
+double Simulation::kinetic_yy_sum() {
+  // sum of m v_y^2 in blocks of kSumBlock particles (see kSumBlock).
+  const std::size_t n = p_.size();
+  const std::size_t blocks = (n + kSumBlock - 1) / kSumBlock;
+  kinetic_sums_.assign(blocks, 0.0);
+  double* const sums = kinetic_sums_.data();
+  const int nthreads = threads_;
+  // A parallel region costs more than the sum below some 8 blocks.
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && blocks >= 8) schedule(static)
+  for (std::size_t q = 0; q < blocks; ++q) {
+    double s = 0.0;
+    for (std::size_t i = q * kSumBlock; i < std::min(n, (q + 1) * kSumBlock); ++i)
+      s += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
+    sums[q] = s;
+  }
+  double kyy = 0.0;
+  for (std::size_t q = 0; q < blocks; ++q) kyy += sums[q];
+  return kyy;
 }
 
 template <bool Rod>
@@ -529,12 +613,10 @@ void Simulation::kick() {
       p_.omega[i] = angular_velocity_inv(p_.ang_mom[i], p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
     }
   }
-  // In particle order, whatever the threads.
-  double kyy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) kyy += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
-  kinetic_yy_ = kyy;
+  kinetic_yy_ = kinetic_yy_sum();
   bad_speed_ = bad;
 }
+
 
 void Simulation::check_neighbors() {
   // Separations change by the particles' own moves (2 max_move_), the
@@ -571,9 +653,14 @@ void Simulation::step(bool sample) {
     drift<false>();
   }
   check_neighbors();
-  compute_forces(sample);
+  if (use_pair_kernel_ && !sample) {
+    pair_kernel_forces(true);  // forces and the closing half kick
+    if (bad_overlap_) report_overlap();
+  } else {
+    compute_forces(sample);
+  }
   if (use_pair_kernel_) {
-    kick_kernel();
+    if (sample) kick_kernel();
   } else if (path_ == ShapePath::Rod) {
     kick<true>();
   } else {

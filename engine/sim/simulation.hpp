@@ -158,12 +158,15 @@ class Simulation {
  private:
   template <bool Rod, bool Sample>
   void force_kernel();
-  void pair_kernel_forces();
+  // With kick: also the closing half kick of each thread's own particles
+  // right after their forces (one parallel region less per step).
+  void pair_kernel_forces(bool kick = false);
   void index_pairs();  // per-particle views of the list (after each build)
   template <bool Rod>
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
   void kick_kernel();
+  double kinetic_yy_sum();  // sum of m v_y^2 (blocked, thread-independent order)
   template <bool Rod>
   void kick();
   void check_neighbors();
@@ -212,8 +215,9 @@ class Simulation {
   std::vector<std::uint32_t> trans_start_;  // pairs of j as second, in list order:
   std::vector<std::uint32_t> trans_pair_;   //   trans_pair_[trans_start_[j] ...]
   std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
+  std::vector<double> block_sums_, kinetic_sums_;
+  std::vector<std::size_t> split_;          // per-thread particle and block ranges
   std::vector<double> rec_;                 // packed particle records (+ alignment slack)
-  std::vector<std::size_t> chunk_begin_;
   std::vector<char> chunk_bad_;
 };
 
