@@ -218,6 +218,12 @@ void Simulation::index_pairs() {
   row_start_.assign(n + 1, 0);
   trans_start_.assign(n + 1, 0);
   for (std::size_t m = 0; m < np; ++m) {
+    if (first[m] >= n || second[m] >= n || first[m] >= second[m])
+      throw CheckpointError("neighbour list pair " + std::to_string(m) + " (" +
+                            std::to_string(first[m]) + ", " + std::to_string(second[m]) +
+                            ") is not a pair i < j of the " + std::to_string(n) + " particles");
+  }
+  for (std::size_t m = 0; m < np; ++m) {
     ++row_start_[first[m] + 1];
     ++trans_start_[second[m] + 1];
   }
@@ -227,7 +233,7 @@ void Simulation::index_pairs() {
   }
   for (std::size_t m = 1; m < np; ++m) {
     if (first[m] < first[m - 1])
-      throw std::logic_error("neighbour list is not sorted by its first index");
+      throw CheckpointError("neighbour list is not sorted by its first index");
   }
   trans_pair_.resize(np);
   std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);

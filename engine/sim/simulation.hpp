@@ -281,6 +281,7 @@ void Simulation::checkpoint(Archive& ar) {
   ar.io("simulation/r_min", r_min_);
   if (ar.loading()) {
     refresh_derived();
+    index_pairs();  // the per-particle views of the loaded list
     contacts_.assign(p_.size(), 0);
     const std::size_t n = p_.size();
     if (p_.v.size() != n || p_.q.size() != n || p_.radius.size() != n || disp_.size() != n ||
