@@ -123,7 +123,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(args);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Help and version exit 0; a bad option is a bad parameter: exit 2
+    // (README), whatever CLI11's own code for it.
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
   }
   if (show_version) {
     std::printf("rodflow %s (git %s, %s, %s)\n", build::version, build::git_hash,

@@ -147,6 +147,22 @@ CONTACT_LAW = ("pair_style granular\n"
                "damping velocity\n")
 
 
+# LAMMPS's older, faster frictionless Hooke style for the speed row: its
+# normal damping is m_eff gamma_n v_n, proportional to each pair's reduced
+# mass, so gamma_n = b / m_eff of two mean spheres (pi/12) gives the mean
+# pair rodflow's b exactly and the others a b scaled by their reduced mass
+# (radius spread 10 %: about +-30 %). Same system to that approximation;
+# its observables are printed, its speed is what the row compares.
+CONTACT_LAW_HOOKE = ("pair_style gran/hooke {k!r} 0.0 {gamma_n!r} 0.0 0.0 0\n"
+                     "pair_coeff * *\n")
+
+
+def contact_law(args):
+    if getattr(args, "style", "granular") == "gran/hooke":
+        return CONTACT_LAW_HOOKE.format(k=args.k, gamma_n=args.b / (math.pi / 12.0))
+    return CONTACT_LAW.format(k=args.k, b=args.b)
+
+
 def lammps_input(args):
     """The measured segment. Measured every `sample` steps, like rodflow:
     the virial part of the pressure tensor (compute pressure NULL virial,
@@ -162,7 +178,7 @@ dimension 3
 boundary p p p
 comm_modify vel yes
 read_data {args.data}
-{CONTACT_LAW.format(k=args.k, b=args.b)}
+{contact_law(args)}
 neighbor {args.skin!r} bin
 neigh_modify delay 0 every 1 check yes
 timestep {args.dt!r}
@@ -419,6 +435,13 @@ def report(args):
     print("|---|---|---|---|---|")
     print(f"| speed (particle-steps/s) | {rod_speed:.3e} | {lam_speed:.3e} | | |")
     print(f"| speed ratio rodflow/LAMMPS | {rod_speed / lam_speed:.2f} | | | |")
+    hooke_speed = None
+    if args.lammps_hooke_log:
+        hg = lammps_log(args.lammps_hooke_log)
+        hooke_speed = hg["steps"] * hg["atoms"] / hg["loop_s"]
+        print(f"| speed, LAMMPS pair_style gran/hooke | | {hooke_speed:.3e} | | |")
+        print(f"| speed ratio rodflow / LAMMPS's faster style | "
+              f"{rod_speed / max(lam_speed, hooke_speed):.2f} | | | |")
     for key, label, a, b, dev, _, _ in rows:
         print(f"| {label} | {fmt(a, key)} | {fmt(b, key)} | {dev:.2f} | "
               f"{'yes' if dev < 2.0 else 'NO'} |")
@@ -471,6 +494,7 @@ def report(args):
         json.dump({"n": n, "phi": info["phi"], "gamma_dot": args.gamma_dot, "dt": args.dt,
                    "strain": strain_l, "rodflow_speed": rod_speed, "rodflow_segment_speed": seg_speed,
                    "lammps_speed": lam_speed, "ratio": rod_speed / lam_speed,
+                   "lammps_hooke_speed": hooke_speed,
                    "rodflow": {r[0]: r[2] for r in rows}, "lammps": {r[0]: r[3] for r in rows},
                    "deviation_sigma": {r[0]: r[4] for r in rows}}, open(args.json_out, "w"),
                   indent=1)
@@ -498,6 +522,7 @@ def main():
         s.add_argument(a, type=float, required=True)
     for a in ("--steps", "--sample", "--thermo", "--first-step"):
         s.add_argument(a, type=int, required=True)
+    s.add_argument("--style", choices=("granular", "gran/hooke"), default="granular")
     s.set_defaults(fn=lammps_input)
     s = sub.add_parser("collision-input")
     s.add_argument("dir")
@@ -516,6 +541,7 @@ def main():
     for a in ("--gamma-dot", "--dt", "--b", "--skin"):
         s.add_argument(a, type=float, required=True)
     s.add_argument("--sample", type=int, required=True)
+    s.add_argument("--lammps-hooke-log", help="log of the same segment with pair_style gran/hooke")
     s.add_argument("--json-out")
     s.set_defaults(fn=report)
     args = ap.parse_args()

@@ -109,6 +109,14 @@ done
 log "LAMMPS: $STEPS steps (strain $STRAIN_MEASURE) from the start state"
 LOAD_L=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 (cd "$WORK" && "${PIN[@]}" "$LMP" -in segment.in -log lammps.log -screen none -nocite)
+# The same segment with LAMMPS's older gran/hooke style (faster; damping per
+# pair mass, see compare_lammps.py): its speed is the second LAMMPS row.
+"$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/lammps_hooke_series.txt" \
+  --input "$WORK/segment_hooke.in" --k 1 --b "$B" --dt "$DT" --gamma-dot "$GAMMA_DOT" \
+  --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo $((10 * SAMPLE)) \
+  --first-step "$FIRST_STEP" --style gran/hooke
+log "LAMMPS (gran/hooke): the same $STEPS steps"
+(cd "$WORK" && "${PIN[@]}" "$LMP" -in segment_hooke.in -log lammps_hooke.log -screen none -nocite)
 
 # 4. rodflow: the same trajectory up to the start state, then the same segment.
 log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRAIN_MEASURE"
@@ -120,6 +128,7 @@ LOAD_R=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 "$PY" "$HELPER" report --rodflow-prep-json "$WORK/start.json" --rodflow-json "$WORK/rodflow.json" \
   --rodflow-h5 "$WORK/rodflow.h5" --start-h5 "$WORK/start.h5" --data-json "$WORK/start.data.json" \
   --lammps-log "$WORK/lammps.log" --lammps-series "$WORK/lammps_series.txt" \
+  --lammps-hooke-log "$WORK/lammps_hooke.log" \
   --gamma-dot "$GAMMA_DOT" --dt "$DT" --b "$B" --skin "$SKIN" --sample "$SAMPLE" \
   --json-out "$WORK/table.json" | tee "$WORK/table.md"
 echo

@@ -32,6 +32,17 @@ check "progress on stderr" grep -q "strain" "$TMP/a.err"
 strip() { grep -vE '"(shear_)?(wall_seconds|particle_steps_per_second)"' "$1"; }
 check "identical inputs, identical outputs" diff <(strip "$TMP/a.json") <(strip "$TMP/b.json")
 
+# Threads change no bit: rods (Q = 2) on 1 and 2 threads give the same JSON.
+RODS=(--q 2 --inertial 0.1 --particles 300 --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02)
+"$RODFLOW" run "${RODS[@]}" --json --quiet --threads 1 > "$TMP/t1.json" 2>/dev/null
+"$RODFLOW" run "${RODS[@]}" --json --quiet --threads 2 > "$TMP/t2.json" 2>/dev/null
+check "json records the threads" grep -q '"threads": 2' "$TMP/t2.json"
+strip_threads() { strip "$1" | grep -v '"threads"'; }
+check "2 threads, the bits of 1 thread" diff <(strip_threads "$TMP/t1.json") <(strip_threads "$TMP/t2.json")
+"$RODFLOW" run "${RODS[@]}" --threads 0 > /dev/null 2> "$TMP/t0.err"
+check "threads 0 refused with exit 2" test $? -eq 2
+check "threads 0 message names the range" grep -q "1 to 1024" "$TMP/t0.err"
+
 # The same run from a TOML file, and a command-line override after it.
 cat > "$TMP/run.toml" <<TOML
 q = 1
