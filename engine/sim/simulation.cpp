@@ -320,16 +320,12 @@ void Simulation::pair_kernel_forces(bool kick) {
     kin.inv_i_perp = inv_i_perp_.data();
     kick_fn = kernel::kick_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
   }
-  bool bad_speed = false;
+  kick_bad_.assign(team, 0);
+  char* const kick_bad = kick_bad_.data();
 
-#pragma omp parallel num_threads(nthreads) if (nthreads > 1) reduction(|| : bad_speed)
-  {
-#if defined(_OPENMP)
-    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t size = static_cast<std::size_t>(omp_get_num_threads());
-#else
-    const std::size_t tid = 0, size = 1;
-#endif
+  // The body of each thread; on one thread it is called directly (entering
+  // an OpenMP region costs even when it runs serially).
+  const auto body = [&](std::size_t tid, std::size_t size) {
     for (std::size_t t = tid; t < team; t += size) {
       for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
         double* a = rec_pos + 8 * i;
@@ -392,12 +388,27 @@ void Simulation::pair_kernel_forces(bool kick) {
         f[k] = Vec3(fx, fy, fz);
         if (rod) torque[k] = Vec3(tx, ty, tz);
       }
-      if (kick_fn != nullptr && kick_fn(kin, ps[t], ps[t + 1])) bad_speed = true;
+      if (kick_fn != nullptr && kick_fn(kin, ps[t], ps[t + 1])) kick_bad[t] = 1;
     }
+  };
+  if (nthreads > 1) {
+#pragma omp parallel num_threads(nthreads)
+    {
+#if defined(_OPENMP)
+      body(static_cast<std::size_t>(omp_get_thread_num()),
+           static_cast<std::size_t>(omp_get_num_threads()));
+#else
+      body(0, 1);
+#endif
+    }
+  } else {
+    body(0, 1);
   }
   if (kick) {
     kinetic_yy_ = kinetic_yy_sum();
-    bad_speed_ = bad_speed;
+    bad_speed_ = false;
+    for (char b : kick_bad_)
+      if (b) bad_speed_ = true;
   }
   double vyy = 0.0;
   for (std::size_t q = 0; q < blocks; ++q) {
@@ -538,12 +549,15 @@ void Simulation::drift_kernel() {
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   double max_move2 = 0.0;
-#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && n >= 256) \
-    reduction(max : max_move2) schedule(static)
-  for (std::size_t q = 0; q < chunks; ++q) {
-    const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
-    const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
-    max_move2 = std::max(max_move2, fn(in, i0, i1));
+  if (nthreads > 1 && n >= 256) {
+#pragma omp parallel for num_threads(nthreads) reduction(max : max_move2) schedule(static)
+    for (std::size_t q = 0; q < chunks; ++q) {
+      const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
+      const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
+      max_move2 = std::max(max_move2, fn(in, i0, i1));
+    }
+  } else {
+    max_move2 = fn(in, 0, n);  // the max is exact: the same value as by ranges
   }
   max_move_ = std::sqrt(max_move2);
 }
@@ -570,12 +584,15 @@ void Simulation::kick_kernel() {
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   bool bad = false;
-#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && n >= 256) \
-    reduction(|| : bad) schedule(static)
-  for (std::size_t q = 0; q < chunks; ++q) {
-    const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
-    const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
-    if (fn(in, i0, i1)) bad = true;
+  if (nthreads > 1 && n >= 256) {
+#pragma omp parallel for num_threads(nthreads) reduction(|| : bad) schedule(static)
+    for (std::size_t q = 0; q < chunks; ++q) {
+      const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
+      const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
+      if (fn(in, i0, i1)) bad = true;
+    }
+  } else {
+    bad = fn(in, 0, n);
   }
   kinetic_yy_ = kinetic_yy_sum();
   bad_speed_ = bad;
@@ -588,13 +605,18 @@ double Simulation::kinetic_yy_sum() {
   kinetic_sums_.assign(blocks, 0.0);
   double* const sums = kinetic_sums_.data();
   const int nthreads = threads_;
-  // A parallel region costs more than the sum below some 8 blocks.
-#pragma omp parallel for num_threads(nthreads) if (nthreads > 1 && blocks >= 8) schedule(static)
-  for (std::size_t q = 0; q < blocks; ++q) {
+  const auto block_sum = [&](std::size_t q) {
     double s = 0.0;
     for (std::size_t i = q * kSumBlock; i < std::min(n, (q + 1) * kSumBlock); ++i)
       s += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
     sums[q] = s;
+  };
+  // A parallel region costs more than the sum below some 8 blocks.
+  if (nthreads > 1 && blocks >= 8) {
+#pragma omp parallel for num_threads(nthreads) schedule(static)
+    for (std::size_t q = 0; q < blocks; ++q) block_sum(q);
+  } else {
+    for (std::size_t q = 0; q < blocks; ++q) block_sum(q);
   }
   double kyy = 0.0;
   for (std::size_t q = 0; q < blocks; ++q) kyy += sums[q];

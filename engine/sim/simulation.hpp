@@ -216,6 +216,7 @@ class Simulation {
   std::vector<std::uint32_t> trans_pair_;   //   trans_pair_[trans_start_[j] ...]
   std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
   std::vector<double> block_sums_, kinetic_sums_;
+  std::vector<char> kick_bad_;
   std::vector<std::size_t> split_;          // per-thread particle and block ranges
   std::vector<double> rec_;                 // packed particle records (+ alignment slack)
   std::vector<char> chunk_bad_;
