@@ -25,6 +25,21 @@ inline Quat4<B> quat_mul(const Quat4<B>& a, const Quat4<B>& b) {
           (a.w * b.w - a.y * b.y) - (a.z * b.z + a.x * b.x)};
 }
 
+// a + b c, component by component (Eigen's a += b * c).
+template <class B>
+inline Vec<B> add_scaled(const Vec<B>& a, const Vec<B>& b, typename B::V c) {
+  return {a.x + b.x * c, a.y + b.y * c, a.z + b.z * c};
+}
+
+// angular_velocity_inv (system/particles.hpp): L / I_perp + (1/I_par - 1/I_perp) (L.u) u.
+template <class B>
+inline Vec<B> angular_velocity(const Vec<B>& lm, const Vec<B>& u, typename B::V inv_par,
+                               typename B::V inv_perp) {
+  const typename B::V along = (inv_par - inv_perp) * dot<B>(lm, u);
+  return {lm.x * inv_perp + along * u.x, lm.y * inv_perp + along * u.y,
+          lm.z * inv_perp + along * u.z};
+}
+
 // free_rotation.hpp's sinc_cos: the series below 1e-2, libm above (B::sinc_cos_large).
 template <class B>
 inline void sinc_cos(typename B::V x, typename B::V& sinc, typename B::V& cosine) {
@@ -61,8 +76,7 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     const V im = B::load(in.inv_mass + i, valid);
     Vec<B> v = B::load3(in.v, i, valid, i3);
     const Vec<B> f = B::load3(in.f, i, valid, i3);
-    const V kick = im * hdt;
-    v = {v.x + f.x * kick, v.y + f.y * kick, v.z + f.z * kick};
+    v = add_scaled<B>(v, f, im * hdt);
     const Vec<B> x0 = B::load3(in.x, i, valid, i3);
     const Vec<B> moved{v.x * dt, v.y * dt, v.z * dt};
     Vec<B> x{x0.x + moved.x, x0.y + moved.y, x0.z + moved.z};
@@ -93,7 +107,7 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
       const V inv_perp = B::load(in.inv_i_perp + i, valid);
       Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
       const Vec<B> tq = B::load3(in.torque, i, valid, i3);
-      lm = {lm.x + tq.x * hdt, lm.y + tq.y * hdt, lm.z + tq.z * hdt};
+      lm = add_scaled<B>(lm, tq, hdt);
       B::store3(in.ang_mom, i, lm, valid, i3);
       const Vec<B> u0 = B::load3(in.u, i, valid, i3);
       // free_rotation_inv: space-frame rotation about L, body rotation about u.
@@ -122,11 +136,7 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
       const Vec<B> u{two * (q.x * q.z + q.w * q.y), two * (q.y * q.z - q.w * q.x),
                      one - two * (q.x * q.x + q.y * q.y)};
       B::store3(in.u, i, u, valid, i3);
-      // angular_velocity_inv
-      const V along = (inv_par - inv_perp) * dot<B>(lm, u);
-      const Vec<B> w{lm.x * inv_perp + along * u.x, lm.y * inv_perp + along * u.y,
-                     lm.z * inv_perp + along * u.z};
-      B::store3(in.omega, i, w, valid, i3);
+      B::store3(in.omega, i, angular_velocity<B>(lm, u, inv_par, inv_perp), valid, i3);
       const Vec<B> ur = B::load3(in.u_ref, i, valid, i3);
       const Vec<B> du{u.x - ur.x, u.y - ur.y, u.z - ur.z};
       const V move = B::sqrt(move2) + B::load(in.half_length + i, valid) * B::sqrt(dot<B>(du, du));
@@ -153,21 +163,18 @@ bool kick_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     const V kick = B::load(in.inv_mass + i, valid) * hdt;
     Vec<B> v = B::load3(in.v, i, valid, i3);
     const Vec<B> f = B::load3(in.f, i, valid, i3);
-    v = {v.x + f.x * kick, v.y + f.y * kick, v.z + f.z * kick};
+    v = add_scaled<B>(v, f, kick);
     B::store3(in.v, i, v, valid, i3);
     bad = B::mor(bad, B::mand(valid, B::mnot(B::le(dot<B>(v, v), vmax2))));
     if constexpr (Rod) {
       Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
       const Vec<B> tq = B::load3(in.torque, i, valid, i3);
-      lm = {lm.x + tq.x * hdt, lm.y + tq.y * hdt, lm.z + tq.z * hdt};
+      lm = add_scaled<B>(lm, tq, hdt);
       B::store3(in.ang_mom, i, lm, valid, i3);
       const V inv_par = B::load(in.inv_i_par + i, valid);
       const V inv_perp = B::load(in.inv_i_perp + i, valid);
       const Vec<B> u = B::load3(in.u, i, valid, i3);
-      const V along = (inv_par - inv_perp) * dot<B>(lm, u);
-      const Vec<B> w{lm.x * inv_perp + along * u.x, lm.y * inv_perp + along * u.y,
-                     lm.z * inv_perp + along * u.z};
-      B::store3(in.omega, i, w, valid, i3);
+      B::store3(in.omega, i, angular_velocity<B>(lm, u, inv_par, inv_perp), valid, i3);
     }
   }
   return B::any(bad);

@@ -19,20 +19,12 @@ struct Scalar {
   static M first_n(int n) { return n > 0; }
   static I load_idx(const std::uint32_t* p, M valid) { return valid ? *p : 0u; }
   static I times3(I i) { return 3u * i; }
-  static I iota(std::uint32_t m) { return m; }
-  static V gather(const double* base, I idx) { return base[idx]; }
   static void load_records(const double* rec, I idx, V out[8]) {
     for (int c = 0; c < 8; ++c) out[c] = rec[8 * static_cast<std::size_t>(idx) + c];
   }
   static V load(const double* p, M valid) { return valid ? *p : 0.0; }
   static void store(double* p, V v, M valid) {
     if (valid) *p = v;
-  }
-  static void compress_store(double* p, M m, V v) {
-    if (m) *p = v;
-  }
-  static void compress_store_idx(std::uint32_t* p, M m, I v) {
-    if (m) *p = v;
   }
   static std::size_t popcount(M m) { return m ? 1 : 0; }
   static bool any(M m) { return m; }
@@ -52,16 +44,6 @@ struct Scalar {
   static bool all(M m) { return m; }
   static I iota_masked(std::uint32_t m, M valid) { return valid ? m : 0u; }
   static I times4(I i) { return 4u * i; }
-  static void scatter(double* base, I idx, V v, M valid) {
-    if (valid) base[idx] = v;
-  }
-  static void scatter3(double* base, I idx3, const pipeline::Vec<Scalar>& v, M valid) {
-    if (valid) {
-      base[idx3] = v.x;
-      base[idx3 + 1] = v.y;
-      base[idx3 + 2] = v.z;
-    }
-  }
   static double reduce_max(V a) { return a; }
   static pipeline::Vec<Scalar> load3(const double* base, std::size_t, M valid, I i3) {
     if (!valid) return {0.0, 0.0, 0.0};
@@ -78,7 +60,10 @@ struct Scalar {
     base[i4 + 3] = q.w;
   }
   static void store3(double* base, std::size_t, const pipeline::Vec<Scalar>& v, M valid, I i3) {
-    scatter3(base, i3, v, valid);
+    if (!valid) return;
+    base[i3] = v.x;
+    base[i3 + 1] = v.y;
+    base[i3 + 2] = v.z;
   }
   static void sinc_cos_large(V x, M small, V& sinc, V& cosine) {
     if (!small) {
@@ -87,29 +72,6 @@ struct Scalar {
     }
   }
 };
-
-std::size_t scalar_rod(const PairInput& in, const PairForces& out, std::size_t m0,
-                       std::size_t m1, bool* bad) {
-  return pipeline::pair_chunk<Scalar, true>(in, out, m0, m1, bad);
-}
-std::size_t scalar_sphere(const PairInput& in, const PairForces& out, std::size_t m0,
-                          std::size_t m1, bool* bad) {
-  return pipeline::pair_chunk<Scalar, false>(in, out, m0, m1, bad);
-}
-
-double scalar_drift_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::drift_range<Scalar, true>(in, i0, i1);
-}
-double scalar_drift_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::drift_range<Scalar, false>(in, i0, i1);
-}
-
-bool scalar_kick_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::kick_range<Scalar, true>(in, i0, i1);
-}
-bool scalar_kick_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::kick_range<Scalar, false>(in, i0, i1);
-}
 
 bool cpu_has_avx512() noexcept {
 #if defined(__x86_64__) || defined(__i386__)
@@ -146,17 +108,17 @@ const char* backend_name(Backend b) noexcept {
 
 ChunkFunction chunk_function(Backend b, bool rod) noexcept {
   if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod);
-  return rod ? scalar_rod : scalar_sphere;
+  return rod ? pipeline::pair_chunk<Scalar, true> : pipeline::pair_chunk<Scalar, false>;
 }
 
 DriftFunction drift_function(Backend b, bool rod) noexcept {
   if (b == Backend::Avx512 && available(b)) return detail::avx512_drift_function(rod);
-  return rod ? scalar_drift_rod : scalar_drift_sphere;
+  return rod ? pipeline::drift_range<Scalar, true> : pipeline::drift_range<Scalar, false>;
 }
 
 KickFunction kick_function(Backend b, bool rod) noexcept {
   if (b == Backend::Avx512 && available(b)) return detail::avx512_kick_function(rod);
-  return rod ? scalar_kick_rod : scalar_kick_sphere;
+  return rod ? pipeline::kick_range<Scalar, true> : pipeline::kick_range<Scalar, false>;
 }
 
 }  // namespace rodflow::kernel

@@ -23,18 +23,11 @@ namespace rodflow::kernel {
 
 enum class Backend { Scalar, Avx512 };
 
-// Particle and pair data as raw arrays: x, v, u, omega hold 3 doubles per
-// particle (x0 y0 z0 x1 ...), as std::vector<Eigen::Vector3d> stores them.
+// Particle and pair data as raw arrays. The particles are packed, 8
+// doubles (one cache line) per particle, 64-byte aligned, built from the
+// store before each force pass: a lane loads a whole record at once (and
+// transposes) instead of gathering each value.
 struct PairInput {
-  const double* x = nullptr;
-  const double* v = nullptr;
-  const double* u = nullptr;      // rods only
-  const double* omega = nullptr;  // rods only
-  const double* radius = nullptr;
-  const double* half_length = nullptr;  // rods only
-  // The same per-particle data packed, 8 doubles (one cache line) per
-  // particle, 64-byte aligned, built before each force pass: a lane loads a
-  // whole record at once (and transposes) instead of gathering each value.
   const double* rec_pos = nullptr;  // x y z R ux uy uz h
   const double* rec_vel = nullptr;  // vx vy vz wx wy wz 0 0
   const std::uint32_t* first = nullptr;

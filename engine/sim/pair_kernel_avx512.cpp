@@ -70,14 +70,6 @@ struct Avx512 {
   }
   static V load(const double* p, M valid) { return _mm512_maskz_loadu_pd(valid, p); }
   static void store(double* p, V v, M valid) { _mm512_mask_storeu_pd(p, valid, v); }
-  // Compress in registers, then a masked store (the memory form of
-  // vcompress is microcoded and slow on some cores).
-  static void compress_store(double* p, M m, V v) {
-    _mm512_mask_storeu_pd(p, first_n(__builtin_popcount(m)), _mm512_maskz_compress_pd(m, v));
-  }
-  static void compress_store_idx(std::uint32_t* p, M m, I v) {
-    _mm256_mask_storeu_epi32(p, first_n(__builtin_popcount(m)), _mm256_maskz_compress_epi32(m, v));
-  }
   static std::size_t popcount(M m) { return static_cast<std::size_t>(__builtin_popcount(m)); }
   static bool any(M m) { return m != 0; }
   static M lt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
@@ -186,37 +178,18 @@ struct Avx512 {
   }
 };
 
-std::size_t avx512_rod(const PairInput& in, const PairForces& out, std::size_t m0,
-                       std::size_t m1, bool* bad) {
-  return pipeline::pair_chunk<Avx512, true>(in, out, m0, m1, bad);
-}
-std::size_t avx512_sphere(const PairInput& in, const PairForces& out, std::size_t m0,
-                          std::size_t m1, bool* bad) {
-  return pipeline::pair_chunk<Avx512, false>(in, out, m0, m1, bad);
-}
-
-double avx512_drift_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::drift_range<Avx512, true>(in, i0, i1);
-}
-double avx512_drift_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::drift_range<Avx512, false>(in, i0, i1);
-}
-bool avx512_kick_rod(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::kick_range<Avx512, true>(in, i0, i1);
-}
-bool avx512_kick_sphere(const DriftInput& in, std::size_t i0, std::size_t i1) {
-  return pipeline::kick_range<Avx512, false>(in, i0, i1);
-}
-
 }  // namespace
 
 namespace detail {
-ChunkFunction avx512_chunk_function(bool rod) noexcept { return rod ? avx512_rod : avx512_sphere; }
+// The instantiations on the local lane type have internal linkage.
+ChunkFunction avx512_chunk_function(bool rod) noexcept {
+  return rod ? pipeline::pair_chunk<Avx512, true> : pipeline::pair_chunk<Avx512, false>;
+}
 DriftFunction avx512_drift_function(bool rod) noexcept {
-  return rod ? avx512_drift_rod : avx512_drift_sphere;
+  return rod ? pipeline::drift_range<Avx512, true> : pipeline::drift_range<Avx512, false>;
 }
 KickFunction avx512_kick_function(bool rod) noexcept {
-  return rod ? avx512_kick_rod : avx512_kick_sphere;
+  return rod ? pipeline::kick_range<Avx512, true> : pipeline::kick_range<Avx512, false>;
 }
 }  // namespace detail
 }  // namespace rodflow::kernel

@@ -32,11 +32,6 @@ template <class B>
 inline Vec<B> cross(const Vec<B>& a, const Vec<B>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <class B>
-inline Vec<B> gather3(const double* base, typename B::I idx3) {
-  return {B::gather(base, idx3), B::gather(base + 1, idx3), B::gather(base + 2, idx3)};
-}
-
 // clamp(x, h) = std::min(std::max(x, -h), h)
 template <class B>
 inline typename B::V clamp(typename B::V x, typename B::V h) {

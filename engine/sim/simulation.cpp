@@ -202,6 +202,13 @@ void Simulation::set_force_backend(ForceBackend backend) {
 }
 
 namespace {
+// First particle of thread t's range of `team` (multiples of 8: whole SIMD
+// blocks); range_begin(n, team, team) = n. Drift, kick and the force pass
+// use the same ranges, so a thread reads mostly what it wrote.
+std::size_t range_begin(std::size_t n, std::size_t t, std::size_t team) {
+  return t == team ? n : (n * t / team) & ~std::size_t{7};
+}
+
 double* align64(double* p) {
   const auto a = reinterpret_cast<std::uintptr_t>(p);
   return reinterpret_cast<double*>((a + 63) & ~std::uintptr_t{63});
@@ -222,18 +229,14 @@ void Simulation::index_pairs() {
       throw CheckpointError("neighbour list pair " + std::to_string(m) + " (" +
                             std::to_string(first[m]) + ", " + std::to_string(second[m]) +
                             ") is not a pair i < j of the " + std::to_string(n) + " particles");
-  }
-  for (std::size_t m = 0; m < np; ++m) {
+    if (m > 0 && first[m] < first[m - 1])
+      throw CheckpointError("neighbour list is not sorted by its first index");
     ++row_start_[first[m] + 1];
     ++trans_start_[second[m] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) {
     row_start_[i + 1] += row_start_[i];
     trans_start_[i + 1] += trans_start_[i];
-  }
-  for (std::size_t m = 1; m < np; ++m) {
-    if (first[m] < first[m - 1])
-      throw CheckpointError("neighbour list is not sorted by its first index");
   }
   trans_pair_.resize(np);
   std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
@@ -245,12 +248,6 @@ void Simulation::pair_kernel_forces(bool kick) {
   const bool rod = path_ == ShapePath::Rod;
   const std::size_t n = p_.size(), np = list_.size();
   kernel::PairInput in;
-  in.x = p_.x.empty() ? nullptr : p_.x[0].data();
-  in.v = p_.v.empty() ? nullptr : p_.v[0].data();
-  in.u = p_.u.empty() ? nullptr : p_.u[0].data();
-  in.omega = p_.omega.empty() ? nullptr : p_.omega[0].data();
-  in.radius = p_.radius.data();
-  in.half_length = p_.half_length.data();
   // Packed records (pair_kernel.hpp), rebuilt every step from the store.
   rec_.resize(16 * n + 8);
   double* const rec_pos = align64(rec_.data());
@@ -274,7 +271,7 @@ void Simulation::pair_kernel_forces(bool kick) {
   out.tix = d[3], out.tiy = d[4], out.tiz = d[5];
   out.tjx = d[6], out.tjy = d[7], out.tjz = d[8], out.ryfy = d[9];
   const kernel::ChunkFunction chunk = kernel::chunk_function(
-      simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+      lane_backend(), rod);
 
   // Pairs in blocks of kSumBlock, the unit of work of a thread and of the
   // r_y F_y sum.
@@ -299,26 +296,15 @@ void Simulation::pair_kernel_forces(bool kick) {
   std::size_t* const ps = split_.data();
   std::size_t* const bs = ps + team + 1;
   for (std::size_t t = 0; t <= team; ++t) {
-    ps[t] = t == team ? n : (n * t / team) & ~std::size_t{7};
+    ps[t] = range_begin(n, t, team);
     bs[t] = t == team ? blocks : (rows[ps[t]] + kSumBlock - 1) / kSumBlock;
   }
 
   kernel::DriftInput kin;
   kernel::KickFunction kick_fn = nullptr;
   if (kick && n > 0) {
-    kin.hdt = 0.5 * s_.dt;
-    const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
-    kin.vmax2 = vmax * vmax;
-    kin.v = p_.v[0].data();
-    kin.f = p_.f[0].data();
-    kin.inv_mass = p_.inv_mass.data();
-    kin.u = p_.u[0].data();
-    kin.ang_mom = p_.ang_mom[0].data();
-    kin.omega = p_.omega[0].data();
-    kin.torque = p_.torque[0].data();
-    kin.inv_i_par = inv_i_par_.data();
-    kin.inv_i_perp = inv_i_perp_.data();
-    kick_fn = kernel::kick_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+    kin = kick_input();
+    kick_fn = kernel::kick_function(lane_backend(), rod);
   }
   kick_bad_.assign(team, 0);
   char* const kick_bad = kick_bad_.data();
@@ -545,15 +531,14 @@ void Simulation::drift_kernel() {
   in.inv_i_perp = inv_i_perp_.data();
   in.half_length = p_.half_length.data();
   const kernel::DriftFunction fn =
-      kernel::drift_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+      kernel::drift_function(lane_backend(), rod);
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   double max_move2 = 0.0;
   if (nthreads > 1 && n >= 256) {
 #pragma omp parallel for num_threads(nthreads) reduction(max : max_move2) schedule(static)
     for (std::size_t q = 0; q < chunks; ++q) {
-      const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
-      const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
+      const std::size_t i0 = range_begin(n, q, chunks), i1 = range_begin(n, q + 1, chunks);
       max_move2 = std::max(max_move2, fn(in, i0, i1));
     }
   } else {
@@ -562,10 +547,7 @@ void Simulation::drift_kernel() {
   max_move_ = std::sqrt(max_move2);
 }
 
-void Simulation::kick_kernel() {
-  const bool rod = path_ == ShapePath::Rod;
-  const std::size_t n = p_.size();
-  if (n == 0) return;
+kernel::DriftInput Simulation::kick_input() {
   kernel::DriftInput in;
   in.hdt = 0.5 * s_.dt;
   const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
@@ -579,16 +561,23 @@ void Simulation::kick_kernel() {
   in.torque = p_.torque[0].data();
   in.inv_i_par = inv_i_par_.data();
   in.inv_i_perp = inv_i_perp_.data();
+  return in;
+}
+
+void Simulation::kick_kernel() {
+  const bool rod = path_ == ShapePath::Rod;
+  const std::size_t n = p_.size();
+  if (n == 0) return;
+  const kernel::DriftInput in = kick_input();
   const kernel::KickFunction fn =
-      kernel::kick_function(simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar, rod);
+      kernel::kick_function(lane_backend(), rod);
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   bool bad = false;
   if (nthreads > 1 && n >= 256) {
 #pragma omp parallel for num_threads(nthreads) reduction(|| : bad) schedule(static)
     for (std::size_t q = 0; q < chunks; ++q) {
-      const std::size_t i0 = (n * q / chunks) & ~std::size_t{7};
-      const std::size_t i1 = q + 1 == chunks ? n : (n * (q + 1) / chunks) & ~std::size_t{7};
+      const std::size_t i0 = range_begin(n, q, chunks), i1 = range_begin(n, q + 1, chunks);
       if (fn(in, i0, i1)) bad = true;
     }
   } else {

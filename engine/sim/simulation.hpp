@@ -12,6 +12,7 @@
 
 #include "contact/normal_contact.hpp"
 #include "geometry/sheared_box.hpp"
+#include "integrate/drift_kernel.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "observe/dissipation_map.hpp"
 #include "system/archive.hpp"
@@ -32,7 +33,7 @@ enum class ShapePath { Sphere, Rod };
 // choice gives the same bits (tests/unit/test_pair_kernel.cpp): Reference is
 // the one-pair-at-a-time scatter loop (also used on sample steps, which
 // measure the full stress, contacts and dissipation); Scalar and Avx512 are
-// the two-pass pair kernel (sim/pair_kernel.hpp) with a per-particle gather,
+// the one-pass pair kernel (sim/pair_kernel.hpp) with a per-particle gather,
 // threaded; Auto picks Avx512 when the CPU has it.
 enum class ForceBackend { Auto, Reference, Scalar, Avx512 };
 
@@ -166,6 +167,10 @@ class Simulation {
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
   void kick_kernel();
+  kernel::DriftInput kick_input();  // the kick's view of the store (n > 0)
+  kernel::Backend lane_backend() const noexcept {
+    return simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar;
+  }
   double kinetic_yy_sum();  // sum of m v_y^2 (blocked, thread-independent order)
   template <bool Rod>
   void kick();
