@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/pair_kernel.hpp"
+#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow {
@@ -19,17 +20,10 @@ namespace {
 const Simulation& sheared(double q) {
   static std::map<double, Simulation> cache;
   if (auto it = cache.find(q); it != cache.end()) return it->second;
-  RunParams p;
-  p.aspect_ratio = q;
-  p.particles = 300;
-  p.inertial_number = 0.1;
-  p.volume_fraction = 0.6;
-  ShearRun run(p);
-  while (run.phase() == Phase::Prepare) run.advance(10000);
-  Simulation sim = run.simulation();
+  Simulation sim = testing::prepared_packing(q, 300, 0.1, 0.6);
   StepSettings& s = sim.settings_mutable();
   s.control = ShearControl::Stress;
-  s.target_pressure = p.pressure;
+  s.target_pressure = RunParams{}.pressure;
   s.controller_gain = 1.0;
   sim.set_force_backend(ForceBackend::Reference);
   for (int k = 0; k < 500; ++k) sim.step(false);

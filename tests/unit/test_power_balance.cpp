@@ -54,6 +54,7 @@
 #include <vector>
 
 #include "observe/block_average.hpp"
+#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow {
@@ -94,15 +95,7 @@ class PowerBalance : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PowerBalance, ShearWorkEqualsDissipationPlusEnergyChange) {
   const Case c = GetParam();
-  RunParams p;
-  p.aspect_ratio = c.q;
-  p.particles = 300;
-  p.inertial_number = c.inertial;
-  p.volume_fraction = c.phi;
-  p.seed = 2;
-  ShearRun run(p);
-  while (run.phase() == Phase::Prepare) run.advance(10000);
-  Simulation sim = run.simulation();
+  Simulation sim = testing::prepared_packing(c.q, 300, c.inertial, c.phi, 2);
   ASSERT_EQ(sim.settings().control, ShearControl::Volume);
   ASSERT_EQ(sim.settings().imposed_box_rate, 0.0);
   const double gd = sim.settings().gamma_dot, dt = sim.settings().dt;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <map>
 
+#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow {
@@ -19,14 +20,7 @@ namespace {
 const Simulation& sheared(double q) {
   static std::map<double, Simulation> cache;
   if (auto it = cache.find(q); it != cache.end()) return it->second;
-  RunParams p;
-  p.aspect_ratio = q;
-  p.particles = 250;
-  p.inertial_number = 0.1;
-  p.volume_fraction = 0.6;
-  ShearRun run(p);
-  while (run.phase() == Phase::Prepare) run.advance(10000);
-  Simulation sim = run.simulation();
+  Simulation sim = testing::prepared_packing(q, 250, 0.1, 0.6);
   for (int k = 0; k < 2000; ++k) sim.step(false);
   return cache.emplace(q, std::move(sim)).first->second;
 }

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "prepared_packing.hpp"
 #include "sim/pair_kernel.hpp"
 #include "sim/shear_run.hpp"
 
@@ -117,15 +118,7 @@ TEST(OwnClosestPoints, MatchesDenseSampling) {
 const Simulation& sheared(double q) {
   static std::map<double, Simulation> cache;
   if (auto it = cache.find(q); it != cache.end()) return it->second;
-  RunParams p;
-  p.aspect_ratio = q;
-  p.particles = 250;
-  p.inertial_number = 0.1;
-  p.volume_fraction = 0.6;
-  p.seed = 11;
-  ShearRun run(p);
-  while (run.phase() == Phase::Prepare) run.advance(10000);
-  Simulation sim = run.simulation();
+  Simulation sim = testing::prepared_packing(q, 250, 0.1, 0.6, 11);
   for (int k = 0; k < 2000; ++k) sim.step(false);
   // On to an offset away from 0 and L_x (about 10^4 steps per L_x).
   const double lx = sim.box().lx;
