@@ -578,10 +578,11 @@ bool Store::record_checkpoint(std::int64_t id, const std::string& token, const s
   return sqlite3_changes(db_.get()) == 1;
 }
 
-bool Store::complete(std::int64_t id, const std::string& token, std::int64_t attempt_id,
-                     const ResultRow& r) {
-  const std::string w = what("complete");
-  // Column names come from our own lists, never from the caller's strings.
+namespace {
+// Inserts (or replaces) the results row of task `id`; column names come from
+// our own lists, never from the caller's strings.
+void insert_result(sqlite3* db, std::int64_t id, const std::string& finished_at,
+                   const ResultRow& r, const std::string& w) {
   std::vector<std::string_view> columns;
   auto add_column = [&](std::span<const std::string_view> allowed, const std::string& name,
                         std::string_view kind) {
@@ -606,7 +607,18 @@ bool Store::complete(std::int64_t id, const std::string& token, std::int64_t att
   sql += ") VALUES (?, ?";
   for (std::size_t i = 0; i < columns.size(); ++i) sql += ", ?";
   sql += ")";
+  Statement ins(db, sql, w);
+  ins.bind_int64(1, id).bind_text(2, finished_at);
+  int i = 3;
+  for (const auto& [name, value] : r.values) ins.bind_double(i++, value);  // NaN is stored as NULL
+  for (const auto& [name, value] : r.text) ins.bind_text(i++, value);
+  ins.run();
+}
+}  // namespace
 
+bool Store::complete(std::int64_t id, const std::string& token, std::int64_t attempt_id,
+                     const ResultRow& r) {
+  const std::string w = what("complete");
   sqlite3* db = db_.get();
   Transaction tx(db, w);
   const double now = clock_();
@@ -622,14 +634,70 @@ bool Store::complete(std::int64_t id, const std::string& token, std::int64_t att
     if (sqlite3_changes(db) != 1) return false;  // rolled back by tx
   }
   close_attempt(id, attempt_id, "done", now, "complete");
-  Statement ins(db, sql, w);
-  ins.bind_int64(1, id).bind_text(2, stamp);
-  int i = 3;
-  for (const auto& [name, value] : r.values) ins.bind_double(i++, value);  // NaN is stored as NULL
-  for (const auto& [name, value] : r.text) ins.bind_text(i++, value);
-  ins.run();
+  insert_result(db, id, stamp, r, w);
   tx.commit();
   return true;
+}
+
+std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec,
+                                                          const ResultRow& r,
+                                                          const std::string& finished_at) {
+  const std::string w = what("import_done");
+  if (spec.hash.empty()) throw StoreError(w + ": the parameter hash is empty");
+  sqlite3* db = db_.get();
+  Transaction tx(db, w);
+  const std::string now = iso8601_utc(clock_());
+  std::int64_t id = 0;
+  ImportOutcome outcome = ImportOutcome::Inserted;
+  {
+    Statement s(db, "SELECT id, state FROM tasks WHERE params_hash = ?", w);
+    s.bind_text(1, spec.hash);
+    if (s.step()) {
+      id = s.column_int64(0);
+      const std::string state = s.column_text(1);
+      if (state == "done") return {id, ImportOutcome::AlreadyDone};
+      if (state == "running") return {id, ImportOutcome::Running};
+      outcome = ImportOutcome::Completed;
+    }
+  }
+  if (outcome == ImportOutcome::Inserted) {
+    Statement ins(db,
+                  "INSERT INTO tasks (q, inertial_number, seed, params_json, params_hash, state, "
+                  "attempts, parent_id, submitted_at, updated_at) "
+                  "VALUES (?, ?, ?, ?, ?, 'done', 0, ?, ?, ?)",
+                  w);
+    ins.bind_double(1, spec.q)
+        .bind_double(2, spec.inertial)
+        .bind_int64(3, static_cast<std::int64_t>(spec.seed))
+        .bind_text(4, spec.params_json)
+        .bind_text(5, spec.hash)
+        .bind_text(7, now)
+        .bind_text(8, now);
+    if (spec.parent_id) {
+      ins.bind_int64(6, *spec.parent_id);
+    } else {
+      ins.bind_null(6);
+    }
+    ins.run();
+    id = sqlite3_last_insert_rowid(db);
+  } else {
+    Statement up(db,
+                 "UPDATE tasks SET state = 'done', lease_owner = NULL, lease_token = NULL, "
+                 "lease_expiry = NULL, last_error = NULL, updated_at = ? WHERE id = ?",
+                 w);
+    up.bind_text(1, now).bind_int64(2, id);
+    up.run();
+  }
+  insert_result(db, id, finished_at.empty() ? now : finished_at, r, w);
+  tx.commit();
+  return {id, outcome};
+}
+
+std::optional<std::int64_t> Store::task_id_of_hash(const std::string& hash) const {
+  Statement s(db_.get(), "SELECT id FROM tasks WHERE params_hash = ?", what("task_id_of_hash"));
+  s.bind_text(1, hash);
+  if (!s.step()) return std::nullopt;
+  return s.column_int64(0);
 }
 
 bool Store::fail(std::int64_t id, const std::string& token, std::int64_t attempt_id,

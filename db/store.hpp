@@ -88,6 +88,14 @@ struct Claim {
 // What `complete` stores. values: any of result_value_columns() by name;
 // text: any of result_text_columns(). Missing ones are stored as NULL; an
 // unknown or repeated name is a StoreError.
+// What import_done did with one imported result.
+enum class ImportOutcome {
+  Inserted,     // a new task, stored as done with its result
+  Completed,    // a queued, failed or cancelled task of the same hash, now done
+  AlreadyDone,  // the same hash is done already: left as it is
+  Running,      // the same hash is running now: left as it is
+};
+
 struct ResultRow {
   std::vector<std::pair<std::string, double>> values;
   std::vector<std::pair<std::string, std::string>> text;
@@ -194,6 +202,14 @@ class Store {
   // Failed or cancelled matching tasks -> queued with attempts = 0;
   // last_error and the checkpoint are kept. Returns the count.
   int retry(const Filter& f);
+
+  // Stores a result computed elsewhere (committed campaign data, another
+  // database) as a done task, by its hash: a new task, or a waiting task of
+  // the same hash completed; a done or running one is left as it is. No
+  // lease or attempt is involved. finished_at empty: now.
+  std::pair<std::int64_t, ImportOutcome> import_done(const TaskSpec& spec, const ResultRow& r,
+                                                     const std::string& finished_at);
+  std::optional<std::int64_t> task_id_of_hash(const std::string& hash) const;
 
   std::vector<Task> tasks(const Filter& f) const;  // by id
   std::optional<Task> task(std::int64_t id) const;

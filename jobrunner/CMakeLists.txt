@@ -10,6 +10,8 @@ add_library(rodflow_jobrunner
   queue_commands.cpp
   aggregate_command.cpp
   plot_command.cpp
+  cost_model.cpp
+  campaign_data.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -1,5 +1,6 @@
 #include "aggregate_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -30,10 +31,19 @@ int aggregate(const AggregateOptions& o) {
   db::Store store(o.db);
   const auto rows = store.results({});
   // (q, I) -> seeds combined: mean, and error sqrt(sum err^2) / n (the
-  // seeds are independent runs), as in the results_by_point view.
+  // seeds are independent runs), as in the results_by_point view; with 3 or
+  // more seeds at least the standard error of their spread, sd / sqrt(n),
+  // which sees fluctuations slower than any one run.
   struct Point {
-    double sum = 0, err2 = 0;
+    double sum = 0, sum2 = 0, err2 = 0;
     int n = 0;
+    double mean() const { return sum / n; }
+    double error() const {
+      const double reported = std::sqrt(err2) / n;
+      if (n < 3) return reported;
+      const double var = std::max(0.0, (sum2 - sum * sum / n) / (n - 1));
+      return std::max(reported, std::sqrt(var / n));
+    }
   };
   std::map<double, std::map<double, std::map<std::string, Point>>> grid;
   for (const auto& r : rows) {
@@ -42,13 +52,15 @@ int aggregate(const AggregateOptions& o) {
       if (!std::isfinite(v) || !std::isfinite(e)) continue;
       auto& p = grid[r.q][r.inertial][q.name];
       p.sum += v;
+      p.sum2 += v * v;
       p.err2 += e * e;
       ++p.n;
     }
   }
   std::vector<db::CurveRow> curves;
-  std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s | %-22s %-16s\n", "Q", "qty", "value (I->0)",
-              "coefficient", "alpha", "n", "chi2/dof", "free alpha", "free value");
+  std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",
+              "value (I->0)", "coefficient", "alpha", "n", "chi2/dof", "err x", "free alpha",
+              "free value");
   int messages = 0;
   for (const auto& [q, by_i] : grid) {
     for (const auto& qty : kQuantities) {
@@ -58,7 +70,7 @@ int aggregate(const AggregateOptions& o) {
         auto it = by_name.find(qty.name);
         if (it == by_name.end()) continue;
         const auto& p = it->second;
-        pts.push_back({inertial, p.sum / p.n, std::sqrt(p.err2) / p.n});
+        pts.push_back({inertial, p.mean(), p.error()});
       }
       const double alpha = qty.use_z_alpha ? o.alpha_z : o.alpha;
       observe::PowerLawFit fixed;
@@ -89,9 +101,9 @@ int aggregate(const AggregateOptions& o) {
       char value[64], coef[64];
       std::snprintf(value, sizeof value, "%.5g +- %.2g", fixed.c, fixed.c_error);
       std::snprintf(coef, sizeof coef, "%.4g +- %.2g", fixed.a, fixed.a_error);
-      std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g | %-22s %-16s\n", q, qty.name, value,
-                  coef, alpha, fixed.points, fixed.reduced_chi2, free_text.c_str(),
-                  free_value.c_str());
+      std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g %-5.3g | %-22s %-16s\n", q, qty.name,
+                  value, coef, alpha, fixed.points, fixed.reduced_chi2, fixed.error_scale,
+                  free_text.c_str(), free_value.c_str());
     }
   }
   store.replace_curves(curves);

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "aggregate_command.hpp"
+#include "campaign_data.hpp"
 #include "plot_command.hpp"
 #include "queue_commands.hpp"
 #include "run_command.hpp"
@@ -106,6 +107,22 @@ int main(int argc, char** argv) {
   plot->add_option("--workdir", plot_opts.workdir,
                    "the workers' --workdir, for the orientation distributions");
 
+  jobrunner::ExportOptions export_opts;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export", "write the done tasks and their results to a CSV file (to commit or share)");
+  export_cmd->add_option("--db", export_opts.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  export_cmd->add_option("--out", export_opts.out, "CSV file to write")->required();
+  jobrunner::ImportOptions import_opts;
+  CLI::App* import_cmd = app.add_subcommand(
+      "import", "load exported results into a database as done tasks (skips what is done)");
+  import_cmd->add_option("--db", import_opts.db, "SQLite database file (created if missing)")
+      ->required();
+  import_cmd->add_option("files", import_opts.files, "CSV files written by export")
+      ->required()
+      ->check(CLI::ExistingFile);
+
   // Expand --config FILE of run / submit into options before parsing.
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -143,6 +160,8 @@ int main(int argc, char** argv) {
     if (*retry) return jobrunner::retry(retry_opts);
     if (*aggregate) return jobrunner::aggregate(agg_opts);
     if (*plot) return jobrunner::plot(plot_opts);
+    if (*export_cmd) return jobrunner::export_results(export_opts);
+    if (*import_cmd) return jobrunner::import_results(import_opts);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

@@ -10,6 +10,10 @@
 #include <map>
 #include <thread>
 
+#include <filesystem>
+#include <set>
+
+#include "cost_model.hpp"
 #include "json_writer.hpp"
 #include "params_codec.hpp"
 #include "store.hpp"
@@ -31,6 +35,9 @@ void add_submit_options(CLI::App& app, SubmitOptions& o) {
   app.add_option("--strain-equilibrate-warm", o.strain_equilibrate_warm,
                  "with --warm-start: shear strain before averaging for the chained tasks")
       ->capture_default_str();
+  app.add_flag("--dry-run", o.dry_run,
+               "print the tasks and their expected CPU time (cost model calibrated on the "
+               "database's finished tasks); write nothing");
 }
 
 namespace {
@@ -78,6 +85,85 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
   return out;
 }
 
+// A top-level number in a JSON object written by json_writer ("key": value);
+// 0 if absent.
+double json_number_or_zero(const std::string& json, const std::string& key) {
+  const std::string needle = "\"" + key + "\":";
+  const auto at = json.find(needle);
+  if (at == std::string::npos) return 0.0;
+  const double v = std::strtod(json.c_str() + at + needle.size(), nullptr);
+  return std::isfinite(v) ? v : 0.0;
+}
+
+}  // namespace
+
+std::vector<FinishedTask> finished_tasks(const db::Store& store) {
+  db::Filter done;
+  done.state = db::TaskState::Done;
+  std::map<std::int64_t, RunParams> params;
+  for (const auto& t : store.tasks(done)) {
+    try {
+      params.emplace(t.id, params_from_json(t.params_json));
+    } catch (const std::exception&) {
+      // parameters this version cannot read: not used for calibration
+    }
+  }
+  std::vector<FinishedTask> out;
+  for (const auto& r : store.results({})) {
+    const auto it = params.find(r.task_id);
+    if (it == params.end()) continue;
+    const RunParams& p = it->second;
+    FinishedTask f;
+    f.q = r.q;
+    f.inertial = r.inertial;
+    f.particles = static_cast<double>(p.particles);
+    f.steps = r.value("steps");
+    f.cpu_seconds = r.value("cpu_seconds");
+    f.strain_averaged = r.value("strain_averaged");
+    f.strain_steady = r.value("strain_steady");
+    f.target = p.target_error > 0.0;
+    for (const auto& [k, v] : r.text)
+      if (k == "extra_json") f.preparation_steps = json_number_or_zero(v, "preparation_steps");
+    const double err = r.value(p.target_quantity + "_err");
+    if (std::isfinite(err) && err > 0 && f.strain_averaged > 0)
+      f.error_density = err * err * f.strain_averaged * f.particles;
+    if (!std::isfinite(f.cpu_seconds) || !std::isfinite(f.steps)) continue;
+    out.push_back(f);
+  }
+  return out;
+}
+
+namespace {
+
+// The plan of a submission: one line per task with its expected cost.
+void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
+                const std::set<std::string>& present, const CostModel& model) {
+  std::printf("%-6s %-9s %-5s %-6s %-9s %-12s %-10s %-10s %s\n", "Q", "I", "seed", "N", "strain",
+              "steps", "CPU", "CPU max", "speed from");
+  double total = 0.0, total_max = 0.0;
+  int counted = 0, skipped = 0;
+  for (const auto& [p, warm] : plan) {
+    if (present.count(params_hash(p))) {
+      std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)\n", p.aspect_ratio,
+                  p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles);
+      ++skipped;
+      continue;
+    }
+    const TaskCost c = model.estimate(p, warm);
+    std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
+                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
+                c.steps, format_duration(c.cpu_seconds).c_str(),
+                format_duration(c.cpu_seconds_max).c_str(), c.speed_from.c_str(),
+                c.strain_from.c_str());
+    total += c.cpu_seconds;
+    total_max += c.cpu_seconds_max;
+    ++counted;
+  }
+  std::printf("%d new task(s): expected %.3g CPU-hours (at most %.3g), one core each; %d already "
+              "present. Nothing written (--dry-run).\n",
+              counted, total / 3600.0, total_max / 3600.0, skipped);
+}
+
 }  // namespace
 
 int submit(const SubmitOptions& o, const CLI::App& app) {
@@ -121,6 +207,19 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
         validate(p);
         plan.push_back({p, child});
       }
+  if (o.dry_run) {
+    std::set<std::string> present;
+    std::vector<FinishedTask> finished;
+    if (std::filesystem::exists(o.db)) {  // never create the file for a dry run
+      db::Store store(o.db);
+      for (const auto& t : store.tasks({})) present.insert(t.hash);
+      finished = finished_tasks(store);
+    }
+    std::vector<std::pair<RunParams, bool>> pairs;
+    for (const auto& t : plan) pairs.emplace_back(t.p, t.has_parent);
+    print_plan(pairs, present, CostModel(finished));
+    return 0;
+  }
   db::Store store(o.db);
   int added = 0, present = 0;
   std::optional<std::int64_t> parent;
@@ -151,6 +250,36 @@ void add_filter_options(CLI::App& app, QueryOptions& o) {
   app.add_option("--inertial", o.inertial, "only this inertial number");
 }
 
+namespace {
+// Remaining CPU of the queued and running tasks by the cost model, and the
+// wall time at the current number of running workers.
+void print_campaign_eta(const db::Store& store) {
+  const CostModel model(finished_tasks(store));
+  double cpu = 0.0;
+  int tasks = 0, running = 0;
+  for (const auto& t : store.tasks({})) {
+    if (t.state != db::TaskState::Queued && t.state != db::TaskState::Running) continue;
+    RunParams p;
+    try {
+      p = params_from_json(t.params_json);
+    } catch (const std::exception&) {
+      continue;
+    }
+    const double left = t.state == db::TaskState::Running ? std::clamp(1.0 - t.progress, 0.0, 1.0) : 1.0;
+    cpu += left * model.estimate(p, t.parent_id.has_value()).cpu_seconds;
+    ++tasks;
+    if (t.state == db::TaskState::Running) ++running;
+  }
+  if (tasks == 0) return;
+  std::printf("remaining: %d task(s), about %.3g CPU-hours (cost model, %zu finished task(s) "
+              "calibrating it)",
+              tasks, cpu / 3600.0, model.calibration_tasks());
+  if (running > 0)
+    std::printf("; ETA %s at %d running task(s)", format_duration(cpu / running).c_str(), running);
+  std::printf("\n");
+}
+}  // namespace
+
 int status(const QueryOptions& o) {
   db::Store store(o.db);
   do {
@@ -160,6 +289,7 @@ int status(const QueryOptions& o) {
     for (const char* s : {"queued", "running", "done", "failed", "cancelled"})
       std::printf("  %s %d", s, counts.count(s) ? counts.at(s) : 0);
     std::printf("\n");
+    print_campaign_eta(store);
     db::Filter running = filter_of(o);
     running.state = db::TaskState::Running;
     const auto now = db::unix_now();

@@ -8,6 +8,10 @@
 
 #include "run_command.hpp"
 
+namespace rodflow::db {
+class Store;
+}
+
 namespace rodflow::jobrunner {
 
 struct SubmitOptions {
@@ -18,7 +22,12 @@ struct SubmitOptions {
   std::string q, inertial, log10_inertial, seeds;
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
+  bool dry_run = false;  // print the plan and its expected cost; write nothing
 };
+struct FinishedTask;
+// The database's finished tasks as the cost model reads them.
+std::vector<FinishedTask> finished_tasks(const db::Store& store);
+
 void add_submit_options(CLI::App& app, SubmitOptions& o);
 int submit(const SubmitOptions& o, const CLI::App& app);
 

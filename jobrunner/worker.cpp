@@ -168,7 +168,7 @@ class Worker {
         log_->info("task {}: resumed from {} at step {}", id, restored.from, run->total_steps());
       } else {
         run = std::make_unique<ShearRun>(params);
-        if (c.task.parent_id) warm_start(*run, *c.task.parent_id);
+        if (c.task.parent_id) warm_start(*run, *c.task.parent_id, params);
       }
       run->set_threads(o_.threads);
       const double t0 = now_seconds(), cpu0 = process_cpu_seconds();
@@ -244,16 +244,26 @@ class Worker {
 
   // Starts `run` from the final state of its parent task (kept as the
   // parent's last checkpoint in the shared work directory).
-  void warm_start(ShearRun& run, std::int64_t parent_id) {
+  void warm_start(ShearRun& run, std::int64_t parent_id, const RunParams& params) {
     const auto parent = store_.task(parent_id);
     if (!parent) throw std::runtime_error("parent task " + std::to_string(parent_id) + " is gone");
     const RunParams parent_params = params_from_json(parent->params_json);
     auto restored = load_checkpoint(CheckpointPaths(task_dir(o_.workdir, parent_id)),
                                     parent_params);
     if (!restored.run || !restored.run->done()) {
-      throw std::runtime_error("warm start: the final state of parent task " +
-                               std::to_string(parent_id) + " is not in " +
-                               task_dir(o_.workdir, parent_id) +
+      const std::string where = "the final state of parent task " + std::to_string(parent_id) +
+                                " is not in " + task_dir(o_.workdir, parent_id);
+      // A parent whose result was imported (committed campaign data, another
+      // machine) has no state here. With automatic stopping the steady state
+      // is found from the time series, so a cold start gives the same
+      // physics at the cost of a longer transient; with fixed strains the
+      // task's short equilibration assumes the parent's state: refuse.
+      if (params.target_error > 0.0 && parent->state == db::TaskState::Done) {
+        log_->warn("task: {}: starting cold (automatic stopping finds the steady state) {}", where,
+                   restored.problems);
+        return;
+      }
+      throw std::runtime_error("warm start: " + where +
                                " (workers of a chain must share --workdir) " + restored.problems);
     }
     run.warm_start_from(*restored.run);

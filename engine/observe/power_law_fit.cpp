@@ -47,12 +47,21 @@ PowerLawFit linear(const std::vector<FitPoint>& data, double alpha) {
   f.points = static_cast<int>(data.size());
   return f;
 }
+// Multiplies the parameter errors by sqrt(chi^2/dof) where it exceeds 1.
+void scale_by_birge_ratio(PowerLawFit& f, int parameters) {
+  const int dof = f.points - parameters;
+  f.reduced_chi2 = dof > 0 ? f.chi2 / dof : 0.0;
+  f.error_scale = f.reduced_chi2 > 1.0 ? std::sqrt(f.reduced_chi2) : 1.0;
+  f.c_error *= f.error_scale;
+  f.a_error *= f.error_scale;
+  f.alpha_error *= f.error_scale;
+}
 }  // namespace
 
 PowerLawFit fit_fixed_alpha(const std::vector<FitPoint>& data, double alpha) {
   check(data, 3);
   PowerLawFit f = linear(data, alpha);
-  f.reduced_chi2 = f.chi2 / (f.points - 2);
+  scale_by_birge_ratio(f, 2);
   return f;
 }
 
@@ -89,7 +98,7 @@ PowerLawFit fit_free_alpha(const std::vector<FitPoint>& data, double alpha_min,
                cm = linear(data, f.alpha - h).chi2;
   const double curv = (cp - 2 * c0 + cm) / (h * h);
   f.alpha_error = curv > 0 ? std::sqrt(2.0 / curv) : INFINITY;
-  f.reduced_chi2 = f.chi2 / (f.points - 3);
+  scale_by_birge_ratio(f, 3);
   return f;
 }
 

@@ -7,6 +7,11 @@
 // bars, weights 1/sigma^2). Free alpha minimises chi^2 over alpha by a
 // bracketing search; its error comes from the curvature of chi^2 (delta
 // chi^2 = 1).
+//
+// Where the reduced chi^2 exceeds 1 the scatter of the points is larger than
+// their error bars say, and every parameter error is multiplied by
+// sqrt(chi^2/dof) (the Birge ratio, as the PDG scales inconsistent data);
+// error_scale records the factor (1 where chi^2/dof <= 1 or there is no dof).
 #pragma once
 
 #include <optional>
@@ -28,6 +33,7 @@ struct PowerLawFit {
   double alpha = 0.0, alpha_error = 0.0;  // alpha_error 0 when alpha was fixed
   double chi2 = 0.0;
   double reduced_chi2 = 0.0;  // chi2 / (points - parameters); 0 with no dof
+  double error_scale = 1.0;   // max(1, sqrt(reduced_chi2)): already in the errors above
   int points = 0;
 };
 

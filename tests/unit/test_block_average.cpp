@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "observe/block_average.hpp"
@@ -84,6 +85,64 @@ TEST(BlockAverage, ErrorsMatchTheSpreadOfMeansOverRepeats) {
   const double spread = std::sqrt(sum2 / repeats - (sum / repeats) * (sum / repeats));
   const double reported = std::sqrt(err2 / repeats);
   EXPECT_NEAR(reported / spread, 1.0, 0.2);
+}
+
+// Over `repeats` AR(1) series of n samples with correlation time tau
+// (a = exp(-1/tau)): the spread of their means over the rms reported error,
+// for the correlation-model error and for the plateau (blocking) error.
+std::pair<double, double> spread_over_reported(double tau, std::size_t n, std::size_t repeats,
+                                               std::uint64_t seed, int* not_converged) {
+  Random rng(seed);
+  double sum = 0.0, sum2 = 0.0, err2 = 0.0, blk2 = 0.0;
+  for (std::size_t r = 0; r < repeats; ++r) {
+    const auto e = block_average(ar1(std::exp(-1.0 / tau), n, rng));
+    sum += e.mean;
+    sum2 += e.mean * e.mean;
+    err2 += e.error * e.error;
+    blk2 += e.error_blocking * e.error_blocking;
+    if (!e.converged) ++*not_converged;
+  }
+  const double m = sum / repeats;
+  const double spread = std::sqrt(sum2 / repeats - m * m);
+  return {spread / std::sqrt(err2 / repeats), spread / std::sqrt(blk2 / repeats)};
+}
+
+TEST(BlockAverage, SlowFluctuationsAreSeenInShortRuns) {
+  // A rod run's averaging window: 500 samples, correlation time 50 samples
+  // (strain 0.5 at the sampling strain 0.01). The blocking plateau is not
+  // reached and its error is far too small; the correlation model fits the
+  // curve's approach to the plateau and gets the spread of the means.
+  int not_converged = 0;
+  const auto [model, blocking] = spread_over_reported(50.0, 500, 300, 17, &not_converged);
+  EXPECT_NEAR(model, 1.0, 0.15);
+  EXPECT_GT(blocking, 1.35);
+  // Fast fluctuations: both agree with the spread.
+  int fast_not_converged = 0;
+  const auto [fast_model, fast_blocking] = spread_over_reported(3.0, 500, 300, 19, &fast_not_converged);
+  EXPECT_NEAR(fast_model, 1.0, 0.12);
+  EXPECT_NEAR(fast_blocking, 1.0, 0.12);
+  EXPECT_LT(fast_not_converged, 15);  // tau = n / 167: converged nearly always
+}
+
+TEST(BlockAverage, CorrelationTimeTooLongForTheRunIsFlagged) {
+  // tau = 400 samples in a 500-sample run: mostly flagged not converged (tau
+  // > n / 10); a run that long cannot always tell (37 of 50 here).
+  Random rng(23);
+  int flagged = 0;
+  for (int r = 0; r < 50; ++r) flagged += block_average(ar1(std::exp(-1.0 / 400.0), 500, rng)).converged ? 0 : 1;
+  EXPECT_GE(flagged, 30);
+}
+
+TEST(BlockAverage, BlockFactorIsTheVarianceOfTheBlockMean) {
+  // g(B) = B Var(mean of B samples) for autocorrelation r^k, by direct sum.
+  for (double r : {0.0, 0.3, 0.9}) {
+    for (int b : {1, 2, 7, 64}) {
+      double v = 0.0;
+      for (int i = 0; i < b; ++i)
+        for (int j = 0; j < b; ++j) v += std::pow(r, std::abs(i - j));
+      EXPECT_NEAR(correlated_block_factor(b, r), v / b, 1e-10 * v / b) << r << " " << b;
+    }
+  }
 }
 
 TEST(BlockAverage, FewSamplesAreFlaggedNotConverged) {

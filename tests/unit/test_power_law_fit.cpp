@@ -52,8 +52,8 @@ TEST(PowerLawFit, ReportedErrorsMatchTheSpreadOverRealisations) {
     sc2 += f.c * f.c;
     sa += f.a;
     sa2 += f.a * f.a;
-    ec = f.c_error;  // the same for every realisation (errors fixed)
-    ea = f.a_error;
+    ec = f.c_error / f.error_scale;  // unscaled: the same for every realisation
+    ea = f.a_error / f.error_scale;
     chi += f.reduced_chi2;
   }
   const double mc = sc / reps, ma = sa / reps;
@@ -62,6 +62,31 @@ TEST(PowerLawFit, ReportedErrorsMatchTheSpreadOverRealisations) {
   EXPECT_NEAR(mc, 0.1, 4.0 * ec / std::sqrt(reps));
   EXPECT_NEAR(ma, 0.5, 4.0 * ea / std::sqrt(reps));
   EXPECT_NEAR(chi / reps, 1.0, 0.1);  // reduced chi^2 averages to one
+}
+
+TEST(PowerLawFit, ErrorsScaleByTheBirgeRatioWhenTheScatterExceedsTheErrorBars) {
+  // Error bars 3x too small: chi^2/dof is about 9, and the errors scaled by
+  // sqrt(chi^2/dof) match the spread of the fitted values again.
+  Random rng(21);
+  const int reps = 400;
+  double sc = 0, sc2 = 0, ec2 = 0, chi = 0;
+  for (int r = 0; r < reps; ++r) {
+    auto d = synthetic(0.1, 0.5, 0.4, 0.002, &rng);
+    for (auto& p : d) p.sigma = 0.002 / 3.0;
+    const auto f = fit_fixed_alpha(d, 0.4);
+    EXPECT_DOUBLE_EQ(f.error_scale, std::max(1.0, std::sqrt(f.reduced_chi2)));
+    EXPECT_DOUBLE_EQ(f.reduced_chi2, f.chi2 / 5.0);
+    sc += f.c;
+    sc2 += f.c * f.c;
+    ec2 += f.c_error * f.c_error;
+    chi += f.reduced_chi2;
+  }
+  const double mc = sc / reps;
+  EXPECT_NEAR(chi / reps, 9.0, 0.9);
+  EXPECT_NEAR(std::sqrt(sc2 / reps - mc * mc) / std::sqrt(ec2 / reps), 1.0, 0.12);
+  // Consistent data (chi^2/dof < 1) keep their propagated errors.
+  const auto exact = fit_fixed_alpha(synthetic(0.1, 0.5, 0.4, 0.002, nullptr), 0.4);
+  EXPECT_EQ(exact.error_scale, 1.0);
 }
 
 TEST(PowerLawFit, FreeAlphaRecoversTheExponent) {

@@ -1,0 +1,127 @@
+#!/usr/bin/env bash
+# The paper's campaign at the paper's protocol window (issue 11): N = 500,
+# Q in {1, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2, 2.5, 3}, I from 10^-2 down to
+# 10^-3.5, warm-start chains from the highest I, automatic stopping (the
+# steady state found from the time series, averages until the error of mu is
+# at most 0.003, at least strain 2, at most strain 40), dissipation maps for
+# the rods. Resumable across machines: finished results are committed as
+# docs/data/paper-campaign.csv (with their provenance) and imported first, so
+# a rerun anywhere skips what is done.
+#
+# Usage: scripts/paper_campaign.sh plan            expected CPU-hours of what is left
+#        scripts/paper_campaign.sh run [--commit]  run it (one core, nice), export after
+#                                                  each task (--commit: git commit the CSV)
+#        scripts/paper_campaign.sh report          aggregate, figures, docs/campaign.md
+# Environment: RODFLOW (the binary; default build/jobrunner/rodflow),
+#   OUT (default paper-campaign/: database, work dir, logs; not in git),
+#   PASSES (default "1 2 3"; see below), NICE (default 19).
+#
+# Passes, in the order they run (each pass's tasks queue after the last's):
+#   1: I = 10^-2, 10^-2.5, 10^-3 for every Q (the fits need 3 points)
+#   2: I = 10^-3.5 for Q = 1, 1.01, 1.05, 2, 3 (the dissipation maps' Q)
+#   3: I = 10^-3.5 for the other Q
+# Within a pass the Q run in the order of QS below (the paper's key Q first).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+CMD="${1:-plan}"
+shift || true
+COMMIT=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --commit) COMMIT=1; shift ;;
+    *) echo "paper_campaign.sh: unknown argument '$1' (allowed: --commit)" >&2; exit 2 ;;
+  esac
+done
+OUT="${OUT:-paper-campaign}"
+PASSES="${PASSES:-1 2 3}"
+NICE="${NICE:-19}"
+DATA=docs/data/paper-campaign.csv
+if [ -z "${RODFLOW:-}" ]; then
+  scripts/setup.sh build >/dev/null
+  RODFLOW=./build/jobrunner/rodflow
+fi
+R="$RODFLOW"
+DB="$OUT/campaign.db"
+QS="1 1.05 2 3 1.01 1.5 1.2 1.1 1.02 2.5"
+MAP_QS_PASS2="1 1.05 2 3 1.01"
+COMMON=(--particles 500 --seeds 1 --warm-start --target-error 0.003 --target-quantity mu
+        --strain-average 2 --strain-max 40)
+
+submit_q() {  # submit_q Q LOG10I_LIST [--dry-run]
+  local q="$1" is="$2"; shift 2
+  local map=()
+  [ "$q" != 1 ] && map=(--dissipation-map)
+  "$R" submit --db "$DB" --q "$q" --log10-inertial="$is" "${COMMON[@]}" "${map[@]}" "$@"
+}
+
+submit_passes() {  # submit_passes [--dry-run]
+  for pass in $PASSES; do
+    case "$pass" in
+      1) for q in $QS; do submit_q "$q" -2,-2.5,-3 "$@"; done ;;
+      2) for q in $MAP_QS_PASS2; do submit_q "$q" -2,-2.5,-3,-3.5 "$@"; done ;;
+      3) for q in $QS; do
+           case " $MAP_QS_PASS2 " in *" $q "*) continue ;; esac
+           submit_q "$q" -2,-2.5,-3,-3.5 "$@"
+         done ;;
+      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2 or 3" >&2; exit 2 ;;
+    esac
+  done
+}
+
+mkdir -p "$OUT"
+case "$CMD" in
+  plan)
+    # The database as it would be after the import: a dry run reads it.
+    [ -f "$DATA" ] && "$R" import --db "$DB" "$DATA" >/dev/null
+    # Each Q's whole chain over the selected passes, once.
+    for q in $QS; do
+      is=""
+      case " $PASSES " in *" 1 "*) is="-2,-2.5,-3" ;; esac
+      low=0
+      case " $MAP_QS_PASS2 " in *" $q "*) case " $PASSES " in *" 2 "*) low=1 ;; esac ;;
+                                 *) case " $PASSES " in *" 3 "*) low=1 ;; esac ;; esac
+      [ "$low" = 1 ] && is="-2,-2.5,-3,-3.5"
+      [ -n "$is" ] && submit_q "$q" "$is" --dry-run
+    done | tee "$OUT/plan.txt" | grep -v '^Q ' |
+      awk '/already in the database/ {done++; next}
+           /new task\(s\): expected/ {n += $1; cpu += $5; mx += $9; next} {print}
+           END {printf "%d task(s) to run: expected %.3g CPU-hours (at most %.3g); %d already done\n", n, cpu, mx, done}'
+    ;;
+  run)
+    [ -f "$DATA" ] && "$R" import --db "$DB" "$DATA"
+    submit_passes > "$OUT/submit.log"
+    "$R" status --db "$DB" | head -3
+    while true; do
+      queued=$(sqlite3 "$DB" "select count(*) from tasks where state in ('queued', 'running')")
+      [ "$queued" -eq 0 ] && break
+      nice -n "$NICE" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 --until-empty \
+        --quiet --checkpoint-minutes 10 || true
+      "$R" export --db "$DB" --out "$DATA"
+      if [ "$COMMIT" = 1 ]; then
+        n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
+        for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
+          if git add "$DATA" && git commit -q -m "paper campaign data: $n task(s) done" -- "$DATA"; then
+            break
+          fi
+          sleep 5
+        done
+      fi
+      failed=$(sqlite3 "$DB" "select count(*) from tasks where state = 'failed'")
+      if [ "$failed" -gt 0 ]; then
+        "$R" status --db "$DB" >&2
+        echo "paper_campaign.sh: $failed task(s) failed (above); stopping" >&2
+        exit 1
+      fi
+    done
+    "$R" status --db "$DB"
+    ;;
+  report)
+    [ -f "$DATA" ] && "$R" import --db "$DB" "$DATA" >/dev/null
+    "$R" aggregate --db "$DB" --i-min 3.1e-4 --i-max 1.01e-2 --alpha 0.4 --alpha-z 0.5 |
+      tee "$OUT/curves.txt"
+    mkdir -p docs/figures/paper
+    "$R" plot --db "$DB" --out docs/figures/paper --workdir "$OUT/work"
+    /usr/bin/python3 scripts/campaign_report.py --db "$DB" --out docs/campaign.md
+    ;;
+  *) echo "paper_campaign.sh: command '$CMD' is not allowed: plan, run or report" >&2; exit 2 ;;
+esac
