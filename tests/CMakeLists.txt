@@ -46,3 +46,8 @@ add_executable(test_stress unit/test_stress.cpp)
 target_link_libraries(test_stress PRIVATE rodflow::engine GTest::gtest_main)
 gtest_discover_tests(test_stress NO_PRETTY_VALUES PROPERTIES LABELS stress TIMEOUT 1200
   DISCOVERY_TIMEOUT 60)
+
+# The job runner's campaign tools (cost model, exported-results CSV).
+add_executable(test_campaign_tools unit/test_campaign_tools.cpp)
+target_link_libraries(test_campaign_tools PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_campaign_tools PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

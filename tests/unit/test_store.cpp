@@ -784,5 +784,42 @@ TEST_F(StoreTest, ResultsByPointViewAveragesSeeds) {
   sqlite3_close(raw);
 }
 
+TEST_F(StoreTest, ImportStoresADoneTaskOnceAndCompletesAWaitingOne) {
+  Store s = open();
+  ResultRow r;
+  r.values = {{"mu", 0.125}, {"mu_err", 0.002}, {"cpu_seconds", 42.0}};
+  r.text = {{"git_hash", "abc"}};
+  // A new hash: a done task with its result, no attempt.
+  const auto [id, what] = s.import_done(spec(2.0, 1e-2, 1), r, "2026-01-02T03:04:05.000Z");
+  EXPECT_EQ(what, ImportOutcome::Inserted);
+  EXPECT_EQ(s.task(id)->state, TaskState::Done);
+  EXPECT_TRUE(s.attempts(id).empty());
+  auto rows = s.results(by_id(id));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(value_of(rows[0], "mu"), 0.125);
+  EXPECT_EQ(value_of(rows[0], "cpu_seconds"), 42.0);
+  // Twice = once: the done task and its result are left as they are.
+  ResultRow other = r;
+  other.values[0].second = 0.5;
+  EXPECT_EQ(s.import_done(spec(2.0, 1e-2, 1), other, "").second, ImportOutcome::AlreadyDone);
+  EXPECT_EQ(value_of(s.results(by_id(id))[0], "mu"), 0.125);
+  // A submitted, waiting task of the same hash is completed; submit after
+  // an import adds nothing.
+  const auto queued = s.submit(spec(3.0, 1e-3, 1)).first;
+  const auto [same, done] = s.import_done(spec(3.0, 1e-3, 1), r, "");
+  EXPECT_EQ(same, queued);
+  EXPECT_EQ(done, ImportOutcome::Completed);
+  EXPECT_EQ(s.task(queued)->state, TaskState::Done);
+  EXPECT_FALSE(s.submit(spec(3.0, 1e-3, 1)).second);
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());  // nothing left to run
+  // A running task is not touched.
+  const auto live = s.submit(spec(4.0, 1e-3, 1)).first;
+  ASSERT_TRUE(s.claim("h", self(), kLease).has_value());
+  EXPECT_EQ(s.import_done(spec(4.0, 1e-3, 1), r, "").second, ImportOutcome::Running);
+  EXPECT_EQ(s.task(live)->state, TaskState::Running);
+  EXPECT_EQ(s.task_id_of_hash(spec(4.0, 1e-3, 1).hash), live);
+  EXPECT_FALSE(s.task_id_of_hash("no-such-hash").has_value());
+}
+
 }  // namespace
 }  // namespace rodflow::db
