@@ -12,6 +12,7 @@ add_library(rodflow_jobrunner
   plot_command.cpp
   cost_model.cpp
   campaign_data.cpp
+  refine_command.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

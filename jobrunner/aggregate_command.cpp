@@ -24,29 +24,17 @@ constexpr Quantity kQuantities[] = {
 
 }  // namespace
 
-int aggregate(const AggregateOptions& o) {
-  if (!(o.i_min > 0) || !(o.i_max > o.i_min))
-    throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
-                         "] is not allowed: need 0 < i-min < i-max");
-  db::Store store(o.db);
-  const auto rows = store.results({});
-  // (q, I) -> seeds combined: mean, and error sqrt(sum err^2) / n (the
-  // seeds are independent runs), as in the results_by_point view; with 3 or
-  // more seeds at least the standard error of their spread, sd / sqrt(n),
-  // which sees fluctuations slower than any one run.
-  struct Point {
-    double sum = 0, sum2 = 0, err2 = 0;
-    int n = 0;
-    double mean() const { return sum / n; }
-    double error() const {
-      const double reported = std::sqrt(err2) / n;
-      if (n < 3) return reported;
-      const double var = std::max(0.0, (sum2 - sum * sum / n) / (n - 1));
-      return std::max(reported, std::sqrt(var / n));
-    }
-  };
-  std::map<double, std::map<double, std::map<std::string, Point>>> grid;
-  for (const auto& r : rows) {
+double SeedStats::error() const {
+  const double reported = std::sqrt(err2) / n;
+  if (n < 3) return reported;
+  const double var = std::max(0.0, (sum2 - sum * sum / n) / (n - 1));
+  return std::max(reported, std::sqrt(var / n));
+}
+
+ResultGrid result_grid(const db::Store& store) {
+  ResultGrid grid;
+  for (const auto& r : store.results({})) {
+    const double cpu = r.value("cpu_seconds");
     for (const auto& q : kQuantities) {
       const double v = r.value(q.name), e = r.value(std::string(q.name) + "_err");
       if (!std::isfinite(v) || !std::isfinite(e)) continue;
@@ -54,9 +42,19 @@ int aggregate(const AggregateOptions& o) {
       p.sum += v;
       p.sum2 += v * v;
       p.err2 += e * e;
+      p.cpu += std::isfinite(cpu) ? cpu : 0.0;
       ++p.n;
     }
   }
+  return grid;
+}
+
+int aggregate(const AggregateOptions& o) {
+  if (!(o.i_min > 0) || !(o.i_max > o.i_min))
+    throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
+                         "] is not allowed: need 0 < i-min < i-max");
+  db::Store store(o.db);
+  const ResultGrid grid = result_grid(store);
   std::vector<db::CurveRow> curves;
   std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",
               "value (I->0)", "coefficient", "alpha", "n", "chi2/dof", "err x", "free alpha",

@@ -5,9 +5,29 @@
 // fitted values go into the `curves` table and are printed.
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
+
+namespace rodflow::db {
+class Store;
+}
 
 namespace rodflow::jobrunner {
+
+// The seeds of one (Q, I) combined: mean, and error sqrt(sum err^2) / n (the
+// seeds are independent runs), as in the results_by_point view; with 3 or
+// more seeds at least the standard error of their spread, sd / sqrt(n),
+// which sees fluctuations slower than any one run.
+struct SeedStats {
+  double sum = 0, sum2 = 0, err2 = 0, cpu = 0;
+  int n = 0;
+  double mean() const { return sum / n; }
+  double error() const;
+};
+// q -> I -> quantity -> seeds combined, over the done tasks.
+using ResultGrid = std::map<double, std::map<double, std::map<std::string, SeedStats>>>;
+ResultGrid result_grid(const db::Store& store);
 
 struct AggregateOptions {
   std::string db;

@@ -8,6 +8,7 @@
 
 #include "aggregate_command.hpp"
 #include "campaign_data.hpp"
+#include "refine_command.hpp"
 #include "plot_command.hpp"
 #include "queue_commands.hpp"
 #include "run_command.hpp"
@@ -123,6 +124,29 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
 
+  jobrunner::RefineOptions refine_opts;
+  CLI::App* refine_cmd = app.add_subcommand(
+      "refine", "add seeds where they most reduce the error of a quasi-static value per CPU second");
+  refine_cmd->add_option("--db", refine_opts.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  refine_cmd->add_option("--target-error-quasistatic", refine_opts.target_error,
+                         "error wanted on the quasi-static value (I -> 0) of every Q")
+      ->required();
+  refine_cmd->add_option("--quantity", refine_opts.quantity, "mu, n1, n2, phi or z")
+      ->capture_default_str();
+  refine_cmd->add_option("--cpu-budget-hours", refine_opts.cpu_budget_hours,
+                         "CPU-hours of the whole campaign, spent and planned (0: no limit)")
+      ->capture_default_str();
+  refine_cmd->add_option("--i-min", refine_opts.i_min, "smallest I of the fits")->capture_default_str();
+  refine_cmd->add_option("--i-max", refine_opts.i_max, "largest I of the fits")->capture_default_str();
+  refine_cmd->add_option("--alpha", refine_opts.alpha, "fixed exponent (0.5 for z)")
+      ->capture_default_str();
+  refine_cmd->add_option("--max-seeds", refine_opts.max_seeds_per_point, "seeds per point at most")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  refine_cmd->add_flag("--dry-run", refine_opts.dry_run, "print the plan, submit nothing");
+
   // Expand --config FILE of run / submit into options before parsing.
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -160,6 +184,7 @@ int main(int argc, char** argv) {
     if (*retry) return jobrunner::retry(retry_opts);
     if (*aggregate) return jobrunner::aggregate(agg_opts);
     if (*plot) return jobrunner::plot(plot_opts);
+    if (*refine_cmd) return jobrunner::refine(refine_opts);
     if (*export_cmd) return jobrunner::export_results(export_opts);
     if (*import_cmd) return jobrunner::import_results(import_opts);
   } catch (const ParameterError& e) {

@@ -87,6 +87,25 @@ check "dry run writes nothing" test "$(sql c.db "select count(*) from tasks")" =
 "$RODFLOW" submit --db never.db --q 1 --dry-run > /dev/null
 check "dry run creates no database" test ! -e never.db
 
+# Refinement toward a target error of mu_c: new seeds, cold, where they help most.
+"$RODFLOW" refine --db c.db --target-error-quasistatic 1e-4 --i-min 0.02 --i-max 0.3 \
+  --max-seeds 3 --dry-run > refine_dry.out
+check "refine dry run: plan printed" grep -q "Q = 1: error of mu_c .* predicted after: I = " refine_dry.out
+check "refine dry run: nothing submitted" test "$(sql c.db "select count(*) from tasks")" = 11
+"$RODFLOW" refine --db c.db --target-error-quasistatic 1e-4 --i-min 0.02 --i-max 0.3 \
+  --max-seeds 3 > refine.out
+n_new=$(sql c.db "select count(*) from tasks where state = 'queued'")
+check "refine submits new seeds ($n_new)" test "$n_new" -gt 0
+check "refine: new seeds only, cold starts" test \
+  "$(sql c.db "select count(*) from tasks where state = 'queued' and (seed < 2 or parent_id is not null)")" = 0
+check "refine: at most 3 seeds per point" test \
+  "$(sql c.db "select max(c) from (select count(*) c from tasks group by q, inertial_number)")" -le 3
+"$RODFLOW" refine --db c.db --target-error-quasistatic 1e-4 --i-min 0.02 --i-max 0.3 > refine2.out
+check "refine waits for queued tasks" grep -q "still queued or running" refine2.out
+"$RODFLOW" refine --db c.db --target-error-quasistatic 0 > refine_bad.out 2>&1
+check "refine: bad target refused with exit 2 ($?)" grep -q "target-error-quasistatic = 0" refine_bad.out
+"$RODFLOW" cancel --db c.db --state queued > /dev/null
+
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   "$RODFLOW" plot --db c.db --out figs --workdir w > plot.out 2>&1
   rc=$?

@@ -6,6 +6,8 @@
 
 #include "campaign_data.hpp"
 #include "cost_model.hpp"
+#include "observe/power_law_fit.hpp"
+#include "refine_command.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
@@ -109,6 +111,63 @@ TEST(CampaignCsv, ATruncatedQuotedFieldIsAnErrorNamingItsLine) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
   }
+}
+
+// The paper's window: I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, one seed each; the
+// low-I points cost 10^0.5 = 3.16x more per step of I, as real runs do.
+std::vector<RefinePoint> paper_window(double sigma) {
+  std::vector<RefinePoint> p;
+  for (int k = 0; k < 4; ++k) {
+    const double i = std::pow(10.0, -2.0 - 0.5 * k);
+    p.push_back({i, sigma, 1, 100.0 * std::pow(10.0, 0.5 * k)});
+  }
+  return p;
+}
+
+TEST(Refine, PredictedErrorIsTheFitsPropagatedError) {
+  const auto pts = paper_window(0.003);
+  std::vector<observe::FitPoint> fit;
+  for (const auto& p : pts) fit.push_back({p.inertial, 0.1 + 0.3 * std::pow(p.inertial, 0.4), p.error});
+  EXPECT_NEAR(quasistatic_error(pts, {}, 0.4, 1.0), observe::fit_fixed_alpha(fit, 0.4).c_error,
+              1e-12);
+  // Four seeds at every point halve it (errors 1 / sqrt(n)).
+  EXPECT_NEAR(quasistatic_error(pts, {3, 3, 3, 3}, 0.4, 1.0),
+              0.5 * quasistatic_error(pts, {}, 0.4, 1.0), 1e-12);
+  EXPECT_NEAR(quasistatic_error(pts, {}, 0.4, 2.0), 2.0 * quasistatic_error(pts, {}, 0.4, 1.0),
+              1e-12);
+}
+
+TEST(Refine, ReachesTheTargetForLessCpuThanAddingSeedsEverywhere) {
+  const auto pts = paper_window(0.004);
+  const double target = 0.002;
+  const RefinePlan plan = plan_refinement({{pts, 1.0}}, 0.4, target, 0.0, 64);
+  EXPECT_GT(plan.error_before[0], target);
+  EXPECT_LE(plan.error_after[0], target);
+  EXPECT_NEAR(plan.error_after[0], quasistatic_error(pts, plan.new_seeds[0], 0.4, 1.0), 1e-15);
+  double cpu = 0.0;
+  for (std::size_t k = 0; k < pts.size(); ++k) cpu += plan.new_seeds[0][k] * pts[k].cpu_per_seed;
+  EXPECT_NEAR(plan.cpu_seconds, cpu, 1e-9);
+  // Uniform: the same number of extra seeds at every point until the target.
+  int m = 0;
+  while (quasistatic_error(pts, {m, m, m, m}, 0.4, 1.0) > target) ++m;
+  double uniform = 0.0;
+  for (const auto& p : pts) uniform += m * p.cpu_per_seed;
+  EXPECT_LT(plan.cpu_seconds, uniform);
+  // The extrapolation leans on the ends of the range: the cheap highest-I point
+  // and the lowest-I point get seeds, the inner ones fewer.
+  EXPECT_GT(plan.new_seeds[0][0], plan.new_seeds[0][1]);
+}
+
+TEST(Refine, StopsAtTheBudgetAndLeavesCurvesAtTheTargetAlone) {
+  const auto loose = paper_window(0.004), tight = paper_window(0.0005);
+  const RefinePlan plan = plan_refinement({{loose, 1.0}, {tight, 1.0}}, 0.4, 0.002, 450.0, 64);
+  EXPECT_LE(plan.cpu_seconds, 450.0);
+  for (int k : plan.new_seeds[1]) EXPECT_EQ(k, 0);  // already at the target
+  EXPECT_GT(plan.error_after[0], 0.002);           // the budget ran out first
+  EXPECT_LT(plan.error_after[0], plan.error_before[0]);
+  // At most max_seeds per point.
+  const RefinePlan capped = plan_refinement({{loose, 1.0}}, 0.4, 1e-6, 0.0, 3);
+  for (int k : capped.new_seeds[0]) EXPECT_LE(k, 2);
 }
 
 TEST(CostModel, DurationsAreReadable) {

@@ -1,0 +1,222 @@
+#include "refine_command.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "aggregate_command.hpp"
+#include "cost_model.hpp"
+#include "observe/power_law_fit.hpp"
+#include "params_codec.hpp"
+#include "queue_commands.hpp"
+#include "store.hpp"
+
+namespace rodflow::jobrunner {
+
+double quasistatic_error(const std::vector<RefinePoint>& points, const std::vector<int>& extra,
+                         double alpha, double error_scale) {
+  double s = 0, sx = 0, sxx = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const auto& p = points[k];
+    const int extra_k = extra.empty() ? 0 : extra[k];
+    // sigma_1^2 / (n + extra) with sigma_1^2 = error^2 n.
+    const double var = p.error * p.error * p.seeds / (p.seeds + extra_k);
+    const double w = 1.0 / var, x = std::pow(p.inertial, alpha);
+    s += w;
+    sx += w * x;
+    sxx += w * x * x;
+  }
+  const double det = s * sxx - sx * sx;
+  if (!(det > 0)) return std::numeric_limits<double>::infinity();
+  return error_scale * std::sqrt(sxx / det);
+}
+
+RefinePlan plan_refinement(const std::vector<RefineCurve>& curves, double alpha, double target,
+                           double cpu_budget, int max_seeds) {
+  RefinePlan plan;
+  for (const auto& c : curves) {
+    plan.new_seeds.emplace_back(c.points.size(), 0);
+    const double e = quasistatic_error(c.points, {}, alpha, c.error_scale);
+    plan.error_before.push_back(e);
+    plan.error_after.push_back(e);
+  }
+  while (true) {
+    double best_gain = 0.0;
+    std::size_t best_c = 0, best_p = 0;
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      if (plan.error_after[c] <= target) continue;
+      const double v0 = plan.error_after[c] * plan.error_after[c];
+      for (std::size_t p = 0; p < curves[c].points.size(); ++p) {
+        const auto& pt = curves[c].points[p];
+        if (pt.seeds + plan.new_seeds[c][p] >= max_seeds) continue;
+        if (cpu_budget > 0 && plan.cpu_seconds + pt.cpu_per_seed > cpu_budget) continue;
+        auto trial = plan.new_seeds[c];
+        ++trial[p];
+        const double e = quasistatic_error(curves[c].points, trial, alpha, curves[c].error_scale);
+        const double gain = (v0 - e * e) / pt.cpu_per_seed;
+        if (gain > best_gain) {
+          best_gain = gain;
+          best_c = c;
+          best_p = p;
+        }
+      }
+    }
+    if (best_gain <= 0.0) break;
+    ++plan.new_seeds[best_c][best_p];
+    plan.cpu_seconds += curves[best_c].points[best_p].cpu_per_seed;
+    plan.error_after[best_c] = quasistatic_error(curves[best_c].points, plan.new_seeds[best_c],
+                                                 alpha, curves[best_c].error_scale);
+  }
+  return plan;
+}
+
+namespace {
+
+constexpr const char* kAllowed[] = {"mu", "n1", "n2", "phi", "z"};
+
+bool in_range(double i, const RefineOptions& o) {
+  return i >= o.i_min * (1 - 1e-9) && i <= o.i_max * (1 + 1e-9);
+}
+
+}  // namespace
+
+int refine(const RefineOptions& o) {
+  if (!(o.target_error > 0) || !std::isfinite(o.target_error))
+    throw ParameterError("--target-error-quasistatic = " + std::to_string(o.target_error) +
+                         " is not allowed: the error wanted on the quasi-static value, > 0");
+  bool known = false;
+  for (auto q : kAllowed) known = known || o.quantity == q;
+  if (!known)
+    throw ParameterError("--quantity '" + o.quantity + "' is not allowed: mu, n1, n2, phi or z");
+  if (!(o.cpu_budget_hours >= 0) || !std::isfinite(o.cpu_budget_hours))
+    throw ParameterError("--cpu-budget-hours = " + std::to_string(o.cpu_budget_hours) +
+                         " is not allowed: >= 0 (0: no limit)");
+  if (!(o.i_min > 0) || !(o.i_max > o.i_min))
+    throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
+                         "] is not allowed: need 0 < i-min < i-max");
+  const double alpha = o.quantity == "z" ? 0.5 : o.alpha;
+
+  db::Store store(o.db);
+  const auto counts = store.counts();
+  const int pending = counts.at("queued") + counts.at("running");
+  if (pending > 0 && !o.dry_run) {
+    std::printf("%d task(s) still queued or running: run the workers first (the plan needs their "
+                "results); nothing submitted\n",
+                pending);
+    return 0;
+  }
+  const ResultGrid grid = result_grid(store);
+  const CostModel model(finished_tasks(store));
+  // Done tasks by (q, I): the templates of new seeds, and the seeds in use.
+  std::map<std::pair<double, double>, std::vector<db::Task>> done_at;
+  std::map<std::int64_t, db::Task> by_id;
+  std::set<std::string> hashes;
+  for (const auto& t : store.tasks({})) {
+    hashes.insert(t.hash);
+    by_id.emplace(t.id, t);
+    if (t.state == db::TaskState::Done) done_at[{t.q, t.inertial}].push_back(t);
+  }
+  double spent = 0.0;
+  for (const auto& r : store.results({}))
+    if (std::isfinite(r.value("cpu_seconds"))) spent += r.value("cpu_seconds");
+
+  struct CurveInfo {
+    double q;
+    std::vector<double> inertial;
+  };
+  std::vector<RefineCurve> curves;
+  std::vector<CurveInfo> info;
+  for (const auto& [q, by_i] : grid) {
+    RefineCurve c;
+    CurveInfo ci{q, {}};
+    std::vector<observe::FitPoint> fit_points;
+    for (const auto& [inertial, by_name] : by_i) {
+      if (!in_range(inertial, o)) continue;
+      const auto it = by_name.find(o.quantity);
+      if (it == by_name.end()) continue;
+      const SeedStats& s = it->second;
+      // One more seed: a cold start of the point's parameters.
+      const db::Task& tmpl = done_at.at({q, inertial}).front();
+      RunParams p = params_from_json(tmpl.params_json);
+      const double cpu = model.estimate(p, false).cpu_seconds;
+      c.points.push_back({inertial, s.error(), s.n, cpu});
+      ci.inertial.push_back(inertial);
+      fit_points.push_back({inertial, s.mean(), s.error()});
+    }
+    if (c.points.size() < 3) {
+      std::printf("Q = %g: %zu point(s) in the I range, a fit needs 3: run the first pass there\n",
+                  q, c.points.size());
+      continue;
+    }
+    c.error_scale = observe::fit_fixed_alpha(fit_points, alpha).error_scale;
+    curves.push_back(std::move(c));
+    info.push_back(std::move(ci));
+  }
+  const double budget = o.cpu_budget_hours > 0 ? o.cpu_budget_hours * 3600.0 - spent : 0.0;
+  if (o.cpu_budget_hours > 0 && budget <= 0) {
+    std::printf("CPU budget spent: %.3g of %.3g CPU-hours; nothing submitted\n", spent / 3600.0,
+                o.cpu_budget_hours);
+    return 0;
+  }
+  const RefinePlan plan =
+      plan_refinement(curves, alpha, o.target_error, o.cpu_budget_hours > 0 ? budget : 0.0,
+                      o.max_seeds_per_point);
+  int added = 0, reached = 0;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const bool ok_now = plan.error_before[c] <= o.target_error;
+    reached += ok_now ? 1 : 0;
+    std::printf("Q = %g: error of %s_c %.3g now (target %.3g)%s", info[c].q, o.quantity.c_str(),
+                plan.error_before[c], o.target_error, ok_now ? ": reached\n" : "");
+    if (ok_now) continue;
+    std::printf(", %.3g predicted after:", plan.error_after[c]);
+    for (std::size_t p = 0; p < curves[c].points.size(); ++p) {
+      const int k = plan.new_seeds[c][p];
+      if (k == 0) continue;
+      std::printf(" I = %.3g +%d seed(s) (%s each)", info[c].inertial[p], k,
+                  format_duration(curves[c].points[p].cpu_per_seed).c_str());
+      if (o.dry_run) continue;
+      const auto& existing = done_at.at({info[c].q, info[c].inertial[p]});
+      RunParams p0 = params_from_json(existing.front().params_json);
+      // A warm-started template's short equilibration belongs to its chain:
+      // a cold start takes that of the chain's first task.
+      if (p0.target_error <= 0.0) {
+        const db::Task* root = &existing.front();
+        while (root->parent_id && by_id.count(*root->parent_id)) root = &by_id.at(*root->parent_id);
+        p0.strain_equilibrate = params_from_json(root->params_json).strain_equilibrate;
+      }
+      std::uint64_t seed = 0;
+      for (const auto& t : existing) seed = std::max<std::uint64_t>(seed, t.seed);
+      for (int n = 0; n < k; ++n) {
+        RunParams p = p0;
+        do {
+          p.seed = ++seed;
+        } while (hashes.count(params_hash(p)));
+        db::TaskSpec spec;
+        spec.q = p.aspect_ratio;
+        spec.inertial = p.inertial_number;
+        spec.seed = p.seed;
+        spec.params_json = to_json(p);
+        spec.hash = params_hash(p);
+        hashes.insert(spec.hash);
+        if (store.submit(spec).second) ++added;
+      }
+    }
+    std::printf("\n");
+  }
+  int planned = 0;
+  for (const auto& v : plan.new_seeds)
+    for (int k : v) planned += k;
+  std::printf("%s%d new task(s), %.3g CPU-hours planned; %.3g CPU-hours spent so far%s; %d of %zu "
+              "Q at the target\n",
+              o.dry_run ? "dry run, would submit " : "submitted ", o.dry_run ? planned : added,
+              plan.cpu_seconds / 3600.0, spent / 3600.0,
+              o.cpu_budget_hours > 0
+                  ? (" of a budget of " + std::to_string(o.cpu_budget_hours) + " h").c_str()
+                  : "",
+              reached, curves.size());
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner
