@@ -99,6 +99,56 @@ def fmt(v, e):
     return "%.*f ± %.*f" % (digits, v, digits, e)
 
 
+def seed_groups(runs):
+    """Fixed-protocol runs that differ only in the seed, by parameters."""
+    groups = {}
+    for r in runs:
+        p = r["params"]
+        if "target_error" in p:
+            continue
+        key = json.dumps({k: v for k, v in p.items() if k != "seed"}, sort_keys=True)
+        groups.setdefault(key, []).append(r)
+    return groups
+
+
+def spread_ratio(members, qn):
+    xs = [r[qn] for r in members if r[qn] is not None]
+    es = [r[qn + "_err"] for r in members if r[qn] is not None]
+    if len(xs) < 4:
+        return None
+    sd = statistics.stdev(xs)
+    rms = math.sqrt(sum(e * e for e in es) / len(es))
+    return statistics.mean(xs), sd, rms, sd / rms if rms else float("nan")
+
+
+def seed_table(runs, compare=None):
+    """Markdown: per point and quantity, the spread of the seeds' means against the rms
+    reported error; with `compare` (the same runs with another binary) its ratio beside."""
+    old = seed_groups(compare) if compare else {}
+    lines = ["| Q | log10 I | N | strains | seeds | quantity | mean | sd of means | rms reported "
+             "error | ratio |" + (" ratio before |" if compare else ""),
+             "|---|---|---|---|---|---|---|---|---|---|" + ("---|" if compare else "")]
+    for key, members in sorted(seed_groups(runs).items(),
+                               key=lambda kv: (point_of(kv[1][0]), kv[0])):
+        if len(members) < 4:
+            continue
+        pt, p = point_of(members[0]), members[0]["params"]
+        names = ["mu", "n1", "n2", "phi", "z", "p"] + (["theta_av", "s"] if p["q"] > 1 else [])
+        for qn in names:
+            got = spread_ratio(members, qn)
+            if got is None:
+                continue
+            mean, sd, rms, ratio = got
+            line = "| %g | %g | %d | %g + %g | %d | %s | %.5g | %.3g | %.3g | %.2f |" % (
+                pt[0], pt[1], p["particles"], p["strain_equilibrate"], p["strain_average"],
+                len(members), qn, mean, sd, rms, ratio)
+            if compare:
+                before = spread_ratio(old.get(key, []), qn) if key in old else None
+                line += " %s |" % ("%.2f" % before[3] if before else "-")
+            lines.append(line)
+    return lines
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--db", required=True)
@@ -107,12 +157,23 @@ def main():
     ap.add_argument("--base-strains", nargs=2, type=float, default=[1, 3])
     ap.add_argument("--paper-strains", nargs=2, type=float, default=[25, 5])
     ap.add_argument("--markdown")
+    ap.add_argument("--seed-table-only", action="store_true",
+                    help="only the table of error bars against the spread over seeds")
+    ap.add_argument("--compare-db", help="with --seed-table-only: the same runs with another "
+                    "binary (e.g. the previous error estimator), its ratio printed beside")
     ap.add_argument("--plot")
     a = ap.parse_args()
     PAPER[:] = a.paper_strains
     runs = load(a.db)
     if a.fixed_error:
         print("%.6g" % fixed_error(runs, a.fixed_error[0], a.fixed_error[1]))
+        return
+    if a.seed_table_only:
+        text = "\n".join(seed_table(runs, load(a.compare_db) if a.compare_db else None))
+        print(text)
+        if a.markdown:
+            with open(a.markdown, "w") as f:
+                f.write(text + "\n")
         return
     base = {"particles": a.base_n, "strain_equilibrate": a.base_strains[0],
             "strain_average": a.base_strains[1], "dt_fraction": 0.01, "skin": 0.3, "seed": 1}
