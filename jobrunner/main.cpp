@@ -110,14 +110,15 @@ int main(int argc, char** argv) {
 
   jobrunner::ExportOptions export_opts;
   CLI::App* export_cmd = app.add_subcommand(
-      "export", "write the done tasks and their results to a CSV file (to commit or share)");
+      "export-results", "write the done tasks and their results to a CSV file (to commit or share)");
   export_cmd->add_option("--db", export_opts.db, "SQLite database file")
       ->required()
       ->check(CLI::ExistingFile);
   export_cmd->add_option("--out", export_opts.out, "CSV file to write")->required();
   jobrunner::ImportOptions import_opts;
   CLI::App* import_cmd = app.add_subcommand(
-      "import", "load exported results into a database as done tasks (skips what is done)");
+      "import-results", "load exported results into a database as done tasks (skips what is done)");
+  import_cmd->alias("import");
   import_cmd->add_option("--db", import_opts.db, "SQLite database file (created if missing)")
       ->required();
   import_cmd->add_option("files", import_opts.files, "CSV files written by export")

@@ -72,7 +72,7 @@ mkdir -p "$OUT"
 case "$CMD" in
   plan)
     # The database as it would be after the import: a dry run reads it.
-    [ -f "$DATA" ] && "$R" import --db "$DB" "$DATA" >/dev/null
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
     # Each Q's whole chain over the selected passes, once.
     for q in $QS; do
       is=""
@@ -88,7 +88,7 @@ case "$CMD" in
            END {printf "%d task(s) to run: expected %.3g CPU-hours (at most %.3g); %d already done\n", n, cpu, mx, done}'
     ;;
   run)
-    [ -f "$DATA" ] && "$R" import --db "$DB" "$DATA"
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA"
     submit_passes > "$OUT/submit.log"
     "$R" status --db "$DB" | head -3
     while true; do
@@ -96,7 +96,7 @@ case "$CMD" in
       [ "$queued" -eq 0 ] && break
       nice -n "$NICE" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 --until-empty \
         --quiet --checkpoint-minutes 10 || true
-      "$R" export --db "$DB" --out "$DATA"
+      "$R" export-results --db "$DB" --out "$DATA"
       if [ "$COMMIT" = 1 ]; then
         n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
         for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
@@ -116,7 +116,7 @@ case "$CMD" in
     "$R" status --db "$DB"
     ;;
   report)
-    [ -f "$DATA" ] && "$R" import --db "$DB" "$DATA" >/dev/null
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
     "$R" aggregate --db "$DB" --i-min 3.1e-4 --i-max 1.01e-2 --alpha 0.4 --alpha-z 0.5 |
       tee "$OUT/curves.txt"
     mkdir -p docs/figures/paper

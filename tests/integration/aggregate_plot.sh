@@ -52,11 +52,11 @@ check "curves_fixed view" test "$(sql c.db "select count(*) from curves_fixed")"
 check "bad I range rejected" test $? -eq 2
 
 # Committed campaign data: export, import elsewhere, skip what is done.
-"$RODFLOW" export --db c.db --out data.csv > /dev/null
+"$RODFLOW" export-results --db c.db --out data.csv > /dev/null
 check "export: a header and one row per done task" test "$(grep -c '^[0-9a-f]\{16\},' data.csv)" = 11
-"$RODFLOW" import --db fresh.db data.csv > imp1.out
+"$RODFLOW" import-results --db fresh.db data.csv > imp1.out
 check "import: 11 new done tasks" grep -q "11 new done task(s)" imp1.out
-"$RODFLOW" import --db fresh.db data.csv > imp2.out
+"$RODFLOW" import-results --db fresh.db data.csv > imp2.out
 check "import twice = once" grep -q "0 new done task(s), 0 waiting task(s) completed, 11 already done" imp2.out
 check "imported results equal the originals" test \
   "$(sql c.db "select group_concat(mu || ' ' || mu_err || ' ' || cpu_seconds, ';') from (select r.* from results r join tasks t on t.id = r.task_id order by t.params_hash)")" = \
@@ -70,13 +70,13 @@ check "warm-start parents kept" test \
   "$(sql c.db "select count(*) from tasks where parent_id is not null")"
 # A row whose parameters do not match its hash is refused, and nothing is written.
 sed '2s/""particles"": 120/""particles"": 121/' data.csv > edited.csv
-"$RODFLOW" import --db other.db edited.csv > edited.out 2>&1
+"$RODFLOW" import-results --db other.db edited.csv > edited.out 2>&1
 rc=$?
 check "edited row refused with exit 2 (got $rc)" test $rc -eq 2
 check "edited row: message names the row" grep -q "row 2: params_hash .* does not match" edited.out
 check "edited row: nothing written" test ! -e other.db
 head -c 3000 data.csv > truncated.csv
-"$RODFLOW" import --db other.db truncated.csv > trunc.out 2>&1
+"$RODFLOW" import-results --db other.db truncated.csv > trunc.out 2>&1
 check "truncated file refused (exit $?)" grep -q "unterminated quoted field\|fields, the header" trunc.out
 # The plan: expected CPU per task, the finished tasks calibrating the speed; nothing written.
 "$RODFLOW" submit --db c.db --q 1,1.5 --inertial 0.2,0.01 --seeds 1 "${SMALL[@]}" --dry-run > plan.out
