@@ -1,0 +1,958 @@
+#!/usr/bin/python3
+"""Markdown report of the paper campaign (scripts/paper_campaign.sh) against Nagy et al. 2017.
+
+Usage: campaign_report.py --db DB --out docs/campaign.md [--workdir paper-campaign/work]
+                          [--figures-rel figures/paper] [--planned-tasks 40]
+
+Reads the SQLite store (tasks, results, the results_by_point view and the
+curves table written by `rodflow aggregate`) and, where the work directory
+is here, the dissipation maps of the per-task HDF5 files. Writes one
+Markdown file: protocol, progress and provenance; every done task; the
+quasi-static values; the CPU cost against the paper's fixed-strain
+protocol; one row per statement of the paper's results section with
+rodflow's numbers and a verdict computed from the data; the figures that
+exist beside the output file.
+
+Verdicts use 2-sigma criteria with combined errors: "reproduced",
+"not reproduced", "not resolved (error too large)", or "not yet run" where
+the data the statement needs are missing. Nothing is estimated where data
+are missing. Needs Debian's python3-numpy (and python3-h5py for the maps).
+"""
+import argparse
+import collections
+import importlib.util
+import json
+import math
+import os
+import pathlib
+import sqlite3
+import sys
+
+import numpy as np
+
+# The campaign's grid, as in scripts/paper_campaign.sh.
+CAMPAIGN_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0]
+CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
+CAMPAIGN_PARTICLES = 500
+CAMPAIGN_TARGET_ERROR = 0.003
+# The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
+# curves table has no row to read them from.
+FIT_I_MIN, FIT_I_MAX = 3.1e-4, 1.01e-2
+FIT_MIN_POINTS = 3
+# The paper's fixed protocol: strain before averaging (25 fresh, 10 warm) plus 5 averaged.
+PAPER_STRAIN_FRESH, PAPER_STRAIN_WARM = 25.0 + 5.0, 10.0 + 5.0
+
+QUANTITIES = ["mu", "n1", "n2", "phi", "z"]
+QTY_LABEL = {"mu": "mu_c", "n1": "N1_c/p_y", "n2": "N2_c/p_y", "phi": "phi_c", "z": "Z_c"}
+
+REPRODUCED = "reproduced"
+NOT_REPRODUCED = "not reproduced"
+NOT_RESOLVED = "not resolved (error too large)"
+NOT_YET_RUN = "not yet run"
+
+FIGURES = [("quasistatic_vs_Q.png", "quasi-static values against Q"),
+           ("rheology_vs_I.png", "mu, N1/p_y, N2/p_y against I, with the fits"),
+           ("orientation.png", "orientation: theta_av and S against Q"),
+           ("dissipation_maps.png", "dissipation maps on the particle surface")]
+
+
+# ---------------------------------------------------------------- formatting
+
+def qkey(q):
+    return round(float(q), 6)
+
+
+def ikey(inertial):
+    """The grid key of an inertial number: log10 I to 0.01."""
+    return round(math.log10(inertial), 2)
+
+
+def i_label(inertial):
+    lg = math.log10(inertial)
+    if abs(2 * lg - round(2 * lg)) < 1e-6:
+        return f"10^{round(2 * lg) / 2:g}"
+    return f"{inertial:.3g}"
+
+
+def fmt(v, digits=4):
+    if v is None or not math.isfinite(v):
+        return "—"
+    return f"{v:.{digits}g}"
+
+
+def fmt_pm(v, e, sig=2):
+    """v ± e with e to `sig` significant digits and v to the same decimal."""
+    if v is None or not math.isfinite(v):
+        return "—"
+    if e is None or not math.isfinite(e) or e <= 0:
+        return f"{v:.4g}"
+    decimals = max(0, sig - 1 - math.floor(math.log10(e)))
+    return f"{v:.{decimals}f} ± {e:.{decimals}f}"
+
+
+def md_cell(text):
+    """Text for a Markdown table cell: pipes escaped."""
+    return text.replace("|", "\\|")
+
+
+def fmt_q(q):
+    return f"{q:g}"
+
+
+def join_qs(qs):
+    return ", ".join(fmt_q(q) for q in qs) if qs else "none"
+
+
+# ---------------------------------------------------------------- reading
+
+def table_exists(con, name):
+    return con.execute("select 1 from sqlite_master where name = ?", (name,)).fetchone() is not None
+
+
+def read_tasks(con):
+    rows = con.execute("select id, q, inertial_number, seed, params_json, state, parent_id "
+                       "from tasks order by id").fetchall()
+    tasks = []
+    for tid, q, inertial, seed, params_json, state, parent in rows:
+        try:
+            params = json.loads(params_json)
+        except (TypeError, ValueError):
+            params = {}
+        tasks.append({"id": tid, "q": q, "i": inertial, "seed": seed, "params": params,
+                      "state": state, "parent": parent})
+    return tasks
+
+
+RESULT_COLS = ["mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
+               "theta_av", "theta_av_err", "s", "s_err", "strain_steady", "strain_total",
+               "strain_averaged", "stop_reason", "cpu_seconds", "git_hash", "version", "host",
+               "finished_at"]
+
+
+def read_results(con):
+    """Done tasks joined with their results, by task id."""
+    rows = con.execute(
+        "select t.id, t.q, t.inertial_number, t.seed, t.parent_id, t.params_json, "
+        + ", ".join("r." + c for c in RESULT_COLS)
+        + " from results r join tasks t on t.id = r.task_id where t.state = 'done' "
+          "order by t.q, t.inertial_number desc, t.seed, t.id").fetchall()
+    out = []
+    for row in rows:
+        d = dict(zip(["id", "q", "i", "seed", "parent", "params_json"] + RESULT_COLS, row))
+        try:
+            d["params"] = json.loads(d.pop("params_json") or "{}")
+        except ValueError:
+            d["params"] = {}
+        out.append(d)
+    return out
+
+
+def read_points(con):
+    """results_by_point: one row per (Q, I), seeds averaged."""
+    cols = ["q", "i", "seeds", "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err",
+            "z", "z_err", "theta_av", "theta_av_err", "s", "s_err"]
+    rows = con.execute(
+        "select q, inertial, seeds, mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, "
+        "theta_av, theta_av_err, s, s_err from results_by_point order by q, inertial").fetchall()
+    return [dict(zip(cols, r)) for r in rows]
+
+
+def read_curves(con):
+    """Fixed-alpha fits: {quantity: {qkey: row}}."""
+    fits = {qty: {} for qty in QUANTITIES}
+    if not table_exists(con, "curves"):
+        return fits
+    for q, qty, value, error, alpha, i_min, i_max, points, chi2 in con.execute(
+            "select q, quantity, value, error, alpha, i_min, i_max, points, reduced_chi2 "
+            "from curves where fit = 'fixed' order by q"):
+        if qty in fits and value is not None and error is not None:
+            fits[qty][qkey(q)] = {"q": q, "value": value, "error": error, "alpha": alpha,
+                                  "i_min": i_min, "i_max": i_max, "points": points,
+                                  "chi2": chi2}
+    return fits
+
+
+def ring_areas(lower, upper, cap_start, q):
+    """Areas of the map's rings on the mean particle (R = 1/2, h = (Q - 1)/2), as in
+    engine/observe/dissipation_map.cpp: band rings span |z|/h, cap rings the latitude."""
+    r, h = 0.5, 0.5 * (q - 1.0)
+    areas = []
+    for k, (lo, up) in enumerate(zip(lower, upper)):
+        if k < cap_start:
+            areas.append(2.0 * 2.0 * math.pi * r * h * (up - lo))
+        else:
+            areas.append(2.0 * 2.0 * math.pi * r * r * (math.sin(up) - math.sin(lo)))
+    return np.array(areas)
+
+
+def read_map(path, q):
+    """Mean dissipated power per unit area over the band rings and over the cap rings of
+    one task's map, or None when the file has no map. Reads the datasets that
+    scripts/plot_campaign.py reads, plus the ring bounds."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        if "dissipation" not in f:
+            return None
+        dens = f["dissipation/power_density"][:]
+        lower = f["dissipation/ring_lower"][:]
+        upper = f["dissipation/ring_upper"][:]
+    # Band rings first (lower bounds 0, 1/n, ...), then cap rings (0, pi/2n, ...):
+    # the cap rings start at the last lower bound equal to zero.
+    zeros = [k for k, v in enumerate(lower) if v == 0.0]
+    cap_start = zeros[-1] if zeros else 0
+    areas = ring_areas(lower, upper, cap_start, q)
+    if cap_start == 0 or areas[:cap_start].sum() <= 0:
+        return None
+    band = float((dens[:cap_start] * areas[:cap_start]).sum() / areas[:cap_start].sum())
+    cap = float((dens[cap_start:] * areas[cap_start:]).sum() / areas[cap_start:].sum())
+    return {"band": band, "cap": cap}
+
+
+def read_maps(results, workdir):
+    """Maps of the done tasks, {(qkey, ikey): {"q", "i", "band", "cap", "tasks"}} (seeds
+    averaged), and a note when they cannot be read here."""
+    if not workdir or not os.path.isdir(workdir):
+        return {}, f"the work directory `{workdir}` is not here (results imported from another " \
+                   "machine?): the dissipation maps are not available here"
+    if importlib.util.find_spec("h5py") is None:
+        return {}, "python3-h5py is missing: the dissipation maps are not available here"
+    acc = collections.defaultdict(list)
+    for r in results:
+        if r["q"] <= 1.0:
+            continue
+        path = os.path.join(workdir, f"task-{r['id']}", "output.h5")
+        if not os.path.exists(path):
+            continue
+        try:
+            m = read_map(path, r["q"])
+        except (OSError, KeyError):  # unreadable, or an older file without the ring bounds
+            continue
+        if m:
+            acc[(qkey(r["q"]), ikey(r["i"]))].append((r, m))
+    maps = {}
+    for key, items in acc.items():
+        maps[key] = {"q": items[0][0]["q"], "i": items[0][0]["i"],
+                     "band": float(np.mean([m["band"] for _, m in items])),
+                     "cap": float(np.mean([m["cap"] for _, m in items])),
+                     "tasks": [r["id"] for r, _ in items]}
+    note = None if maps else f"no dissipation map in the HDF5 files under `{workdir}`"
+    return maps, note
+
+
+# ---------------------------------------------------------------- statistics
+
+def comb(*errors):
+    return math.sqrt(sum(e * e for e in errors))
+
+
+def greater(a, b):
+    """Claim a > b, each (value, error): decided at 2 combined sigma."""
+    d, s = a[0] - b[0], comb(a[1], b[1])
+    if d > 2 * s:
+        return REPRODUCED
+    if d < -2 * s:
+        return NOT_REPRODUCED
+    return NOT_RESOLVED
+
+
+def in_range(x, lo, hi):
+    """Claim lo <= x <= hi, x = (value, error): not reproduced when the 2-sigma interval
+    misses the range; reproduced when the value is inside and 2 sigma is at most the
+    range's width; otherwise not resolved."""
+    v, e = x
+    if v + 2 * e < lo or v - 2 * e > hi:
+        return NOT_REPRODUCED
+    if lo <= v <= hi and 2 * e <= hi - lo:
+        return REPRODUCED
+    return NOT_RESOLVED
+
+
+def chi2_too_large(chi2, dof):
+    """chi2 above its 2-sigma (97.7 %) quantile, Wilson-Hilferty approximation."""
+    if dof < 1:
+        return False
+    k = float(dof)
+    z = ((chi2 / k) ** (1.0 / 3.0) - (1.0 - 2.0 / (9.0 * k))) / math.sqrt(2.0 / (9.0 * k))
+    return z > 2.0
+
+
+NEARLY_LINEAR = 0.15   # no point farther from the line than 15 % of the data's range
+
+
+def linear_fit(xs, ys, es):
+    """Weighted straight line y = a + b x: slope b and its error (scaled by
+    sqrt(chi2/dof) where that exceeds 1, as rodflow aggregate does), chi2/dof, and
+    whether the data are close to a line: chi2 within its 2-sigma quantile, or (for
+    data more precise than their curvature) no point farther from the unweighted
+    line than 15 % of the range of the values."""
+    x, y = np.asarray(xs, float), np.asarray(ys, float)
+    e = np.asarray([v if v and v > 0 else 1e-12 for v in es], float)
+    w = 1.0 / e ** 2
+    s, sx, sy = w.sum(), (w * x).sum(), (w * y).sum()
+    sxx, sxy = (w * x * x).sum(), (w * x * y).sum()
+    det = s * sxx - sx * sx
+    b = (s * sxy - sx * sy) / det
+    a = (sy - b * sx) / s
+    chi2 = float((w * (y - a - b * x) ** 2).sum())
+    dof = len(x) - 2
+    red = chi2 / dof if dof > 0 else float("nan")
+    b_err = math.sqrt(s / det) * (math.sqrt(red) if dof > 0 and red > 1 else 1.0)
+    slope_u, icpt_u = np.polyfit(x, y, 1)
+    span = float(y.max() - y.min())
+    dev = float(np.abs(y - icpt_u - slope_u * x).max() / span) if span > 0 else 0.0
+    close = dof >= 1 and (not chi2_too_large(chi2, dof) or dev <= NEARLY_LINEAR)
+    return {"slope": float(b), "slope_err": b_err, "chi2": red, "dev": dev, "close": close,
+            "n": len(x)}
+
+
+def line_text(fit):
+    return (f"chi2/dof {fit['chi2']:.2g}, largest deviation from a line "
+            f"{100 * fit['dev']:.0f} % of the range")
+
+
+# ---------------------------------------------------------------- the data for verdicts
+
+class Data:
+    def __init__(self, fits, points, maps, maps_note):
+        self.fits, self.points, self.maps, self.maps_note = fits, points, maps, maps_note
+
+    def qs(self, qty):
+        return sorted(self.fits[qty])
+
+    def at(self, qty, q):
+        """(value, error) of a quasi-static value, or None."""
+        f = self.fits[qty].get(qkey(q))
+        return (f["value"], f["error"]) if f else None
+
+    def series(self, qty, lo=-math.inf, hi=math.inf):
+        return [(q, self.at(qty, q)) for q in self.qs(qty) if lo - 1e-9 <= q <= hi + 1e-9]
+
+
+def missing(what, have):
+    return f"needs {what}; fitted so far: Q = {join_qs(have)}"
+
+
+def pm(x):
+    return fmt_pm(x[0], x[1])
+
+
+# ---------------------------------------------------------------- one verdict per statement
+# Each returns (rodflow's numbers as text, verdict).
+
+PEAK_WINDOW = (1.02, 1.1)   # "around Q = 1.05": the campaign's Q on either side of 1.05
+
+
+def v_mu_peak(d):
+    """Reproduced: the highest mu_c of Q in [1.02, 1.1] exceeds the sphere's and the lowest
+    at Q >= 1.5 by 2 sigma. Not reproduced: some Q outside that window exceeds it by 2 sigma."""
+    s1, win = d.at("mu", 1.0), d.series("mu", *PEAK_WINDOW)
+    beyond = d.series("mu", 1.5)
+    if not s1 or not win or not beyond:
+        return missing("mu_c at Q = 1, at a Q in [1.02, 1.1] and at a Q >= 1.5", d.qs("mu")), \
+            NOT_YET_RUN
+    qp, peak = max(win, key=lambda t: t[1][0])
+    qlow, low = min(beyond, key=lambda t: t[1][0])
+    outside = [(q, x) for q, x in d.series("mu") if not PEAK_WINDOW[0] <= q <= PEAK_WINDOW[1]]
+    above = [(q, x) for q, x in outside if greater(x, peak) == REPRODUCED]
+    text = (f"mu_c(1) = {pm(s1)}, highest near 1.05: mu_c({fmt_q(qp)}) = {pm(peak)}, "
+            f"lowest at Q >= 1.5: mu_c({fmt_q(qlow)}) = {pm(low)}; "
+            f"all: {', '.join(f'{fmt_q(q)}: {x[0]:.3f}' for q, x in d.series('mu'))}")
+    if above:
+        return text + f"; Q = {join_qs([q for q, _ in above])} above the peak by > 2σ", \
+            NOT_REPRODUCED
+    if greater(peak, s1) == REPRODUCED and greater(peak, low) == REPRODUCED:
+        return text, REPRODUCED
+    return text, NOT_RESOLVED
+
+
+MU_BACK_TOL = 0.10   # "back to the sphere value": within 10 % of mu_c(1)
+
+
+def v_mu_back(d):
+    """mu_c(2) - mu_c(1) within +-10 % of mu_c(1) (in_range)."""
+    s1, s2 = d.at("mu", 1.0), d.at("mu", 2.0)
+    if not s1 or not s2:
+        return missing("mu_c at Q = 1 and Q = 2", d.qs("mu")), NOT_YET_RUN
+    diff = (s2[0] - s1[0], comb(s1[1], s2[1]))
+    tol = MU_BACK_TOL * abs(s1[0])
+    return (f"mu_c(2) = {pm(s2)}, mu_c(1) = {pm(s1)}: difference {pm(diff)} "
+            f"(rule: within ±{tol:.3f}, 10 % of mu_c(1))"), in_range(diff, -tol, tol)
+
+
+N1_ZERO_TOL = 0.02   # "vanishes": |N1_c/p_y| <= 0.02
+
+
+def v_n1_sphere(d):
+    x = d.at("n1", 1.0)
+    if not x:
+        return missing("N1_c at Q = 1", d.qs("n1")), NOT_YET_RUN
+    return f"N1_c(1)/p_y = {pm(x)} (rule: within ±{N1_ZERO_TOL})", \
+        in_range(x, -N1_ZERO_TOL, N1_ZERO_TOL)
+
+
+def v_n1_linear(d):
+    """Weighted line through N1_c(Q), Q <= 2.5 (>= 3 Q): reproduced when the slope is
+    positive by 2 sigma and the line is close (see linear_fit); not reproduced when the
+    slope is negative by 2 sigma or the line is not close."""
+    ser = d.series("n1", hi=2.5)
+    if len(ser) < 3:
+        return missing("N1_c at 3 Q <= 2.5 or more", d.qs("n1")), NOT_YET_RUN
+    fit = linear_fit([q for q, _ in ser], [x[0] for _, x in ser], [x[1] for _, x in ser])
+    text = (f"slope {fmt_pm(fit['slope'], fit['slope_err'])} per unit Q over Q = "
+            f"{join_qs([q for q, _ in ser])}, {line_text(fit)}")
+    sign = greater((fit["slope"], fit["slope_err"]), (0.0, 0.0))
+    if sign == NOT_REPRODUCED or not fit["close"]:
+        return text, NOT_REPRODUCED
+    return text, sign
+
+
+def v_n2_negative(d):
+    """Needs a rod (Q > 1). Reproduced: every N2_c below zero by 2 sigma; not reproduced:
+    any above zero by 2 sigma."""
+    ser = d.series("n2")
+    if not any(q > 1.0 for q, _ in ser):
+        return missing("N2_c at a Q > 1", d.qs("n2")), NOT_YET_RUN
+    neg = [q for q, x in ser if x[0] + 2 * x[1] < 0]
+    pos = [q for q, x in ser if x[0] - 2 * x[1] > 0]
+    text = (f"{len(neg)} of {len(ser)} Q negative by > 2σ; "
+            + ", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in ser))
+    if pos:
+        return text + f"; positive by > 2σ at Q = {join_qs(pos)}", NOT_REPRODUCED
+    return text, REPRODUCED if len(neg) == len(ser) else NOT_RESOLVED
+
+
+def v_n2_ratio(d):
+    """R = sum N1_c / sum |N2_c| over Q >= 1.5 in [2, 3] (in_range)."""
+    qs = [q for q in d.qs("n1") if q >= 1.5 - 1e-9 and d.at("n2", q)]
+    if not qs:
+        return missing("N1_c and N2_c at a Q >= 1.5", d.qs("n2")), NOT_YET_RUN
+    n1 = [d.at("n1", q) for q in qs]
+    n2 = [d.at("n2", q) for q in qs]
+    s1, s2 = sum(x[0] for x in n1), sum(abs(x[0]) for x in n2)
+    e1, e2 = comb(*[x[1] for x in n1]), comb(*[x[1] for x in n2])
+    per_q = ", ".join(f"{fmt_q(q)}: {a[0] / abs(b[0]):.2g}" if b[0] else f"{fmt_q(q)}: —"
+                      for q, a, b in zip(qs, n1, n2))
+    if s2 <= 0:
+        return f"N2_c is zero at Q = {join_qs(qs)}", NOT_RESOLVED
+    ratio = s1 / s2
+    err = abs(ratio) * math.sqrt((e1 / s1) ** 2 + (e2 / s2) ** 2) if s1 else math.inf
+    return (f"N1_c/|N2_c| = {fmt_pm(ratio, err)} (sums over Q = {join_qs(qs)}); per Q: {per_q}"
+            " (rule: in [2, 3])"), in_range((ratio, err), 2.0, 3.0)
+
+
+N2_SPHERE_RANGE = (-0.02, -0.005)   # "about 1 %": between half and twice 1 % of p_y
+
+
+def v_n2_sphere(d):
+    x = d.at("n2", 1.0)
+    if not x:
+        return missing("N2_c at Q = 1", d.qs("n2")), NOT_YET_RUN
+    return f"N2_c(1)/p_y = {pm(x)} (rule: in [-0.02, -0.005])", in_range(x, *N2_SPHERE_RANGE)
+
+
+N2_STRONG = 0.01   # a change as large as the sphere's N2_c itself (1 % of p_y)
+
+
+def v_n2_near_one(d):
+    """Among Q in [1, 1.1]: reproduced when some pair differs by 2 sigma and by at least
+    0.01 p_y; not reproduced when every pair's difference plus 2 sigma is below 0.01."""
+    ser = d.series("n2", 1.0, 1.1)
+    if len(ser) < 2 or qkey(ser[0][0]) != 1.0:
+        return missing("N2_c at Q = 1 and another Q <= 1.1", d.qs("n2")), NOT_YET_RUN
+    pairs = [(qa, qb, (b[0] - a[0], comb(a[1], b[1])))
+             for i, (qa, a) in enumerate(ser) for qb, b in ser[i + 1:]]
+    qa, qb, big = max(pairs, key=lambda t: abs(t[2][0]) - 2 * t[2][1])
+    text = (", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in ser)
+            + f"; largest change N2_c({fmt_q(qb)}) - N2_c({fmt_q(qa)}) = {pm(big)}"
+            f" (rule: > 2σ and >= {N2_STRONG})")
+    if any(abs(x[0]) > 2 * x[1] and abs(x[0]) >= N2_STRONG for _, _, x in pairs):
+        return text, REPRODUCED
+    if all(abs(x[0]) + 2 * x[1] < N2_STRONG for _, _, x in pairs):
+        return text, NOT_REPRODUCED
+    return text, NOT_RESOLVED
+
+
+def v_phi_max(d):
+    """phi_c over Q <= 2.5: reproduced when the maximum is at an interior Q, above both
+    ends by 2 sigma, and the rise (per unit Q) is steeper than the fall; not reproduced
+    when an end is above every other Q by 2 sigma or the fall is the steeper; not yet
+    run while the maximum is at the largest Q fitted and that is below 2.5."""
+    ser = d.series("phi", hi=2.5)
+    if len(ser) < 3 or qkey(ser[0][0]) != 1.0:
+        return missing("phi_c at Q = 1 and 2 more Q <= 2.5", d.qs("phi")), NOT_YET_RUN
+    k = max(range(len(ser)), key=lambda j: ser[j][1][0])
+    (q0, first), (qm, top), (qn, last) = ser[0], ser[k], ser[-1]
+    text = ", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in ser)
+    if k in (0, len(ser) - 1):
+        others = [x for j, (_, x) in enumerate(ser) if j != k]
+        text += f"; maximum at the end Q = {fmt_q(qm)}"
+        if k == len(ser) - 1 and qn < 2.5 - 1e-9:
+            return text + " (the fall needs the larger Q up to 2.5)", NOT_YET_RUN
+        if all(greater(top, x) == REPRODUCED for x in others):
+            return text, NOT_REPRODUCED
+        return text, NOT_RESOLVED
+    rise = (top[0] - first[0]) / (qm - q0)
+    fall = (top[0] - last[0]) / (qn - qm)
+    text += f"; maximum at Q = {fmt_q(qm)}, rise {rise:.3g} per unit Q, fall {fall:.3g}"
+    if greater(top, first) != REPRODUCED or greater(top, last) != REPRODUCED:
+        return text, NOT_RESOLVED
+    return text, REPRODUCED if rise > fall else NOT_REPRODUCED
+
+
+Z_SLIGHT = 0.5   # "slightly above 6": by less than 0.5
+
+
+def v_z_sphere(d):
+    """Z_c(1) above 6 by 2 sigma and at most 6.5; not reproduced when below 6 or above 6.5
+    by 2 sigma."""
+    x = d.at("z", 1.0)
+    if not x:
+        return missing("Z_c at Q = 1", d.qs("z")), NOT_YET_RUN
+    v, e = x
+    text = f"Z_c(1) = {pm(x)} (rule: above 6 by 2σ, at most {6 + Z_SLIGHT:g})"
+    if v + 2 * e < 6.0 or v - 2 * e > 6.0 + Z_SLIGHT:
+        return text, NOT_REPRODUCED
+    if v - 2 * e > 6.0 and v <= 6.0 + Z_SLIGHT:
+        return text, REPRODUCED
+    return text, NOT_RESOLVED
+
+
+Z_WINDOW = (1.5, 2.5)   # "around Q = 1.8": the campaign's Q around it
+Z_FLAT = 0.25           # flat: spread over the window at most a quarter of the rise
+
+
+def v_z_max(d):
+    """Needs Z_c(1) and 2 Q in [1.5, 2.5] or more.
+    Reproduced: the highest Z_c of Q in [1.5, 2.5] is above Z_c(1) by 2 sigma, no Q
+    outside exceeds it by 2 sigma, and the window is flat (its spread is within 2 sigma
+    or at most a quarter of the rise). Not reproduced: a Q outside exceeds it, or the
+    window is not flat."""
+    s1, win = d.at("z", 1.0), d.series("z", *Z_WINDOW)
+    if not s1 or len(win) < 2:
+        return missing("Z_c at Q = 1 and at 2 Q in [1.5, 2.5]", d.qs("z")), NOT_YET_RUN
+    qp, peak = max(win, key=lambda t: t[1][0])
+    qm, low = min(win, key=lambda t: t[1][0])
+    rise = peak[0] - s1[0]
+    spread = (peak[0] - low[0], comb(peak[1], low[1]))
+    text = (", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in d.series("z"))
+            + f"; highest in [1.5, 2.5]: Z_c({fmt_q(qp)}), rise from Q = 1 {rise:.3g}, "
+              f"spread over [1.5, 2.5] {pm(spread)}")
+    outside = [q for q, x in d.series("z") if not Z_WINDOW[0] <= q <= Z_WINDOW[1]
+               and greater(x, peak) == REPRODUCED]
+    if outside:
+        return text + f"; Q = {join_qs(outside)} above it by > 2σ", NOT_REPRODUCED
+    if greater(peak, s1) != REPRODUCED:
+        return text, NOT_RESOLVED
+    if spread[0] > 2 * spread[1] and spread[0] > Z_FLAT * rise:
+        return text + " (not flat)", NOT_REPRODUCED
+    return text, REPRODUCED
+
+
+THETA_RANGE = (42.0, 48.0)   # "about 45 degrees": within 3 degrees
+
+
+def lowest_point(points, q):
+    sel = [p for p in points if qkey(p["q"]) == qkey(q) and p["theta_av"] is not None]
+    return min(sel, key=lambda p: p["i"]) if sel else None
+
+
+def v_theta_45(d):
+    p = lowest_point(d.points, 1.01)
+    if not p:
+        return "needs theta_av at Q = 1.01", NOT_YET_RUN
+    x = (p["theta_av"], p["theta_av_err"] or 0.0)
+    return (f"theta_av = {pm(x)}° at I = {i_label(p['i'])} (the lowest done; the paper's: "
+            f"3.16e-4), S = {fmt_pm(p['s'], p['s_err'])} (rule: in [42°, 48°])"), \
+        in_range(x, *THETA_RANGE)
+
+
+def orientation_set(points):
+    """The lowest I at which 3 or more Q > 1 have theta_av, and those points."""
+    by_i = collections.defaultdict(list)
+    for p in points:
+        if p["q"] > 1.0 and p["theta_av"] is not None:
+            by_i[ikey(p["i"])].append(p)
+    good = [k for k, ps in by_i.items() if len(ps) >= 3]
+    if not good:
+        return None, []
+    k = min(good)
+    return by_i[k][0]["i"], sorted(by_i[k], key=lambda p: p["q"])
+
+
+def v_theta_s_linear(d):
+    """Lines through theta_av(Q) and S(Q), Q > 1, at one I (the lowest with >= 3 Q):
+    reproduced when theta_av falls and S rises by 2 sigma and both lines are close;
+    not reproduced when a slope has the wrong sign by 2 sigma or a line is not close."""
+    inertial, ps = orientation_set(d.points)
+    if not ps:
+        return "needs theta_av and S at 3 Q > 1 at the same I", NOT_YET_RUN
+    qs = [p["q"] for p in ps]
+    th = linear_fit(qs, [p["theta_av"] for p in ps], [p["theta_av_err"] for p in ps])
+    s = linear_fit(qs, [p["s"] for p in ps], [p["s_err"] for p in ps])
+    text = (f"at I = {i_label(inertial)}, Q = {join_qs(qs)}: theta_av "
+            + ", ".join(f"{p['theta_av']:.1f}" for p in ps)
+            + f"° (slope {fmt_pm(th['slope'], th['slope_err'])}° per unit Q, {line_text(th)}); "
+              "S " + ", ".join(f"{p['s']:.3f}" for p in ps)
+            + f" (slope {fmt_pm(s['slope'], s['slope_err'])}, {line_text(s)})")
+    falls = greater((0.0, 0.0), (th["slope"], th["slope_err"]))
+    rises = greater((s["slope"], s["slope_err"]), (0.0, 0.0))
+    if NOT_REPRODUCED in (falls, rises) or not th["close"] or not s["close"]:
+        return text, NOT_REPRODUCED
+    return text, REPRODUCED if falls == rises == REPRODUCED else NOT_RESOLVED
+
+
+MAP_LOG10_I = -3.5
+MAP_TOL = 0.05   # maps carry no error bars: band/cap within 5 % of 1 is not resolved
+
+
+def v_dissipation(d):
+    """Band/cap ratio of the mean power per unit area, maps at I = 10^-3.5: above 1.05 at
+    Q = 1.05 and below 1/1.05 at every Q >= 2."""
+    if d.maps_note and not d.maps:
+        return d.maps_note, NOT_YET_RUN
+    ratio = {k: m["band"] / m["cap"] for k, m in d.maps.items() if m["cap"] > 0}
+    ratios = {q: r for (q, li), r in ratio.items() if li == MAP_LOG10_I}
+    others = sorted((k for k in ratio if k[1] != MAP_LOG10_I), key=lambda k: (k[0], -k[1]))
+    info = ""
+    if others:
+        info = "; maps at other I (not used): " + ", ".join(
+            f"Q = {fmt_q(q)}, I = 10^{li:g}: {ratio[(q, li)]:.2f}" for q, li in others)
+    long_qs = [q for q in sorted(ratios) if q >= 2.0]
+    if 1.05 not in ratios or not long_qs:
+        return ("band/cap at I = 10^-3.5: "
+                + (", ".join(f"Q = {fmt_q(q)}: {r:.2f}" for q, r in sorted(ratios.items()))
+                   or "no map") + "; needs maps at Q = 1.05 and a Q >= 2" + info), NOT_YET_RUN
+    text = ("band/cap mean power per area at I = 10^-3.5: "
+            + ", ".join(f"Q = {fmt_q(q)}: {r:.2f}" for q, r in sorted(ratios.items()))
+            + f" (rule: > {1 + MAP_TOL:g} at Q = 1.05, < 1/{1 + MAP_TOL:g} at Q >= 2; "
+              "maps have no error bars)" + info)
+    hi, lo = 1.0 + MAP_TOL, 1.0 / (1.0 + MAP_TOL)
+    if ratios[1.05] < lo or any(ratios[q] > hi for q in long_qs):
+        return text, NOT_REPRODUCED
+    if ratios[1.05] > hi and all(ratios[q] < lo for q in long_qs):
+        return text, REPRODUCED
+    return text, NOT_RESOLVED
+
+
+def v_beyond_2_5(d):
+    """For each of N1_c, N2_c, phi_c, Z_c: non-monotonic at Q = 2.5 when the steps 2 -> 2.5
+    and 2.5 -> 3 are both significant (2 sigma) with opposite signs, monotonic when both
+    are significant with the same sign. Reproduced: all four non-monotonic; not
+    reproduced: any monotonic."""
+    parts, verdicts = [], []
+    for qty in ["n1", "n2", "phi", "z"]:
+        a, b, c = d.at(qty, 2.0), d.at(qty, 2.5), d.at(qty, 3.0)
+        if not (a and b and c):
+            parts.append(f"{QTY_LABEL[qty]}: not yet run")
+            verdicts.append(NOT_YET_RUN)
+            continue
+        up1, up2 = greater(b, a), greater(c, b)
+        if NOT_RESOLVED in (up1, up2):
+            v = NOT_RESOLVED
+        else:
+            v = REPRODUCED if up1 != up2 else NOT_REPRODUCED
+        parts.append(f"{QTY_LABEL[qty]} at 2, 2.5, 3: {b[0] - a[0]:+.3g} ± {comb(a[1], b[1]):.2g}"
+                     f", then {c[0] - b[0]:+.3g} ± {comb(b[1], c[1]):.2g} ({v})")
+        verdicts.append(v)
+    text = "; ".join(parts) + " (Q = 4 is not in this campaign: only a turn at Q = 2.5 shows)"
+    if NOT_REPRODUCED in verdicts:
+        return text, NOT_REPRODUCED
+    if NOT_YET_RUN in verdicts:
+        return text, NOT_YET_RUN
+    return text, REPRODUCED if all(v == REPRODUCED for v in verdicts) else NOT_RESOLVED
+
+
+STATEMENTS = [
+    ("mu_c is non-monotonic in Q: it rises steeply above Q = 1, is highest around Q = 1.05, "
+     "then decreases slowly.", v_mu_peak),
+    ("mu_c comes back to the sphere value near Q = 2 (SPEC.md's reading of Fig. 1d).",
+     v_mu_back),
+    ("N1_c vanishes for spheres.", v_n1_sphere),
+    ("N1_c increases close to linearly with Q for Q ≲ 2.5.", v_n1_linear),
+    ("N2_c is negative.", v_n2_negative),
+    ("|N2_c| is 2-3 times smaller than N1_c (here: Q >= 1.5).", v_n2_ratio),
+    ("Even for spheres N2_c/p_y ≃ 1 %.", v_n2_sphere),
+    ("N2_c has a very strong Q dependence for nearly spherical particles.", v_n2_near_one),
+    ("phi_c first quickly increases with Q, then slowly decreases (Q ≲ 2.5).", v_phi_max),
+    ("Z_c is slightly larger than 6 for spheres (finite pressure).", v_z_sphere),
+    ("Z_c increases sharply but continuously, reaching a flat maximum around Q ≈ 1.8.",
+     v_z_max),
+    ("theta_av ≃ 45° even at Q = 1.01 (paper: at I = 3.16e-4).", v_theta_45),
+    ("Increasing Q reduces theta_av and increases S, in almost linear fashions.",
+     v_theta_s_linear),
+    ("Dissipation is densest in the cylindrical band at Q = 1.05; for more elongated "
+     "particles it is dominated at the hemispherical caps (maps at I = 3.16e-4).",
+     v_dissipation),
+    ("N1, N2, phi and Z behave non-monotonically for Q ≳ 2.5.", v_beyond_2_5),
+]
+
+
+# ---------------------------------------------------------------- sections
+
+def section_header(out, a, results, fits):
+    rows = [f for qty in QUANTITIES for f in fits[qty].values()]
+    if rows:
+        i_min, i_max = min(f["i_min"] for f in rows), max(f["i_max"] for f in rows)
+        alphas = sorted({f["alpha"] for f in rows if f["alpha"] is not None})
+        window = (f"the fits in table `curves` cover {i_min:.3g} <= I <= {i_max:.3g} with alpha "
+                  f"= {', '.join(f'{x:g}' for x in alphas)}")
+    else:
+        window = "no fit is in table `curves` yet"
+    last = max((r["finished_at"] for r in results if r["finished_at"]), default=None)
+    out += [
+        "# The paper campaign: Nagy et al. 2017 at the paper's window",
+        "",
+        f"Written by `scripts/campaign_report.py` from `{a.db}`"
+        + (f" (data up to the last finished task, {last})." if last else "."),
+        "Do not edit by hand: `scripts/paper_campaign.sh report` writes it again.",
+        "",
+        "The campaign (`scripts/paper_campaign.sh`): frictionless spherocylinders, N = 500, "
+        "p_y = 1e-3, e = 0.5, dt = t_c/100, one seed, Q in {"
+        + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5 run "
+        "as warm-start chains from the highest I down, with automatic stopping: the steady "
+        "state found from the time series, averages until the error of mu is at most 0.003 "
+        "(at least strain 2, at most strain 40 in all). Quasi-static values from "
+        "`rodflow aggregate`: y(I) = y_c + y_1 I^alpha over 10^-3.5 <= I <= 10^-2 with alpha "
+        f"= 0.4 (0.5 for Z), weighted by the error bars, at least {FIT_MIN_POINTS} I per Q; "
+        f"{window}.",
+        "",
+        "To rerun or continue it (resumable: done results are imported from "
+        "`docs/data/paper-campaign.csv`):",
+        "",
+        "```",
+        "scripts/paper_campaign.sh plan     # expected CPU-hours of what is left",
+        "scripts/paper_campaign.sh run      # run it (one core, nice), export after each task",
+        "scripts/paper_campaign.sh report   # aggregate, figures, this file",
+        "```",
+        "",
+    ]
+
+
+def section_progress(out, a, tasks):
+    states = collections.Counter(t["state"] for t in tasks)
+    done = states.get("done", 0)
+    out += ["## Progress", ""]
+    out.append(f"{done} task(s) done of {a.planned_tasks} planned"
+               + "".join(f", {states[s]} {s}" for s in ["running", "queued", "failed", "cancelled"]
+                         if states.get(s)) + ".")
+    by_point = collections.defaultdict(list)
+    for t in tasks:
+        by_point[(qkey(t["q"]), ikey(t["i"]))].append(t)
+    qs = sorted(set(CAMPAIGN_QS) | {k[0] for k in by_point})
+    lis = sorted(set(CAMPAIGN_LOG10_I) | {k[1] for k in by_point}, reverse=True)
+    grid = [(q, li) for q in CAMPAIGN_QS for li in CAMPAIGN_LOG10_I]
+    done_pts = [p for p in grid if any(t["state"] == "done" for t in by_point.get(p, []))]
+    todo = [p for p in grid if p not in done_pts]
+    out.append(f"(Q, I) points of the campaign's grid done: {len(done_pts)} of {len(grid)}"
+               + (": " + ", ".join(f"({fmt_q(q)}, 10^{li:g})" for q, li in done_pts)
+                  if done_pts else "") + ".")
+    if todo:
+        by_q = collections.defaultdict(list)
+        for q, li in todo:
+            by_q[q].append(f"10^{li:g}")
+        out.append("Not yet run (or still running): "
+                   + "; ".join(f"Q = {fmt_q(q)} at I = {', '.join(v)}" for q, v in by_q.items())
+                   + ".")
+    off = sorted({k for k in by_point if k not in set(grid)})
+    if off:
+        out.append("Points outside the campaign's grid in this database: "
+                   + ", ".join(f"({fmt_q(q)}, 10^{li:g})" for q, li in off) + ".")
+    out += ["", "| Q \\ I | " + " | ".join(f"10^{li:g}" for li in lis) + " |",
+            "|---|" + "---|" * len(lis)]
+    for q in qs:
+        cells = []
+        for li in lis:
+            ts = by_point.get((q, li), [])
+            if not ts:
+                cells.append("not submitted" if (q, li) in set(grid) else "")
+                continue
+            c = collections.Counter(t["state"] for t in ts)
+            cells.append(", ".join(f"{s}" + (f" ({n})" if n > 1 else "")
+                                   for s, n in sorted(c.items())))
+        out.append(f"| {fmt_q(q)} | " + " | ".join(cells) + " |")
+    out.append("")
+
+
+def section_provenance(out, results):
+    cpu = [r["cpu_seconds"] for r in results if r["cpu_seconds"] is not None]
+    out.append(f"CPU time of the done tasks: {sum(cpu) / 3600:.3g} CPU-hours "
+               f"({len(cpu)} task(s)"
+               + (f"; {len(results) - len(cpu)} without a recorded CPU time"
+                  if len(cpu) < len(results) else "") + ").")
+
+    def distinct(key):
+        c = collections.Counter(r[key] or "unknown" for r in results)
+        return ", ".join(f"`{k}` ({n})" for k, n in sorted(c.items())) or "none"
+
+    out.append(f"Provenance of the results: git hash {distinct('git_hash')}; host "
+               f"{distinct('host')}; version {distinct('version')}.")
+    particles = collections.Counter(r["params"].get("particles") for r in results)
+    target = collections.Counter(r["params"].get("target_error", 0) for r in results)
+    odd = []
+    if any(n != CAMPAIGN_PARTICLES for n in particles):
+        odd.append("N = " + ", ".join(f"{n} ({k} task(s))" for n, k in sorted(particles.items(),
+                                                                            key=str)))
+    if any(t != CAMPAIGN_TARGET_ERROR for t in target):
+        odd.append("target error of mu " + ", ".join(
+            f"{t:g} ({k} task(s))" if t else f"none, fixed strains ({k} task(s))"
+            for t, k in sorted(target.items())))
+    if odd:
+        out.append("**Not the campaign's protocol** (N = 500, target error 0.003): "
+                   + "; ".join(odd) + ".")
+    out.append("")
+
+
+def section_results(out, results):
+    out += ["## Every done task", ""]
+    if not results:
+        out += ["No task is done yet.", ""]
+        return
+    out += ["Steady-state averages with their statistical errors; strains: where the steady "
+            "state (the averages) began, and the total (including the preparation of a fresh "
+            "packing).", "",
+            "| task | Q | I | seed | mu | N1/p_y | N2/p_y | phi | Z | theta_av (°) | S | "
+            "steady from | total strain | stop | CPU s |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        out.append(
+            f"| {r['id']} | {fmt_q(r['q'])} | {i_label(r['i'])} | {r['seed']} | "
+            f"{fmt_pm(r['mu'], r['mu_err'])} | {fmt_pm(r['n1'], r['n1_err'])} | "
+            f"{fmt_pm(r['n2'], r['n2_err'])} | {fmt_pm(r['phi'], r['phi_err'])} | "
+            f"{fmt_pm(r['z'], r['z_err'])} | {fmt_pm(r['theta_av'], r['theta_av_err'])} | "
+            f"{fmt_pm(r['s'], r['s_err'])} | {fmt(r['strain_steady'], 3)} | "
+            f"{fmt(r['strain_total'], 3)} | {r['stop_reason'] or '—'} | "
+            f"{fmt(r['cpu_seconds'], 3)} |")
+    out.append("")
+
+
+def window_points(points, q, fits):
+    rows = [f for qty in QUANTITIES for f in fits[qty].values()]
+    i_min = min((f["i_min"] for f in rows), default=FIT_I_MIN)
+    i_max = max((f["i_max"] for f in rows), default=FIT_I_MAX)
+    return sum(1 for p in points if qkey(p["q"]) == qkey(q)
+               and i_min * (1 - 1e-9) <= p["i"] <= i_max * (1 + 1e-9))
+
+
+def section_quasistatic(out, points, fits):
+    out += ["## Quasi-static values (fixed alpha)", "",
+            "From table `curves` (fit = 'fixed'); the errors include the scaling by "
+            "sqrt(chi2/dof) where chi2/dof > 1. chi2/dof in the order mu, N1, N2, phi, Z.", "",
+            "| Q | points | mu_c | N1_c/p_y | N2_c/p_y | phi_c | Z_c | chi2/dof |",
+            "|---|---|---|---|---|---|---|---|"]
+    qs = sorted(set(CAMPAIGN_QS) | {qkey(p["q"]) for p in points}
+                | {q for qty in QUANTITIES for q in fits[qty]})
+    stale = []
+    for q in qs:
+        row = [fits[qty].get(q) for qty in QUANTITIES]
+        k = window_points(points, q, fits)
+        if not any(row):
+            out.append(f"| {fmt_q(q)} | {k} | not yet run ({k} of {FIT_MIN_POINTS} points) "
+                       "| | | | | |")
+            continue
+        npts = max(f["points"] or 0 for f in row if f)
+        if k > npts:
+            stale.append(q)
+        out.append(f"| {fmt_q(q)} | {npts} | "
+                   + " | ".join(fmt_pm(f["value"], f["error"]) if f else "—" for f in row)
+                   + " | " + ", ".join(fmt(f["chi2"], 2) if f else "—" for f in row) + " |")
+    out.append("")
+    if stale:
+        out += [f"The fits of Q = {join_qs(stale)} have fewer points than the results now hold: "
+                "`rodflow aggregate` has not run since (`scripts/paper_campaign.sh report` runs "
+                "it).", ""]
+
+
+def section_cost(out, results):
+    out += ["## Cost against the paper's fixed protocol", ""]
+    usable = [r for r in results if r["cpu_seconds"] and r["strain_total"]]
+    if not usable:
+        out += ["Not yet run: no done task has a CPU time and a total strain.", ""]
+        return
+    spent = sum(r["cpu_seconds"] for r in usable)
+    paper = 0.0
+    fresh = warm = 0
+    for r in usable:
+        strain = PAPER_STRAIN_WARM if r["parent"] else PAPER_STRAIN_FRESH
+        fresh += r["parent"] is None
+        warm += r["parent"] is not None
+        paper += r["cpu_seconds"] * strain / r["strain_total"]
+    out += [f"Spent: {spent / 3600:.3g} CPU-hours for {len(usable)} task(s) ({fresh} fresh "
+            f"packing(s), {warm} warm start(s)), automatic stopping.",
+            f"The paper's fixed protocol (strain 25 before averaging for a fresh packing, 10 for "
+            f"a warm start, then 5 averaged) for the same tasks, estimated per task as CPU "
+            f"seconds × paper strain / total strain (30 or 15): {paper / 3600:.3g} CPU-hours, "
+            f"{paper / spent:.2g} times what was spent.",
+            "The estimate scales the whole CPU time, a fresh packing's compression included, "
+            "with the strain; the errors of the averages would differ too (the paper's "
+            "protocol averages over strain 5, the campaign until the error of mu is 0.003).",
+            ""]
+
+
+def section_verdicts(out, data):
+    out += ["## Against the paper, statement by statement", "",
+            "Each verdict is computed from the data above, at 2 combined standard errors: "
+            "\"reproduced\", \"not reproduced\", \"not resolved (error too large)\", or \"not "
+            "yet run\" where the values the statement needs are missing. The rule of each row "
+            "is in `scripts/campaign_report.py` (one function per row).", "",
+            "| # | The paper | rodflow | Verdict |", "|---|---|---|---|"]
+    tally = collections.Counter()
+    for k, (claim, rule) in enumerate(STATEMENTS, 1):
+        text, verdict = rule(data)
+        tally[verdict] += 1
+        out.append(f"| {k} | {md_cell(claim)} | {md_cell(text)} | **{verdict}** |")
+    out += ["", "Tally: " + ", ".join(f"{n} {v}" for v, n in tally.most_common()) + ".", ""]
+
+
+def section_figures(out, a):
+    base = os.path.dirname(os.path.abspath(a.out))
+    present = [(name, what) for name, what in FIGURES
+               if os.path.exists(os.path.join(base, a.figures_rel, name))]
+    out += ["## Figures", ""]
+    if not present:
+        out += [f"No figure in `{a.figures_rel}/` beside this file yet "
+                "(`scripts/paper_campaign.sh report` draws them).", ""]
+        return
+    for name, what in present:
+        out += [f"![{what}]({a.figures_rel}/{name})", ""]
+    drawn = {name for name, _ in present}
+    absent = [name for name, _ in FIGURES if name not in drawn]
+    if absent:
+        out += ["Not drawn yet: " + ", ".join(f"`{n}`" for n in absent) + ".", ""]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--db", required=True, help="the campaign's SQLite database")
+    ap.add_argument("--out", required=True, help="the Markdown file to write")
+    ap.add_argument("--workdir", default="paper-campaign/work",
+                    help="the workers' directory with task-ID/output.h5 (for the maps)")
+    ap.add_argument("--figures-rel", default="figures/paper",
+                    help="the figures' folder, relative to the output file's folder")
+    ap.add_argument("--planned-tasks", type=int, default=40, help="tasks of the whole campaign")
+    a = ap.parse_args()
+    if not os.path.exists(a.db):
+        sys.exit(f"campaign_report: database {a.db} does not exist")
+    # Read-only: the report never writes to the campaign (a worker may be running).
+    con = sqlite3.connect(pathlib.Path(a.db).resolve().as_uri() + "?mode=ro", uri=True)
+    tasks = read_tasks(con)
+    results = read_results(con)
+    points = read_points(con)
+    fits = read_curves(con)
+    maps, maps_note = read_maps(results, a.workdir)
+    out = []
+    section_header(out, a, results, fits)
+    section_progress(out, a, tasks)
+    section_provenance(out, results)
+    section_results(out, results)
+    section_quasistatic(out, points, fits)
+    section_cost(out, results)
+    section_verdicts(out, Data(fits, points, maps, maps_note))
+    section_figures(out, a)
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    with open(a.out, "w") as f:
+        f.write("\n".join(out).rstrip() + "\n")
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()
