@@ -7,6 +7,9 @@ add_library(rodflow_jobrunner
   task_files.cpp
   params_codec.cpp
   worker.cpp
+  task_runner.cpp
+  result_row.cpp
+  network_fs.cpp
   queue_commands.cpp
   aggregate_command.cpp
   plot_command.cpp

@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
   worker->add_option("--max-attempts", worker_opts.max_attempts, "attempts before a task fails")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  worker->add_option("--poll-seconds", worker_opts.poll_seconds,
+                     "wait between two looks at an empty queue")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   worker->add_flag("--quiet", worker_opts.quiet, "log to the log file only");
   worker->add_option("--threads", worker_opts.threads,
                      "cores for each task (results are bit-identical for any number)")

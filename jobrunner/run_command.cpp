@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "json_writer.hpp"
 #include "sim/pair_kernel.hpp"
 #include "system/thread_placement.hpp"
 #include "task_files.hpp"
+#include "task_runner.hpp"
 #include "version.hpp"
 
 namespace rodflow::jobrunner {
@@ -143,18 +145,6 @@ RunParams finalize(const RunOptions& o, bool check) {
 
 namespace {
 
-std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const auto s = static_cast<long long>(seconds);
-  char buf[32];
-  if (s >= 3600) {
-    std::snprintf(buf, sizeof buf, "%lldh%02lldm", s / 3600, (s / 60) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%lldm%02llds", s / 60, s % 60);
-  }
-  return buf;
-}
-
 std::string result_json(const RunParams& p, const RunResult& r, double wall, double shear_wall,
                         const observe::DissipationMap* map, int threads, const char* kernel) {
   JsonObject j;
@@ -261,56 +251,72 @@ static const char* kernel_name(const Simulation& sim) {
   return kernel::backend_name(kernel::best_backend());
 }
 
+namespace {
+
+// `run` as the runner's backend: progress to stderr, the result to stdout
+// (JSON or a table), a failure kept for its exit code.
+class ForegroundBackend final : public TaskBackend {
+ public:
+  ForegroundBackend(const RunOptions& o, const RunParams& p) : o_(o), p_(p) {}
+  bool heartbeat(const Progress& g) override {
+    if (!o_.quiet) std::fprintf(stderr, "%s\n", g.text.c_str());
+    return true;
+  }
+  bool checkpointed(const std::string&, std::uint64_t) override { return true; }
+  bool complete(const TaskRecord& r) override {
+    const ShearRun& run = *r.run;
+    if (o_.json) {
+      const auto* map =
+          p_.dissipation_map == DissipationMapMode::On ? &run.dissipation_map() : nullptr;
+      std::cout << result_json(p_, r.result, r.wall_seconds, r.shear_wall_seconds, map,
+                               run.threads(), kernel_name(run.simulation()))
+                << std::endl;
+    } else {
+      print_table(p_, r.result, r.wall_seconds);
+    }
+    return true;
+  }
+  void fail(const std::string& why, FailureKind kind) override {
+    error = why;
+    failure = kind;
+  }
+  void release(int, std::uint64_t) override {}
+
+  std::string error;
+  FailureKind failure = FailureKind::Other;
+
+ private:
+  const RunOptions& o_;
+  const RunParams& p_;
+};
+
+}  // namespace
+
 int run_simulation(const RunOptions& o) {
   const RunParams p = finalize(o);
   for (const auto& w : stability_warnings(p)) std::fprintf(stderr, "rodflow: warning: %s\n", w.c_str());
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  ShearRun run(p);
-  run.set_threads(o.threads);
   if (o.threads > 1) {
     const ThreadPlacement placed = place_threads(o.threads);
     if (!o.quiet) std::fprintf(stderr, "rodflow: %d threads: %s\n", o.threads, placed.detail.c_str());
   }
-  double last_report = 0.0;
-  std::uint64_t last_steps = 0;
-  double last_time = 0.0;
-  double shear_start = -1.0;
-  while (!run.done()) {
-    // Small chunks while preparing, so that the shear phase is timed from its start.
-    run.advance(run.phase() == Phase::Prepare ? 200 : 2000);
-    const double now = elapsed();
-    if (shear_start < 0 && run.phase() != Phase::Prepare) shear_start = now;
-    if (!o.quiet && (now - last_report > 2.0 || run.done())) {
-      const std::uint64_t steps = run.total_steps();
-      const double rate = static_cast<double>(steps - last_steps) / std::max(1e-9, now - last_time);
-      const double eta = run.phase() == Phase::Prepare
-                             ? NAN
-                             : static_cast<double>(run.remaining_shear_steps()) / rate;
-      std::fprintf(stderr, "[%s] strain %.3f / %.3f, step %llu, %.3g particle-steps/s, ETA %s\n",
-                   phase_name(run.phase()), run.strain(), run.total_strain(),
-                   static_cast<unsigned long long>(steps),
-                   rate * static_cast<double>(p.particles), format_duration(eta).c_str());
-      last_report = now;
-      last_steps = steps;
-      last_time = now;
-    }
+  ForegroundBackend backend(o, p);
+  RunnerSettings s;
+  s.output_file = o.output_file;
+  s.heartbeat_seconds = 2.0;  // a progress line every 2 s
+  s.threads = o.threads;
+  s.name = "run";
+  if (run_task(p, s, backend) == TaskOutcome::Done) return 0;
+  switch (backend.failure) {
+    case FailureKind::BadParameters:
+      std::fprintf(stderr, "rodflow: invalid parameter: %s\n", backend.error.c_str());
+      return 2;
+    case FailureKind::BlowUp:
+      std::fprintf(stderr, "rodflow: %s\n", backend.error.c_str());
+      return 3;
+    default:
+      std::fprintf(stderr, "rodflow: error: %s\n", backend.error.c_str());
+      return 1;
   }
-  const double wall = elapsed();
-  const double shear_wall = wall - std::max(0.0, shear_start);
-  const RunResult r = run.result();
-  if (!o.output_file.empty()) write_output(o.output_file, run, r);
-  if (o.json) {
-    const auto* map =
-        p.dissipation_map == DissipationMapMode::On ? &run.dissipation_map() : nullptr;
-    std::cout << result_json(p, r, wall, shear_wall, map, run.threads(),
-                             kernel_name(run.simulation())) << std::endl;
-  } else {
-    print_table(p, r, wall);
-  }
-  return 0;
 }
 
 }  // namespace rodflow::jobrunner

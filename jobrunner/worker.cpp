@@ -1,4 +1,3 @@
-#include "system/thread_placement.hpp"
 #include "worker.hpp"
 
 #include <signal.h>
@@ -7,19 +6,19 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <ctime>
+#include <cstdio>
 #include <filesystem>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <thread>
 
-#include "json_writer.hpp"
 #include "params_codec.hpp"
+#include "result_row.hpp"
 #include "run_command.hpp"
 #include "store.hpp"
-#include "task_files.hpp"
-#include "version.hpp"
+#include "system/thread_placement.hpp"
+#include "task_runner.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -30,78 +29,43 @@ namespace {
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
-std::string hostname() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown-host";
-  return buf;
-}
-
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
-std::string format_eta(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  char buf[32];
-  const auto t = static_cast<long long>(s);
-  std::snprintf(buf, sizeof buf, "%lldh%02lldm%02llds", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
-}
+// The SQLite queue as the runner's backend: every write fenced by the claim's
+// lease token; a heartbeat also extends the lease.
+class SqliteBackend final : public TaskBackend {
+ public:
+  SqliteBackend(db::Store& store, const db::Claim& claim, const WorkerOptions& o,
+                std::shared_ptr<spdlog::logger> log, std::string host)
+      : store_(store), c_(claim), o_(o), log_(std::move(log)), host_(std::move(host)) {}
 
-// CPU time of the process: all the threads of the task (--threads), and the
-// worker runs one task at a time.
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-db::ResultRow result_row(const RunParams& p, const RunResult& r, double wall, double cpu,
-                         std::uint64_t steps, const std::string& host) {
-  db::ResultRow row;
-  auto put = [&](const std::string& column, const std::string& name) {
-    const auto& e = r.get(name);
-    row.values.push_back({column, e.mean});
-    row.values.push_back({column + "_err", e.error});
-  };
-  put("mu", "mu");
-  put("n1", "n1");
-  put("n2", "n2");
-  put("phi", "phi");
-  put("z", "z");
-  put("z_nr", "z_nr");
-  if (p.aspect_ratio > 1.0) {  // orientation is undefined for spheres: NULL
-    put("theta_av", "theta_av");
-    put("s", "s");
+  bool heartbeat(const Progress& p) override {
+    log_->info("task {}: {}", c_.task.id, p.text);
+    return store_.heartbeat(c_.task.id, c_.token, p.fraction, p.text, o_.lease_seconds);
   }
-  put("p", "p");
-  put("inertial_measured", "inertial");
-  row.values.push_back({"strain_averaged", r.strain_averaged});
-  row.values.push_back({"strain_steady", r.strain_steady});
-  row.values.push_back({"strain_total", r.strain_total});
-  row.values.push_back({"steps", static_cast<double>(r.steps)});
-  row.values.push_back({"samples", static_cast<double>(r.samples)});
-  row.values.push_back({"wall_seconds", wall});
-  row.values.push_back({"cpu_seconds", cpu});
-  row.values.push_back(
-      {"particle_steps_per_second",
-       wall > 0 ? static_cast<double>(steps) * static_cast<double>(p.particles) / wall : 0.0});
-  JsonObject extra;
-  for (const auto& e : r.estimates) {
-    extra.number(e.name, e.value.mean).number(e.name + "_err", e.value.error);
+  bool checkpointed(const std::string& path, std::uint64_t step) override {
+    return store_.record_checkpoint(c_.task.id, c_.token, path, static_cast<std::int64_t>(step));
   }
-  extra.number("velocity_profile_max_deviation", r.profile_max_deviation);
-  extra.array("velocity_profile_vx", r.profile_vx);
-  extra.integer("preparation_steps", static_cast<long long>(r.preparation_steps));
-  row.text = {{"version", build::version},       {"git_hash", build::git_hash},
-              {"build_type", build::build_type}, {"compiler", build::compiler},
-              {"host", host},                    {"extra_json", extra.str()},
-              {"stop_reason", stop_reason_name(r.stop_reason)}};
-  return row;
-}
+  bool complete(const TaskRecord& r) override {
+    return store_.complete(c_.task.id, c_.token, c_.attempt_id, result_row(r, host_));
+  }
+  void fail(const std::string& why, FailureKind kind) override {
+    const bool det = deterministic(kind);
+    log_->error("task {} failed{}: {}", c_.task.id, det ? "" : " (will retry)", why);
+    store_.fail(c_.task.id, c_.token, c_.attempt_id, why, det, o_.max_attempts);
+  }
+  void release(int, std::uint64_t) override { store_.release(c_.task.id, c_.token, c_.attempt_id); }
 
-enum class Outcome { Done, Released, LostLease, Failed };
+ private:
+  db::Store& store_;
+  const db::Claim& c_;
+  const WorkerOptions& o_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::string host_;
+};
 
 class Worker {
  public:
@@ -126,8 +90,8 @@ class Worker {
         sleep_interruptible(o_.poll_seconds);
         continue;
       }
-      const Outcome out = run_task(*claim);
-      if (out == Outcome::Released) break;
+      const TaskOutcome out = run_claimed(*claim);
+      if (out == TaskOutcome::Released) break;
       ++done;
     }
     const int sig = g_signal.load();
@@ -142,128 +106,43 @@ class Worker {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 
-  Outcome run_task(const db::Claim& c) {
+  TaskOutcome run_claimed(const db::Claim& c) {
     const auto id = c.task.id;
-    const std::string dir = task_dir(o_.workdir, id);
     log_->info("task {} claimed (Q = {}, I = {}, seed {}, attempt {})", id, c.task.q,
                c.task.inertial, c.task.seed, c.task.attempts);
+    SqliteBackend backend(store_, c, o_, log_, host_);
     RunParams params;
+    RunnerSettings s;
     try {
       params = params_from_json(c.task.params_json);
+      if (c.task.parent_id) {
+        // The parent's final state is its last checkpoint in the shared work
+        // directory (workers of a chain must share --workdir).
+        const auto parent = store_.task(*c.task.parent_id);
+        if (!parent)
+          throw std::runtime_error("parent task " + std::to_string(*c.task.parent_id) +
+                                   " is gone");
+        s.warm_start = WarmStart{task_dir(o_.workdir, *c.task.parent_id),
+                                 params_from_json(parent->params_json),
+                                 "task " + std::to_string(*c.task.parent_id)};
+      }
+    } catch (const ParameterError& e) {
+      backend.fail(std::string("bad parameters: ") + e.what(), FailureKind::BadParameters);
+      return TaskOutcome::Failed;
     } catch (const std::exception& e) {
-      log_->error("task {}: bad parameters: {}", id, e.what());
-      store_.fail(id, c.token, c.attempt_id, std::string("bad parameters: ") + e.what(), true,
-                  o_.max_attempts);
-      return Outcome::Failed;
+      backend.fail(e.what(), FailureKind::Other);
+      return TaskOutcome::Failed;
     }
     for (const auto& w : stability_warnings(params)) log_->warn("task {}: {}", id, w);
-    try {
-      fs::create_directories(dir);
-      const CheckpointPaths paths(dir);
-      std::unique_ptr<ShearRun> run;
-      auto restored = load_checkpoint(paths, params);
-      if (!restored.problems.empty()) log_->warn("task {}: {}", id, restored.problems);
-      if (restored.run) {
-        run = std::move(restored.run);
-        log_->info("task {}: resumed from {} at step {}", id, restored.from, run->total_steps());
-      } else {
-        run = std::make_unique<ShearRun>(params);
-        if (c.task.parent_id) warm_start(*run, *c.task.parent_id);
-      }
-      run->set_threads(o_.threads);
-      const double t0 = now_seconds(), cpu0 = process_cpu_seconds();
-      double last_beat = t0, last_checkpoint = t0;
-      std::uint64_t steps_at_start = run->total_steps(), last_steps = steps_at_start;
-      double last_rate_time = t0;
-      double rate = 0.0;
-      while (!run->done()) {
-        run->advance(2000);
-        const double now = now_seconds();
-        if (g_signal.load() != 0) {
-          save_checkpoint(paths, *run);
-          store_.record_checkpoint(id, c.token, paths.latest,
-                                   static_cast<std::int64_t>(run->total_steps()));
-          store_.release(id, c.token, c.attempt_id);
-          log_->info("task {}: signal {}: checkpoint at step {} written, task handed back", id,
-                     g_signal.load(), run->total_steps());
-          return Outcome::Released;
-        }
-        if (now - last_beat >= o_.heartbeat_seconds) {
-          rate = static_cast<double>(run->total_steps() - last_steps) / (now - last_rate_time);
-          last_steps = run->total_steps();
-          last_rate_time = now;
-          const double eta = run->phase() == Phase::Prepare
-                                 ? NAN
-                                 : static_cast<double>(run->remaining_shear_steps()) / rate;
-          const double fraction = run->strain() / run->total_strain();
-          char text[256];
-          std::snprintf(text, sizeof text, "%s strain %.3f/%.3f, %.3g particle-steps/s, ETA %s",
-                        phase_name(run->phase()), run->strain(), run->total_strain(),
-                        rate * static_cast<double>(params.particles), format_eta(eta).c_str());
-          log_->info("task {}: {}", id, text);
-          if (!store_.heartbeat(id, c.token, fraction, text, o_.lease_seconds)) {
-            log_->warn("task {}: lease lost (cancelled or reclaimed); dropping it", id);
-            return Outcome::LostLease;
-          }
-          last_beat = now;
-        }
-        if (now - last_checkpoint >= 60.0 * o_.checkpoint_minutes) {
-          save_checkpoint(paths, *run);
-          if (!store_.record_checkpoint(id, c.token, paths.latest,
-                                        static_cast<std::int64_t>(run->total_steps()))) {
-            log_->warn("task {}: lease lost; dropping it", id);
-            return Outcome::LostLease;
-          }
-          log_->info("task {}: checkpoint at step {}", id, run->total_steps());
-          last_checkpoint = now;
-        }
-      }
-      const RunResult r = run->result();
-      const double wall = now_seconds() - t0, cpu = process_cpu_seconds() - cpu0;
-      write_output(dir + "/output.h5", *run, r);
-      save_checkpoint(paths, *run);  // the final state, for warm starts
-      const auto row = result_row(params, r, wall, cpu, run->total_steps() - steps_at_start, host_);
-      if (!store_.complete(id, c.token, c.attempt_id, row)) {
-        log_->warn("task {}: lease lost before completion; result dropped", id);
-        return Outcome::LostLease;
-      }
-      log_->info("task {} done: mu = {} +- {}, phi = {} +- {}, Z = {} +- {}", id,
-                 r.get("mu").mean, r.get("mu").error, r.get("phi").mean, r.get("phi").error,
-                 r.get("z").mean, r.get("z").error);
-      return Outcome::Done;
-    } catch (const ParameterError& e) {
-      return failed(c, std::string("bad parameters: ") + e.what(), true);
-    } catch (const NumericalBlowUp& e) {
-      return failed(c, e.what(), true);
-    } catch (const PreparationError& e) {
-      return failed(c, e.what(), true);
-    } catch (const std::exception& e) {
-      return failed(c, e.what(), false);
-    }
-  }
-
-  // Starts `run` from the final state of its parent task (kept as the
-  // parent's last checkpoint in the shared work directory).
-  void warm_start(ShearRun& run, std::int64_t parent_id) {
-    const auto parent = store_.task(parent_id);
-    if (!parent) throw std::runtime_error("parent task " + std::to_string(parent_id) + " is gone");
-    const RunParams parent_params = params_from_json(parent->params_json);
-    auto restored = load_checkpoint(CheckpointPaths(task_dir(o_.workdir, parent_id)),
-                                    parent_params);
-    if (!restored.run || !restored.run->done()) {
-      throw std::runtime_error("warm start: the final state of parent task " +
-                               std::to_string(parent_id) + " is not in " +
-                               task_dir(o_.workdir, parent_id) +
-                               " (workers of a chain must share --workdir) " + restored.problems);
-    }
-    run.warm_start_from(*restored.run);
-    log_->info("task warm-started from the final state of task {}", parent_id);
-  }
-
-  Outcome failed(const db::Claim& c, const std::string& why, bool deterministic) {
-    log_->error("task {} failed{}: {}", c.task.id, deterministic ? "" : " (will retry)", why);
-    store_.fail(c.task.id, c.token, c.attempt_id, why, deterministic, o_.max_attempts);
-    return Outcome::Failed;
+    s.dir = task_dir(o_.workdir, id);
+    s.output_file = s.dir + "/output.h5";
+    s.checkpoint_seconds = 60.0 * o_.checkpoint_minutes;
+    s.heartbeat_seconds = o_.heartbeat_seconds;
+    s.threads = o_.threads;
+    s.stop = &g_signal;
+    s.log = log_;
+    s.name = "task " + std::to_string(id);
+    return run_task(params, s, backend);
   }
 
   const WorkerOptions& o_;
@@ -280,6 +159,16 @@ std::string task_dir(const std::string& workdir, long long id) {
 }
 
 int run_worker(const WorkerOptions& o) {
+  // The lease must outlast a heartbeat and the chunk after it (a quarter of
+  // a heartbeat at most), with room for a slow database write.
+  if (!(o.heartbeat_seconds <= 0.5 * o.lease_seconds)) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "--heartbeat-seconds = %g s is too long for --lease-seconds = %g s: a heartbeat "
+                  "must come at most every half lease (heartbeat <= lease / 2)",
+                  o.heartbeat_seconds, o.lease_seconds);
+    throw ParameterError(msg);
+  }
   fs::create_directories(o.workdir + "/logs");
   const std::string log_path =
       o.workdir + "/logs/worker-" + hostname() + "-" + std::to_string(getpid()) + ".log";

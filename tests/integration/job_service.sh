@@ -118,6 +118,31 @@ check "term: attempt released" test \
 "$RODFLOW" worker --db term.db --workdir term --until-empty --quiet
 check "term: results bit-identical after the hand-back" diff <(physics ref.db) <(physics term.db)
 
+# --- a short lease and a slow task: heartbeats keep the lease ---------------
+# Chunks of the run are sized by wall time (a quarter heartbeat at most), so
+# the lease (0.5 s) never expires under the live task although 2000 steps of
+# these 3000 rods take longer than the lease. A second worker polls every
+# 0.05 s and would take the task over at the first expiry.
+"$RODFLOW" submit --db lease.db --q 2 --inertial 0.1 --particles 3000 --dt-fraction 0.05 \
+  --strain-equilibrate 0.02 --strain-average 0.03 --sample-strain 0.01 > /dev/null
+"$RODFLOW" worker --db lease.db --workdir lease --until-empty --quiet --lease-seconds 0.5 \
+  --heartbeat-seconds 0.1 & wa=$!
+sleep 0.5
+"$RODFLOW" worker --db lease.db --workdir lease --quiet --lease-seconds 0.5 \
+  --heartbeat-seconds 0.1 --poll-seconds 0.05 & wb=$!
+wait $wa; rca=$?
+kill -TERM $wb; wait $wb
+check "lease: first worker exits 0 (got $rca)" test $rca -eq 0
+check "lease: task done" test "$(sql lease.db "select state from tasks where id=1")" = done
+check "lease: one attempt, never reclaimed" test \
+  "$(sql lease.db "select group_concat(outcome) from attempts where task_id=1")" = done
+check "lease: the task outlived many leases" test \
+  "$(sql lease.db "select wall_seconds > 2.5 from results where task_id=1")" = 1
+"$RODFLOW" worker --db lease.db --workdir lease --lease-seconds 1 --heartbeat-seconds 0.6 \
+  > /dev/null 2> lease.err
+check "lease: heartbeat longer than half the lease refused (exit 2)" test $? -eq 2
+check "lease: message names both values" grep -q "heartbeat-seconds = 0.6.*lease-seconds = 1" lease.err
+
 # --- a failing task fails at once with its reason --------------------------
 "$RODFLOW" submit --db fail.db --q 1 --inertial 0.1 --particles 150 --dt-fraction 0.25 \
   --pressure 0.5 --strain-equilibrate 0.5 --strain-average 0.5 > /dev/null

@@ -1,0 +1,199 @@
+#include "task_runner.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "task_files.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// The longest a chunk may last: signals are answered within it, and the
+// shear phase is timed from its start to within it.
+constexpr double kMaxChunkSeconds = 1.0;
+constexpr std::uint64_t kMaxChunkSteps = 1u << 22;
+
+Progress progress_of(const ShearRun& run, const RunParams& p, double steps_per_second) {
+  Progress g;
+  g.phase = run.phase();
+  g.strain = run.strain();
+  g.total_strain = run.total_strain();
+  g.steps = run.total_steps();
+  g.particle_steps_per_second = steps_per_second * static_cast<double>(p.particles);
+  g.eta_seconds = run.phase() == Phase::Prepare || steps_per_second <= 0
+                      ? NAN
+                      : static_cast<double>(run.remaining_shear_steps()) / steps_per_second;
+  g.fraction = run.done() ? 1.0 : g.total_strain > 0 ? g.strain / g.total_strain : 0.0;
+  char text[256];
+  std::snprintf(text, sizeof text, "[%s] strain %.3f / %.3f, step %llu, %.3g particle-steps/s, ETA %s",
+                phase_name(g.phase), g.strain, g.total_strain,
+                static_cast<unsigned long long>(g.steps), g.particle_steps_per_second,
+                format_eta(g.eta_seconds).c_str());
+  g.text = text;
+  return g;
+}
+
+void info(const RunnerSettings& s, const std::string& msg) {
+  if (s.log) s.log->info("{}: {}", s.name, msg);
+}
+void warn(const RunnerSettings& s, const std::string& msg) {
+  if (s.log) s.log->warn("{}: {}", s.name, msg);
+}
+
+// The run to continue: the newest checkpoint that verifies, else a fresh
+// run (warm-started from the parent's final state if asked).
+std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s) {
+  if (!s.dir.empty()) {
+    fs::create_directories(s.dir);
+    auto restored = load_checkpoint(CheckpointPaths(s.dir), params);
+    if (!restored.problems.empty()) warn(s, restored.problems);
+    if (restored.run) {
+      info(s, "resumed from " + restored.from + " at step " +
+                  std::to_string(restored.run->total_steps()));
+      return std::move(restored.run);
+    }
+  }
+  auto run = std::make_unique<ShearRun>(params);
+  if (s.warm_start) {
+    const WarmStart& w = *s.warm_start;
+    auto parent = load_checkpoint(CheckpointPaths(w.dir), w.params);
+    if (!parent.run || !parent.run->done()) {
+      throw std::runtime_error("warm start: the final state of parent " + w.name + " is not in " +
+                               w.dir + " " + parent.problems);
+    }
+    run->warm_start_from(*parent.run);
+    info(s, "warm-started from the final state of " + w.name);
+  }
+  return run;
+}
+
+}  // namespace
+
+bool deterministic(FailureKind k) noexcept { return k != FailureKind::Other; }
+
+std::uint64_t next_chunk(std::uint64_t last_steps, double last_seconds, double target_seconds) {
+  const double grown = 2.0 * static_cast<double>(std::max<std::uint64_t>(last_steps, 1));
+  double ideal = grown;
+  if (last_seconds > 0.0) ideal = static_cast<double>(last_steps) * target_seconds / last_seconds;
+  ideal = std::min({ideal, grown, static_cast<double>(kMaxChunkSteps)});
+  return ideal < 1.0 ? 1 : static_cast<std::uint64_t>(ideal);
+}
+
+std::string format_eta(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[48];
+  const auto t = static_cast<long long>(s);
+  std::snprintf(buf, sizeof buf, "%lldh%02lldm%02llds", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBackend& backend) {
+  try {
+    const double t0 = now_seconds(), cpu0 = process_cpu_seconds();
+    std::unique_ptr<ShearRun> run = start(params, s);
+    run->set_threads(s.threads);
+    const CheckpointPaths paths(s.dir.empty() ? std::string(".") : s.dir);
+    const double chunk_seconds = std::min(kMaxChunkSeconds, 0.25 * s.heartbeat_seconds);
+    const std::uint64_t first_step = run->total_steps();
+    double last_beat = t0, last_checkpoint = t0, shear_start = -1.0;
+    std::uint64_t beat_steps = first_step, chunk = 1;
+    auto checkpoint = [&] {
+      save_checkpoint(paths, *run);
+      return backend.checkpointed(paths.latest, run->total_steps());
+    };
+    if (run->phase() != Phase::Prepare) shear_start = t0;
+    while (!run->done()) {
+      const double before = now_seconds();
+      const std::uint64_t steps_before = run->total_steps();
+      run->advance(chunk);
+      const double now = now_seconds();
+      chunk = next_chunk(run->total_steps() - steps_before, now - before, chunk_seconds);
+      if (shear_start < 0 && run->phase() != Phase::Prepare) shear_start = now;
+      if (s.stop != nullptr && s.stop->load() != 0) {
+        if (s.dir.empty()) return TaskOutcome::Released;  // nothing to hand back
+        const int sig = s.stop->load();
+        if (!checkpoint()) return TaskOutcome::LostLease;
+        backend.release(sig, run->total_steps());
+        info(s, "signal " + std::to_string(sig) + ": checkpoint at step " +
+                    std::to_string(run->total_steps()) + " written, task handed back");
+        return TaskOutcome::Released;
+      }
+      if (now - last_beat >= s.heartbeat_seconds && !run->done()) {
+        const double rate = static_cast<double>(run->total_steps() - beat_steps) / (now - last_beat);
+        if (!backend.heartbeat(progress_of(*run, params, rate))) {
+          warn(s, "lease lost (cancelled or reclaimed); dropping it");
+          return TaskOutcome::LostLease;
+        }
+        last_beat = now;
+        beat_steps = run->total_steps();
+      }
+      if (!s.dir.empty() && now - last_checkpoint >= s.checkpoint_seconds && !run->done()) {
+        if (!checkpoint()) {
+          warn(s, "lease lost; dropping it");
+          return TaskOutcome::LostLease;
+        }
+        info(s, "checkpoint at step " + std::to_string(run->total_steps()));
+        last_checkpoint = now;
+      }
+    }
+    const double end = now_seconds();
+    const double rate =
+        end > last_beat ? static_cast<double>(run->total_steps() - beat_steps) / (end - last_beat) : 0;
+    if (!backend.heartbeat(progress_of(*run, params, rate))) {
+      warn(s, "lease lost before completion; result dropped");
+      return TaskOutcome::LostLease;
+    }
+    TaskRecord rec;
+    rec.params = &params;
+    rec.run = run.get();
+    rec.result = run->result();
+    rec.wall_seconds = end - t0;
+    rec.shear_wall_seconds = end - std::max(t0, shear_start < 0 ? t0 : shear_start);
+    rec.cpu_seconds = process_cpu_seconds() - cpu0;
+    rec.steps_this_attempt = run->total_steps() - first_step;
+    rec.resumed_from_step = first_step;
+    if (!s.output_file.empty()) write_output(s.output_file, *run, rec.result);
+    if (!s.dir.empty()) save_checkpoint(paths, *run);  // the final state, for warm starts
+    if (!backend.complete(rec)) {
+      warn(s, "lease lost before completion; result dropped");
+      return TaskOutcome::LostLease;
+    }
+    const RunResult& r = rec.result;
+    if (s.log) {
+      s.log->info("{} done: mu = {} +- {}, phi = {} +- {}, Z = {} +- {}", s.name, r.get("mu").mean,
+                  r.get("mu").error, r.get("phi").mean, r.get("phi").error, r.get("z").mean,
+                  r.get("z").error);
+    }
+    return TaskOutcome::Done;
+  } catch (const ParameterError& e) {
+    backend.fail(std::string("bad parameters: ") + e.what(), FailureKind::BadParameters);
+  } catch (const NumericalBlowUp& e) {
+    backend.fail(e.what(), FailureKind::BlowUp);
+  } catch (const PreparationError& e) {
+    backend.fail(e.what(), FailureKind::Preparation);
+  } catch (const std::exception& e) {
+    backend.fail(e.what(), FailureKind::Other);
+  }
+  return TaskOutcome::Failed;
+}
+
+}  // namespace rodflow::jobrunner
