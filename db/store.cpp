@@ -22,7 +22,7 @@ using detail::exec;
 using detail::Statement;
 using detail::Transaction;
 
-constexpr int kSchemaVersion = 3;
+constexpr int kSchemaVersion = 4;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -135,6 +135,16 @@ ALTER TABLE results ADD COLUMN stop_reason TEXT;
 ALTER TABLE results ADD COLUMN cpu_seconds REAL;
 )sql";
 
+// Version 4: tasks handed to a batch scheduler (Slurm): the array job and
+// index of the element that runs the task, and the task's directory there.
+// Such a task is 'running' with no lease expiry: workers never reclaim it;
+// `ingest` completes or fails it from the element's files.
+constexpr std::string_view kSchemaV4 = R"sql(
+ALTER TABLE tasks ADD COLUMN slurm_job TEXT;
+ALTER TABLE tasks ADD COLUMN slurm_index INTEGER;
+ALTER TABLE tasks ADD COLUMN task_dir TEXT;
+)sql";
+
 // clang-format off
 constexpr std::array<std::string_view, 28> kValueColumns = {
     "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
@@ -153,7 +163,7 @@ constexpr std::array<std::string_view, 5> kStateNames = {"queued", "running", "d
 constexpr std::string_view kTaskColumns =
     "id, q, inertial_number, seed, params_json, params_hash, state, attempts, lease_owner, "
     "lease_token, lease_expiry, heartbeat, progress, progress_text, checkpoint_path, "
-    "checkpoint_step, last_error, parent_id, submitted_at";
+    "checkpoint_step, last_error, parent_id, submitted_at, slurm_job, slurm_index, task_dir";
 
 // The fence every worker write carries: parameters `id` and `token`.
 constexpr std::string_view kFence = " WHERE id = ? AND state = 'running' AND lease_token = ?";
@@ -239,6 +249,9 @@ Task read_task(const Statement& s) {
   t.last_error = s.column_text(16);
   if (!s.is_null(17)) t.parent_id = s.column_int64(17);
   t.submitted_at = s.column_text(18);
+  t.slurm_job = s.column_text(19);
+  t.slurm_index = s.is_null(20) ? -1 : s.column_int64(20);
+  t.task_dir = s.column_text(21);
   return t;
 }
 
@@ -370,6 +383,7 @@ void Store::migrate() {
   if (version < 1) exec(db_.get(), kSchemaV1, w + " (create version 1)");
   if (version < 2) exec(db_.get(), kSchemaV2, w + " (migrate to version 2)");
   if (version < 3) exec(db_.get(), kSchemaV3, w + " (migrate to version 3)");
+  if (version < 4) exec(db_.get(), kSchemaV4, w + " (migrate to version 4)");
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }
@@ -469,6 +483,7 @@ std::optional<Claim> Store::claim(const std::string& host, int pid, double lease
                 "SELECT t.id, t.state, t.lease_owner, t.lease_expiry FROM tasks t "
                 "LEFT JOIN tasks p ON p.id = t.parent_id "
                 "WHERE t.state IN ('queued', 'running') "
+                "AND NOT (t.state = 'running' AND t.slurm_job IS NOT NULL) "
                 "AND (t.parent_id IS NULL OR p.state = 'done') ORDER BY t.id",
                 w);
     while (s.step()) {
@@ -645,7 +660,7 @@ bool Store::fail(std::int64_t id, const std::string& token, std::int64_t attempt
     Statement s(db,
                 "UPDATE tasks SET state = CASE WHEN ? OR attempts >= ? THEN 'failed' "
                 "ELSE 'queued' END, last_error = ?, lease_owner = NULL, lease_token = NULL, "
-                "lease_expiry = NULL, updated_at = ?" +
+                "lease_expiry = NULL, slurm_job = NULL, slurm_index = NULL, updated_at = ?" +
                     std::string(kFence),
                 w);
     s.bind_int64(1, deterministic ? 1 : 0)
@@ -671,7 +686,8 @@ bool Store::release(std::int64_t id, const std::string& token, std::int64_t atte
   {
     Statement s(db,
                 "UPDATE tasks SET state = 'queued', attempts = MAX(attempts - 1, 0), "
-                "lease_owner = NULL, lease_token = NULL, lease_expiry = NULL, updated_at = ?" +
+                "lease_owner = NULL, lease_token = NULL, lease_expiry = NULL, slurm_job = NULL, "
+                "slurm_index = NULL, updated_at = ?" +
                     std::string(kFence),
                 w);
     s.bind_text(1, iso8601_utc(now)).bind_int64(2, id).bind_text(3, token);
@@ -722,14 +738,87 @@ int Store::retry(const Filter& f) {
   const std::string w = what("retry");
   const Where where = where_of(f, "");
   Statement s(db_.get(),
-              "UPDATE tasks SET state = 'queued', attempts = 0, updated_at = ? "
-              "WHERE state IN ('failed', 'cancelled')" +
+              "UPDATE tasks SET state = 'queued', attempts = 0, slurm_job = NULL, "
+              "slurm_index = NULL, updated_at = ? WHERE state IN ('failed', 'cancelled')" +
                   where.sql,
               w);
   s.bind_text(1, iso8601_utc(clock_()));
   bind_where(s, 2, where);
   s.run();
   return sqlite3_changes(db_.get());
+}
+
+std::optional<Claim> Store::hand_over(std::int64_t id, const std::string& owner,
+                                      const std::string& task_dir) {
+  const std::string w = what("hand_over");
+  if (owner.empty()) throw StoreError(w + ": the owner is empty");
+  sqlite3* db = db_.get();
+  Transaction tx(db, w);
+  const double now = clock_();
+  const std::string token = random_token();
+  const std::string stamp = iso8601_utc(now);
+  {
+    Statement s(db,
+                "UPDATE tasks SET state = 'running', attempts = attempts + 1, lease_owner = ?, "
+                "lease_token = ?, lease_expiry = NULL, heartbeat = ?, slurm_job = '', "
+                "slurm_index = NULL, task_dir = ?, updated_at = ? WHERE id = ? AND state = 'queued'",
+                w);
+    s.bind_text(1, owner).bind_text(2, token).bind_double(3, now).bind_text(4, task_dir);
+    s.bind_text(5, stamp).bind_int64(6, id);
+    s.run();
+    if (sqlite3_changes(db) != 1) return std::nullopt;
+  }
+  {
+    Statement s(db,
+                "INSERT INTO attempts (task_id, host, pid, owner, started_at, resumed_from_step, "
+                "outcome) SELECT id, 'slurm', 0, ?, ?, checkpoint_step, 'running' FROM tasks "
+                "WHERE id = ?",
+                w);
+    s.bind_text(1, owner).bind_text(2, stamp).bind_int64(3, id);
+    s.run();
+  }
+  Claim c;
+  c.attempt_id = sqlite3_last_insert_rowid(db);
+  c.token = token;
+  auto t = task(id);
+  if (!t) throw StoreError(w + ": task " + std::to_string(id) + " vanished during its hand-over");
+  c.task = std::move(*t);
+  tx.commit();
+  return c;
+}
+
+bool Store::record_element(std::int64_t id, const std::string& token, const std::string& job,
+                           std::int64_t index) {
+  const std::string w = what("record_element");
+  if (job.empty()) throw StoreError(w + ": the job id is empty");
+  const double now = clock_();
+  sqlite3* db = db_.get();
+  Transaction tx(db, w);
+  const std::string owner = "slurm:" + job + "_" + std::to_string(index);
+  {
+    Statement s(db,
+                "UPDATE tasks SET slurm_job = ?, slurm_index = ?, lease_owner = ?, updated_at = ?" +
+                    std::string(kFence),
+                w);
+    s.bind_text(1, job).bind_int64(2, index).bind_text(3, owner).bind_text(4, iso8601_utc(now));
+    s.bind_int64(5, id).bind_text(6, token);
+    s.run();
+    if (sqlite3_changes(db) != 1) return false;
+  }
+  Statement a(db, "UPDATE attempts SET owner = ? WHERE task_id = ? AND outcome = 'running'", w);
+  a.bind_text(1, owner).bind_int64(2, id);
+  a.run();
+  tx.commit();
+  return true;
+}
+
+std::optional<std::int64_t> Store::open_attempt(std::int64_t task_id) const {
+  Statement s(db_.get(),
+              "SELECT id FROM attempts WHERE task_id = ? AND outcome = 'running' ORDER BY id DESC",
+              what("open_attempt"));
+  s.bind_int64(1, task_id);
+  if (!s.step()) return std::nullopt;
+  return s.column_int64(0);
 }
 
 std::vector<Task> Store::tasks(const Filter& f) const {

@@ -75,6 +75,11 @@ struct Task {
   std::string last_error;
   std::optional<std::int64_t> parent_id;
   std::string submitted_at;  // ISO-8601 UTC
+  // Handed to a batch scheduler (hand_over): the array job ("" until
+  // record_element), the element's index (-1: none) and the task directory.
+  std::string slurm_job;
+  std::int64_t slurm_index = -1;
+  std::string task_dir;
 };
 
 // A claimed task: the task as it is after the claim, its lease token and the
@@ -158,7 +163,8 @@ class Store {
   // sets the lease (owner "host:pid", a fresh random token, expiry now +
   // lease_seconds), attempts += 1, closes any attempt still open on the
   // task with outcome 'lost', and opens a new attempt (resumed_from_step =
-  // the task's checkpoint step). nullopt when nothing is runnable.
+  // the task's checkpoint step). A running task handed to a batch scheduler
+  // (hand_over) is never runnable. nullopt when nothing is runnable.
   // Preconditions: host non-empty, lease_seconds > 0 (seconds).
   std::optional<Claim> claim(const std::string& host, int pid, double lease_seconds);
 
@@ -184,15 +190,33 @@ class Store {
   bool fail(std::int64_t id, const std::string& token, std::int64_t attempt_id,
             const std::string& error, bool deterministic, int max_attempts);
   // Hands the task back without spending an attempt (SIGINT/SIGTERM): state
-  // queued, attempts -= 1, lease cleared, attempt outcome 'released'.
+  // queued, attempts -= 1, lease cleared (and any hand-over to a batch
+  // scheduler), attempt outcome 'released'.
   bool release(std::int64_t id, const std::string& token, std::int64_t attempt_id);
+
+  // Hands queued task `id` to a batch scheduler (Slurm) in one transaction:
+  // state running under `owner` ("slurm:..."), a fresh lease token with no
+  // expiry (claim never takes a task so held), attempts += 1, an attempt
+  // opened (host "slurm", pid 0), slurm_job '' and task_dir recorded. The
+  // returned claim's token fences the later complete / fail / release (by
+  // `ingest`, or release when the submission fails). nullopt when the task
+  // is not queued.
+  std::optional<Claim> hand_over(std::int64_t id, const std::string& owner,
+                                 const std::string& task_dir);
+  // Records the array job id and index of a handed-over task (fenced); the
+  // owner becomes "slurm:JOB_INDEX".
+  bool record_element(std::int64_t id, const std::string& token, const std::string& job,
+                      std::int64_t index);
+  // The id of the task's open attempt (outcome 'running'), if any.
+  std::optional<std::int64_t> open_attempt(std::int64_t task_id) const;
 
   // Queued or running matching tasks -> cancelled (lease cleared, the open
   // attempt closed 'cancelled'; the holder's next fenced write fails).
   // Queued descendants of cancelled tasks are failed. Returns the count.
   int cancel(const Filter& f);
-  // Failed or cancelled matching tasks -> queued with attempts = 0;
-  // last_error and the checkpoint are kept. Returns the count.
+  // Failed or cancelled matching tasks -> queued with attempts = 0, no
+  // longer held by a batch scheduler; last_error, the checkpoint and the
+  // task directory are kept. Returns the count.
   int retry(const Filter& f);
 
   std::vector<Task> tasks(const Filter& f) const;  // by id

@@ -105,7 +105,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "3");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "4");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -128,7 +128,10 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
   for (const char* sql : {"ALTER TABLE results DROP COLUMN strain_steady",
                           "ALTER TABLE results DROP COLUMN strain_total",
                           "ALTER TABLE results DROP COLUMN stop_reason",
-                          "ALTER TABLE results DROP COLUMN cpu_seconds", "PRAGMA user_version = 2"})
+                          "ALTER TABLE results DROP COLUMN cpu_seconds",
+                          "ALTER TABLE tasks DROP COLUMN slurm_job",
+                          "ALTER TABLE tasks DROP COLUMN slurm_index",
+                          "ALTER TABLE tasks DROP COLUMN task_dir", "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -335,6 +338,81 @@ TEST_F(StoreTest, LivePidOnTheSameHostIsNotReclaimed) {
   s.claim("node1", self(), kLease);  // this test process: alive
   EXPECT_FALSE(s.claim("node1", self(), kLease).has_value());
   EXPECT_FALSE(s.claim("node1", 1, kLease).has_value());
+}
+
+// A version-3 database (before the Slurm columns) opens, keeps its tasks and
+// gets the columns, empty.
+TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
+  {
+    Store s = open();
+    s.submit(spec(2.0, 1e-2, 7));
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+  for (const char* sql : {"ALTER TABLE tasks DROP COLUMN slurm_job",
+                          "ALTER TABLE tasks DROP COLUMN slurm_index",
+                          "ALTER TABLE tasks DROP COLUMN task_dir", "PRAGMA user_version = 3"})
+    ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+  sqlite3_close(raw);
+  Store s = open();
+  const auto t = s.task(1);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_EQ(t->seed, 7u);
+  EXPECT_EQ(t->slurm_job, "");
+  EXPECT_EQ(t->slurm_index, -1);
+  EXPECT_TRUE(s.claim("h", self(), kLease).has_value());
+}
+
+// A task handed to Slurm is running with no lease expiry: no worker takes it,
+// however late; the hand-over's token completes it (ingest).
+TEST_F(StoreTest, HandedOverTaskIsNeverClaimedAndCompletesByItsToken) {
+  Store s = open();
+  const auto id = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto h = s.hand_over(id, "slurm:submitting", "/c/tasks/task-1");
+  ASSERT_TRUE(h.has_value());
+  EXPECT_FALSE(s.hand_over(id, "slurm:again", "/c").has_value());  // not queued any more
+  ASSERT_TRUE(s.record_element(id, h->token, "4711", 3));
+  EXPECT_FALSE(s.record_element(id, "wrong-token", "4711", 4));
+  now_ += 1e9;  // far beyond any lease
+  EXPECT_FALSE(s.claim("h", self(), kLease).has_value());
+  const Task t = *s.task(id);
+  EXPECT_EQ(t.state, TaskState::Running);
+  EXPECT_EQ(t.attempts, 1);
+  EXPECT_EQ(t.slurm_job, "4711");
+  EXPECT_EQ(t.slurm_index, 3);
+  EXPECT_EQ(t.task_dir, "/c/tasks/task-1");
+  EXPECT_EQ(t.lease_owner, "slurm:4711_3");
+  ASSERT_EQ(s.open_attempt(id), h->attempt_id);
+  EXPECT_EQ(s.attempts(id).at(0).owner, "slurm:4711_3");
+  ResultRow r;
+  r.values = {{"mu", 0.5}};
+  ASSERT_TRUE(s.complete(id, t.lease_token, h->attempt_id, r));
+  EXPECT_EQ(s.task(id)->state, TaskState::Done);
+  EXPECT_FALSE(s.open_attempt(id).has_value());
+  EXPECT_EQ(s.results({}).at(0).value("mu"), 0.5);
+}
+
+// A failed submission gives the tasks back; a retryable element failure
+// queues the task again, no longer held by Slurm, for a worker or a new
+// submission.
+TEST_F(StoreTest, ReleasedOrRequeuedHandOverIsClaimableAgain) {
+  Store s = open();
+  const auto a = s.submit(spec(1.0, 1e-2, 1)).first;
+  const auto b = s.submit(spec(1.0, 1e-2, 2)).first;
+  const auto ha = *s.hand_over(a, "slurm:submitting", "/c/a");
+  const auto hb = *s.hand_over(b, "slurm:submitting", "/c/b");
+  ASSERT_TRUE(s.release(a, ha.token, ha.attempt_id));
+  EXPECT_EQ(s.task(a)->attempts, 0);
+  ASSERT_TRUE(s.record_element(b, hb.token, "9", 0));
+  ASSERT_TRUE(s.fail(b, hb.token, hb.attempt_id, "slurm element 9_0: node failure", false, 3));
+  const Task tb = *s.task(b);
+  EXPECT_EQ(tb.state, TaskState::Queued);
+  EXPECT_EQ(tb.slurm_job, "");
+  const auto c1 = s.claim("h", self(), kLease);
+  const auto c2 = s.claim("h", self(), kLease);
+  ASSERT_TRUE(c1 && c2);
+  EXPECT_EQ(c1->task.id, a);
+  EXPECT_EQ(c2->task.id, b);
 }
 
 TEST_F(StoreTest, DeterministicFailureFailsAtOnce) {
