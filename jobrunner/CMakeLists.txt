@@ -10,6 +10,10 @@ add_library(rodflow_jobrunner
   task_runner.cpp
   result_row.cpp
   network_fs.cpp
+  campaign_files.cpp
+  process.cpp
+  run_task_command.cpp
+  slurm_commands.cpp
   queue_commands.cpp
   aggregate_command.cpp
   plot_command.cpp

@@ -7,6 +7,9 @@
 #include <iostream>
 
 #include "aggregate_command.hpp"
+#include "network_fs.hpp"
+#include "run_task_command.hpp"
+#include "slurm_commands.hpp"
 #include "plot_command.hpp"
 #include "queue_commands.hpp"
 #include "run_command.hpp"
@@ -110,6 +113,95 @@ int main(int argc, char** argv) {
   plot->add_option("--workdir", plot_opts.workdir,
                    "the workers' --workdir, for the orientation distributions");
 
+  jobrunner::RunTaskOptions task_opts;
+  CLI::App* run_task = app.add_subcommand(
+      "run-task", "run task directories written by `slurm submit` (what a Slurm array element runs)");
+  run_task->add_option("--task-dir", task_opts.dirs,
+                       "task directory (repeat for a warm-start chain, in order)")
+      ->required()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->check(CLI::ExistingDirectory);
+  run_task->add_option("--checkpoint-minutes", task_opts.checkpoint_minutes,
+                       "wall time between checkpoints, minutes")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  run_task->add_option("--heartbeat-seconds", task_opts.heartbeat_seconds,
+                       "wall time between two updates of state.json")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  run_task->add_option("--threads", task_opts.threads, "cores for each task")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  run_task->add_flag("--no-requeue", task_opts.no_requeue,
+                     "on USR1 checkpoint and stop without `scontrol requeue`");
+
+  CLI::App* slurm = app.add_subcommand("slurm", "run a campaign's tasks as Slurm array jobs");
+  slurm->require_subcommand(1);
+  jobrunner::SlurmSubmitOptions ssub;
+  CLI::App* slurm_submit = slurm->add_subcommand(
+      "submit", "write a directory per queued task and submit sbatch array jobs for them");
+  slurm_submit->add_option("--db", ssub.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  slurm_submit->add_option("--dir", ssub.dir,
+                           "campaign directory, on a file system the compute nodes see")
+      ->required();
+  slurm_submit->add_option("--partition", ssub.partition, "sbatch --partition");
+  slurm_submit->add_option("--time", ssub.time, "sbatch --time of each element (e.g. 12:00:00)");
+  slurm_submit->add_option("--max-parallel", ssub.max_parallel,
+                           "at most this many elements at once (%M of --array; 0: no limit)")
+      ->capture_default_str();
+  slurm_submit->add_option("--cpus-per-task", ssub.cpus_per_task,
+                           "sbatch --cpus-per-task, also the threads of each task")
+      ->capture_default_str();
+  slurm_submit->add_option("--sbatch-arg", ssub.sbatch_args,
+                           "one more sbatch option, as an #SBATCH line (repeatable)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+  slurm_submit->add_flag("--dry-run", ssub.dry_run, "print the scripts; write and submit nothing");
+  slurm_submit->add_option("--grace-seconds", ssub.grace_seconds,
+                           "USR1 this long before the time limit: checkpoint and requeue")
+      ->capture_default_str();
+  slurm_submit->add_option("--max-array-size", ssub.max_array_size,
+                           "elements per array job (0: the cluster's MaxArraySize)")
+      ->capture_default_str();
+  slurm_submit->add_option("--checkpoint-minutes", ssub.checkpoint_minutes,
+                           "wall time between checkpoints of a task")
+      ->capture_default_str();
+  slurm_submit->add_option("--heartbeat-seconds", ssub.heartbeat_seconds,
+                           "wall time between two updates of a task's state.json")
+      ->capture_default_str();
+  jobrunner::SlurmStatusOptions sstat;
+  CLI::App* slurm_status = slurm->add_subcommand(
+      "status", "each task of a campaign directory: done, running, pending, failed, missing");
+  slurm_status->add_option("--dir", sstat.dir, "campaign directory of `slurm submit`")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+
+  jobrunner::IngestOptions ing;
+  CLI::App* ingest = app.add_subcommand(
+      "ingest", "load the finished results of a Slurm campaign directory (twice = once)");
+  ingest->add_option("--db", ing.db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  ingest->add_option("--dir", ing.dir, "campaign directory of `slurm submit`")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  ingest->add_option("--max-attempts", ing.max_attempts,
+                     "a retryable element failure queues the task again below this")
+      ->capture_default_str();
+
+  // Every command that opens a database refuses a network file system.
+  bool allow_network_fs = false;
+  std::vector<std::pair<CLI::App*, const std::string*>> db_commands = {
+      {submit, &submit_opts.db},   {worker, &worker_opts.db},   {status, &status_opts.db},
+      {results, &results_opts.db}, {cancel, &cancel_opts.db},   {retry, &retry_opts.db},
+      {aggregate, &agg_opts.db},   {plot, &plot_opts.db},       {slurm_submit, &ssub.db},
+      {ingest, &ing.db}};
+  for (auto& [cmd, path] : db_commands) {
+    cmd->add_flag("--allow-network-fs", allow_network_fs,
+                  "open the database even on a network file system (NFS, Lustre, GPFS, ...), "
+                  "where SQLite's locks are unreliable");
+  }
+
   // Expand --config FILE of run / submit into options before parsing.
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -138,7 +230,13 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
+    for (const auto& [cmd, path] : db_commands)
+      if (*cmd) jobrunner::check_local_database(*path, allow_network_fs);
     if (*run) return jobrunner::run_simulation(run_opts);
+    if (*run_task) return jobrunner::run_task_command(task_opts);
+    if (*slurm_submit) return jobrunner::slurm_submit(ssub);
+    if (*slurm_status) return jobrunner::slurm_status(sstat);
+    if (*ingest) return jobrunner::ingest(ing);
     if (*submit) return jobrunner::submit(submit_opts, *submit);
     if (*worker) return jobrunner::run_worker(worker_opts);
     if (*status) return jobrunner::status(status_opts);
@@ -149,6 +247,9 @@ int main(int argc, char** argv) {
     if (*plot) return jobrunner::plot(plot_opts);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
+    return 2;
+  } catch (const jobrunner::NetworkFsError& e) {
+    std::fprintf(stderr, "rodflow: %s\n", e.what());
     return 2;
   } catch (const NumericalBlowUp& e) {
     std::fprintf(stderr, "rodflow: %s\n", e.what());

@@ -58,9 +58,27 @@ std::map<std::string, std::string> parse_flat_json(const std::string& s) {
   auto string_token = [&] {
     expect('"');
     std::string v;
+    // The escapes json_escape writes: \" \\ \n \t and \u00XX.
     while (i < s.size() && s[i] != '"') {
-      if (s[i] == '\\' && i + 1 < s.size()) ++i;
-      v += s[i++];
+      if (s[i] != '\\' || i + 1 >= s.size()) {
+        v += s[i++];
+        continue;
+      }
+      const char e = s[i + 1];
+      i += 2;
+      if (e == 'n') {
+        v += '\n';
+      } else if (e == 't') {
+        v += '\t';
+      } else if (e == 'u') {
+        if (i + 4 > s.size()) throw std::runtime_error("malformed JSON: short \\u escape");
+        const unsigned long code = std::strtoul(s.substr(i, 4).c_str(), nullptr, 16);
+        if (code > 0x7f) throw std::runtime_error("JSON: only ASCII \\u escapes are read");
+        v += static_cast<char>(code);
+        i += 4;
+      } else {
+        v += e;
+      }
     }
     expect('"');
     return v;
