@@ -46,3 +46,8 @@ add_executable(test_stress unit/test_stress.cpp)
 target_link_libraries(test_stress PRIVATE rodflow::engine GTest::gtest_main)
 gtest_discover_tests(test_stress NO_PRETTY_VALUES PROPERTIES LABELS stress TIMEOUT 1200
   DISCOVERY_TIMEOUT 60)
+
+# The Slurm path against a real single-node Slurm that the test starts and
+# stops itself (as root, with Debian's slurm-wlm and munge); exit 77 skips.
+add_test(NAME slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(slurm PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
