@@ -51,3 +51,7 @@ gtest_discover_tests(test_stress NO_PRETTY_VALUES PROPERTIES LABELS stress TIMEO
 # stops itself (as root, with Debian's slurm-wlm and munge); exit 77 skips.
 add_test(NAME slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/slurm.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(slurm PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+add_executable(test_campaign_files unit/test_campaign_files.cpp)
+target_link_libraries(test_campaign_files PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_campaign_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
