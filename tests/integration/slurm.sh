@@ -2,10 +2,11 @@
 # Integration test of the Slurm path against a real single-node Slurm
 # (Debian's slurm-wlm and munge): the test starts munged (unless one runs),
 # slurmctld and slurmd with a slurm.conf of its own in a temporary directory
-# and stops exactly the daemons it started, by pid. A campaign of 8 tasks
-# (and one that blows up) runs as an array with %2; one element is preempted
-# mid-run and resumes from its checkpoint; the results are ingested twice and
-# compared, bit for bit, with `rodflow worker` on the same tasks.
+# and stops exactly the daemons it started, by pid. A campaign of 8 tasks,
+# one that blows up and a warm-start chain of two runs as an array with %2;
+# one element is preempted mid-run and resumes from its checkpoint; the
+# results are ingested twice and compared, bit for bit, with `rodflow worker`
+# on the same tasks.
 # Exit 77 (ctest SKIP_RETURN_CODE): Slurm cannot run here (not root, no packages).
 # Usage: slurm.sh path/to/rodflow
 set -uo pipefail
@@ -105,8 +106,9 @@ wait_for() {  # wait_for SECONDS COMMAND...: true once COMMAND succeeds
   return 1
 }
 
-# The same 9 tasks in two databases: task 1 long enough to be preempted,
-# 7 small ones, and one that blows up.
+# The same 11 tasks in two databases: task 1 long enough to be preempted,
+# 7 small ones, one that blows up, and a warm-start chain of two (tasks 10
+# and 11, one element).
 SMALL=(--particles 150 --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02)
 make_db() {
   "$RODFLOW" submit --db "$1" --q 1 --inertial 0.1 --seeds 7 --particles 300 \
@@ -116,20 +118,23 @@ make_db() {
   "$RODFLOW" submit --db "$1" --q 1 --inertial 0.05 --seeds 2 "${SMALL[@]}" > /dev/null
   "$RODFLOW" submit --db "$1" --q 1 --inertial 0.1 --particles 150 --dt-fraction 0.25 \
     --pressure 0.5 --strain-equilibrate 0.5 --strain-average 0.5 > /dev/null
+  "$RODFLOW" submit --db "$1" --q 1 --inertial 0.1,0.05 --seeds 3 "${SMALL[@]}" \
+    --strain-equilibrate-warm 0.1 --warm-start > /dev/null
 }
 make_db c.db
 make_db w.db
-check "9 tasks" test "$(sql c.db "select count(*) from tasks")" = 9
+check "11 tasks" test "$(sql c.db "select count(*) from tasks")" = 11
 
 # --- dry run: scripts printed, split at the array size, nothing written -----
 echo "[${SECONDS} s] dry run"
 "$RODFLOW" slurm submit --db c.db --dir camp --max-parallel 2 --max-array-size 4 --dry-run > dry.out
-check "dry run: 3 arrays of at most 4" test "$(grep -c '^#SBATCH --array=0-' dry.out)" = 3
+check "dry run: 3 arrays of at most 4 (10 elements)" test "$(grep -c '^#SBATCH --array=0-' dry.out)" = 3
+check "dry run: the chain in one element" grep -q "^# element 1: task 10 task 11" dry.out
 check "dry run: %2" grep -q -- '--array=0-3%2' dry.out
 check "dry run: later arrays wait for the one before" grep -q -- '--dependency=afterany:' dry.out
 check "dry run: requeue and walltime signal" grep -q -- '--signal=B:USR1@' dry.out
 check "dry run: nothing written" test ! -e camp
-check "dry run: tasks still queued" test "$(sql c.db "select count(*) from tasks where state='queued'")" = 9
+check "dry run: tasks still queued" test "$(sql c.db "select count(*) from tasks where state='queued'")" = 11
 "$RODFLOW" slurm submit --db c.db --dir camp --max-parallel=-1 > /dev/null 2> bad.err
 check "bad --max-parallel: exit 2" test $? -eq 2
 check "bad --max-parallel: message" grep -q "max-parallel = -1: must be >= 0" bad.err
@@ -142,10 +147,10 @@ check "submit exits 0" test $? -eq 0
 JOB="$(cat camp/arrays/0.job 2>/dev/null)"
 check "array job id recorded" test -n "$JOB"
 check "job id and index per task in the database" test \
-  "$(sql c.db "select count(*) from tasks where slurm_job = '$JOB' and slurm_index = id - 1")" = 9
-check "tasks held by Slurm" test "$(sql c.db "select count(*) from tasks where state='running'")" = 9
+  "$(sql c.db "select count(*) from tasks where slurm_job = '$JOB' and slurm_index = min(id, 10) - 1")" = 11
+check "tasks held by Slurm" test "$(sql c.db "select count(*) from tasks where state='running'")" = 11
 check "a directory per task with its hash" test \
-  "$(grep -l '"hash"' camp/tasks/task-*/task.json | wc -l)" = 9
+  "$(grep -l '"hash"' camp/tasks/task-*/task.json | wc -l)" = 11
 "$RODFLOW" worker --db c.db --workdir stray --until-empty --quiet
 check "a worker takes none of the Slurm tasks" test ! -d stray/task-1
 
@@ -174,7 +179,9 @@ check "element 0 resumed from its checkpoint" grep -q "task 1: resumed from .*ch
   camp/logs/0-0.log
 check "element 0 restarted once" grep -q '"restarts": 1' camp/tasks/task-1/result.json
 "$RODFLOW" slurm status --dir camp > status.out
-check "status: 8 done, 1 failed" grep -q "done 8 .* failed 1" status.out
+check "status: 10 done, 1 failed" grep -q "done 10 .* failed 1" status.out
+check "the chain's second task warm-started from the first" \
+  grep -q "task 11: warm-started from the final state of task 10" camp/logs/0-9.log
 check "status: the failing element's reason" grep -q "task 9 .*failed: numerical blow-up" status.out
 
 # --- ingest: a truncated result is refused; twice = once -----------------
@@ -182,7 +189,7 @@ echo "[${SECONDS} s] ingest"
 cp camp/tasks/task-3/result.json good.json
 head -c 300 good.json > camp/tasks/task-3/result.json
 "$RODFLOW" ingest --db c.db --dir camp > ingest1.out
-check "ingest: 7 loaded, 1 corrupt, 1 failed" grep -q "7 loaded, 0 already in the database, 1 failed, 0 missing, 1 corrupt" ingest1.out
+check "ingest: 9 loaded, 1 corrupt, 1 failed" grep -q "9 loaded, 0 already in the database, 1 failed, 0 missing, 1 corrupt" ingest1.out
 check "ingest: the truncated result named" grep -q "task-3/result.json.*truncated" ingest1.out
 check "ingest: the truncated task not loaded" test \
   "$(sql c.db "select state from tasks where id=3")" = running
@@ -190,12 +197,12 @@ check "ingest: the failure with its reason" grep -q "slurm element ${JOB}_8: num
   <(sql c.db "select last_error from tasks where id=9 and state='failed'")
 cp good.json camp/tasks/task-3/result.json
 "$RODFLOW" ingest --db c.db --dir camp > ingest2.out
-check "ingest: the restored result loaded" grep -q "1 loaded, 7 already" ingest2.out
+check "ingest: the restored result loaded" grep -q "1 loaded, 9 already" ingest2.out
 sql c.db .dump > dump1
 "$RODFLOW" ingest --db c.db --dir camp > ingest3.out
 sql c.db .dump > dump2
 check "ingest twice changes nothing" cmp -s dump1 dump2
-check "ingest: 8 done" test "$(sql c.db "select count(*) from tasks where state='done'")" = 8
+check "ingest: 10 done" test "$(sql c.db "select count(*) from tasks where state='done'")" = 10
 "$RODFLOW" status --db c.db > dbstatus.out
 check "status --db shows the element's failure" grep -q "failed 9 .*slurm element.*numerical blow-up" dbstatus.out
 
@@ -213,7 +220,7 @@ check "refused results changed nothing" cmp -s dump1 dump3
 # --- the same tasks through `rodflow worker`: the same bits ----------------
 echo "[${SECONDS} s] the same tasks through"
 "$RODFLOW" worker --db w.db --workdir work --until-empty --quiet
-check "worker: 8 done" test "$(sql w.db "select count(*) from tasks where state='done'")" = 8
+check "worker: 10 done" test "$(sql w.db "select count(*) from tasks where state='done'")" = 10
 check "slurm results bit-identical to the worker's (preempted one included)" \
   diff <(physics w.db) <(physics c.db)
 
