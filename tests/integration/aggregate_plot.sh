@@ -68,6 +68,19 @@ check "aggregate on imported data" test "$(sql fresh.db "select count(*) from cu
 check "warm-start parents kept" test \
   "$(sql fresh.db "select count(*) from tasks where parent_id is not null")" = \
   "$(sql c.db "select count(*) from tasks where parent_id is not null")"
+# A chain continued elsewhere: the parent's result imported, its state absent.
+AUTO=(--q 1 --inertial 0.2,0.1 --seeds 7 --particles 120 --sample-strain 0.02 --warm-start
+      --target-error 0.05 --strain-average 0.3 --strain-max 2)
+"$RODFLOW" submit --db chain.db "${AUTO[@]}" > /dev/null
+"$RODFLOW" worker --db chain.db --workdir wchain --max-tasks 1 --quiet
+"$RODFLOW" export-results --db chain.db --out parent.csv > /dev/null
+"$RODFLOW" import-results --db moved.db parent.csv > /dev/null
+"$RODFLOW" submit --db moved.db "${AUTO[@]}" > moved_submit.out
+check "moved chain: only the child is new" grep -q "^1 task(s) added, 1 already present" moved_submit.out
+"$RODFLOW" worker --db moved.db --workdir wmoved --until-empty --quiet 2> moved_worker.err
+check "moved chain: the child ran from a fresh packing" test \
+  "$(sql moved.db "select count(*) from results r join tasks t on t.id = r.task_id where t.parent_id is not null and json_extract(r.extra_json, '$.preparation_steps') > 0")" = 1
+check "moved chain: the worker said why" grep -rq "starting from a fresh packing" wmoved/logs
 # A row whose parameters do not match its hash is refused, and nothing is written.
 sed '2s/""particles"": 120/""particles"": 121/' data.csv > edited.csv
 "$RODFLOW" import-results --db other.db edited.csv > edited.out 2>&1
