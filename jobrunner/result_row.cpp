@@ -53,6 +53,7 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
   extra.number("velocity_profile_max_deviation", r.profile_max_deviation);
   extra.array("velocity_profile_vx", r.profile_vx);
   extra.integer("preparation_steps", static_cast<long long>(r.preparation_steps));
+  if (rec.cpu_estimated) extra.integer("cpu_seconds_estimated", 1);
   row.text = {{"version", build::version},       {"git_hash", build::git_hash},
               {"build_type", build::build_type}, {"compiler", build::compiler},
               {"host", host},                    {"extra_json", extra.str()},

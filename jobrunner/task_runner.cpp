@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <iomanip>
 #include <cstdio>
 #include <filesystem>
 
@@ -55,12 +57,14 @@ void warn(const RunnerSettings& s, const std::string& msg) {
 
 // The run to continue: the newest checkpoint that verifies, else a fresh
 // run (warm-started from the parent's final state if asked).
-std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s) {
+std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s, bool* resumed) {
+  *resumed = false;
   if (!s.dir.empty()) {
     fs::create_directories(s.dir);
     auto restored = load_checkpoint(CheckpointPaths(s.dir), params);
     if (!restored.problems.empty()) warn(s, restored.problems);
     if (restored.run) {
+      *resumed = true;
       info(s, "resumed from " + restored.from + " at step " +
                   std::to_string(restored.run->total_steps()));
       return std::move(restored.run);
@@ -84,6 +88,30 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
     info(s, "warm-started from the final state of " + w.name);
   }
   return run;
+}
+
+// checkpoint.cpu: "STEP CPU_SECONDS", the run's CPU up to the checkpoint at
+// STEP, written beside it (temporary file, renamed).
+std::string cpu_record_path(const std::string& dir) { return dir + "/checkpoint.cpu"; }
+
+void write_cpu_record(const std::string& dir, std::uint64_t step, double cpu) {
+  const std::string path = cpu_record_path(dir), tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << step << " " << std::setprecision(17) << cpu << "\n";
+    if (!f) return;  // accounting only: a failure here must not fail the task
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+}
+
+// The CPU recorded for the checkpoint at `step`, or NaN if none matches.
+double read_cpu_record(const std::string& dir, std::uint64_t step) {
+  std::ifstream f(cpu_record_path(dir));
+  std::uint64_t at = 0;
+  double cpu = NAN;
+  if (!(f >> at >> cpu) || at != step || !std::isfinite(cpu) || cpu < 0) return NAN;
+  return cpu;
 }
 
 }  // namespace
@@ -115,15 +143,19 @@ double process_cpu_seconds() {
 TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBackend& backend) {
   try {
     const double t0 = now_seconds(), cpu0 = process_cpu_seconds();
-    std::unique_ptr<ShearRun> run = start(params, s);
+    bool resumed = false;
+    std::unique_ptr<ShearRun> run = start(params, s, &resumed);
     run->set_threads(s.threads);
     const CheckpointPaths paths(s.dir.empty() ? std::string(".") : s.dir);
     const double chunk_seconds = std::min(kMaxChunkSeconds, 0.25 * s.heartbeat_seconds);
     const std::uint64_t first_step = run->total_steps();
+    const double cpu_before = resumed ? read_cpu_record(s.dir, first_step) : 0.0;
     double last_beat = t0, last_checkpoint = t0, shear_start = -1.0;
     std::uint64_t beat_steps = first_step, chunk = 1;
     auto checkpoint = [&] {
       save_checkpoint(paths, *run);
+      if (std::isfinite(cpu_before))
+        write_cpu_record(s.dir, run->total_steps(), cpu_before + process_cpu_seconds() - cpu0);
       return backend.checkpointed(paths.latest, run->total_steps());
     };
     if (run->phase() != Phase::Prepare) shear_start = t0;
@@ -174,8 +206,21 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
     rec.result = run->result();
     rec.wall_seconds = end - t0;
     rec.shear_wall_seconds = end - std::max(t0, shear_start < 0 ? t0 : shear_start);
-    rec.cpu_seconds = process_cpu_seconds() - cpu0;
     rec.steps_this_attempt = run->total_steps() - first_step;
+    const double cpu_now = process_cpu_seconds() - cpu0;
+    if (std::isfinite(cpu_before)) {
+      rec.cpu_seconds = cpu_before + cpu_now;
+    } else {
+      // Resumed from a checkpoint with no CPU record: the steps before it at
+      // this attempt's CPU per step.
+      const double steps = static_cast<double>(run->total_steps());
+      rec.cpu_seconds =
+          rec.steps_this_attempt > 0 ? cpu_now * steps / static_cast<double>(rec.steps_this_attempt)
+                                     : cpu_now;
+      rec.cpu_estimated = true;
+      warn(s, "no CPU record of the attempts before step " + std::to_string(first_step) +
+                  ": their CPU estimated from this attempt's");
+    }
     rec.resumed_from_step = first_step;
     if (!s.output_file.empty()) write_output(s.output_file, *run, rec.result);
     if (!s.dir.empty()) save_checkpoint(paths, *run);  // the final state, for warm starts

@@ -44,7 +44,13 @@ struct TaskRecord {
   RunResult result;
   double wall_seconds = 0.0;           // this attempt, from the runner's start
   double shear_wall_seconds = 0.0;     // this attempt's shear phase
-  double cpu_seconds = 0.0;            // this attempt, the whole process
+  // CPU of the run, the whole process: this attempt plus the attempts before
+  // it up to the checkpoint it resumed from (kept beside the checkpoint in
+  // checkpoint.cpu). Where that record is missing (a checkpoint written by an
+  // older version) the earlier part is estimated from this attempt's CPU per
+  // step, and cpu_estimated says so.
+  double cpu_seconds = 0.0;
+  bool cpu_estimated = false;
   std::uint64_t steps_this_attempt = 0;
   std::uint64_t resumed_from_step = 0;  // 0: a fresh start
 };

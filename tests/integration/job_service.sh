@@ -117,6 +117,13 @@ check "term: attempt released" test \
   "$(sql term.db "select outcome from attempts where task_id=1")" = released
 "$RODFLOW" worker --db term.db --workdir term --until-empty --quiet
 check "term: results bit-identical after the hand-back" diff <(physics ref.db) <(physics term.db)
+# The CPU of a handed-back task counts both attempts (checkpoint.cpu).
+cpu_ratio=$(awk -v a="$(sql term.db "select cpu_seconds from results")" \
+  -v b="$(sql ref.db "select cpu_seconds from results")" 'BEGIN {printf "%.3f", a / b}')
+check "term: CPU of both attempts counted ($cpu_ratio of the uninterrupted run)" \
+  awk -v r="$cpu_ratio" 'BEGIN {exit !(r > 0.85 && r < 1.6)}'
+check "term: CPU not estimated" test \
+  "$(sql term.db "select count(*) from results where extra_json like '%cpu_seconds_estimated%'")" = 0
 
 # --- a short lease and a slow task: heartbeats keep the lease ---------------
 # Chunks of the run are sized by wall time (a quarter heartbeat at most), so
