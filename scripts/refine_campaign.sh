@@ -31,4 +31,12 @@ while true; do
   echo "$out"
   grep -q "^submitted [1-9]" <<< "$out" || break
 done
-"$R" aggregate --db "$DB"   # the default range; rerun with --i-min/--i-max for another
+# The fit range and alpha of the refinement, for aggregate too.
+agg=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --i-min|--i-max|--alpha) agg+=("$1" "$2"); shift 2 ;;
+    *) shift ;;
+  esac
+done
+"$R" aggregate --db "$DB" "${agg[@]}"
