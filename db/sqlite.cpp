@@ -38,6 +38,7 @@ void throw_sqlite(sqlite3* db, int rc, std::string_view what, std::string_view s
     msg += sql;
     msg += "`";
   }
+  if (is_busy(rc)) throw StoreBusy(msg);
   throw StoreError(msg);
 }
 

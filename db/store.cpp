@@ -314,6 +314,8 @@ void check_lease_seconds(double lease_seconds, const std::string& what) {
 
 }  // namespace
 
+std::chrono::milliseconds detail_busy_timeout() noexcept { return detail::kBusyTimeout; }
+
 std::string_view state_name(TaskState s) noexcept {
   return kStateNames[static_cast<std::size_t>(s)];
 }
@@ -468,52 +470,86 @@ void Store::close_attempt(std::int64_t task_id, std::int64_t attempt_id, std::st
   }
 }
 
-std::optional<Claim> Store::claim(const std::string& host, int pid, double lease_seconds) {
+std::optional<Claim> Store::claim(const std::string& host, int pid, double lease_seconds,
+                                  int max_attempts, std::vector<std::int64_t>* crash_failed) {
   const std::string w = what("claim");
   if (host.empty()) throw StoreError(w + ": the host name is empty");
   check_lease_seconds(lease_seconds, w);
   sqlite3* db = db_.get();
   Transaction tx(db, w);
   const double now = clock_();
+  const std::string now_text = iso8601_utc(now);
   fail_orphans(now);
 
-  std::optional<std::int64_t> chosen;
+  struct Candidate {
+    std::int64_t id;
+    bool queued;
+    std::string owner;
+    bool lease_null;
+    double lease_expiry;
+    int attempts;
+  };
+  std::vector<Candidate> candidates;
   {
     Statement s(db,
-                "SELECT t.id, t.state, t.lease_owner, t.lease_expiry FROM tasks t "
+                "SELECT t.id, t.state, t.lease_owner, t.lease_expiry, t.attempts FROM tasks t "
                 "LEFT JOIN tasks p ON p.id = t.parent_id "
                 "WHERE t.state IN ('queued', 'running') "
                 "AND NOT (t.state = 'running' AND t.slurm_job IS NOT NULL) "
                 "AND (t.parent_id IS NULL OR p.state = 'done') ORDER BY t.id",
                 w);
     while (s.step()) {
-      if (s.column_text(1) == "queued") {
-        chosen = s.column_int64(0);
-        break;
-      }
-      // Running: reclaimable if its lease expired, or if its owner is a
-      // process of this host that no longer exists.
-      if (s.is_null(3) || s.column_double(3) < now) {
-        chosen = s.column_int64(0);
-        break;
-      }
-      const std::string owner = s.column_text(2);
-      const auto [owner_host, owner_pid] = split_owner(owner);
-      if (owner_host == host && process_gone(owner_pid)) {
-        chosen = s.column_int64(0);
-        break;
-      }
+      candidates.push_back({s.column_int64(0), s.column_text(1) == "queued", s.column_text(2),
+                            s.is_null(3), s.is_null(3) ? 0.0 : s.column_double(3),
+                            static_cast<int>(s.column_int64(4))});
     }
   }
+  std::optional<std::int64_t> chosen;
+  for (const auto& c : candidates) {
+    if (c.queued) {
+      chosen = c.id;
+      break;
+    }
+    // Running: reclaimable if its lease expired, or if its owner is a
+    // process of this host that no longer exists.
+    const auto [owner_host, owner_pid] = split_owner(c.owner);
+    const bool lost = c.lease_null || c.lease_expiry < now ||
+                      (owner_host == host && process_gone(owner_pid));
+    if (!lost) continue;
+    if (max_attempts > 0 && c.attempts >= max_attempts) {
+      // Its worker died on every attempt (killed, crashed, out of memory):
+      // a crash loop, not a task to try again.
+      Statement a(db,
+                  "UPDATE attempts SET outcome = 'lost', ended_at = ? "
+                  "WHERE task_id = ? AND outcome = 'running'",
+                  w);
+      a.bind_text(1, now_text).bind_int64(2, c.id);
+      a.run();
+      Statement f(db,
+                  "UPDATE tasks SET state = 'failed', lease_owner = NULL, lease_token = NULL, "
+                  "lease_expiry = NULL, last_error = ?, updated_at = ? WHERE id = ?",
+                  w);
+      f.bind_text(1, "worker died " + std::to_string(c.attempts) + " time(s) running it (killed, "
+                         "crashed or out of memory; --max-attempts " +
+                         std::to_string(max_attempts) + "); last attempt by " + c.owner)
+          .bind_text(2, now_text)
+          .bind_int64(3, c.id);
+      f.run();
+      if (crash_failed != nullptr) crash_failed->push_back(c.id);
+      continue;
+    }
+    chosen = c.id;
+    break;
+  }
   if (!chosen) {
-    tx.commit();  // keeps the orphans failed above
+    tx.commit();  // keeps the orphans and crash loops failed above
     return std::nullopt;
   }
 
   const std::int64_t id = *chosen;
   const std::string owner = host + ":" + std::to_string(pid);
   const std::string token = random_token();
-  const std::string stamp = iso8601_utc(now);
+  const std::string& stamp = now_text;
   {
     // The attempt of a previous holder, if any, ends here.
     Statement s(db,
@@ -706,6 +742,18 @@ std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec,
   insert_result(db, id, finished_at.empty() ? now : finished_at, r, w);
   tx.commit();
   return {id, outcome};
+}
+
+void Store::append_error(std::int64_t id, const std::string& text) {
+  const std::string w = what("append_error");
+  Transaction tx(db_.get(), w);
+  Statement s(db_.get(),
+              "UPDATE tasks SET last_error = COALESCE(last_error, '') || ? WHERE id = ? AND "
+              "state = 'failed'",
+              w);
+  s.bind_text(1, text).bind_int64(2, id);
+  s.run();
+  tx.commit();
 }
 
 std::optional<std::int64_t> Store::task_id_of_hash(const std::string& hash) const {

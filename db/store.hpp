@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <chrono>
 #include <functional>
 #include <limits>
 #include <map>
@@ -38,6 +39,15 @@ namespace rodflow::db {
 class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+// SQLite's own wait for a lock before StoreBusy (sqlite.hpp's kBusyTimeout).
+std::chrono::milliseconds detail_busy_timeout() noexcept;
+
+// The database stayed locked by another connection for the whole busy
+// timeout (kBusyTimeout): retrying later may succeed.
+class StoreBusy : public StoreError {
+ public:
+  using StoreError::StoreError;
 };
 
 // Stored as text: 'queued', 'running', 'done', 'failed', 'cancelled'.
@@ -174,7 +184,14 @@ class Store {
   // the task's checkpoint step). A running task handed to a batch scheduler
   // (hand_over) is never runnable. nullopt when nothing is runnable.
   // Preconditions: host non-empty, lease_seconds > 0 (seconds).
-  std::optional<Claim> claim(const std::string& host, int pid, double lease_seconds);
+  // max_attempts > 0: a lost running task (expired lease or dead owner) that
+  // has spent max_attempts attempts already is failed instead ("worker died
+  // N times"), its id appended to crash_failed, and the search goes on.
+  std::optional<Claim> claim(const std::string& host, int pid, double lease_seconds,
+                             int max_attempts = 0,
+                             std::vector<std::int64_t>* crash_failed = nullptr);
+  // Appends text to a failed task's last_error (e.g. the last log lines).
+  void append_error(std::int64_t id, const std::string& text);
 
   // Fenced writes: each changes nothing and returns false unless task `id`
   // is running with exactly this lease token.

@@ -20,6 +20,7 @@ add_library(rodflow_jobrunner
   cost_model.cpp
   campaign_data.cpp
   refine_command.cpp
+  cli_checks.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -8,6 +8,7 @@
 
 #include "aggregate_command.hpp"
 #include "campaign_data.hpp"
+#include "cli_checks.hpp"
 #include "refine_command.hpp"
 #include "network_fs.hpp"
 #include "run_task_command.hpp"
@@ -32,8 +33,7 @@ int main(int argc, char** argv) {
   run->add_flag("--json", run_opts.json, "print the results as one JSON object");
   run->add_option("--threads", run_opts.threads,
                   "cores for the run (results are bit-identical for any number)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+      ->capture_default_str();
   run->add_flag("--quiet", run_opts.quiet, "no progress on stderr");
   run->add_option("--output", run_opts.output_file,
                   "also write the HDF5 output (time series, averages, final configuration)");
@@ -50,30 +50,26 @@ int main(int argc, char** argv) {
   worker->add_option("--workdir", worker_opts.workdir, "checkpoints, task files and logs")
       ->capture_default_str();
   worker->add_flag("--until-empty", worker_opts.until_empty, "stop when the queue is empty");
-  worker->add_option("--max-tasks", worker_opts.max_tasks, "stop after N tasks (0: no limit)")
-      ->check(CLI::NonNegativeNumber);
+  worker->add_option("--max-tasks", worker_opts.max_tasks, "stop after N tasks (0: no limit)");
   worker->add_option("--checkpoint-minutes", worker_opts.checkpoint_minutes,
                      "wall time between checkpoints, minutes (fractions allowed)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   worker->add_option("--lease-seconds", worker_opts.lease_seconds, "lease duration")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   worker->add_option("--heartbeat-seconds", worker_opts.heartbeat_seconds, "heartbeat interval")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   worker->add_option("--max-attempts", worker_opts.max_attempts, "attempts before a task fails")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
+  worker->add_option("--db-wait-seconds", worker_opts.db_wait_seconds,
+                     "a database locked by another process: retry with backoff this long at most")
+      ->capture_default_str();
   worker->add_option("--poll-seconds", worker_opts.poll_seconds,
                      "wait between two looks at an empty queue")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   worker->add_flag("--quiet", worker_opts.quiet, "log to the log file only");
   worker->add_option("--threads", worker_opts.threads,
                      "cores for each task (results are bit-identical for any number)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+      ->capture_default_str();
 
   jobrunner::QueryOptions status_opts, results_opts, cancel_opts, retry_opts;
   CLI::App* status = app.add_subcommand("status", "task counts, running tasks, failures");
@@ -151,8 +147,7 @@ int main(int argc, char** argv) {
   refine_cmd->add_option("--alpha", refine_opts.alpha, "fixed exponent (0.5 for z)")
       ->capture_default_str();
   refine_cmd->add_option("--max-seeds", refine_opts.max_seeds_per_point, "seeds per point at most")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+      ->capture_default_str();
   refine_cmd->add_flag("--dry-run", refine_opts.dry_run, "print the plan, submit nothing");
   jobrunner::RunTaskOptions task_opts;
   CLI::App* run_task = app.add_subcommand(
@@ -164,15 +159,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   run_task->add_option("--checkpoint-minutes", task_opts.checkpoint_minutes,
                        "wall time between checkpoints, minutes")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   run_task->add_option("--heartbeat-seconds", task_opts.heartbeat_seconds,
                        "wall time between two updates of state.json")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   run_task->add_option("--threads", task_opts.threads, "cores for each task")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+      ->capture_default_str();
   run_task->add_flag("--no-requeue", task_opts.no_requeue,
                      "on USR1 checkpoint and stop without `scontrol requeue`");
 
@@ -230,6 +222,59 @@ int main(int argc, char** argv) {
                      "a retryable element failure queues the task again below this")
       ->capture_default_str();
 
+  // Every numeric option checked at the boundary: finite, digits for
+  // integers, in range, the value and the range in the message
+  // (cli_checks.hpp).
+  {
+    using jobrunner::integer_in;
+    using jobrunner::real_in;
+    struct Check {
+      CLI::App* cmd;
+      const char* name;
+      CLI::Validator v;
+    };
+    const double year_minutes = 525600, day = 86400;
+    const Check checks[] = {
+        {run, "--threads", integer_in(1, 1024)},
+        {run, "--output", jobrunner::non_empty()},
+        {worker, "--workdir", jobrunner::non_empty()},
+        {worker, "--max-tasks", integer_in(0, 1000000000)},
+        {worker, "--checkpoint-minutes", real_in(0, year_minutes, true)},
+        {worker, "--lease-seconds", real_in(0, 7 * day, true)},
+        {worker, "--heartbeat-seconds", real_in(0, day, true)},
+        {worker, "--max-attempts", integer_in(1, 1000)},
+        {worker, "--poll-seconds", real_in(0, 3600, true)},
+        {worker, "--db-wait-seconds", real_in(0, 7 * day)},
+        {worker, "--threads", integer_in(1, 1024)},
+        {submit, "--strain-equilibrate-warm", real_in(0, 1e6)},
+        {status, "--watch", real_in(0, day)},
+        {aggregate, "--i-min", real_in(0, 10, true)},
+        {aggregate, "--i-max", real_in(0, 10, true)},
+        {aggregate, "--alpha", real_in(0, 5, true)},
+        {aggregate, "--alpha-z", real_in(0, 5, true)},
+        {plot, "--out", jobrunner::non_empty()},
+        {export_cmd, "--out", jobrunner::non_empty()},
+        {refine_cmd, "--target-error-quasistatic", real_in(0, 1e6, true)},
+        {refine_cmd, "--cpu-budget-hours", real_in(0, 1e9)},
+        {refine_cmd, "--i-min", real_in(0, 10, true)},
+        {refine_cmd, "--i-max", real_in(0, 10, true)},
+        {refine_cmd, "--alpha", real_in(0, 5, true)},
+        {refine_cmd, "--max-seeds", integer_in(1, 1000)},
+        {run_task, "--checkpoint-minutes", real_in(0, year_minutes, true)},
+        {run_task, "--heartbeat-seconds", real_in(0, day, true)},
+        {run_task, "--threads", integer_in(1, 1024)},
+        {slurm_submit, "--dir", jobrunner::non_empty()},
+        {slurm_submit, "--max-parallel", integer_in(0, 1000000)},
+        {slurm_submit, "--cpus-per-task", integer_in(1, 1024)},
+        {slurm_submit, "--grace-seconds", integer_in(1, 86400)},
+        {slurm_submit, "--max-array-size", integer_in(0, 100000000)},
+        {slurm_submit, "--checkpoint-minutes", real_in(0, year_minutes, true)},
+        {slurm_submit, "--heartbeat-seconds", real_in(0, day, true)},
+        {ingest, "--max-attempts", integer_in(1, 1000)},
+    };
+    for (const auto& c : checks) c.cmd->get_option(c.name)->check(c.v);
+  }
+
   // Every command that opens a database refuses a network file system.
   bool allow_network_fs = false;
   std::vector<std::pair<CLI::App*, const std::string*>> db_commands = {
@@ -239,6 +284,7 @@ int main(int argc, char** argv) {
       {ingest, &ing.db},           {refine_cmd, &refine_opts.db}, {export_cmd, &export_opts.db},
       {import_cmd, &import_opts.db}};
   for (auto& [cmd, path] : db_commands) {
+    cmd->get_option("--db")->check(jobrunner::non_empty());
     cmd->add_flag("--allow-network-fs", allow_network_fs,
                   "open the database even on a network file system (NFS, Lustre, GPFS, ...), "
                   "where SQLite's locks are unreliable");
@@ -261,6 +307,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(args);
   } catch (const CLI::ParseError& e) {
+    // An unknown word where a subcommand belongs: name it and the
+    // subcommands (CLI11 says only "argument was not expected").
+    const bool any_subcommand = !app.get_subcommands().empty();
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr && !any_subcommand && !args.empty()) {
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands({}))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      std::fprintf(stderr, "rodflow: unknown subcommand '%s'; the subcommands are: %s (rodflow --help)\n",
+                   jobrunner::printable(args.back()).c_str(), names.c_str());
+      return 2;
+    }
     // Help and version exit 0; a bad option is a bad parameter: exit 2
     // (README), whatever CLI11's own code for it.
     const int rc = app.exit(e);
@@ -303,6 +360,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rodflow: error: %s\n", e.what());
     return 1;
   }
-  std::cout << app.help() << std::endl;
-  return 0;
+  // No subcommand: the help, and an error (a script that forgot the
+  // subcommand must not pass).
+  std::cerr << app.help() << std::endl;
+  std::fprintf(stderr, "rodflow: a subcommand is required (above)\n");
+  return 2;
 }

@@ -1,12 +1,17 @@
 #include "run_command.hpp"
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <iterator>
+#include <sstream>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <optional>
 
+#include "cli_checks.hpp"
 #include "json_writer.hpp"
 #include "sim/pair_kernel.hpp"
 #include "system/thread_placement.hpp"
@@ -84,6 +89,25 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
       ->capture_default_str();
   app.add_flag("--rod-path", o.force_rod_path,
                "use the general rod path even for Q = 1 (checks the sphere shortcut)");
+  // At the boundary: reals finite (validate() then checks their physical
+  // range and names it), integers digits in range (no wrap-around of "-1").
+  for (const char* name :
+       {"--restitution", "--pressure", "--volume-fraction", "--strain-equilibrate",
+        "--strain-average", "--dt-fraction", "--polydispersity", "--skin", "--sample-strain",
+        "--controller-time", "--controller-gain", "--target-error", "--strain-max",
+        "--overlap-limit"})
+    app.get_option(name)->check(finite_real());
+  app.get_option("--particles")->check(integer_in(1, 10000000));
+  app.get_option("--theta-bins")->check(integer_in(1, 3600));
+  app.get_option("--profile-bins")->check(integer_in(1, 1000));
+  app.get_option("--map-band-rings")->check(integer_in(1, 1000));
+  app.get_option("--map-cap-rings")->check(integer_in(1, 1000));
+  app.get_option("--config")->check(non_empty());
+  if (task_keys) {
+    for (const char* name : {"--q", "--inertial", "--log10-inertial"})
+      app.get_option(name)->check(finite_real());
+    app.get_option("--seed")->check(integer_in(0, kMaxSeed));
+  }
 }
 
 std::vector<std::string> expand_config(const std::vector<std::string>& args,
@@ -100,13 +124,19 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args,
       out.push_back(args[k]);
       continue;
     }
-    std::ifstream in(file);
-    if (!in) throw ConfigError("cannot read config file '" + file + "'");
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      throw ConfigError("cannot read config file '" + printable(file) + "': " + std::strerror(errno));
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (const auto nul = text.find('\0'); nul != std::string::npos)
+      throw ConfigError("config file '" + printable(file) + "' is not a text file (a NUL byte at offset " +
+                        std::to_string(nul) + "); expected TOML keys as in the README");
+    std::istringstream text_in(text);
     std::vector<CLI::ConfigItem> items;
     try {
-      items = CLI::ConfigTOML().from_config(in);
+      items = CLI::ConfigTOML().from_config(text_in);
     } catch (const std::exception& e) {
-      throw ConfigError("cannot parse config file '" + file + "': " + e.what());
+      throw ConfigError("cannot parse config file '" + printable(file) + "': " + printable(e.what()));
     }
     for (const auto& item : items) {
       if (item.name == "++" || item.name == "--") continue;  // section markers
@@ -119,7 +149,7 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args,
           if (names.empty() || names[0] == "help" || names[0] == "config") continue;
           allowed += (allowed.empty() ? "" : ", ") + names[0];
         }
-        throw ConfigError("unknown key '" + key + "' in config file '" + file +
+        throw ConfigError("unknown key '" + printable(key) + "' in config file '" + printable(file) +
                           "'; allowed keys: " + allowed);
       }
       if (opt->get_type_size() == 0) {  // a flag

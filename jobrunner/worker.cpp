@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <algorithm>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -34,6 +36,33 @@ double now_seconds() {
       .count();
 }
 
+// Runs a store operation; while the database is locked by another process
+// (StoreBusy after SQLite's own busy wait), retries with backoff for at most
+// o.db_wait_seconds in all, then rethrows with the time waited.
+template <class F>
+auto with_db_wait(const WorkerOptions& o, spdlog::logger& log, const char* what, F f) {
+  const double busy_wait = std::chrono::duration<double>(db::detail_busy_timeout()).count();
+  double waited = 0.0, pause = 0.5;
+  for (;;) {
+    try {
+      return f();
+    } catch (const db::StoreBusy& e) {
+      waited += busy_wait;
+      if (waited >= o.db_wait_seconds || g_signal.load() != 0)
+        throw db::StoreBusy(std::string(e.what()) + "; gave up " + what + " after waiting " +
+                            std::to_string(static_cast<long long>(waited)) +
+                            " s (--db-wait-seconds " +
+                            std::to_string(static_cast<long long>(o.db_wait_seconds)) + ")");
+      log.warn("{}: the database is locked by another process; retrying in {:.1f} s ({:.0f} s "
+               "waited, at most {:.0f})",
+               what, pause, waited, o.db_wait_seconds);
+      std::this_thread::sleep_for(std::chrono::duration<double>(pause));
+      waited += pause;
+      pause = std::min(2.0 * pause, 30.0);
+    }
+  }
+}
+
 // The SQLite queue as the runner's backend: every write fenced by the claim's
 // lease token; a heartbeat also extends the lease.
 class SqliteBackend final : public TaskBackend {
@@ -44,20 +73,42 @@ class SqliteBackend final : public TaskBackend {
 
   bool heartbeat(const Progress& p) override {
     log_->info("task {}: {}", c_.task.id, p.text);
-    return store_.heartbeat(c_.task.id, c_.token, p.fraction, p.text, o_.lease_seconds);
+    try {
+      return store_.heartbeat(c_.task.id, c_.token, p.fraction, p.text, o_.lease_seconds);
+    } catch (const db::StoreBusy&) {
+      // Nobody else can claim the task while the database is locked either:
+      // go on, the next heartbeat extends the lease.
+      log_->warn("task {}: heartbeat skipped, the database is locked by another process",
+                 c_.task.id);
+      return true;
+    }
   }
   bool checkpointed(const std::string& path, std::uint64_t step) override {
-    return store_.record_checkpoint(c_.task.id, c_.token, path, static_cast<std::int64_t>(step));
+    try {
+      return store_.record_checkpoint(c_.task.id, c_.token, path, static_cast<std::int64_t>(step));
+    } catch (const db::StoreBusy&) {
+      log_->warn("task {}: checkpoint at step {} written, not recorded (the database is locked); "
+                 "a resume finds the file anyway",
+                 c_.task.id, step);
+      return true;
+    }
   }
   bool complete(const TaskRecord& r) override {
-    return store_.complete(c_.task.id, c_.token, c_.attempt_id, result_row(r, host_));
+    const auto row = result_row(r, host_);
+    return with_db_wait(o_, *log_, "storing the result",
+                        [&] { return store_.complete(c_.task.id, c_.token, c_.attempt_id, row); });
   }
   void fail(const std::string& why, FailureKind kind) override {
     const bool det = deterministic(kind);
     log_->error("task {} failed{}: {}", c_.task.id, det ? "" : " (will retry)", why);
-    store_.fail(c_.task.id, c_.token, c_.attempt_id, why, det, o_.max_attempts);
+    with_db_wait(o_, *log_, "recording the failure", [&] {
+      return store_.fail(c_.task.id, c_.token, c_.attempt_id, why, det, o_.max_attempts);
+    });
   }
-  void release(int, std::uint64_t) override { store_.release(c_.task.id, c_.token, c_.attempt_id); }
+  void release(int, std::uint64_t) override {
+    with_db_wait(o_, *log_, "handing the task back",
+                 [&] { return store_.release(c_.task.id, c_.token, c_.attempt_id); });
+  }
 
  private:
   db::Store& store_;
@@ -79,9 +130,21 @@ class Worker {
         log_->info("reached --max-tasks {}, stopping", o_.max_tasks);
         return 0;
       }
-      auto claim = store_.claim(host_, pid_, o_.lease_seconds);
+      std::vector<std::int64_t> crash_loops;
+      auto claim = with_db_wait(o_, *log_, "claiming a task", [&] {
+        crash_loops.clear();
+        return store_.claim(host_, pid_, o_.lease_seconds, o_.max_attempts, &crash_loops);
+      });
+      for (const auto id : crash_loops) {
+        const std::string lines = last_log_lines(id, 5);
+        log_->error("task {} failed: its worker died {} time(s) running it", id, o_.max_attempts);
+        if (!lines.empty())
+          with_db_wait(o_, *log_, "recording the last log lines",
+                       [&] { store_.append_error(id, "; last log lines:\n" + lines); return 0; });
+      }
       if (!claim) {
-        const auto counts = store_.counts();
+        const auto counts =
+            with_db_wait(o_, *log_, "counting tasks", [&] { return store_.counts(); });
         const int queued = counts.count("queued") ? counts.at("queued") : 0;
         if (o_.until_empty && queued == 0) {
           log_->info("queue empty, stopping");
@@ -100,6 +163,25 @@ class Worker {
   }
 
  private:
+  // The last n lines about task `id` in the work directory's worker logs
+  // (every worker of the campaign logs there), oldest first.
+  std::string last_log_lines(std::int64_t id, std::size_t n) const {
+    std::vector<std::string> lines;
+    const std::string a = "task " + std::to_string(id) + ":", b = "task " + std::to_string(id) + " ";
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(o_.workdir + "/logs", ec)) {
+      std::ifstream in(f.path());
+      for (std::string line; std::getline(in, line);)
+        if (line.find(a) != std::string::npos || line.find(b) != std::string::npos)
+          lines.push_back(line);
+    }
+    std::sort(lines.begin(), lines.end());  // each line starts with its time stamp
+    std::string out;
+    for (std::size_t k = lines.size() > n ? lines.size() - n : 0; k < lines.size(); ++k)
+      out += lines[k] + "\n";
+    return out;
+  }
+
   void sleep_interruptible(double seconds) {
     const double end = now_seconds() + seconds;
     while (g_signal.load() == 0 && now_seconds() < end)
@@ -188,7 +270,8 @@ int run_worker(const WorkerOptions& o) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
-  db::Store store(o.db);
+  db::Store store =
+      with_db_wait(o, *log, "opening the database", [&] { return db::Store(o.db); });
   Worker w(o, store, log);
   return w.loop();
 }

@@ -17,6 +17,11 @@ struct WorkerOptions {
   double heartbeat_seconds = 10;
   int max_attempts = 3;
   double poll_seconds = 2;
+  // A database locked by another process: each operation is retried with
+  // backoff (0.5 s doubling to 30 s, after SQLite's own 10 s busy wait) for
+  // at most this long before the worker gives up with an error. Heartbeats
+  // and checkpoint records are skipped while it is locked (the run goes on).
+  double db_wait_seconds = 600;
   bool quiet = false;              // no log to stderr (the log file is kept)
   int threads = 1;                 // cores for one task
 };

@@ -60,3 +60,7 @@ set_tests_properties(slurm PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN
 add_executable(test_campaign_files unit/test_campaign_files.cpp)
 target_link_libraries(test_campaign_files PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_campaign_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Failure handling: odd flags, a locked database, a crash loop (issue 13).
+add_test(NAME reliability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/reliability.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(reliability PROPERTIES LABELS integration TIMEOUT 300)

@@ -116,7 +116,7 @@ check "refine: at most 3 seeds per point" test \
 "$RODFLOW" refine --db c.db --target-error-quasistatic 1e-4 --i-min 0.02 --i-max 0.3 > refine2.out
 check "refine waits for queued tasks" grep -q "still queued or running" refine2.out
 "$RODFLOW" refine --db c.db --target-error-quasistatic 0 > refine_bad.out 2>&1
-check "refine: bad target refused with exit 2 ($?)" grep -q "target-error-quasistatic = 0" refine_bad.out
+check "refine: bad target refused with exit 2 ($?)" grep -qF "'0' is not allowed: a finite number in (0, 1000000]" refine_bad.out
 "$RODFLOW" cancel --db c.db --state queued > /dev/null
 
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then

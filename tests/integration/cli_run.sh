@@ -41,7 +41,7 @@ strip_threads() { strip "$1" | grep -v '"threads"'; }
 check "2 threads, the bits of 1 thread" diff <(strip_threads "$TMP/t1.json") <(strip_threads "$TMP/t2.json")
 "$RODFLOW" run "${RODS[@]}" --threads 0 > /dev/null 2> "$TMP/t0.err"
 check "threads 0 refused with exit 2" test $? -eq 2
-check "threads 0 message names the range" grep -q "1 to 1024" "$TMP/t0.err"
+check "threads 0 message names the range" grep -qF "an integer in [1, 1024]" "$TMP/t0.err"
 
 # The same run from a TOML file, and a command-line override after it.
 cat > "$TMP/run.toml" <<TOML

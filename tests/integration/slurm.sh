@@ -137,7 +137,7 @@ check "dry run: nothing written" test ! -e camp
 check "dry run: tasks still queued" test "$(sql c.db "select count(*) from tasks where state='queued'")" = 11
 "$RODFLOW" slurm submit --db c.db --dir camp --max-parallel=-1 > /dev/null 2> bad.err
 check "bad --max-parallel: exit 2" test $? -eq 2
-check "bad --max-parallel: message" grep -q "max-parallel = -1: must be >= 0" bad.err
+check "bad --max-parallel: message" grep -qF "'-1' is not allowed: an integer in [0, 1000000]" bad.err
 
 # --- submit --------------------------------------------------------------
 echo "[${SECONDS} s] submit ---"
