@@ -2,12 +2,137 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <type_traits>
 
+#include "fnv1a.hpp"
 #include "h5_archive.hpp"
+#include "params_codec.hpp"
 
 namespace rodflow::jobrunner {
 
 namespace fs = std::filesystem;
+
+TaskBinding TaskBinding::of(const RunParams& p) { return {params_hash(p), to_json(p)}; }
+
+WrongTaskError::WrongTaskError(const std::string& file, const std::string& stored_hash,
+                               const std::string& expected_hash, const std::string& differences)
+    : CheckpointError(
+          "checkpoint " + file + " belongs to another task: task hash " +
+          (stored_hash.empty() ? std::string("unknown (written before task binding)")
+                               : stored_hash) +
+          ", this task's is " + expected_hash + (differences.empty() ? "" : " (" + differences + ")") +
+          "; refused (a work directory reused by another campaign?)"),
+      stored_hash_(stored_hash) {}
+
+namespace {
+
+// "seed: 1 in the file, 2 here; ..." for the keys of two canonical JSONs.
+std::string differences(const std::string& stored_json, const std::string& expected_json) {
+  std::map<std::string, std::string> a, b;
+  try {
+    a = parse_flat_json(stored_json);
+    b = parse_flat_json(expected_json);
+  } catch (const std::exception&) {
+    return "parameters in the file: " + stored_json;
+  }
+  std::string out;
+  auto add = [&](const std::string& key, const std::string& in_file, const std::string& here) {
+    out += (out.empty() ? "" : "; ") + key + ": " + in_file + " in the file, " + here + " here";
+  };
+  for (const auto& [key, value] : b) {
+    auto it = a.find(key);
+    if (it == a.end()) add(key, "absent", value);
+    else if (it->second != value) add(key, it->second, value);
+  }
+  for (const auto& [key, value] : a)
+    if (!b.count(key)) add(key, value, "absent");
+  return out;
+}
+
+// Captures, from a writing pass of ShearRun::checkpoint, the quantities that
+// the parameters fix once and that never change afterwards (they are set in
+// the constructor only): a fingerprint of the task for checkpoints written
+// before task binding.
+class FingerprintArchive {
+ public:
+  bool loading() const noexcept { return false; }
+  template <class T>
+  void io(const std::string& name, T& v) {
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (name.rfind("run/rng_", 0) == 0 || name == "run/dt" || name == "run/gamma_dot" ||
+          name == "run/ly_target" || name == "run/l_max" || name == "run/particle_volume" ||
+          name == "run/sample_every" || name == "run/check_every" ||
+          name == "dissipation/band_rings" || name == "dissipation/cap_rings") {
+        char buf[40];
+        if constexpr (std::is_integral_v<T>)
+          std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v));
+        else
+          std::snprintf(buf, sizeof buf, "%.17g", static_cast<double>(v));
+        values[name] = buf;
+      }
+    } else if constexpr (requires { v.size(); }) {
+      if (name == "particles/x" || name == "run/theta_histogram" || name == "run/profile_sum")
+        values[name + " (length)"] = std::to_string(v.size());
+    }
+  }
+  std::map<std::string, std::string> values;
+};
+
+std::string fingerprint_differences(const std::map<std::string, std::string>& stored,
+                                    const std::map<std::string, std::string>& expected) {
+  std::string out;
+  for (const auto& [key, value] : expected) {
+    auto it = stored.find(key);
+    const std::string in_file = it == stored.end() ? "absent" : it->second;
+    if (in_file != value)
+      out += (out.empty() ? "" : "; ") + key + ": " + in_file + " in the file, " + value + " here";
+  }
+  for (const auto& [key, value] : stored)
+    if (!expected.count(key)) out += (out.empty() ? "" : "; ") + key + ": " + value + " in the file, absent here";
+  return out;
+}
+
+}  // namespace
+
+std::string checkpoint_task(H5Archive& ar, const RunParams& params, ShearRun& run) {
+  const TaskBinding expected = TaskBinding::of(params);
+  const bool unbound = ar.loading() && !ar.has("task/version");
+  if (unbound) {
+    // Written before task binding: accept only a state that fits this task.
+    FingerprintArchive fresh, loaded;
+    run.checkpoint(fresh);  // `run` is still the fresh ShearRun(params)
+    run.checkpoint(ar);
+    run.checkpoint(loaded);
+    const std::string diff = fingerprint_differences(loaded.values, fresh.values);
+    if (!diff.empty()) throw WrongTaskError(ar.path(), "", expected.hash, diff);
+    return "checkpoint " + ar.path() +
+           " has no task binding (written by an older rodflow): accepted because its random "
+           "generator state (seed, N, Q, polydispersity), time step, shear rate, target L_y, "
+           "particle volume, sampling interval and histogram sizes are this task's; it cannot "
+           "show strain_equilibrate, strain_average, controller_gain, overlap_limit or the "
+           "automatic stopping settings, which are assumed to be this task's (task " +
+           expected.hash + ")";
+  }
+  io_version(ar, "task/version", 1);
+  TaskBinding b = expected;
+  ar.io("task/params_hash", b.hash);
+  ar.io("task/params_json", b.params_json);
+  if (ar.loading()) {
+    char own[17];
+    std::snprintf(own, sizeof own, "%016llx",
+                  static_cast<unsigned long long>(
+                      fnv1a(kFnvOffset, b.params_json.data(), b.params_json.size())));
+    if (b.hash != own)
+      throw CheckpointError("checkpoint " + ar.path() + ": its task hash " + b.hash +
+                            " is not the hash of its parameters (" + own + "): corrupted file");
+    if (b.hash != expected.hash)
+      throw WrongTaskError(ar.path(), b.hash, expected.hash,
+                           differences(b.params_json, expected.params_json));
+  }
+  run.checkpoint(ar);
+  return "";
+}
 
 CheckpointPaths::CheckpointPaths(const std::string& d)
     : dir(d),
@@ -19,13 +144,11 @@ std::string save_checkpoint(const CheckpointPaths& paths, ShearRun& run) {
   fs::create_directories(paths.dir);
   {
     H5Archive ar(paths.temporary, false);
-    run.checkpoint(ar);
-    ar.finish();
+    checkpoint_task(ar, run.params(), run);
+    ar.finish();  // written and fsynced
   }
-  fsync_file(paths.temporary);
   // latest -> previous, temporary -> latest. Between the two renames only the
   // previous file exists, which load_checkpoint falls back to.
-  std::error_code ec;
   if (fs::exists(paths.latest)) fs::rename(paths.latest, paths.previous);
   fs::rename(paths.temporary, paths.latest);
   fsync_directory(paths.dir);
@@ -39,16 +162,31 @@ Restored load_checkpoint(const CheckpointPaths& paths, const RunParams& params) 
     try {
       auto run = std::make_unique<ShearRun>(params);
       H5Archive ar(file, true);
-      run->checkpoint(ar);
+      const std::string note = checkpoint_task(ar, params, *run);
       ar.finish();
       out.run = std::move(run);
       out.from = file;
+      out.notes = note;
       return out;
+    } catch (const WrongTaskError& e) {
+      out.foreign.push_back({file, e.stored_hash()});
+      out.problems += std::string(e.what()) + "; ";
     } catch (const std::exception& e) {
       out.problems += file + ": " + e.what() + "; ";
     }
   }
   return out;
+}
+
+std::string set_aside(const std::vector<ForeignCheckpoint>& foreign) {
+  std::string done;
+  for (const auto& f : foreign) {
+    const std::string to =
+        f.file + (f.stored_hash.empty() ? std::string(".unbound") : ".task-" + f.stored_hash);
+    fs::rename(f.file, to);  // throws filesystem_error with the OS reason
+    done += (done.empty() ? "" : ", ") + f.file + " -> " + to;
+  }
+  return done;
 }
 
 namespace {
@@ -74,8 +212,11 @@ std::string unit_of(const std::string& column) {
 void write_output(const std::string& path, const ShearRun& run, const RunResult& result) {
   const std::string tmp = path + ".tmp";
   {
-    H5File file(tmp, true);
+    H5File file(tmp, H5File::Mode::Create);
     const hid_t f = file.id();
+    const TaskBinding binding = TaskBinding::of(run.params());
+    h5_attribute(f, ".", "params_hash", binding.hash);
+    h5_attribute(f, ".", "params_json", binding.params_json);
     const auto& series = run.series();
     for (std::size_t k = 0; k < series.names.size(); ++k)
       write_vector(f, "series/" + series.names[k], series.columns[k], unit_of(series.names[k]));
@@ -137,8 +278,8 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
       h5_write(f, "dissipation/mesh_triangle_ring", H5T_NATIVE_UINT32,
                {mesh.triangle_ring.size()}, mesh.triangle_ring.data());
     }
+    file.write_to_disk();  // fsynced; errors carry the OS reason
   }
-  fsync_file(tmp);
   fs::rename(tmp, path);
 }
 

@@ -63,6 +63,13 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
     fs::create_directories(s.dir);
     auto restored = load_checkpoint(CheckpointPaths(s.dir), params);
     if (!restored.problems.empty()) warn(s, restored.problems);
+    if (!restored.notes.empty()) warn(s, restored.notes);
+    if (!restored.foreign.empty()) {
+      // Another task's checkpoints (a work directory reused by another
+      // campaign): never resumed; kept aside, not overwritten by ours.
+      warn(s, "checkpoints of another task set aside (" + set_aside(restored.foreign) + ")" +
+                  (restored.run ? "" : ": starting this task afresh"));
+    }
     if (restored.run) {
       *resumed = true;
       info(s, "resumed from " + restored.from + " at step " +
@@ -73,7 +80,10 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
   auto run = std::make_unique<ShearRun>(params);
   if (s.warm_start) {
     const WarmStart& w = *s.warm_start;
+    // The parent's checkpoint must be the parent's (its hash): a foreign one
+    // counts as missing and is left where it is (not our directory).
     auto parent = load_checkpoint(CheckpointPaths(w.dir), w.params);
+    if (parent.run && !parent.notes.empty()) warn(s, "warm start: " + parent.notes);
     if (!parent.run || !parent.run->done()) {
       const std::string missing =
           "the final state of parent " + w.name + " is not in " + w.dir + " " + parent.problems;

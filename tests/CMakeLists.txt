@@ -60,3 +60,15 @@ set_tests_properties(slurm PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN
 add_executable(test_campaign_files unit/test_campaign_files.cpp)
 target_link_libraries(test_campaign_files PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_campaign_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The task's HDF5 files: bit-identical rod resume, task binding, OS errors.
+add_executable(test_task_files unit/test_task_files.cpp)
+target_link_libraries(test_task_files PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_task_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# A workdir reused by another campaign, a full disk (a tmpfs, as root; 77
+# skips), a read-only task directory.
+foreach(t reused_workdir full_disk readonly_taskdir)
+  add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh $<TARGET_FILE:rodflow>)
+  set_tests_properties(${t} PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()

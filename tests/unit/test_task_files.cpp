@@ -1,0 +1,240 @@
+// The task's files (jobrunner/task_files.hpp) through real HDF5 files: a rod
+// run checkpointed, restored into a fresh object and finished equals the
+// uninterrupted run bit for bit (state, series, theta histogram, velocity
+// profile, dissipation map); a checkpoint is bound to its task and refused
+// for any other; output.h5 carries its task; OS errors name their reason.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "h5_archive.hpp"
+#include "params_codec.hpp"
+#include "sim/shear_run.hpp"
+#include "task_files.hpp"
+
+namespace rodflow::jobrunner {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TaskFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rodflow_task_files_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string dir() const { return dir_.string(); }
+  fs::path dir_;
+};
+
+RunParams rods(std::uint64_t seed = 1) {
+  RunParams p;
+  p.aspect_ratio = 2.0;
+  p.inertial_number = 0.1;
+  p.seed = seed;
+  p.particles = 150;
+  p.strain_equilibrate = 0.3;
+  p.strain_average = 0.4;
+  p.sample_strain = 0.02;
+  return p;
+}
+
+void finish(ShearRun& run) {
+  while (!run.done()) run.advance(100000);
+}
+
+// Split during averaging (histograms, profile and map partly filled), save
+// through HDF5, restore into a fresh object, finish, compare with the whole run.
+void check_resume(const RunParams& p, const std::string& dir) {
+  ShearRun whole(p);
+  finish(whole);
+
+  ShearRun first(p);
+  while (first.phase() != Phase::Average) first.advance(1000);
+  first.advance(1234);
+  ASSERT_FALSE(first.done());
+  const CheckpointPaths paths(dir);
+  save_checkpoint(paths, first);
+  Restored restored = load_checkpoint(paths, p);
+  ASSERT_TRUE(restored.run) << restored.problems;
+  EXPECT_EQ(restored.from, paths.latest);
+  EXPECT_EQ(restored.notes, "");
+  ShearRun& resumed = *restored.run;
+  EXPECT_EQ(resumed.total_steps(), first.total_steps());
+  finish(resumed);
+
+  ASSERT_EQ(whole.total_steps(), resumed.total_steps());
+  const auto& pa = whole.simulation().particles();
+  const auto& pb = resumed.simulation().particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.v[i], pb.v[i]) << i;
+    ASSERT_EQ(pa.ang_mom[i], pb.ang_mom[i]) << i;
+    ASSERT_EQ(pa.q[i].coeffs(), pb.q[i].coeffs()) << i;
+  }
+  EXPECT_EQ(whole.simulation().box().ly, resumed.simulation().box().ly);
+  EXPECT_EQ(whole.simulation().box().offset, resumed.simulation().box().offset);
+  EXPECT_EQ(whole.series().columns, resumed.series().columns);
+  const RunResult ra = whole.result(), rb = resumed.result();
+  ASSERT_EQ(ra.estimates.size(), rb.estimates.size());
+  for (std::size_t k = 0; k < ra.estimates.size(); ++k) {
+    EXPECT_EQ(ra.estimates[k].value.mean, rb.estimates[k].value.mean) << ra.estimates[k].name;
+    EXPECT_EQ(ra.estimates[k].value.error, rb.estimates[k].value.error) << ra.estimates[k].name;
+  }
+  ASSERT_FALSE(ra.theta_pdf.empty());
+  EXPECT_EQ(ra.theta_pdf, rb.theta_pdf);
+  ASSERT_FALSE(ra.profile_vx.empty());
+  EXPECT_EQ(ra.profile_vx, rb.profile_vx);
+  if (p.dissipation_map == DissipationMapMode::On) {
+    const auto power = whole.dissipation_map().power_density();
+    double total = 0.0;
+    for (double w : power) total += w;
+    EXPECT_GT(total, 0.0);  // the map has samples from before and after the split
+    EXPECT_EQ(power, resumed.dissipation_map().power_density());
+    EXPECT_EQ(whole.dissipation_map().contact_density(),
+              resumed.dissipation_map().contact_density());
+  }
+}
+
+TEST_F(TaskFiles, RodsResumeThroughHdf5IsBitIdentical) { check_resume(rods(), dir()); }
+
+TEST_F(TaskFiles, RodsWithDissipationMapResumeThroughHdf5IsBitIdentical) {
+  RunParams p = rods();
+  p.dissipation_map = DissipationMapMode::On;
+  check_resume(p, dir());
+}
+
+TEST_F(TaskFiles, CheckpointOfAnotherTaskIsRefused) {
+  ShearRun a(rods(1));
+  a.advance(500);
+  const CheckpointPaths paths(dir());
+  save_checkpoint(paths, a);
+  const RunParams other = rods(2);  // same task id elsewhere, another seed
+  Restored r = load_checkpoint(paths, other);
+  EXPECT_FALSE(r.run);
+  ASSERT_EQ(r.foreign.size(), 1u);
+  EXPECT_EQ(r.foreign[0].file, paths.latest);
+  EXPECT_EQ(r.foreign[0].stored_hash, params_hash(rods(1)));
+  const std::string expected = "checkpoint " + paths.latest +
+                               " belongs to another task: task hash " + params_hash(rods(1)) +
+                               ", this task's is " + params_hash(other) +
+                               " (seed: 1 in the file, 2 here)";
+  EXPECT_NE(r.problems.find(expected), std::string::npos) << r.problems;
+  // Its own task still resumes from it.
+  EXPECT_TRUE(load_checkpoint(paths, rods(1)).run);
+}
+
+TEST_F(TaskFiles, SetAsideKeepsTheForeignFileUnderItsHash) {
+  ShearRun a(rods(1));
+  a.advance(200);
+  const CheckpointPaths paths(dir());
+  save_checkpoint(paths, a);
+  Restored r = load_checkpoint(paths, rods(2));
+  set_aside(r.foreign);
+  EXPECT_FALSE(fs::exists(paths.latest));
+  const std::string kept = paths.latest + ".task-" + params_hash(rods(1));
+  ASSERT_TRUE(fs::exists(kept));
+  // Still a valid checkpoint of task A.
+  H5Archive ar(kept, true);
+  ShearRun back(rods(1));
+  EXPECT_EQ(checkpoint_task(ar, rods(1), back), "");
+  EXPECT_NO_THROW(ar.finish());
+  EXPECT_EQ(back.total_steps(), a.total_steps());
+}
+
+// A checkpoint written before task binding: the run's state alone, as
+// rodflow wrote it until now.
+void write_unbound(const std::string& path, ShearRun& run) {
+  H5Archive ar(path, false);
+  run.checkpoint(ar);
+  ar.finish();
+}
+
+TEST_F(TaskFiles, UnboundCheckpointLoadsOnlyIntoTheTaskItFits) {
+  ShearRun a(rods(1));
+  a.advance(700);
+  const CheckpointPaths paths(dir());
+  write_unbound(paths.latest, a);
+
+  Restored own = load_checkpoint(paths, rods(1));
+  ASSERT_TRUE(own.run) << own.problems;
+  EXPECT_EQ(own.run->total_steps(), a.total_steps());
+  EXPECT_NE(own.notes.find("has no task binding"), std::string::npos) << own.notes;
+  EXPECT_NE(own.notes.find(params_hash(rods(1))), std::string::npos) << own.notes;
+
+  Restored other = load_checkpoint(paths, rods(2));
+  EXPECT_FALSE(other.run);
+  ASSERT_EQ(other.foreign.size(), 1u);
+  EXPECT_EQ(other.foreign[0].stored_hash, "");
+  EXPECT_NE(other.problems.find("task hash unknown (written before task binding)"),
+            std::string::npos)
+      << other.problems;
+  EXPECT_NE(other.problems.find("run/rng_0"), std::string::npos) << other.problems;
+
+  RunParams faster = rods(1);  // another shear rate: same packing, other run
+  faster.inertial_number = 0.05;
+  Restored rate = load_checkpoint(paths, faster);
+  EXPECT_FALSE(rate.run);
+  EXPECT_NE(rate.problems.find("run/gamma_dot"), std::string::npos) << rate.problems;
+
+  // A bound checkpoint written on top is read as bound (no note).
+  save_checkpoint(paths, *own.run);
+  EXPECT_EQ(load_checkpoint(paths, rods(1)).notes, "");
+}
+
+std::string root_attribute(const std::string& file, const std::string& name) {
+  H5File f(file, H5File::Mode::Read);
+  H5AttributeId a(H5Aopen(f.id(), name.c_str(), H5P_DEFAULT));
+  if (!a.valid()) return "<missing>";
+  H5TypeId type(H5Aget_type(a.get()));
+  std::string value(H5Tget_size(type.get()), '\0');
+  H5Aread(a.get(), type.get(), value.data());
+  return value.substr(0, value.find('\0'));
+}
+
+TEST_F(TaskFiles, OutputIsBoundToItsTask) {
+  RunParams p = rods(3);
+  p.strain_equilibrate = 0.05;
+  p.strain_average = 0.1;
+  ShearRun run(p);
+  finish(run);
+  const std::string out = dir() + "/output.h5";
+  write_output(out, run, run.result());
+  EXPECT_EQ(root_attribute(out, "params_hash"), params_hash(p));
+  EXPECT_EQ(root_attribute(out, "params_json"), to_json(p));
+  EXPECT_FALSE(fs::exists(out + ".tmp"));
+}
+
+TEST_F(TaskFiles, FileErrorsCarryTheOsReason) {
+  const std::string missing_dir = dir() + "/no-such-dir/checkpoint.h5";
+  try {
+    H5Archive ar(missing_dir, false);
+    ShearRun run(rods());
+    checkpoint_task(ar, rods(), run);
+    ar.finish();
+    FAIL() << "wrote into a missing directory";
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("cannot create HDF5 file " + missing_dir, 0), 0u)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find(": No such file or directory"), std::string::npos)
+        << e.what();
+  }
+  try {
+    H5File f(dir() + "/absent.h5", H5File::Mode::Read);
+    FAIL() << "opened a missing file";
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "cannot open HDF5 file " + dir() + "/absent.h5: No such file or directory");
+  }
+}
+
+}  // namespace
+}  // namespace rodflow::jobrunner
