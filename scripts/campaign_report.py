@@ -132,13 +132,13 @@ RESULT_COLS = ["mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err",
 def read_results(con):
     """Done tasks joined with their results, by task id."""
     rows = con.execute(
-        "select t.id, t.q, t.inertial_number, t.seed, t.parent_id, t.params_json, "
+        "select t.id, t.q, t.inertial_number, t.seed, t.parent_id, t.params_json, t.params_hash, "
         + ", ".join("r." + c for c in RESULT_COLS)
         + " from results r join tasks t on t.id = r.task_id where t.state = 'done' "
           "order by t.q, t.inertial_number desc, t.seed, t.id").fetchall()
     out = []
     for row in rows:
-        d = dict(zip(["id", "q", "i", "seed", "parent", "params_json"] + RESULT_COLS, row))
+        d = dict(zip(["id", "q", "i", "seed", "parent", "params_json", "hash"] + RESULT_COLS, row))
         try:
             d["params"] = json.loads(d.pop("params_json") or "{}")
         except ValueError:
@@ -185,13 +185,30 @@ def ring_areas(lower, upper, cap_start, q):
     return np.array(areas)
 
 
-def read_map(path, q):
+def bound_to_task(f, path, task_hash):
+    """Whether output.h5 (open as f) is this task's: it names its task in the root
+    attribute params_hash. One of another task (a work directory reused by another
+    campaign) is skipped with a warning; one written before task binding has no
+    attribute and is taken as it is."""
+    stored = f.attrs.get("params_hash")
+    if stored is None:
+        return True
+    if isinstance(stored, bytes):
+        stored = stored.decode()
+    if task_hash and stored != task_hash:
+        print(f"{path}: output of another task (params_hash {stored}, this task's is "
+              f"{task_hash}): skipped", file=sys.stderr)
+        return False
+    return True
+
+
+def read_map(path, q, task_hash=None):
     """Mean dissipated power per unit area over the band rings and over the cap rings of
-    one task's map, or None when the file has no map. Reads the datasets that
-    scripts/plot_campaign.py reads, plus the ring bounds."""
+    one task's map, or None when the file has no map or is another task's. Reads the
+    datasets that scripts/plot_campaign.py reads, plus the ring bounds."""
     import h5py
     with h5py.File(path, "r") as f:
-        if "dissipation" not in f:
+        if not bound_to_task(f, path, task_hash) or "dissipation" not in f:
             return None
         dens = f["dissipation/power_density"][:]
         lower = f["dissipation/ring_lower"][:]
@@ -224,7 +241,7 @@ def read_maps(results, workdir):
         if not os.path.exists(path):
             continue
         try:
-            m = read_map(path, r["q"])
+            m = read_map(path, r["q"], r.get("hash"))
         except (OSError, KeyError):  # unreadable, or an older file without the ring bounds
             continue
         if m:

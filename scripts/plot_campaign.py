@@ -150,13 +150,15 @@ def plot_orientation(con, pts, workdir, out):
         if h5py:
             for p in sel:
                 row = con.execute(
-                    "select id from tasks where state = 'done' and abs(q - ?) < 1e-9 and "
+                    "select id, params_hash from tasks where state = 'done' and abs(q - ?) < 1e-9 and "
                     "abs(inertial_number - ?) < 1e-12 * ? order by id limit 1",
                     (p["q"], p["i"], p["i"])).fetchone()
                 path = os.path.join(workdir, f"task-{row[0]}", "output.h5") if row else None
                 if not path or not os.path.exists(path):
                     continue
                 with h5py.File(path, "r") as f:
+                    if not bound_to_task(f, path, row[1]):
+                        continue
                     axes[2].plot(f["orientation/theta_bins"][:], f["orientation/theta_pdf"][:],
                                  label=f"Q = {p['q']:g}")
             axes[2].set_xlabel(r"$\theta$ (degrees)")
@@ -165,6 +167,23 @@ def plot_orientation(con, pts, workdir, out):
     fig.suptitle("orientation at the lowest I of each Q")
     fig.tight_layout()
     save(fig, out, "orientation")
+
+
+def bound_to_task(f, path, task_hash):
+    """Whether output.h5 (open as f) is this task's: it names its task in the root
+    attribute params_hash. One of another task (a work directory reused by another
+    campaign) is skipped with a warning; one written before task binding has no
+    attribute and is taken as it is."""
+    stored = f.attrs.get("params_hash")
+    if stored is None:
+        return True
+    if isinstance(stored, bytes):
+        stored = stored.decode()
+    if task_hash and stored != task_hash:
+        print(f"{path}: output of another task (params_hash {stored}, this task's is "
+              f"{task_hash}): skipped", file=sys.stderr)
+        return False
+    return True
 
 
 def plot_dissipation(con, workdir, out):
@@ -178,14 +197,14 @@ def plot_dissipation(con, workdir, out):
     except ImportError:
         return
     found = {}
-    for tid, q, inertial in con.execute(
-            "select id, q, inertial_number from tasks where state = 'done' and q > 1 "
+    for tid, q, inertial, task_hash in con.execute(
+            "select id, q, inertial_number, params_hash from tasks where state = 'done' and q > 1 "
             "order by q, inertial_number"):
         path = os.path.join(workdir, f"task-{tid}", "output.h5")
         if q in found or not os.path.exists(path):
             continue
         with h5py.File(path, "r") as f:
-            if "dissipation" not in f:
+            if not bound_to_task(f, path, task_hash) or "dissipation" not in f:
                 continue
             found[q] = (inertial, f["dissipation/mesh_vertices"][:],
                         f["dissipation/mesh_triangles"][:], f["dissipation/mesh_triangle_ring"][:],
