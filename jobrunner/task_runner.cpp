@@ -55,6 +55,30 @@ void warn(const RunnerSettings& s, const std::string& msg) {
   if (s.log) s.log->warn("{}: {}", s.name, msg);
 }
 
+// checkpoint.cpu: "STEP CPU_SECONDS", the run's CPU up to the checkpoint at
+// STEP, written beside it (temporary file, renamed).
+std::string cpu_record_path(const std::string& dir) { return dir + "/checkpoint.cpu"; }
+
+void write_cpu_record(const std::string& dir, std::uint64_t step, double cpu) {
+  const std::string path = cpu_record_path(dir), tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << step << " " << std::setprecision(17) << cpu << "\n";
+    if (!f) return;  // accounting only: a failure here must not fail the task
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+}
+
+// The CPU recorded for the checkpoint at `step`, or NaN if none matches.
+double read_cpu_record(const std::string& dir, std::uint64_t step) {
+  std::ifstream f(cpu_record_path(dir));
+  std::uint64_t at = 0;
+  double cpu = NAN;
+  if (!(f >> at >> cpu) || at != step || !std::isfinite(cpu) || cpu < 0) return NAN;
+  return cpu;
+}
+
 // The run to continue: the newest checkpoint that verifies, else a fresh
 // run (warm-started from the parent's final state if asked).
 std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s, bool* resumed) {
@@ -67,7 +91,14 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
     if (!restored.foreign.empty()) {
       // Another task's checkpoints (a work directory reused by another
       // campaign): never resumed; kept aside, not overwritten by ours.
-      warn(s, "checkpoints of another task set aside (" + set_aside(restored.foreign) + ")" +
+      std::string moved = set_aside(restored.foreign);
+      // Its CPU record too, so that it is never counted as this task's.
+      const std::string cpu = cpu_record_path(s.dir);
+      if (!restored.run && fs::exists(cpu)) {
+        fs::rename(cpu, cpu + ".foreign");
+        moved += ", " + cpu + " -> " + cpu + ".foreign";
+      }
+      warn(s, "checkpoints of another task set aside (" + moved + ")" +
                   (restored.run ? "" : ": starting this task afresh"));
     }
     if (restored.run) {
@@ -98,30 +129,6 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
     info(s, "warm-started from the final state of " + w.name);
   }
   return run;
-}
-
-// checkpoint.cpu: "STEP CPU_SECONDS", the run's CPU up to the checkpoint at
-// STEP, written beside it (temporary file, renamed).
-std::string cpu_record_path(const std::string& dir) { return dir + "/checkpoint.cpu"; }
-
-void write_cpu_record(const std::string& dir, std::uint64_t step, double cpu) {
-  const std::string path = cpu_record_path(dir), tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << step << " " << std::setprecision(17) << cpu << "\n";
-    if (!f) return;  // accounting only: a failure here must not fail the task
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-}
-
-// The CPU recorded for the checkpoint at `step`, or NaN if none matches.
-double read_cpu_record(const std::string& dir, std::uint64_t step) {
-  std::ifstream f(cpu_record_path(dir));
-  std::uint64_t at = 0;
-  double cpu = NAN;
-  if (!(f >> at >> cpu) || at != step || !std::isfinite(cpu) || cpu < 0) return NAN;
-  return cpu;
 }
 
 }  // namespace

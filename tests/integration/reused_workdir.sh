@@ -24,9 +24,10 @@ SMALL=(--q 2 --inertial 0.1 --particles 150 --strain-equilibrate 0.2 --strain-av
 
 # Campaign A, seed 1, in workdir w: done, its final checkpoint stays in w/task-1.
 "$RODFLOW" submit --db a.db "${SMALL[@]}" --seeds 1 > /dev/null
-"$RODFLOW" worker --db a.db --workdir w --until-empty --quiet
+"$RODFLOW" worker --db a.db --workdir w --until-empty --quiet --checkpoint-minutes 0.002
 check "A done" test "$(sql a.db "select state from tasks where id = 1")" = done
 check "A left its checkpoint" test -f w/task-1/checkpoint.h5
+check "A left its CPU record" test -f w/task-1/checkpoint.cpu
 hash_a="$(sql a.db "select params_hash from tasks where id = 1")"
 
 # Campaign B, seed 2, another database, the same workdir: task 1 again.
@@ -39,6 +40,7 @@ check "B: warned, naming both hashes" grep -q \
   "belongs to another task: task hash $hash_a, this task's is $hash_b (seed: 1 in the file, 2 here)" \
   w/logs/*.log
 check "B: A's checkpoint set aside, not overwritten" test -f "w/task-1/checkpoint.h5.task-$hash_a"
+check "B: A's CPU record set aside" test -f w/task-1/checkpoint.cpu.foreign
 check "B: output.h5 bound to B" sh -c "h5dump -a /params_hash w/task-1/output.h5 | grep -q $hash_b"
 
 # A clean run of B's parameters.
