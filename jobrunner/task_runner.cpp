@@ -55,41 +55,6 @@ void warn(const RunnerSettings& s, const std::string& msg) {
   if (s.log) s.log->warn("{}: {}", s.name, msg);
 }
 
-// The run to continue: the newest checkpoint that verifies, else a fresh
-// run (warm-started from the parent's final state if asked).
-std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s, bool* resumed) {
-  *resumed = false;
-  if (!s.dir.empty()) {
-    fs::create_directories(s.dir);
-    auto restored = load_checkpoint(CheckpointPaths(s.dir), params);
-    if (!restored.problems.empty()) warn(s, restored.problems);
-    if (restored.run) {
-      *resumed = true;
-      info(s, "resumed from " + restored.from + " at step " +
-                  std::to_string(restored.run->total_steps()));
-      return std::move(restored.run);
-    }
-  }
-  auto run = std::make_unique<ShearRun>(params);
-  if (s.warm_start) {
-    const WarmStart& w = *s.warm_start;
-    auto parent = load_checkpoint(CheckpointPaths(w.dir), w.params);
-    if (!parent.run || !parent.run->done()) {
-      const std::string missing =
-          "the final state of parent " + w.name + " is not in " + w.dir + " " + parent.problems;
-      if (w.cold_if_missing && params.target_error > 0.0) {
-        warn(s, missing + ": starting from a fresh packing (automatic stopping finds the steady "
-                          "state)");
-        return run;
-      }
-      throw std::runtime_error("warm start: " + missing + " (workers of a chain must share --workdir)");
-    }
-    run->warm_start_from(*parent.run);
-    info(s, "warm-started from the final state of " + w.name);
-  }
-  return run;
-}
-
 // checkpoint.cpu: "STEP CPU_SECONDS", the run's CPU up to the checkpoint at
 // STEP, written beside it (temporary file, renamed).
 std::string cpu_record_path(const std::string& dir) { return dir + "/checkpoint.cpu"; }
@@ -112,6 +77,58 @@ double read_cpu_record(const std::string& dir, std::uint64_t step) {
   double cpu = NAN;
   if (!(f >> at >> cpu) || at != step || !std::isfinite(cpu) || cpu < 0) return NAN;
   return cpu;
+}
+
+// The run to continue: the newest checkpoint that verifies, else a fresh
+// run (warm-started from the parent's final state if asked).
+std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s, bool* resumed) {
+  *resumed = false;
+  if (!s.dir.empty()) {
+    fs::create_directories(s.dir);
+    auto restored = load_checkpoint(CheckpointPaths(s.dir), params);
+    if (!restored.problems.empty()) warn(s, restored.problems);
+    if (!restored.notes.empty()) warn(s, restored.notes);
+    if (!restored.foreign.empty()) {
+      // Another task's checkpoints (a work directory reused by another
+      // campaign): never resumed; kept aside, not overwritten by ours.
+      std::string moved = set_aside(restored.foreign);
+      // Its CPU record too, so that it is never counted as this task's.
+      const std::string cpu = cpu_record_path(s.dir);
+      if (!restored.run && fs::exists(cpu)) {
+        fs::rename(cpu, cpu + ".foreign");
+        moved += ", " + cpu + " -> " + cpu + ".foreign";
+      }
+      warn(s, "checkpoints of another task set aside (" + moved + ")" +
+                  (restored.run ? "" : ": starting this task afresh"));
+    }
+    if (restored.run) {
+      *resumed = true;
+      info(s, "resumed from " + restored.from + " at step " +
+                  std::to_string(restored.run->total_steps()));
+      return std::move(restored.run);
+    }
+  }
+  auto run = std::make_unique<ShearRun>(params);
+  if (s.warm_start) {
+    const WarmStart& w = *s.warm_start;
+    // The parent's checkpoint must be the parent's (its hash): a foreign one
+    // counts as missing and is left where it is (not our directory).
+    auto parent = load_checkpoint(CheckpointPaths(w.dir), w.params);
+    if (parent.run && !parent.notes.empty()) warn(s, "warm start: " + parent.notes);
+    if (!parent.run || !parent.run->done()) {
+      const std::string missing =
+          "the final state of parent " + w.name + " is not in " + w.dir + " " + parent.problems;
+      if (w.cold_if_missing && params.target_error > 0.0) {
+        warn(s, missing + ": starting from a fresh packing (automatic stopping finds the steady "
+                          "state)");
+        return run;
+      }
+      throw std::runtime_error("warm start: " + missing + " (workers of a chain must share --workdir)");
+    }
+    run->warm_start_from(*parent.run);
+    info(s, "warm-started from the final state of " + w.name);
+  }
+  return run;
 }
 
 }  // namespace
