@@ -76,3 +76,8 @@ foreach(t reused_workdir full_disk readonly_taskdir)
   add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh $<TARGET_FILE:rodflow>)
   set_tests_properties(${t} PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
+
+# Chaos: many workers, random SIGKILLs, every task exactly once and the
+# results of a calm run (label slow: ctest -L slow).
+add_test(NAME chaos COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/chaos.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(chaos PROPERTIES LABELS slow TIMEOUT 1200)
