@@ -31,9 +31,20 @@ double SeedStats::error() const {
   return std::max(reported, std::sqrt(var / n));
 }
 
-ResultGrid result_grid(const db::Store& store) {
+ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded) {
   ResultGrid grid;
   for (const auto& r : store.results({})) {
+    bool not_steady = false;
+    for (const auto& [k, v] : r.text) not_steady = not_steady || (k == "stop_reason" && v == "max_strain_not_steady");
+    if (not_steady) {
+      if (excluded != nullptr) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "Q = %g, I = %g, seed %llu (task %lld)", r.q, r.inertial,
+                      static_cast<unsigned long long>(r.seed), static_cast<long long>(r.task_id));
+        excluded->push_back(buf);
+      }
+      continue;
+    }
     const double cpu = r.value("cpu_seconds");
     for (const auto& q : kQuantities) {
       const double v = r.value(q.name), e = r.value(std::string(q.name) + "_err");
@@ -54,7 +65,12 @@ int aggregate(const AggregateOptions& o) {
     throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
                          "] is not allowed: need 0 < i-min < i-max");
   db::Store store(o.db);
-  const ResultGrid grid = result_grid(store);
+  std::vector<std::string> excluded;
+  const ResultGrid grid = result_grid(store, &excluded);
+  for (const auto& e : excluded)
+    std::printf("left out: %s never found a steady state (stop_reason max_strain_not_steady); "
+                "rerun it with a larger --strain-max\n",
+                e.c_str());
   std::vector<db::CurveRow> curves;
   std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",
               "value (I->0)", "coefficient", "alpha", "n", "chi2/dof", "err x", "free alpha",

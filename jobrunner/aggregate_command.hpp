@@ -25,9 +25,12 @@ struct SeedStats {
   double mean() const { return sum / n; }
   double error() const;
 };
-// q -> I -> quantity -> seeds combined, over the done tasks.
+// q -> I -> quantity -> seeds combined, over the done tasks. Runs that never
+// found a steady state (stop_reason max_strain_not_steady: averages over the
+// second half, not to be trusted) are left out, and listed in `excluded`
+// ("Q = 3, I = 0.01, seed 1 (task 10)") when given.
 using ResultGrid = std::map<double, std::map<double, std::map<std::string, SeedStats>>>;
-ResultGrid result_grid(const db::Store& store);
+ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded = nullptr);
 
 struct AggregateOptions {
   std::string db;

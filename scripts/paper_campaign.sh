@@ -68,6 +68,21 @@ submit_passes() {  # submit_passes [--dry-run]
   done
 }
 
+# A run that found no steady state within strain 40 (stop_reason
+# max_strain_not_steady; aggregate leaves it out) is run again from a fresh
+# packing with up to strain 120: same point, its own task.
+submit_repairs() {
+  sqlite3 -batch -noheader -separator ' ' "$DB" "
+    select t.q, t.inertial_number from results r join tasks t on t.id = r.task_id
+    where r.stop_reason = 'max_strain_not_steady' and json_extract(t.params_json, '$.strain_max') < 120" |
+  while read -r q inertial; do
+    local map=()
+    [ "$q" != 1 ] && [ "$q" != 1.0 ] && map=(--dissipation-map)
+    "$R" submit --db "$DB" --q "$q" --inertial "$inertial" --particles 500 --seeds 1 \
+      --target-error 0.003 --target-quantity mu --strain-average 2 --strain-max 120 "${map[@]}" "$@"
+  done
+}
+
 mkdir -p "$OUT"
 case "$CMD" in
   plan)
@@ -97,6 +112,7 @@ case "$CMD" in
       nice -n "$NICE" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 --until-empty \
         --quiet --checkpoint-minutes 10 || true
       "$R" export-results --db "$DB" --out "$DATA"
+      submit_repairs >> "$OUT/submit.log"
       if [ "$COMMIT" = 1 ]; then
         n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
         for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
