@@ -137,30 +137,33 @@ namespace {
 
 // The plan of a submission: one line per task with its expected cost.
 void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
-                const std::set<std::string>& present, const CostModel& model) {
+                const std::map<std::string, db::TaskState>& present, const CostModel& model) {
   std::printf("%-6s %-9s %-5s %-6s %-9s %-12s %-10s %-10s %s\n", "Q", "I", "seed", "N", "strain",
               "steps", "CPU", "CPU max", "speed from");
   double total = 0.0, total_max = 0.0;
   int counted = 0, skipped = 0;
   for (const auto& [p, warm] : plan) {
-    if (present.count(params_hash(p))) {
+    const auto it = present.find(params_hash(p));
+    if (it != present.end() && it->second == db::TaskState::Done) {
       std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)\n", p.aspect_ratio,
                   p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles);
       ++skipped;
       continue;
     }
     const TaskCost c = model.estimate(p, warm);
+    const std::string state =
+        it == present.end() ? "" : " [" + std::string(db::state_name(it->second)) + " in the database]";
     std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
                 p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
                 c.steps, format_duration(c.cpu_seconds).c_str(),
                 format_duration(c.cpu_seconds_max).c_str(), c.speed_from.c_str(),
-                c.strain_from.c_str());
+                (c.strain_from + state).c_str());
     total += c.cpu_seconds;
     total_max += c.cpu_seconds_max;
     ++counted;
   }
-  std::printf("%d new task(s): expected %.3g CPU-hours (at most %.3g), one core each; %d already "
-              "present. Nothing written (--dry-run).\n",
+  std::printf("%d task(s) to run: expected %.3g CPU-hours (at most %.3g), one core each; %d already "
+              "done. Nothing written (--dry-run).\n",
               counted, total / 3600.0, total_max / 3600.0, skipped);
 }
 
@@ -208,11 +211,11 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
         plan.push_back({p, child});
       }
   if (o.dry_run) {
-    std::set<std::string> present;
+    std::map<std::string, db::TaskState> present;
     std::vector<FinishedTask> finished;
     if (std::filesystem::exists(o.db)) {  // never create the file for a dry run
       db::Store store(o.db);
-      for (const auto& t : store.tasks({})) present.insert(t.hash);
+      for (const auto& t : store.tasks({})) present.emplace(t.hash, t.state);
       finished = finished_tasks(store);
     }
     std::vector<std::pair<RunParams, bool>> pairs;

@@ -99,7 +99,7 @@ case "$CMD" in
       [ -n "$is" ] && submit_q "$q" "$is" --dry-run
     done | tee "$OUT/plan.txt" | grep -v '^Q ' |
       awk '/already in the database/ {done++; next}
-           /new task\(s\): expected/ {n += $1; cpu += $5; mx += $9; next} {print}
+           /task\(s\) to run: expected/ {n += $1; cpu += $6; mx += $10; next} {print}
            END {printf "%d task(s) to run: expected %.3g CPU-hours (at most %.3g); %d already done\n", n, cpu, mx, done}'
     ;;
   run)

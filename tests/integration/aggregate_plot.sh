@@ -95,7 +95,7 @@ check "truncated file refused (exit $?)" grep -q "unterminated quoted field\|fie
 "$RODFLOW" submit --db c.db --q 1,1.5 --inertial 0.2,0.01 --seeds 1 "${SMALL[@]}" --dry-run > plan.out
 check "dry run: present task marked" grep -q "already in the database" plan.out
 check "dry run: calibrated on finished tasks" grep -q "measured (" plan.out
-check "dry run: total" grep -q "2 new task(s): expected" plan.out
+check "dry run: total" grep -q "2 task(s) to run: expected" plan.out
 check "dry run writes nothing" test "$(sql c.db "select count(*) from tasks")" = 11
 "$RODFLOW" submit --db never.db --q 1 --dry-run > /dev/null
 check "dry run creates no database" test ! -e never.db
