@@ -21,12 +21,13 @@ add_library(rodflow_jobrunner
   campaign_data.cpp
   refine_command.cpp
   cli_checks.cpp
+  export_snapshot_command.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rodflow_jobrunner PUBLIC rodflow::engine rodflow::db CLI11::CLI11
-  spdlog::spdlog HDF5::HDF5)
+  spdlog::spdlog HDF5::HDF5 nlohmann_json::nlohmann_json)
 
 add_executable(rodflow main.cpp)
 target_link_libraries(rodflow PRIVATE rodflow::jobrunner)

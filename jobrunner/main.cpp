@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <map>
 
 #include "aggregate_command.hpp"
 #include "campaign_data.hpp"
 #include "cli_checks.hpp"
+#include "export_snapshot_command.hpp"
 #include "refine_command.hpp"
 #include "network_fs.hpp"
 #include "run_task_command.hpp"
@@ -118,6 +120,29 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   export_cmd->add_option("--out", export_opts.out, "CSV file to write")->required();
+  jobrunner::ExportSnapshotOptions snap_opts;
+  CLI::App* snap_cmd = app.add_subcommand(
+      "export-snapshot",
+      "write the configurations of a run's output.h5 (--snapshot-strain) as a LAMMPS dump (OVITO) "
+      "or an XDMF file (ParaView)");
+  snap_cmd->add_option("--output", snap_opts.output, "a task's output.h5")
+      ->required()
+      ->check(CLI::ExistingFile);
+  snap_cmd->add_option("--format", snap_opts.format, "lammps (dump) or xdmf")
+      ->required()
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, jobrunner::SnapshotFormat>{
+              {"lammps", jobrunner::SnapshotFormat::Lammps},
+              {"xdmf", jobrunner::SnapshotFormat::Xdmf}},
+          CLI::ignore_case));
+  auto* snap_frame = snap_cmd->add_option("--frame", snap_opts.frame,
+                                          "frame index, 0 = start of the shear (default: the last)");
+  auto* snap_all = snap_cmd->add_flag("--all", snap_opts.all, "every frame (a trajectory)");
+  snap_frame->excludes(snap_all);
+  snap_cmd->add_option("--out", snap_opts.out,
+                       "file to write (for xdmf best beside output.h5; datasets are referenced "
+                       "relative to it)")
+      ->required();
   jobrunner::ImportOptions import_opts;
   CLI::App* import_cmd = app.add_subcommand(
       "import-results", "load exported results into a database as done tasks (skips what is done)");
@@ -254,6 +279,8 @@ int main(int argc, char** argv) {
         {aggregate, "--alpha-z", real_in(0, 5, true)},
         {plot, "--out", jobrunner::non_empty()},
         {export_cmd, "--out", jobrunner::non_empty()},
+        {snap_cmd, "--out", jobrunner::non_empty()},
+        {snap_cmd, "--frame", integer_in(0, 1000000000)},
         {refine_cmd, "--target-error-quasistatic", real_in(0, 1e6, true)},
         {refine_cmd, "--cpu-budget-hours", real_in(0, 1e9)},
         {refine_cmd, "--i-min", real_in(0, 10, true)},
@@ -347,6 +374,7 @@ int main(int argc, char** argv) {
     if (*refine_cmd) return jobrunner::refine(refine_opts);
     if (*export_cmd) return jobrunner::export_results(export_opts);
     if (*import_cmd) return jobrunner::import_results(import_opts);
+    if (*snap_cmd) return jobrunner::export_snapshot(snap_opts);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

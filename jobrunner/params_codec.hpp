@@ -16,8 +16,10 @@ RunParams params_from_json(const std::string& json);
 // 64-bit FNV-1a of the canonical JSON, as 16 hex digits.
 std::string params_hash(const RunParams& p);
 
-// A flat JSON object of numbers and strings -> key -> raw value text
-// (strings unquoted). Throws std::runtime_error on malformed input.
+// A flat JSON object of scalars (read by nlohmann-json) -> key -> value text:
+// strings decoded (every JSON escape), numbers exactly as written, true,
+// false, null. Throws std::runtime_error on malformed input, nested values
+// or duplicate keys.
 std::map<std::string, std::string> parse_flat_json(const std::string& json);
 
 }  // namespace rodflow::jobrunner

@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "cost_model.hpp"
 #include "json_writer.hpp"
 #include "params_codec.hpp"
@@ -85,13 +87,14 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
   return out;
 }
 
-// A top-level number in a JSON object written by json_writer ("key": value);
-// 0 if absent.
+// A top-level number of a JSON object (the results' extra_json); 0 if absent
+// or not a finite number.
 double json_number_or_zero(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const auto at = json.find(needle);
-  if (at == std::string::npos) return 0.0;
-  const double v = std::strtod(json.c_str() + at + needle.size(), nullptr);
+  const auto j = nlohmann::json::parse(json, nullptr, false);
+  if (!j.is_object()) return 0.0;
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_number()) return 0.0;
+  const double v = it->get<double>();
   return std::isfinite(v) ? v : 0.0;
 }
 

@@ -74,6 +74,10 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   app.add_option("--strain-max", p.strain_max,
                  "with --target-error: stop at this total shear strain in any case")
       ->capture_default_str();
+  app.add_option("--snapshot-strain", p.snapshot_strain,
+                 "keep the configuration every this much shear strain in output.h5 "
+                 "(snapshots/; rodflow export-snapshot; 0: none)")
+      ->capture_default_str();
   app.add_option("--overlap-limit", p.overlap_limit,
                  "blow-up guard: largest overlap, fraction of the smaller radius")
       ->capture_default_str();
@@ -95,7 +99,7 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
        {"--restitution", "--pressure", "--volume-fraction", "--strain-equilibrate",
         "--strain-average", "--dt-fraction", "--polydispersity", "--skin", "--sample-strain",
         "--controller-time", "--controller-gain", "--target-error", "--strain-max",
-        "--overlap-limit"})
+        "--snapshot-strain", "--overlap-limit"})
     app.get_option(name)->check(finite_real());
   app.get_option("--particles")->check(integer_in(1, 10000000));
   app.get_option("--theta-bins")->check(integer_in(1, 3600));

@@ -196,6 +196,70 @@ void write_vector(hid_t f, const std::string& name, const std::vector<double>& v
   h5_attribute(f, name, "units", unit);
 }
 
+// name (frames x width..., its rows flattened) -> a dataset with a leading
+// frame axis.
+void write_frames(hid_t f, const std::string& name, const std::vector<std::vector<double>>& rows,
+                  std::vector<hsize_t> row_dims, const std::string& unit) {
+  std::vector<double> flat;
+  for (const auto& r : rows) flat.insert(flat.end(), r.begin(), r.end());
+  row_dims.insert(row_dims.begin(), rows.size());
+  h5_write(f, name, H5T_NATIVE_DOUBLE, row_dims, flat.data());
+  h5_attribute(f, name, "units", unit);
+}
+
+// frame_name: a virtual dataset (same file) that is row `frame` of the
+// stacked dataset `stacked`: readers that take whole datasets only (XDMF
+// readers such as meshio) see one frame without a copy of the data.
+void write_frame_view(hid_t f, const std::string& frame_name, const std::string& stacked,
+                      hsize_t frame, std::vector<hsize_t> row_dims) {
+  const std::vector<hsize_t> all = h5_dims(f, stacked);
+  H5SpaceId src_space(H5Screate_simple(static_cast<int>(all.size()), all.data(), nullptr));
+  H5SpaceId dst_space(H5Screate_simple(static_cast<int>(row_dims.size()), row_dims.data(), nullptr));
+  std::vector<hsize_t> start(all.size(), 0), count = all;
+  start[0] = frame;
+  count[0] = 1;
+  H5PropertiesId dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  H5PropertiesId lcpl(H5Pcreate(H5P_LINK_CREATE));
+  if (!src_space.valid() || !dst_space.valid() || !dcpl.valid() || !lcpl.valid() ||
+      H5Sselect_hyperslab(src_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                          nullptr) < 0 ||
+      H5Pset_virtual(dcpl.get(), dst_space.get(), ".", ("/" + stacked).c_str(), src_space.get()) < 0 ||
+      H5Pset_create_intermediate_group(lcpl.get(), 1) < 0)
+    throw CheckpointError("cannot describe the virtual dataset " + frame_name);
+  H5DatasetId set(H5Dcreate2(f, frame_name.c_str(), H5T_NATIVE_DOUBLE, dst_space.get(), lcpl.get(),
+                             dcpl.get(), H5P_DEFAULT));
+  if (!set.valid()) throw CheckpointError("cannot create the virtual dataset " + frame_name);
+}
+
+void write_snapshots(hid_t f, const Snapshots& s) {
+  const hsize_t n = s.radius.size();
+  write_vector(f, "snapshots/strain", s.strain, "1 (shear strain of the shear phase)");
+  write_vector(f, "snapshots/time", s.time,
+               "sqrt(rho d^3 / k) (simulation time from the start of the preparation)");
+  write_frames(f, "snapshots/box", s.box, {4}, "d (L_x, L_y, L_z, Lees-Edwards offset)");
+  write_frames(f, "snapshots/positions", s.positions, {n, 3}, "d (mean diameter)");
+  write_frames(f, "snapshots/orientations", s.orientations, {n, 4},
+               "1 (unit quaternion w, x, y, z rotating body z onto the axis)");
+  write_frames(f, "snapshots/axes", s.axes, {n, 3}, "1 (unit vectors)");
+  write_vector(f, "snapshots/radius", s.radius, "d (mean diameter)");
+  write_vector(f, "snapshots/half_length", s.half_length,
+               "d (mean diameter; half the cylinder length)");
+  std::vector<double> length(s.half_length.size());
+  for (std::size_t i = 0; i < length.size(); ++i) length[i] = 2.0 * s.half_length[i];
+  write_vector(f, "snapshots/length", length, "d (mean diameter; cylinder length 2 h)");
+  // The XDMF topology (one vertex per particle) that export-snapshot refers to.
+  std::vector<std::int32_t> ids(n);
+  for (hsize_t i = 0; i < n; ++i) ids[i] = static_cast<std::int32_t>(i);
+  h5_write(f, "snapshots/vertex_ids", H5T_NATIVE_INT32, {n}, ids.data());
+  for (hsize_t k = 0; k < s.frames(); ++k) {
+    const std::string dir = "snapshots/frames/" + std::to_string(k) + "/";
+    write_frame_view(f, dir + "positions", "snapshots/positions", k, {n, 3});
+    write_frame_view(f, dir + "axes", "snapshots/axes", k, {n, 3});
+    write_frame_view(f, dir + "orientations", "snapshots/orientations", k, {n, 4});
+  }
+  h5_attribute(f, "snapshots/strain", "frames", std::to_string(s.frames()));
+}
+
 std::string unit_of(const std::string& column) {
   if (column == "strain" || column == "mu" || column == "n1" || column == "n2" ||
       column == "phi" || column == "z" || column == "z_nr" || column == "s" ||
@@ -278,6 +342,8 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
       h5_write(f, "dissipation/mesh_triangle_ring", H5T_NATIVE_UINT32,
                {mesh.triangle_ring.size()}, mesh.triangle_ring.data());
     }
+    if (run.params().snapshot_strain > 0.0 && run.snapshots().frames() > 0)
+      write_snapshots(f, run.snapshots());
     file.write_to_disk();  // fsynced; errors carry the OS reason
   }
   fs::rename(tmp, path);

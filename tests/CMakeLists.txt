@@ -81,3 +81,13 @@ endforeach()
 # results of a calm run (label slow: ctest -L slow).
 add_test(NAME chaos COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/chaos.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(chaos PROPERTIES LABELS slow TIMEOUT 1200)
+
+# Params JSON through nlohmann-json: frozen task hashes, round trip, escapes.
+add_executable(test_params_codec unit/test_params_codec.cpp)
+target_link_libraries(test_params_codec PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_params_codec PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Snapshots: run --snapshot-strain, export-snapshot, read back by ASE and
+# meshio (Debian's /usr/bin/python3; 77 skips without them).
+add_test(NAME export_snapshot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/export_snapshot.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(export_snapshot PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)

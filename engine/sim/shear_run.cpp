@@ -105,6 +105,17 @@ void validate(const RunParams& p) {
       bad("strain-max", p.strain_max, "must be >= strain-average (" + num(p.strain_average) +
                                           ") and <= 1e6");
   }
+  if (!finite(p.snapshot_strain) || p.snapshot_strain < 0.0)
+    bad("snapshot-strain", p.snapshot_strain,
+        "must be >= 0 (shear strain between stored configurations; 0: none)");
+  if (p.snapshot_strain > 0.0) {
+    // Every frame holds the whole configuration: bound their number.
+    const double span = p.target_error > 0.0 ? p.strain_max : p.strain_equilibrate + p.strain_average;
+    if (span / p.snapshot_strain > 10000.0)
+      bad("snapshot-strain", p.snapshot_strain,
+          "must be >= " + num(span / 10000.0) + ": at most 10000 configurations over the run's "
+          "shear strain of " + num(span));
+  }
   if (p.particles < 2)
     bad("particles", static_cast<double>(p.particles), "at least 2 particles are needed");
   if (p.particles > 10'000'000)
@@ -343,6 +354,35 @@ void ShearRun::start_shear() {
   // With a target error the samples start at once: the steady state is
   // found in the series, not assumed.
   phase_ = params_.strain_equilibrate > 0.0 && !adaptive() ? Phase::Equilibrate : Phase::Average;
+  if (params_.snapshot_strain > 0.0) maybe_snapshot();
+}
+
+void ShearRun::maybe_snapshot() {
+  const Simulation& sim = *sim_;
+  // Frame k at strain >= k S: k S computed afresh, so no drift of the grid.
+  if (sim.strain() < static_cast<double>(snapshots_.frames()) * params_.snapshot_strain) return;
+  const auto& p = sim.particles();
+  const auto& b = sim.box();
+  Snapshots& s = snapshots_;
+  if (s.radius.empty()) {
+    s.radius = p.radius;
+    s.half_length = p.half_length;
+  }
+  s.strain.push_back(sim.strain());
+  s.time.push_back(sim.time());
+  s.box.push_back({b.lx, b.ly, b.lz, b.offset});
+  std::vector<double> x, q, u;
+  x.reserve(3 * p.size());
+  q.reserve(4 * p.size());
+  u.reserve(3 * p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    x.insert(x.end(), {p.x[i].x(), p.x[i].y(), p.x[i].z()});
+    q.insert(q.end(), {p.q[i].w(), p.q[i].x(), p.q[i].y(), p.q[i].z()});
+    u.insert(u.end(), {p.u[i].x(), p.u[i].y(), p.u[i].z()});
+  }
+  s.positions.push_back(std::move(x));
+  s.orientations.push_back(std::move(q));
+  s.axes.push_back(std::move(u));
 }
 
 void ShearRun::reset_accumulators() {
@@ -419,6 +459,7 @@ void ShearRun::advance(std::uint64_t max_steps) {
     if (phase_ == Phase::Equilibrate) {
       sim.step(false);
       --left;
+      if (params_.snapshot_strain > 0.0) maybe_snapshot();
       if (sim.strain() >= params_.strain_equilibrate) phase_ = Phase::Average;
       continue;
     }
@@ -426,6 +467,7 @@ void ShearRun::advance(std::uint64_t max_steps) {
     const bool sample = (sim.steps() % sample_every_) == 0;
     sim.step(sample);
     --left;
+    if (params_.snapshot_strain > 0.0) maybe_snapshot();
     if (sample) record_sample();
     if (adaptive()) {
       const bool check = sample && series_.columns[0].size() % check_every_ == 0;

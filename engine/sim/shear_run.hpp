@@ -83,6 +83,9 @@ struct RunParams {
   DissipationMapMode dissipation_map = DissipationMapMode::Off;  // needs Q > 1
   int map_band_rings = 8;  // rings over half the cylindrical band
   int map_cap_rings = 8;   // rings over a cap, equator to pole
+  // > 0: keep the configuration every snapshot_strain of shear strain
+  // (Snapshots); 0: off, nothing stored or computed.
+  double snapshot_strain = 0.0;
 };
 
 // Checks every parameter; throws ParameterError naming the first bad one.
@@ -122,6 +125,37 @@ struct RunResult {
   double lx = 0.0, lz = 0.0;
 };
 
+// Configurations of the shear phase, one frame every RunParams::snapshot_strain
+// of shear strain from strain 0 (the first frame is the start of the shear).
+// Per frame: the shear strain of the shear phase, the simulation time (from
+// the start of the preparation, in sqrt(rho d^3 / k)), the box (L_x, L_y, L_z, Lees-Edwards offset; lengths in
+// d), and per particle, in index order (particles keep their index for the
+// whole run), the centre position x (d, in [0, L) per axis), the orientation
+// quaternion (w, x, y, z: body z -> axis) and the axis unit vector u. Radius
+// and half length (d) are constant in a run and stored once.
+struct Snapshots {
+  std::vector<double> strain, time;
+  std::vector<std::vector<double>> box;           // 4 per frame
+  std::vector<std::vector<double>> positions;     // 3 N per frame: x0 y0 z0 x1 ...
+  std::vector<std::vector<double>> orientations;  // 4 N per frame: w0 x0 y0 z0 w1 ...
+  std::vector<std::vector<double>> axes;          // 3 N per frame
+  std::vector<double> radius, half_length;        // N
+  std::size_t frames() const noexcept { return strain.size(); }
+
+  template <class Archive>
+  void checkpoint(Archive& ar) {
+    io_version(ar, "snapshots/version", 1);
+    ar.io("snapshots/strain", strain);
+    ar.io("snapshots/time", time);
+    ar.io("snapshots/box", box);
+    ar.io("snapshots/positions", positions);
+    ar.io("snapshots/orientations", orientations);
+    ar.io("snapshots/axes", axes);
+    ar.io("snapshots/radius", radius);
+    ar.io("snapshots/half_length", half_length);
+  }
+};
+
 class ShearRun {
  public:
   explicit ShearRun(const RunParams& params);
@@ -153,6 +187,8 @@ class ShearRun {
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }
+  // Empty unless params().snapshot_strain > 0.
+  const Snapshots& snapshots() const noexcept { return snapshots_; }
 
   // Warm start (paper: steady state of another shear rate, then strain 10):
   // takes over the configuration and box of `parent`, a run of the same Q,
@@ -178,6 +214,9 @@ class ShearRun {
   void check_steady_state();
   void reset_accumulators();
   void prepare_steps(std::uint64_t n);
+  // Keeps a frame when the shear strain has reached the next multiple of
+  // snapshot_strain (call only with snapshots on).
+  void maybe_snapshot();
 
   RunParams params_;
   int threads_ = 1;
@@ -205,6 +244,7 @@ class ShearRun {
   int steady_found_ = 0;
   double last_error_ = 0.0;
   StopReason stop_reason_ = StopReason::FixedStrain;
+  Snapshots snapshots_;
 };
 
 template <class Archive>
@@ -243,6 +283,9 @@ void ShearRun::checkpoint(Archive& ar) {
     ar.io("run/last_error", last_error_);
     io_enum(ar, "run/stop_reason", stop_reason_);
   }  // version 1: the fixed protocol, whose defaults these are
+  // Only tasks with snapshots have them (their hash differs from every task
+  // written before snapshots existed).
+  if (params_.snapshot_strain > 0.0) snapshots_.checkpoint(ar);
 }
 
 }  // namespace rodflow

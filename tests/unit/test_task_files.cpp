@@ -102,6 +102,21 @@ void check_resume(const RunParams& p, const std::string& dir) {
     EXPECT_EQ(whole.dissipation_map().contact_density(),
               resumed.dissipation_map().contact_density());
   }
+  if (p.snapshot_strain > 0.0) {
+    // Frames from before the split come from the checkpoint, later ones from
+    // the resumed run: all equal the uninterrupted run's.
+    const Snapshots& sa = whole.snapshots();
+    const Snapshots& sb = resumed.snapshots();
+    ASSERT_GT(sa.frames(), 2u);
+    EXPECT_EQ(sa.strain, sb.strain);
+    EXPECT_EQ(sa.time, sb.time);
+    EXPECT_EQ(sa.box, sb.box);
+    EXPECT_EQ(sa.positions, sb.positions);
+    EXPECT_EQ(sa.orientations, sb.orientations);
+    EXPECT_EQ(sa.axes, sb.axes);
+    EXPECT_EQ(sa.radius, sb.radius);
+    EXPECT_EQ(sa.half_length, sb.half_length);
+  }
 }
 
 TEST_F(TaskFiles, RodsResumeThroughHdf5IsBitIdentical) { check_resume(rods(), dir()); }
@@ -109,6 +124,12 @@ TEST_F(TaskFiles, RodsResumeThroughHdf5IsBitIdentical) { check_resume(rods(), di
 TEST_F(TaskFiles, RodsWithDissipationMapResumeThroughHdf5IsBitIdentical) {
   RunParams p = rods();
   p.dissipation_map = DissipationMapMode::On;
+  check_resume(p, dir());
+}
+
+TEST_F(TaskFiles, RodsWithSnapshotsResumeThroughHdf5IsBitIdentical) {
+  RunParams p = rods();
+  p.snapshot_strain = 0.1;  // frames at strain 0, 0.1, ..., the split after 0.3
   check_resume(p, dir());
 }
 
@@ -211,6 +232,79 @@ TEST_F(TaskFiles, OutputIsBoundToItsTask) {
   EXPECT_EQ(root_attribute(out, "params_hash"), params_hash(p));
   EXPECT_EQ(root_attribute(out, "params_json"), to_json(p));
   EXPECT_FALSE(fs::exists(out + ".tmp"));
+}
+
+std::string attribute_of(const std::string& file, const std::string& object,
+                         const std::string& name) {
+  H5File f(file, H5File::Mode::Read);
+  H5AttributeId a(H5Aopen_by_name(f.id(), object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT));
+  if (!a.valid()) return "<missing>";
+  H5TypeId type(H5Aget_type(a.get()));
+  std::string value(H5Tget_size(type.get()), '\0');
+  H5Aread(a.get(), type.get(), value.data());
+  return value.substr(0, value.find('\0'));
+}
+
+TEST_F(TaskFiles, SnapshotsAreKeptEverySnapshotStrainAndWrittenToOutput) {
+  RunParams p = rods(4);
+  p.strain_equilibrate = 0.05;
+  p.strain_average = 0.1;
+  p.sample_strain = 0.01;
+  ShearRun off(p);
+  finish(off);
+  EXPECT_EQ(off.snapshots().frames(), 0u);
+  p.snapshot_strain = 0.04;
+  ShearRun run(p);
+  finish(run);
+  // Keeping frames changes nothing else.
+  EXPECT_EQ(off.series().columns, run.series().columns);
+  const Snapshots& s = run.snapshots();
+  const auto n = run.simulation().particles().size();
+  // Frame k is the first step at strain >= k S: 0, 0.04, 0.08, 0.12 of 0.15.
+  ASSERT_EQ(s.frames(), 4u);
+  const RunResult r = run.result();
+  const double strain_per_step = r.gamma_dot * r.dt;
+  for (std::size_t k = 0; k < s.frames(); ++k) {
+    EXPECT_GE(s.strain[k], static_cast<double>(k) * p.snapshot_strain);
+    EXPECT_LT(s.strain[k], static_cast<double>(k) * p.snapshot_strain + 1.5 * strain_per_step);
+    ASSERT_EQ(s.positions[k].size(), 3 * n);
+    ASSERT_EQ(s.orientations[k].size(), 4 * n);
+    for (std::size_t i = 0; i < n; ++i) {  // the axis is the quaternion's image of body z
+      const Quat q(s.orientations[k][4 * i], s.orientations[k][4 * i + 1],
+                   s.orientations[k][4 * i + 2], s.orientations[k][4 * i + 3]);
+      const Vec3 u = q * Vec3(0, 0, 1);
+      const Vec3 stored(s.axes[k][3 * i], s.axes[k][3 * i + 1], s.axes[k][3 * i + 2]);
+      ASSERT_LT((u - stored).norm(), 1e-12) << k << " " << i;
+    }
+  }
+  EXPECT_EQ(s.strain[0], 0.0);
+  // The last frame of a run that ends on it would equal the final state; here
+  // the box moved on: its offset is the Lees-Edwards shift of that frame.
+  EXPECT_GE(s.box[3][3], 0.0);
+  EXPECT_LT(s.box[3][3], s.box[3][0]);
+
+  const std::string out = dir() + "/output.h5";
+  write_output(out, run, r);
+  H5File f(out, H5File::Mode::Read);
+  EXPECT_EQ(h5_dims(f.id(), "snapshots/positions"), (std::vector<hsize_t>{4, n, 3}));
+  EXPECT_EQ(h5_dims(f.id(), "snapshots/orientations"), (std::vector<hsize_t>{4, n, 4}));
+  EXPECT_EQ(h5_dims(f.id(), "snapshots/box"), (std::vector<hsize_t>{4, 4}));
+  std::vector<double> all(4 * n * 3), frame2(n * 3);
+  h5_read(f.id(), "snapshots/positions", H5T_NATIVE_DOUBLE, all.data());
+  h5_read(f.id(), "snapshots/frames/2/positions", H5T_NATIVE_DOUBLE, frame2.data());
+  EXPECT_EQ(std::vector<double>(all.begin() + 2 * 3 * n, all.begin() + 3 * 3 * n), s.positions[2]);
+  EXPECT_EQ(frame2, s.positions[2]);  // the per-frame view is that row
+  f.close();
+  for (const char* name : {"snapshots/strain", "snapshots/time", "snapshots/box",
+                           "snapshots/positions", "snapshots/orientations", "snapshots/axes",
+                           "snapshots/radius", "snapshots/length"})
+    EXPECT_NE(attribute_of(out, name, "units"), "<missing>") << name;
+  EXPECT_EQ(attribute_of(out, "snapshots/positions", "units"), "d (mean diameter)");
+
+  // Off: no group at all.
+  write_output(out, off, off.result());
+  H5File g(out, H5File::Mode::Read);
+  EXPECT_FALSE(h5_exists(g.id(), "snapshots"));
 }
 
 TEST_F(TaskFiles, FileErrorsCarryTheOsReason) {

@@ -1,0 +1,151 @@
+// RunParams <-> canonical JSON (jobrunner/params_codec.hpp): the task hash of
+// existing tasks is frozen (hashes computed with the hand-written reader's
+// release, edf51cf), the JSON read back equals what was written, strings
+// with escapes parse as JSON says, bad input is rejected naming the key.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "params_codec.hpp"
+#include "sim/shear_run.hpp"
+
+namespace rodflow::jobrunner {
+namespace {
+
+RunParams rods_slow() {
+  RunParams p;
+  p.aspect_ratio = 2.0;
+  p.inertial_number = 3.1622776601683794e-3;
+  p.seed = 7;
+  p.particles = 250;
+  return p;
+}
+RunParams with_target() {
+  RunParams p;
+  p.aspect_ratio = 1.05;
+  p.target_error = 0.002;
+  p.target_quantity = "phi";
+  p.strain_max = 60;
+  return p;
+}
+RunParams with_map() {
+  RunParams p;
+  p.aspect_ratio = 3.0;
+  p.dissipation_map = DissipationMapMode::On;
+  p.map_band_rings = 6;
+  p.map_cap_rings = 4;
+  p.volume_fraction = 0.55;
+  p.path = PathChoice::Rod;
+  p.controller_gain = 0.0;
+  return p;
+}
+
+// Committed campaigns and databases name tasks by these: they must never change.
+TEST(ParamsCodec, TaskHashesAreFrozen) {
+  EXPECT_EQ(params_hash(RunParams{}), "77b6a649d34b4d91");
+  EXPECT_EQ(params_hash(rods_slow()), "4b2c3ad4abf1686b");
+  EXPECT_EQ(params_hash(with_target()), "59209abfb5198bb8");
+  EXPECT_EQ(params_hash(with_map()), "e7eba068f3cd73fd");
+}
+
+TEST(ParamsCodec, SnapshotsEnterTheCanonicalFormOnlyWhenOn) {
+  RunParams p = rods_slow();
+  p.snapshot_strain = 0.0;
+  EXPECT_EQ(to_json(p).find("snapshot_strain"), std::string::npos);
+  EXPECT_EQ(params_hash(p), "4b2c3ad4abf1686b");
+  p.snapshot_strain = 0.5;
+  EXPECT_NE(to_json(p).find("\"snapshot_strain\": 0.5"), std::string::npos);
+  EXPECT_NE(params_hash(p), "4b2c3ad4abf1686b");
+  EXPECT_EQ(params_from_json(to_json(p)).snapshot_strain, 0.5);
+}
+
+void expect_equal(const RunParams& a, const RunParams& b) {
+  EXPECT_EQ(to_json(a), to_json(b));
+  EXPECT_EQ(a.aspect_ratio, b.aspect_ratio);
+  EXPECT_EQ(a.inertial_number, b.inertial_number);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.particles, b.particles);
+  EXPECT_EQ(a.polydispersity, b.polydispersity);
+  EXPECT_EQ(a.skin, b.skin);
+  EXPECT_EQ(a.controller_gain, b.controller_gain);
+  EXPECT_EQ(a.target_error, b.target_error);
+  EXPECT_EQ(a.target_quantity, b.target_quantity);
+  EXPECT_EQ(a.strain_max, b.strain_max);
+  EXPECT_EQ(a.path, b.path);
+  EXPECT_EQ(a.dissipation_map, b.dissipation_map);
+  EXPECT_EQ(a.map_band_rings, b.map_band_rings);
+  EXPECT_EQ(a.map_cap_rings, b.map_cap_rings);
+  EXPECT_EQ(a.snapshot_strain, b.snapshot_strain);
+}
+
+TEST(ParamsCodec, RoundTripEqualsTheParameters) {
+  RunParams big_seed = rods_slow();
+  big_seed.seed = 9007199254740993ULL;  // 2^53 + 1: not a double, kept exactly
+  RunParams snap = with_map();
+  snap.snapshot_strain = 0.25;
+  for (const RunParams& p : {RunParams{}, rods_slow(), with_target(), with_map(), big_seed, snap})
+    expect_equal(p, params_from_json(to_json(p)));
+}
+
+// JSON written before the strain-based loop had no controller_gain: those
+// tasks ran the elastic loop only (gain 0), whatever today's default is.
+TEST(ParamsCodec, OldJsonWithoutControllerGainMeansGainZero) {
+  std::string json = to_json(RunParams{});
+  const auto at = json.find("  \"controller_gain\": 1,\n");
+  ASSERT_NE(at, std::string::npos);
+  json.erase(at, std::string("  \"controller_gain\": 1,\n").size());
+  const RunParams p = params_from_json(json);
+  EXPECT_EQ(p.controller_gain, 0.0);
+  // Flat, compact, other key order: still JSON, still read.
+  const RunParams q = params_from_json(R"({"seed":3,"q":2,"particles":500})");
+  EXPECT_EQ(q.seed, 3u);
+  EXPECT_EQ(q.aspect_ratio, 2.0);
+  EXPECT_EQ(q.particles, 500u);
+}
+
+TEST(ParamsCodec, StringsFollowJsonEscapes) {
+  // \u0070\u0068\u0069 is "phi": escapes decode before validation.
+  const RunParams p = params_from_json(
+      R"({"target_error": 0.01, "target_quantity": "\u0070\u0068\u0069", "path": "r\u006fd"})");
+  EXPECT_EQ(p.target_quantity, "phi");
+  EXPECT_EQ(p.path, PathChoice::Rod);
+  // The flat reader keeps quotes, backslashes and non-ASCII escapes (UTF-8).
+  const auto kv = parse_flat_json(R"({"a": "say \"hi\"", "b": "C:\\dir\\f", "c": "\u00e9\u4e2d",
+                                      "d": "tab\there", "e": 1.50, "f": -0, "g": null})");
+  EXPECT_EQ(kv.at("a"), "say \"hi\"");
+  EXPECT_EQ(kv.at("b"), "C:\\dir\\f");
+  EXPECT_EQ(kv.at("c"), "\xc3\xa9\xe4\xb8\xad");
+  EXPECT_EQ(kv.at("d"), "tab\there");
+  EXPECT_EQ(kv.at("e"), "1.50");  // numbers exactly as written (checksums of result files)
+  EXPECT_EQ(kv.at("f"), "-0");
+  EXPECT_EQ(kv.at("g"), "null");
+}
+
+void expect_rejected(const std::string& json, const std::string& words) {
+  try {
+    params_from_json(json);
+    ADD_FAILURE() << "accepted: " << json;
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
+TEST(ParamsCodec, BadInputIsRejectedNamingTheKey) {
+  expect_rejected(R"({"q": 2, "colour": "red"})", "unknown task parameter 'colour'");
+  expect_rejected(R"({"q": "2"})", "task parameter q = \"2\" is not a number");
+  expect_rejected(R"({"seed": -1})", "task parameter seed = -1 must be an integer in [0, ");
+  expect_rejected(R"({"particles": 2.5})", "task parameter particles = 2.5 must be an integer");
+  expect_rejected(R"({"dissipation_map": 2})", "dissipation_map = 2 must be an integer in [0, 1]");
+  expect_rejected(R"({"path": "sphere"})", "path = 'sphere': allowed auto, rod");
+  expect_rejected(R"({"target_quantity": 3})", "target_quantity = 3 is not a string");
+  expect_rejected(R"({"q": 0.5})", "aspect ratio q");  // validate(): the physical range
+  expect_rejected(R"({"snapshot_strain": -1})", "snapshot-strain");
+  expect_rejected(R"({"q": 2,})", "not valid JSON");
+  expect_rejected(R"([1, 2])", "must be a JSON object");
+  EXPECT_THROW(parse_flat_json(R"({"a": {"b": 1}})"), std::runtime_error);
+  EXPECT_THROW(parse_flat_json(R"({"a": 1, "a": 2})"), std::runtime_error);
+  EXPECT_THROW(parse_flat_json(R"({"a": "open)"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace rodflow::jobrunner
