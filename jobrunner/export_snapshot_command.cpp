@@ -139,7 +139,8 @@ int export_snapshot(const ExportSnapshotOptions& o) {
     throw ParameterError("--frame " + std::to_string(o.frame) + " is out of range: " + o.output +
                          " has " + std::to_string(fr.frames) + " frames (0 to " +
                          std::to_string(fr.frames - 1) + ")");
-  const std::size_t first = o.all ? 0 : (o.frame >= 0 ? static_cast<std::size_t>(o.frame) : fr.frames - 1);
+  const std::size_t first =
+      o.all ? 0 : (o.frame >= 0 ? static_cast<std::size_t>(o.frame) : fr.frames - 1);
   const std::size_t last = o.all ? fr.frames - 1 : first;
   std::ofstream out = open_out(o.out);
   if (o.format == SnapshotFormat::Lammps) {
@@ -150,7 +151,8 @@ int export_snapshot(const ExportSnapshotOptions& o) {
     const fs::path dir = fs::absolute(fs::path(o.out)).parent_path();
     const std::string h5 = fs::relative(fs::absolute(o.output), dir).generic_string();
     if (h5.find(':') != std::string::npos)
-      throw ParameterError("--output " + o.output + ": a path with ':' cannot be referenced from XDMF");
+      throw ParameterError("--output " + o.output +
+                           ": a path with ':' cannot be referenced from XDMF");
     out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n";
     if (o.all) {
       out << "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";

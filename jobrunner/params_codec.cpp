@@ -143,7 +143,8 @@ RunParams params_from_json(const std::string& text) {
     throw ParameterError(std::string("task parameters are not valid JSON: ") + e.what());
   }
   if (!j.is_object())
-    throw ParameterError("task parameters must be a JSON object, got " + std::string(j.type_name()));
+    throw ParameterError("task parameters must be a JSON object, got " +
+                         std::string(j.type_name()));
   for (const auto& [key, value] : j.items()) {
     bool ok = false;
     for (const char* k : kKnownKeys) ok = ok || key == k;

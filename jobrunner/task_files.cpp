@@ -214,7 +214,8 @@ void write_frame_view(hid_t f, const std::string& frame_name, const std::string&
                       hsize_t frame, std::vector<hsize_t> row_dims) {
   const std::vector<hsize_t> all = h5_dims(f, stacked);
   H5SpaceId src_space(H5Screate_simple(static_cast<int>(all.size()), all.data(), nullptr));
-  H5SpaceId dst_space(H5Screate_simple(static_cast<int>(row_dims.size()), row_dims.data(), nullptr));
+  H5SpaceId dst_space(
+      H5Screate_simple(static_cast<int>(row_dims.size()), row_dims.data(), nullptr));
   std::vector<hsize_t> start(all.size(), 0), count = all;
   start[0] = frame;
   count[0] = 1;
@@ -223,7 +224,8 @@ void write_frame_view(hid_t f, const std::string& frame_name, const std::string&
   if (!src_space.valid() || !dst_space.valid() || !dcpl.valid() || !lcpl.valid() ||
       H5Sselect_hyperslab(src_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
                           nullptr) < 0 ||
-      H5Pset_virtual(dcpl.get(), dst_space.get(), ".", ("/" + stacked).c_str(), src_space.get()) < 0 ||
+      H5Pset_virtual(dcpl.get(), dst_space.get(), ".", ("/" + stacked).c_str(),
+                     src_space.get()) < 0 ||
       H5Pset_create_intermediate_group(lcpl.get(), 1) < 0)
     throw CheckpointError("cannot describe the virtual dataset " + frame_name);
   H5DatasetId set(H5Dcreate2(f, frame_name.c_str(), H5T_NATIVE_DOUBLE, dst_space.get(), lcpl.get(),

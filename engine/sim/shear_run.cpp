@@ -110,7 +110,8 @@ void validate(const RunParams& p) {
         "must be >= 0 (shear strain between stored configurations; 0: none)");
   if (p.snapshot_strain > 0.0) {
     // Every frame holds the whole configuration: bound their number.
-    const double span = p.target_error > 0.0 ? p.strain_max : p.strain_equilibrate + p.strain_average;
+    const double span =
+        p.target_error > 0.0 ? p.strain_max : p.strain_equilibrate + p.strain_average;
     if (span / p.snapshot_strain > 10000.0)
       bad("snapshot-strain", p.snapshot_strain,
           "must be >= " + num(span / 10000.0) + ": at most 10000 configurations over the run's "

@@ -127,12 +127,14 @@ struct RunResult {
 
 // Configurations of the shear phase, one frame every RunParams::snapshot_strain
 // of shear strain from strain 0 (the first frame is the start of the shear).
-// Per frame: the shear strain of the shear phase, the simulation time (from
-// the start of the preparation, in sqrt(rho d^3 / k)), the box (L_x, L_y, L_z, Lees-Edwards offset; lengths in
-// d), and per particle, in index order (particles keep their index for the
-// whole run), the centre position x (d, in [0, L) per axis), the orientation
-// quaternion (w, x, y, z: body z -> axis) and the axis unit vector u. Radius
-// and half length (d) are constant in a run and stored once.
+// Frame k is kept at the end of the first step whose strain is >= k S (one
+// frame per step at most). Per frame: the shear strain of the shear phase,
+// the simulation time (from the start of the preparation, sqrt(rho d^3 / k)),
+// the box (L_x, L_y, L_z, Lees-Edwards offset; d), and per particle, in index
+// order (particles keep their index for the whole run), the centre position
+// (d, in [0, L) per axis), the orientation quaternion (w, x, y, z: body z ->
+// axis) and the axis unit vector. Radius and half length (d) are constant in
+// a run and stored once.
 struct Snapshots {
   std::vector<double> strain, time;
   std::vector<std::vector<double>> box;           // 4 per frame
