@@ -148,12 +148,18 @@ def read_results(con):
 
 
 def read_points(con):
-    """results_by_point: one row per (Q, I), seeds averaged."""
+    """One row per (Q, I), seeds averaged, runs with a steady state only."""
     cols = ["q", "i", "seeds", "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err",
             "z", "z_err", "theta_av", "theta_av_err", "s", "s_err"]
+    # As the results_by_point view, without the runs that never found a
+    # steady state (aggregate leaves them out too).
+    agg = ", ".join(f"avg(r.{c}), sqrt(sum(r.{c}_err * r.{c}_err)) / count(*)"
+                    for c in ["mu", "n1", "n2", "phi", "z", "theta_av", "s"])
     rows = con.execute(
-        "select q, inertial, seeds, mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, "
-        "theta_av, theta_av_err, s, s_err from results_by_point order by q, inertial").fetchall()
+        f"select t.q, t.inertial_number, count(*), {agg} from results r "
+        "join tasks t on t.id = r.task_id "
+        "where coalesce(r.stop_reason, '') != 'max_strain_not_steady' "
+        "group by t.q, t.inertial_number order by t.q, t.inertial_number").fetchall()
     return [dict(zip(cols, r)) for r in rows]
 
 
