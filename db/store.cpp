@@ -305,6 +305,24 @@ int bind_where(Statement& s, int first, const Where& w) {
   return i;
 }
 
+// Binds a task's columns to "INSERT INTO tasks (q, inertial_number, seed,
+// params_json, params_hash, state, attempts, parent_id, submitted_at,
+// updated_at) VALUES (?, ?, ?, ?, ?, <state>, 0, ?, ?, ?)".
+void bind_task_insert(Statement& ins, const TaskSpec& spec, const std::string& now) {
+  ins.bind_double(1, spec.q)
+      .bind_double(2, spec.inertial)
+      .bind_int64(3, static_cast<std::int64_t>(spec.seed))
+      .bind_text(4, spec.params_json)
+      .bind_text(5, spec.hash)
+      .bind_text(7, now)
+      .bind_text(8, now);
+  if (spec.parent_id) {
+    ins.bind_int64(6, *spec.parent_id);
+  } else {
+    ins.bind_null(6);
+  }
+}
+
 void check_lease_seconds(double lease_seconds, const std::string& what) {
   if (!(lease_seconds > 0.0) || !std::isfinite(lease_seconds)) {
     throw StoreError(what + ": lease_seconds = " + std::to_string(lease_seconds) +
@@ -411,18 +429,7 @@ std::pair<std::int64_t, bool> Store::submit(const TaskSpec& spec) {
                 "VALUES (?, ?, ?, ?, ?, 'queued', 0, ?, ?, ?) "
                 "ON CONFLICT (params_hash) DO NOTHING",
                 w);
-  ins.bind_double(1, spec.q)
-      .bind_double(2, spec.inertial)
-      .bind_int64(3, static_cast<std::int64_t>(spec.seed))
-      .bind_text(4, spec.params_json)
-      .bind_text(5, spec.hash)
-      .bind_text(7, now)
-      .bind_text(8, now);
-  if (spec.parent_id) {
-    ins.bind_int64(6, *spec.parent_id);
-  } else {
-    ins.bind_null(6);
-  }
+  bind_task_insert(ins, spec, now);
   ins.run();
   std::pair<std::int64_t, bool> out;
   if (sqlite3_changes(db) == 1) {
@@ -717,18 +724,7 @@ std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec,
                   "attempts, parent_id, submitted_at, updated_at) "
                   "VALUES (?, ?, ?, ?, ?, 'done', 0, ?, ?, ?)",
                   w);
-    ins.bind_double(1, spec.q)
-        .bind_double(2, spec.inertial)
-        .bind_int64(3, static_cast<std::int64_t>(spec.seed))
-        .bind_text(4, spec.params_json)
-        .bind_text(5, spec.hash)
-        .bind_text(7, now)
-        .bind_text(8, now);
-    if (spec.parent_id) {
-      ins.bind_int64(6, *spec.parent_id);
-    } else {
-      ins.bind_null(6);
-    }
+    bind_task_insert(ins, spec, now);
     ins.run();
     id = sqlite3_last_insert_rowid(db);
   } else {

@@ -117,8 +117,6 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
 
 int export_results(const ExportOptions& o) {
   db::Store store(o.db);
-  db::Filter done;
-  done.state = db::TaskState::Done;
   std::map<std::int64_t, db::Task> tasks;
   for (auto& t : store.tasks({})) tasks.emplace(t.id, std::move(t));
   std::string out;

@@ -11,7 +11,6 @@
 #include <thread>
 
 #include <filesystem>
-#include <set>
 
 #include <nlohmann/json.hpp>
 

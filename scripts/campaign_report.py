@@ -30,6 +30,8 @@ import sys
 
 import numpy as np
 
+from output_files import bound_to_task
+
 # The campaign's grid, as in scripts/paper_campaign.sh.
 CAMPAIGN_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0]
 CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
@@ -189,23 +191,6 @@ def ring_areas(lower, upper, cap_start, q):
         else:
             areas.append(2.0 * 2.0 * math.pi * r * r * (math.sin(up) - math.sin(lo)))
     return np.array(areas)
-
-
-def bound_to_task(f, path, task_hash):
-    """Whether output.h5 (open as f) is this task's: it names its task in the root
-    attribute params_hash. One of another task (a work directory reused by another
-    campaign) is skipped with a warning; one written before task binding has no
-    attribute and is taken as it is."""
-    stored = f.attrs.get("params_hash")
-    if stored is None:
-        return True
-    if isinstance(stored, bytes):
-        stored = stored.decode()
-    if task_hash and stored != task_hash:
-        print(f"{path}: output of another task (params_hash {stored}, this task's is "
-              f"{task_hash}): skipped", file=sys.stderr)
-        return False
-    return True
 
 
 def read_map(path, q, task_hash=None):

@@ -27,6 +27,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from output_files import bound_to_task  # noqa: E402
+
 LABELS = {
     "mu": r"$\mu = \sigma_{xy}/p_y$",
     "n1": r"$N_1/p_y$",
@@ -167,23 +169,6 @@ def plot_orientation(con, pts, workdir, out):
     fig.suptitle("orientation at the lowest I of each Q")
     fig.tight_layout()
     save(fig, out, "orientation")
-
-
-def bound_to_task(f, path, task_hash):
-    """Whether output.h5 (open as f) is this task's: it names its task in the root
-    attribute params_hash. One of another task (a work directory reused by another
-    campaign) is skipped with a warning; one written before task binding has no
-    attribute and is taken as it is."""
-    stored = f.attrs.get("params_hash")
-    if stored is None:
-        return True
-    if isinstance(stored, bytes):
-        stored = stored.decode()
-    if task_hash and stored != task_hash:
-        print(f"{path}: output of another task (params_hash {stored}, this task's is "
-              f"{task_hash}): skipped", file=sys.stderr)
-        return False
-    return True
 
 
 def plot_dissipation(con, workdir, out):

@@ -3,17 +3,11 @@
 # table and views -> rodflow plot makes non-empty figures.
 # Usage: aggregate_plot.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 TMP="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$TMP"' EXIT
 cd "$TMP"
-fails=0
-pass=0
-check() {
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 
 SMALL=(--particles 120 --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02)
 "$RODFLOW" submit --db c.db --q 1,1.5 --inertial 0.2,0.1,0.05,0.025 --seeds 1 "${SMALL[@]}" > /dev/null

@@ -6,18 +6,12 @@
 # calm run of the same tasks by one worker. About 3 minutes on 2 cores.
 # Usage: chaos.sh path/to/rodflow [KILLS]
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 KILLS="${2:-40}"
 TMP="$(mktemp -d)"
 trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$TMP"' EXIT
 cd "$TMP"
-fails=0
-pass=0
-check() {
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 physics() {
   sql "$1" "select t.params_hash, printf('%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g', mu, mu_err, phi, phi_err, z, theta_av, s, samples) from results r join tasks t on t.id = r.task_id order by t.params_hash"
 }

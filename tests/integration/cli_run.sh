@@ -2,15 +2,10 @@
 # Integration test of `rodflow run`: drives the real executable.
 # Usage: cli_run.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$1"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
-fails=0
-pass=0
-check() {  # check NAME CONDITION...
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
 
 # Version.
 "$RODFLOW" --version > "$TMP/version" 2>&1

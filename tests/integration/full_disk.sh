@@ -6,6 +6,7 @@
 # or without mount.
 # Usage: full_disk.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 [ "$(id -u)" -eq 0 ] || { echo "full_disk: SKIP (needs root to mount a tmpfs)"; exit 77; }
 TMP="$(mktemp -d)"
@@ -18,13 +19,6 @@ if ! mount -t tmpfs -o size=64k rodflow-full-disk "$TMP/w"; then
 fi
 trap 'umount "$TMP/w"; rm -rf "$TMP"' EXIT
 cd "$TMP"
-fails=0
-pass=0
-check() {  # check NAME COMMAND...
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 
 "$RODFLOW" submit --db full.db --q 2 --inertial 0.1 --seeds 1 --particles 150 \
   --strain-equilibrate 0.2 --strain-average 0.3 --sample-strain 0.02 > /dev/null

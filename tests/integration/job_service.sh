@@ -3,17 +3,11 @@
 # SQLite files in a temporary directory.
 # Usage: job_service.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 TMP="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$TMP"' EXIT
 cd "$TMP"
-fails=0
-pass=0
-check() {  # check NAME COMMAND...
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 # The physics columns of the results, every digit (not the timings).
 physics() {
   sql "$1" "select task_id, printf('%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g', mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, z_nr, z_nr_err, theta_av, s, strain_averaged, samples) from results order by task_id"

@@ -6,6 +6,7 @@
 # cannot bind-mount.
 # Usage: readonly_taskdir.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 TMP="$(mktemp -d)"
 mkdir -p "$TMP/w/task-1"
@@ -23,13 +24,6 @@ else
   trap 'chmod 755 "$TMP/w/task-1"; rm -rf "$TMP"' EXIT
 fi
 cd "$TMP"
-fails=0
-pass=0
-check() {  # check NAME COMMAND...
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 
 "$RODFLOW" submit --db ro.db --q 1 --inertial 0.1 --seeds 1 --particles 100 \
   --strain-equilibrate 0.1 --strain-average 0.1 --sample-strain 0.02 > /dev/null

@@ -5,17 +5,11 @@
 # killed on every attempt.
 # Usage: reliability.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 TMP="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$TMP"' EXIT
 cd "$TMP"
-fails=0
-pass=0
-check() {
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 
 # --- odd flags: exit 2, the value and the allowed range in the message -----
 "$RODFLOW" submit --db q.db --q 1 --inertial 0.1 --particles 100 --strain-equilibrate 0.05 \

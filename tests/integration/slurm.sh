@@ -10,6 +10,7 @@
 # Exit 77 (ctest SKIP_RETURN_CODE): Slurm cannot run here (not root, no packages).
 # Usage: slurm.sh path/to/rodflow
 set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
 skip() { echo "SKIP: $*"; exit 77; }
 
@@ -90,13 +91,6 @@ for _ in $(seq 100); do sinfo -h -o %T 2>/dev/null | grep -q idle && break; slee
 sinfo -h -o %T | grep -q idle || skip "the node does not come up idle: $(sinfo 2>&1 | tail -2)"
 
 cd "$TMP"
-fails=0
-pass=0
-check() {  # check NAME COMMAND...
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-sql() { sqlite3 -batch -noheader "$@"; }
 physics() {
   sql "$1" "select task_id, printf('%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g|%.17g', mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, z_nr, z_nr_err, theta_av, s, strain_averaged, samples), steps, stop_reason, extra_json from results order by task_id"
 }
