@@ -239,25 +239,16 @@ def main():
     emit("")
     emit("| Q | log10 I | strains | seeds | quantity | mean | sd of means | rms reported error | ratio |")
     emit("|---|---|---|---|---|---|---|---|---|")
-    groups = {}  # runs that differ only in the seed (fixed protocol)
-    for r in runs:
-        p = r["params"]
-        if "target_error" in p:
-            continue
-        key = json.dumps({k: v for k, v in p.items() if k != "seed"}, sort_keys=True)
-        groups.setdefault(key, []).append(r)
-    for key, members in sorted(groups.items(), key=lambda kv: (point_of(kv[1][0]), kv[0])):
+    for key, members in sorted(seed_groups(runs).items(),
+                               key=lambda kv: (point_of(kv[1][0]), kv[0])):
         if len(members) < 4:
             continue
         pt, p = point_of(members[0]), members[0]["params"]
         for qn in ["mu", "n1", "n2", "phi", "z", "p"]:
-            xs = [r[qn] for r in members]
-            es = [r[qn + "_err"] for r in members]
-            sd = statistics.stdev(xs)
-            rms = math.sqrt(sum(e * e for e in es) / len(es))
+            mean, sd, rms, ratio = spread_ratio(members, qn)
             emit("| %g | %g | %g + %g | %d | %s | %.5g | %.3g | %.3g | %.2f |" %
-                 (pt[0], pt[1], p["strain_equilibrate"], p["strain_average"], len(xs), qn,
-                  statistics.mean(xs), sd, rms, sd / rms if rms else float("nan")))
+                 (pt[0], pt[1], p["strain_equilibrate"], p["strain_average"], len(members), qn,
+                  mean, sd, rms, ratio))
 
     # Automatic stopping against the paper's fixed protocol.
     emit("")
