@@ -109,13 +109,23 @@ check "term: task queued again" test "$(sql term.db "select state from tasks whe
 check "term: no attempt spent" test "$(sql term.db "select attempts from tasks where id=1")" = 0
 check "term: attempt released" test \
   "$(sql term.db "select outcome from attempts where task_id=1")" = released
+# The CPU the first attempt recorded beside its checkpoint ("STEP CPU").
+cpu_before=$(awk '{print $2}' term/task-1/checkpoint.cpu 2>/dev/null)
+check "term: the hand-back recorded its CPU ($cpu_before s)" \
+  awk -v c="${cpu_before:-0}" 'BEGIN {exit !(c > 0)}'
 "$RODFLOW" worker --db term.db --workdir term --until-empty --quiet
 check "term: results bit-identical after the hand-back" diff <(physics ref.db) <(physics term.db)
-# The CPU of a handed-back task counts both attempts (checkpoint.cpu).
-cpu_ratio=$(awk -v a="$(sql term.db "select cpu_seconds from results")" \
+# The CPU of a handed-back task counts both attempts (checkpoint.cpu): more
+# than the first attempt's, and not twice the uninterrupted run's. (A ratio
+# to the uninterrupted run as the lower bound was flaky on a loaded machine:
+# CPU per step varies by 20 % between runs there.)
+cpu_total="$(sql term.db "select cpu_seconds from results")"
+check "term: CPU of both attempts counted ($cpu_total s > $cpu_before s of the first)" \
+  awk -v a="$cpu_total" -v c="${cpu_before:-0}" 'BEGIN {exit !(a > c && c > 0)}'
+cpu_ratio=$(awk -v a="$cpu_total" \
   -v b="$(sql ref.db "select cpu_seconds from results")" 'BEGIN {printf "%.3f", a / b}')
-check "term: CPU of both attempts counted ($cpu_ratio of the uninterrupted run)" \
-  awk -v r="$cpu_ratio" 'BEGIN {exit !(r > 0.85 && r < 1.6)}'
+check "term: CPU not counted twice ($cpu_ratio of the uninterrupted run)" \
+  awk -v r="$cpu_ratio" 'BEGIN {exit !(r < 1.6)}'
 check "term: CPU not estimated" test \
   "$(sql term.db "select count(*) from results where extra_json like '%cpu_seconds_estimated%'")" = 0
 

@@ -8,12 +8,14 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "h5_archive.hpp"
 #include "params_codec.hpp"
 #include "sim/shear_run.hpp"
 #include "task_files.hpp"
+#include "task_runner.hpp"
 
 namespace rodflow::jobrunner {
 namespace {
@@ -328,6 +330,65 @@ TEST_F(TaskFiles, FileErrorsCarryTheOsReason) {
     EXPECT_EQ(std::string(e.what()),
               "cannot open HDF5 file " + dir() + "/absent.h5: No such file or directory");
   }
+}
+
+// What the runner hands its backend at the end.
+class RecordingBackend final : public TaskBackend {
+ public:
+  bool heartbeat(const Progress&) override { return true; }
+  bool checkpointed(const std::string&, std::uint64_t) override { return true; }
+  bool complete(const TaskRecord& r) override {
+    cpu_seconds = r.cpu_seconds;
+    cpu_estimated = r.cpu_estimated;
+    resumed_from = r.resumed_from_step;
+    return true;
+  }
+  void fail(const std::string& why, FailureKind) override { failed = why; }
+  void release(int, std::uint64_t) override {}
+  double cpu_seconds = -1.0;
+  bool cpu_estimated = false;
+  std::uint64_t resumed_from = 0;
+  std::string failed;
+};
+
+TEST_F(TaskFiles, ResumedTaskCountsTheCpuRecordedBesideItsCheckpoint) {
+  // A checkpoint at step S with "S 1000" in checkpoint.cpu: the resumed run's
+  // CPU is those 1000 s plus this attempt's, not this attempt's alone.
+  const RunParams p = rods();
+  ShearRun first(p);
+  first.advance(3000);
+  const CheckpointPaths paths(dir());
+  save_checkpoint(paths, first);
+  {
+    std::ofstream f(dir() + "/checkpoint.cpu");
+    f << first.total_steps() << " 1000\n";
+  }
+  RunnerSettings s;
+  s.dir = dir();
+  RecordingBackend recorded;
+  ASSERT_EQ(run_task(p, s, recorded), TaskOutcome::Done) << recorded.failed;
+  EXPECT_EQ(recorded.resumed_from, first.total_steps());
+  EXPECT_FALSE(recorded.cpu_estimated);
+  EXPECT_GT(recorded.cpu_seconds, 1000.0);
+  EXPECT_LT(recorded.cpu_seconds, 1000.0 + 600.0);  // this small attempt: seconds, not minutes
+
+  // A record of another step (or none) is not this checkpoint's: the earlier
+  // part is estimated from this attempt's CPU per step and flagged.
+  ShearRun again(p);
+  again.advance(3000);
+  const std::string other = dir() + "/other";
+  const CheckpointPaths other_paths(other);
+  save_checkpoint(other_paths, again);
+  {
+    std::ofstream f(other + "/checkpoint.cpu");
+    f << again.total_steps() + 1 << " 1000\n";
+  }
+  RunnerSettings t;
+  t.dir = other;
+  RecordingBackend estimated;
+  ASSERT_EQ(run_task(p, t, estimated), TaskOutcome::Done) << estimated.failed;
+  EXPECT_TRUE(estimated.cpu_estimated);
+  EXPECT_LT(estimated.cpu_seconds, 1000.0);
 }
 
 }  // namespace
