@@ -22,7 +22,7 @@ using detail::exec;
 using detail::Statement;
 using detail::Transaction;
 
-constexpr int kSchemaVersion = 4;
+constexpr int kSchemaVersion = 5;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -145,14 +145,30 @@ ALTER TABLE tasks ADD COLUMN slurm_index INTEGER;
 ALTER TABLE tasks ADD COLUMN task_dir TEXT;
 )sql";
 
-// clang-format off
-constexpr std::array<std::string_view, 28> kValueColumns = {
-    "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
-    "z_nr", "z_nr_err", "theta_av", "theta_av_err", "s", "s_err", "p", "p_err",
-    "inertial_measured", "inertial_measured_err",
-    "strain_averaged", "steps", "samples", "wall_seconds", "particle_steps_per_second",
-    "strain_steady", "strain_total", "cpu_seconds"};
-// clang-format on
+// Version 5: the caller's vocabulary of output quantities
+// (declare_quantities fills it, adds their results columns and rebuilds the
+// views over them).
+constexpr std::string_view kSchemaV5 = R"sql(
+CREATE TABLE quantities (
+  name TEXT PRIMARY KEY,
+  position INTEGER NOT NULL,
+  result_column TEXT,
+  unit TEXT NOT NULL,
+  symbol TEXT NOT NULL,
+  meaning TEXT NOT NULL,
+  applies TEXT NOT NULL CHECK (applies IN ('all', 'rods')),
+  fit TEXT NOT NULL CHECK (fit IN ('none', 'alpha', 'alpha_z')),
+  target INTEGER NOT NULL CHECK (target IN (0, 1))
+);
+)sql";
+
+// The results columns that are not quantities: the key, the bookkeeping of
+// the run and its provenance.
+constexpr std::array<std::string_view, 10> kBookkeepingColumns = {
+    "task_id", "finished_at", "strain_averaged", "steps", "samples", "wall_seconds",
+    "particle_steps_per_second", "strain_steady", "strain_total", "cpu_seconds"};
+constexpr std::span<const std::string_view> kRunValueColumns(kBookkeepingColumns.begin() + 2,
+                                                             kBookkeepingColumns.end());
 constexpr std::array<std::string_view, 7> kTextColumns = {
     "version", "git_hash", "build_type", "compiler", "host", "extra_json", "stop_reason"};
 
@@ -345,8 +361,8 @@ std::optional<TaskState> parse_task_state(std::string_view name) noexcept {
   return std::nullopt;
 }
 
-std::span<const std::string_view> result_value_columns() noexcept { return kValueColumns; }
 std::span<const std::string_view> result_text_columns() noexcept { return kTextColumns; }
+std::span<const std::string_view> run_value_columns() noexcept { return kRunValueColumns; }
 
 double unix_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -380,6 +396,152 @@ Store::Store(const std::string& path, Clock clock) : path_(path), clock_(std::mo
   // lose the last commits but never corrupts the file.
   exec(raw, "PRAGMA synchronous = NORMAL", what("set synchronous"));
   migrate();
+  read_value_columns();
+}
+
+void Store::read_value_columns() {
+  value_columns_.clear();
+  Statement s(db_.get(), "PRAGMA table_info(results)", what("read the results columns"));
+  while (s.step()) {
+    const std::string name = s.column_text(1);
+    if (name == "task_id" || name == "finished_at") continue;
+    bool text = false;
+    for (const auto c : kTextColumns) text = text || c == name;
+    if (!text) value_columns_.push_back(name);
+  }
+}
+
+namespace {
+
+bool sql_identifier(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool ok = (c >= 'a' && c <= 'z') || c == '_' || (i > 0 && c >= '0' && c <= '9');
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::vector<QuantityColumn> read_quantities(sqlite3* db, const std::string& w) {
+  Statement s(db,
+              "SELECT name, COALESCE(result_column, ''), unit, symbol, meaning, applies, fit, "
+              "target FROM quantities ORDER BY position, name",
+              w);
+  std::vector<QuantityColumn> out;
+  while (s.step()) {
+    out.push_back({s.column_text(0), s.column_text(1), s.column_text(2), s.column_text(3),
+                   s.column_text(4), s.column_text(5), s.column_text(6), s.column_int64(7) != 0});
+  }
+  return out;
+}
+
+// The views over every quantity column of the table (declared now or by
+// another build before).
+void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const std::string& w) {
+  std::string point =
+      "CREATE VIEW results_by_point AS\n  SELECT t.q AS q, t.inertial_number AS inertial, "
+      "count(*) AS seeds";
+  std::string long_view;
+  for (const auto& q : all) {
+    if (q.column.empty()) continue;
+    const std::string& c = q.column;
+    point += ",\n    avg(r." + c + ") AS " + c + ", sqrt(sum(r." + c + "_err * r." + c +
+             "_err)) / count(r." + c + ") AS " + c + "_err";
+    long_view += std::string(long_view.empty() ? "" : "\n  UNION ALL") +
+                 "\n  SELECT t.id AS task_id, t.q AS q, t.inertial_number AS inertial, t.seed AS "
+                 "seed, '" + q.name + "' AS quantity, '" + q.unit + "' AS unit, r." + c +
+                 " AS mean, r." + c + "_err AS error FROM results r JOIN tasks t ON t.id = "
+                 "r.task_id WHERE r." + c + " IS NOT NULL";
+  }
+  point += "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, t.inertial_number;";
+  exec(db, "DROP VIEW IF EXISTS results_by_point", w);
+  exec(db, "DROP VIEW IF EXISTS results_long", w);
+  exec(db, point, w);
+  if (!long_view.empty()) exec(db, "CREATE VIEW results_long AS" + long_view + ";", w);
+}
+
+}  // namespace
+
+void Store::declare_quantities(const std::vector<QuantityColumn>& declared) {
+  const std::string w = what("declare_quantities");
+  std::vector<std::string> columns;
+  for (const auto& q : declared) {
+    if (!sql_identifier(q.name))
+      throw StoreError(w + ": quantity name '" + q.name + "' is not allowed: [a-z_][a-z0-9_]*");
+    if (q.column.empty()) continue;
+    if (!sql_identifier(q.column))
+      throw StoreError(w + ": results column '" + q.column + "' of quantity " + q.name +
+                       " is not allowed: [a-z_][a-z0-9_]*");
+    for (const auto c : kBookkeepingColumns)
+      if (q.column == c || q.column + "_err" == c)
+        throw StoreError(w + ": results column '" + q.column + "' of quantity " + q.name +
+                         " is not allowed: a bookkeeping column of every run");
+    for (const auto c : kTextColumns)
+      if (q.column == c || q.column + "_err" == c)
+        throw StoreError(w + ": results column '" + q.column + "' of quantity " + q.name +
+                         " is not allowed: a provenance column");
+    columns.push_back(q.column);
+  }
+  auto has_column = [&](const std::string& c) {
+    for (const auto& v : value_columns_)
+      if (v == c) return true;
+    return false;
+  };
+  auto up_to_date = [&](const std::vector<QuantityColumn>& stored) {
+    for (const auto& c : columns)
+      if (!has_column(c) || !has_column(c + "_err")) return false;
+    for (std::size_t k = 0; k < declared.size(); ++k) {
+      bool same = false;
+      for (std::size_t j = 0; j < stored.size() && !same; ++j) same = stored[j] == declared[k];
+      if (!same) return false;
+    }
+    return true;
+  };
+  // Read first: most opens find the vocabulary there and write nothing.
+  if (up_to_date(read_quantities(db_.get(), w))) return;
+  sqlite3* db = db_.get();
+  Transaction tx(db, w);
+  read_value_columns();  // another process may have added columns meanwhile
+  for (const auto& c : columns) {
+    for (const std::string& name : {c, c + "_err"})
+      if (!has_column(name)) exec(db, "ALTER TABLE results ADD COLUMN " + name + " REAL", w);
+  }
+  {
+    for (std::size_t k = 0; k < declared.size(); ++k) {
+      Statement ins(db,
+                    "INSERT OR REPLACE INTO quantities (name, position, result_column, unit, "
+                    "symbol, meaning, applies, fit, target) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    w);
+      const auto& q = declared[k];
+      if (q.applies != "all" && q.applies != "rods")
+        throw StoreError(w + ": applies = '" + q.applies + "' of quantity " + q.name +
+                         " is not allowed: all or rods");
+      if (q.fit != "none" && q.fit != "alpha" && q.fit != "alpha_z")
+        throw StoreError(w + ": fit = '" + q.fit + "' of quantity " + q.name +
+                         " is not allowed: none, alpha or alpha_z");
+      ins.bind_text(1, q.name).bind_int64(2, static_cast<std::int64_t>(k));
+      if (q.column.empty()) {
+        ins.bind_null(3);
+      } else {
+        ins.bind_text(3, q.column);
+      }
+      ins.bind_text(4, q.unit)
+          .bind_text(5, q.symbol)
+          .bind_text(6, q.meaning)
+          .bind_text(7, q.applies)
+          .bind_text(8, q.fit)
+          .bind_int64(9, q.target ? 1 : 0);
+      ins.run();
+    }
+  }
+  rebuild_views(db, read_quantities(db, w), w);
+  tx.commit();
+  read_value_columns();
+}
+
+std::vector<QuantityColumn> Store::quantities() const {
+  return read_quantities(db_.get(), what("quantities"));
 }
 
 Store::~Store() = default;
@@ -404,6 +566,7 @@ void Store::migrate() {
   if (version < 2) exec(db_.get(), kSchemaV2, w + " (migrate to version 2)");
   if (version < 3) exec(db_.get(), kSchemaV3, w + " (migrate to version 3)");
   if (version < 4) exec(db_.get(), kSchemaV4, w + " (migrate to version 4)");
+  if (version < 5) exec(db_.get(), kSchemaV5, w + " (migrate to version 5)");
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }
@@ -640,8 +803,10 @@ namespace {
 // Inserts (or replaces) the results row of task `id`; column names come from
 // our own lists, never from the caller's strings.
 void insert_result(sqlite3* db, std::int64_t id, const std::string& finished_at,
-                   const ResultRow& r, const std::string& w) {
+                   const ResultRow& r, const std::vector<std::string>& value_columns,
+                   const std::string& w) {
   std::vector<std::string_view> columns;
+  const std::vector<std::string_view> numeric(value_columns.begin(), value_columns.end());
   auto add_column = [&](std::span<const std::string_view> allowed, const std::string& name,
                         std::string_view kind) {
     for (const auto c : allowed) {
@@ -657,7 +822,7 @@ void insert_result(sqlite3* db, std::int64_t id, const std::string& finished_at,
     throw StoreError(w + ": unknown " + std::string(kind) + " result column '" + name +
                      "'; allowed: " + list);
   };
-  for (const auto& [name, value] : r.values) add_column(kValueColumns, name, "numeric");
+  for (const auto& [name, value] : r.values) add_column(numeric, name, "numeric");
   for (const auto& [name, value] : r.text) add_column(kTextColumns, name, "text");
 
   std::string sql = "INSERT OR REPLACE INTO results (task_id, finished_at";
@@ -692,7 +857,7 @@ bool Store::complete(std::int64_t id, const std::string& token, std::int64_t att
     if (sqlite3_changes(db) != 1) return false;  // rolled back by tx
   }
   close_attempt(id, attempt_id, "done", now, "complete");
-  insert_result(db, id, stamp, r, w);
+  insert_result(db, id, stamp, r, value_columns_, w);
   tx.commit();
   return true;
 }
@@ -735,7 +900,7 @@ std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec,
     up.bind_text(1, now).bind_int64(2, id);
     up.run();
   }
-  insert_result(db, id, finished_at.empty() ? now : finished_at, r, w);
+  insert_result(db, id, finished_at.empty() ? now : finished_at, r, value_columns_, w);
   tx.commit();
   return {id, outcome};
 }
@@ -964,7 +1129,7 @@ std::map<std::string, int> Store::counts() const {
 std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
   const Where where = where_of(f, "t.");
   std::string sql = "SELECT r.task_id, t.q, t.inertial_number, t.seed";
-  for (const auto c : kValueColumns) sql += ", r." + std::string(c);
+  for (const auto& c : value_columns_) sql += ", r." + c;
   for (const auto c : kTextColumns) sql += ", r." + std::string(c);
   sql += ", r.finished_at FROM results r JOIN tasks t ON t.id = r.task_id WHERE t.state = 'done'" +
          where.sql + " ORDER BY r.task_id";
@@ -978,10 +1143,8 @@ std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
     r.inertial = s.column_double(2);
     r.seed = static_cast<std::uint64_t>(s.column_int64(3));
     int col = 4;
-    r.values.reserve(kValueColumns.size());
-    for (const auto c : kValueColumns) {
-      r.values.emplace_back(std::string(c), s.column_double(col++));
-    }
+    r.values.reserve(value_columns_.size());
+    for (const auto& c : value_columns_) r.values.emplace_back(c, s.column_double(col++));
     r.text.reserve(kTextColumns.size() + 1);
     for (const auto c : kTextColumns) r.text.emplace_back(std::string(c), s.column_text(col++));
     r.text.emplace_back("finished_at", s.column_text(col++));

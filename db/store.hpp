@@ -116,15 +116,29 @@ struct ResultRow {
   std::vector<std::pair<std::string, std::string>> text;
 };
 
-// The numeric result columns in their fixed order: mu, mu_err, n1, n1_err,
-// n2, n2_err, phi, phi_err, z, z_err, z_nr, z_nr_err, theta_av,
-// theta_av_err, s, s_err, p, p_err, inertial_measured,
-// inertial_measured_err, strain_averaged, steps, samples, wall_seconds,
-// particle_steps_per_second.
-std::span<const std::string_view> result_value_columns() noexcept;
 // The text result columns a caller may set, in order: version, git_hash,
-// build_type, compiler, host, extra_json. (finished_at is set by the store.)
+// build_type, compiler, host, extra_json, stop_reason. (finished_at is set
+// by the store.) The numeric ones are the file's: Store::result_value_columns.
 std::span<const std::string_view> result_text_columns() noexcept;
+
+// The numeric results columns that are not quantities (the bookkeeping of a
+// run): strain_averaged, steps, samples, wall_seconds,
+// particle_steps_per_second, strain_steady, strain_total, cpu_seconds.
+std::span<const std::string_view> run_value_columns() noexcept;
+
+// One output quantity as the caller's vocabulary declares it (table
+// `quantities`): its mean is stored in results.<column>, its error in
+// results.<column>_err (column empty: not a results column, e.g. only in the
+// task's output.h5 and extra_json). The store knows no quantity itself.
+struct QuantityColumn {
+  std::string name;    // the vocabulary's name (also the HDF5 series name)
+  std::string column;  // results column, or ""
+  std::string unit, symbol, meaning;
+  std::string applies;  // "all" or "rods" (undefined, NULL, for spheres)
+  std::string fit;      // quasi-static fit: "none", "alpha" or "alpha_z"
+  bool target = false;  // allowed as the target quantity of automatic stopping
+  bool operator==(const QuantityColumn&) const = default;
+};
 
 // Selects tasks; every empty field matches all. q and inertial match with a
 // relative tolerance of 1e-9.
@@ -159,7 +173,9 @@ class Store {
 
   // Opens or creates the database file and creates or migrates the schema
   // (PRAGMA user_version). Throws StoreError if the file cannot be opened or
-  // its schema is newer than this code.
+  // its schema is newer than this code. The results table then has the
+  // columns of the file (at least those of schema 1); declare_quantities
+  // adds the vocabulary's.
   explicit Store(const std::string& path, Clock clock = unix_now);
   ~Store();
   Store(Store&&) noexcept;
@@ -274,6 +290,28 @@ class Store {
   };
   std::vector<ResultRecord> results(const Filter& f) const;  // by task id
 
+  // Makes the file hold the caller's vocabulary: every quantity in table
+  // `quantities` (name, position = index in `quantities`, results column,
+  // unit, symbol, meaning, applies, fit, target), a REAL column pair
+  // <column>, <column>_err in `results` for each one with a column (added by
+  // ALTER TABLE when missing: old files keep their rows, new columns are
+  // NULL there), and the views results_by_point (seed means per (Q, I)) and
+  // results_long (one row per task and quantity: task_id, q, inertial, seed,
+  // quantity, unit, mean, error) over every quantity of the table. Rows of
+  // quantities the caller does not declare (a newer build's) are kept.
+  // Writes nothing when the file already holds exactly this. A column name
+  // must be an SQL identifier ([a-z_][a-z0-9_]*) and not a bookkeeping
+  // column: a StoreError otherwise.
+  void declare_quantities(const std::vector<QuantityColumn>& quantities);
+  // The quantities of the file's `quantities` table, by position.
+  std::vector<QuantityColumn> quantities() const;
+  // The numeric columns of the file's results table, in table order (the
+  // quantity columns of schema 1, then the bookkeeping columns, then the
+  // columns declare_quantities added): what ResultRow::values may name.
+  const std::vector<std::string>& result_value_columns() const noexcept {
+    return value_columns_;
+  }
+
   // Replaces the whole curves table in one transaction.
   void replace_curves(const std::vector<CurveRow>& rows);
   std::vector<CurveRow> curves() const;
@@ -299,6 +337,7 @@ class Store {
 
   std::string what(std::string_view op) const;
   void migrate();
+  void read_value_columns();
   void fail_orphans(double now);
   void close_attempt(std::int64_t task_id, std::int64_t attempt_id, std::string_view outcome,
                      double now, std::string_view op);
@@ -306,6 +345,7 @@ class Store {
   std::string path_;
   Clock clock_;
   std::unique_ptr<sqlite3, CloseConnection> db_;
+  std::vector<std::string> value_columns_;
 };
 
 }  // namespace rodflow::db

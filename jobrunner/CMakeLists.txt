@@ -9,6 +9,7 @@ add_library(rodflow_jobrunner
   worker.cpp
   task_runner.cpp
   result_row.cpp
+  vocabulary.cpp
   network_fs.cpp
   campaign_files.cpp
   process.cpp

@@ -4,23 +4,35 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "json_writer.hpp"
 #include "observe/power_law_fit.hpp"
+#include "observe/quantities.hpp"
 #include "sim/shear_run.hpp"
 #include "store.hpp"
+#include "vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
 namespace {
 
+// The quantities with a quasi-static fit, from the vocabulary.
 struct Quantity {
-  const char* name;  // results column
+  std::string name;  // results column
   bool use_z_alpha;
 };
-constexpr Quantity kQuantities[] = {
-    {"mu", false}, {"n1", false}, {"n2", false}, {"phi", false}, {"z", true}};
+const std::vector<Quantity>& fitted_quantities() {
+  static const std::vector<Quantity> list = [] {
+    std::vector<Quantity> out;
+    for (const auto& q : observe::kQuantities)
+      if (q.fit != observe::QuasiStaticFit::None)
+        out.push_back({std::string(q.column), q.fit == observe::QuasiStaticFit::AlphaZ});
+    return out;
+  }();
+  return list;
+}
 
 }  // namespace
 
@@ -46,8 +58,8 @@ ResultGrid result_grid(const db::Store& store, std::vector<std::string>* exclude
       continue;
     }
     const double cpu = r.value("cpu_seconds");
-    for (const auto& q : kQuantities) {
-      const double v = r.value(q.name), e = r.value(std::string(q.name) + "_err");
+    for (const auto& q : fitted_quantities()) {
+      const double v = r.value(q.name), e = r.value(q.name + "_err");
       if (!std::isfinite(v) || !std::isfinite(e)) continue;
       auto& p = grid[r.q][r.inertial][q.name];
       p.sum += v;
@@ -64,7 +76,7 @@ int aggregate(const AggregateOptions& o) {
   if (!(o.i_min > 0) || !(o.i_max > o.i_min))
     throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
                          "] is not allowed: need 0 < i-min < i-max");
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   std::vector<std::string> excluded;
   const ResultGrid grid = result_grid(store, &excluded);
   for (const auto& e : excluded)
@@ -77,7 +89,7 @@ int aggregate(const AggregateOptions& o) {
               "free value");
   int messages = 0;
   for (const auto& [q, by_i] : grid) {
-    for (const auto& qty : kQuantities) {
+    for (const auto& qty : fitted_quantities()) {
       std::vector<observe::FitPoint> pts;
       for (const auto& [inertial, by_name] : by_i) {
         if (inertial < o.i_min * (1 - 1e-9) || inertial > o.i_max * (1 + 1e-9)) continue;
@@ -91,7 +103,7 @@ int aggregate(const AggregateOptions& o) {
       try {
         fixed = observe::fit_fixed_alpha(pts, alpha);
       } catch (const observe::FitError& e) {
-        std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", q, qty.name, o.i_min, o.i_max,
+        std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", q, qty.name.c_str(), o.i_min, o.i_max,
                     e.what());
         ++messages;
         continue;
@@ -115,7 +127,7 @@ int aggregate(const AggregateOptions& o) {
       char value[64], coef[64];
       std::snprintf(value, sizeof value, "%.5g +- %.2g", fixed.c, fixed.c_error);
       std::snprintf(coef, sizeof coef, "%.4g +- %.2g", fixed.a, fixed.a_error);
-      std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g %-5.3g | %-22s %-16s\n", q, qty.name,
+      std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g %-5.3g | %-22s %-16s\n", q, qty.name.c_str(),
                   value, coef, alpha, fixed.points, fixed.reduced_chi2, fixed.error_scale,
                   free_text.c_str(), free_value.c_str());
     }

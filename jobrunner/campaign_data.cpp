@@ -11,6 +11,7 @@
 
 #include "params_codec.hpp"
 #include "store.hpp"
+#include "vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -116,12 +117,12 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
 }
 
 int export_results(const ExportOptions& o) {
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   std::map<std::int64_t, db::Task> tasks;
   for (auto& t : store.tasks({})) tasks.emplace(t.id, std::move(t));
   std::string out;
   std::vector<std::string> header(std::begin(kKeyColumns), std::end(kKeyColumns));
-  for (auto c : db::result_value_columns()) header.emplace_back(c);
+  for (const auto& c : store.result_value_columns()) header.emplace_back(c);
   for (auto c : db::result_text_columns()) header.emplace_back(c);
   header.emplace_back("finished_at");
   for (std::size_t k = 0; k < header.size(); ++k) out += (k ? "," : "") + header[k];
@@ -159,7 +160,9 @@ int import_results(const ImportOptions& o) {
     std::string parent_hash, finished_at;
     db::ResultRow result;
   };
-  // Read and check every file before writing anything.
+  // Read and check every file before writing anything (the database is
+  // opened, and created, only then).
+  const std::vector<std::string> value_columns = result_value_columns();
   std::vector<Row> rows;
   for (const auto& file : o.files) {
     std::vector<std::vector<std::string>> csv;
@@ -175,7 +178,7 @@ int import_results(const ImportOptions& o) {
       const std::string& name = header[k];
       bool known = false;
       for (auto c : kKeyColumns) known = known || name == c;
-      for (auto c : db::result_value_columns()) known = known || name == c;
+      for (const auto& c : value_columns) known = known || name == c;
       for (auto c : db::result_text_columns()) known = known || name == c;
       known = known || name == "finished_at";
       if (!known)
@@ -217,7 +220,7 @@ int import_results(const ImportOptions& o) {
                              "version");
       r.parent_hash = get("parent_hash");
       r.finished_at = get("finished_at");
-      for (auto c : db::result_value_columns()) {
+      for (const auto& c : value_columns) {
         const std::string v = get(std::string(c));
         if (!col.count(std::string(c))) continue;
         double x = NAN;
@@ -235,7 +238,7 @@ int import_results(const ImportOptions& o) {
       rows.push_back(std::move(r));
     }
   }
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   int inserted = 0, completed = 0, done = 0, running = 0;
   // Parents first: rows are written in file order, which export writes by id
   // (a parent always has the smaller id).

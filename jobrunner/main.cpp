@@ -20,6 +20,7 @@
 #include "run_command.hpp"
 #include "store.hpp"
 #include "version.hpp"
+#include "vocabulary.hpp"
 #include "worker.hpp"
 
 int main(int argc, char** argv) {
@@ -112,6 +113,12 @@ int main(int argc, char** argv) {
   plot->add_option("--out", plot_opts.out, "output folder")->required();
   plot->add_option("--workdir", plot_opts.workdir,
                    "the workers' --workdir, for the orientation distributions");
+
+  std::string quantities_format = "table";
+  CLI::App* quantities_cmd = app.add_subcommand(
+      "quantities", "the output quantities: name, unit, meaning, results column, roles");
+  quantities_cmd->add_option("--format", quantities_format, "table, markdown or json")
+      ->capture_default_str();
 
   jobrunner::ExportOptions export_opts;
   CLI::App* export_cmd = app.add_subcommand(
@@ -375,6 +382,7 @@ int main(int argc, char** argv) {
     if (*export_cmd) return jobrunner::export_results(export_opts);
     if (*import_cmd) return jobrunner::import_results(import_opts);
     if (*snap_cmd) return jobrunner::export_snapshot(snap_opts);
+    if (*quantities_cmd) return jobrunner::print_quantities(quantities_format);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

@@ -16,8 +16,10 @@
 
 #include "cost_model.hpp"
 #include "json_writer.hpp"
+#include "observe/quantities.hpp"
 #include "params_codec.hpp"
 #include "store.hpp"
+#include "vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -216,7 +218,7 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
     std::map<std::string, db::TaskState> present;
     std::vector<FinishedTask> finished;
     if (std::filesystem::exists(o.db)) {  // never create the file for a dry run
-      db::Store store(o.db);
+      db::Store store = open_store(o.db);
       for (const auto& t : store.tasks({})) present.emplace(t.hash, t.state);
       finished = finished_tasks(store);
     }
@@ -225,7 +227,7 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
     print_plan(pairs, present, CostModel(finished));
     return 0;
   }
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   int added = 0, present = 0;
   std::optional<std::int64_t> parent;
   for (const auto& t : plan) {
@@ -286,7 +288,7 @@ void print_campaign_eta(const db::Store& store) {
 }  // namespace
 
 int status(const QueryOptions& o) {
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   do {
     if (o.watch > 0) std::printf("\033[H\033[2J");
     const auto counts = store.counts();
@@ -318,19 +320,22 @@ int status(const QueryOptions& o) {
 }
 
 int results(const QueryOptions& o) {
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   const auto rows = store.results(filter_of(o));
-  static const char* cols[] = {"mu", "n1", "n2", "phi", "z", "z_nr", "theta_av", "s"};
+  // Every result quantity of the vocabulary, in its order.
+  std::vector<std::string> cols;
+  for (const auto& q : observe::kQuantities)
+    if (!q.column.empty()) cols.emplace_back(q.column);
   if (o.format == "csv") {
     std::printf("task_id,q,inertial,seed");
-    for (const char* c : cols) std::printf(",%s,%s_err", c, c);
+    for (const auto& c : cols) std::printf(",%s,%s_err", c.c_str(), c.c_str());
     std::printf(",strain_averaged,steps,wall_seconds\n");
     for (const auto& r : rows) {
       std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id), fmt(r.q, "%.17g").c_str(),
                   fmt(r.inertial, "%.17g").c_str(), static_cast<unsigned long long>(r.seed));
-      for (const char* c : cols)
+      for (const auto& c : cols)
         std::printf(",%s,%s", fmt(r.value(c), "%.17g").c_str(),
-                    fmt(r.value(std::string(c) + "_err"), "%.17g").c_str());
+                    fmt(r.value(c + "_err"), "%.17g").c_str());
       std::printf(",%s,%s,%s\n", fmt(r.value("strain_averaged"), "%.17g").c_str(),
                   fmt(r.value("steps"), "%.17g").c_str(),
                   fmt(r.value("wall_seconds"), "%.17g").c_str());
@@ -350,16 +355,16 @@ int results(const QueryOptions& o) {
     std::printf("\n]\n");
   } else if (o.format == "table") {
     std::printf("%-5s %-6s %-9s %-5s", "task", "Q", "I", "seed");
-    for (const char* c : cols) std::printf(" %-21s", c);
+    for (const auto& c : cols) std::printf(" %-21s", c.c_str());
     std::printf("\n");
     for (const auto& r : rows) {
       std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
                   static_cast<unsigned long long>(r.seed));
-      for (const char* c : cols) {
+      for (const auto& c : cols) {
         const double v = r.value(c);
         const std::string cell =
             std::isnan(v) ? "-"
-                          : fmt(v, "%.4g") + " +- " + fmt(r.value(std::string(c) + "_err"), "%.2g");
+                          : fmt(v, "%.4g") + " +- " + fmt(r.value(c + "_err"), "%.2g");
         std::printf(" %-21s", cell.c_str());
       }
       std::printf("\n");
@@ -379,14 +384,14 @@ void require_selection(const QueryOptions& o) {
 
 int cancel(const QueryOptions& o) {
   require_selection(o);
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   std::printf("%d task(s) cancelled\n", store.cancel(filter_of(o)));
   return 0;
 }
 
 int retry(const QueryOptions& o) {
   require_selection(o);
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   std::printf("%d task(s) queued again\n", store.retry(filter_of(o)));
   return 0;
 }

@@ -8,10 +8,12 @@
 
 #include "aggregate_command.hpp"
 #include "cost_model.hpp"
+#include "observe/quantities.hpp"
 #include "observe/power_law_fit.hpp"
 #include "params_codec.hpp"
 #include "queue_commands.hpp"
 #include "store.hpp"
+#include "vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -74,7 +76,11 @@ RefinePlan plan_refinement(const std::vector<RefineCurve>& curves, double alpha,
 
 namespace {
 
-constexpr const char* kAllowed[] = {"mu", "n1", "n2", "phi", "z"};
+// A quantity of the vocabulary with a quasi-static fit.
+bool fitted(const std::string& name) {
+  const observe::QuantityInfo* q = observe::find_quantity(name);
+  return q != nullptr && q->fit != observe::QuasiStaticFit::None && q->column == q->name;
+}
 
 bool in_range(double i, const RefineOptions& o) {
   return i >= o.i_min * (1 - 1e-9) && i <= o.i_max * (1 + 1e-9);
@@ -86,10 +92,11 @@ int refine(const RefineOptions& o) {
   if (!(o.target_error > 0) || !std::isfinite(o.target_error))
     throw ParameterError("--target-error-quasistatic = " + std::to_string(o.target_error) +
                          " is not allowed: the error wanted on the quasi-static value, > 0");
-  bool known = false;
-  for (auto q : kAllowed) known = known || o.quantity == q;
-  if (!known)
-    throw ParameterError("--quantity '" + o.quantity + "' is not allowed: mu, n1, n2, phi or z");
+  if (!fitted(o.quantity))
+    throw ParameterError("--quantity '" + o.quantity + "' is not allowed: one of " +
+                         observe::joined_names([](const auto& q) {
+                           return q.fit != observe::QuasiStaticFit::None;
+                         }));
   if (!(o.cpu_budget_hours >= 0) || !std::isfinite(o.cpu_budget_hours))
     throw ParameterError("--cpu-budget-hours = " + std::to_string(o.cpu_budget_hours) +
                          " is not allowed: >= 0 (0: no limit)");
@@ -98,7 +105,7 @@ int refine(const RefineOptions& o) {
                          "] is not allowed: need 0 < i-min < i-max");
   const double alpha = o.quantity == "z" ? 0.5 : o.alpha;
 
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   const auto counts = store.counts();
   const int pending = counts.at("queued") + counts.at("running");
   if (pending > 0 && !o.dry_run) {

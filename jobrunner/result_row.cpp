@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include "json_writer.hpp"
+#include "observe/quantities.hpp"
 #include "version.hpp"
 
 namespace rodflow::jobrunner {
@@ -23,18 +24,12 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
     row.values.push_back({column, e.mean});
     row.values.push_back({column + "_err", e.error});
   };
-  put("mu", "mu");
-  put("n1", "n1");
-  put("n2", "n2");
-  put("phi", "phi");
-  put("z", "z");
-  put("z_nr", "z_nr");
-  if (p.aspect_ratio > 1.0) {  // orientation is undefined for spheres: NULL
-    put("theta_av", "theta_av");
-    put("s", "s");
+  // Every quantity with a results column; one undefined for this run
+  // (orientation of spheres) stays NULL.
+  for (const auto& q : observe::kQuantities) {
+    if (q.column.empty() || !observe::applies_to(q, p.aspect_ratio)) continue;
+    put(std::string(q.column), std::string(q.name));
   }
-  put("p", "p");
-  put("inertial_measured", "inertial");
   row.values.push_back({"strain_averaged", r.strain_averaged});
   row.values.push_back({"strain_steady", r.strain_steady});
   row.values.push_back({"strain_total", r.strain_total});

@@ -13,6 +13,7 @@
 
 #include "cli_checks.hpp"
 #include "json_writer.hpp"
+#include "observe/quantities.hpp"
 #include "sim/pair_kernel.hpp"
 #include "system/thread_placement.hpp"
 #include "task_files.hpp"
@@ -69,7 +70,8 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
                  "--target-quantity is at most this (0: fixed strains)")
       ->capture_default_str();
   app.add_option("--target-quantity", p.target_quantity,
-                 "quantity of --target-error: mu, n1, n2, phi, z, p, theta_av or s")
+                 "quantity of --target-error: " +
+                     observe::joined_names([](const auto& q) { return q.target; }))
       ->capture_default_str();
   app.add_option("--strain-max", p.strain_max,
                  "with --target-error: stop at this total shear strain in any case")
@@ -241,7 +243,8 @@ void print_table(const RunParams& p, const RunResult& r, double wall) {
               r.strain_steady, r.strain_averaged, static_cast<unsigned long long>(r.samples),
               stop_reason_name(r.stop_reason));
   for (const auto& e : r.estimates) {
-    if (p.aspect_ratio == 1.0 && (e.name == "theta_av" || e.name == "s")) continue;
+    const observe::QuantityInfo* q = observe::find_quantity(e.name);
+    if (q != nullptr && !observe::applies_to(*q, p.aspect_ratio)) continue;
     std::printf("  %-12s %14.6g +- %-12.3g%s\n", e.name.c_str(), e.value.mean, e.value.error,
                 e.value.converged ? "" : " (error not converged: average longer)");
   }

@@ -15,6 +15,7 @@
 #include "process.hpp"
 #include "run_command.hpp"
 #include "store.hpp"
+#include "vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -307,7 +308,7 @@ int slurm_submit(const SlurmSubmitOptions& o) {
   const std::string campaign = fs::absolute(o.dir).lexically_normal().string();
   const std::string exe = self_executable();
 
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   db::Filter queued;
   queued.state = db::TaskState::Queued;
   const auto tasks = store.tasks(queued);
@@ -484,7 +485,7 @@ int ingest(const IngestOptions& o) {
   const auto elements = read_elements(o.dir);
   const Squeue q = query_squeue(elements);
   const auto reports = survey(o.dir, q, elements);
-  db::Store store(o.db);
+  db::Store store = open_store(o.db);
   int loaded = 0, present = 0, failed = 0, corrupt = 0, running = 0, missing = 0, foreign = 0;
   for (const auto& r : reports) {
     if (r.kind == Kind::Corrupt) {

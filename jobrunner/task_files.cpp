@@ -3,10 +3,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <stdexcept>
 #include <type_traits>
 
 #include "fnv1a.hpp"
 #include "h5_archive.hpp"
+#include "observe/quantities.hpp"
 #include "params_codec.hpp"
 
 namespace rodflow::jobrunner {
@@ -262,16 +264,11 @@ void write_snapshots(hid_t f, const Snapshots& s) {
   h5_attribute(f, "snapshots/strain", "frames", std::to_string(s.frames()));
 }
 
+// The unit of a series column (the vocabulary's; every column is one).
 std::string unit_of(const std::string& column) {
-  if (column == "strain" || column == "mu" || column == "n1" || column == "n2" ||
-      column == "phi" || column == "z" || column == "z_nr" || column == "s" ||
-      column == "inertial")
-    return "1";
-  if (column == "theta_av") return "degree";
-  if (column == "ly") return "d (mean diameter)";
-  if (column == "ke") return "k d^2";
-  if (column == "dissipation") return "k d^2 / sqrt(rho d^3 / k)";
-  return "k / d";  // stresses
+  const observe::QuantityInfo* q = observe::find_quantity(column);
+  if (q == nullptr) throw std::logic_error("series column '" + column + "' is not in the vocabulary");
+  return std::string(q->unit);
 }
 }  // namespace
 

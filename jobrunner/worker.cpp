@@ -1,5 +1,7 @@
 #include "worker.hpp"
 
+#include "vocabulary.hpp"
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -271,7 +273,7 @@ int run_worker(const WorkerOptions& o) {
   sigaction(SIGTERM, &sa, nullptr);
 
   db::Store store =
-      with_db_wait(o, *log, "opening the database", [&] { return db::Store(o.db); });
+      with_db_wait(o, *log, "opening the database", [&] { return open_store(o.db); });
   Worker w(o, store, log);
   return w.loop();
 }

@@ -20,11 +20,22 @@ import sqlite3
 import statistics
 import sys
 
+import vocabulary
+
 QUANTITIES = ["mu", "phi", "z"]
+
+
+# The quantities whose error bars are calibrated: those automatic stopping
+# may target (filled by load from the database's vocabulary).
+CALIBRATED = []
 
 
 def load(db):
     con = sqlite3.connect(db)
+    try:
+        CALIBRATED[:] = [q for q in vocabulary.quantities(con) if q["target"]]
+    except vocabulary.OldDatabase as e:
+        sys.exit(f"accuracy: {e}")
     con.row_factory = sqlite3.Row
     rows = con.execute(
         "SELECT t.id, t.params_json, r.* FROM tasks t JOIN results r ON r.task_id = t.id "
@@ -133,7 +144,7 @@ def seed_table(runs, compare=None):
         if len(members) < 4:
             continue
         pt, p = point_of(members[0]), members[0]["params"]
-        names = ["mu", "n1", "n2", "phi", "z", "p"] + (["theta_av", "s"] if p["q"] > 1 else [])
+        names = [q["column"] for q in CALIBRATED if vocabulary.defined_for(q, p["q"])]
         for qn in names:
             got = spread_ratio(members, qn)
             if got is None:
@@ -244,7 +255,7 @@ def main():
         if len(members) < 4:
             continue
         pt, p = point_of(members[0]), members[0]["params"]
-        for qn in ["mu", "n1", "n2", "phi", "z", "p"]:
+        for qn in [q["column"] for q in CALIBRATED if q["applies"] == "all"]:
             mean, sd, rms, ratio = spread_ratio(members, qn)
             emit("| %g | %g | %g + %g | %d | %s | %.5g | %.3g | %.3g | %.2f |" %
                  (pt[0], pt[1], p["strain_equilibrate"], p["strain_average"], len(members), qn,

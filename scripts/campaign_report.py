@@ -31,6 +31,7 @@ import sys
 import numpy as np
 
 from output_files import bound_to_task
+import vocabulary
 
 # The campaign's grid, as in scripts/paper_campaign.sh.
 CAMPAIGN_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0]
@@ -44,7 +45,8 @@ FIT_MIN_POINTS = 3
 # The paper's fixed protocol: strain before averaging (25 fresh, 10 warm) plus 5 averaged.
 PAPER_STRAIN_FRESH, PAPER_STRAIN_WARM = 25.0 + 5.0, 10.0 + 5.0
 
-QUANTITIES = ["mu", "n1", "n2", "phi", "z"]
+# The quantities with a quasi-static fit: filled by main from the database's vocabulary.
+QUANTITIES = []
 QTY_LABEL = {"mu": "mu_c", "n1": "N1_c/p_y", "n2": "N2_c/p_y", "phi": "phi_c", "z": "Z_c"}
 
 REPRODUCED = "reproduced"
@@ -125,14 +127,18 @@ def read_tasks(con):
     return tasks
 
 
-RESULT_COLS = ["mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z", "z_err",
-               "theta_av", "theta_av_err", "s", "s_err", "strain_steady", "strain_total",
-               "strain_averaged", "stop_reason", "cpu_seconds", "git_hash", "version", "host",
-               "finished_at"]
+RUN_COLS = ["strain_steady", "strain_total", "strain_averaged", "stop_reason", "cpu_seconds",
+            "git_hash", "version", "host", "finished_at"]
+
+
+def value_cols(con):
+    """Every results column of the database's vocabulary with its _err."""
+    return [c for q in vocabulary.result_quantities(con) for c in (q["column"], q["column"] + "_err")]
 
 
 def read_results(con):
     """Done tasks joined with their results, by task id."""
+    RESULT_COLS = value_cols(con) + RUN_COLS
     rows = con.execute(
         "select t.id, t.q, t.inertial_number, t.seed, t.parent_id, t.params_json, t.params_hash, "
         + ", ".join("r." + c for c in RESULT_COLS)
@@ -151,12 +157,11 @@ def read_results(con):
 
 def read_points(con):
     """One row per (Q, I), seeds averaged, runs with a steady state only."""
-    cols = ["q", "i", "seeds", "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err",
-            "z", "z_err", "theta_av", "theta_av_err", "s", "s_err"]
+    names = [q["column"] for q in vocabulary.result_quantities(con)]
+    cols = ["q", "i", "seeds"] + [c for n in names for c in (n, n + "_err")]
     # As the results_by_point view, without the runs that never found a
     # steady state (aggregate leaves them out too).
-    agg = ", ".join(f"avg(r.{c}), sqrt(sum(r.{c}_err * r.{c}_err)) / count(*)"
-                    for c in ["mu", "n1", "n2", "phi", "z", "theta_av", "s"])
+    agg = ", ".join(f"avg(r.{c}), sqrt(sum(r.{c}_err * r.{c}_err)) / count(*)" for c in names)
     rows = con.execute(
         f"select t.q, t.inertial_number, count(*), {agg} from results r "
         "join tasks t on t.id = r.task_id "
@@ -942,6 +947,10 @@ def main():
         sys.exit(f"campaign_report: database {a.db} does not exist")
     # Read-only: the report never writes to the campaign (a worker may be running).
     con = sqlite3.connect(pathlib.Path(a.db).resolve().as_uri() + "?mode=ro", uri=True)
+    try:
+        QUANTITIES[:] = [q["column"] for q in vocabulary.fitted(con)]
+    except vocabulary.OldDatabase as e:
+        sys.exit(f"campaign_report: {e}")
     tasks = read_tasks(con)
     results = read_results(con)
     points = read_points(con)

@@ -28,23 +28,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from output_files import bound_to_task  # noqa: E402
+import vocabulary  # noqa: E402
 
-LABELS = {
-    "mu": r"$\mu = \sigma_{xy}/p_y$",
-    "n1": r"$N_1/p_y$",
-    "n2": r"$N_2/p_y$",
-    "phi": r"$\phi$",
-    "z": r"$Z$",
-}
-
-
-QS_LABELS = {
-    "mu": r"$\mu_c$",
-    "n1": r"$N_{1,c}/p_y$",
-    "n2": r"$N_{2,c}/p_y$",
-    "phi": r"$\phi_c$",
-    "z": r"$Z_c$",
-}
+def labels(con):
+    """Axis labels of the results quantities and of their quasi-static values,
+    from the database's vocabulary."""
+    per_point = {q["column"]: f"${q['symbol']}$" for q in vocabulary.result_quantities(con)}
+    quasi_static = {q["column"]: f"${q['symbol']}$ ($I \\to 0$)"
+                    for q in vocabulary.fitted(con)}
+    return per_point, quasi_static
 
 
 def save(fig, out, name):
@@ -55,13 +47,12 @@ def save(fig, out, name):
 
 
 def points(con):
+    value_cols = [c for q in vocabulary.result_quantities(con)
+                  for c in (q["column"], q["column"] + "_err")]
     rows = con.execute(
-        "select q, inertial, mu, mu_err, n1, n1_err, n2, n2_err, phi, phi_err, z, z_err, "
-        "theta_av, theta_av_err, s, s_err from results_by_point order by q, inertial"
+        f"select q, inertial, {', '.join(value_cols)} from results_by_point order by q, inertial"
     ).fetchall()
-    cols = ["q", "i", "mu", "mu_err", "n1", "n1_err", "n2", "n2_err", "phi", "phi_err", "z",
-            "z_err", "theta_av", "theta_av_err", "s", "s_err"]
-    return [dict(zip(cols, r)) for r in rows]
+    return [dict(zip(["q", "i"] + value_cols, r)) for r in rows]
 
 
 def curves(con):
@@ -75,7 +66,7 @@ def curves(con):
             for r in rows]
 
 
-def plot_rheology(pts, fits, out):
+def plot_rheology(pts, fits, out, label):
     qs = sorted({p["q"] for p in pts})
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, len(qs))))
@@ -93,13 +84,13 @@ def plot_rheology(pts, fits, out):
                     ax.plot(x, f["value"] + f["coef"] * x ** f["alpha"], "-", color=c, lw=1)
         ax.set_xscale("log")
         ax.set_xlabel(r"inertial number $I$")
-        ax.set_ylabel(LABELS[qty])
+        ax.set_ylabel(label[qty])
     axes[0].legend(fontsize=7)
     fig.suptitle("steady-state rheology (lines: fits $y_c + y_1 I^\\alpha$)")
     save(fig, out, "rheology_vs_I")
 
 
-def plot_quasistatic(fits, out):
+def plot_quasistatic(fits, out, label):
     if not fits:
         print("no curves table (run `rodflow aggregate` first): skipping quasistatic_vs_Q")
         return
@@ -111,7 +102,7 @@ def plot_quasistatic(fits, out):
             continue
         ax.errorbar([f["q"] for f in sel], [f["value"] for f in sel],
                     yerr=[f["error"] for f in sel], fmt="o-", ms=4, capsize=2,
-                    label=QS_LABELS[qty])
+                    label=label[qty])
         ax.set_xlabel(r"aspect ratio $Q$")
     axes[0].set_ylabel(r"$\mu_c$")
     axes[1].set_ylabel(r"$N_{1,c}/p_y$, $N_{2,c}/p_y$")
@@ -227,12 +218,16 @@ def main():
         sys.exit(f"plot: database {a.db} does not exist")
     os.makedirs(a.out, exist_ok=True)
     con = sqlite3.connect(a.db)
+    try:
+        label, qs_label = labels(con)
+    except vocabulary.OldDatabase as e:
+        sys.exit(f"plot: {e}")
     pts = points(con)
     if not pts:
         sys.exit("plot: no results in the database yet")
     fits = curves(con)
-    plot_rheology(pts, fits, a.out)
-    plot_quasistatic(fits, a.out)
+    plot_rheology(pts, fits, a.out, label)
+    plot_quasistatic(fits, a.out, qs_label)
     plot_orientation(con, pts, a.workdir, a.out)
     plot_dissipation(con, a.workdir, a.out)
 

@@ -15,6 +15,7 @@ rodflow_unit_test(test_conservation)
 rodflow_unit_test(test_neighbor_list)
 rodflow_unit_test(test_block_average)
 rodflow_unit_test(test_shear_run)
+rodflow_unit_test(test_quantities)
 
 add_executable(test_store unit/test_store.cpp)
 target_link_libraries(test_store PRIVATE rodflow::db SQLite::SQLite3 GTest::gtest_main)
@@ -72,7 +73,7 @@ gtest_discover_tests(test_task_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60
 
 # A workdir reused by another campaign, a full disk (a tmpfs, as root; 77
 # skips), a read-only task directory.
-foreach(t reused_workdir full_disk readonly_taskdir)
+foreach(t reused_workdir full_disk readonly_taskdir schema_upgrade)
   add_test(NAME ${t} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh $<TARGET_FILE:rodflow>)
   set_tests_properties(${t} PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()

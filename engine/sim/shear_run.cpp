@@ -1,11 +1,14 @@
 #include "sim/shear_run.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
 #include "observe/orientation.hpp"
+#include "observe/quantities.hpp"
 #include "observe/steady_state.hpp"
 #include "sim/packing.hpp"
 #include "system/shape.hpp"
@@ -92,13 +95,11 @@ void validate(const RunParams& p) {
   if (!finite(p.target_error) || p.target_error < 0.0)
     bad("target-error", p.target_error, "must be >= 0 (0: fixed strains)");
   if (p.target_error > 0.0) {
-    static const char* quantities[] = {"mu", "n1", "n2", "phi", "z", "p", "theta_av", "s"};
-    bool known = false;
-    for (const char* q : quantities) known = known || p.target_quantity == q;
-    if (!known)
-      throw ParameterError("target-quantity = '" + p.target_quantity +
-                           "' is not allowed: one of mu, n1, n2, phi, z, p, theta_av, s");
-    if ((p.target_quantity == "theta_av" || p.target_quantity == "s") && p.aspect_ratio <= 1.0)
+    const observe::QuantityInfo* target = observe::find_quantity(p.target_quantity);
+    if (target == nullptr || !target->target)
+      throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed: one of " +
+                           observe::joined_names([](const auto& q) { return q.target; }));
+    if (!observe::applies_to(*target, p.aspect_ratio))
       throw ParameterError("target-quantity = '" + p.target_quantity +
                            "' is not allowed for spheres (Q = 1): no orientation");
     if (!finite(p.strain_max) || p.strain_max < p.strain_average || p.strain_max > 1e6)
@@ -227,9 +228,8 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   window_steps_ = std::max<std::uint64_t>(
       1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_));
 
-  series_.names = {"strain", "mu",   "n1", "n2",       "phi", "z",  "z_nr",
-                   "p",      "sxx",  "syy", "szz",     "sxy", "syx", "ly",
-                   "theta_av", "s",  "ke", "inertial", "dissipation"};
+  series_.names.clear();
+  for (const auto& q : observe::kQuantities) series_.names.emplace_back(q.name);
   series_.columns.assign(series_.names.size(), {});
   theta_hist_.assign(static_cast<std::size_t>(params_.theta_bins), 0.0);
   profile_sum_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
@@ -400,8 +400,9 @@ void ShearRun::check_steady_state() {
   const std::size_t n = series_.columns[0].size();
   const auto& strain = series_.columns[0];
   // The transient ends where the slowest of these has settled.
-  std::vector<std::string> watched = {"mu", "phi", "z", "p"};
-  if (params_.aspect_ratio > 1.0 && sim_->path() == ShapePath::Rod) watched.push_back("s");
+  std::vector<std::string> watched;
+  for (const auto& q : observe::kQuantities)
+    if (q.watched && observe::applies_to(q, params_.aspect_ratio)) watched.emplace_back(q.name);
   if (std::find(watched.begin(), watched.end(), params_.target_quantity) == watched.end())
     watched.push_back(params_.target_quantity);
   std::size_t index = 0;
@@ -511,28 +512,28 @@ void ShearRun::record_sample() {
     profile_sum_[b] += p.v[i].x();
     profile_count_[b] += 1.0;
   }
-  const double pressure = -sigma.trace() / 3.0;
-  const double values[] = {
-      sim.strain(),
-      sigma(0, 1) / py,
-      (sigma(0, 0) - sigma(1, 1)) / py,
-      (sigma(1, 1) - sigma(2, 2)) / py,
-      phi,
-      2.0 * static_cast<double>(sim.last_contact_total()) / n,
-      nonrattler > 0 ? nonrattler_contacts / nonrattler : 0.0,
-      pressure,
-      sigma(0, 0),
-      sigma(1, 1),
-      sigma(2, 2),
-      sigma(0, 1),
-      sigma(1, 0),
-      ly,
-      theta_av,
-      order_s,
-      sim.kinetic_energy() / n,
-      -sigma(1, 1) > 0 ? gamma_dot_ / std::sqrt(-sigma(1, 1)) : 0.0,
-      sim.last_dissipation(),
-  };
+  using observe::qi;
+  std::array<double, observe::kQuantities.size()> values;
+  values.fill(std::numeric_limits<double>::quiet_NaN());  // a missing computation shows
+  values[qi("strain")] = sim.strain();
+  values[qi("mu")] = sigma(0, 1) / py;
+  values[qi("n1")] = (sigma(0, 0) - sigma(1, 1)) / py;
+  values[qi("n2")] = (sigma(1, 1) - sigma(2, 2)) / py;
+  values[qi("phi")] = phi;
+  values[qi("z")] = 2.0 * static_cast<double>(sim.last_contact_total()) / n;
+  values[qi("z_nr")] = nonrattler > 0 ? nonrattler_contacts / nonrattler : 0.0;
+  values[qi("p")] = -sigma.trace() / 3.0;
+  values[qi("sxx")] = sigma(0, 0);
+  values[qi("syy")] = sigma(1, 1);
+  values[qi("szz")] = sigma(2, 2);
+  values[qi("sxy")] = sigma(0, 1);
+  values[qi("syx")] = sigma(1, 0);
+  values[qi("ly")] = ly;
+  values[qi("theta_av")] = theta_av;
+  values[qi("s")] = order_s;
+  values[qi("ke")] = sim.kinetic_energy() / n;
+  values[qi("inertial")] = -sigma(1, 1) > 0 ? gamma_dot_ / std::sqrt(-sigma(1, 1)) : 0.0;
+  values[qi("dissipation")] = sim.last_dissipation();
   for (std::size_t k = 0; k < series_.columns.size(); ++k) series_.columns[k].push_back(values[k]);
   if (params_.dissipation_map == DissipationMapMode::On) map_.end_sample(p.size());
 }

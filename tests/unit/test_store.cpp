@@ -105,7 +105,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "4");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "5");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -131,7 +131,8 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
                           "ALTER TABLE results DROP COLUMN cpu_seconds",
                           "ALTER TABLE tasks DROP COLUMN slurm_job",
                           "ALTER TABLE tasks DROP COLUMN slurm_index",
-                          "ALTER TABLE tasks DROP COLUMN task_dir", "PRAGMA user_version = 2"})
+                          "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
+                          "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -351,7 +352,8 @@ TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
   for (const char* sql : {"ALTER TABLE tasks DROP COLUMN slurm_job",
                           "ALTER TABLE tasks DROP COLUMN slurm_index",
-                          "ALTER TABLE tasks DROP COLUMN task_dir", "PRAGMA user_version = 3"})
+                          "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
+                          "PRAGMA user_version = 3"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -632,7 +634,7 @@ TEST_F(StoreTest, ResultsRoundTripEveryColumn) {
   const auto c = *s.claim("h", self(), kLease);
 
   ResultRow r;
-  const auto names = result_value_columns();
+  const auto names = s.result_value_columns();
   ASSERT_EQ(names.size(), 28u);
   // Given in reverse order: the store returns them in its fixed order.
   for (std::size_t i = names.size(); i-- > 0;) {
@@ -860,6 +862,89 @@ TEST_F(StoreTest, ResultsByPointViewAveragesSeeds) {
   EXPECT_NEAR(sqlite3_column_double(st, 2), std::sqrt(0.03 * 0.03 + 0.04 * 0.04) / 2, 1e-15);
   sqlite3_finalize(st);
   sqlite3_close(raw);
+}
+
+// The vocabulary a caller declares: columns added to an existing file (old
+// rows keep their values), the quantities table, and both views over every
+// declared quantity; declaring again writes nothing; bad names refused.
+TEST_F(StoreTest, DeclaredQuantitiesGetColumnsAndViews) {
+  const auto id = [&] {
+    Store s = open();
+    const auto id = s.submit(spec(1.5, 1e-2, 1)).first;
+    const auto c = s.claim("host", self(), kLease);
+    ResultRow r;
+    r.values = {{"mu", 0.3}, {"mu_err", 0.01}};
+    EXPECT_TRUE(s.complete(id, c->token, c->attempt_id, r));
+    return id;
+  }();
+  const std::vector<QuantityColumn> vocabulary = {
+      {"mu", "mu", "1", "\\mu", "friction", "all", "alpha", true},
+      {"gloss", "gloss", "lm", "G", "a new quantity", "rods", "none", false},
+      {"ke", "", "k d^2", "E", "only in output.h5", "all", "none", false}};
+  Store s = open();
+  s.declare_quantities(vocabulary);
+  EXPECT_EQ(s.quantities(), vocabulary);
+  const auto& cols = s.result_value_columns();
+  EXPECT_EQ(cols.back(), "gloss_err");
+  EXPECT_EQ(cols[cols.size() - 2], "gloss");
+  EXPECT_EQ(cols.front(), "mu");
+  // The old row: gloss NULL; a new row stores it.
+  EXPECT_TRUE(std::isnan(s.results({})[0].value("gloss")));
+  EXPECT_DOUBLE_EQ(s.results({})[0].value("mu"), 0.3);
+  const auto id2 = s.submit(spec(2.0, 1e-2, 1)).first;
+  const auto c = s.claim("host", self(), kLease);
+  ResultRow r;
+  r.values = {{"mu", 0.5}, {"mu_err", 0.02}, {"gloss", 7.0}, {"gloss_err", 0.5}};
+  ASSERT_TRUE(s.complete(id2, c->token, c->attempt_id, r));
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+  auto rows = [&](const char* sql) {
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(raw, sql, -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(raw);
+    std::vector<std::string> out;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      std::string line;
+      for (int k = 0; k < sqlite3_column_count(st); ++k) {
+        const auto* t = sqlite3_column_text(st, k);
+        line += (k ? "|" : "") + std::string(t ? reinterpret_cast<const char*>(t) : "NULL");
+      }
+      out.push_back(line);
+    }
+    sqlite3_finalize(st);
+    return out;
+  };
+  EXPECT_EQ(rows("SELECT task_id, quantity, unit, mean, error FROM results_long ORDER BY task_id, "
+                 "quantity"),
+            (std::vector<std::string>{std::to_string(id) + "|mu|1|0.3|0.01",
+                                      std::to_string(id2) + "|gloss|lm|7.0|0.5",
+                                      std::to_string(id2) + "|mu|1|0.5|0.02"}));
+  EXPECT_EQ(rows("SELECT q, seeds, gloss FROM results_by_point ORDER BY q"),
+            (std::vector<std::string>{"1.5|1|NULL", "2.0|1|7.0"}));
+  // Declaring the same again writes nothing (the file's change counter stays).
+  const auto before = rows("PRAGMA data_version");
+  const int changes = sqlite3_total_changes(raw);
+  { Store again = open(); again.declare_quantities(vocabulary); }
+  EXPECT_EQ(sqlite3_total_changes(raw), changes);
+  EXPECT_EQ(rows("SELECT count(*) FROM quantities"), std::vector<std::string>{"3"});
+  (void)before;
+  // A build that declares fewer keeps the others' rows.
+  s.declare_quantities({vocabulary[0]});
+  EXPECT_EQ(s.quantities().size(), 3u);
+  sqlite3_close(raw);
+  // Names that are not identifiers, or that take a bookkeeping column.
+  for (const QuantityColumn& bad :
+       {QuantityColumn{"x; DROP TABLE tasks", "x", "1", "", "", "all", "none", false},
+        QuantityColumn{"x", "Bad-Column", "1", "", "", "all", "none", false},
+        QuantityColumn{"steps", "steps", "1", "", "", "all", "none", false},
+        QuantityColumn{"x", "x", "1", "", "", "spheres", "none", false}}) {
+    try {
+      s.declare_quantities({bad});
+      ADD_FAILURE() << "accepted " << bad.name << " / " << bad.column;
+    } catch (const StoreError& e) {
+      EXPECT_NE(std::string(e.what()).find("not allowed"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(s.quantities().size(), 3u);
 }
 
 TEST_F(StoreTest, ImportStoresADoneTaskOnceAndCompletesAWaitingOne) {

@@ -1,0 +1,93 @@
+#include "vocabulary.hpp"
+
+#include <cstdio>
+
+#include "json_writer.hpp"
+#include "observe/quantities.hpp"
+#include "sim/shear_run.hpp"
+
+namespace rodflow::jobrunner {
+
+std::vector<db::QuantityColumn> quantity_columns() {
+  std::vector<db::QuantityColumn> out;
+  for (const auto& q : observe::kQuantities) {
+    const char* fit = q.fit == observe::QuasiStaticFit::Alpha    ? "alpha"
+                      : q.fit == observe::QuasiStaticFit::AlphaZ ? "alpha_z"
+                                                                 : "none";
+    out.push_back({std::string(q.name), std::string(q.column), std::string(q.unit),
+                   std::string(q.symbol), std::string(q.meaning),
+                   q.applies == observe::Applies::Rods ? "rods" : "all", fit, q.target});
+  }
+  return out;
+}
+
+std::vector<std::string> result_value_columns() {
+  std::vector<std::string> out;
+  for (const auto& q : observe::kQuantities) {
+    if (q.column.empty()) continue;
+    out.emplace_back(q.column);
+    out.emplace_back(std::string(q.column) + "_err");
+  }
+  for (const auto c : db::run_value_columns()) out.emplace_back(c);
+  return out;
+}
+
+db::Store open_store(const std::string& path) {
+  db::Store store(path);
+  static const std::vector<db::QuantityColumn> columns = quantity_columns();
+  store.declare_quantities(columns);
+  return store;
+}
+
+namespace {
+
+std::string roles(const db::QuantityColumn& q, bool axis) {
+  if (axis) return "the abscissa of the series in output.h5";
+  std::string r;
+  auto add = [&](const std::string& s) { r += (r.empty() ? "" : "; ") + s; };
+  if (!q.column.empty()) add("results column " + q.column + " (+ _err)");
+  if (q.applies == "rods") add("Q > 1 only");
+  if (q.target) add("target quantity");
+  if (q.fit == "alpha") add("fitted (alpha)");
+  if (q.fit == "alpha_z") add("fitted (alpha_z)");
+  return r.empty() ? "output.h5 series and extra_json only" : r;
+}
+
+}  // namespace
+
+int print_quantities(const std::string& format) {
+  const auto list = quantity_columns();
+  auto axis = [](std::size_t k) {
+    return observe::kQuantities[k].sampling == observe::Sampling::Axis;
+  };
+  if (format == "markdown") {
+    std::printf("| name | unit | meaning | where |\n|---|---|---|---|\n");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto& q = list[k];
+      std::printf("| `%s` | %s | %s | %s |\n", q.name.c_str(), q.unit.c_str(), q.meaning.c_str(),
+                  roles(q, axis(k)).c_str());
+    }
+  } else if (format == "json") {
+    std::printf("[");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto& q = list[k];
+      JsonObject j;
+      j.string("name", q.name).string("column", q.column).string("unit", q.unit);
+      j.string("symbol", q.symbol).string("meaning", q.meaning).string("applies", q.applies);
+      j.string("fit", q.fit).integer("target", q.target ? 1 : 0);
+      std::printf("%s%s", k ? ",\n" : "\n", j.str().c_str());
+    }
+    std::printf("\n]\n");
+  } else if (format == "table") {
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto& q = list[k];
+      std::printf("%-12s %-26s %s [%s]\n", q.name.c_str(), q.unit.c_str(), q.meaning.c_str(),
+                  roles(q, axis(k)).c_str());
+    }
+  } else {
+    throw ParameterError("--format '" + format + "' is not allowed: table, markdown or json");
+  }
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner

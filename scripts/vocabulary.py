@@ -1,0 +1,45 @@
+"""The output quantities as a rodflow database describes them (table
+`quantities`, written from the engine's vocabulary whenever rodflow opens the
+file): the Python scripts take the quantity names, results columns, units and
+plot symbols from here instead of keeping their own lists."""
+import sqlite3
+
+
+class OldDatabase(RuntimeError):
+    pass
+
+
+def quantities(con):
+    """Every quantity, in the vocabulary's order: dicts with name, column (results
+    column or None), unit, symbol (matplotlib mathtext, without $), meaning, applies
+    ('all' or 'rods'), fit ('none', 'alpha', 'alpha_z') and target (bool)."""
+    try:
+        rows = con.execute(
+            "select name, result_column, unit, symbol, meaning, applies, fit, target "
+            "from quantities order by position, name").fetchall()
+    except sqlite3.OperationalError as e:
+        raise OldDatabase(
+            f"this database has no table quantities ({e}): it was written by an older "
+            "rodflow; open it once with this one (e.g. `rodflow status --db FILE`) to "
+            "migrate it") from e
+    keys = ["name", "column", "unit", "symbol", "meaning", "applies", "fit", "target"]
+    out = [dict(zip(keys, r)) for r in rows]
+    for q in out:
+        q["target"] = bool(q["target"])
+    return out
+
+
+def result_quantities(con):
+    """The quantities with a results column (mean in `column`, error in `column_err`)."""
+    return [q for q in quantities(con) if q["column"]]
+
+
+def fitted(con):
+    """The quantities with a quasi-static fit (aggregate's curves), in order."""
+    return [q for q in quantities(con) if q["fit"] != "none"]
+
+
+def defined_for(q, aspect_ratio):
+    """Whether quantity q is defined for a run of this aspect ratio (orientation
+    is not, for spheres)."""
+    return q["applies"] == "all" or aspect_ratio > 1.0
