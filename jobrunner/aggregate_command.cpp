@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "json_writer.hpp"
-#include "observe/power_law_fit.hpp"
 #include "sim/shear_run.hpp"
 #include "store.hpp"
 
@@ -60,10 +59,61 @@ ResultGrid result_grid(const db::Store& store, std::vector<std::string>* exclude
   return grid;
 }
 
-int aggregate(const AggregateOptions& o) {
-  if (!(o.i_min > 0) || !(o.i_max > o.i_min))
-    throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
+void check_fit_window(const FitWindow& w) {
+  if (!(w.i_min > 0) || !(w.i_max > w.i_min))
+    throw ParameterError("I range [" + std::to_string(w.i_min) + ", " + std::to_string(w.i_max) +
                          "] is not allowed: need 0 < i-min < i-max");
+}
+
+std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w) {
+  std::vector<QuantityFit> out;
+  for (const auto& [q, by_i] : grid) {
+    for (const auto& qty : kQuantities) {
+      std::vector<observe::FitPoint> pts;
+      for (const auto& [inertial, by_name] : by_i) {
+        if (inertial < w.i_min * (1 - 1e-9) || inertial > w.i_max * (1 + 1e-9)) continue;
+        auto it = by_name.find(qty.name);
+        if (it == by_name.end()) continue;
+        const auto& p = it->second;
+        pts.push_back({inertial, p.mean(), p.error()});
+      }
+      QuantityFit f;
+      f.q = q;
+      f.quantity = qty.name;
+      f.alpha = qty.use_z_alpha ? w.alpha_z : w.alpha;
+      try {
+        f.fixed = observe::fit_fixed_alpha(pts, f.alpha);
+      } catch (const observe::FitError& e) {
+        f.error = e.what();
+        out.push_back(std::move(f));
+        continue;
+      }
+      try {
+        f.free = observe::fit_free_alpha(pts);
+      } catch (const observe::FitError&) {
+      }
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
+std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const FitWindow& w) {
+  std::vector<db::CurveRow> rows;
+  for (const auto& f : fits) {
+    if (!f.fixed) continue;
+    const auto& x = *f.fixed;
+    rows.push_back({f.q, f.quantity, "fixed", x.c, x.c_error, x.a, x.a_error, f.alpha, 0.0, w.i_min,
+                    w.i_max, x.points, x.reduced_chi2});
+    if (const auto& fr = f.free)
+      rows.push_back({f.q, f.quantity, "free", fr->c, fr->c_error, fr->a, fr->a_error, fr->alpha,
+                      fr->alpha_error, w.i_min, w.i_max, fr->points, fr->reduced_chi2});
+  }
+  return rows;
+}
+
+int aggregate(const AggregateOptions& o) {
+  check_fit_window(o.fit);
   db::Store store(o.db);
   std::vector<std::string> excluded;
   const ResultGrid grid = result_grid(store, &excluded);
@@ -71,55 +121,35 @@ int aggregate(const AggregateOptions& o) {
     std::printf("left out: %s never found a steady state (stop_reason max_strain_not_steady); "
                 "rerun it with a larger --strain-max\n",
                 e.c_str());
-  std::vector<db::CurveRow> curves;
   std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",
               "value (I->0)", "coefficient", "alpha", "n", "chi2/dof", "err x", "free alpha",
               "free value");
+  const std::vector<QuantityFit> fits = fit_curves(grid, o.fit);
   int messages = 0;
-  for (const auto& [q, by_i] : grid) {
-    for (const auto& qty : kQuantities) {
-      std::vector<observe::FitPoint> pts;
-      for (const auto& [inertial, by_name] : by_i) {
-        if (inertial < o.i_min * (1 - 1e-9) || inertial > o.i_max * (1 + 1e-9)) continue;
-        auto it = by_name.find(qty.name);
-        if (it == by_name.end()) continue;
-        const auto& p = it->second;
-        pts.push_back({inertial, p.mean(), p.error()});
-      }
-      const double alpha = qty.use_z_alpha ? o.alpha_z : o.alpha;
-      observe::PowerLawFit fixed;
-      try {
-        fixed = observe::fit_fixed_alpha(pts, alpha);
-      } catch (const observe::FitError& e) {
-        std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", q, qty.name, o.i_min, o.i_max,
-                    e.what());
-        ++messages;
-        continue;
-      }
-      db::CurveRow row{q,        qty.name,     "fixed",       fixed.c,      fixed.c_error,
-                       fixed.a,  fixed.a_error, alpha,        0.0,          o.i_min,
-                       o.i_max,  fixed.points, fixed.reduced_chi2};
-      curves.push_back(row);
-      std::string free_text = "(needs 4 points)", free_value;
-      try {
-        const auto fr = observe::fit_free_alpha(pts);
-        curves.push_back({q, qty.name, "free", fr.c, fr.c_error, fr.a, fr.a_error, fr.alpha,
-                          fr.alpha_error, o.i_min, o.i_max, fr.points, fr.reduced_chi2});
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "%.3g +- %.2g", fr.alpha, fr.alpha_error);
-        free_text = buf;
-        std::snprintf(buf, sizeof buf, "%.4g +- %.2g", fr.c, fr.c_error);
-        free_value = buf;
-      } catch (const observe::FitError&) {
-      }
-      char value[64], coef[64];
-      std::snprintf(value, sizeof value, "%.5g +- %.2g", fixed.c, fixed.c_error);
-      std::snprintf(coef, sizeof coef, "%.4g +- %.2g", fixed.a, fixed.a_error);
-      std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g %-5.3g | %-22s %-16s\n", q, qty.name,
-                  value, coef, alpha, fixed.points, fixed.reduced_chi2, fixed.error_scale,
-                  free_text.c_str(), free_value.c_str());
+  for (const auto& f : fits) {
+    if (!f.fixed) {
+      std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", f.q, f.quantity.c_str(), o.fit.i_min,
+                  o.fit.i_max, f.error.c_str());
+      ++messages;
+      continue;
     }
+    const auto& fixed = *f.fixed;
+    std::string free_text = "(needs 4 points)", free_value;
+    if (const auto& fr = f.free) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.3g +- %.2g", fr->alpha, fr->alpha_error);
+      free_text = buf;
+      std::snprintf(buf, sizeof buf, "%.4g +- %.2g", fr->c, fr->c_error);
+      free_value = buf;
+    }
+    char value[64], coef[64];
+    std::snprintf(value, sizeof value, "%.5g +- %.2g", fixed.c, fixed.c_error);
+    std::snprintf(coef, sizeof coef, "%.4g +- %.2g", fixed.a, fixed.a_error);
+    std::printf("%-6g %-5s %-24s %-20s %-6g %-3d %-8.3g %-5.3g | %-22s %-16s\n", f.q,
+                f.quantity.c_str(), value, coef, f.alpha, fixed.points, fixed.reduced_chi2,
+                fixed.error_scale, free_text.c_str(), free_value.c_str());
   }
+  const std::vector<db::CurveRow> curves = curve_rows(fits, o.fit);
   store.replace_curves(curves);
   std::printf("%zu curve value(s) stored in table curves%s\n", curves.size(),
               messages ? " (some quantities had too few points: see above)" : "");

@@ -6,11 +6,15 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "observe/power_law_fit.hpp"
+
 namespace rodflow::db {
 class Store;
+struct CurveRow;
 }
 
 namespace rodflow::jobrunner {
@@ -32,12 +36,35 @@ struct SeedStats {
 using ResultGrid = std::map<double, std::map<double, std::map<std::string, SeedStats>>>;
 ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded = nullptr);
 
-struct AggregateOptions {
-  std::string db;
+// The fit window of the quasi-static curves (aggregate and report).
+struct FitWindow {
   double i_min = 3.1622776601683795e-4;  // 10^-3.5
   double i_max = 1e-2;
-  double alpha = 0.4;
-  double alpha_z = 0.5;
+  double alpha = 0.4;    // fixed exponent of mu, N1/p_y, N2/p_y, phi
+  double alpha_z = 0.5;  // fixed exponent of Z
+};
+// ParameterError unless 0 < i_min < i_max.
+void check_fit_window(const FitWindow& w);
+
+// One quantity of one Q fitted over the window: the fixed-alpha fit (absent
+// when impossible: `error` says why, e.g. too few points) and the free-alpha
+// check (absent with fewer than 4 points).
+struct QuantityFit {
+  double q = 0.0;
+  std::string quantity;  // mu, n1, n2, phi, z
+  double alpha = 0.0;    // the fixed exponent used
+  std::optional<observe::PowerLawFit> fixed, free;
+  std::string error;
+};
+// Per Q (ascending), per quantity in the order mu, n1, n2, phi, z: the points
+// of the grid inside the window fitted. Precondition: check_fit_window(w).
+std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w);
+// The rows of table `curves` for these fits (fixed, then free where present).
+std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const FitWindow& w);
+
+struct AggregateOptions {
+  std::string db;
+  FitWindow fit;
   std::string format = "table";
 };
 

@@ -1,6 +1,7 @@
 // rodflow: command-line entry point. Subcommands: run (one simulation in the
 // foreground), submit / worker / status / results / cancel / retry (the
-// SQLite job queue).
+// SQLite job queue), aggregate / plot / report (the campaign's curves,
+// figures and HTML page), and the import, export and Slurm tools.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "cli_checks.hpp"
 #include "export_snapshot_command.hpp"
 #include "refine_command.hpp"
+#include "report_command.hpp"
 #include "network_fs.hpp"
 #include "run_task_command.hpp"
 #include "slurm_commands.hpp"
@@ -97,12 +99,14 @@ int main(int argc, char** argv) {
   aggregate->add_option("--db", agg_opts.db, "SQLite database file")
       ->required()
       ->check(CLI::ExistingFile);
-  aggregate->add_option("--i-min", agg_opts.i_min, "smallest I of the fits")->capture_default_str();
-  aggregate->add_option("--i-max", agg_opts.i_max, "largest I of the fits")->capture_default_str();
-  aggregate->add_option("--alpha", agg_opts.alpha, "fixed exponent for mu, N1, N2, phi")
-      ->capture_default_str();
-  aggregate->add_option("--alpha-z", agg_opts.alpha_z, "fixed exponent for Z")
-      ->capture_default_str();
+  // The fit window: the same options and defaults for aggregate and report.
+  auto add_fit_window = [](CLI::App& cmd, jobrunner::FitWindow& w) {
+    cmd.add_option("--i-min", w.i_min, "smallest I of the fits")->capture_default_str();
+    cmd.add_option("--i-max", w.i_max, "largest I of the fits")->capture_default_str();
+    cmd.add_option("--alpha", w.alpha, "fixed exponent for mu, N1, N2, phi")->capture_default_str();
+    cmd.add_option("--alpha-z", w.alpha_z, "fixed exponent for Z")->capture_default_str();
+  };
+  add_fit_window(*aggregate, agg_opts.fit);
 
   jobrunner::PlotOptions plot_opts;
   CLI::App* plot = app.add_subcommand("plot", "figures (PNG, SVG) of a campaign, like the paper's");
@@ -112,6 +116,20 @@ int main(int argc, char** argv) {
   plot->add_option("--out", plot_opts.out, "output folder")->required();
   plot->add_option("--workdir", plot_opts.workdir,
                    "the workers' --workdir, for the orientation distributions");
+
+  jobrunner::ReportOptions report_opts;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report",
+      "one self-contained HTML page: task states and ETA, results, quasi-static fits, figures");
+  report_cmd->add_option("--db", report_opts.db, "SQLite database file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  report_cmd->add_option("--out", report_opts.out, "HTML file to write (its folder must exist)")
+      ->required();
+  report_cmd->add_option("--workdir", report_opts.workdir,
+                         "the workers' --workdir, for the orientation distributions and "
+                         "dissipation maps");
+  add_fit_window(*report_cmd, report_opts.fit);
 
   jobrunner::ExportOptions export_opts;
   CLI::App* export_cmd = app.add_subcommand(
@@ -278,6 +296,12 @@ int main(int argc, char** argv) {
         {aggregate, "--alpha", real_in(0, 5, true)},
         {aggregate, "--alpha-z", real_in(0, 5, true)},
         {plot, "--out", jobrunner::non_empty()},
+        {report_cmd, "--out", jobrunner::non_empty()},
+        {report_cmd, "--workdir", jobrunner::non_empty()},
+        {report_cmd, "--i-min", real_in(0, 10, true)},
+        {report_cmd, "--i-max", real_in(0, 10, true)},
+        {report_cmd, "--alpha", real_in(0, 5, true)},
+        {report_cmd, "--alpha-z", real_in(0, 5, true)},
         {export_cmd, "--out", jobrunner::non_empty()},
         {snap_cmd, "--out", jobrunner::non_empty()},
         {snap_cmd, "--frame", integer_in(0, 1000000000)},
@@ -309,7 +333,7 @@ int main(int argc, char** argv) {
       {results, &results_opts.db}, {cancel, &cancel_opts.db},   {retry, &retry_opts.db},
       {aggregate, &agg_opts.db},   {plot, &plot_opts.db},       {slurm_submit, &ssub.db},
       {ingest, &ing.db},           {refine_cmd, &refine_opts.db}, {export_cmd, &export_opts.db},
-      {import_cmd, &import_opts.db}};
+      {import_cmd, &import_opts.db}, {report_cmd, &report_opts.db}};
   for (auto& [cmd, path] : db_commands) {
     cmd->get_option("--db")->check(jobrunner::non_empty());
     cmd->add_flag("--allow-network-fs", allow_network_fs,
@@ -371,6 +395,7 @@ int main(int argc, char** argv) {
     if (*retry) return jobrunner::retry(retry_opts);
     if (*aggregate) return jobrunner::aggregate(agg_opts);
     if (*plot) return jobrunner::plot(plot_opts);
+    if (*report_cmd) return jobrunner::report(report_opts);
     if (*refine_cmd) return jobrunner::refine(refine_opts);
     if (*export_cmd) return jobrunner::export_results(export_opts);
     if (*import_cmd) return jobrunner::import_results(import_opts);

@@ -255,13 +255,10 @@ void add_filter_options(CLI::App& app, QueryOptions& o) {
   app.add_option("--inertial", o.inertial, "only this inertial number");
 }
 
-namespace {
-// Remaining CPU of the queued and running tasks by the cost model, and the
-// wall time at the current number of running workers.
-void print_campaign_eta(const db::Store& store) {
+CampaignEta campaign_eta(const db::Store& store) {
   const CostModel model(finished_tasks(store));
-  double cpu = 0.0;
-  int tasks = 0, running = 0;
+  CampaignEta eta;
+  eta.calibration_tasks = model.calibration_tasks();
   for (const auto& t : store.tasks({})) {
     if (t.state != db::TaskState::Queued && t.state != db::TaskState::Running) continue;
     RunParams p;
@@ -271,19 +268,28 @@ void print_campaign_eta(const db::Store& store) {
       continue;
     }
     const double left = t.state == db::TaskState::Running ? std::clamp(1.0 - t.progress, 0.0, 1.0) : 1.0;
-    cpu += left * model.estimate(p, t.parent_id.has_value()).cpu_seconds;
-    ++tasks;
-    if (t.state == db::TaskState::Running) ++running;
+    eta.cpu_seconds += left * model.estimate(p, t.parent_id.has_value()).cpu_seconds;
+    ++eta.tasks;
+    if (t.state == db::TaskState::Running) ++eta.running;
   }
-  if (tasks == 0) return;
-  std::printf("remaining: %d task(s), about %.3g CPU-hours (cost model, %zu finished task(s) "
-              "calibrating it)",
-              tasks, cpu / 3600.0, model.calibration_tasks());
-  if (running > 0)
-    std::printf("; ETA %s at %d running task(s)", format_duration(cpu / running).c_str(), running);
-  std::printf("\n");
+  return eta;
 }
-}  // namespace
+
+std::string eta_text(const CampaignEta& eta) {
+  if (eta.tasks == 0) return "";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "remaining: %d task(s), about %.3g CPU-hours (cost model, %zu finished task(s) "
+                "calibrating it)",
+                eta.tasks, eta.cpu_seconds / 3600.0, eta.calibration_tasks);
+  std::string text = buf;
+  if (eta.running > 0) {
+    std::snprintf(buf, sizeof buf, "; ETA %s at %d running task(s)",
+                  format_duration(eta.cpu_seconds / eta.running).c_str(), eta.running);
+    text += buf;
+  }
+  return text;
+}
 
 int status(const QueryOptions& o) {
   db::Store store(o.db);
@@ -294,7 +300,8 @@ int status(const QueryOptions& o) {
     for (const char* s : {"queued", "running", "done", "failed", "cancelled"})
       std::printf("  %s %d", s, counts.count(s) ? counts.at(s) : 0);
     std::printf("\n");
-    print_campaign_eta(store);
+    if (const std::string eta = eta_text(campaign_eta(store)); !eta.empty())
+      std::printf("%s\n", eta.c_str());
     db::Filter running = filter_of(o);
     running.state = db::TaskState::Running;
     const auto now = db::unix_now();

@@ -41,6 +41,21 @@ struct QueryOptions {
   double watch = 0.0;  // status --watch SECONDS
 };
 void add_filter_options(CLI::App& app, QueryOptions& o);
+
+// What is left of a campaign by the cost model (calibrated on its finished
+// tasks): the queued and running tasks (a running one counts for 1 -
+// progress of its cost), their CPU seconds, and how many run now.
+struct CampaignEta {
+  int tasks = 0, running = 0;
+  double cpu_seconds = 0.0;  // one core
+  std::size_t calibration_tasks = 0;
+};
+CampaignEta campaign_eta(const db::Store& store);
+// "remaining: 3 task(s), about 0.2 CPU-hours (cost model, ...); ETA 6m at 2
+// running task(s)" (the ETA: remaining CPU / running tasks); "" when no task
+// is left. As `status` prints it.
+std::string eta_text(const CampaignEta& eta);
+
 int status(const QueryOptions& o);
 int results(const QueryOptions& o);
 int cancel(const QueryOptions& o);

@@ -11,7 +11,8 @@ PACKAGES=(build-essential cmake ninja-build git pkg-config
           libspdlog-dev libcli11-dev libgtest-dev libbenchmark-dev nlohmann-json3-dev
           python3 python3-numpy python3-matplotlib python3-h5py
           python3-ase python3-meshio  # readers of the export-snapshot files (tests)
-          slurm-wlm munge)  # a real single-node Slurm for tests/integration/slurm.sh
+          slurm-wlm munge  # a real single-node Slurm for tests/integration/slurm.sh
+          chromium)  # headless browser for the report test (tests/integration/report.sh)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -91,3 +91,13 @@ gtest_discover_tests(test_params_codec PROPERTIES LABELS unit DISCOVERY_TIMEOUT 
 # meshio (Debian's /usr/bin/python3; 77 skips without them).
 add_test(NAME export_snapshot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/export_snapshot.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(export_snapshot PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# `rodflow report`: the page's encoders (unit), and the page of a small real
+# campaign opened in headless Chromium (Debian's chromium; 77 skips without
+# it); the screenshot and the page are kept in report-artifacts/.
+add_executable(test_report unit/test_report.cpp)
+target_link_libraries(test_report PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_report PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_test(NAME report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/report.sh $<TARGET_FILE:rodflow>
+  ${CMAKE_CURRENT_BINARY_DIR}/report-artifacts)
+set_tests_properties(report PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
