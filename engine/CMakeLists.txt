@@ -7,6 +7,7 @@ add_library(rodflow_engine
   sim/pair_kernel_avx512.cpp
   sim/packing.cpp
   sim/shear_run.cpp
+  sim/run_parameters.cpp
   observe/block_average.cpp
   observe/steady_state.cpp
   observe/orientation.cpp

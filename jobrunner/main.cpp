@@ -124,6 +124,12 @@ int main(int argc, char** argv) {
   quantities_cmd->add_option("--format", quantities_format, "table, markdown or json")
       ->capture_default_str();
 
+  std::string parameters_format = "table";
+  CLI::App* parameters_cmd = app.add_subcommand(
+      "parameters", "the run parameters: key, option, unit, default, range, hash rule");
+  parameters_cmd->add_option("--format", parameters_format, "table, markdown or json")
+      ->capture_default_str();
+
   jobrunner::ReportOptions report_opts;
   CLI::App* report_cmd = app.add_subcommand(
       "report",
@@ -408,6 +414,7 @@ int main(int argc, char** argv) {
     if (*import_cmd) return jobrunner::import_results(import_opts);
     if (*snap_cmd) return jobrunner::export_snapshot(snap_opts);
     if (*quantities_cmd) return jobrunner::print_quantities(quantities_format);
+    if (*parameters_cmd) return jobrunner::print_parameters(parameters_format);
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());
     return 2;

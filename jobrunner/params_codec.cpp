@@ -1,8 +1,10 @@
 #include "params_codec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <type_traits>
@@ -11,42 +13,38 @@
 
 #include "fnv1a.hpp"
 #include "json_writer.hpp"
+#include "sim/run_parameters.hpp"
 
 namespace rodflow::jobrunner {
 
 std::string to_json(const RunParams& p) {
+  // The vocabulary's order and hash rules (run_parameters.hpp): tasks keep
+  // their canonical form, and so their hash, across versions.
   JsonObject j;
-  j.number("q", p.aspect_ratio)
-      .number("inertial", p.inertial_number)
-      .integer("seed", static_cast<long long>(p.seed))
-      .integer("particles", static_cast<long long>(p.particles))
-      .number("restitution", p.restitution)
-      .number("pressure", p.pressure)
-      .number("volume_fraction", p.volume_fraction)
-      .number("strain_equilibrate", p.strain_equilibrate)
-      .number("strain_average", p.strain_average)
-      .number("dt_fraction", p.dt_fraction)
-      .number("polydispersity", p.polydispersity)
-      .number("skin", p.skin)
-      .number("sample_strain", p.sample_strain)
-      .number("controller_time", p.controller_time)
-      .number("controller_gain", p.controller_gain)
-      .number("overlap_limit", p.overlap_limit)
-      .integer("theta_bins", p.theta_bins)
-      .integer("profile_bins", p.profile_bins)
-      .string("path", p.path == PathChoice::Rod ? "rod" : "auto")
-      .integer("dissipation_map", p.dissipation_map == DissipationMapMode::On ? 1 : 0)
-      .integer("map_band_rings", p.map_band_rings)
-      .integer("map_cap_rings", p.map_cap_rings);
-  // Automatic stopping only when asked for, so that fixed-protocol tasks
-  // keep their canonical form.
-  if (p.target_error > 0.0) {
-    j.number("target_error", p.target_error)
-        .string("target_quantity", p.target_quantity)
-        .number("strain_max", p.strain_max);
+  for (const auto& info : kParameters) {
+    if (!in_canonical_json(info, p)) continue;
+    const std::string key(info.key);
+    switch (info.kind) {
+      case ParamKind::Real: j.number(key, get_number(p, info)); break;
+      case ParamKind::Integer:
+        if (std::holds_alternative<std::uint64_t RunParams::*>(info.member)) {
+          j.integer(key, static_cast<long long>(p.*std::get<std::uint64_t RunParams::*>(info.member)));
+        } else {
+          j.integer(key, static_cast<long long>(get_number(p, info)));
+        }
+        break;
+      case ParamKind::Switch:  // dissipation_map
+        j.integer(key, p.dissipation_map == DissipationMapMode::On ? 1 : 0);
+        break;
+      case ParamKind::Choice:
+        if (info.key == "path") {
+          j.string(key, p.path == PathChoice::Rod ? "rod" : "auto");
+        } else {  // target_quantity
+          j.string(key, p.target_quantity);
+        }
+        break;
+    }
   }
-  // Snapshots likewise: tasks without them keep their hash.
-  if (p.snapshot_strain > 0.0) j.number("snapshot_strain", p.snapshot_strain);
   return j.str();
 }
 
@@ -120,15 +118,6 @@ std::map<std::string, std::string> parse_flat_json(const std::string& s) {
 
 namespace {
 
-// The keys to_json writes, in its order; the last three only with a target
-// error, snapshot_strain only when snapshots are on.
-constexpr const char* kKnownKeys[] = {
-    "q", "inertial", "seed", "particles", "restitution", "pressure", "volume_fraction",
-    "strain_equilibrate", "strain_average", "dt_fraction", "polydispersity", "skin",
-    "sample_strain", "controller_time", "controller_gain", "overlap_limit", "theta_bins",
-    "profile_bins", "path", "dissipation_map", "map_band_rings", "map_cap_rings",
-    "target_error", "target_quantity", "strain_max", "snapshot_strain"};
-
 std::string shown(const nlohmann::json& v) {
   return v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
@@ -146,9 +135,7 @@ RunParams params_from_json(const std::string& text) {
     throw ParameterError("task parameters must be a JSON object, got " +
                          std::string(j.type_name()));
   for (const auto& [key, value] : j.items()) {
-    bool ok = false;
-    for (const char* k : kKnownKeys) ok = ok || key == k;
-    if (!ok) throw ParameterError("unknown task parameter '" + key + "' (= " + shown(value) + ")");
+    if (find_parameter(key) == nullptr) throw ParameterError("unknown task parameter '" + key + "' (= " + shown(value) + ")");
   }
   RunParams p;
   auto num = [&](const char* key, double& dst) {
@@ -187,34 +174,37 @@ RunParams params_from_json(const std::string& text) {
                          " must be an integer in [" + json_number(lo) + ", " + json_number(hi) +
                          "]");
   };
-  num("q", p.aspect_ratio);
-  num("inertial", p.inertial_number);
-  integer("seed", p.seed, 0, 18446744073709551615.0);
-  integer("particles", p.particles, 0, 1e15);
-  num("restitution", p.restitution);
-  num("pressure", p.pressure);
-  num("volume_fraction", p.volume_fraction);
-  num("strain_equilibrate", p.strain_equilibrate);
-  num("strain_average", p.strain_average);
-  num("dt_fraction", p.dt_fraction);
-  num("polydispersity", p.polydispersity);
-  num("skin", p.skin);
-  num("sample_strain", p.sample_strain);
-  num("controller_time", p.controller_time);
-  // Tasks written before the strain-based loop existed ran the elastic loop only.
-  if (!j.contains("controller_gain")) p.controller_gain = 0.0;
-  num("controller_gain", p.controller_gain);
-  num("overlap_limit", p.overlap_limit);
-  integer("theta_bins", p.theta_bins, -2147483648.0, 2147483647.0);
-  integer("profile_bins", p.profile_bins, -2147483648.0, 2147483647.0);
-  int map = 0;
-  integer("dissipation_map", map, 0, 1);
-  p.dissipation_map = map != 0 ? DissipationMapMode::On : DissipationMapMode::Off;
-  integer("map_band_rings", p.map_band_rings, -2147483648.0, 2147483647.0);
-  integer("map_cap_rings", p.map_cap_rings, -2147483648.0, 2147483647.0);
-  num("target_error", p.target_error);
-  num("strain_max", p.strain_max);
-  num("snapshot_strain", p.snapshot_strain);
+  // Keys missing from stored JSON keep the default, or the value older
+  // versions meant by their absence (legacy_default).
+  for (const auto& info : kParameters) {
+    const std::string key(info.key);
+    if (!j.contains(key)) {
+      if (!std::isnan(info.legacy_default)) set_number(p, info, info.legacy_default);
+      continue;
+    }
+    if (info.kind == ParamKind::Real) {
+      double x = 0.0;
+      num(key.c_str(), x);
+      set_number(p, info, x);
+    } else if (info.kind == ParamKind::Integer) {
+      std::visit(
+          [&](auto m) {
+            if constexpr (!std::is_same_v<decltype(m), std::monostate>) {
+              using T = std::remove_reference_t<decltype(p.*m)>;
+              // The JSON-level bounds are the field type's; validate() then
+              // checks the physical range.
+              const double lo = std::is_signed_v<T> ? static_cast<double>(std::numeric_limits<T>::min()) : 0.0;
+              const double hi = static_cast<double>(std::numeric_limits<T>::max());
+              integer(key.c_str(), p.*m, lo, hi);
+            }
+          },
+          info.member);
+    } else if (info.kind == ParamKind::Switch) {
+      int map = 0;
+      integer(key.c_str(), map, 0, 1);
+      p.dissipation_map = map != 0 ? DissipationMapMode::On : DissipationMapMode::Off;
+    }
+  }
   auto text_of = [&](const char* key) -> std::optional<std::string> {
     const auto it = j.find(key);
     if (it == j.end()) return std::nullopt;

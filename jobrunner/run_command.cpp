@@ -15,6 +15,7 @@
 #include "json_writer.hpp"
 #include "observe/quantities.hpp"
 #include "sim/pair_kernel.hpp"
+#include "sim/run_parameters.hpp"
 #include "system/thread_placement.hpp"
 #include "task_files.hpp"
 #include "task_runner.hpp"
@@ -29,91 +30,49 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--config", o.config_file,
                  "TOML file with the same keys as these options (unknown keys are rejected)");
-  if (task_keys) {
-    app.add_option("--q", p.aspect_ratio, "aspect ratio Q = l / 2R (>= 1; 1 = spheres)")
-        ->capture_default_str();
-    auto* inertial = app.add_option("--inertial", p.inertial_number,
-                                    "inertial number I = gamma_dot d / sqrt(p_y / rho)")
-                         ->capture_default_str();
-    auto* log_inertial =
-        app.add_option("--log10-inertial", o.log10_inertial, "log10 of the inertial number");
-    inertial->excludes(log_inertial);
-    app.add_option("--seed", p.seed, "random seed")->capture_default_str();
+  // Every number of the parameter vocabulary (run_parameters.hpp), with its
+  // meaning, unit and range as help; checked at the boundary (reals finite,
+  // integers digits in range: no wrap-around of "-1"), then by validate().
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
+    const bool task_key = info.key == "q" || info.key == "inertial" || info.key == "seed";
+    if (task_key && !task_keys) continue;  // submit takes lists of these
+    const std::string range = range_text(info);
+    const std::string help = std::string(info.meaning) + " (" +
+                             (range.empty() ? "unit " + std::string(info.unit) : "allowed " + range) +
+                             ")";
+    CLI::Option* opt = std::visit(
+        [&](auto m) -> CLI::Option* {
+          if constexpr (std::is_same_v<decltype(m), std::monostate>) {
+            return nullptr;
+          } else {
+            return app.add_option(option_name(info), p.*m, help)->capture_default_str();
+          }
+        },
+        info.member);
+    if (info.kind == ParamKind::Real) {
+      opt->check(finite_real());
+    } else {
+      const long long hi =
+          info.hi.value >= 9.2e18 ? kMaxSeed : static_cast<long long>(info.hi.value);
+      opt->check(integer_in(static_cast<long long>(info.lo.value), hi));
+    }
+    if (info.key == "inertial") {
+      auto* log_inertial =
+          app.add_option("--log10-inertial", o.log10_inertial, "log10 of the inertial number");
+      log_inertial->check(finite_real());
+      opt->excludes(log_inertial);
+    }
   }
-  app.add_option("--particles", p.particles, "number of particles")->capture_default_str();
-  app.add_option("--restitution", p.restitution, "restitution coefficient e in (0, 1]")
-      ->capture_default_str();
-  app.add_option("--pressure", p.pressure, "imposed normal stress p_y, units of k/d")
-      ->capture_default_str();
-  app.add_option("--volume-fraction", p.volume_fraction,
-                 "volume control at this volume fraction (0: stress control)")
-      ->capture_default_str();
-  app.add_option("--strain-equilibrate", p.strain_equilibrate,
-                 "shear strain before averaging")->capture_default_str();
-  app.add_option("--strain-average", p.strain_average, "shear strain of the averages")
-      ->capture_default_str();
-  app.add_option("--dt-fraction", p.dt_fraction, "time step as a fraction of t_c")
-      ->capture_default_str();
-  app.add_option("--polydispersity", p.polydispersity, "std / mean of the radius")
-      ->capture_default_str();
-  app.add_option("--skin", p.skin, "Verlet skin, mean diameters")->capture_default_str();
-  app.add_option("--sample-strain", p.sample_strain, "strain between samples")
-      ->capture_default_str();
-  app.add_option("--controller-time", p.controller_time,
-                 "L_y feedback time, units of L_x sqrt(rho d / k)")->capture_default_str();
-  app.add_option("--controller-gain", p.controller_gain,
-                 "L_y feedback per unit strain: a relative stress error of 1 changes ln L_y by "
-                 "this much per unit shear strain (0: elastic loop only)")
-      ->capture_default_str();
-  app.add_option("--target-error", p.target_error,
-                 "automatic stopping: detect the steady state, average until the error of "
-                 "--target-quantity is at most this (0: fixed strains)")
-      ->capture_default_str();
   app.add_option("--target-quantity", p.target_quantity,
                  "quantity of --target-error: " +
                      observe::joined_names([](const auto& q) { return q.target; }))
       ->capture_default_str();
-  app.add_option("--strain-max", p.strain_max,
-                 "with --target-error: stop at this total shear strain in any case")
-      ->capture_default_str();
-  app.add_option("--snapshot-strain", p.snapshot_strain,
-                 "keep the configuration every this much shear strain in output.h5 "
-                 "(snapshots/; rodflow export-snapshot; 0: none)")
-      ->capture_default_str();
-  app.add_option("--overlap-limit", p.overlap_limit,
-                 "blow-up guard: largest overlap, fraction of the smaller radius")
-      ->capture_default_str();
-  app.add_option("--theta-bins", p.theta_bins, "bins of the orientation histogram")
-      ->capture_default_str();
-  app.add_option("--profile-bins", p.profile_bins, "bins of the velocity profile")
-      ->capture_default_str();
   app.add_flag("--dissipation-map", o.dissipation_map,
                "accumulate the dissipation map on the particle surface (Q > 1)");
-  app.add_option("--map-band-rings", p.map_band_rings, "map rings over half the band")
-      ->capture_default_str();
-  app.add_option("--map-cap-rings", p.map_cap_rings, "map rings over a cap")
-      ->capture_default_str();
   app.add_flag("--rod-path", o.force_rod_path,
                "use the general rod path even for Q = 1 (checks the sphere shortcut)");
-  // At the boundary: reals finite (validate() then checks their physical
-  // range and names it), integers digits in range (no wrap-around of "-1").
-  for (const char* name :
-       {"--restitution", "--pressure", "--volume-fraction", "--strain-equilibrate",
-        "--strain-average", "--dt-fraction", "--polydispersity", "--skin", "--sample-strain",
-        "--controller-time", "--controller-gain", "--target-error", "--strain-max",
-        "--snapshot-strain", "--overlap-limit"})
-    app.get_option(name)->check(finite_real());
-  app.get_option("--particles")->check(integer_in(1, 10000000));
-  app.get_option("--theta-bins")->check(integer_in(1, 3600));
-  app.get_option("--profile-bins")->check(integer_in(1, 1000));
-  app.get_option("--map-band-rings")->check(integer_in(1, 1000));
-  app.get_option("--map-cap-rings")->check(integer_in(1, 1000));
   app.get_option("--config")->check(non_empty());
-  if (task_keys) {
-    for (const char* name : {"--q", "--inertial", "--log10-inertial"})
-      app.get_option(name)->check(finite_real());
-    app.get_option("--seed")->check(integer_in(0, kMaxSeed));
-  }
 }
 
 std::vector<std::string> expand_config(const std::vector<std::string>& args,

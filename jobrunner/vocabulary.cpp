@@ -4,6 +4,7 @@
 
 #include "json_writer.hpp"
 #include "observe/quantities.hpp"
+#include "sim/run_parameters.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
@@ -84,6 +85,72 @@ int print_quantities(const std::string& format) {
       std::printf("%-12s %-26s %s [%s]\n", q.name.c_str(), q.unit.c_str(), q.meaning.c_str(),
                   roles(q, axis(k)).c_str());
     }
+  } else {
+    throw ParameterError("--format '" + format + "' is not allowed: table, markdown or json");
+  }
+  return 0;
+}
+
+namespace {
+
+std::string default_text(const ParamInfo& info) {
+  const RunParams d;
+  switch (info.kind) {
+    case ParamKind::Real: return json_number(get_number(d, info));
+    case ParamKind::Integer: return std::to_string(static_cast<long long>(get_number(d, info)));
+    case ParamKind::Switch: return d.dissipation_map == DissipationMapMode::On ? "1" : "0";
+    case ParamKind::Choice: return info.key == "path" ? "auto" : d.target_quantity;
+  }
+  return "";
+}
+
+std::string allowed_text(const ParamInfo& info) {
+  if (info.key == "target_quantity")
+    return observe::joined_names([](const auto& q) { return q.target; });
+  return range_text(info);
+}
+
+const char* hash_text(const ParamInfo& info) {
+  switch (info.hash) {
+    case InHash::Always: return "always";
+    case InHash::WithTargetError: return "with target_error > 0";
+    case InHash::WhenPositive: return "when > 0";
+  }
+  return "";
+}
+
+std::string option_text(const ParamInfo& info) {
+  if (info.key == "path") return "--rod-path";
+  if (info.key == "dissipation_map") return "--dissipation-map";
+  return option_name(info);
+}
+
+}  // namespace
+
+int print_parameters(const std::string& format) {
+  if (format == "markdown") {
+    std::printf("| key | option | unit | default | allowed | in the task hash | meaning |\n"
+                "|---|---|---|---|---|---|---|\n");
+    for (const auto& p : kParameters)
+      std::printf("| `%s` | `%s` | %s | %s | %s | %s | %s |\n", std::string(p.key).c_str(),
+                  option_text(p).c_str(), std::string(p.unit).c_str(), default_text(p).c_str(),
+                  allowed_text(p).c_str(), hash_text(p), std::string(p.meaning).c_str());
+  } else if (format == "json") {
+    std::printf("[");
+    for (std::size_t k = 0; k < kParameters.size(); ++k) {
+      const auto& p = kParameters[k];
+      JsonObject j;
+      j.string("key", std::string(p.key)).string("option", option_text(p));
+      j.string("unit", std::string(p.unit)).string("default", default_text(p));
+      j.string("allowed", allowed_text(p)).string("hash", hash_text(p));
+      j.string("meaning", std::string(p.meaning));
+      std::printf("%s%s", k ? ",\n" : "\n", j.str().c_str());
+    }
+    std::printf("\n]\n");
+  } else if (format == "table") {
+    for (const auto& p : kParameters)
+      std::printf("%-19s %-10s default %-8s allowed %s\n", std::string(p.key).c_str(),
+                  std::string(p.unit).c_str(), default_text(p).c_str(), allowed_text(p).c_str());
   } else {
     throw ParameterError("--format '" + format + "' is not allowed: table, markdown or json");
   }

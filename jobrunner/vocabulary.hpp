@@ -23,6 +23,10 @@ std::vector<std::string> result_value_columns();
 // Markdown table ("markdown", the README's), or JSON ("json"). Exit code.
 int print_quantities(const std::string& format);
 
+// `rodflow parameters`: the run parameters (key, option, unit, default,
+// allowed range, hash rule, meaning) as "table", "markdown" or "json".
+int print_parameters(const std::string& format);
+
 // Opens (creating or migrating) the database and declares the vocabulary.
 db::Store open_store(const std::string& path);
 

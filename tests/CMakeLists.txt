@@ -16,6 +16,7 @@ rodflow_unit_test(test_neighbor_list)
 rodflow_unit_test(test_block_average)
 rodflow_unit_test(test_shear_run)
 rodflow_unit_test(test_quantities)
+rodflow_unit_test(test_run_parameters)
 
 add_executable(test_store unit/test_store.cpp)
 target_link_libraries(test_store PRIVATE rodflow::db SQLite::SQLite3 GTest::gtest_main)

@@ -11,6 +11,7 @@
 #include "observe/quantities.hpp"
 #include "observe/steady_state.hpp"
 #include "sim/packing.hpp"
+#include "sim/run_parameters.hpp"
 #include "system/shape.hpp"
 
 namespace rodflow {
@@ -48,52 +49,16 @@ double box_side(const RunParams& p) {
 }  // namespace
 
 void validate(const RunParams& p) {
-  auto finite = [](double x) { return std::isfinite(x); };
-  if (!finite(p.aspect_ratio) || p.aspect_ratio < 1.0)
-    bad("aspect ratio q", p.aspect_ratio, "Q = l / 2R must be >= 1 (1 is a sphere)");
-  if (p.aspect_ratio > 20.0) bad("aspect ratio q", p.aspect_ratio, "Q must be <= 20");
-  if (!finite(p.inertial_number) || p.inertial_number <= 0.0)
-    bad("inertial number I", p.inertial_number, "I must be > 0");
-  if (p.inertial_number > 1.0) bad("inertial number I", p.inertial_number, "I must be <= 1");
-  if (!finite(p.restitution) || p.restitution <= 0.0 || p.restitution > 1.0)
-    bad("restitution e", p.restitution, "e must be in (0, 1]");
-  if (!finite(p.pressure) || p.pressure <= 0.0 || p.pressure > 1.0)
-    bad("pressure p_y", p.pressure, "p_y must be in (0, 1] (units of k/d)");
-  if (!finite(p.volume_fraction) || p.volume_fraction < 0.0 || p.volume_fraction >= 0.9)
-    bad("volume fraction", p.volume_fraction, "0 (stress control) or in (0, 0.9)");
-  if (!finite(p.strain_equilibrate) || p.strain_equilibrate < 0.0)
-    bad("strain-equilibrate", p.strain_equilibrate, "must be >= 0");
-  if (!finite(p.strain_average) || p.strain_average <= 0.0)
-    bad("strain-average", p.strain_average, "must be > 0");
-  // Beyond t_c/4 runs blow up (rods from t_c/3, spheres at t_c/2: see
-  // scripts/stress_test.sh), so such steps are refused, not just warned of.
-  if (!finite(p.dt_fraction) || p.dt_fraction <= 0.0 || p.dt_fraction > 0.25)
-    bad("dt-fraction", p.dt_fraction,
-        "dt / t_c must be in (0, 0.25]: beyond t_c/4 the integration is unstable (the paper "
-        "uses 0.01)");
-  if (!finite(p.polydispersity) || p.polydispersity < 0.0 || p.polydispersity > 0.5)
-    bad("polydispersity", p.polydispersity, "std/mean of the radius must be in [0, 0.5]");
-  if (!finite(p.skin) || p.skin <= 0.0 || p.skin > 2.0)
-    bad("skin", p.skin, "Verlet skin must be in (0, 2] mean diameters");
-  if (!finite(p.sample_strain) || p.sample_strain <= 0.0 || p.sample_strain > p.strain_average)
-    bad("sample-strain", p.sample_strain, "must be > 0 and <= strain-average");
-  if (!finite(p.controller_time) || p.controller_time <= 0.0)
-    bad("controller-time", p.controller_time, "must be > 0");
-  if (!finite(p.controller_gain) || p.controller_gain < 0.0 || p.controller_gain > 10.0)
-    bad("controller-gain", p.controller_gain, "must be in [0, 10] (0: elastic loop only)");
-  if (!finite(p.overlap_limit) || p.overlap_limit <= 0.0 || p.overlap_limit > 1.0)
-    bad("overlap-limit", p.overlap_limit, "fraction of the radius in (0, 1]");
-  if (p.theta_bins < 1 || p.theta_bins > 3600)
-    bad("theta-bins", p.theta_bins, "must be in [1, 3600]");
-  if (p.profile_bins < 1 || p.profile_bins > 1000)
-    bad("profile-bins", p.profile_bins, "must be in [1, 1000]");
+  // Every number within its range (the vocabulary's), in table order.
+  for (const auto& info : kParameters)
+    if (info.kind == ParamKind::Real || info.kind == ParamKind::Integer)
+      check_range(info, get_number(p, info));
+  // Then what depends on more than one parameter.
+  if (p.sample_strain > p.strain_average)
+    bad("sample-strain", p.sample_strain,
+        "must be > 0 and <= strain-average (" + num(p.strain_average) + ")");
   if (p.dissipation_map == DissipationMapMode::On && p.aspect_ratio <= 1.0)
     bad("aspect ratio q", p.aspect_ratio, "the dissipation map needs Q > 1 (a sphere has no axis)");
-  if (p.map_band_rings < 1 || p.map_band_rings > 1000 || p.map_cap_rings < 1 ||
-      p.map_cap_rings > 1000)
-    bad("map rings", std::min(p.map_band_rings, p.map_cap_rings), "must be in [1, 1000]");
-  if (!finite(p.target_error) || p.target_error < 0.0)
-    bad("target-error", p.target_error, "must be >= 0 (0: fixed strains)");
   if (p.target_error > 0.0) {
     const observe::QuantityInfo* target = observe::find_quantity(p.target_quantity);
     if (target == nullptr || !target->target)
@@ -102,13 +67,10 @@ void validate(const RunParams& p) {
     if (!observe::applies_to(*target, p.aspect_ratio))
       throw ParameterError("target-quantity = '" + p.target_quantity +
                            "' is not allowed for spheres (Q = 1): no orientation");
-    if (!finite(p.strain_max) || p.strain_max < p.strain_average || p.strain_max > 1e6)
+    if (p.strain_max < p.strain_average)
       bad("strain-max", p.strain_max, "must be >= strain-average (" + num(p.strain_average) +
                                           ") and <= 1e6");
   }
-  if (!finite(p.snapshot_strain) || p.snapshot_strain < 0.0)
-    bad("snapshot-strain", p.snapshot_strain,
-        "must be >= 0 (shear strain between stored configurations; 0: none)");
   if (p.snapshot_strain > 0.0) {
     // Every frame holds the whole configuration: bound their number.
     const double span =
@@ -118,10 +80,6 @@ void validate(const RunParams& p) {
           "must be >= " + num(span / 10000.0) + ": at most 10000 configurations over the run's "
           "shear strain of " + num(span));
   }
-  if (p.particles < 2)
-    bad("particles", static_cast<double>(p.particles), "at least 2 particles are needed");
-  if (p.particles > 10'000'000)
-    bad("particles", static_cast<double>(p.particles), "at most 10^7 particles");
   // The minimum image must be unique for every listed pair: box sides of at
   // least twice (longest particle + skin).
   // Under stress control L_y shrinks from the cube of the packing guess to

@@ -22,7 +22,7 @@ odd() {  # odd NAME EXPECTED_TEXT ARGS...
   check "$name: message '$text'" grep -qF -- "$text" odd.out
 }
 odd "run --seed -1" "'-1' is not allowed: an integer in [0, 9223372036854775807]" run --seed -1
-odd "run --particles -5" "'-5' is not allowed: an integer in [1, 10000000]" run --particles -5
+odd "run --particles -5" "'-5' is not allowed: an integer in [2, 10000000]" run --particles -5
 odd "run --skin nan" "'nan' is not allowed: a finite number" run --skin nan
 odd "worker --checkpoint-minutes nan" "'nan' is not allowed: a finite number in (0, 525600]" \
   worker --db q.db --checkpoint-minutes nan

@@ -6,7 +6,8 @@
 #   quantities table, the vocabulary's columns and the results_long view; its
 #   task hashes are the ones this build computes (a resubmission adds nothing);
 #   its queued task runs and stores every result quantity.
-# - The README's quantity table is `rodflow quantities --format markdown`.
+# - The README's quantity and parameter tables are `rodflow quantities` and
+#   `rodflow parameters --format markdown`; every parameter is an option.
 # - The committed campaign data (docs/data/paper-campaign.csv) imports into a
 #   fresh database with every row's hash checked, and exports again to the
 #   same columns.
@@ -78,6 +79,21 @@ check "README holds rodflow quantities --format markdown" \
   vocabulary.md "$SRC/README.md"
 "$RODFLOW" quantities --format json > vocabulary.json
 check "quantities as JSON" /usr/bin/python3 -c 'import json, sys; q = json.load(open(sys.argv[1])); sys.exit(not any(x["name"] == "mu" and x["fit"] == "alpha" for x in q))' vocabulary.json
+
+# The README's parameter table is the vocabulary's, and every parameter
+# with an option is an option of run (and so a TOML key).
+"$RODFLOW" parameters --format markdown > parameters.md
+check "README holds rodflow parameters --format markdown" \
+  /usr/bin/python3 -c 'import sys; sys.exit(open(sys.argv[1]).read() not in open(sys.argv[2]).read())' \
+  parameters.md "$SRC/README.md"
+"$RODFLOW" parameters --format json > parameters.json
+"$RODFLOW" run --help > run_help.txt
+check "every parameter is an option of run" /usr/bin/python3 -c '
+import json, sys
+help = open(sys.argv[2]).read()
+missing = [p["option"] for p in json.load(open(sys.argv[1])) if p["option"] + " " not in help]
+print("missing:", missing) if missing else None
+sys.exit(bool(missing))' parameters.json run_help.txt
 
 echo "$pass passed, $fails failed"
 [ "$fails" -eq 0 ]

@@ -4,9 +4,11 @@
 // with escapes parse as JSON says, bad input is rejected naming the key.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "params_codec.hpp"
+#include "sim/run_parameters.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
@@ -76,6 +78,39 @@ void expect_equal(const RunParams& a, const RunParams& b) {
   EXPECT_EQ(a.map_band_rings, b.map_band_rings);
   EXPECT_EQ(a.map_cap_rings, b.map_cap_rings);
   EXPECT_EQ(a.snapshot_strain, b.snapshot_strain);
+}
+
+// The canonical form is the vocabulary's: its keys in table order, those
+// of automatic stopping and snapshots only when on.
+TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
+  RunParams p = with_target();
+  p.snapshot_strain = 0.5;
+  const std::string json = to_json(p);
+  std::size_t at = 0;
+  for (const auto& info : kParameters) {
+    const auto k = json.find("\"" + std::string(info.key) + "\":");
+    ASSERT_NE(k, std::string::npos) << info.key;
+    EXPECT_GT(k, at) << info.key << " out of order in " << json;
+    at = k;
+  }
+  const std::string plain = to_json(RunParams{});
+  for (const char* off : {"target_error", "target_quantity", "strain_max", "snapshot_strain"})
+    EXPECT_EQ(plain.find(off), std::string::npos) << off;
+  // Every number survives the round trip at a value other than its default.
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real) continue;
+    RunParams q = with_target();
+    const double lo = std::isfinite(info.lo.value) ? info.lo.value : 0.0;
+    const double hi = std::isfinite(info.hi.value) ? info.hi.value : lo + 2.0;
+    double v = lo + 0.37 * (hi - lo);
+    if (info.key == "sample_strain" || info.key == "strain_average") v = 0.75;
+    if (info.key == "strain_max") v = 61.5;
+    if (info.key == "q") v = 1.3;
+    set_number(q, info, v);
+    if (info.key == "snapshot_strain") q.snapshot_strain = 0.25;
+    const RunParams back = params_from_json(to_json(q));
+    EXPECT_EQ(get_number(back, info), get_number(q, info)) << info.key;
+  }
 }
 
 TEST(ParamsCodec, RoundTripEqualsTheParameters) {

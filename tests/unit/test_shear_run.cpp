@@ -42,7 +42,9 @@ TEST(Validate, RejectsBadValuesNamingThem) {
   EXPECT_NE(error_of(p).find("inertial number I = 0"), std::string::npos);
   p = RunParams{};
   p.inertial_number = -1e-3;
-  EXPECT_NE(error_of(p).find("I must be > 0"), std::string::npos);
+  EXPECT_NE(error_of(p).find("inertial number I = -0.001 is not allowed: must be in (0, 1]"),
+            std::string::npos)
+      << error_of(p);
   p = RunParams{};
   p.restitution = 0.0;
   EXPECT_NE(error_of(p).find("restitution e = 0"), std::string::npos);

@@ -1,0 +1,158 @@
+// The vocabulary of run parameters: every RunParams field once, with its
+// key, unit, meaning, default (RunParams{}), allowed range and how it enters
+// the task hash. The canonical JSON (and so the task hash), its parser, the
+// range checks of validate(), the command-line and TOML options and
+// `rodflow parameters` are derived from this table; adding a parameter is
+// one RunParams field plus one entry here (and its use in the run).
+//
+// The order is the canonical JSON's key order, which fixes every task hash:
+// existing entries never move or change their rule; a new one goes at the
+// end with a rule that leaves the canonical form of older tasks unchanged
+// (WhenPositive: written only when switched on), and a legacy_default where
+// stored JSON without the key means something other than the default.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <variant>
+
+#include "sim/shear_run.hpp"
+
+namespace rodflow {
+
+enum class ParamKind {
+  Real,     // a finite double
+  Integer,  // an integer (JSON integer; stored as the field's integer type)
+  Choice,   // one of a few names (path, target_quantity): text in JSON
+  Switch,   // a mode given as 0/1 in JSON and as a flag on the command line
+};
+
+// When a parameter is written into the canonical JSON (and so the hash).
+enum class InHash {
+  Always,
+  WithTargetError,  // only with automatic stopping (target_error > 0)
+  WhenPositive,     // only when its value is > 0 (off by default)
+};
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Bound {
+  double value = 0.0;
+  bool open = false;  // excluded
+};
+
+// (std::size_t is std::uint64_t on the platforms rodflow builds on.)
+static_assert(std::is_same_v<std::size_t, std::uint64_t>);
+using ParamMember =
+    std::variant<std::monostate, double RunParams::*, int RunParams::*, std::uint64_t RunParams::*>;
+
+struct ParamInfo {
+  std::string_view key;     // JSON and TOML key; command-line option --key with '_' -> '-'
+  std::string_view label;   // how messages name it ("aspect ratio q")
+  std::string_view unit;    // "1" is dimensionless; d, rho, k as in SPEC.md
+  std::string_view meaning;
+  ParamKind kind;
+  ParamMember member;       // the field (monostate for Choice and Switch)
+  Bound lo, hi;             // the allowed range (Real and Integer)
+  std::string_view note;    // added to the range in messages and help ("0: stress control")
+  InHash hash = InHash::Always;
+  // Value meant when the key is missing from stored JSON (tasks written
+  // before the parameter existed); NaN: the default.
+  double legacy_default = std::numeric_limits<double>::quiet_NaN();
+};
+
+// clang-format off
+inline constexpr std::array<ParamInfo, 26> kParameters = {{
+    {"q", "aspect ratio q", "1", "aspect ratio Q = l / 2R (1: spheres)", ParamKind::Real,
+     &RunParams::aspect_ratio, {1.0}, {20.0}, "1 is a sphere"},
+    {"inertial", "inertial number I", "1", "inertial number I = gamma_dot d / sqrt(p_y / rho)",
+     ParamKind::Real, &RunParams::inertial_number, {0.0, true}, {1.0}},
+    {"seed", "seed", "1", "random seed (placement, velocities)", ParamKind::Integer,
+     &RunParams::seed, {0.0}, {kInf}, "up to 2^63 - 1"},
+    {"particles", "particles", "1", "number of particles", ParamKind::Integer,
+     &RunParams::particles, {2.0}, {1e7}},
+    {"restitution", "restitution e", "1", "normal restitution coefficient e", ParamKind::Real,
+     &RunParams::restitution, {0.0, true}, {1.0}},
+    {"pressure", "pressure p_y", "k / d", "imposed normal stress p_y", ParamKind::Real,
+     &RunParams::pressure, {0.0, true}, {1.0}},
+    {"volume_fraction", "volume fraction", "1",
+     "volume control at this volume fraction (L_y fixed)", ParamKind::Real,
+     &RunParams::volume_fraction, {0.0}, {0.9, true}, "0: stress control"},
+    {"strain_equilibrate", "strain-equilibrate", "1", "shear strain before averaging (fixed protocol)",
+     ParamKind::Real, &RunParams::strain_equilibrate, {0.0}, {kInf}},
+    {"strain_average", "strain-average", "1",
+     "shear strain of the averages (the least, with --target-error)", ParamKind::Real,
+     &RunParams::strain_average, {0.0, true}, {kInf}},
+    {"dt_fraction", "dt-fraction", "1", "time step as a fraction of the collision time t_c",
+     ParamKind::Real, &RunParams::dt_fraction, {0.0, true}, {0.25},
+     "beyond t_c/4 the integration is unstable; the paper uses 0.01"},
+    {"polydispersity", "polydispersity", "1", "std / mean of the radius (uniform distribution)",
+     ParamKind::Real, &RunParams::polydispersity, {0.0}, {0.5}},
+    {"skin", "skin", "d", "Verlet skin", ParamKind::Real, &RunParams::skin, {0.0, true}, {2.0}},
+    {"sample_strain", "sample-strain", "1", "shear strain between samples", ParamKind::Real,
+     &RunParams::sample_strain, {0.0, true}, {kInf}, "and <= strain-average"},
+    {"controller_time", "controller-time", "L_x sqrt(rho d / k)", "L_y feedback time",
+     ParamKind::Real, &RunParams::controller_time, {0.0, true}, {kInf}},
+    {"controller_gain", "controller-gain", "1",
+     "L_y feedback per unit strain: a relative stress error of 1 changes ln L_y by this much per "
+     "unit shear strain", ParamKind::Real, &RunParams::controller_gain, {0.0}, {10.0},
+     "0: elastic loop only", InHash::Always, 0.0},
+    {"overlap_limit", "overlap-limit", "1",
+     "blow-up guard: largest overlap, fraction of the smaller radius", ParamKind::Real,
+     &RunParams::overlap_limit, {0.0, true}, {1.0}},
+    {"theta_bins", "theta-bins", "1", "bins of the orientation histogram", ParamKind::Integer,
+     &RunParams::theta_bins, {1.0}, {3600.0}},
+    {"profile_bins", "profile-bins", "1", "bins of the velocity profile", ParamKind::Integer,
+     &RunParams::profile_bins, {1.0}, {1000.0}},
+    {"path", "path", "1", "contact path: auto (sphere path for Q = 1) or rod (--rod-path)",
+     ParamKind::Choice, std::monostate{}, {}, {}, "auto or rod"},
+    {"dissipation_map", "dissipation-map", "1",
+     "accumulate the dissipation map on the particle surface (Q > 1)", ParamKind::Switch,
+     std::monostate{}, {0.0}, {1.0}, "0: off, 1: on"},
+    {"map_band_rings", "map-band-rings", "1", "dissipation map rings over half the band",
+     ParamKind::Integer, &RunParams::map_band_rings, {1.0}, {1000.0}},
+    {"map_cap_rings", "map-cap-rings", "1", "dissipation map rings over a cap",
+     ParamKind::Integer, &RunParams::map_cap_rings, {1.0}, {1000.0}},
+    {"target_error", "target-error", "(that of the target quantity)",
+     "automatic stopping: detect the steady state, average until the error of --target-quantity "
+     "is at most this", ParamKind::Real, &RunParams::target_error, {0.0}, {kInf},
+     "0: fixed strains", InHash::WithTargetError},
+    {"target_quantity", "target-quantity", "1", "quantity of --target-error",
+     ParamKind::Choice, std::monostate{}, {}, {}, "", InHash::WithTargetError},
+    {"strain_max", "strain-max", "1", "with --target-error: stop at this total shear strain in any case",
+     ParamKind::Real, &RunParams::strain_max, {0.0}, {1e6}, "and >= strain-average",
+     InHash::WithTargetError},
+    {"snapshot_strain", "snapshot-strain", "1",
+     "keep the configuration every this much shear strain in output.h5 (snapshots/; rodflow "
+     "export-snapshot)", ParamKind::Real, &RunParams::snapshot_strain, {0.0}, {kInf},
+     "0: none", InHash::WhenPositive},
+}};
+// clang-format on
+
+// The entry of a key; nullptr when unknown.
+const ParamInfo* find_parameter(std::string_view key) noexcept;
+
+// The command-line option of a parameter: "--" + key with '_' -> '-'.
+std::string option_name(const ParamInfo& p);
+
+// A Real or Integer parameter's value as a double.
+double get_number(const RunParams& p, const ParamInfo& info);
+// Sets a Real or Integer parameter from a double (an integer value within
+// the field's type; checked by the caller).
+void set_number(RunParams& p, const ParamInfo& info, double value);
+
+// The allowed range as text, e.g. "(0, 1]" or ">= 0", with the note.
+std::string range_text(const ParamInfo& info);
+
+// Throws ParameterError naming label, value and range when a Real or
+// Integer value is not finite or outside the entry's range.
+void check_range(const ParamInfo& info, double value);
+
+// Whether the entry is written into the canonical JSON of p.
+bool in_canonical_json(const ParamInfo& info, const RunParams& p);
+
+}  // namespace rodflow
