@@ -1,6 +1,7 @@
 #include "sim/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -19,6 +20,25 @@ namespace {
 // Sums over pairs or particles are taken in blocks of this many terms, in
 // order, then the block sums in order: the same bits for any thread count.
 constexpr std::size_t kSumBlock = 512;
+
+// Within a block, term m goes to partial sum m mod 8 (in order), and the
+// eight partials are added in a fixed tree: the same bits in the reference
+// loop, the SIMD kernel and every thread count, with eight independent
+// addition chains instead of one (the serial chain of 512 additions per
+// block was 8 % of a sphere step). Blocks start at multiples of 8.
+double lane_tree(const double (&a)[8]) {
+  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+}
+
+// The block sum of x[m0, m1) (m0 a multiple of 8) in that order.
+double block_lane_sum(const double* x, std::size_t m0, std::size_t m1) {
+  double a[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::size_t m = m0;
+  for (; m + 8 <= m1; m += 8)
+    for (std::size_t l = 0; l < 8; ++l) a[l] += x[m + l];
+  for (; m < m1; ++m) a[m & 7] += x[m];
+  return lane_tree(a);
+}
 }  // namespace
 
 Simulation::Simulation(Particles particles, geometry::ShearedBox box,
@@ -96,7 +116,10 @@ void Simulation::force_kernel() {
   [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
   const double image_speed = s_.gamma_dot * box_.ly;
   const double limit = s_.overlap_limit;
-  double vyy = 0.0, block_sum = 0.0;
+  double vyy = 0.0;
+  // The current block's r_y F_y terms, zero off contact, summed as the
+  // pair kernel sums its per-pair results (block_lane_sum).
+  std::array<double, kSumBlock> terms{};
   std::size_t block = 0;
   Mat3 vir = Mat3::Zero();
   std::uint64_t count = 0;
@@ -150,14 +173,15 @@ void Simulation::force_kernel() {
       p_.torque[i] += arm_i.cross(force);
       p_.torque[j] -= arm_j.cross(force);
     }
-    // Summed in blocks of kSumBlock pairs, then the block sums in order: the
-    // order the threaded kernel can keep (pair_kernel_forces).
+    // Summed in blocks of kSumBlock pairs (lanes of 8 within a block), then
+    // the block sums in order: the order the threaded kernel keeps
+    // (pair_kernel_forces, block_lane_sum).
     if (m / kSumBlock != block) {
-      vyy += block_sum;
-      block_sum = 0.0;
+      vyy += block_lane_sum(terms.data(), 0, kSumBlock);
+      terms.fill(0.0);
       block = m / kSumBlock;
     }
-    block_sum += r.y() * force.y();
+    terms[m % kSumBlock] = r.y() * force.y();
     if constexpr (Sample) {
       vir += r * force.transpose();
       ++contacts_[i];
@@ -176,7 +200,7 @@ void Simulation::force_kernel() {
       }
     }
   }
-  virial_yy_ = vyy + block_sum;
+  virial_yy_ = vyy + block_lane_sum(terms.data(), 0, kSumBlock);
   if constexpr (Sample) {
     virial_ = vir;
     contact_total_ = count;
@@ -313,23 +337,31 @@ void Simulation::pair_kernel_forces(bool kick) {
   // an OpenMP region costs even when it runs serially).
   const auto body = [&](std::size_t tid, std::size_t size) {
     for (std::size_t t = tid; t < team; t += size) {
-      for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
-        double* a = rec_pos + 8 * i;
-        double* b = rec_vel + 8 * i;
-        const Vec3& x = p_.x[i];
-        const Vec3& v = p_.v[i];
-        a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
-        b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
-        if (rod) {
+      // Only the slots the kernel reads are written (rods: a[0..7],
+      // b[0..5]; spheres: a[0..3], b[0..2]); the others are loaded with the
+      // record and never used. A sphere step writes 7 of the 16 doubles.
+      if (rod) {
+        for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
+          double* a = rec_pos + 8 * i;
+          double* b = rec_vel + 8 * i;
+          const Vec3& x = p_.x[i];
+          const Vec3& v = p_.v[i];
           const Vec3& u = p_.u[i];
           const Vec3& w = p_.omega[i];
+          a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
           a[4] = u.x(), a[5] = u.y(), a[6] = u.z(), a[7] = p_.half_length[i];
+          b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
           b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
-        } else {
-          a[4] = a[5] = a[6] = a[7] = 0.0;
-          b[3] = b[4] = b[5] = 0.0;
         }
-        b[6] = b[7] = 0.0;
+      } else {
+        for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
+          double* a = rec_pos + 8 * i;
+          double* b = rec_vel + 8 * i;
+          const Vec3& x = p_.x[i];
+          const Vec3& v = p_.v[i];
+          a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+          b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+        }
       }
     }
 #pragma omp barrier
@@ -339,9 +371,7 @@ void Simulation::pair_kernel_forces(bool kick) {
         bool bad = false;
         chunk(in, out, m0, m1, &bad);
         bads[q] = bad;
-        double sum = 0.0;
-        for (std::size_t m = m0; m < m1; ++m) sum += out.ryfy[m];
-        sums[q] = sum;
+        sums[q] = block_lane_sum(out.ryfy, m0, m1);
       }
     }
 #pragma omp barrier
@@ -595,10 +625,10 @@ double Simulation::kinetic_yy_sum() {
   double* const sums = kinetic_sums_.data();
   const int nthreads = threads_;
   const auto block_sum = [&](std::size_t q) {
-    double s = 0.0;
+    double a[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // as block_lane_sum
     for (std::size_t i = q * kSumBlock; i < std::min(n, (q + 1) * kSumBlock); ++i)
-      s += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
-    sums[q] = s;
+      a[i & 7] += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
+    sums[q] = lane_tree(a);
   };
   // A parallel region costs more than the sum below some 8 blocks.
   if (nthreads > 1 && blocks >= 8) {
