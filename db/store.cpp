@@ -156,9 +156,9 @@ CREATE TABLE quantities (
   unit TEXT NOT NULL,
   symbol TEXT NOT NULL,
   meaning TEXT NOT NULL,
-  applies TEXT NOT NULL CHECK (applies IN ('all', 'rods')),
-  fit TEXT NOT NULL CHECK (fit IN ('none', 'alpha', 'alpha_z')),
-  target INTEGER NOT NULL CHECK (target IN (0, 1))
+  applies TEXT NOT NULL,
+  fit TEXT NOT NULL,
+  target INTEGER NOT NULL
 );
 )sql";
 
@@ -436,8 +436,16 @@ std::vector<QuantityColumn> read_quantities(sqlite3* db, const std::string& w) {
   return out;
 }
 
+// Text as an SQL string literal.
+std::string sql_literal(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
 // The views over every quantity column of the table (declared now or by
-// another build before).
+// another build before). Names are identifiers (checked); they are quoted
+// all the same, so that a keyword is a column too.
 void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const std::string& w) {
   std::string point =
       "CREATE VIEW results_by_point AS\n  SELECT t.q AS q, t.inertial_number AS inertial, "
@@ -445,14 +453,14 @@ void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const st
   std::string long_view;
   for (const auto& q : all) {
     if (q.column.empty()) continue;
-    const std::string& c = q.column;
-    point += ",\n    avg(r." + c + ") AS " + c + ", sqrt(sum(r." + c + "_err * r." + c +
-             "_err)) / count(r." + c + ") AS " + c + "_err";
+    const std::string c = "\"" + q.column + "\"", e = "\"" + q.column + "_err\"";
+    point += ",\n    avg(r." + c + ") AS " + c + ", sqrt(sum(r." + e + " * r." + e +
+             ")) / count(r." + c + ") AS " + e;
     long_view += std::string(long_view.empty() ? "" : "\n  UNION ALL") +
                  "\n  SELECT t.id AS task_id, t.q AS q, t.inertial_number AS inertial, t.seed AS "
-                 "seed, '" + q.name + "' AS quantity, '" + q.unit + "' AS unit, r." + c +
-                 " AS mean, r." + c + "_err AS error FROM results r JOIN tasks t ON t.id = "
-                 "r.task_id WHERE r." + c + " IS NOT NULL";
+                 "seed, " + sql_literal(q.name) + " AS quantity, " + sql_literal(q.unit) +
+                 " AS unit, r." + c + " AS mean, r." + e + " AS error FROM results r JOIN tasks t "
+                 "ON t.id = r.task_id WHERE r." + c + " IS NOT NULL";
   }
   point += "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, t.inertial_number;";
   exec(db, "DROP VIEW IF EXISTS results_by_point", w);
@@ -502,10 +510,13 @@ void Store::declare_quantities(const std::vector<QuantityColumn>& declared) {
   if (up_to_date(read_quantities(db_.get(), w))) return;
   sqlite3* db = db_.get();
   Transaction tx(db, w);
-  read_value_columns();  // another process may have added columns meanwhile
+  // Another process may have done it meanwhile: check again under the lock.
+  read_value_columns();
+  if (up_to_date(read_quantities(db, w))) return;
   for (const auto& c : columns) {
     for (const std::string& name : {c, c + "_err"})
-      if (!has_column(name)) exec(db, "ALTER TABLE results ADD COLUMN " + name + " REAL", w);
+      if (!has_column(name))
+        exec(db, "ALTER TABLE results ADD COLUMN \"" + name + "\" REAL", w);
   }
   {
     for (std::size_t k = 0; k < declared.size(); ++k) {

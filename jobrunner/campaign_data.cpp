@@ -109,10 +109,12 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   if (quoted)
     throw std::runtime_error("unterminated quoted field starting on line " +
                              std::to_string(quote_line) + " (file truncated?)");
-  if (any || !field.empty()) {
-    row.push_back(field);
-    rows.push_back(row);
-  }
+  // export-results ends every row with a line end: a last line without one
+  // was cut (its last field may look complete).
+  if (any || !field.empty())
+    throw std::runtime_error("line " + std::to_string(line) +
+                             " has no end of line (file truncated?): every row of an exported "
+                             "file ends with one");
   return rows;
 }
 

@@ -15,6 +15,7 @@
 #include "refine_command.hpp"
 #include "report_command.hpp"
 #include "network_fs.hpp"
+#include "observe/quantities.hpp"
 #include "run_task_command.hpp"
 #include "slurm_commands.hpp"
 #include "plot_command.hpp"
@@ -193,7 +194,11 @@ int main(int argc, char** argv) {
   refine_cmd->add_option("--target-error-quasistatic", refine_opts.target_error,
                          "error wanted on the quasi-static value (I -> 0) of every Q")
       ->required();
-  refine_cmd->add_option("--quantity", refine_opts.quantity, "mu, n1, n2, phi or z")
+  refine_cmd->add_option("--quantity", refine_opts.quantity,
+                         "quantity whose quasi-static error is the target: " +
+                             observe::joined_names([](const auto& q) {
+                               return q.fit != observe::QuasiStaticFit::None;
+                             }))
       ->capture_default_str();
   refine_cmd->add_option("--cpu-budget-hours", refine_opts.cpu_budget_hours,
                          "CPU-hours of the whole campaign, spent and planned (0: no limit)")

@@ -165,7 +165,9 @@ RunParams params_from_json(const std::string& text) {
       }
     } else if (it->is_number_float()) {
       const double x = it->get<double>();
-      if (std::isfinite(x) && std::floor(x) == x && x >= lo && x <= hi) {
+      // x < hi + 1 (not x <= hi): the largest uint64 rounds up to 2^64 as
+      // a double, which must not be converted.
+      if (std::isfinite(x) && std::floor(x) == x && x >= lo && x < hi + 1.0) {
         dst = static_cast<T>(x);
         return;
       }

@@ -329,10 +329,12 @@ int status(const QueryOptions& o) {
 int results(const QueryOptions& o) {
   db::Store store = open_store(o.db);
   const auto rows = store.results(filter_of(o));
-  // Every result quantity of the vocabulary, in its order.
+  // Every result quantity of the vocabulary, in the order of the file's
+  // columns (older columns first: new quantities are appended).
   std::vector<std::string> cols;
-  for (const auto& q : observe::kQuantities)
-    if (!q.column.empty()) cols.emplace_back(q.column);
+  for (const auto& c : store.result_value_columns())
+    for (const auto& q : observe::kQuantities)
+      if (q.column == c) cols.push_back(c);
   if (o.format == "csv") {
     std::printf("task_id,q,inertial,seed");
     for (const auto& c : cols) std::printf(",%s,%s_err", c.c_str(), c.c_str());

@@ -103,7 +103,9 @@ int refine(const RefineOptions& o) {
   if (!(o.i_min > 0) || !(o.i_max > o.i_min))
     throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
                          "] is not allowed: need 0 < i-min < i-max");
-  const double alpha = o.quantity == "z" ? 0.5 : o.alpha;
+  // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
+  const double alpha =
+      observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ ? 0.5 : o.alpha;
 
   db::Store store = open_store(o.db);
   const auto counts = store.counts();

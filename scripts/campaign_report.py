@@ -161,7 +161,7 @@ def read_points(con):
     cols = ["q", "i", "seeds"] + [c for n in names for c in (n, n + "_err")]
     # As the results_by_point view, without the runs that never found a
     # steady state (aggregate leaves them out too).
-    agg = ", ".join(f"avg(r.{c}), sqrt(sum(r.{c}_err * r.{c}_err)) / count(*)" for c in names)
+    agg = ", ".join(f"avg(r.{c}), sqrt(sum(r.{c}_err * r.{c}_err)) / count(r.{c})" for c in names)
     rows = con.execute(
         f"select t.q, t.inertial_number, count(*), {agg} from results r "
         "join tasks t on t.id = r.task_id "

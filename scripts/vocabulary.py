@@ -22,6 +22,9 @@ def quantities(con):
             f"this database has no table quantities ({e}): it was written by an older "
             "rodflow; open it once with this one (e.g. `rodflow status --db FILE`) to "
             "migrate it") from e
+    if not rows:
+        raise OldDatabase("this database's table quantities is empty: open it once with "
+                          "rodflow (e.g. `rodflow status --db FILE`) to fill it")
     keys = ["name", "column", "unit", "symbol", "meaning", "applies", "fit", "target"]
     out = [dict(zip(keys, r)) for r in rows]
     for q in out:

@@ -26,10 +26,12 @@ enum class Backend { Scalar, Avx512 };
 // Particle and pair data as raw arrays. The particles are packed, 8
 // doubles (one cache line) per particle, 64-byte aligned, built from the
 // store before each force pass: a lane loads a whole record at once (and
-// transposes) instead of gathering each value.
+// transposes) instead of gathering each value. Slots a kernel does not use
+// (rec_vel 6, 7; for spheres rec_pos 4-7 and rec_vel 3-7) are loaded with the
+// record but hold anything: never used.
 struct PairInput {
   const double* rec_pos = nullptr;  // x y z R ux uy uz h
-  const double* rec_vel = nullptr;  // vx vy vz wx wy wz 0 0
+  const double* rec_vel = nullptr;  // vx vy vz wx wy wz - -
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
   double lx = 0, ly = 0, lz = 0, offset = 0;

@@ -77,7 +77,11 @@ void check_range(const ParamInfo& info, double v) {
   const bool above = info.hi.open ? !(v < info.hi.value) : !(v <= info.hi.value);
   if (!std::isfinite(v) || below || above) {
     const bool interval = std::isfinite(info.lo.value) && std::isfinite(info.hi.value);
-    throw ParameterError(std::string(info.label) + " = " + num(v) + " is not allowed: must be " +
+    const std::string shown = info.kind == ParamKind::Integer && std::isfinite(v) &&
+                                      std::abs(v) < 9e18
+                                  ? std::to_string(static_cast<long long>(v))
+                                  : num(v);
+    throw ParameterError(std::string(info.label) + " = " + shown + " is not allowed: must be " +
                          (interval ? "in " : "") + range_text(info));
   }
 }

@@ -50,9 +50,13 @@ double box_side(const RunParams& p) {
 
 void validate(const RunParams& p) {
   // Every number within its range (the vocabulary's), in table order.
-  for (const auto& info : kParameters)
-    if (info.kind == ParamKind::Real || info.kind == ParamKind::Integer)
-      check_range(info, get_number(p, info));
+  // (Those of automatic stopping only when it is on: they mean nothing
+  // otherwise and are not part of the task.)
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
+    if (info.hash == InHash::WithTargetError && p.target_error == 0.0) continue;
+    check_range(info, get_number(p, info));
+  }
   // Then what depends on more than one parameter.
   if (p.sample_strain > p.strain_average)
     bad("sample-strain", p.sample_strain,
@@ -342,6 +346,25 @@ void ShearRun::maybe_snapshot() {
   s.positions.push_back(std::move(x));
   s.orientations.push_back(std::move(q));
   s.axes.push_back(std::move(u));
+}
+
+void ShearRun::adopt_vocabulary() {
+  auto& names = series_.names;
+  bool prefix = names.size() <= observe::kQuantities.size() &&
+                series_.columns.size() == names.size() && !names.empty();
+  for (std::size_t k = 0; prefix && k < names.size(); ++k)
+    prefix = names[k] == observe::kQuantities[k].name;
+  if (!prefix) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw CheckpointError("checkpoint series (" + list + ") are not this build's quantities " +
+                          "(observe/quantities.hpp) nor a prefix of them");
+  }
+  const std::size_t samples = series_.columns[0].size();
+  for (std::size_t k = names.size(); k < observe::kQuantities.size(); ++k) {
+    names.emplace_back(observe::kQuantities[k].name);
+    series_.columns.emplace_back(samples, std::numeric_limits<double>::quiet_NaN());
+  }
 }
 
 void ShearRun::reset_accumulators() {

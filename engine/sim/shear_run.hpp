@@ -219,6 +219,12 @@ class ShearRun {
   // Keeps a frame when the shear strain has reached the next multiple of
   // snapshot_strain (call only with snapshots on).
   void maybe_snapshot();
+  // After loading a checkpoint: its series must be the vocabulary's
+  // (observe/quantities.hpp) or a prefix of it, written by a build with
+  // fewer quantities (new ones are appended); the missing columns get NaN
+  // for the samples taken (their averages are NaN: NULL in the results).
+  // Throws CheckpointError for any other list.
+  void adopt_vocabulary();
 
   RunParams params_;
   int threads_ = 1;
@@ -273,6 +279,7 @@ void ShearRun::checkpoint(Archive& ar) {
   ar.io("run/window_pressure", window_pressure_);
   ar.io("series/names", series_.names);
   ar.io("series/columns", series_.columns);
+  if (ar.loading()) adopt_vocabulary();
   ar.io("run/theta_histogram", theta_hist_);
   ar.io("run/profile_sum", profile_sum_);
   ar.io("run/profile_count", profile_count_);

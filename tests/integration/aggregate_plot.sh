@@ -82,9 +82,15 @@ rc=$?
 check "edited row refused with exit 2 (got $rc)" test $rc -eq 2
 check "edited row: message names the row" grep -q "row 2: params_hash .* does not match" edited.out
 check "edited row: nothing written" test ! -e other.db
-head -c 3000 data.csv > truncated.csv
+# Cut 10 bytes into the fourth line (a cut at a fixed byte count could land
+# on a line end and leave a valid shorter file).
+head -c $(($(head -3 data.csv | wc -c) + 10)) data.csv > truncated.csv
 "$RODFLOW" import-results --db other.db truncated.csv > trunc.out 2>&1
-check "truncated file refused (exit $?)" grep -q "unterminated quoted field\|fields, the header" trunc.out
+check "truncated file refused (exit $?)" grep -q "unterminated quoted field\|fields, the header\|no end of line" trunc.out
+# A cut inside the last field of the last row: refused too.
+head -c -3 data.csv > cut_last.csv
+"$RODFLOW" import-results --db other.db cut_last.csv > cut_last.out 2>&1
+check "last field cut: refused (exit $?)" grep -q "no end of line (file truncated?)" cut_last.out
 # The plan: expected CPU per task, the finished tasks calibrating the speed; nothing written.
 "$RODFLOW" submit --db c.db --q 1,1.5 --inertial 0.2,0.01 --seeds 1 "${SMALL[@]}" --dry-run > plan.out
 check "dry run: present task marked" grep -q "already in the database" plan.out

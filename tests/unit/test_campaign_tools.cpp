@@ -104,6 +104,19 @@ TEST(CampaignCsv, FieldsRoundTripThroughQuoting) {
   EXPECT_EQ(rows[1], fields);
 }
 
+// A last line without its line end was cut, even where its fields look
+// complete (the last field, a time stamp, cut short).
+TEST(CampaignCsv, ALastLineWithoutLineEndIsRefused) {
+  EXPECT_EQ(parse_csv("a,b\n1,2\n").size(), 2u);
+  try {
+    parse_csv("a,b\n1,2\n3,2026-12-1");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("line 3 has no end of line"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(CampaignCsv, ATruncatedQuotedFieldIsAnErrorNamingItsLine) {
   try {
     parse_csv("a,b\n1,\"{\"\"q\"\": 2\n");

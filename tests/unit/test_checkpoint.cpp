@@ -3,6 +3,8 @@
 // the same contract as the HDF5 one (system/archive.hpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstring>
 #include <map>
 #include <string>
@@ -162,6 +164,41 @@ TEST(Checkpoint, Version1CheckpointsStillLoad) {
   EXPECT_NO_THROW(other.checkpoint(ar));
   EXPECT_EQ(other.simulation().settings().controller_gain, 0.0);
   EXPECT_EQ(other.total_steps(), run.total_steps());
+}
+
+// A checkpoint of a build with fewer quantities (the vocabulary grows at
+// its end) loads: the missing series get NaN for the samples taken. Any
+// other list of series is refused.
+TEST(Checkpoint, SeriesOfAnOlderVocabularyAreExtended) {
+  RunParams p = params(1.0);
+  ShearRun run(p);
+  while (run.phase() != Phase::Average) run.advance(2000);
+  run.advance(4000);
+  ASSERT_GT(run.series().columns[0].size(), 0u);
+  MemoryArchive ar;
+  run.checkpoint(ar);
+  std::vector<std::string> names = run.series().names;
+  std::vector<std::vector<double>> columns = run.series().columns;
+  names.pop_back();
+  columns.pop_back();
+  ar.io("series/names", names);
+  ar.io("series/columns", columns);
+  ar.start_loading();
+  ShearRun other(p);
+  other.checkpoint(ar);
+  ASSERT_EQ(other.series().names, run.series().names);
+  for (double v : other.series().columns.back()) EXPECT_TRUE(std::isnan(v));
+  EXPECT_EQ(other.series().columns[1], run.series().columns[1]);
+  EXPECT_TRUE(std::isnan(other.result().get(run.series().names.back()).mean));
+
+  MemoryArchive bad;
+  run.checkpoint(bad);
+  std::vector<std::string> renamed = run.series().names;
+  renamed[1] = "friction";
+  bad.io("series/names", renamed);
+  bad.start_loading();
+  ShearRun third(p);
+  EXPECT_THROW(third.checkpoint(bad), CheckpointError);
 }
 
 TEST(Checkpoint, VersionMismatchIsRejected) {

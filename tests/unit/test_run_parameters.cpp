@@ -64,6 +64,8 @@ TEST(RunParameters, ValidateRefusesEveryNumberOutsideItsRange) {
       const double step = info.kind == ParamKind::Integer ? 1.0 : 1e-6 * std::max(1.0, std::abs(bound.value));
       RunParams p;
       p.particles = 2000;  // big enough a box for every Q
+      // Those of automatic stopping are checked when it is on.
+      if (info.hash == InHash::WithTargetError) p.target_error = 0.01;
       const double outside = bound.open ? bound.value : bound.value + sign * step;
       if (info.kind == ParamKind::Integer && outside < 0) continue;  // unsigned fields
       set_number(p, info, outside);
@@ -73,6 +75,9 @@ TEST(RunParameters, ValidateRefusesEveryNumberOutsideItsRange) {
     }
   }
   RunParams p;
+  p.strain_max = 2e6;  // without automatic stopping not part of the run: not checked
+  EXPECT_EQ(error_of(p), "");
+  p.strain_max = 100;
   p.restitution = 1.0;  // closed bound
   EXPECT_EQ(error_of(p), "");
   p.pressure = 0.0;  // open bound
