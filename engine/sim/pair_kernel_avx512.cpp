@@ -68,6 +68,27 @@ struct Avx512 {
       }
     }
   }
+  // Components 0-3 of the 8 records only (spheres: x y z R, vx vy vz):
+  // half-width loads and a 4 x 8 transpose, 12 shuffles instead of 24.
+  static void load_records4(const double* rec, I idx, V out[4]) {
+    alignas(32) std::uint32_t k[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(k), idx);
+    V z[4];  // z[p]: row p's components 0-3, then row p + 4's
+    for (int p = 0; p < 4; ++p) {
+      const __m256d a = _mm256_load_pd(rec + 8 * static_cast<std::size_t>(k[p]));
+      const __m256d b = _mm256_load_pd(rec + 8 * static_cast<std::size_t>(k[p + 4]));
+      z[p] = _mm512_insertf64x4(_mm512_castpd256_pd512(a), b, 1);
+    }
+    // t0: c0, c2 of rows 0, 1 (and 4, 5); t1: c1, c3; t2, t3 likewise rows 2, 3 (6, 7).
+    const V t0 = _mm512_unpacklo_pd(z[0], z[1]), t1 = _mm512_unpackhi_pd(z[0], z[1]);
+    const V t2 = _mm512_unpacklo_pd(z[2], z[3]), t3 = _mm512_unpackhi_pd(z[2], z[3]);
+    const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+    const __m512i odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+    out[0] = _mm512_permutex2var_pd(t0, even, t2);
+    out[1] = _mm512_permutex2var_pd(t1, even, t3);
+    out[2] = _mm512_permutex2var_pd(t0, odd, t2);
+    out[3] = _mm512_permutex2var_pd(t1, odd, t3);
+  }
   static V load(const double* p, M valid) { return _mm512_maskz_loadu_pd(valid, p); }
   static void store(double* p, V v, M valid) { _mm512_mask_storeu_pd(p, valid, v); }
   static std::size_t popcount(M m) { return static_cast<std::size_t>(__builtin_popcount(m)); }

@@ -60,8 +60,13 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const I ii = B::load_idx(in.first + m, valid);
     const I jj = B::load_idx(in.second + m, valid);
     V pi[8], pj[8];  // x y z R ux uy uz h of i and j
-    B::load_records(in.rec_pos, ii, pi);
-    B::load_records(in.rec_pos, jj, pj);
+    if constexpr (Rod) {
+      B::load_records(in.rec_pos, ii, pi);
+      B::load_records(in.rec_pos, jj, pj);
+    } else {  // x y z R only
+      B::load_records4(in.rec_pos, ii, pi);
+      B::load_records4(in.rec_pos, jj, pj);
+    }
     V rx = pi[0] - pj[0], ry = pi[1] - pj[1], rz = pi[2] - pj[2];
     // Minimum image (ShearedBox::minimum_image).
     const M up = B::gt(ry, hly), down = B::mandnot(up, B::lt(ry, -hly));
@@ -140,8 +145,13 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const Vec<B> nrm{B::select(positive, dx * inv, zero), B::select(positive, dy * inv, one),
                      B::select(positive, dz * inv, zero)};
     V vi[8], vj[8];  // vx vy vz wx wy wz of i and j
-    B::load_records(in.rec_vel, ii, vi);
-    B::load_records(in.rec_vel, jj, vj);
+    if constexpr (Rod) {
+      B::load_records(in.rec_vel, ii, vi);
+      B::load_records(in.rec_vel, jj, vj);
+    } else {  // vx vy vz only
+      B::load_records4(in.rec_vel, ii, vi);
+      B::load_records4(in.rec_vel, jj, vj);
+    }
     Vec<B> vrel{vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
     vrel.x = vrel.x - image * speed;
     [[maybe_unused]] Vec<B> arm_i, arm_j;
