@@ -67,8 +67,14 @@ std::string range_text(const ParamInfo& info) {
   } else if (hi) {
     r = std::string(info.hi.open ? "< " : "<= ") + num(info.hi.value);
   }
-  if (info.unit != "1" && !r.empty()) r += " " + std::string(info.unit);
-  if (!info.note.empty()) r += (r.empty() ? "" : "; ") + std::string(info.note);
+  if (info.unit != "1" && !r.empty()) {
+    r += ' ';
+    r += info.unit;
+  }
+  if (!info.note.empty()) {
+    if (!r.empty()) r += "; ";
+    r += info.note;
+  }
   return r;
 }
 

@@ -57,8 +57,8 @@ struct ParamInfo {
   std::string_view meaning;
   ParamKind kind;
   ParamMember member;       // the field (monostate for Choice and Switch)
-  Bound lo, hi;             // the allowed range (Real and Integer)
-  std::string_view note;    // added to the range in messages and help ("0: stress control")
+  Bound lo{}, hi{};         // the allowed range (Real and Integer)
+  std::string_view note{};  // added to the range in messages and help ("0: stress control")
   InHash hash = InHash::Always;
   // Value meant when the key is missing from stored JSON (tasks written
   // before the parameter existed); NaN: the default.

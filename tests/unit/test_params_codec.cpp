@@ -88,7 +88,10 @@ TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
   const std::string json = to_json(p);
   std::size_t at = 0;
   for (const auto& info : kParameters) {
-    const auto k = json.find("\"" + std::string(info.key) + "\":");
+    std::string quoted = "\"";
+    quoted += info.key;
+    quoted += "\":";
+    const auto k = json.find(quoted);
     ASSERT_NE(k, std::string::npos) << info.key;
     EXPECT_GT(k, at) << info.key << " out of order in " << json;
     at = k;

@@ -18,7 +18,9 @@ TEST(Quantities, NamesAndColumnsAreUniqueIdentifiers) {
   std::set<std::string_view> names, columns;
   for (const auto& q : kQuantities) {
     EXPECT_TRUE(names.insert(q.name).second) << q.name;
-    if (!q.column.empty()) EXPECT_TRUE(columns.insert(q.column).second) << q.column;
+    if (!q.column.empty()) {
+      EXPECT_TRUE(columns.insert(q.column).second) << q.column;
+    }
     for (std::string_view s : {q.name, q.column})
       for (char c : s) EXPECT_TRUE((c >= 'a' && c <= 'z') || c == '_' || (c >= '0' && c <= '9')) << s;
     EXPECT_FALSE(q.unit.empty()) << q.name;
@@ -34,9 +36,12 @@ TEST(Quantities, StrainIsTheFirstColumnAndTheOnlyAxis) {
 
 TEST(Quantities, TargetsWatchedAndFittedOnesAreResults) {
   for (const auto& q : kQuantities) {
-    if (q.target || q.fit != observe::QuasiStaticFit::None)
+    if (q.target || q.fit != observe::QuasiStaticFit::None) {
       EXPECT_FALSE(q.column.empty()) << q.name << " needs a results column";
-    if (q.watched) EXPECT_EQ(q.sampling, observe::Sampling::Average) << q.name;
+    }
+    if (q.watched) {
+      EXPECT_EQ(q.sampling, observe::Sampling::Average) << q.name;
+    }
   }
 }
 

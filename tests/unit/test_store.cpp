@@ -906,7 +906,8 @@ TEST_F(StoreTest, DeclaredQuantitiesGetColumnsAndViews) {
       std::string line;
       for (int k = 0; k < sqlite3_column_count(st); ++k) {
         const auto* t = sqlite3_column_text(st, k);
-        line += (k ? "|" : "") + std::string(t ? reinterpret_cast<const char*>(t) : "NULL");
+        if (k) line += '|';
+        line += t ? reinterpret_cast<const char*>(t) : "NULL";
       }
       out.push_back(line);
     }
