@@ -26,7 +26,7 @@ const std::vector<Quantity>& fitted_quantities() {
   static const std::vector<Quantity> list = [] {
     std::vector<Quantity> out;
     for (const auto& q : observe::kQuantities)
-      if (q.fit != observe::QuasiStaticFit::None)
+      if (observe::is_fitted(q))
         out.push_back({std::string(q.column), q.fit == observe::QuasiStaticFit::AlphaZ});
     return out;
   }();

@@ -196,9 +196,7 @@ int main(int argc, char** argv) {
       ->required();
   refine_cmd->add_option("--quantity", refine_opts.quantity,
                          "quantity whose quasi-static error is the target: " +
-                             observe::joined_names([](const auto& q) {
-                               return q.fit != observe::QuasiStaticFit::None;
-                             }))
+                             observe::joined_names(observe::is_fitted))
       ->capture_default_str();
   refine_cmd->add_option("--cpu-budget-hours", refine_opts.cpu_budget_hours,
                          "CPU-hours of the whole campaign, spent and planned (0: no limit)")

@@ -26,13 +26,7 @@ std::string to_json(const RunParams& p) {
     const std::string key(info.key);
     switch (info.kind) {
       case ParamKind::Real: j.number(key, get_number(p, info)); break;
-      case ParamKind::Integer:
-        if (std::holds_alternative<std::uint64_t RunParams::*>(info.member)) {
-          j.integer(key, static_cast<long long>(p.*std::get<std::uint64_t RunParams::*>(info.member)));
-        } else {
-          j.integer(key, static_cast<long long>(get_number(p, info)));
-        }
-        break;
+      case ParamKind::Integer: j.integer(key, get_integer(p, info)); break;
       case ParamKind::Switch:  // dissipation_map
         j.integer(key, p.dissipation_map == DissipationMapMode::On ? 1 : 0);
         break;
@@ -135,7 +129,8 @@ RunParams params_from_json(const std::string& text) {
     throw ParameterError("task parameters must be a JSON object, got " +
                          std::string(j.type_name()));
   for (const auto& [key, value] : j.items()) {
-    if (find_parameter(key) == nullptr) throw ParameterError("unknown task parameter '" + key + "' (= " + shown(value) + ")");
+    if (find_parameter(key) == nullptr)
+      throw ParameterError("unknown task parameter '" + key + "' (= " + shown(value) + ")");
   }
   RunParams p;
   auto num = [&](const char* key, double& dst) {

@@ -79,7 +79,7 @@ namespace {
 // A quantity of the vocabulary with a quasi-static fit.
 bool fitted(const std::string& name) {
   const observe::QuantityInfo* q = observe::find_quantity(name);
-  return q != nullptr && q->fit != observe::QuasiStaticFit::None && q->column == q->name;
+  return q != nullptr && observe::is_fitted(*q) && q->column == q->name;
 }
 
 bool in_range(double i, const RefineOptions& o) {
@@ -94,18 +94,15 @@ int refine(const RefineOptions& o) {
                          " is not allowed: the error wanted on the quasi-static value, > 0");
   if (!fitted(o.quantity))
     throw ParameterError("--quantity '" + o.quantity + "' is not allowed: one of " +
-                         observe::joined_names([](const auto& q) {
-                           return q.fit != observe::QuasiStaticFit::None;
-                         }));
+                         observe::joined_names(observe::is_fitted));
   if (!(o.cpu_budget_hours >= 0) || !std::isfinite(o.cpu_budget_hours))
     throw ParameterError("--cpu-budget-hours = " + std::to_string(o.cpu_budget_hours) +
                          " is not allowed: >= 0 (0: no limit)");
-  if (!(o.i_min > 0) || !(o.i_max > o.i_min))
-    throw ParameterError("I range [" + std::to_string(o.i_min) + ", " + std::to_string(o.i_max) +
-                         "] is not allowed: need 0 < i-min < i-max");
+  check_fit_window({o.i_min, o.i_max});
   // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
-  const double alpha =
-      observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ ? 0.5 : o.alpha;
+  const double alpha = observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ
+                           ? FitWindow{}.alpha_z
+                           : o.alpha;
 
   db::Store store = open_store(o.db);
   const auto counts = store.counts();

@@ -66,7 +66,7 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   }
   app.add_option("--target-quantity", p.target_quantity,
                  "quantity of --target-error: " +
-                     observe::joined_names([](const auto& q) { return q.target; }))
+                     observe::joined_names(observe::is_target))
       ->capture_default_str();
   app.add_flag("--dissipation-map", o.dissipation_map,
                "accumulate the dissipation map on the particle surface (Q > 1)");

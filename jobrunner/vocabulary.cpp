@@ -97,7 +97,7 @@ std::string default_text(const ParamInfo& info) {
   const RunParams d;
   switch (info.kind) {
     case ParamKind::Real: return json_number(get_number(d, info));
-    case ParamKind::Integer: return std::to_string(static_cast<long long>(get_number(d, info)));
+    case ParamKind::Integer: return std::to_string(get_integer(d, info));
     case ParamKind::Switch: return d.dissipation_map == DissipationMapMode::On ? "1" : "0";
     case ParamKind::Choice: return info.key == "path" ? "auto" : d.target_quantity;
   }
@@ -106,7 +106,7 @@ std::string default_text(const ParamInfo& info) {
 
 std::string allowed_text(const ParamInfo& info) {
   if (info.key == "target_quantity")
-    return observe::joined_names([](const auto& q) { return q.target; });
+    return observe::joined_names(observe::is_target);
   return range_text(info);
 }
 

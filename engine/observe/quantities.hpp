@@ -114,8 +114,12 @@ constexpr bool applies_to(const QuantityInfo& info, double q) noexcept {
   return info.applies == Applies::All || q > 1.0;
 }
 
+// Whether automatic stopping may target it; whether aggregate fits it.
+constexpr bool is_target(const QuantityInfo& q) noexcept { return q.target; }
+constexpr bool is_fitted(const QuantityInfo& q) noexcept { return q.fit != QuasiStaticFit::None; }
+
 // The names of the entries that pass `keep`, joined by ", " (for messages
-// and help texts), e.g. joined_names([](auto& q) { return q.target; }).
+// and help texts), e.g. joined_names(is_target).
 template <class Keep>
 std::string joined_names(Keep keep) {
   std::string out;

@@ -2,16 +2,24 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace rodflow {
 
-namespace {
-
-std::string num(double x) {
+std::string short_number(double x) {
   std::ostringstream os;
   os.precision(6);
   os << x;
   return os.str();
+}
+
+namespace {
+
+// A value of this parameter as text: integers whole, reals short_number.
+std::string value_text(const ParamInfo& info, double x) {
+  if (info.kind == ParamKind::Integer && std::isfinite(x) && std::abs(x) < 9e18)
+    return std::to_string(static_cast<long long>(x));
+  return short_number(x);
 }
 
 }  // namespace
@@ -41,6 +49,19 @@ double get_number(const RunParams& p, const ParamInfo& info) {
       info.member);
 }
 
+long long get_integer(const RunParams& p, const ParamInfo& info) {
+  return std::visit(
+      [&](auto m) -> long long {
+        if constexpr (std::is_same_v<decltype(m), std::monostate> ||
+                      std::is_same_v<decltype(m), double RunParams::*>) {
+          throw std::logic_error("parameter " + std::string(info.key) + " is not an integer");
+        } else {
+          return static_cast<long long>(p.*m);
+        }
+      },
+      info.member);
+}
+
 void set_number(RunParams& p, const ParamInfo& info, double value) {
   std::visit(
       [&](auto m) {
@@ -53,10 +74,7 @@ void set_number(RunParams& p, const ParamInfo& info, double value) {
 }
 
 std::string range_text(const ParamInfo& info) {
-  const auto num = [&](double x) {
-    return info.kind == ParamKind::Integer ? std::to_string(static_cast<long long>(x))
-                                           : rodflow::num(x);
-  };
+  const auto num = [&](double x) { return value_text(info, x); };
   std::string r;
   const bool lo = std::isfinite(info.lo.value), hi = std::isfinite(info.hi.value);
   if (lo && hi) {
@@ -83,11 +101,8 @@ void check_range(const ParamInfo& info, double v) {
   const bool above = info.hi.open ? !(v < info.hi.value) : !(v <= info.hi.value);
   if (!std::isfinite(v) || below || above) {
     const bool interval = std::isfinite(info.lo.value) && std::isfinite(info.hi.value);
-    const std::string shown = info.kind == ParamKind::Integer && std::isfinite(v) &&
-                                      std::abs(v) < 9e18
-                                  ? std::to_string(static_cast<long long>(v))
-                                  : num(v);
-    throw ParameterError(std::string(info.label) + " = " + shown + " is not allowed: must be " +
+    throw ParameterError(std::string(info.label) + " = " + value_text(info, v) +
+                         " is not allowed: must be " +
                          (interval ? "in " : "") + range_text(info));
   }
 }

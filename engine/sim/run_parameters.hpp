@@ -141,9 +141,15 @@ std::string option_name(const ParamInfo& p);
 
 // A Real or Integer parameter's value as a double.
 double get_number(const RunParams& p, const ParamInfo& info);
+// An Integer parameter's value, exact (a 64-bit seed does not pass through
+// a double).
+long long get_integer(const RunParams& p, const ParamInfo& info);
 // Sets a Real or Integer parameter from a double (an integer value within
 // the field's type; checked by the caller).
 void set_number(RunParams& p, const ParamInfo& info, double value);
+
+// A number as messages show it: 6 significant digits.
+std::string short_number(double x);
 
 // The allowed range as text, e.g. "(0, 1]" or ">= 0", with the note.
 std::string range_text(const ParamInfo& info);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <sstream>
 
 #include "observe/orientation.hpp"
 #include "observe/quantities.hpp"
@@ -22,15 +21,8 @@ constexpr double kPackingGuess = 0.6;  // sets L_x = L_z in stress control
 constexpr double kDilute = 0.15;       // volume fraction of the random placement
 constexpr double kSlowDown = 0.45;     // compression slows down above this volume fraction
 
-std::string num(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
-}
-
 [[noreturn]] void bad(const std::string& key, double value, const std::string& allowed) {
-  throw ParameterError(key + " = " + num(value) + " is not allowed: " + allowed);
+  throw ParameterError(key + " = " + short_number(value) + " is not allowed: " + allowed);
 }
 
 double longest_particle(const RunParams& p) {
@@ -60,19 +52,19 @@ void validate(const RunParams& p) {
   // Then what depends on more than one parameter.
   if (p.sample_strain > p.strain_average)
     bad("sample-strain", p.sample_strain,
-        "must be > 0 and <= strain-average (" + num(p.strain_average) + ")");
+        "must be > 0 and <= strain-average (" + short_number(p.strain_average) + ")");
   if (p.dissipation_map == DissipationMapMode::On && p.aspect_ratio <= 1.0)
     bad("aspect ratio q", p.aspect_ratio, "the dissipation map needs Q > 1 (a sphere has no axis)");
   if (p.target_error > 0.0) {
     const observe::QuantityInfo* target = observe::find_quantity(p.target_quantity);
     if (target == nullptr || !target->target)
       throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed: one of " +
-                           observe::joined_names([](const auto& q) { return q.target; }));
+                           observe::joined_names(observe::is_target));
     if (!observe::applies_to(*target, p.aspect_ratio))
       throw ParameterError("target-quantity = '" + p.target_quantity +
                            "' is not allowed for spheres (Q = 1): no orientation");
     if (p.strain_max < p.strain_average)
-      bad("strain-max", p.strain_max, "must be >= strain-average (" + num(p.strain_average) +
+      bad("strain-max", p.strain_max, "must be >= strain-average (" + short_number(p.strain_average) +
                                           ") and <= 1e6");
   }
   if (p.snapshot_strain > 0.0) {
@@ -81,8 +73,8 @@ void validate(const RunParams& p) {
         p.target_error > 0.0 ? p.strain_max : p.strain_equilibrate + p.strain_average;
     if (span / p.snapshot_strain > 10000.0)
       bad("snapshot-strain", p.snapshot_strain,
-          "must be >= " + num(span / 10000.0) + ": at most 10000 configurations over the run's "
-          "shear strain of " + num(span));
+          "must be >= " + short_number(span / 10000.0) + ": at most 10000 configurations over the run's "
+          "shear strain of " + short_number(span));
   }
   // The minimum image must be unique for every listed pair: box sides of at
   // least twice (longest particle + skin).
@@ -101,13 +93,13 @@ void validate(const RunParams& p) {
     // Smallest N whose box is twice that.
     const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / smallest, 3.0);
     throw ParameterError("particles = " + std::to_string(p.particles) + " gives a box side " +
-                         num(side) +
-                         (smallest < side ? " (L_y about " + num(smallest) + " once compressed)"
+                         short_number(side) +
+                         (smallest < side ? " (L_y about " + short_number(smallest) + " once compressed)"
                                           : std::string()) +
                          " smaller than twice the longest particle plus skin (" +
-                         num(lmax) + "): too few particles for the box, use at least " +
+                         short_number(lmax) + "): too few particles for the box, use at least " +
                          std::to_string(static_cast<long long>(std::ceil(need))) +
-                         " particles for Q = " + num(p.aspect_ratio));
+                         " particles for Q = " + short_number(p.aspect_ratio));
   }
 }
 
@@ -229,9 +221,9 @@ void ShearRun::warm_start_from(const ShearRun& parent) {
       q.pressure != params_.pressure || q.volume_fraction != params_.volume_fraction ||
       q.polydispersity != params_.polydispersity || q.restitution != params_.restitution) {
     throw ParameterError("warm start needs a parent of the same Q, N, p_y, e, polydispersity "
-                         "and control: parent has Q = " + num(q.aspect_ratio) + ", N = " +
+                         "and control: parent has Q = " + short_number(q.aspect_ratio) + ", N = " +
                          std::to_string(q.particles) + ", this task Q = " +
-                         num(params_.aspect_ratio) + ", N = " + std::to_string(params_.particles));
+                         short_number(params_.aspect_ratio) + ", N = " + std::to_string(params_.particles));
   }
   if (parent.phase_ == Phase::Prepare) {
     throw ParameterError("warm start from a run that is still in preparation");
@@ -295,8 +287,8 @@ void ShearRun::prepare_steps(std::uint64_t n) {
     } else if (windows_ > 400) {
       throw PreparationError("preparation did not converge after " +
                              std::to_string(prep_steps_) + " steps: mean P_yy = " +
-                             num(mean_p) + " for target p_y = " + num(params_.pressure) +
-                             ", kinetic energy per particle " + num(ke));
+                             short_number(mean_p) + " for target p_y = " + short_number(params_.pressure) +
+                             ", kinetic energy per particle " + short_number(ke));
     }
   }
 }
@@ -435,9 +427,9 @@ void ShearRun::advance(std::uint64_t max_steps) {
     Simulation& sim = *sim_;
     if (sim.box().ly < 2.0 * l_max_) {
       throw NumericalBlowUp("box collapsed at step " + std::to_string(sim.steps()) +
-                            ": L_y = " + num(sim.box().ly) +
+                            ": L_y = " + short_number(sim.box().ly) +
                             " is below twice (longest particle + skin) = " +
-                            num(2.0 * l_max_) + " (the shear dilated too little or p_y is too high)");
+                            short_number(2.0 * l_max_) + " (the shear dilated too little or p_y is too high)");
     }
     if (phase_ == Phase::Equilibrate) {
       sim.step(false);

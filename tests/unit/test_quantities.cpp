@@ -54,8 +54,7 @@ TEST(Quantities, LookupByName) {
   EXPECT_FALSE(observe::applies_to(*observe::find_quantity("s"), 1.0));
   EXPECT_TRUE(observe::applies_to(*observe::find_quantity("s"), 1.5));
   EXPECT_TRUE(observe::applies_to(*observe::find_quantity("mu"), 1.0));
-  EXPECT_EQ(observe::joined_names([](const auto& q) { return q.fit != observe::QuasiStaticFit::None; }),
-            "mu, n1, n2, phi, z");
+  EXPECT_EQ(observe::joined_names(observe::is_fitted), "mu, n1, n2, phi, z");
 }
 
 // A short run of Q: its series has one column per entry, in order, and
