@@ -112,14 +112,96 @@ int shortcuts(double seconds) {
   return 0;
 }
 
+double median_of(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  return x[x.size() / 2];
+}
+
+// The steady production state of Q, N (see production below).
+ShearRun production_start(double q, std::size_t n, double warm, int threads) {
+  RunParams p;
+  p.aspect_ratio = q;
+  p.particles = n;
+  p.inertial_number = 1e-2;
+  p.seed = 3;
+  p.strain_equilibrate = 0.5 * warm;
+  p.strain_average = 1e6;
+  ShearRun start(p);
+  start.set_threads(threads);
+  while (start.phase() == Phase::Prepare || start.strain() < warm) start.advance(2000);
+  return start;
+}
+
+// Particle-steps per second of `run` advanced for `seconds`; also the
+// listed pairs per particle and the list builds per 1000 steps.
+struct Timed {
+  double rate, pairs, builds_per_kstep;
+};
+Timed time_run(ShearRun& run, double seconds, std::size_t n) {
+  const std::uint64_t steps0 = run.total_steps();
+  const std::uint64_t builds0 = run.simulation().neighbor_builds();
+  double pair_sum = 0.0;
+  int pair_samples = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double elapsed = 0.0;
+  while (elapsed < seconds) {
+    run.advance(2000);
+    pair_sum += static_cast<double>(run.simulation().neighbor_list().size());
+    ++pair_samples;
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const double steps = static_cast<double>(run.total_steps() - steps0);
+  return {steps * static_cast<double>(n) / elapsed,
+          pair_sum / pair_samples / static_cast<double>(n),
+          1000.0 * static_cast<double>(run.simulation().neighbor_builds() - builds0) / steps};
+}
+
+int production_skins(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
+                     double seconds, int reps, double warm, const std::vector<double>& skins) {
+  std::printf("%-6s %-7s %-6s %-12s %-14s %-16s %-9s   (one thread, medians of %d)\n", "Q", "N",
+              "skin", "pairs/part.", "builds/kstep", "particle-steps/s", "ratio", reps);
+  for (double q : qs) {
+    for (std::size_t n : ns) {
+      const ShearRun start = production_start(q, n, warm, 1);
+      std::vector<std::vector<Timed>> timed(skins.size());
+      for (int r = 0; r < reps; ++r) {
+        for (std::size_t v = 0; v < skins.size(); ++v) {
+          place_threads(1);
+          ShearRun run = start;
+          run.set_skin(skins[v]);
+          timed[v].push_back(time_run(run, seconds, n));
+        }
+      }
+      std::vector<double> med(skins.size());
+      for (std::size_t v = 0; v < skins.size(); ++v) {
+        std::vector<double> rate, pairs, builds;
+        for (const Timed& t : timed[v]) {
+          rate.push_back(t.rate);
+          pairs.push_back(t.pairs);
+          builds.push_back(t.builds_per_kstep);
+        }
+        med[v] = median_of(rate);
+        std::printf("%-6.3g %-7zu %-6.3g %-12.2f %-14.2f %-16.3g %-9.2f\n", q, n, skins[v],
+                    median_of(pairs), median_of(builds), med[v], med[v] / med[0]);
+      }
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 // Production: the shear phase of a real run (stress control, I = 1e-2,
 // seed 3, sampling every strain 0.01) in its steady packing, reached by the
 // run's own preparation and a shear strain of `warm`. Times ShearRun::advance
 // (the loop of `rodflow run`) on copies of that state, alternating the
 // variants (reference kernel on one thread, production kernel on 1 and 2
 // threads) `reps` times; prints the medians and their ratios.
+// With `skins`, the production kernel on one thread at each of those Verlet
+// skins instead (the same state, alternating): what the list's skin costs.
 int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns, double seconds,
-               int reps, double warm, const std::vector<int>& thread_counts) {
+               int reps, double warm, const std::vector<int>& thread_counts,
+               const std::vector<double>& skins) {
+  if (!skins.empty()) return production_skins(qs, ns, seconds, reps, warm, skins);
   std::printf("%-6s %-7s %-8s %-7s %-12s %-11s", "Q", "N", "phi", "Z", "pairs/part.",
               "reference");
   for (int t : thread_counts) std::printf(" %-9s", (std::to_string(t) + " thr").c_str());
@@ -129,16 +211,7 @@ int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns
   std::printf("   (particle-steps/s, medians of %d)\n", reps);
   for (double q : qs) {
     for (std::size_t n : ns) {
-      RunParams p;
-      p.aspect_ratio = q;
-      p.particles = n;
-      p.inertial_number = 1e-2;
-      p.seed = 3;
-      p.strain_equilibrate = 0.5 * warm;
-      p.strain_average = 1e6;
-      ShearRun start(p);
-      start.set_threads(thread_counts.back());
-      while (start.phase() == Phase::Prepare || start.strain() < warm) start.advance(2000);
+      const ShearRun start = production_start(q, n, warm, thread_counts.back());
       struct Variant {
         ForceBackend backend;
         int threads;
@@ -152,31 +225,19 @@ int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns
           ShearRun run = start;
           run.set_threads(variants[v].threads);
           run.set_force_backend(variants[v].backend);
-          const std::uint64_t steps0 = run.total_steps();
-          const auto t0 = std::chrono::steady_clock::now();
-          double elapsed = 0.0;
-          while (elapsed < seconds) {
-            run.advance(2000);
-            elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          }
-          rates[v].push_back(static_cast<double>(run.total_steps() - steps0) *
-                             static_cast<double>(n) / elapsed);
+          rates[v].push_back(time_run(run, seconds, n).rate);
         }
       }
-      auto median = [](std::vector<double> x) {
-        std::sort(x.begin(), x.end());
-        return x[x.size() / 2];
-      };
       const auto res = start.result();
       std::printf("%-6.3g %-7zu %-8.4f %-7.3f %-12.2f %-11.3g", q, n, res.get("phi").mean,
                   res.get("z").mean,
                   static_cast<double>(start.simulation().neighbor_list().size()) /
                       static_cast<double>(n),
-                  median(rates[0]));
-      for (std::size_t v = 1; v < variants.size(); ++v) std::printf(" %-9.3g", median(rates[v]));
-      std::printf(" %-9.2f", median(rates[1]) / median(rates[0]));
+                  median_of(rates[0]));
+      for (std::size_t v = 1; v < variants.size(); ++v) std::printf(" %-9.3g", median_of(rates[v]));
+      std::printf(" %-9.2f", median_of(rates[1]) / median_of(rates[0]));
       for (std::size_t v = 2; v < variants.size(); ++v)
-        std::printf(" %-9.2f", median(rates[v]) / median(rates[1]));
+        std::printf(" %-9.2f", median_of(rates[v]) / median_of(rates[1]));
       std::printf("\n");
       std::fflush(stdout);
     }
@@ -206,6 +267,7 @@ int main(int argc, char** argv) {
   int reps = 3;
   double warm = 1.0;
   std::vector<int> thread_counts = {1};
+  std::vector<double> skins;
   bool threads_given = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -220,6 +282,8 @@ int main(int argc, char** argv) {
       thread_counts.clear();
       for (double x : parse_list(a.substr(10))) thread_counts.push_back(static_cast<int>(x));
       threads_given = true;
+    } else if (a.rfind("--skins=", 0) == 0) {
+      skins = parse_list(a.substr(8));
     } else if (a.rfind("--seconds=", 0) == 0) {
       seconds = std::atof(a.c_str() + 10);
     } else if (a.rfind("--reps=", 0) == 0) {
@@ -239,13 +303,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts |\n"
                    "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
-                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN]\n");
+                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n");
       return 2;
     }
   }
   if (prod) {
     if (!threads_given) thread_counts = {1, 2};
-    return production(qs, ns, seconds, reps, warm, thread_counts);
+    return production(qs, ns, seconds, reps, warm, thread_counts, skins);
   }
   std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",
               "rebuilds", "particle-steps/s");

@@ -186,6 +186,9 @@ class ShearRun {
   // Force code of ordinary steps (Simulation::set_force_backend); for
   // benchmarks and checks: every choice gives the same bits.
   void set_force_backend(ForceBackend b) { sim_->set_force_backend(b); }
+  // Verlet skin of the steps from now on (Simulation::set_skin), for
+  // benchmarks of the list's cost: the task's parameters keep theirs.
+  void set_skin(double skin) { sim_->set_skin(skin); }
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <sstream>
 
 #include "geometry/segment_distance.hpp"
@@ -74,6 +75,14 @@ void Simulation::refresh_derived() {
   longest_ = longest;
 }
 
+void Simulation::set_skin(double skin) {
+  if (!(skin >= 0.0) || !std::isfinite(skin))
+    throw std::invalid_argument("skin = " + std::to_string(skin) +
+                                " is not allowed: must be finite and >= 0");
+  s_.skin = skin;
+  rebuild_neighbors();
+}
+
 void Simulation::rebuild_neighbors() {
   list_.build(p_, box_, s_.skin);
   if (s_.sort_interval > 0 && ++builds_since_sort_ >= s_.sort_interval) {
@@ -81,6 +90,7 @@ void Simulation::rebuild_neighbors() {
     // neighbours from cache. Deterministic (the cell order is), so runs and
     // checkpoint continuations stay bit-identical.
     builds_since_sort_ = 0;
+    ++sorts_;
     const std::vector<std::uint32_t> order = list_.cell_order();
     p_.permute(order);
     refresh_derived();
@@ -269,15 +279,37 @@ void Simulation::index_pairs() {
 }
 
 void Simulation::pair_kernel_forces(bool kick) {
-  const bool rod = path_ == ShapePath::Rod;
+  force_pass_setup(kick);
+  if (threads_ > 1) {
+#pragma omp parallel num_threads(threads_)
+    {
+#if defined(_OPENMP)
+      force_pass_body(static_cast<std::size_t>(omp_get_thread_num()),
+                      static_cast<std::size_t>(omp_get_num_threads()));
+#else
+      force_pass_body(0, 1);
+#endif
+    }
+  } else {
+    force_pass_body(0, 1);  // entering an OpenMP region costs even when it runs serially
+  }
+  force_pass_finish();
+}
+
+void Simulation::force_pass_setup(bool kick) {
+  ForcePass& fp = pass_;
+  fp.rod = path_ == ShapePath::Rod;
+  fp.kick = kick;
+  fp.records_written = false;
   const std::size_t n = p_.size(), np = list_.size();
-  kernel::PairInput in;
+  fp.n = n;
+  fp.np = np;
+  kernel::PairInput& in = fp.in;
   // Packed records (pair_kernel.hpp), rebuilt every step from the store.
   rec_.resize(16 * n + 8);
   double* const rec_pos = align64(rec_.data());
-  double* const rec_vel = rec_pos + 8 * n;
   in.rec_pos = rec_pos;
-  in.rec_vel = rec_vel;
+  in.rec_vel = rec_pos + 8 * n;
   in.first = list_.first().data();
   in.second = list_.second().data();
   in.lx = box_.lx;
@@ -288,148 +320,160 @@ void Simulation::pair_kernel_forces(bool kick) {
   in.stiffness = c_.stiffness;
   in.damping = c_.damping;
   in.overlap_limit = s_.overlap_limit;
-  kernel::PairForces out;
+  kernel::PairForces& out = fp.out;
   double* d[10];
   for (int k = 0; k < 10; ++k) d[k] = pair_d_[k].data();
   out.fx = d[0], out.fy = d[1], out.fz = d[2];
   out.tix = d[3], out.tiy = d[4], out.tiz = d[5];
   out.tjx = d[6], out.tjy = d[7], out.tjz = d[8], out.ryfy = d[9];
-  const kernel::ChunkFunction chunk = kernel::chunk_function(
-      lane_backend(), rod);
+  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod);
 
   // Pairs in blocks of kSumBlock, the unit of work of a thread and of the
   // r_y F_y sum.
-  const std::size_t blocks = (np + kSumBlock - 1) / kSumBlock;
-  block_sums_.assign(blocks, 0.0);
-  chunk_bad_.assign(blocks, 0);
-  double* const sums = block_sums_.data();
-  char* const bads = chunk_bad_.data();
-  const int nthreads = threads_;
-  Vec3* const f = p_.f.data();
-  Vec3* const torque = p_.torque.data();
-  const std::uint32_t* const rows = row_start_.data();
-  const std::uint32_t* const tstart = trans_start_.data();
-  const std::uint32_t* const tpair = trans_pair_.data();
+  fp.blocks = (np + kSumBlock - 1) / kSumBlock;
+  block_sums_.assign(fp.blocks, 0.0);
+  chunk_bad_.assign(fp.blocks, 0);
 
   // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and the
   // pair blocks that start in their rows: what a thread writes in one phase
   // it mostly reads itself in the next (particles are sorted by cell), so
   // little data moves between cores.
-  const std::size_t team = static_cast<std::size_t>(nthreads);
+  const std::size_t team = static_cast<std::size_t>(threads_);
+  fp.team = team;
   split_.resize(2 * (team + 1));
   std::size_t* const ps = split_.data();
   std::size_t* const bs = ps + team + 1;
   for (std::size_t t = 0; t <= team; ++t) {
     ps[t] = range_begin(n, t, team);
-    bs[t] = t == team ? blocks : (rows[ps[t]] + kSumBlock - 1) / kSumBlock;
+    bs[t] = t == team ? fp.blocks : (row_start_[ps[t]] + kSumBlock - 1) / kSumBlock;
   }
-
-  kernel::DriftInput kin;
-  kernel::KickFunction kick_fn = nullptr;
+  fp.kick_fn = nullptr;
   if (kick && n > 0) {
-    kin = kick_input();
-    kick_fn = kernel::kick_function(lane_backend(), rod);
+    fp.kin = kick_input();
+    fp.kick_fn = kernel::kick_function(lane_backend(), fp.rod);
   }
   kick_bad_.assign(team, 0);
-  char* const kick_bad = kick_bad_.data();
+  const std::size_t kblocks = (n + kSumBlock - 1) / kSumBlock;
+  kinetic_sums_.assign(kblocks, 0.0);
+}
 
-  // The body of each thread; on one thread it is called directly (entering
-  // an OpenMP region costs even when it runs serially).
-  const auto body = [&](std::size_t tid, std::size_t size) {
-    for (std::size_t t = tid; t < team; t += size) {
-      // Only the slots the kernel reads are written (rods: a[0..7],
-      // b[0..5]; spheres: a[0..3], b[0..2]); the others are loaded with the
-      // record and never used. A sphere step writes 7 of the 16 doubles.
-      if (rod) {
-        for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
-          double* a = rec_pos + 8 * i;
-          double* b = rec_vel + 8 * i;
-          const Vec3& x = p_.x[i];
-          const Vec3& v = p_.v[i];
-          const Vec3& u = p_.u[i];
-          const Vec3& w = p_.omega[i];
-          a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
-          a[4] = u.x(), a[5] = u.y(), a[6] = u.z(), a[7] = p_.half_length[i];
-          b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
-          b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
-        }
-      } else {
-        for (std::size_t i = ps[t]; i < ps[t + 1]; ++i) {
-          double* a = rec_pos + 8 * i;
-          double* b = rec_vel + 8 * i;
-          const Vec3& x = p_.x[i];
-          const Vec3& v = p_.v[i];
-          a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
-          b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
-        }
-      }
-    }
-#pragma omp barrier
-    for (std::size_t t = tid; t < team; t += size) {
-      for (std::size_t q = bs[t]; q < bs[t + 1]; ++q) {
-        const std::size_t m0 = q * kSumBlock, m1 = std::min(np, m0 + kSumBlock);
-        bool bad = false;
-        chunk(in, out, m0, m1, &bad);
-        bads[q] = bad;
-        sums[q] = block_lane_sum(out.ryfy, m0, m1);
-      }
-    }
-#pragma omp barrier
-    // Each particle's force and torque from its pairs, in list order (as
-    // second, then as first: the order of the scatter loop).
-    for (std::size_t t = tid; t < team; t += size) {
-      for (std::size_t k = ps[t]; k < ps[t + 1]; ++k) {
-        double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-        for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
-          const std::uint32_t m = tpair[q];
-          fx -= out.fx[m];
-          fy -= out.fy[m];
-          fz -= out.fz[m];
-          if (rod) {
-            tx -= out.tjx[m];
-            ty -= out.tjy[m];
-            tz -= out.tjz[m];
-          }
-        }
-        for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
-          fx += out.fx[m];
-          fy += out.fy[m];
-          fz += out.fz[m];
-          if (rod) {
-            tx += out.tix[m];
-            ty += out.tiy[m];
-            tz += out.tiz[m];
-          }
-        }
-        f[k] = Vec3(fx, fy, fz);
-        if (rod) torque[k] = Vec3(tx, ty, tz);
-      }
-      if (kick_fn != nullptr && kick_fn(kin, ps[t], ps[t + 1])) kick_bad[t] = 1;
-    }
-  };
-  if (nthreads > 1) {
-#pragma omp parallel num_threads(nthreads)
-    {
-#if defined(_OPENMP)
-      body(static_cast<std::size_t>(omp_get_thread_num()),
-           static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      body(0, 1);
-#endif
+// The kernel's packed records of particles [i0, i1) (pair_kernel.hpp). Only
+// the slots the kernel reads are written (rods: a[0..7], b[0..5]; spheres:
+// a[0..3], b[0..2]); the others are loaded with the record and never used.
+// A sphere step writes 7 of the 16 doubles.
+void Simulation::write_records(std::size_t i0, std::size_t i1) {
+  const std::size_t n = p_.size();
+  double* const rec_pos = align64(rec_.data());
+  double* const rec_vel = rec_pos + 8 * n;
+  if (path_ == ShapePath::Rod) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      double* a = rec_pos + 8 * i;
+      double* b = rec_vel + 8 * i;
+      const Vec3& x = p_.x[i];
+      const Vec3& v = p_.v[i];
+      const Vec3& u = p_.u[i];
+      const Vec3& w = p_.omega[i];
+      a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+      a[4] = u.x(), a[5] = u.y(), a[6] = u.z(), a[7] = p_.half_length[i];
+      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+      b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
     }
   } else {
-    body(0, 1);
+    for (std::size_t i = i0; i < i1; ++i) {
+      double* a = rec_pos + 8 * i;
+      double* b = rec_vel + 8 * i;
+      const Vec3& x = p_.x[i];
+      const Vec3& v = p_.v[i];
+      a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+    }
   }
-  if (kick) {
-    kinetic_yy_ = kinetic_yy_sum();
+}
+
+// One thread's part of the pass (tid of size threads; on one thread called
+// directly, where the barriers do nothing): records (unless the drift packed
+// them), pairs, then each
+// particle's force and torque and the closing half kick, then (with the
+// kick) the blocks of the m v_y^2 sum.
+void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
+  const ForcePass& fp = pass_;
+  const bool rod = fp.rod;
+  const std::size_t team = fp.team;
+  const std::size_t* const ps = split_.data();
+  const std::size_t* const bs = ps + team + 1;
+  if (!fp.records_written) {
+    for (std::size_t t = tid; t < team; t += size) write_records(ps[t], ps[t + 1]);
+#pragma omp barrier
+  }
+  const kernel::PairForces& out = fp.out;
+  double* const sums = block_sums_.data();
+  char* const bads = chunk_bad_.data();
+  for (std::size_t t = tid; t < team; t += size) {
+    for (std::size_t q = bs[t]; q < bs[t + 1]; ++q) {
+      const std::size_t m0 = q * kSumBlock, m1 = std::min(fp.np, m0 + kSumBlock);
+      bool bad = false;
+      fp.chunk(fp.in, out, m0, m1, &bad);
+      bads[q] = bad;
+      sums[q] = block_lane_sum(out.ryfy, m0, m1);
+    }
+  }
+#pragma omp barrier
+  // Each particle's force and torque from its pairs, in list order (as
+  // second, then as first: the order of the scatter loop).
+  Vec3* const f = p_.f.data();
+  Vec3* const torque = p_.torque.data();
+  const std::uint32_t* const rows = row_start_.data();
+  const std::uint32_t* const tstart = trans_start_.data();
+  const std::uint32_t* const tpair = trans_pair_.data();
+  for (std::size_t t = tid; t < team; t += size) {
+    for (std::size_t k = ps[t]; k < ps[t + 1]; ++k) {
+      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+      for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
+        const std::uint32_t m = tpair[q];
+        fx -= out.fx[m];
+        fy -= out.fy[m];
+        fz -= out.fz[m];
+        if (rod) {
+          tx -= out.tjx[m];
+          ty -= out.tjy[m];
+          tz -= out.tjz[m];
+        }
+      }
+      for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
+        fx += out.fx[m];
+        fy += out.fy[m];
+        fz += out.fz[m];
+        if (rod) {
+          tx += out.tix[m];
+          ty += out.tiy[m];
+          tz += out.tiz[m];
+        }
+      }
+      f[k] = Vec3(fx, fy, fz);
+      if (rod) torque[k] = Vec3(tx, ty, tz);
+    }
+    if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, ps[t], ps[t + 1])) kick_bad_[t] = 1;
+  }
+  if (fp.kick) {
+#pragma omp barrier
+    const std::size_t kblocks = kinetic_sums_.size();
+    for (std::size_t q = tid; q < kblocks; q += size) kinetic_sums_[q] = kinetic_block_sum(q);
+  }
+}
+
+void Simulation::force_pass_finish() {
+  if (pass_.kick) {
+    double kyy = 0.0;
+    for (double s : kinetic_sums_) kyy += s;
+    kinetic_yy_ = kyy;
     bad_speed_ = false;
     for (char b : kick_bad_)
       if (b) bad_speed_ = true;
   }
   double vyy = 0.0;
-  for (std::size_t q = 0; q < blocks; ++q) {
-    vyy += sums[q];
-    if (bads[q]) bad_overlap_ = true;
+  for (std::size_t q = 0; q < pass_.blocks; ++q) {
+    vyy += block_sums_[q];
+    if (chunk_bad_[q]) bad_overlap_ = true;
   }
   virial_yy_ = vyy;
 }
@@ -524,10 +568,9 @@ void Simulation::drift() {
   max_move_ = std::sqrt(max_move2);
 }
 
-void Simulation::drift_kernel() {
-  const bool rod = path_ == ShapePath::Rod;
-  const std::size_t n = p_.size();
-  kernel::DriftInput in;
+void Simulation::drift_setup() {
+  kernel::DriftInput& in = drift_in_;
+  in = kernel::DriftInput{};
   in.dt = s_.dt;
   in.hdt = 0.5 * s_.dt;
   in.scale = 1.0 + box_rate_ * in.dt;
@@ -542,10 +585,7 @@ void Simulation::drift_kernel() {
   in.lz = box_.lz;
   in.offset = box_.offset;
   in.jump = s_.gamma_dot * box_.ly;
-  if (n == 0) {
-    max_move_ = 0.0;
-    return;
-  }
+  if (p_.size() == 0) return;
   in.x = p_.x[0].data();
   in.v = p_.v[0].data();
   in.f = p_.f[0].data();
@@ -560,8 +600,17 @@ void Simulation::drift_kernel() {
   in.inv_i_par = inv_i_par_.data();
   in.inv_i_perp = inv_i_perp_.data();
   in.half_length = p_.half_length.data();
-  const kernel::DriftFunction fn =
-      kernel::drift_function(lane_backend(), rod);
+}
+
+void Simulation::drift_kernel() {
+  drift_setup();
+  const std::size_t n = p_.size();
+  if (n == 0) {
+    max_move_ = 0.0;
+    return;
+  }
+  const kernel::DriftInput& in = drift_in_;
+  const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   double max_move2 = 0.0;
@@ -575,6 +624,54 @@ void Simulation::drift_kernel() {
     max_move2 = fn(in, 0, n);  // the max is exact: the same value as by ranges
   }
   max_move_ = std::sqrt(max_move2);
+}
+
+void Simulation::threaded_step() {
+  // The sequence of step() for an ordinary step of the pair kernel (drift,
+  // check_neighbors, pair_kernel_forces with the kick), the same operations
+  // on the same ranges in one parallel region: one fork and join per step.
+  drift_setup();
+  const std::size_t n = p_.size();
+  rec_.resize(16 * n + 8);  // as force_pass_setup, before the drift packs them
+  const std::size_t team = static_cast<std::size_t>(threads_);
+  const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
+  thread_max_.assign(team, 0.0);
+  std::exception_ptr error;
+#pragma omp parallel num_threads(threads_)
+  {
+#if defined(_OPENMP)
+    const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+    const auto size = static_cast<std::size_t>(omp_get_num_threads());
+#else
+    const std::size_t tid = 0, size = 1;
+#endif
+    // Each thread drifts its particles and packs their records at once.
+    for (std::size_t t = tid; t < team && n > 0; t += size) {
+      const std::size_t i0 = range_begin(n, t, team), i1 = range_begin(n, t + 1, team);
+      thread_max_[t] = fn(drift_in_, i0, i1);
+      write_records(i0, i1);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      try {
+        double m2 = 0.0;
+        for (double x : thread_max_) m2 = std::max(m2, x);
+        max_move_ = std::sqrt(m2);
+        const std::uint64_t sorts = sorts_;
+        check_neighbors();
+        force_pass_setup(true);
+        // A rebuild that sorted the particles moved them: pack again.
+        if (sorts_ != sorts) write_records(0, n);
+        pass_.records_written = true;
+      } catch (...) {
+        error = std::current_exception();
+      }
+    }  // (implicit barrier)
+    if (!error) force_pass_body(tid, size);
+  }
+  if (error) std::rethrow_exception(error);
+  force_pass_finish();
 }
 
 kernel::DriftInput Simulation::kick_input() {
@@ -617,6 +714,15 @@ void Simulation::kick_kernel() {
   bad_speed_ = bad;
 }
 
+double Simulation::kinetic_block_sum(std::size_t q) const {
+  // m v_y^2 of particles [q kSumBlock, (q + 1) kSumBlock), lanes as block_lane_sum.
+  const std::size_t n = p_.size();
+  double a[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (std::size_t i = q * kSumBlock; i < std::min(n, (q + 1) * kSumBlock); ++i)
+    a[i & 7] += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
+  return lane_tree(a);
+}
+
 double Simulation::kinetic_yy_sum() {
   // sum of m v_y^2 in blocks of kSumBlock particles (see kSumBlock).
   const std::size_t n = p_.size();
@@ -624,18 +730,12 @@ double Simulation::kinetic_yy_sum() {
   kinetic_sums_.assign(blocks, 0.0);
   double* const sums = kinetic_sums_.data();
   const int nthreads = threads_;
-  const auto block_sum = [&](std::size_t q) {
-    double a[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // as block_lane_sum
-    for (std::size_t i = q * kSumBlock; i < std::min(n, (q + 1) * kSumBlock); ++i)
-      a[i & 7] += p_.mass[i] * p_.v[i].y() * p_.v[i].y();
-    sums[q] = lane_tree(a);
-  };
   // A parallel region costs more than the sum below some 8 blocks.
   if (nthreads > 1 && blocks >= 8) {
 #pragma omp parallel for num_threads(nthreads) schedule(static)
-    for (std::size_t q = 0; q < blocks; ++q) block_sum(q);
+    for (std::size_t q = 0; q < blocks; ++q) sums[q] = kinetic_block_sum(q);
   } else {
-    for (std::size_t q = 0; q < blocks; ++q) block_sum(q);
+    for (std::size_t q = 0; q < blocks; ++q) sums[q] = kinetic_block_sum(q);
   }
   double kyy = 0.0;
   for (std::size_t q = 0; q < blocks; ++q) kyy += sums[q];
@@ -692,6 +792,13 @@ void Simulation::update_box_rate() {
 }
 
 void Simulation::step(bool sample) {
+  if (use_pair_kernel_ && !sample && threads_ > 1) {
+    threaded_step();
+    if (bad_overlap_) report_overlap();
+    if (bad_speed_) report_speed();
+    finish_step();
+    return;
+  }
   if (use_pair_kernel_) {
     drift_kernel();
   } else if (path_ == ShapePath::Rod) {
@@ -714,6 +821,10 @@ void Simulation::step(bool sample) {
     kick<false>();
   }
   if (bad_speed_) report_speed();  // before the drag changes the speeds it reports
+  finish_step();
+}
+
+void Simulation::finish_step() {
   if (s_.drag_rate > 0.0) {
     const double keep = std::exp(-s_.drag_rate * s_.dt);
     for (std::size_t i = 0; i < p_.size(); ++i) {

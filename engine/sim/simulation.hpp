@@ -13,6 +13,7 @@
 #include "contact/normal_contact.hpp"
 #include "geometry/sheared_box.hpp"
 #include "integrate/drift_kernel.hpp"
+#include "sim/pair_kernel.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "observe/dissipation_map.hpp"
 #include "system/archive.hpp"
@@ -128,6 +129,11 @@ class Simulation {
   void impose_shear_profile();
   // Invalidate the neighbour list (after changing positions from outside).
   void rebuild_neighbors();
+  // A new Verlet skin (>= 0, in the units of the box), the list rebuilt
+  // with it. The forces are the same; the order of the listed pairs, and so
+  // the trajectory at rounding level, follows the skin. For benchmarks.
+  void set_skin(double skin);
+  double skin() const noexcept { return s_.skin; }
 
   // Accumulate the dissipation map on sample steps (rod path only); null:
   // off, and nothing is computed for it.
@@ -162,16 +168,28 @@ class Simulation {
   // With kick: also the closing half kick of each thread's own particles
   // right after their forces (one parallel region less per step).
   void pair_kernel_forces(bool kick = false);
+  // Its three parts: serial set-up, each thread's share (barriers inside;
+  // called from a parallel region, or directly on one thread), serial sums.
+  void force_pass_setup(bool kick);
+  void force_pass_body(std::size_t tid, std::size_t size);
+  void force_pass_finish();
+  void write_records(std::size_t i0, std::size_t i1);  // packed records of [i0, i1)
+  // An ordinary step of the pair kernel on several threads in one parallel
+  // region: drift, list check (one thread), force pass with the kick.
+  void threaded_step();
   void index_pairs();  // per-particle views of the list (after each build)
   template <bool Rod>
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
+  void drift_setup();   // its serial part: the box moves, drift_in_ is filled
+  void finish_step();   // drag, clock and box control after the forces and kick
   void kick_kernel();
   kernel::DriftInput kick_input();  // the kick's view of the store (n > 0)
   kernel::Backend lane_backend() const noexcept {
     return simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar;
   }
   double kinetic_yy_sum();  // sum of m v_y^2 (blocked, thread-independent order)
+  double kinetic_block_sum(std::size_t q) const;  // its block q
   template <bool Rod>
   void kick();
   void check_neighbors();
@@ -225,6 +243,19 @@ class Simulation {
   std::vector<std::size_t> split_;          // per-thread particle and block ranges
   std::vector<double> rec_;                 // packed particle records (+ alignment slack)
   std::vector<char> chunk_bad_;
+  struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
+    kernel::PairInput in;
+    kernel::PairForces out;
+    kernel::ChunkFunction chunk = nullptr;
+    kernel::DriftInput kin;
+    kernel::KickFunction kick_fn = nullptr;
+    std::size_t n = 0, np = 0, blocks = 0, team = 1;
+    bool rod = false, kick = false;
+    bool records_written = false;  // by the drift (threaded_step)
+  } pass_;
+  std::uint64_t sorts_ = 0;  // locality sorts so far (rebuild_neighbors)
+  kernel::DriftInput drift_in_;     // the drift of a threaded step
+  std::vector<double> thread_max_;  // its per-thread largest move^2
 };
 
 template <class Archive>
