@@ -5,10 +5,11 @@
 # preparation, sampling every strain 0.01), one core, medians.
 #
 # Usage: scripts/bench_vs_commit.sh [--ref COMMIT] [--q "1 1.05 2"] [--n 1000]
-#          [--reps 3] [--strain 0.3] [--threads 1]
+#          [--reps 3] [--strain 0.3] [--threads 1] [--cpu 0]
 # Defaults: the parent commit of the engine change (HEAD~1 unless given),
 # Q = 1, 1.05 and 2, N = 1000, I = 1e-2, seed 3, strains 0.3 + 0.3.
 # The reference is built (Release, no tests) in /tmp/rodflow-ref-<hash>.
+# One-thread runs are pinned to CPU --cpu (0 unless given: pick an idle one).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REF=HEAD~1
@@ -17,6 +18,7 @@ N=1000
 REPS=3
 STRAIN=0.3
 THREADS=1
+CPU=0
 while (($#)); do
   case "$1" in
     --ref) REF="$2"; shift 2 ;;
@@ -25,6 +27,7 @@ while (($#)); do
     --reps) REPS="$2"; shift 2 ;;
     --strain) STRAIN="$2"; shift 2 ;;
     --threads) THREADS="$2"; shift 2 ;;
+    --cpu) CPU="$2"; shift 2 ;;
     -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "bench_vs_commit: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -40,8 +43,8 @@ if [ ! -x "$DIR/build/jobrunner/rodflow" ]; then
   cmake --build "$DIR/build" -j "$(nproc)" --target rodflow >/dev/null
 fi
 PIN=()
-if command -v taskset >/dev/null 2>&1 && taskset -c 0 true 2>/dev/null && [ "$THREADS" = 1 ]; then
-  PIN=(taskset -c 0)
+if command -v taskset >/dev/null 2>&1 && taskset -c "$CPU" true 2>/dev/null && [ "$THREADS" = 1 ]; then
+  PIN=(taskset -c "$CPU")
 fi
 rate() {  # binary q [threads option]
   "${PIN[@]}" "$1" run --q "$2" --inertial 1e-2 --particles "$N" --seed 3 \

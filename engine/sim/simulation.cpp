@@ -334,10 +334,12 @@ void Simulation::force_pass_setup(bool kick) {
   block_sums_.assign(fp.blocks, 0.0);
   chunk_bad_.assign(fp.blocks, 0);
 
-  // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and the
-  // pair blocks that start in their rows: what a thread writes in one phase
-  // it mostly reads itself in the next (particles are sorted by cell), so
-  // little data moves between cores.
+  // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and an
+  // equal share of the pair blocks. (Blocks by rows, for locality, gave the
+  // first thread twice the pairs of the second: in the half list the pairs
+  // across the split and across the periodic wrap all sit in the lower rows.
+  // perf of 2 threads at N = 1000 spheres: 55 % against 29 % of each
+  // thread's samples in the pair kernel, the second thread waiting 35 %.)
   const std::size_t team = static_cast<std::size_t>(threads_);
   fp.team = team;
   split_.resize(2 * (team + 1));
@@ -345,7 +347,7 @@ void Simulation::force_pass_setup(bool kick) {
   std::size_t* const bs = ps + team + 1;
   for (std::size_t t = 0; t <= team; ++t) {
     ps[t] = range_begin(n, t, team);
-    bs[t] = t == team ? fp.blocks : (row_start_[ps[t]] + kSumBlock - 1) / kSumBlock;
+    bs[t] = fp.blocks * t / team;
   }
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
