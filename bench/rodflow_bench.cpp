@@ -9,6 +9,7 @@
 // every shortcut against its full path instead (median of 3, alternating).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -115,6 +116,47 @@ int shortcuts(double seconds) {
 double median_of(std::vector<double> x) {
   std::sort(x.begin(), x.end());
   return x[x.size() / 2];
+}
+
+// What OpenMP costs on this machine: entering and leaving a parallel region,
+// a barrier, and the speed-up of a loop with no shared data (65536 square
+// roots), on 1 and 2 threads. A step of the pair kernel at N = 1000 takes
+// about 50 us on one thread; these set its floor on several.
+int openmp_costs() {
+#if defined(_OPENMP)
+  using clock = std::chrono::steady_clock;
+  const int reps = 20000;
+  std::vector<double> a(1 << 16, 1.5);
+  double loop1 = 0.0;
+  for (int t : {1, 2}) {
+    place_threads(t);
+    auto t0 = clock::now();
+    for (int r = 0; r < reps; ++r) {
+#pragma omp parallel num_threads(t)
+      { asm volatile("" ::: "memory"); }
+    }
+    const double fork = std::chrono::duration<double>(clock::now() - t0).count() / reps * 1e6;
+    t0 = clock::now();
+#pragma omp parallel num_threads(t)
+    for (int r = 0; r < reps; ++r) {
+#pragma omp barrier
+    }
+    const double barrier = std::chrono::duration<double>(clock::now() - t0).count() / reps * 1e6;
+    t0 = clock::now();
+    for (int r = 0; r < 2000; ++r) {
+#pragma omp parallel for num_threads(t) schedule(static)
+      for (int i = 0; i < (1 << 16); ++i) a[static_cast<std::size_t>(i)] = std::sqrt(a[static_cast<std::size_t>(i)] + 1.0);
+    }
+    const double loop = std::chrono::duration<double>(clock::now() - t0).count() / 2000 * 1e6;
+    if (t == 1) loop1 = loop;
+    std::printf("threads %d: parallel region %.2f us, barrier %.2f us, independent loop %.1f us "
+                "(speed-up %.2f)\n", t, fork, barrier, loop, loop1 / loop);
+  }
+  return 0;
+#else
+  std::printf("built without OpenMP: one thread only\n");
+  return 0;
+#endif
 }
 
 // The steady production state of Q, N (see production below).
@@ -293,6 +335,8 @@ int main(int argc, char** argv) {
     } else if (a == "--quick") {
       ns = {1000};
       seconds = 1.0;
+    } else if (a == "--openmp") {
+      return openmp_costs();
     } else if (a == "--shortcuts") {
       return shortcuts(seconds);
     } else if (a.rfind("--q=", 0) == 0) {
@@ -301,7 +345,7 @@ int main(int argc, char** argv) {
       ns = {static_cast<std::size_t>(std::atol(a.c_str() + 4))};
     } else {
       std::fprintf(stderr,
-                   "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts |\n"
+                   "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts | --openmp |\n"
                    "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
                    "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n");
       return 2;

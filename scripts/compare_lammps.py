@@ -429,7 +429,7 @@ def report(args):
     print(f"rodflow vs LAMMPS: N = {n}, phi = {info['phi']:.4f}, gamma_dot = {args.gamma_dot:.6g}, "
           f"dt = {args.dt:.6g}, b = {args.b:.6g}, measured strain {strain_l:.3g} from the common "
           f"start at strain {start_strain:.4g} ({lg['steps']} steps; rodflow {seg_steps}), "
-          f"one core each (taskset -c 0), one after the other")
+          f"one core each (the same CPU, pinned), one after the other")
     print()
     print("| quantity | rodflow | LAMMPS | abs(diff) / combined error | agree (< 2) |")
     print("|---|---|---|---|---|")

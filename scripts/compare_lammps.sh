@@ -17,11 +17,12 @@
 # cannot start from a given configuration, reruns with the same seed and
 # strain-equilibrate = the exact strain of run "prep": it is deterministic, so
 # it passes through the same start state bit for bit, then averages over the
-# same segment. Both timed runs are pinned to core 0, one after the other.
+# same segment. Both timed runs are pinned to one CPU (--cpu, default 0),
+# one after the other.
 #
 # Usage: scripts/compare_lammps.sh [--build-dir build] [--workdir DIR]
 #          [--particles 2000] [--phi 0.62] [--inertial 1e-2] [--seed 1]
-#          [--strain-prep 2] [--strain-measure 8]
+#          [--strain-prep 2] [--strain-measure 8] [--cpu 0]
 # Work files (data file, inputs, logs, series, table.md) go to --workdir
 # (default: a new /tmp/compare_lammps.XXXXXX). About 9-11 minutes on 2 cores.
 set -euo pipefail
@@ -36,6 +37,7 @@ SEED=1
 STRAIN_PREP=2
 STRAIN_MEASURE=8
 SKIN=0.3
+CPU=0
 while (($#)); do
   case "$1" in
     --build-dir) BUILD_DIR="$2"; shift 2 ;;
@@ -46,7 +48,8 @@ while (($#)); do
     --seed) SEED="$2"; shift 2 ;;
     --strain-prep) STRAIN_PREP="$2"; shift 2 ;;
     --strain-measure) STRAIN_MEASURE="$2"; shift 2 ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    --cpu) CPU="$2"; shift 2 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -71,7 +74,7 @@ LMP="$(command -v lmp)"
 
 # One core each, never concurrently.
 PIN=()
-if command -v taskset >/dev/null 2>&1 && taskset -c 0 true 2>/dev/null; then PIN=(taskset -c 0); fi
+if command -v taskset >/dev/null 2>&1 && taskset -c "$CPU" true 2>/dev/null; then PIN=(taskset -c "$CPU"); fi
 export OMP_NUM_THREADS=1
 
 if [ -z "$WORK" ]; then WORK="$(mktemp -d /tmp/compare_lammps.XXXXXX)"; fi
