@@ -62,6 +62,11 @@ double rate(const Simulation& start, int sample_every, double seconds,
   return static_cast<double>(steps) * static_cast<double>(sim.particles().size()) / elapsed;
 }
 
+double median_of(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  return x[x.size() / 2];
+}
+
 // Every shortcut the engine takes, against the full path on the same
 // scene: median of three alternating timings of each.
 int shortcuts(double seconds) {
@@ -75,9 +80,9 @@ int shortcuts(double seconds) {
       rf.push_back(rate(a, sample_full, seconds, full));
       rs.push_back(rate(b, sample_short, seconds, fast));
     }
-    std::sort(rf.begin(), rf.end());
-    std::sort(rs.begin(), rs.end());
-    std::printf("%-46s %-14s %-12.3g %-12.3g %-8.2f\n", name, scene, rf[1], rs[1], rs[1] / rf[1]);
+    const double full_rate = median_of(rf), short_rate = median_of(rs);
+    std::printf("%-46s %-14s %-12.3g %-12.3g %-8.2f\n", name, scene, full_rate, short_rate,
+                short_rate / full_rate);
     std::fflush(stdout);
   };
   const auto none = [](Simulation&) {};
@@ -111,11 +116,6 @@ int shortcuts(double seconds) {
   row("locality sort (every 20 list builds)", "Q=2 N=8000", shuffled(s2big, 0),
       shuffled(s2big, 20), 200, 200, none, none);
   return 0;
-}
-
-double median_of(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  return x[x.size() / 2];
 }
 
 // What OpenMP costs on this machine: entering and leaving a parallel region,
@@ -198,6 +198,9 @@ Timed time_run(ShearRun& run, double seconds, std::size_t n) {
           1000.0 * static_cast<double>(run.simulation().neighbor_builds() - builds0) / steps};
 }
 
+// The production kernel on one thread at each of `skins` (Verlet skins), on
+// copies of the same production state, alternating: what the list's skin
+// costs (--production --skins=...).
 int production_skins(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
                      double seconds, int reps, double warm, const std::vector<double>& skins) {
   std::printf("%-6s %-7s %-6s %-12s %-14s %-16s %-9s   (one thread, medians of %d)\n", "Q", "N",
@@ -238,12 +241,8 @@ int production_skins(const std::vector<double>& qs, const std::vector<std::size_
 // (the loop of `rodflow run`) on copies of that state, alternating the
 // variants (reference kernel on one thread, production kernel on 1 and 2
 // threads) `reps` times; prints the medians and their ratios.
-// With `skins`, the production kernel on one thread at each of those Verlet
-// skins instead (the same state, alternating): what the list's skin costs.
 int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns, double seconds,
-               int reps, double warm, const std::vector<int>& thread_counts,
-               const std::vector<double>& skins) {
-  if (!skins.empty()) return production_skins(qs, ns, seconds, reps, warm, skins);
+               int reps, double warm, const std::vector<int>& thread_counts) {
   std::printf("%-6s %-7s %-8s %-7s %-12s %-11s", "Q", "N", "phi", "Z", "pairs/part.",
               "reference");
   for (int t : thread_counts) std::printf(" %-9s", (std::to_string(t) + " thr").c_str());
@@ -352,8 +351,9 @@ int main(int argc, char** argv) {
     }
   }
   if (prod) {
+    if (!skins.empty()) return production_skins(qs, ns, seconds, reps, warm, skins);
     if (!threads_given) thread_counts = {1, 2};
-    return production(qs, ns, seconds, reps, warm, thread_counts, skins);
+    return production(qs, ns, seconds, reps, warm, thread_counts);
   }
   std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",
               "rebuilds", "particle-steps/s");

@@ -276,7 +276,10 @@ void Simulation::index_pairs() {
   std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
   for (std::size_t m = 0; m < np; ++m) trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
   for (auto& a : pair_d_) a.resize(np);
+  rec_.resize(16 * n + 8);  // the kernel's packed records (record_base)
 }
+
+double* Simulation::record_base() { return align64(rec_.data()); }
 
 void Simulation::pair_kernel_forces(bool kick) {
   force_pass_setup(kick);
@@ -302,14 +305,11 @@ void Simulation::force_pass_setup(bool kick) {
   fp.kick = kick;
   fp.records_written = false;
   const std::size_t n = p_.size(), np = list_.size();
-  fp.n = n;
   fp.np = np;
   kernel::PairInput& in = fp.in;
-  // Packed records (pair_kernel.hpp), rebuilt every step from the store.
-  rec_.resize(16 * n + 8);
-  double* const rec_pos = align64(rec_.data());
-  in.rec_pos = rec_pos;
-  in.rec_vel = rec_pos + 8 * n;
+  // Packed records (pair_kernel.hpp), rewritten every step from the store.
+  in.rec_pos = record_base();
+  in.rec_vel = in.rec_pos + 8 * n;
   in.first = list_.first().data();
   in.second = list_.second().data();
   in.lx = box_.lx;
@@ -355,8 +355,7 @@ void Simulation::force_pass_setup(bool kick) {
     fp.kick_fn = kernel::kick_function(lane_backend(), fp.rod);
   }
   kick_bad_.assign(team, 0);
-  const std::size_t kblocks = (n + kSumBlock - 1) / kSumBlock;
-  kinetic_sums_.assign(kblocks, 0.0);
+  if (kick) kinetic_sums_.assign((n + kSumBlock - 1) / kSumBlock, 0.0);
 }
 
 // The kernel's packed records of particles [i0, i1) (pair_kernel.hpp). Only
@@ -364,9 +363,8 @@ void Simulation::force_pass_setup(bool kick) {
 // a[0..3], b[0..2]); the others are loaded with the record and never used.
 // A sphere step writes 7 of the 16 doubles.
 void Simulation::write_records(std::size_t i0, std::size_t i1) {
-  const std::size_t n = p_.size();
-  double* const rec_pos = align64(rec_.data());
-  double* const rec_vel = rec_pos + 8 * n;
+  double* const rec_pos = record_base();
+  double* const rec_vel = rec_pos + 8 * p_.size();
   if (path_ == ShapePath::Rod) {
     for (std::size_t i = i0; i < i1; ++i) {
       double* a = rec_pos + 8 * i;
@@ -394,9 +392,8 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
 
 // One thread's part of the pass (tid of size threads; on one thread called
 // directly, where the barriers do nothing): records (unless the drift packed
-// them), pairs, then each
-// particle's force and torque and the closing half kick, then (with the
-// kick) the blocks of the m v_y^2 sum.
+// them), pairs, then each particle's force and torque and the closing half
+// kick, then (with the kick) the blocks of the m v_y^2 sum.
 void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   const ForcePass& fp = pass_;
   const bool rod = fp.rod;
@@ -634,7 +631,6 @@ void Simulation::threaded_step() {
   // on the same ranges in one parallel region: one fork and join per step.
   drift_setup();
   const std::size_t n = p_.size();
-  rec_.resize(16 * n + 8);  // as force_pass_setup, before the drift packs them
   const std::size_t team = static_cast<std::size_t>(threads_);
   const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
   thread_max_.assign(team, 0.0);

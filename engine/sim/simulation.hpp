@@ -174,6 +174,7 @@ class Simulation {
   void force_pass_body(std::size_t tid, std::size_t size);
   void force_pass_finish();
   void write_records(std::size_t i0, std::size_t i1);  // packed records of [i0, i1)
+  double* record_base();  // rec_, 64-byte aligned: positions, then velocities
   // An ordinary step of the pair kernel on several threads in one parallel
   // region: drift, list check (one thread), force pass with the kick.
   void threaded_step();
@@ -241,7 +242,7 @@ class Simulation {
   std::vector<double> block_sums_, kinetic_sums_;
   std::vector<char> kick_bad_;
   std::vector<std::size_t> split_;          // per-thread particle and block ranges
-  std::vector<double> rec_;                 // packed particle records (+ alignment slack)
+  std::vector<double> rec_;                 // packed records (+ alignment slack; index_pairs sizes it)
   std::vector<char> chunk_bad_;
   struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
     kernel::PairInput in;
@@ -249,7 +250,7 @@ class Simulation {
     kernel::ChunkFunction chunk = nullptr;
     kernel::DriftInput kin;
     kernel::KickFunction kick_fn = nullptr;
-    std::size_t n = 0, np = 0, blocks = 0, team = 1;
+    std::size_t np = 0, blocks = 0, team = 1;
     bool rod = false, kick = false;
     bool records_written = false;  // by the drift (threaded_step)
   } pass_;
