@@ -241,7 +241,8 @@ int production_skins(const std::vector<double>& qs, const std::vector<std::size_
 // (--production --gather).
 int production_gather(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
                       double seconds, int reps, double warm, const std::vector<int>& threads) {
-  std::printf("%-6s %-7s %-8s %-16s %-16s %-9s   (medians of %d)\n", "Q", "N", "threads",
+  std::printf("%-6s %-7s %-8s %-16s %-16s %-9s   (medians of %d)
+", "Q", "N", "threads",
               "late (p-steps/s)", "early", "early/late", reps);
   for (double q : qs) {
     for (std::size_t n : ns) {
@@ -258,7 +259,8 @@ int production_gather(const std::vector<double>& qs, const std::vector<std::size
           }
         }
         const double late = median_of(rate[0]), early = median_of(rate[1]);
-        std::printf("%-6.3g %-7zu %-8d %-16.3g %-16.3g %-9.2f\n", q, n, t, late, early,
+        std::printf("%-6.3g %-7zu %-8d %-16.3g %-16.3g %-9.2f
+", q, n, t, late, early,
                     early / late);
         std::fflush(stdout);
       }
