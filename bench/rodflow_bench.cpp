@@ -235,40 +235,6 @@ int production_skins(const std::vector<double>& qs, const std::vector<std::size_
   return 0;
 }
 
-// The production kernel with the forces gathered block by block as the
-// pairs are done (early) and after all pairs (late, the previous scheme), on
-// copies of the same production state, alternating, for each thread count
-// (--production --gather).
-int production_gather(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
-                      double seconds, int reps, double warm, const std::vector<int>& threads) {
-  std::printf("%-6s %-7s %-8s %-16s %-16s %-9s   (medians of %d)
-", "Q", "N", "threads",
-              "late (p-steps/s)", "early", "early/late", reps);
-  for (double q : qs) {
-    for (std::size_t n : ns) {
-      const ShearRun start = production_start(q, n, warm, 1);
-      for (int t : threads) {
-        std::vector<double> rate[2];
-        for (int r = 0; r < reps; ++r) {
-          for (int early = 0; early < 2; ++early) {
-            place_threads(t);
-            ShearRun run = start;
-            run.set_threads(t);
-            run.set_early_gather(early == 1);
-            rate[early].push_back(time_run(run, seconds, n).rate);
-          }
-        }
-        const double late = median_of(rate[0]), early = median_of(rate[1]);
-        std::printf("%-6.3g %-7zu %-8d %-16.3g %-16.3g %-9.2f
-", q, n, t, late, early,
-                    early / late);
-        std::fflush(stdout);
-      }
-    }
-  }
-  return 0;
-}
-
 // Production: the shear phase of a real run (stress control, I = 1e-2,
 // seed 3, sampling every strain 0.01) in its steady packing, reached by the
 // run's own preparation and a shear strain of `warm`. Times ShearRun::advance
@@ -344,7 +310,6 @@ int main(int argc, char** argv) {
   std::vector<int> thread_counts = {1};
   std::vector<double> skins;
   bool threads_given = false;
-  bool gather = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--production") {
@@ -358,8 +323,6 @@ int main(int argc, char** argv) {
       thread_counts.clear();
       for (double x : parse_list(a.substr(10))) thread_counts.push_back(static_cast<int>(x));
       threads_given = true;
-    } else if (a == "--gather") {
-      gather = true;
     } else if (a.rfind("--skins=", 0) == 0) {
       skins = parse_list(a.substr(8));
     } else if (a.rfind("--seconds=", 0) == 0) {
@@ -383,15 +346,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts | --openmp |\n"
                    "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
-                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n"
-                   "                     [--gather]\n");
+                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n");
       return 2;
     }
   }
   if (prod) {
     if (!skins.empty()) return production_skins(qs, ns, seconds, reps, warm, skins);
     if (!threads_given) thread_counts = {1, 2};
-    if (gather) return production_gather(qs, ns, seconds, reps, warm, thread_counts);
     return production(qs, ns, seconds, reps, warm, thread_counts);
   }
   std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",

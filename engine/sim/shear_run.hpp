@@ -189,9 +189,6 @@ class ShearRun {
   // Verlet skin of the steps from now on (Simulation::set_skin), for
   // benchmarks of the list's cost: the task's parameters keep theirs.
   void set_skin(double skin) { sim_->set_skin(skin); }
-  // Gather schedule of the pair kernel (Simulation::set_early_gather), for
-  // benchmarks: the same bits either way.
-  void set_early_gather(bool on) { sim_->set_early_gather(on); }
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }

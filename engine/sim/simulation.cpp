@@ -277,116 +277,6 @@ void Simulation::index_pairs() {
   for (std::size_t m = 0; m < np; ++m) trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
   for (auto& a : pair_d_) a.resize(np);
   rec_.resize(16 * n + 8);  // the kernel's packed records (record_base)
-  schedule_stale_ = true;
-}
-
-// Which thread gathers each particle's force and torque, and when. A
-// particle's pairs (as second, then as first) lie in list order between the
-// first pair of its transposed row and the last pair of its own row: it is
-// complete once the block holding that last pair is done. If all its pairs
-// lie in the blocks of the thread that does that block, the thread gathers
-// it (and kicks it) right then, while the per-pair results are still in its
-// cache; otherwise (pairs in another thread's blocks, or no pairs at all) it
-// is gathered after the barrier that ends the pairs. Each particle's sums are
-// the same in either case: the schedule changes when, not how.
-void Simulation::schedule_gather(std::size_t team, const std::size_t* bs) {
-  const std::size_t n = p_.size(), blocks = bs[team];
-  const std::uint32_t* const rows = row_start_.data();
-  const std::uint32_t* const tstart = trans_start_.data();
-  const std::uint32_t* const tpair = trans_pair_.data();
-  constexpr std::size_t kLate = ~std::size_t{0};
-  // ready block of particle k (kLate if late) and the thread that gathers it
-  auto classify = [&](std::size_t k, std::size_t& thread) {
-    const bool own = rows[k] < rows[k + 1], trans = tstart[k] < tstart[k + 1];
-    if (!own && !trans) {  // no pairs: late, on the thread of its drift range
-      thread = 0;
-      while (k >= range_begin(n, thread + 1, team)) ++thread;
-      return kLate;
-    }
-    const std::size_t lo = trans ? tpair[tstart[k]] : rows[k];
-    const std::size_t hi = own ? rows[k + 1] - 1 : tpair[tstart[k + 1] - 1];
-    const std::size_t ready = hi / kSumBlock;
-    thread = 0;
-    while (ready >= bs[thread + 1]) ++thread;
-    return early_gather_ && lo / kSumBlock >= bs[thread] ? ready : kLate;
-  };
-  early_start_.assign(blocks + 1, 0);
-  late_start_.assign(team + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    std::size_t t = 0;
-    const std::size_t q = classify(k, t);
-    if (q == kLate) {
-      ++late_start_[t + 1];
-    } else {
-      ++early_start_[q + 1];
-    }
-  }
-  for (std::size_t q = 0; q < blocks; ++q) early_start_[q + 1] += early_start_[q];
-  for (std::size_t t = 0; t < team; ++t) late_start_[t + 1] += late_start_[t];
-  early_order_.resize(early_start_[blocks]);
-  late_order_.resize(late_start_[team]);
-  std::vector<std::uint32_t> early_fill(early_start_.begin(), early_start_.end() - 1);
-  std::vector<std::uint32_t> late_fill(late_start_.begin(), late_start_.end() - 1);
-  for (std::size_t k = 0; k < n; ++k) {
-    std::size_t t = 0;
-    const std::size_t q = classify(k, t);
-    if (q == kLate) {
-      late_order_[late_fill[t]++] = static_cast<std::uint32_t>(k);
-    } else {
-      early_order_[early_fill[q]++] = static_cast<std::uint32_t>(k);
-    }
-  }
-  schedule_team_ = team;
-  schedule_stale_ = false;
-}
-
-// Particle k's force and torque from its pairs, in list order (as second,
-// then as first: the order of the scatter loop).
-void Simulation::gather_particle(std::size_t k) {
-  const kernel::PairForces& out = pass_.out;
-  const std::uint32_t* const tpair = trans_pair_.data();
-  double fx = 0.0, fy = 0.0, fz = 0.0;
-  for (std::uint32_t q = trans_start_[k], e = trans_start_[k + 1]; q < e; ++q) {
-    const std::uint32_t m = tpair[q];
-    fx -= out.fx[m];
-    fy -= out.fy[m];
-    fz -= out.fz[m];
-  }
-  for (std::uint32_t m = row_start_[k], e = row_start_[k + 1]; m < e; ++m) {
-    fx += out.fx[m];
-    fy += out.fy[m];
-    fz += out.fz[m];
-  }
-  p_.f[k] = Vec3(fx, fy, fz);
-  if (!pass_.rod) return;
-  double tx = 0.0, ty = 0.0, tz = 0.0;
-  for (std::uint32_t q = trans_start_[k], e = trans_start_[k + 1]; q < e; ++q) {
-    const std::uint32_t m = tpair[q];
-    tx -= out.tjx[m];
-    ty -= out.tjy[m];
-    tz -= out.tjz[m];
-  }
-  for (std::uint32_t m = row_start_[k], e = row_start_[k + 1]; m < e; ++m) {
-    tx += out.tix[m];
-    ty += out.tiy[m];
-    tz += out.tiz[m];
-  }
-  p_.torque[k] = Vec3(tx, ty, tz);
-}
-
-// Gathers order[a, b) and, in a pass with the kick, kicks them (runs of
-// consecutive particles at once); true if a kicked speed is too large.
-bool Simulation::gather_and_kick(const std::uint32_t* order, std::size_t a, std::size_t b) {
-  for (std::size_t x = a; x < b; ++x) gather_particle(order[x]);
-  if (pass_.kick_fn == nullptr) return false;
-  bool bad = false;
-  for (std::size_t x = a; x < b;) {
-    std::size_t y = x + 1;
-    while (y < b && order[y] == order[y - 1] + 1) ++y;
-    if (pass_.kick_fn(pass_.kin, order[x], order[x] + (y - x))) bad = true;
-    x = y;
-  }
-  return bad;
 }
 
 double* Simulation::record_base() { return align64(rec_.data()); }
@@ -459,7 +349,6 @@ void Simulation::force_pass_setup(bool kick) {
     ps[t] = range_begin(n, t, team);
     bs[t] = fp.blocks * t / team;
   }
-  if (schedule_stale_ || schedule_team_ != team) schedule_gather(team, bs);
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
@@ -507,6 +396,7 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
 // kick, then (with the kick) the blocks of the m v_y^2 sum.
 void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   const ForcePass& fp = pass_;
+  const bool rod = fp.rod;
   const std::size_t team = fp.team;
   const std::size_t* const ps = split_.data();
   const std::size_t* const bs = ps + team + 1;
@@ -517,24 +407,52 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   const kernel::PairForces& out = fp.out;
   double* const sums = block_sums_.data();
   char* const bads = chunk_bad_.data();
-  const std::uint32_t* const early = early_order_.data();
-  const std::uint32_t* const estart = early_start_.data();
   for (std::size_t t = tid; t < team; t += size) {
-    bool kick_bad = false;
     for (std::size_t q = bs[t]; q < bs[t + 1]; ++q) {
       const std::size_t m0 = q * kSumBlock, m1 = std::min(fp.np, m0 + kSumBlock);
       bool bad = false;
       fp.chunk(fp.in, out, m0, m1, &bad);
       bads[q] = bad;
       sums[q] = block_lane_sum(out.ryfy, m0, m1);
-      // The particles complete with this block (schedule_gather).
-      if (gather_and_kick(early, estart[q], estart[q + 1])) kick_bad = true;
     }
-    if (kick_bad) kick_bad_[t] = 1;
   }
 #pragma omp barrier
-  for (std::size_t t = tid; t < team; t += size)
-    if (gather_and_kick(late_order_.data(), late_start_[t], late_start_[t + 1])) kick_bad_[t] = 1;
+  // Each particle's force and torque from its pairs, in list order (as
+  // second, then as first: the order of the scatter loop).
+  Vec3* const f = p_.f.data();
+  Vec3* const torque = p_.torque.data();
+  const std::uint32_t* const rows = row_start_.data();
+  const std::uint32_t* const tstart = trans_start_.data();
+  const std::uint32_t* const tpair = trans_pair_.data();
+  for (std::size_t t = tid; t < team; t += size) {
+    for (std::size_t k = ps[t]; k < ps[t + 1]; ++k) {
+      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+      for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
+        const std::uint32_t m = tpair[q];
+        fx -= out.fx[m];
+        fy -= out.fy[m];
+        fz -= out.fz[m];
+        if (rod) {
+          tx -= out.tjx[m];
+          ty -= out.tjy[m];
+          tz -= out.tjz[m];
+        }
+      }
+      for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
+        fx += out.fx[m];
+        fy += out.fy[m];
+        fz += out.fz[m];
+        if (rod) {
+          tx += out.tix[m];
+          ty += out.tiy[m];
+          tz += out.tiz[m];
+        }
+      }
+      f[k] = Vec3(fx, fy, fz);
+      if (rod) torque[k] = Vec3(tx, ty, tz);
+    }
+    if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, ps[t], ps[t + 1])) kick_bad_[t] = 1;
+  }
   if (fp.kick) {
 #pragma omp barrier
     const std::size_t kblocks = kinetic_sums_.size();

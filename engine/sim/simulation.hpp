@@ -119,11 +119,6 @@ class Simulation {
   double strain() const noexcept { return strain_; }
   std::uint64_t steps() const noexcept { return steps_; }
   std::uint64_t neighbor_builds() const noexcept { return list_.builds(); }
-  // The pair kernel's gather schedule of the last pass (schedule_gather):
-  // particles gathered right after their last pair's block, and after all
-  // pairs.
-  std::size_t early_gathers() const noexcept { return early_order_.size(); }
-  std::size_t late_gathers() const noexcept { return late_order_.size(); }
   double box_rate() const noexcept { return box_rate_; }
   const neighbor::VerletList& neighbor_list() const noexcept { return list_; }
 
@@ -139,13 +134,6 @@ class Simulation {
   // the trajectory at rounding level, follows the skin. For benchmarks.
   void set_skin(double skin);
   double skin() const noexcept { return s_.skin; }
-  // Whether the pair kernel gathers a particle's force right after the
-  // block of its last pair (default) or every particle after all pairs (the
-  // previous scheme, for benchmarks). The same bits either way.
-  void set_early_gather(bool on) noexcept {
-    early_gather_ = on;
-    schedule_stale_ = true;
-  }
 
   // Accumulate the dissipation map on sample steps (rod path only); null:
   // off, and nothing is computed for it.
@@ -191,9 +179,6 @@ class Simulation {
   // region: drift, list check (one thread), force pass with the kick.
   void threaded_step();
   void index_pairs();  // per-particle views of the list (after each build)
-  void schedule_gather(std::size_t team, const std::size_t* bs);
-  void gather_particle(std::size_t k);
-  bool gather_and_kick(const std::uint32_t* order, std::size_t a, std::size_t b);
   template <bool Rod>
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
@@ -259,17 +244,6 @@ class Simulation {
   std::vector<std::size_t> split_;          // per-thread particle and block ranges
   std::vector<double> rec_;                 // packed records (+ alignment slack; index_pairs sizes it)
   std::vector<char> chunk_bad_;
-  // When each particle's force is gathered (schedule_gather): particles
-  // whose pairs all lie in one thread's blocks are gathered (and kicked) by
-  // it right after the block that holds their last pair, while the per-pair
-  // results are still in cache; the others ("late") after all pairs.
-  std::vector<std::uint32_t> early_order_;  // by ready block; early_start_[q] ...
-  std::vector<std::uint32_t> early_start_;  //   early_start_[q + 1]: ready after block q
-  std::vector<std::uint32_t> late_order_;   // by owning thread: late_start_[t] ...
-  std::vector<std::uint32_t> late_start_;
-  std::size_t schedule_team_ = 0;  // team the schedule is for (0: none yet)
-  bool schedule_stale_ = true;     // the list changed since (index_pairs)
-  bool early_gather_ = true;       // set_early_gather
   struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
     kernel::PairInput in;
     kernel::PairForces out;

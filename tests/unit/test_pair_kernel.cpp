@@ -1,8 +1,7 @@
 // The production pair kernel (sim/pair_kernel.hpp) against the one-pair-at-
 // a-time reference loop: for every backend the CPU has and for 1, 2 and 3
 // threads, a sheared trajectory (Lees-Edwards images, stress control, list
-// rebuilds and locality sorts included) equals the reference bit for bit,
-// with the forces gathered block by block as the pairs are done.
+// rebuilds and locality sorts included) equals the reference bit for bit.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -75,16 +74,6 @@ TEST_P(PairKernel, TrajectoryEqualsTheReferenceBitForBit) {
   EXPECT_EQ(std::memcmp(&ref.box().ly, &fast.box().ly, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&ref.box().offset, &fast.box().offset, sizeof(double)), 0);
   EXPECT_EQ(ref.neighbor_builds(), fast.neighbor_builds());
-  // Both ways of gathering ran: on one thread every particle (all have
-  // pairs) right after its last pair's block; on several, some after all
-  // pairs (their pairs span two threads' blocks).
-  EXPECT_EQ(fast.early_gathers() + fast.late_gathers(), b.x.size());
-  EXPECT_GT(fast.early_gathers(), 0u);
-  if (c.threads == 1) {
-    EXPECT_EQ(fast.late_gathers(), 0u);
-  } else {
-    EXPECT_GT(fast.late_gathers(), 0u);
-  }
 }
 
 std::vector<Case> cases() {
