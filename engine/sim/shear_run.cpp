@@ -395,7 +395,13 @@ void ShearRun::check_steady_state() {
                                    column.end());
     const auto e = observe::block_average(tail);
     last_error_ = e.error;
-    const bool long_enough = strain[n - 1] - strain[steady_index_] >= params_.strain_average;
+    // Both the averages (from steady_index_) and the histograms, profile and
+    // dissipation map (from accumulated_from_: reset above when the steady
+    // start moved later) must span the averaging strain: a run that stopped
+    // right after such a reset wrote empty maps and histograms.
+    const std::size_t from = std::max<std::size_t>(steady_index_, accumulated_from_);
+    const bool long_enough =
+        from < n && strain[n - 1] - strain[from] >= params_.strain_average;
     if (long_enough && e.converged && e.error <= params_.target_error) {
       stop_reason_ = StopReason::TargetError;
       phase_ = Phase::Done;

@@ -192,6 +192,12 @@ class ShearRun {
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }
+  // Shear strain spanned by the samples in the histograms, the velocity
+  // profile and the dissipation map (0 before the first sample after a reset).
+  double strain_accumulated() const {
+    const auto& strain = series_.columns[0];
+    return accumulated_from_ < strain.size() ? strain.back() - strain[accumulated_from_] : 0.0;
+  }
   // Empty unless params().snapshot_strain > 0.
   const Snapshots& snapshots() const noexcept { return snapshots_; }
 

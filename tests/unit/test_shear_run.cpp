@@ -195,6 +195,29 @@ TEST(AutomaticStopping, StopsWhenTheErrorReachesTheTarget) {
   while (strain[steady] < r.strain_steady) ++steady;
   EXPECT_EQ(r.samples, strain.size() - steady);
   EXPECT_GT(r.get("mu").mean, 0.05);
+  // The histograms and the profile, reset whenever the steady start moves
+  // later, also span the averaging strain at the stop.
+  EXPECT_GE(run.strain_accumulated(), p.strain_average - 1e-9);
+}
+
+TEST(AutomaticStopping, TheDissipationMapHoldsTheAveragingStrainAtTheStop) {
+  // Rods with a map: whatever the steady start did on the way, the stop
+  // comes only when the map's samples (reset with the steady start) span
+  // the averaging strain, so the map is never empty.
+  RunParams p = small_run();
+  p.aspect_ratio = 1.5;
+  p.particles = 200;
+  p.dissipation_map = DissipationMapMode::On;
+  p.target_error = 0.02;
+  p.strain_average = 0.5;
+  p.strain_max = 20.0;
+  ShearRun run(p);
+  while (!run.done()) run.advance(20000);
+  EXPECT_EQ(run.result().stop_reason, StopReason::TargetError);
+  EXPECT_GE(run.strain_accumulated(), p.strain_average - 1e-9);
+  double total = 0.0;
+  for (double x : run.dissipation_map().power_density()) total += x;
+  EXPECT_GT(total, 0.0);
 }
 
 TEST(AutomaticStopping, ReportsAnUnreachableTargetAtTheMaximumStrain) {
