@@ -142,18 +142,30 @@ def plot_orientation(con, pts, workdir, out):
             h5py = None
         if h5py:
             for p in sel:
-                row = con.execute(
-                    "select id, params_hash from tasks where state = 'done' and abs(q - ?) < 1e-9 and "
-                    "abs(inertial_number - ?) < 1e-12 * ? order by id limit 1",
-                    (p["q"], p["i"], p["i"])).fetchone()
-                path = os.path.join(workdir, f"task-{row[0]}", "output.h5") if row else None
-                if not path or not os.path.exists(path):
-                    continue
-                with h5py.File(path, "r") as f:
-                    if not bound_to_task(f, path, row[1]):
+                # The lowest I of this Q whose file holds a distribution: a run
+                # that stopped right after its histograms were restarted (before
+                # 31fcff4) wrote an empty one; then the next I up is shown.
+                rows = con.execute(
+                    "select id, params_hash, inertial_number from tasks where state = 'done' "
+                    "and abs(q - ?) < 1e-9 and inertial_number >= ? * (1 - 1e-12) "
+                    "order by inertial_number, id", (p["q"], p["i"])).fetchall()
+                for task_id, task_hash, inertial in rows:
+                    path = os.path.join(workdir, f"task-{task_id}", "output.h5")
+                    if not os.path.exists(path):
                         continue
-                    axes[2].plot(f["orientation/theta_bins"][:], f["orientation/theta_pdf"][:],
-                                 label=f"Q = {p['q']:g}")
+                    with h5py.File(path, "r") as f:
+                        if not bound_to_task(f, path, task_hash):
+                            continue
+                        pdf = f["orientation/theta_pdf"][:]
+                        if not pdf.sum() > 0:
+                            print(f"task {task_id} (Q = {p['q']:g}, I = {inertial:.3g}): empty theta "
+                                  "distribution, skipped", file=sys.stderr)
+                            continue
+                        label = f"Q = {p['q']:g}"
+                        if abs(inertial - p["i"]) > 1e-12 * p["i"]:
+                            label += f" (I = {inertial:.3g})"
+                        axes[2].plot(f["orientation/theta_bins"][:], pdf, label=label)
+                        break
             axes[2].set_xlabel(r"$\theta$ (degrees)")
             axes[2].set_ylabel(r"$P(\theta)$ (1/degree)")
             axes[2].legend(fontsize=7)
