@@ -371,7 +371,6 @@ void ShearRun::reset_accumulators() {
 
 void ShearRun::check_steady_state() {
   const std::size_t n = series_.columns[0].size();
-  const auto& strain = series_.columns[0];
   // The transient ends where the slowest of these has settled.
   std::vector<std::string> watched;
   for (const auto& q : observe::kQuantities)
@@ -395,13 +394,11 @@ void ShearRun::check_steady_state() {
                                    column.end());
     const auto e = observe::block_average(tail);
     last_error_ = e.error;
-    // Both the averages (from steady_index_) and the histograms, profile and
-    // dissipation map (from accumulated_from_: reset above when the steady
-    // start moved later) must span the averaging strain: a run that stopped
-    // right after such a reset wrote empty maps and histograms.
-    const std::size_t from = std::max<std::size_t>(steady_index_, accumulated_from_);
-    const bool long_enough =
-        from < n && strain[n - 1] - strain[from] >= params_.strain_average;
+    // The histograms, profile and dissipation map (from accumulated_from_,
+    // which the reset above keeps >= steady_index_) must span the averaging
+    // strain, and with them the averages: a run that stopped right after
+    // such a reset wrote empty maps and histograms.
+    const bool long_enough = strain_accumulated() >= params_.strain_average;
     if (long_enough && e.converged && e.error <= params_.target_error) {
       stop_reason_ = StopReason::TargetError;
       phase_ = Phase::Done;
