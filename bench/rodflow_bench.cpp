@@ -235,6 +235,39 @@ int production_skins(const std::vector<double>& qs, const std::vector<std::size_
   return 0;
 }
 
+// The direct scatter against gathering every particle's sums from stored
+// per-pair results (Simulation::set_gather_all, the scheme before it; same
+// bits), on copies of one production state, alternating, on each thread
+// count (--production --scatter).
+int production_scatter(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
+                       double seconds, int reps, double warm, const std::vector<int>& threads) {
+  std::printf("%-6s %-7s %-8s %-9s %-12s %-12s %-8s  (particle-steps/s, medians of %d)\n", "Q",
+              "N", "threads", "shared", "gather all", "scatter", "ratio", reps);
+  for (double q : qs) {
+    for (std::size_t n : ns) {
+      const ShearRun start = production_start(q, n, warm, threads.back());
+      for (int t : threads) {
+        std::vector<double> gather, scatter;
+        std::size_t shared = 0;
+        for (int r = 0; r < reps; ++r) {
+          for (bool all : {true, false}) {
+            place_threads(t);
+            ShearRun run = start;
+            run.set_threads(t);
+            run.set_gather_all(all);
+            (all ? gather : scatter).push_back(time_run(run, seconds, n).rate);
+            if (!all) shared = run.simulation().shared_particles();
+          }
+        }
+        std::printf("%-6.3g %-7zu %-8d %-9zu %-12.3g %-12.3g %-8.2f\n", q, n, t, shared,
+                    median_of(gather), median_of(scatter), median_of(scatter) / median_of(gather));
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}
+
 // Production: the shear phase of a real run (stress control, I = 1e-2,
 // seed 3, sampling every strain 0.01) in its steady packing, reached by the
 // run's own preparation and a shear strain of `warm`. Times ShearRun::advance
@@ -310,6 +343,7 @@ int main(int argc, char** argv) {
   std::vector<int> thread_counts = {1};
   std::vector<double> skins;
   bool threads_given = false;
+  bool scatter = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--production") {
@@ -323,6 +357,8 @@ int main(int argc, char** argv) {
       thread_counts.clear();
       for (double x : parse_list(a.substr(10))) thread_counts.push_back(static_cast<int>(x));
       threads_given = true;
+    } else if (a == "--scatter") {
+      scatter = true;
     } else if (a.rfind("--skins=", 0) == 0) {
       skins = parse_list(a.substr(8));
     } else if (a.rfind("--seconds=", 0) == 0) {
@@ -346,13 +382,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts | --openmp |\n"
                    "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
-                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n");
+                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n"
+                   "                     [--scatter]\n");
       return 2;
     }
   }
   if (prod) {
     if (!skins.empty()) return production_skins(qs, ns, seconds, reps, warm, skins);
     if (!threads_given) thread_counts = {1, 2};
+    if (scatter) return production_scatter(qs, ns, seconds, reps, warm, thread_counts);
     return production(qs, ns, seconds, reps, warm, thread_counts);
   }
   std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",

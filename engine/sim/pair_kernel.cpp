@@ -30,6 +30,7 @@ struct Scalar {
     if (valid) *p = v;
   }
   static std::size_t popcount(M m) { return m ? 1 : 0; }
+  static unsigned bits(M m) { return m ? 1u : 0u; }  // lane l in contact: bit l
   static bool any(M m) { return m; }
   static M lt(V a, V b) { return a < b; }
   static M le(V a, V b) { return a <= b; }

@@ -3,10 +3,10 @@
 // (spheres: the centres), overlap test, and for the pairs in contact the
 // normal, the relative velocity at the contact point, the contact law
 // (contact::NormalContactEvaluator), the force on i and the torques on i and
-// j, stored per pair (PairForces).
-// The caller then gathers each particle's force from its pairs in the order
-// of the list (Simulation), so that the sums are those of the one-pair-at-a-
-// time scatter loop, bit for bit, for any backend and any number of threads:
+// j, added to the particles' sums in list order (PairForces), or, for a
+// particle whose pairs several threads hold, stored per pair for the caller
+// to gather in list order (Simulation): the sums are those of the one-pair-
+// at-a-time scatter loop, bit for bit, for any backend and any number of threads:
 // each lane performs the same IEEE operations, in the same order, as the
 // scalar code (no FMA: -ffp-contract=off; std::min/max semantics kept).
 //
@@ -40,15 +40,28 @@ struct PairInput {
   double overlap_limit = 0;  // fraction of the smaller radius
 };
 
+// What the kernel does with each pair's results.
+// Scatter: the force and torques of each contact are added to the
+// particles' sums (f, torque: x y z per particle, zeroed before the pass)
+// at once, lane by lane in list order: the order of the one-pair-at-a-time
+// loop, so the sums are its bits. A pair's share of a particle that several
+// threads' pairs reach (defer[m] bit 0: i's share, bit 1: j's share) is not
+// added; every group of pairs holding such a share stores its per-pair
+// results instead (the arrays below), which the caller gathers in list order
+// after the pass. defer = nullptr: nothing deferred (one thread).
 // Per-pair results, each array as long as the pair list: the force on i
-// (j gets minus it), the torques on i and j, and r_y F_y; exact zeros for
-// pairs not in contact (adding them leaves any sum unchanged: the sums start
-// at +0 and never become -0). Chunks of pairs write disjoint ranges.
+// (j gets minus it), the torques on i and j; exact zeros for pairs not in
+// contact (adding them leaves any sum unchanged: the sums start at +0 and
+// never become -0). r_y F_y is stored for every pair (the block sums of the
+// virial). Chunks of pairs write disjoint ranges.
 struct PairForces {
   double *fx = nullptr, *fy = nullptr, *fz = nullptr;
   double *tix = nullptr, *tiy = nullptr, *tiz = nullptr;  // rods only
   double *tjx = nullptr, *tjy = nullptr, *tjz = nullptr;  // rods only
   double* ryfy = nullptr;
+  double* f = nullptr;       // particles' force sums
+  double* torque = nullptr;  // particles' torque sums (rods only)
+  const std::uint8_t* defer = nullptr;
 };
 
 // Contacts of pairs [m0, m1): returns their number; sets *bad_overlap when an

@@ -92,6 +92,7 @@ struct Avx512 {
   static V load(const double* p, M valid) { return _mm512_maskz_loadu_pd(valid, p); }
   static void store(double* p, V v, M valid) { _mm512_mask_storeu_pd(p, valid, v); }
   static std::size_t popcount(M m) { return static_cast<std::size_t>(__builtin_popcount(m)); }
+  static unsigned bits(M m) { return m; }
   static bool any(M m) { return m != 0; }
   static M lt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
   static M le(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LE_OQ); }

@@ -55,6 +55,19 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
   M bad = B::first_n(0);
   std::size_t contacts = 0;
+  // The sums of the row's particle i (3 i: its offset in f), held while the
+  // chunk's contacts stay in its row: the same additions on f_i in the same
+  // order. (j > i in every pair, so no j is the held particle.)
+  constexpr std::size_t kNone = ~std::size_t{0};
+  std::size_t row = kNone;
+  double acc[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const auto flush = [&] {
+    if (row == kNone) return;
+    for (int c = 0; c < 3; ++c) out.f[row + c] = acc[c];
+    if constexpr (Rod) {
+      for (int c = 0; c < 3; ++c) out.torque[row + c] = acc[3 + c];
+    }
+  };
   for (std::size_t m = m0; m < m1; m += W) {
     const M valid = B::first_n(m1 - m < W ? static_cast<int>(m1 - m) : W);
     const I ii = B::load_idx(in.first + m, valid);
@@ -118,19 +131,28 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       dist2 = (dx * dx + dy * dy) + dz * dz;
       contact = B::mand(valid, B::mnot(B::ge(dist2, sum_r * sum_r)));
     }
+    // Whether a share of this group's pairs is deferred (PairForces): then
+    // the group's per-pair results are stored for the gather.
+    bool keep = false;
+    if (out.defer != nullptr) {
+      const int lanes = m1 - m < W ? static_cast<int>(m1 - m) : W;
+      for (int l = 0; l < lanes; ++l) keep = keep || out.defer[m + l] != 0;
+    }
     if (!B::any(contact)) {
       // No force: zeros, which leave every sum of the gather unchanged.
-      B::store(out.fx + m, zero, valid);
-      B::store(out.fy + m, zero, valid);
-      B::store(out.fz + m, zero, valid);
       B::store(out.ryfy + m, zero, valid);
-      if constexpr (Rod) {
-        B::store(out.tix + m, zero, valid);
-        B::store(out.tiy + m, zero, valid);
-        B::store(out.tiz + m, zero, valid);
-        B::store(out.tjx + m, zero, valid);
-        B::store(out.tjy + m, zero, valid);
-        B::store(out.tjz + m, zero, valid);
+      if (keep) {
+        B::store(out.fx + m, zero, valid);
+        B::store(out.fy + m, zero, valid);
+        B::store(out.fz + m, zero, valid);
+        if constexpr (Rod) {
+          B::store(out.tix + m, zero, valid);
+          B::store(out.tiy + m, zero, valid);
+          B::store(out.tiz + m, zero, valid);
+          B::store(out.tjx + m, zero, valid);
+          B::store(out.tjy + m, zero, valid);
+          B::store(out.tjz + m, zero, valid);
+        }
       }
       continue;
     }
@@ -166,20 +188,68 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const V vn = dot<B>(vrel, nrm);
     const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
     const Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
-    B::store(out.fx + m, B::select(contact, force.x, zero), valid);
-    B::store(out.fy + m, B::select(contact, force.y, zero), valid);
-    B::store(out.fz + m, B::select(contact, force.z, zero), valid);
     B::store(out.ryfy + m, B::select(contact, ry * force.y, zero), valid);
+    [[maybe_unused]] Vec<B> ti, tj;
     if constexpr (Rod) {
-      const Vec<B> ti = cross<B>(arm_i, force), tj = cross<B>(arm_j, force);
-      B::store(out.tix + m, B::select(contact, ti.x, zero), valid);
-      B::store(out.tiy + m, B::select(contact, ti.y, zero), valid);
-      B::store(out.tiz + m, B::select(contact, ti.z, zero), valid);
-      B::store(out.tjx + m, B::select(contact, tj.x, zero), valid);
-      B::store(out.tjy + m, B::select(contact, tj.y, zero), valid);
-      B::store(out.tjz + m, B::select(contact, tj.z, zero), valid);
+      ti = cross<B>(arm_i, force);
+      tj = cross<B>(arm_j, force);
+    }
+    if (keep) {
+      B::store(out.fx + m, B::select(contact, force.x, zero), valid);
+      B::store(out.fy + m, B::select(contact, force.y, zero), valid);
+      B::store(out.fz + m, B::select(contact, force.z, zero), valid);
+      if constexpr (Rod) {
+        B::store(out.tix + m, B::select(contact, ti.x, zero), valid);
+        B::store(out.tiy + m, B::select(contact, ti.y, zero), valid);
+        B::store(out.tiz + m, B::select(contact, ti.z, zero), valid);
+        B::store(out.tjx + m, B::select(contact, tj.x, zero), valid);
+        B::store(out.tjy + m, B::select(contact, tj.y, zero), valid);
+        B::store(out.tjz + m, B::select(contact, tj.z, zero), valid);
+      }
+    }
+    // The scatter, contact by contact in list order (Simulation::force_kernel:
+    // f_i += F, f_j -= F, torque_i += arm_i x F, torque_j -= arm_j x F).
+    alignas(64) double lane[9][W];
+    const M all = B::first_n(W);
+    B::store(lane[0], force.x, all);
+    B::store(lane[1], force.y, all);
+    B::store(lane[2], force.z, all);
+    if constexpr (Rod) {
+      B::store(lane[3], ti.x, all);
+      B::store(lane[4], ti.y, all);
+      B::store(lane[5], ti.z, all);
+      B::store(lane[6], tj.x, all);
+      B::store(lane[7], tj.y, all);
+      B::store(lane[8], tj.z, all);
+    }
+    for (unsigned bits = B::bits(contact); bits != 0; bits &= bits - 1) {
+      const int l = __builtin_ctz(bits);
+      const std::size_t i = 3 * static_cast<std::size_t>(in.first[m + l]);
+      const std::size_t j = 3 * static_cast<std::size_t>(in.second[m + l]);
+      const unsigned share = out.defer != nullptr ? out.defer[m + l] : 0u;
+      if ((share & 1u) == 0) {
+        if (i != row) {
+          flush();
+          row = i;
+          for (int c = 0; c < 3; ++c) acc[c] = out.f[i + c];
+          if constexpr (Rod) {
+            for (int c = 0; c < 3; ++c) acc[3 + c] = out.torque[i + c];
+          }
+        }
+        for (int c = 0; c < 3; ++c) acc[c] += lane[c][l];
+        if constexpr (Rod) {
+          for (int c = 0; c < 3; ++c) acc[3 + c] += lane[3 + c][l];
+        }
+      }
+      if ((share & 2u) == 0) {
+        for (int c = 0; c < 3; ++c) out.f[j + c] -= lane[c][l];
+        if constexpr (Rod) {
+          for (int c = 0; c < 3; ++c) out.torque[j + c] -= lane[6 + c][l];
+        }
+      }
     }
   }
+  flush();
   if (B::any(bad)) *bad_overlap = true;
   return contacts;
 }

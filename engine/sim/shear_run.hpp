@@ -189,6 +189,8 @@ class ShearRun {
   // Verlet skin of the steps from now on (Simulation::set_skin), for
   // benchmarks of the list's cost: the task's parameters keep theirs.
   void set_skin(double skin) { sim_->set_skin(skin); }
+  // Simulation::set_gather_all, for benchmarks.
+  void set_gather_all(bool on) { sim_->set_gather_all(on); }
   const RunParams& params() const noexcept { return params_; }
   const TimeSeries& series() const noexcept { return series_; }
   const observe::DissipationMap& dissipation_map() const noexcept { return map_; }

@@ -277,6 +277,45 @@ void Simulation::index_pairs() {
   for (std::size_t m = 0; m < np; ++m) trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
   for (auto& a : pair_d_) a.resize(np);
   rec_.resize(16 * n + 8);  // the kernel's packed records (record_base)
+  partition_team_ = 0;
+}
+
+void Simulation::partition_pairs(std::size_t team) {
+  const std::size_t n = p_.size(), np = list_.size();
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  // Split at rows (a particle's own pairs stay on one thread), near equal
+  // pair counts.
+  pair_split_.assign(team + 1, np);
+  pair_split_[0] = 0;
+  for (std::size_t t = 1; t < team; ++t) {
+    const auto row = std::lower_bound(row_start_.begin(), row_start_.end(),
+                                      static_cast<std::uint32_t>(np * t / team));
+    pair_split_[t] = row == row_start_.end() ? np : *row;
+  }
+  shared_.clear();
+  defer_.clear();
+  if (team > 1 || gather_all_) {
+    // reach_[k]: the first thread whose pairs reach k, team when several do.
+    const auto none = static_cast<std::uint32_t>(team + 1);
+    const auto several = static_cast<std::uint32_t>(team);
+    reach_.assign(n, none);
+    for (std::size_t t = 0; t < team; ++t) {
+      for (std::size_t m = pair_split_[t]; m < pair_split_[t + 1]; ++m) {
+        for (const std::uint32_t k : {first[m], second[m]}) {
+          if (reach_[k] == none && !gather_all_) reach_[k] = static_cast<std::uint32_t>(t);
+          else if (reach_[k] != t) reach_[k] = several;
+        }
+      }
+    }
+    defer_.resize(np);
+    for (std::size_t m = 0; m < np; ++m)
+      defer_[m] = static_cast<std::uint8_t>((reach_[first[m]] == several ? 1u : 0u) |
+                                            (reach_[second[m]] == several ? 2u : 0u));
+    for (std::size_t k = 0; k < n; ++k)
+      if (reach_[k] == several) shared_.push_back(static_cast<std::uint32_t>(k));
+  }
+  partition_team_ = team;
 }
 
 double* Simulation::record_base() { return align64(rec_.data()); }
@@ -320,35 +359,31 @@ void Simulation::force_pass_setup(bool kick) {
   in.stiffness = c_.stiffness;
   in.damping = c_.damping;
   in.overlap_limit = s_.overlap_limit;
+  const std::size_t team = static_cast<std::size_t>(threads_);
+  fp.team = team;
+  if (partition_team_ != team) partition_pairs(team);
   kernel::PairForces& out = fp.out;
   double* d[10];
   for (int k = 0; k < 10; ++k) d[k] = pair_d_[k].data();
   out.fx = d[0], out.fy = d[1], out.fz = d[2];
   out.tix = d[3], out.tiy = d[4], out.tiz = d[5];
   out.tjx = d[6], out.tjy = d[7], out.tjz = d[8], out.ryfy = d[9];
+  out.f = n > 0 ? p_.f[0].data() : nullptr;
+  out.torque = n > 0 ? p_.torque[0].data() : nullptr;
+  out.defer = defer_.empty() ? nullptr : defer_.data();
   fp.chunk = kernel::chunk_function(lane_backend(), fp.rod);
 
-  // Pairs in blocks of kSumBlock, the unit of work of a thread and of the
-  // r_y F_y sum.
+  // The r_y F_y sum in blocks of kSumBlock pairs (a block that two threads'
+  // pairs share is summed in force_pass_finish).
   fp.blocks = (np + kSumBlock - 1) / kSumBlock;
   block_sums_.assign(fp.blocks, 0.0);
-  chunk_bad_.assign(fp.blocks, 0);
+  chunk_bad_.assign(team, 0);
 
-  // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and an
-  // equal share of the pair blocks. (Blocks by rows, for locality, gave the
-  // first thread twice the pairs of the second: in the half list the pairs
-  // across the split and across the periodic wrap all sit in the lower rows.
-  // perf of 2 threads at N = 1000 spheres: 55 % against 29 % of each
-  // thread's samples in the pair kernel, the second thread waiting 35 %.)
-  const std::size_t team = static_cast<std::size_t>(threads_);
-  fp.team = team;
-  split_.resize(2 * (team + 1));
+  // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and the
+  // rows [pair_split_[t], pair_split_[t+1]) of the list (partition_pairs).
+  split_.resize(team + 1);
   std::size_t* const ps = split_.data();
-  std::size_t* const bs = ps + team + 1;
-  for (std::size_t t = 0; t <= team; ++t) {
-    ps[t] = range_begin(n, t, team);
-    bs[t] = fp.blocks * t / team;
-  }
+  for (std::size_t t = 0; t <= team; ++t) ps[t] = range_begin(n, t, team);
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
@@ -390,67 +425,89 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
   }
 }
 
-// One thread's part of the pass (tid of size threads; on one thread called
-// directly, where the barriers do nothing): records (unless the drift packed
-// them), pairs, then each particle's force and torque and the closing half
-// kick, then (with the kick) the blocks of the m v_y^2 sum.
-void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
-  const ForcePass& fp = pass_;
-  const bool rod = fp.rod;
-  const std::size_t team = fp.team;
-  const std::size_t* const ps = split_.data();
-  const std::size_t* const bs = ps + team + 1;
-  if (!fp.records_written) {
-    for (std::size_t t = tid; t < team; t += size) write_records(ps[t], ps[t + 1]);
-#pragma omp barrier
-  }
-  const kernel::PairForces& out = fp.out;
-  double* const sums = block_sums_.data();
-  char* const bads = chunk_bad_.data();
-  for (std::size_t t = tid; t < team; t += size) {
-    for (std::size_t q = bs[t]; q < bs[t + 1]; ++q) {
-      const std::size_t m0 = q * kSumBlock, m1 = std::min(fp.np, m0 + kSumBlock);
-      bool bad = false;
-      fp.chunk(fp.in, out, m0, m1, &bad);
-      bads[q] = bad;
-      sums[q] = block_lane_sum(out.ryfy, m0, m1);
-    }
-  }
-#pragma omp barrier
-  // Each particle's force and torque from its pairs, in list order (as
-  // second, then as first: the order of the scatter loop).
+// Zero sums for the scatter of the pair kernel (kernel::PairForces).
+void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
+  for (std::size_t i = i0; i < i1; ++i) p_.f[i].setZero();
+  if (path_ == ShapePath::Rod)
+    for (std::size_t i = i0; i < i1; ++i) p_.torque[i].setZero();
+}
+
+// The shared particles' force and torque, from their pairs in list order (as
+// second, then as first: the order of the scatter loop).
+void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
+  const kernel::PairForces& out = pass_.out;
+  const bool rod = pass_.rod;
   Vec3* const f = p_.f.data();
   Vec3* const torque = p_.torque.data();
   const std::uint32_t* const rows = row_start_.data();
   const std::uint32_t* const tstart = trans_start_.data();
   const std::uint32_t* const tpair = trans_pair_.data();
-  for (std::size_t t = tid; t < team; t += size) {
-    for (std::size_t k = ps[t]; k < ps[t + 1]; ++k) {
-      double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-      for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
-        const std::uint32_t m = tpair[q];
-        fx -= out.fx[m];
-        fy -= out.fy[m];
-        fz -= out.fz[m];
-        if (rod) {
-          tx -= out.tjx[m];
-          ty -= out.tjy[m];
-          tz -= out.tjz[m];
-        }
+  const auto lo = std::lower_bound(shared_.begin(), shared_.end(), i0);
+  const auto hi = std::lower_bound(lo, shared_.end(), i1);
+  for (auto it = lo; it != hi; ++it) {
+    const std::uint32_t k = *it;
+    double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+    for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
+      const std::uint32_t m = tpair[q];
+      fx -= out.fx[m];
+      fy -= out.fy[m];
+      fz -= out.fz[m];
+      if (rod) {
+        tx -= out.tjx[m];
+        ty -= out.tjy[m];
+        tz -= out.tjz[m];
       }
-      for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
-        fx += out.fx[m];
-        fy += out.fy[m];
-        fz += out.fz[m];
-        if (rod) {
-          tx += out.tix[m];
-          ty += out.tiy[m];
-          tz += out.tiz[m];
-        }
-      }
-      f[k] = Vec3(fx, fy, fz);
-      if (rod) torque[k] = Vec3(tx, ty, tz);
     }
+    for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
+      fx += out.fx[m];
+      fy += out.fy[m];
+      fz += out.fz[m];
+      if (rod) {
+        tx += out.tix[m];
+        ty += out.tiy[m];
+        tz += out.tiz[m];
+      }
+    }
+    f[k] = Vec3(fx, fy, fz);
+    if (rod) torque[k] = Vec3(tx, ty, tz);
+  }
+}
+
+// One thread's part of the pass (tid of size threads; on one thread called
+// directly, where the barriers do nothing): records and zero sums (unless
+// the drift did them), the thread's rows of pairs (scattered at once, shared
+// particles' shares stored), then the shared particles' sums and the closing
+// half kick, then (with the kick) the blocks of the m v_y^2 sum.
+void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
+  const ForcePass& fp = pass_;
+  const std::size_t team = fp.team;
+  const std::size_t* const ps = split_.data();
+  if (!fp.records_written) {
+    for (std::size_t t = tid; t < team; t += size) {
+      write_records(ps[t], ps[t + 1]);
+      clear_sums(ps[t], ps[t + 1]);
+    }
+#pragma omp barrier
+  }
+  const kernel::PairForces& out = fp.out;
+  double* const sums = block_sums_.data();
+  for (std::size_t t = tid; t < team; t += size) {
+    const std::size_t end = pair_split_[t + 1];
+    bool bad = false;
+    for (std::size_t m0 = pair_split_[t]; m0 < end;) {
+      // Up to the end of m0's block of the r_y F_y sum.
+      const std::size_t b0 = m0 / kSumBlock * kSumBlock;
+      const std::size_t b1 = std::min(fp.np, b0 + kSumBlock);
+      const std::size_t m1 = std::min(end, b1);
+      fp.chunk(fp.in, out, m0, m1, &bad);
+      if (m0 == b0 && m1 == b1) sums[b0 / kSumBlock] = block_lane_sum(out.ryfy, b0, b1);
+      m0 = m1;
+    }
+    chunk_bad_[t] = bad;
+  }
+#pragma omp barrier
+  for (std::size_t t = tid; t < team; t += size) {
+    if (!shared_.empty()) gather_shared(ps[t], ps[t + 1]);
     if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, ps[t], ps[t + 1])) kick_bad_[t] = 1;
   }
   if (fp.kick) {
@@ -469,12 +526,19 @@ void Simulation::force_pass_finish() {
     for (char b : kick_bad_)
       if (b) bad_speed_ = true;
   }
-  double vyy = 0.0;
-  for (std::size_t q = 0; q < pass_.blocks; ++q) {
-    vyy += block_sums_[q];
-    if (chunk_bad_[q]) bad_overlap_ = true;
+  // The blocks of the r_y F_y sum that two threads' pairs share.
+  for (std::size_t t = 1; t < pass_.team; ++t) {
+    const std::size_t m = pair_split_[t];
+    if (m % kSumBlock == 0 || m >= pass_.np) continue;
+    const std::size_t b0 = m / kSumBlock * kSumBlock;
+    block_sums_[b0 / kSumBlock] =
+        block_lane_sum(pass_.out.ryfy, b0, std::min(pass_.np, b0 + kSumBlock));
   }
+  double vyy = 0.0;
+  for (std::size_t q = 0; q < pass_.blocks; ++q) vyy += block_sums_[q];
   virial_yy_ = vyy;
+  for (char b : chunk_bad_)
+    if (b) bad_overlap_ = true;
 }
 
 void Simulation::compute_forces(bool sample) {
@@ -648,6 +712,7 @@ void Simulation::threaded_step() {
       const std::size_t i0 = range_begin(n, t, team), i1 = range_begin(n, t + 1, team);
       thread_max_[t] = fn(drift_in_, i0, i1);
       write_records(i0, i1);
+      clear_sums(i0, i1);
     }
 #pragma omp barrier
 #pragma omp single

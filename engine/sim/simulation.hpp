@@ -121,6 +121,16 @@ class Simulation {
   std::uint64_t neighbor_builds() const noexcept { return list_.builds(); }
   double box_rate() const noexcept { return box_rate_; }
   const neighbor::VerletList& neighbor_list() const noexcept { return list_; }
+  // Particles whose pairs several threads held in the last threaded force
+  // pass (their sums gathered after it; the others' scattered at once).
+  std::size_t shared_particles() const noexcept { return shared_.size(); }
+  // Gather every particle's sums from stored per-pair results, as if all
+  // were shared (the scheme before the direct scatter; same bits): for
+  // benchmarks (rodflow_bench --production --scatter).
+  void set_gather_all(bool on) {
+    gather_all_ = on;
+    partition_team_ = 0;
+  }
 
   // Replace the box length L_y by scaling y positions affinely about the box
   // centre (used by preparation in volume control).
@@ -174,6 +184,9 @@ class Simulation {
   void force_pass_body(std::size_t tid, std::size_t size);
   void force_pass_finish();
   void write_records(std::size_t i0, std::size_t i1);  // packed records of [i0, i1)
+  void clear_sums(std::size_t i0, std::size_t i1);     // zero force (and torque) of [i0, i1)
+  void partition_pairs(std::size_t team);  // pair ranges of the threads, deferred shares
+  void gather_shared(std::size_t i0, std::size_t i1);  // sums of the shared particles in [i0, i1)
   double* record_base();  // rec_, 64-byte aligned: positions, then velocities
   // An ordinary step of the pair kernel on several threads in one parallel
   // region: drift, list check (one thread), force pass with the kick.
@@ -241,9 +254,19 @@ class Simulation {
   std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
   std::vector<double> block_sums_, kinetic_sums_;
   std::vector<char> kick_bad_;
-  std::vector<std::size_t> split_;          // per-thread particle and block ranges
+  std::vector<std::size_t> split_;          // per-thread particle ranges
   std::vector<double> rec_;                 // packed records (+ alignment slack; index_pairs sizes it)
-  std::vector<char> chunk_bad_;
+  std::vector<char> chunk_bad_;             // per thread: an overlap beyond the limit
+  // Thread t's pairs are the rows [pair_split_[t], pair_split_[t+1]) of the
+  // list (about equal counts); a particle that two threads' pairs reach is
+  // shared: its shares are stored per pair (defer_) and gathered in list
+  // order after the pass, the others scattered at once (kernel::PairForces).
+  std::vector<std::size_t> pair_split_;
+  std::vector<std::uint8_t> defer_;
+  std::vector<std::uint32_t> shared_;       // ascending
+  std::vector<std::uint32_t> reach_;        // partition_pairs' scratch
+  std::size_t partition_team_ = 0;          // team of the partition; 0: none for this list
+  bool gather_all_ = false;                 // set_gather_all
   struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
     kernel::PairInput in;
     kernel::PairForces out;

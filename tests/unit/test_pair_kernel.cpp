@@ -1,7 +1,9 @@
 // The production pair kernel (sim/pair_kernel.hpp) against the one-pair-at-
 // a-time reference loop: for every backend the CPU has and for 1, 2 and 3
 // threads, a sheared trajectory (Lees-Edwards images, stress control, list
-// rebuilds and locality sorts included) equals the reference bit for bit.
+// rebuilds and locality sorts included) equals the reference bit for bit:
+// the kernel's direct scatter, and on several threads the gather of the
+// particles that two threads' pairs reach.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -63,6 +65,11 @@ TEST_P(PairKernel, TrajectoryEqualsTheReferenceBitForBit) {
     fast.step(sample);
   }
   EXPECT_GT(ref.neighbor_builds(), builds0 + 2) << "the run should rebuild its list";
+  if (c.threads > 1) {
+    // Both kinds of particle occur: scattered at once, and shared (gathered).
+    EXPECT_GT(fast.shared_particles(), 0u);
+    EXPECT_LT(fast.shared_particles(), fast.particles().size());
+  }
   const auto& a = ref.particles();
   const auto& b = fast.particles();
   EXPECT_TRUE(same_bits(a.x, b.x));
@@ -84,6 +91,24 @@ std::vector<Case> cases() {
   return out;
 }
 INSTANTIATE_TEST_SUITE_P(Backends, PairKernel, ::testing::ValuesIn(cases()), name_of);
+
+// Gathering every particle's sums from stored per-pair results (the
+// benchmarks' comparison, Simulation::set_gather_all) gives the same bits.
+TEST(PairKernelThreads, GatheringEveryParticleKeepsTheBits) {
+  for (int threads : {1, 2}) {
+    Simulation ref = sheared(1.05), fast = sheared(1.05);
+    fast.set_force_backend(ForceBackend::Auto);
+    fast.set_threads(threads);
+    fast.set_gather_all(true);
+    for (int k = 0; k < 1500; ++k) {
+      ref.step(k % 700 == 0);
+      fast.step(k % 700 == 0);
+    }
+    EXPECT_GT(fast.shared_particles(), fast.particles().size() / 2) << threads << " threads";
+    EXPECT_TRUE(same_bits(ref.particles().x, fast.particles().x)) << threads << " threads";
+    EXPECT_TRUE(same_bits(ref.particles().ang_mom, fast.particles().ang_mom)) << threads;
+  }
+}
 
 // A threaded step packs the kernel's records during the drift, before the
 // list check; a rebuild that sorts the particles (here every build) must
