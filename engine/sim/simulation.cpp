@@ -509,16 +509,25 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   for (std::size_t t = tid; t < team; t += size) {
     if (!shared_.empty()) gather_shared(ps[t], ps[t + 1]);
     if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, ps[t], ps[t + 1])) kick_bad_[t] = 1;
-  }
-  if (fp.kick) {
-#pragma omp barrier
-    const std::size_t kblocks = kinetic_sums_.size();
-    for (std::size_t q = tid; q < kblocks; q += size) kinetic_sums_[q] = kinetic_block_sum(q);
+    // The m v_y^2 blocks within the thread's particles (the others in
+    // force_pass_finish).
+    if (fp.kick) {
+      const std::size_t n = p_.size();
+      for (std::size_t q = (ps[t] + kSumBlock - 1) / kSumBlock; q * kSumBlock < ps[t + 1]; ++q)
+        if (std::min(n, (q + 1) * kSumBlock) <= ps[t + 1]) kinetic_sums_[q] = kinetic_block_sum(q);
+    }
   }
 }
 
 void Simulation::force_pass_finish() {
   if (pass_.kick) {
+    // The m v_y^2 blocks that two threads' particles share.
+    const std::size_t n = p_.size();
+    const std::size_t* const ps = split_.data();
+    for (std::size_t t = 1; t < pass_.team; ++t) {
+      const std::size_t q = ps[t] / kSumBlock;
+      if (ps[t] % kSumBlock != 0 && ps[t] < n) kinetic_sums_[q] = kinetic_block_sum(q);
+    }
     double kyy = 0.0;
     for (double s : kinetic_sums_) kyy += s;
     kinetic_yy_ = kyy;
@@ -692,12 +701,19 @@ void Simulation::drift_kernel() {
 void Simulation::threaded_step() {
   // The sequence of step() for an ordinary step of the pair kernel (drift,
   // check_neighbors, pair_kernel_forces with the kick), the same operations
-  // on the same ranges in one parallel region: one fork and join per step.
+  // on the same ranges in one parallel region: one fork and join per step,
+  // and two barriers (after the drift, after the pairs) unless the list is
+  // rebuilt.
   drift_setup();
   const std::size_t n = p_.size();
   const std::size_t team = static_cast<std::size_t>(threads_);
   const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
   thread_max_.assign(team, 0.0);
+  force_pass_setup(true);  // this step's box and list; again after a rebuild
+  pass_.records_written = true;
+  // Taken before the region: the thread that rebuilds changes its inputs.
+  const RebuildTest needs_rebuild = rebuild_test();
+  bool rebuilt = false;
   std::exception_ptr error;
 #pragma omp parallel num_threads(threads_)
   {
@@ -715,25 +731,34 @@ void Simulation::threaded_step() {
       clear_sums(i0, i1);
     }
 #pragma omp barrier
+    // Every thread takes the same decision from the same numbers.
+    double m2 = 0.0;
+    for (double x : thread_max_) m2 = std::max(m2, x);
+    if (needs_rebuild(std::sqrt(m2))) {
 #pragma omp single
-    {
-      try {
-        double m2 = 0.0;
-        for (double x : thread_max_) m2 = std::max(m2, x);
-        max_move_ = std::sqrt(m2);
-        const std::uint64_t sorts = sorts_;
-        check_neighbors();
-        force_pass_setup(true);
-        // A rebuild that sorted the particles moved them: pack again.
-        if (sorts_ != sorts) write_records(0, n);
-        pass_.records_written = true;
-      } catch (...) {
-        error = std::current_exception();
-      }
-    }  // (implicit barrier)
+      {
+        try {
+          max_move_ = std::sqrt(m2);
+          const std::uint64_t sorts = sorts_;
+          rebuild_neighbors();
+          force_pass_setup(true);
+          // A rebuild that sorted the particles moved them: pack again.
+          if (sorts_ != sorts) write_records(0, n);
+          pass_.records_written = true;
+          rebuilt = true;
+        } catch (...) {
+          error = std::current_exception();
+        }
+      }  // (implicit barrier)
+    }
     if (!error) force_pass_body(tid, size);
   }
   if (error) std::rethrow_exception(error);
+  if (!rebuilt) {
+    double m2 = 0.0;
+    for (double x : thread_max_) m2 = std::max(m2, x);
+    max_move_ = std::sqrt(m2);
+  }
   force_pass_finish();
 }
 
@@ -829,16 +854,22 @@ void Simulation::kick() {
 
 
 void Simulation::check_neighbors() {
-  // Separations change by the particles' own moves (2 max_move_), the
+  if (rebuild_test()(max_move_)) rebuild_neighbors();
+}
+
+Simulation::RebuildTest Simulation::rebuild_test() const {
+  // Separations change by the particles' own moves (2 max_move), the
   // Lees-Edwards offset (image pairs) and the affine y strain of the box,
   // which scales every separation: at most reach |L_y / L_y(build) - 1| for
   // the pairs that matter (closer than reach).
   const double reach = longest_ + s_.skin;  // no pair farther apart can touch within a skin
-  const double drift_bound = 2.0 * max_move_ + offset_travel_ +
-                             reach * std::abs(box_.ly / ly_at_build_ - 1.0);
-  const bool forced = s_.rebuild_interval > 0 &&
-                      steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
-  if (drift_bound > s_.skin || forced) rebuild_neighbors();
+  RebuildTest test;
+  test.offset = offset_travel_;
+  test.affine = reach * std::abs(box_.ly / ly_at_build_ - 1.0);
+  test.skin = s_.skin;
+  test.forced = s_.rebuild_interval > 0 &&
+                steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
+  return test;
 }
 
 void Simulation::update_box_rate() {

@@ -191,6 +191,15 @@ class Simulation {
   // An ordinary step of the pair kernel on several threads in one parallel
   // region: drift, list check (one thread), force pass with the kick.
   void threaded_step();
+  // check_neighbors' test, all but the largest move fixed when it is made.
+  struct RebuildTest {
+    double offset = 0.0, affine = 0.0, skin = 0.0;
+    bool forced = false;
+    bool operator()(double max_move) const {
+      return 2.0 * max_move + offset + affine > skin || forced;
+    }
+  };
+  RebuildTest rebuild_test() const;
   void index_pairs();  // per-particle views of the list (after each build)
   template <bool Rod>
   void drift();
