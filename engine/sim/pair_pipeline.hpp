@@ -69,7 +69,8 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     }
   };
   for (std::size_t m = m0; m < m1; m += W) {
-    const M valid = B::first_n(m1 - m < W ? static_cast<int>(m1 - m) : W);
+    const int lanes = m1 - m < W ? static_cast<int>(m1 - m) : W;
+    const M valid = B::first_n(lanes);
     const I ii = B::load_idx(in.first + m, valid);
     const I jj = B::load_idx(in.second + m, valid);
     V pi[8], pj[8];  // x y z R ux uy uz h of i and j
@@ -134,10 +135,8 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     // Whether a share of this group's pairs is deferred (PairForces): then
     // the group's per-pair results are stored for the gather.
     bool keep = false;
-    if (out.defer != nullptr) {
-      const int lanes = m1 - m < W ? static_cast<int>(m1 - m) : W;
+    if (out.defer != nullptr)
       for (int l = 0; l < lanes; ++l) keep = keep || out.defer[m + l] != 0;
-    }
     if (!B::any(contact)) {
       // No force: zeros, which leave every sum of the gather unchanged.
       B::store(out.ryfy + m, zero, valid);

@@ -537,11 +537,10 @@ void Simulation::force_pass_finish() {
   }
   // The blocks of the r_y F_y sum that two threads' pairs share.
   for (std::size_t t = 1; t < pass_.team; ++t) {
-    const std::size_t m = pair_split_[t];
-    if (m % kSumBlock == 0 || m >= pass_.np) continue;
-    const std::size_t b0 = m / kSumBlock * kSumBlock;
-    block_sums_[b0 / kSumBlock] =
-        block_lane_sum(pass_.out.ryfy, b0, std::min(pass_.np, b0 + kSumBlock));
+    const std::size_t m = pair_split_[t], q = m / kSumBlock;
+    if (m % kSumBlock != 0 && m < pass_.np)
+      block_sums_[q] = block_lane_sum(pass_.out.ryfy, q * kSumBlock,
+                                      std::min(pass_.np, (q + 1) * kSumBlock));
   }
   double vyy = 0.0;
   for (std::size_t q = 0; q < pass_.blocks; ++q) vyy += block_sums_[q];
@@ -713,6 +712,11 @@ void Simulation::threaded_step() {
   pass_.records_written = true;
   // Taken before the region: the thread that rebuilds changes its inputs.
   const RebuildTest needs_rebuild = rebuild_test();
+  const auto largest_move = [this] {
+    double m2 = 0.0;
+    for (double x : thread_max_) m2 = std::max(m2, x);
+    return std::sqrt(m2);
+  };
   bool rebuilt = false;
   std::exception_ptr error;
 #pragma omp parallel num_threads(threads_)
@@ -732,13 +736,10 @@ void Simulation::threaded_step() {
     }
 #pragma omp barrier
     // Every thread takes the same decision from the same numbers.
-    double m2 = 0.0;
-    for (double x : thread_max_) m2 = std::max(m2, x);
-    if (needs_rebuild(std::sqrt(m2))) {
+    if (needs_rebuild(largest_move())) {
 #pragma omp single
       {
         try {
-          max_move_ = std::sqrt(m2);
           const std::uint64_t sorts = sorts_;
           rebuild_neighbors();
           force_pass_setup(true);
@@ -754,11 +755,7 @@ void Simulation::threaded_step() {
     if (!error) force_pass_body(tid, size);
   }
   if (error) std::rethrow_exception(error);
-  if (!rebuilt) {
-    double m2 = 0.0;
-    for (double x : thread_max_) m2 = std::max(m2, x);
-    max_move_ = std::sqrt(m2);
-  }
+  if (!rebuilt) max_move_ = largest_move();  // (a rebuild resets it to 0)
   force_pass_finish();
 }
 

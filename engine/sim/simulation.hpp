@@ -189,7 +189,8 @@ class Simulation {
   void gather_shared(std::size_t i0, std::size_t i1);  // sums of the shared particles in [i0, i1)
   double* record_base();  // rec_, 64-byte aligned: positions, then velocities
   // An ordinary step of the pair kernel on several threads in one parallel
-  // region: drift, list check (one thread), force pass with the kick.
+  // region: drift, list check (every thread; a rebuild on one), force pass
+  // with the kick.
   void threaded_step();
   // check_neighbors' test, all but the largest move fixed when it is made.
   struct RebuildTest {
