@@ -23,7 +23,7 @@ struct Scalar {
     for (int c = 0; c < 8; ++c) out[c] = rec[8 * static_cast<std::size_t>(idx) + c];
   }
   static void load_records4(const double* rec, I idx, V out[4]) {
-    for (int c = 0; c < 4; ++c) out[c] = rec[8 * static_cast<std::size_t>(idx) + c];
+    for (int c = 0; c < 4; ++c) out[c] = rec[4 * static_cast<std::size_t>(idx) + c];  // sphere records
   }
   static V load(const double* p, M valid) { return valid ? *p : 0.0; }
   static void store(double* p, V v, M valid) {

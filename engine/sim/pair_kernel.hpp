@@ -23,15 +23,17 @@ namespace rodflow::kernel {
 
 enum class Backend { Scalar, Avx512 };
 
-// Particle and pair data as raw arrays. The particles are packed, 8
-// doubles (one cache line) per particle, 64-byte aligned, built from the
-// store before each force pass: a lane loads a whole record at once (and
-// transposes) instead of gathering each value. Slots a kernel does not use
-// (rec_vel 6, 7; for spheres rec_pos 4-7 and rec_vel 3-7) are loaded with the
-// record but hold anything: never used.
+// Particle and pair data as raw arrays. The particles are packed, built
+// from the store before each force pass, 64-byte aligned: a lane loads a
+// whole record at once (and transposes) instead of gathering each value.
+// Rods: 8 doubles (one cache line) per particle and record; spheres: 4 (half
+// a line: a sphere needs no axis, length or spin, and the records of a large
+// system then take half the cache). Slots a kernel does not use (rec_vel 6,
+// 7 of a rod, 3 of a sphere) are loaded with the record but never used.
+inline constexpr std::size_t record_width(bool rod) noexcept { return rod ? 8 : 4; }
 struct PairInput {
-  const double* rec_pos = nullptr;  // x y z R ux uy uz h
-  const double* rec_vel = nullptr;  // vx vy vz wx wy wz - -
+  const double* rec_pos = nullptr;  // rods: x y z R ux uy uz h; spheres: x y z R
+  const double* rec_vel = nullptr;  // rods: vx vy vz wx wy wz - -; spheres: vx vy vz -
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
   double lx = 0, ly = 0, lz = 0, offset = 0;

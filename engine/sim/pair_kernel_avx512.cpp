@@ -68,15 +68,15 @@ struct Avx512 {
       }
     }
   }
-  // Components 0-3 of the 8 records only (spheres: x y z R, vx vy vz):
-  // half-width loads and a 4 x 8 transpose, 12 shuffles instead of 24.
+  // The 8 records of 4 doubles of spheres (x y z R, vx vy vz -): half-width
+  // loads and a 4 x 8 transpose, 12 shuffles instead of 24.
   static void load_records4(const double* rec, I idx, V out[4]) {
     alignas(32) std::uint32_t k[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(k), idx);
     V z[4];  // z[p]: row p's components 0-3, then row p + 4's
     for (int p = 0; p < 4; ++p) {
-      const __m256d a = _mm256_load_pd(rec + 8 * static_cast<std::size_t>(k[p]));
-      const __m256d b = _mm256_load_pd(rec + 8 * static_cast<std::size_t>(k[p + 4]));
+      const __m256d a = _mm256_load_pd(rec + 4 * static_cast<std::size_t>(k[p]));
+      const __m256d b = _mm256_load_pd(rec + 4 * static_cast<std::size_t>(k[p + 4]));
       z[p] = _mm512_insertf64x4(_mm512_castpd256_pd512(a), b, 1);
     }
     // t0: c0, c2 of rows 0, 1 (and 4, 5); t1: c1, c3; t2, t3 likewise rows 2, 3 (6, 7).

@@ -320,8 +320,8 @@ void Simulation::partition_pairs(std::size_t team) {
 
 double* Simulation::record_base() { return align64(rec_.data()); }
 
-void Simulation::pair_kernel_forces(bool kick) {
-  force_pass_setup(kick);
+void Simulation::pair_kernel_forces() {
+  force_pass_setup(false);
   if (threads_ > 1) {
 #pragma omp parallel num_threads(threads_)
     {
@@ -348,7 +348,7 @@ void Simulation::force_pass_setup(bool kick) {
   kernel::PairInput& in = fp.in;
   // Packed records (pair_kernel.hpp), rewritten every step from the store.
   in.rec_pos = record_base();
-  in.rec_vel = in.rec_pos + 8 * n;
+  in.rec_vel = in.rec_pos + kernel::record_width(fp.rod) * n;
   in.first = list_.first().data();
   in.second = list_.second().data();
   in.lx = box_.lx;
@@ -393,14 +393,14 @@ void Simulation::force_pass_setup(bool kick) {
   if (kick) kinetic_sums_.assign((n + kSumBlock - 1) / kSumBlock, 0.0);
 }
 
-// The kernel's packed records of particles [i0, i1) (pair_kernel.hpp). Only
-// the slots the kernel reads are written (rods: a[0..7], b[0..5]; spheres:
-// a[0..3], b[0..2]); the others are loaded with the record and never used.
-// A sphere step writes 7 of the 16 doubles.
+// The kernel's packed records of particles [i0, i1) (pair_kernel.hpp): rods
+// 8 doubles a record, of which the kernel reads a[0..7], b[0..5]; spheres 4,
+// all written (b[3] = 0, so that whole lines are written).
 void Simulation::write_records(std::size_t i0, std::size_t i1) {
+  const bool rod = path_ == ShapePath::Rod;
   double* const rec_pos = record_base();
-  double* const rec_vel = rec_pos + 8 * p_.size();
-  if (path_ == ShapePath::Rod) {
+  double* const rec_vel = rec_pos + kernel::record_width(rod) * p_.size();
+  if (rod) {
     for (std::size_t i = i0; i < i1; ++i) {
       double* a = rec_pos + 8 * i;
       double* b = rec_vel + 8 * i;
@@ -415,12 +415,12 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
     }
   } else {
     for (std::size_t i = i0; i < i1; ++i) {
-      double* a = rec_pos + 8 * i;
-      double* b = rec_vel + 8 * i;
+      double* a = rec_pos + 4 * i;
+      double* b = rec_vel + 4 * i;
       const Vec3& x = p_.x[i];
       const Vec3& v = p_.v[i];
       a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
-      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+      b[0] = v.x(), b[1] = v.y(), b[2] = v.z(), b[3] = 0.0;
     }
   }
 }
@@ -506,15 +506,19 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
     chunk_bad_[t] = bad;
   }
 #pragma omp barrier
+  // Block by block of the m v_y^2 sum (while the block's velocities are in
+  // cache): the shared particles' sums, the kick, and the block's sum when it
+  // lies within the thread's particles (the others in force_pass_finish).
+  const std::size_t n = p_.size();
   for (std::size_t t = tid; t < team; t += size) {
-    if (!shared_.empty()) gather_shared(ps[t], ps[t + 1]);
-    if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, ps[t], ps[t + 1])) kick_bad_[t] = 1;
-    // The m v_y^2 blocks within the thread's particles (the others in
-    // force_pass_finish).
-    if (fp.kick) {
-      const std::size_t n = p_.size();
-      for (std::size_t q = (ps[t] + kSumBlock - 1) / kSumBlock; q * kSumBlock < ps[t + 1]; ++q)
-        if (std::min(n, (q + 1) * kSumBlock) <= ps[t + 1]) kinetic_sums_[q] = kinetic_block_sum(q);
+    for (std::size_t lo = ps[t]; lo < ps[t + 1];) {
+      const std::size_t q = lo / kSumBlock;
+      const std::size_t block_end = std::min(n, (q + 1) * kSumBlock);
+      const std::size_t hi = std::min(ps[t + 1], block_end);
+      if (!shared_.empty()) gather_shared(lo, hi);
+      if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, lo, hi)) kick_bad_[t] = 1;
+      if (fp.kick && lo == q * kSumBlock && hi == block_end) kinetic_sums_[q] = kinetic_block_sum(q);
+      lo = hi;
     }
   }
 }
@@ -697,12 +701,14 @@ void Simulation::drift_kernel() {
   max_move_ = std::sqrt(max_move2);
 }
 
-void Simulation::threaded_step() {
+void Simulation::fused_step() {
   // The sequence of step() for an ordinary step of the pair kernel (drift,
   // check_neighbors, pair_kernel_forces with the kick), the same operations
-  // on the same ranges in one parallel region: one fork and join per step,
-  // and two barriers (after the drift, after the pairs) unless the list is
-  // rebuilt.
+  // on the same particles, fused: each block of particles is drifted, packed
+  // and its sums zeroed at once (while in cache), and on several threads all
+  // of it runs in one parallel region: one fork and join per step, and two
+  // barriers (after the drift, after the pairs) unless the list is rebuilt.
+  // On one thread the body runs directly (the barriers then do nothing).
   drift_setup();
   const std::size_t n = p_.size();
   const std::size_t team = static_cast<std::size_t>(threads_);
@@ -719,20 +725,19 @@ void Simulation::threaded_step() {
   };
   bool rebuilt = false;
   std::exception_ptr error;
-#pragma omp parallel num_threads(threads_)
-  {
-#if defined(_OPENMP)
-    const auto tid = static_cast<std::size_t>(omp_get_thread_num());
-    const auto size = static_cast<std::size_t>(omp_get_num_threads());
-#else
-    const std::size_t tid = 0, size = 1;
-#endif
-    // Each thread drifts its particles and packs their records at once.
+  const auto body = [&](std::size_t tid, std::size_t size) {
+    // Each thread drifts its particles and packs their records, a block at a
+    // time (the largest move is a max: exact in any grouping).
     for (std::size_t t = tid; t < team && n > 0; t += size) {
       const std::size_t i0 = range_begin(n, t, team), i1 = range_begin(n, t + 1, team);
-      thread_max_[t] = fn(drift_in_, i0, i1);
-      write_records(i0, i1);
-      clear_sums(i0, i1);
+      double m2 = 0.0;
+      for (std::size_t lo = i0; lo < i1; lo += kSumBlock) {
+        const std::size_t hi = std::min(i1, lo + kSumBlock);
+        m2 = std::max(m2, fn(drift_in_, lo, hi));
+        write_records(lo, hi);
+        clear_sums(lo, hi);
+      }
+      thread_max_[t] = m2;
     }
 #pragma omp barrier
     // Every thread takes the same decision from the same numbers.
@@ -753,6 +758,19 @@ void Simulation::threaded_step() {
       }  // (implicit barrier)
     }
     if (!error) force_pass_body(tid, size);
+  };
+  if (threads_ > 1) {
+#pragma omp parallel num_threads(threads_)
+    {
+#if defined(_OPENMP)
+      body(static_cast<std::size_t>(omp_get_thread_num()),
+           static_cast<std::size_t>(omp_get_num_threads()));
+#else
+      body(0, 1);
+#endif
+    }
+  } else {
+    body(0, 1);  // entering an OpenMP region costs even when it runs serially
   }
   if (error) std::rethrow_exception(error);
   if (!rebuilt) max_move_ = largest_move();  // (a rebuild resets it to 0)
@@ -883,13 +901,15 @@ void Simulation::update_box_rate() {
 }
 
 void Simulation::step(bool sample) {
-  if (use_pair_kernel_ && !sample && threads_ > 1) {
-    threaded_step();
+  if (use_pair_kernel_ && !sample) {
+    fused_step();
     if (bad_overlap_) report_overlap();
     if (bad_speed_) report_speed();
     finish_step();
     return;
   }
+  // Sample steps (and the reference backend): drift, list check, the
+  // reference loop's forces, kick.
   if (use_pair_kernel_) {
     drift_kernel();
   } else if (path_ == ShapePath::Rod) {
@@ -898,14 +918,9 @@ void Simulation::step(bool sample) {
     drift<false>();
   }
   check_neighbors();
-  if (use_pair_kernel_ && !sample) {
-    pair_kernel_forces(true);  // forces and the closing half kick
-    if (bad_overlap_) report_overlap();
-  } else {
-    compute_forces(sample);
-  }
+  compute_forces(sample);
   if (use_pair_kernel_) {
-    if (sample) kick_kernel();
+    kick_kernel();
   } else if (path_ == ShapePath::Rod) {
     kick<true>();
   } else {

@@ -175,9 +175,9 @@ class Simulation {
  private:
   template <bool Rod, bool Sample>
   void force_kernel();
-  // With kick: also the closing half kick of each thread's own particles
-  // right after their forces (one parallel region less per step).
-  void pair_kernel_forces(bool kick = false);
+  // The pair kernel's forces alone (compute_forces); fused_step runs the
+  // same pass with the closing half kick.
+  void pair_kernel_forces();
   // Its three parts: serial set-up, each thread's share (barriers inside;
   // called from a parallel region, or directly on one thread), serial sums.
   void force_pass_setup(bool kick);
@@ -188,10 +188,10 @@ class Simulation {
   void partition_pairs(std::size_t team);  // pair ranges of the threads, deferred shares
   void gather_shared(std::size_t i0, std::size_t i1);  // sums of the shared particles in [i0, i1)
   double* record_base();  // rec_, 64-byte aligned: positions, then velocities
-  // An ordinary step of the pair kernel on several threads in one parallel
-  // region: drift, list check (every thread; a rebuild on one), force pass
-  // with the kick.
-  void threaded_step();
+  // An ordinary step of the pair kernel, fused block by block, on several
+  // threads in one parallel region: drift, list check (every thread; a
+  // rebuild on one), force pass with the kick.
+  void fused_step();
   // check_neighbors' test, all but the largest move fixed when it is made.
   struct RebuildTest {
     double offset = 0.0, affine = 0.0, skin = 0.0;
@@ -285,10 +285,10 @@ class Simulation {
     kernel::KickFunction kick_fn = nullptr;
     std::size_t np = 0, blocks = 0, team = 1;
     bool rod = false, kick = false;
-    bool records_written = false;  // by the drift (threaded_step)
+    bool records_written = false;  // by the drift (fused_step)
   } pass_;
   std::uint64_t sorts_ = 0;  // locality sorts so far (rebuild_neighbors)
-  kernel::DriftInput drift_in_;     // the drift of a threaded step
+  kernel::DriftInput drift_in_;     // the drift of a fused step
   std::vector<double> thread_max_;  // its per-thread largest move^2
 };
 
