@@ -29,6 +29,34 @@ execute_process(COMMAND git rev-parse --short HEAD
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT RODFLOW_GIT_HASH)
   set(RODFLOW_GIT_HASH "unknown")
+else()
+  # The hash is results' provenance: configure again (and rebuild what
+  # includes version.hpp) whenever HEAD moves, not only at the first cmake.
+  execute_process(COMMAND git rev-parse --git-path HEAD
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _rodflow_head
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  execute_process(COMMAND git symbolic-ref -q HEAD
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _rodflow_ref
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  set(_rodflow_watch ${_rodflow_head})
+  if(_rodflow_ref)
+    execute_process(COMMAND git rev-parse --git-path ${_rodflow_ref}
+      WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _rodflow_ref_file
+      OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    list(APPEND _rodflow_watch ${_rodflow_ref_file})
+  endif()
+  execute_process(COMMAND git rev-parse --git-path packed-refs
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _rodflow_packed
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  list(APPEND _rodflow_watch ${_rodflow_packed})
+  foreach(_f IN LISTS _rodflow_watch)
+    if(NOT IS_ABSOLUTE "${_f}")
+      set(_f "${CMAKE_SOURCE_DIR}/${_f}")
+    endif()
+    if(EXISTS "${_f}")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_f}")
+    endif()
+  endforeach()
 endif()
 
 add_subdirectory(engine)
