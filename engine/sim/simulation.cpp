@@ -243,6 +243,26 @@ std::size_t range_begin(std::size_t n, std::size_t t, std::size_t team) {
   return t == team ? n : (n * t / team) & ~std::size_t{7};
 }
 
+// body(tid, size) on a team of `threads` (one parallel region), or called
+// directly on one thread: entering an OpenMP region costs even when it runs
+// serially.
+template <class Body>
+void run_team(int threads, Body&& body) {
+  if (threads > 1) {
+#pragma omp parallel num_threads(threads)
+    {
+#if defined(_OPENMP)
+      body(static_cast<std::size_t>(omp_get_thread_num()),
+           static_cast<std::size_t>(omp_get_num_threads()));
+#else
+      body(0, 1);
+#endif
+    }
+  } else {
+    body(0, 1);
+  }
+}
+
 double* align64(double* p) {
   const auto a = reinterpret_cast<std::uintptr_t>(p);
   return reinterpret_cast<double*>((a + 63) & ~std::uintptr_t{63});
@@ -322,19 +342,7 @@ double* Simulation::record_base() { return align64(rec_.data()); }
 
 void Simulation::pair_kernel_forces() {
   force_pass_setup(false);
-  if (threads_ > 1) {
-#pragma omp parallel num_threads(threads_)
-    {
-#if defined(_OPENMP)
-      force_pass_body(static_cast<std::size_t>(omp_get_thread_num()),
-                      static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      force_pass_body(0, 1);
-#endif
-    }
-  } else {
-    force_pass_body(0, 1);  // entering an OpenMP region costs even when it runs serially
-  }
+  run_team(threads_, [this](std::size_t tid, std::size_t size) { force_pass_body(tid, size); });
   force_pass_finish();
 }
 
@@ -759,19 +767,7 @@ void Simulation::fused_step() {
     }
     if (!error) force_pass_body(tid, size);
   };
-  if (threads_ > 1) {
-#pragma omp parallel num_threads(threads_)
-    {
-#if defined(_OPENMP)
-      body(static_cast<std::size_t>(omp_get_thread_num()),
-           static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      body(0, 1);
-#endif
-    }
-  } else {
-    body(0, 1);  // entering an OpenMP region costs even when it runs serially
-  }
+  run_team(threads_, body);
   if (error) std::rethrow_exception(error);
   if (!rebuilt) max_move_ = largest_move();  // (a rebuild resets it to 0)
   force_pass_finish();
