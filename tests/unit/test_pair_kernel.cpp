@@ -110,25 +110,28 @@ TEST(PairKernelThreads, GatheringEveryParticleKeepsTheBits) {
   }
 }
 
-// A threaded step packs the kernel's records during the drift, before the
-// list check; a rebuild that sorts the particles (here every build) must
-// pack them again. The trajectory still equals the reference's.
+// The fused step packs the kernel's records during the drift, before the
+// list check, on one thread as on several; a rebuild that sorts the
+// particles (here every build) must pack them again. The trajectory still
+// equals the reference's.
 TEST(PairKernelThreads, LocalitySortsInsideTheThreadedStepKeepTheBits) {
-  Simulation ref = sheared(2.0), fast = sheared(2.0);
-  ref.settings_mutable().sort_interval = 1;
-  fast.settings_mutable().sort_interval = 1;
-  fast.set_force_backend(ForceBackend::Auto);
-  fast.set_threads(2);
-  const auto builds0 = ref.neighbor_builds();
-  for (int k = 0; k < 2000; ++k) {
-    ref.step(k % 700 == 0);
-    fast.step(k % 700 == 0);
+  for (int threads : {1, 2}) {
+    Simulation ref = sheared(2.0), fast = sheared(2.0);
+    ref.settings_mutable().sort_interval = 1;
+    fast.settings_mutable().sort_interval = 1;
+    fast.set_force_backend(ForceBackend::Auto);
+    fast.set_threads(threads);
+    const auto builds0 = ref.neighbor_builds();
+    for (int k = 0; k < 2000; ++k) {
+      ref.step(k % 700 == 0);
+      fast.step(k % 700 == 0);
+    }
+    ASSERT_GT(ref.neighbor_builds(), builds0 + 2) << "the run should rebuild (and sort)";
+    EXPECT_TRUE(same_bits(ref.particles().x, fast.particles().x)) << threads << " threads";
+    EXPECT_TRUE(same_bits(ref.particles().v, fast.particles().v)) << threads << " threads";
+    EXPECT_TRUE(same_bits(ref.particles().ang_mom, fast.particles().ang_mom)) << threads;
+    EXPECT_TRUE(same_bits(ref.particles().q, fast.particles().q)) << threads << " threads";
   }
-  ASSERT_GT(ref.neighbor_builds(), builds0 + 2) << "the run should rebuild (and sort)";
-  EXPECT_TRUE(same_bits(ref.particles().x, fast.particles().x));
-  EXPECT_TRUE(same_bits(ref.particles().v, fast.particles().v));
-  EXPECT_TRUE(same_bits(ref.particles().ang_mom, fast.particles().ang_mom));
-  EXPECT_TRUE(same_bits(ref.particles().q, fast.particles().q));
 }
 
 TEST(PairKernelChoice, UnavailableBackendIsRefusedWithItsName) {
