@@ -406,12 +406,13 @@ void Simulation::force_pass_setup(bool kick) {
 // all written (b[3] = 0, so that whole lines are written).
 void Simulation::write_records(std::size_t i0, std::size_t i1) {
   const bool rod = path_ == ShapePath::Rod;
+  const std::size_t width = kernel::record_width(rod);
   double* const rec_pos = record_base();
-  double* const rec_vel = rec_pos + kernel::record_width(rod) * p_.size();
+  double* const rec_vel = rec_pos + width * p_.size();
   if (rod) {
     for (std::size_t i = i0; i < i1; ++i) {
-      double* a = rec_pos + 8 * i;
-      double* b = rec_vel + 8 * i;
+      double* a = rec_pos + width * i;
+      double* b = rec_vel + width * i;
       const Vec3& x = p_.x[i];
       const Vec3& v = p_.v[i];
       const Vec3& u = p_.u[i];
@@ -423,8 +424,8 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
     }
   } else {
     for (std::size_t i = i0; i < i1; ++i) {
-      double* a = rec_pos + 4 * i;
-      double* b = rec_vel + 4 * i;
+      double* a = rec_pos + width * i;
+      double* b = rec_vel + width * i;
       const Vec3& x = p_.x[i];
       const Vec3& v = p_.v[i];
       a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
