@@ -39,6 +39,7 @@ rodflow_unit_test(test_orientation)
 rodflow_unit_test(test_steady_state)
 rodflow_unit_test(test_shortcuts)
 rodflow_unit_test(test_pair_kernel)
+rodflow_unit_test(test_load_balance)
 rodflow_unit_test(test_virial)
 rodflow_unit_test(test_power_balance)
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include "geometry/segment_distance.hpp"
 #include "integrate/drift_kernel.hpp"
 #include "integrate/free_rotation.hpp"
+#include "sim/load_balance.hpp"
 #include "sim/pair_kernel.hpp"
 
 #if defined(_OPENMP)
@@ -237,8 +239,8 @@ void Simulation::set_force_backend(ForceBackend backend) {
 
 namespace {
 // First particle of thread t's range of `team` (multiples of 8: whole SIMD
-// blocks); range_begin(n, team, team) = n. Drift, kick and the force pass
-// use the same ranges, so a thread reads mostly what it wrote.
+// blocks); range_begin(n, team, team) = n: the equal ranges of the separate
+// drift and kick (the pair kernel's step balances its own, partition_pairs).
 std::size_t range_begin(std::size_t n, std::size_t t, std::size_t team) {
   return t == team ? n : (n * t / team) & ~std::size_t{7};
 }
@@ -261,6 +263,18 @@ void run_team(int threads, Body&& body) {
   } else {
     body(0, 1);
   }
+}
+
+// The closing part's cost of one contribution that a shared particle
+// gathers, against the kick of one particle (measured on AVX-512: 0.3 for
+// rods, 0.6 for spheres); the measured times correct the rest.
+constexpr double kGatherCost = 0.5;
+// Steps of measured time before the shares move (at the next list build).
+constexpr std::uint64_t kBalanceSteps = 4;
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 double* align64(double* p) {
@@ -304,13 +318,16 @@ void Simulation::partition_pairs(std::size_t team) {
   const std::size_t n = p_.size(), np = list_.size();
   const auto& first = list_.first();
   const auto& second = list_.second();
-  // Split at rows (a particle's own pairs stay on one thread), near equal
-  // pair counts.
+  update_balance(team);
+  // Split at rows (a particle's own pairs stay on one thread), at the pair
+  // shares of the threads.
+  const std::vector<double>& pair_share = share_[kPairPart];
   pair_split_.assign(team + 1, np);
   pair_split_[0] = 0;
   for (std::size_t t = 1; t < team; ++t) {
+    const double at = balance::share_before(pair_share, t) * static_cast<double>(np);
     const auto row = std::lower_bound(row_start_.begin(), row_start_.end(),
-                                      static_cast<std::uint32_t>(np * t / team));
+                                      static_cast<std::uint32_t>(std::min(at, double(np))));
     pair_split_[t] = row == row_start_.end() ? np : *row;
   }
   shared_.clear();
@@ -335,7 +352,69 @@ void Simulation::partition_pairs(std::size_t team) {
     for (std::size_t k = 0; k < n; ++k)
       if (reach_[k] == several) shared_.push_back(static_cast<std::uint32_t>(k));
   }
+  // The particles' ranges: the drift's by count, the closing part's by its
+  // cost (a kick per particle, and the gather of each shared particle's
+  // contributions).
+  split_.resize(team + 1);
+  close_split_.resize(team + 1);
+  for (std::size_t t = 0; t <= team; ++t) split_[t] = balance::cut(n, share_[kDriftPart], t);
+  if (team > 1) {
+    close_cost_.resize(n + 1);
+    close_cost_[0] = 0.0;
+    auto next_shared = shared_.begin();
+    for (std::size_t k = 0; k < n; ++k) {
+      double cost = 1.0;
+      if (next_shared != shared_.end() && *next_shared == k) {
+        cost += kGatherCost * static_cast<double>(trans_start_[k + 1] - trans_start_[k] +
+                                                  row_start_[k + 1] - row_start_[k]);
+        ++next_shared;
+      }
+      close_cost_[k + 1] = close_cost_[k] + cost;
+    }
+    for (std::size_t t = 0; t <= team; ++t)
+      close_split_[t] = balance::weighted_cut(close_cost_, share_[kClosePart], t);
+  } else {
+    close_split_[0] = 0;
+    close_split_[1] = n;
+  }
   partition_team_ = team;
+}
+
+void Simulation::set_thread_shares(const std::vector<double>& shares) {
+  if (!shares.empty() && shares.size() != static_cast<std::size_t>(threads_))
+    throw std::invalid_argument(std::to_string(shares.size()) +
+                                " thread shares are not allowed for " + std::to_string(threads_) +
+                                " threads: give one share per thread");
+  double sum = 0.0;
+  for (std::size_t t = 0; t < shares.size(); ++t) {
+    if (!(shares[t] > 0.0) || !std::isfinite(shares[t]))
+      throw std::invalid_argument("thread share " + std::to_string(t) + " = " +
+                                  std::to_string(shares[t]) + " is not allowed: must be > 0");
+    sum += shares[t];
+  }
+  fixed_shares_ = shares;
+  for (double& s : fixed_shares_) s /= sum;
+  balance_team_ = 0;
+  partition_team_ = 0;
+}
+
+void Simulation::update_balance(std::size_t team) {
+  if (fixed_shares_.size() != team) fixed_shares_.clear();  // (set_threads changed the team)
+  if (balance_team_ != team) {
+    for (auto& s : share_) s = fixed_shares_.empty() ? balance::equal_shares(team) : fixed_shares_;
+    part_clock_.assign(team, PartClock{});
+    balance_team_ = team;
+    timed_steps_ = 0;
+    return;
+  }
+  if (team < 2 || timed_steps_ < kBalanceSteps || !fixed_shares_.empty()) return;
+  std::vector<double> seconds(team);
+  for (int part = 0; part < kParts; ++part) {
+    for (std::size_t t = 0; t < team; ++t) seconds[t] = part_clock_[t].seconds[part];
+    balance::rebalance(share_[part], seconds);
+  }
+  part_clock_.assign(team, PartClock{});
+  timed_steps_ = 0;
 }
 
 double* Simulation::record_base() { return align64(rec_.data()); }
@@ -369,7 +448,8 @@ void Simulation::force_pass_setup(bool kick) {
   in.overlap_limit = s_.overlap_limit;
   const std::size_t team = static_cast<std::size_t>(threads_);
   fp.team = team;
-  if (partition_team_ != team) partition_pairs(team);
+  if (partition_team_ != team || split_.size() != team + 1 || split_[team] != n)
+    partition_pairs(team);
   kernel::PairForces& out = fp.out;
   double* d[10];
   for (int k = 0; k < 10; ++k) d[k] = pair_d_[k].data();
@@ -387,11 +467,9 @@ void Simulation::force_pass_setup(bool kick) {
   block_sums_.assign(fp.blocks, 0.0);
   chunk_bad_.assign(team, 0);
 
-  // Thread t owns particles [ps[t], ps[t+1]) (as in drift and kick) and the
-  // rows [pair_split_[t], pair_split_[t+1]) of the list (partition_pairs).
-  split_.resize(team + 1);
-  std::size_t* const ps = split_.data();
-  for (std::size_t t = 0; t <= team; ++t) ps[t] = range_begin(n, t, team);
+  // Thread t drifts and packs the particles [split_[t], split_[t+1]), holds
+  // the rows [pair_split_[t], pair_split_[t+1]) of the list and closes the
+  // particles [close_split_[t], close_split_[t+1]) (partition_pairs).
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
@@ -500,7 +578,9 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   }
   const kernel::PairForces& out = fp.out;
   double* const sums = block_sums_.data();
+  const bool timed = team > 1;  // for the load balance (update_balance)
   for (std::size_t t = tid; t < team; t += size) {
+    const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
     const std::size_t end = pair_split_[t + 1];
     bool bad = false;
     for (std::size_t m0 = pair_split_[t]; m0 < end;) {
@@ -513,33 +593,37 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
       m0 = m1;
     }
     chunk_bad_[t] = bad;
+    if (timed) part_clock_[t].seconds[kPairPart] += seconds_since(t0);
   }
 #pragma omp barrier
   // Block by block of the m v_y^2 sum (while the block's velocities are in
   // cache): the shared particles' sums, the kick, and the block's sum when it
   // lies within the thread's particles (the others in force_pass_finish).
   const std::size_t n = p_.size();
+  const std::size_t* const cs = close_split_.data();
   for (std::size_t t = tid; t < team; t += size) {
-    for (std::size_t lo = ps[t]; lo < ps[t + 1];) {
+    const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
+    for (std::size_t lo = cs[t]; lo < cs[t + 1];) {
       const std::size_t q = lo / kSumBlock;
       const std::size_t block_end = std::min(n, (q + 1) * kSumBlock);
-      const std::size_t hi = std::min(ps[t + 1], block_end);
+      const std::size_t hi = std::min(cs[t + 1], block_end);
       if (!shared_.empty()) gather_shared(lo, hi);
       if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, lo, hi)) kick_bad_[t] = 1;
       if (fp.kick && lo == q * kSumBlock && hi == block_end) kinetic_sums_[q] = kinetic_block_sum(q);
       lo = hi;
     }
+    if (timed) part_clock_[t].seconds[kClosePart] += seconds_since(t0);
   }
 }
 
 void Simulation::force_pass_finish() {
   if (pass_.kick) {
-    // The m v_y^2 blocks that two threads' particles share.
+    // The m v_y^2 blocks that two threads' closing ranges share.
     const std::size_t n = p_.size();
-    const std::size_t* const ps = split_.data();
+    const std::size_t* const cs = close_split_.data();
     for (std::size_t t = 1; t < pass_.team; ++t) {
-      const std::size_t q = ps[t] / kSumBlock;
-      if (ps[t] % kSumBlock != 0 && ps[t] < n) kinetic_sums_[q] = kinetic_block_sum(q);
+      const std::size_t q = cs[t] / kSumBlock;
+      if (cs[t] % kSumBlock != 0 && cs[t] < n) kinetic_sums_[q] = kinetic_block_sum(q);
     }
     double kyy = 0.0;
     for (double s : kinetic_sums_) kyy += s;
@@ -560,6 +644,7 @@ void Simulation::force_pass_finish() {
   virial_yy_ = vyy;
   for (char b : chunk_bad_)
     if (b) bad_overlap_ = true;
+  if (pass_.team > 1) ++timed_steps_;
 }
 
 void Simulation::compute_forces(bool sample) {
@@ -738,7 +823,8 @@ void Simulation::fused_step() {
     // Each thread drifts its particles and packs their records, a block at a
     // time (the largest move is a max: exact in any grouping).
     for (std::size_t t = tid; t < team && n > 0; t += size) {
-      const std::size_t i0 = range_begin(n, t, team), i1 = range_begin(n, t + 1, team);
+      const Clock::time_point t0 = team > 1 ? Clock::now() : Clock::time_point{};
+      const std::size_t i0 = split_[t], i1 = split_[t + 1];
       double m2 = 0.0;
       for (std::size_t lo = i0; lo < i1; lo += kSumBlock) {
         const std::size_t hi = std::min(i1, lo + kSumBlock);
@@ -747,6 +833,7 @@ void Simulation::fused_step() {
         clear_sums(lo, hi);
       }
       thread_max_[t] = m2;
+      if (team > 1) part_clock_[t].seconds[kDriftPart] += seconds_since(t0);
     }
 #pragma omp barrier
     // Every thread takes the same decision from the same numbers.

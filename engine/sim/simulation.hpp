@@ -132,6 +132,14 @@ class Simulation {
     partition_team_ = 0;
   }
 
+  // Fixed shares of the threads' work (one per thread of threads(),
+  // positive; the same for the drift, the pairs and the closing part)
+  // instead of the measured load balance, until set_threads changes the
+  // count; empty: back to measuring. Results do not depend on the split; for
+  // tests and benchmarks. Throws std::invalid_argument on a bad share or
+  // count.
+  void set_thread_shares(const std::vector<double>& shares);
+
   // Replace the box length L_y by scaling y positions affinely about the box
   // centre (used by preparation in volume control).
   void scale_ly(double factor);
@@ -186,6 +194,7 @@ class Simulation {
   void write_records(std::size_t i0, std::size_t i1);  // packed records of [i0, i1)
   void clear_sums(std::size_t i0, std::size_t i1);     // zero force (and torque) of [i0, i1)
   void partition_pairs(std::size_t team);  // pair ranges of the threads, deferred shares
+  void update_balance(std::size_t team);  // the shares from the measured times (load_balance.hpp)
   void gather_shared(std::size_t i0, std::size_t i1);  // sums of the shared particles in [i0, i1)
   double* record_base();  // rec_, 64-byte aligned: positions, then velocities
   // An ordinary step of the pair kernel, fused block by block, on several
@@ -264,7 +273,8 @@ class Simulation {
   std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
   std::vector<double> block_sums_, kinetic_sums_;
   std::vector<char> kick_bad_;
-  std::vector<std::size_t> split_;          // per-thread particle ranges
+  std::vector<std::size_t> split_;          // per-thread particle ranges of the drift and records
+  std::vector<std::size_t> close_split_;    // per-thread particle ranges of the closing sums and kick
   std::vector<double> rec_;                 // packed records (+ alignment slack; index_pairs sizes it)
   std::vector<char> chunk_bad_;             // per thread: an overlap beyond the limit
   // Thread t's pairs are the rows [pair_split_[t], pair_split_[t+1]) of the
@@ -276,6 +286,19 @@ class Simulation {
   std::vector<std::uint32_t> shared_;       // ascending
   std::vector<std::uint32_t> reach_;        // partition_pairs' scratch
   std::size_t partition_team_ = 0;          // team of the partition; 0: none for this list
+  // Load balance (load_balance.hpp): each part's shares of the work per
+  // thread, and the time each thread took for its share since the last
+  // update (padded: each thread writes its own line every step).
+  enum Part { kDriftPart = 0, kPairPart = 1, kClosePart = 2, kParts = 3 };
+  struct alignas(64) PartClock {
+    double seconds[kParts] = {0.0, 0.0, 0.0};
+  };
+  std::vector<double> share_[kParts];
+  std::vector<PartClock> part_clock_;
+  std::size_t balance_team_ = 0;            // team of share_; 0: none yet
+  std::vector<double> fixed_shares_;        // set_thread_shares; empty: measured
+  std::uint64_t timed_steps_ = 0;           // steps in part_clock_
+  std::vector<double> close_cost_;          // partition_pairs' scratch: cumulative closing cost
   bool gather_all_ = false;                 // set_gather_all
   struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
     kernel::PairInput in;

@@ -134,6 +134,50 @@ TEST(PairKernelThreads, LocalitySortsInsideTheThreadedStepKeepTheBits) {
   }
 }
 
+// The threads' split of the work follows the measured time (load_balance.hpp);
+// any split gives the same bits. Fixed, lopsided shares on 2 and 3 threads.
+TEST(PairKernelThreads, AnySplitOfTheWorkKeepsTheBits) {
+  for (const std::vector<double>& shares :
+       {std::vector<double>{0.2, 0.8}, std::vector<double>{0.85, 0.15},
+        std::vector<double>{0.5, 0.1, 0.4}}) {
+    for (double q : {1.0, 2.0}) {
+      Simulation ref = sheared(q), fast = sheared(q);
+      fast.set_force_backend(ForceBackend::Auto);
+      fast.set_threads(static_cast<int>(shares.size()));
+      fast.set_thread_shares(shares);
+      for (int k = 0; k < 1500; ++k) {
+        ref.step(k % 700 == 0);
+        fast.step(k % 700 == 0);
+      }
+      const std::string what = std::to_string(shares.size()) + " threads, first share " +
+                               std::to_string(shares[0]) + ", Q = " + std::to_string(q);
+      EXPECT_GT(fast.shared_particles(), 0u) << what;
+      EXPECT_TRUE(same_bits(ref.particles().x, fast.particles().x)) << what;
+      EXPECT_TRUE(same_bits(ref.particles().v, fast.particles().v)) << what;
+      EXPECT_TRUE(same_bits(ref.particles().ang_mom, fast.particles().ang_mom)) << what;
+      EXPECT_EQ(std::memcmp(&ref.box().ly, &fast.box().ly, sizeof(double)), 0) << what;
+    }
+  }
+}
+
+TEST(PairKernelThreads, BadSharesAreRefusedWithTheValue) {
+  Simulation sim = sheared(1.0);
+  sim.set_threads(2);
+  try {
+    sim.set_thread_shares({0.5, -0.1});
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("-0.1"), std::string::npos) << e.what();
+  }
+  sim.set_threads(3);
+  try {
+    sim.set_thread_shares({0.5, 0.5});
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("2 thread shares"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PairKernelChoice, UnavailableBackendIsRefusedWithItsName) {
   Simulation sim = sheared(1.0);
   if (kernel::available(kernel::Backend::Avx512)) {
