@@ -2,7 +2,7 @@
 """Markdown report of the paper campaign (scripts/paper_campaign.sh) against Nagy et al. 2017.
 
 Usage: campaign_report.py --db DB --out docs/campaign.md [--workdir paper-campaign/work]
-                          [--figures-rel figures/paper] [--planned-tasks 40]
+                          [--figures-rel figures/paper] [--planned-tasks 43]
 
 Reads the SQLite store (tasks, results, the results_by_point view and the
 curves table written by `rodflow aggregate`) and, where the work directory
@@ -36,6 +36,10 @@ import vocabulary
 # The campaign's grid, as in scripts/paper_campaign.sh.
 CAMPAIGN_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0]
 CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
+# Pass 4 of scripts/paper_campaign.sh: Q = 4 at the three higher I (the fits' minimum).
+EXTRA_POINTS = [(4.0, -2.0), (4.0, -2.5), (4.0, -3.0)]
+# The Q of statement 15's turn "beyond Q ~ 2.5", in order.
+BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
 # The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
@@ -648,26 +652,36 @@ def v_dissipation(d):
 
 
 def v_beyond_2_5(d):
-    """For each of N1_c, N2_c, phi_c, Z_c: non-monotonic at Q = 2.5 when the steps 2 -> 2.5
-    and 2.5 -> 3 are both significant (2 sigma) with opposite signs, monotonic when both
-    are significant with the same sign. Reproduced: all four non-monotonic; not
-    reproduced: any monotonic."""
+    """For each of N1_c, N2_c, phi_c, Z_c over the fitted Q of BEYOND_QS (2, 2.5, 3, 4; at
+    least 3 of them): non-monotonic when two steps between neighbouring Q are significant
+    (2 sigma) with opposite signs, monotonic when every step is significant with the same
+    sign, not resolved otherwise. Reproduced: all four non-monotonic; not reproduced: any
+    monotonic."""
     parts, verdicts = [], []
     for qty in ["n1", "n2", "phi", "z"]:
-        a, b, c = d.at(qty, 2.0), d.at(qty, 2.5), d.at(qty, 3.0)
-        if not (a and b and c):
-            parts.append(f"{QTY_LABEL[qty]}: not yet run")
+        pts = [(q, d.at(qty, q)) for q in BEYOND_QS if d.at(qty, q)]
+        if len(pts) < 3:
+            parts.append(f"{QTY_LABEL[qty]}: not yet run at 3 of Q = "
+                         + ", ".join(fmt_q(q) for q in BEYOND_QS))
             verdicts.append(NOT_YET_RUN)
             continue
-        up1, up2 = greater(b, a), greater(c, b)
-        if NOT_RESOLVED in (up1, up2):
-            v = NOT_RESOLVED
+        steps = [greater(b, a) for (_, a), (_, b) in zip(pts, pts[1:])]
+        signs = {s for s in steps if s != NOT_RESOLVED}
+        if len(signs) == 2:
+            v = REPRODUCED
+        elif NOT_RESOLVED not in steps:
+            v = NOT_REPRODUCED
         else:
-            v = REPRODUCED if up1 != up2 else NOT_REPRODUCED
-        parts.append(f"{QTY_LABEL[qty]} at 2, 2.5, 3: {b[0] - a[0]:+.3g} ± {comb(a[1], b[1]):.2g}"
-                     f", then {c[0] - b[0]:+.3g} ± {comb(b[1], c[1]):.2g} ({v})")
+            v = NOT_RESOLVED
+        parts.append(f"{QTY_LABEL[qty]} at " + ", ".join(fmt_q(q) for q, _ in pts) + ": "
+                     + ", then ".join(f"{b[0] - a[0]:+.3g} ± {comb(a[1], b[1]):.2g}"
+                                      for (_, a), (_, b) in zip(pts, pts[1:]))
+                     + f" ({v})")
         verdicts.append(v)
-    text = "; ".join(parts) + " (Q = 4 is not in this campaign: only a turn at Q = 2.5 shows)"
+    have4 = any(d.at(qty, 4.0) for qty in ["n1", "n2", "phi", "z"])
+    text = "; ".join(parts) + ("" if have4 else
+                               " (Q = 4, pass 4 of the campaign, not fitted yet: only a turn "
+                               "at Q = 2.5 can show)")
     if NOT_REPRODUCED in verdicts:
         return text, NOT_REPRODUCED
     if NOT_YET_RUN in verdicts:
@@ -721,7 +735,8 @@ def section_header(out, a, results, fits):
         "",
         "The campaign (`scripts/paper_campaign.sh`): frictionless spherocylinders, N = 500, "
         "p_y = 1e-3, e = 0.5, dt = t_c/100, one seed, Q in {"
-        + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5 run "
+        + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, "
+        "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5), run "
         "as warm-start chains from the highest I down, with automatic stopping: the steady "
         "state found from the time series, averages until the error of mu is at most 0.003 "
         "(at least strain 2, at most strain 40 in all). Quasi-static values from "
@@ -753,7 +768,7 @@ def section_progress(out, a, tasks):
         by_point[(qkey(t["q"]), ikey(t["i"]))].append(t)
     qs = sorted(set(CAMPAIGN_QS) | {k[0] for k in by_point})
     lis = sorted(set(CAMPAIGN_LOG10_I) | {k[1] for k in by_point}, reverse=True)
-    grid = [(q, li) for q in CAMPAIGN_QS for li in CAMPAIGN_LOG10_I]
+    grid = [(q, li) for q in CAMPAIGN_QS for li in CAMPAIGN_LOG10_I] + EXTRA_POINTS
     done_pts = [p for p in grid if any(t["state"] == "done" for t in by_point.get(p, []))]
     todo = [p for p in grid if p not in done_pts]
     out.append(f"(Q, I) points of the campaign's grid done: {len(done_pts)} of {len(grid)}"
@@ -941,7 +956,8 @@ def main():
                     help="the workers' directory with task-ID/output.h5 (for the maps)")
     ap.add_argument("--figures-rel", default="figures/paper",
                     help="the figures' folder, relative to the output file's folder")
-    ap.add_argument("--planned-tasks", type=int, default=40, help="tasks of the whole campaign")
+    ap.add_argument("--planned-tasks", type=int, default=40 + len(EXTRA_POINTS),
+                    help="tasks of the whole campaign")
     a = ap.parse_args()
     if not os.path.exists(a.db):
         sys.exit(f"campaign_report: database {a.db} does not exist")

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The paper's campaign at the paper's protocol window (issue 11): N = 500,
-# Q in {1, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2, 2.5, 3}, I from 10^-2 down to
+# Q in {1, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2, 2.5, 3} (and 4), I from 10^-2 down to
 # 10^-3.5, warm-start chains from the highest I, automatic stopping (the
 # steady state found from the time series, averages until the error of mu is
 # at most 0.003, at least strain 2, at most strain 40), dissipation maps for
@@ -14,12 +14,14 @@
 #        scripts/paper_campaign.sh report          aggregate, figures, docs/campaign.md
 # Environment: RODFLOW (the binary; default build/jobrunner/rodflow),
 #   OUT (default paper-campaign/: database, work dir, logs; not in git),
-#   PASSES (default "1 2 3"; see below), NICE (default 19).
+#   PASSES (default "1 2 3 4"; see below), NICE (default 19).
 #
 # Passes, in the order they run (each pass's tasks queue after the last's):
 #   1: I = 10^-2, 10^-2.5, 10^-3 for every Q (the fits need 3 points)
 #   2: I = 10^-3.5 for Q = 1, 1.01, 1.05, 2, 3 (the dissipation maps' Q)
 #   3: I = 10^-3.5 for the other Q
+#   4: Q = 4 (the issue's "add 4 if the budget allows": the paper's turn of
+#      N1, N2, phi, Z beyond Q ~ 2.5) at I = 10^-2, 10^-2.5, 10^-3
 # Within a pass the Q run in the order of QS below (the paper's key Q first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,7 +35,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 OUT="${OUT:-paper-campaign}"
-PASSES="${PASSES:-1 2 3}"
+PASSES="${PASSES:-1 2 3 4}"
 NICE="${NICE:-19}"
 DATA=docs/data/paper-campaign.csv
 if [ -z "${RODFLOW:-}" ]; then
@@ -44,6 +46,7 @@ R="$RODFLOW"
 DB="$OUT/campaign.db"
 QS="1 1.05 2 3 1.01 1.5 1.2 1.1 1.02 2.5"
 MAP_QS_PASS2="1 1.05 2 3 1.01"
+Q_PASS4=4
 COMMON=(--particles 500 --seeds 1 --warm-start --target-error 0.003 --target-quantity mu
         --strain-average 2 --strain-max 40)
 
@@ -63,7 +66,8 @@ submit_passes() {  # submit_passes [--dry-run]
            case " $MAP_QS_PASS2 " in *" $q "*) continue ;; esac
            submit_q "$q" -2,-2.5,-3,-3.5 "$@"
          done ;;
-      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2 or 3" >&2; exit 2 ;;
+      4) submit_q "$Q_PASS4" -2,-2.5,-3 "$@" ;;
+      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2, 3 or 4" >&2; exit 2 ;;
     esac
   done
 }
@@ -89,7 +93,7 @@ case "$CMD" in
     # The database as it would be after the import: a dry run reads it.
     [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
     # Each Q's whole chain over the selected passes, once.
-    for q in $QS; do
+    { for q in $QS; do
       is=""
       case " $PASSES " in *" 1 "*) is="-2,-2.5,-3" ;; esac
       low=0
@@ -97,7 +101,9 @@ case "$CMD" in
                                  *) case " $PASSES " in *" 3 "*) low=1 ;; esac ;; esac
       [ "$low" = 1 ] && is="-2,-2.5,-3,-3.5"
       [ -n "$is" ] && submit_q "$q" "$is" --dry-run
-    done | tee "$OUT/plan.txt" | grep -v '^Q ' |
+    done
+    case " $PASSES " in *" 4 "*) submit_q "$Q_PASS4" -2,-2.5,-3 --dry-run ;; esac
+    } | tee "$OUT/plan.txt" | grep -v '^Q ' |
       awk '/already in the database/ {done++; next}
            /task\(s\) to run: expected/ {n += $1; cpu += $6; mx += $10; next} {print}
            END {printf "%d task(s) to run: expected %.3g CPU-hours (at most %.3g); %d already done\n", n, cpu, mx, done}'
