@@ -47,6 +47,7 @@ DB="$OUT/campaign.db"
 QS="1 1.05 2 3 1.01 1.5 1.2 1.1 1.02 2.5"
 MAP_QS_PASS2="1 1.05 2 3 1.01"
 Q_PASS4=4
+IS_PASS4=-2,-2.5,-3
 COMMON=(--particles 500 --seeds 1 --warm-start --target-error 0.003 --target-quantity mu
         --strain-average 2 --strain-max 40)
 
@@ -66,7 +67,7 @@ submit_passes() {  # submit_passes [--dry-run]
            case " $MAP_QS_PASS2 " in *" $q "*) continue ;; esac
            submit_q "$q" -2,-2.5,-3,-3.5 "$@"
          done ;;
-      4) submit_q "$Q_PASS4" -2,-2.5,-3 "$@" ;;
+      4) submit_q "$Q_PASS4" "$IS_PASS4" "$@" ;;
       *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2, 3 or 4" >&2; exit 2 ;;
     esac
   done
@@ -102,7 +103,7 @@ case "$CMD" in
       [ "$low" = 1 ] && is="-2,-2.5,-3,-3.5"
       [ -n "$is" ] && submit_q "$q" "$is" --dry-run
     done
-    case " $PASSES " in *" 4 "*) submit_q "$Q_PASS4" -2,-2.5,-3 --dry-run ;; esac
+    case " $PASSES " in *" 4 "*) submit_q "$Q_PASS4" "$IS_PASS4" --dry-run ;; esac
     } | tee "$OUT/plan.txt" | grep -v '^Q ' |
       awk '/already in the database/ {done++; next}
            /task\(s\) to run: expected/ {n += $1; cpu += $6; mx += $10; next} {print}

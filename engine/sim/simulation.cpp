@@ -389,7 +389,7 @@ void Simulation::set_thread_shares(const std::vector<double>& shares) {
   for (std::size_t t = 0; t < shares.size(); ++t) {
     if (!(shares[t] > 0.0) || !std::isfinite(shares[t]))
       throw std::invalid_argument("thread share " + std::to_string(t) + " = " +
-                                  std::to_string(shares[t]) + " is not allowed: must be > 0");
+                                  std::to_string(shares[t]) + " is not allowed: must be finite and > 0");
     sum += shares[t];
   }
   fixed_shares_ = shares;
@@ -408,10 +408,10 @@ void Simulation::update_balance(std::size_t team) {
     return;
   }
   if (team < 2 || timed_steps_ < kBalanceSteps || !fixed_shares_.empty()) return;
-  std::vector<double> seconds(team);
+  part_seconds_.resize(team);  // (allocates once per team, not per update)
   for (int part = 0; part < kParts; ++part) {
-    for (std::size_t t = 0; t < team; ++t) seconds[t] = part_clock_[t].seconds[part];
-    balance::rebalance(share_[part], seconds);
+    for (std::size_t t = 0; t < team; ++t) part_seconds_[t] = part_clock_[t].seconds[part];
+    balance::rebalance(share_[part], part_seconds_);
   }
   part_clock_.assign(team, PartClock{});
   timed_steps_ = 0;

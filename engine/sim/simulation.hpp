@@ -278,9 +278,10 @@ class Simulation {
   std::vector<double> rec_;                 // packed records (+ alignment slack; index_pairs sizes it)
   std::vector<char> chunk_bad_;             // per thread: an overlap beyond the limit
   // Thread t's pairs are the rows [pair_split_[t], pair_split_[t+1]) of the
-  // list (about equal counts); a particle that two threads' pairs reach is
-  // shared: its shares are stored per pair (defer_) and gathered in list
-  // order after the pass, the others scattered at once (kernel::PairForces).
+  // list (at the measured pair shares, update_balance); a particle that two
+  // threads' pairs reach is shared: its shares are stored per pair (defer_)
+  // and gathered in list order after the pass, the others scattered at once
+  // (kernel::PairForces).
   std::vector<std::size_t> pair_split_;
   std::vector<std::uint8_t> defer_;
   std::vector<std::uint32_t> shared_;       // ascending
@@ -298,6 +299,7 @@ class Simulation {
   std::size_t balance_team_ = 0;            // team of share_; 0: none yet
   std::vector<double> fixed_shares_;        // set_thread_shares; empty: measured
   std::uint64_t timed_steps_ = 0;           // steps in part_clock_
+  std::vector<double> part_seconds_;        // update_balance's scratch: one part's times
   std::vector<double> close_cost_;          // partition_pairs' scratch: cumulative closing cost
   bool gather_all_ = false;                 // set_gather_all
   struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
