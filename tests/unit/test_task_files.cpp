@@ -7,9 +7,11 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "h5_archive.hpp"
 #include "params_codec.hpp"
@@ -389,6 +391,44 @@ TEST_F(TaskFiles, ResumedTaskCountsTheCpuRecordedBesideItsCheckpoint) {
   ASSERT_EQ(run_task(p, t, estimated), TaskOutcome::Done) << estimated.failed;
   EXPECT_TRUE(estimated.cpu_estimated);
   EXPECT_LT(estimated.cpu_seconds, 1000.0);
+}
+
+// The order of the runner's last calls: the final heartbeat comes after the
+// output and the final checkpoint are on disk (their HDF5 writes and fsync can
+// outlast a short lease on a loaded disk), right before the result is stored.
+class OrderBackend final : public TaskBackend {
+ public:
+  OrderBackend(std::string output, std::string checkpoint)
+      : output_(std::move(output)), checkpoint_(std::move(checkpoint)) {}
+  bool heartbeat(const Progress&) override {
+    const bool files = std::filesystem::exists(output_) && std::filesystem::exists(checkpoint_);
+    events.push_back(files ? "beat, files written" : "beat");
+    return true;
+  }
+  bool checkpointed(const std::string&, std::uint64_t) override { return true; }
+  bool complete(const TaskRecord&) override {
+    events.push_back("complete");
+    return true;
+  }
+  void fail(const std::string& why, FailureKind) override { events.push_back("fail: " + why); }
+  void release(int, std::uint64_t) override { events.push_back("release"); }
+  std::vector<std::string> events;
+
+ private:
+  std::string output_, checkpoint_;
+};
+
+TEST_F(TaskFiles, LastHeartbeatComesAfterTheFinalFilesRightBeforeTheResult) {
+  RunnerSettings s;
+  s.dir = dir();
+  s.output_file = dir() + "/output.h5";
+  OrderBackend order(s.output_file, CheckpointPaths(dir()).latest);
+  ASSERT_EQ(run_task(rods(), s, order), TaskOutcome::Done);
+  ASSERT_GE(order.events.size(), 2u);
+  EXPECT_EQ(order.events.back(), "complete");
+  EXPECT_EQ(order.events[order.events.size() - 2], "beat, files written");
+  // Only that one heartbeat saw the files: none was skipped or doubled at the end.
+  EXPECT_EQ(std::count(order.events.begin(), order.events.end(), "beat, files written"), 1);
 }
 
 }  // namespace
