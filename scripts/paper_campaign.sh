@@ -14,7 +14,7 @@
 #        scripts/paper_campaign.sh report          aggregate, figures, docs/campaign.md
 # Environment: RODFLOW (the binary; default build/jobrunner/rodflow),
 #   OUT (default paper-campaign/: database, work dir, logs; not in git),
-#   PASSES (default "1 2 3 4"; see below), NICE (default 19).
+#   PASSES (default "1 2 3 4 5"; see below), NICE (default 19).
 #
 # Passes, in the order they run (each pass's tasks queue after the last's):
 #   1: I = 10^-2, 10^-2.5, 10^-3 for every Q (the fits need 3 points)
@@ -22,6 +22,10 @@
 #   3: I = 10^-3.5 for the other Q
 #   4: Q = 4 (the issue's "add 4 if the budget allows": the paper's turn of
 #      N1, N2, phi, Z beyond Q ~ 2.5) at I = 10^-2, 10^-2.5, 10^-3
+#   5: seeds 2 and 3 for Q = 3 and 4 at I = 10^-2, 10^-2.5, 10^-3 (their own
+#      warm-start chains, strain up to 120): the single-run errors of the
+#      stresses of Q >= 3 are about half the truth (docs/accuracy.md), and
+#      with 3 seeds `aggregate` takes at least the seeds' spread
 # Within a pass the Q run in the order of QS below (the paper's key Q first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,7 +39,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 OUT="${OUT:-paper-campaign}"
-PASSES="${PASSES:-1 2 3 4}"
+PASSES="${PASSES:-1 2 3 4 5}"
 NICE="${NICE:-19}"
 DATA=docs/data/paper-campaign.csv
 if [ -z "${RODFLOW:-}" ]; then
@@ -48,6 +52,9 @@ QS="1 1.05 2 3 1.01 1.5 1.2 1.1 1.02 2.5"
 MAP_QS_PASS2="1 1.05 2 3 1.01"
 Q_PASS4=4
 IS_PASS4=-2,-2.5,-3
+QS_PASS5="3 4"
+IS_PASS5=-2,-2.5,-3
+SEEDS_PASS5=2,3
 COMMON=(--particles 500 --seeds 1 --warm-start --target-error 0.003 --target-quantity mu
         --strain-average 2 --strain-max 40)
 
@@ -56,6 +63,11 @@ submit_q() {  # submit_q Q LOG10I_LIST [--dry-run]
   local map=()
   [ "$q" != 1 ] && map=(--dissipation-map)
   "$R" submit --db "$DB" --q "$q" --log10-inertial="$is" "${COMMON[@]}" "${map[@]}" "$@"
+}
+
+submit_seeds() {  # submit_seeds Q [--dry-run]: pass 5's chains (later --seeds win)
+  local q="$1"; shift
+  submit_q "$q" "$IS_PASS5" --seeds "$SEEDS_PASS5" --strain-max 120 "$@"
 }
 
 submit_passes() {  # submit_passes [--dry-run]
@@ -68,7 +80,8 @@ submit_passes() {  # submit_passes [--dry-run]
            submit_q "$q" -2,-2.5,-3,-3.5 "$@"
          done ;;
       4) submit_q "$Q_PASS4" "$IS_PASS4" "$@" ;;
-      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2, 3 or 4" >&2; exit 2 ;;
+      5) for q in $QS_PASS5; do submit_seeds "$q" "$@"; done ;;
+      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2, 3, 4 or 5" >&2; exit 2 ;;
     esac
   done
 }
@@ -104,6 +117,7 @@ case "$CMD" in
       [ -n "$is" ] && submit_q "$q" "$is" --dry-run
     done
     case " $PASSES " in *" 4 "*) submit_q "$Q_PASS4" "$IS_PASS4" --dry-run ;; esac
+    case " $PASSES " in *" 5 "*) for q in $QS_PASS5; do submit_seeds "$q" --dry-run; done ;; esac
     } | tee "$OUT/plan.txt" | grep -v '^Q ' |
       awk '/already in the database/ {done++; next}
            /task\(s\) to run: expected/ {n += $1; cpu += $6; mx += $10; next} {print}
