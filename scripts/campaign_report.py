@@ -2,7 +2,7 @@
 """Markdown report of the paper campaign (scripts/paper_campaign.sh) against Nagy et al. 2017.
 
 Usage: campaign_report.py --db DB --out docs/campaign.md [--workdir paper-campaign/work]
-                          [--figures-rel figures/paper] [--planned-tasks 43]
+                          [--figures-rel figures/paper] [--planned-tasks 55]
 
 Reads the SQLite store (tasks, results, the results_by_point view and the
 curves table written by `rodflow aggregate`) and, where the work directory
@@ -40,6 +40,8 @@ CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
 EXTRA_POINTS = [(4.0, -2.0), (4.0, -2.5), (4.0, -3.0)]
 # The Q of statement 15's turn "beyond Q ~ 2.5", in order.
 BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
+# Pass 5: seeds 2 and 3 at Q = 3 and 4, I = 10^-2, 10^-2.5, 10^-3.
+PASS5_TASKS = 2 * 2 * 3
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
 # The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
@@ -736,10 +738,14 @@ def section_header(out, a, results, fits):
         "The campaign (`scripts/paper_campaign.sh`): frictionless spherocylinders, N = 500, "
         "p_y = 1e-3, e = 0.5, dt = t_c/100, one seed, Q in {"
         + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, "
-        "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5), run "
+        "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5); "
+        "seeds 2 and 3 besides for Q = 3 and 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 5: the "
+        "single-run errors of their stresses are about half the truth, docs/accuracy.md, and "
+        "with 3 seeds a point's error is at least the seeds' spread, sd/sqrt(n)); run "
         "as warm-start chains from the highest I down, with automatic stopping: the steady "
         "state found from the time series, averages until the error of mu is at most 0.003 "
-        "(at least strain 2, at most strain 40 in all). Quasi-static values from "
+        "(at least strain 2, at most strain 40 in all; 120 in pass 5 and in the reruns of runs "
+        "not steady within 40). Quasi-static values from "
         "`rodflow aggregate`: y(I) = y_c + y_1 I^alpha over 10^-3.5 <= I <= 10^-2 with alpha "
         f"= 0.4 (0.5 for Z), weighted by the error bars, at least {FIT_MIN_POINTS} I per Q; "
         f"{window}.",
@@ -956,7 +962,7 @@ def main():
                     help="the workers' directory with task-ID/output.h5 (for the maps)")
     ap.add_argument("--figures-rel", default="figures/paper",
                     help="the figures' folder, relative to the output file's folder")
-    ap.add_argument("--planned-tasks", type=int, default=40 + len(EXTRA_POINTS),
+    ap.add_argument("--planned-tasks", type=int, default=40 + len(EXTRA_POINTS) + PASS5_TASKS,
                     help="tasks of the whole campaign")
     a = ap.parse_args()
     if not os.path.exists(a.db):
