@@ -2,7 +2,7 @@
 """Markdown report of the paper campaign (scripts/paper_campaign.sh) against Nagy et al. 2017.
 
 Usage: campaign_report.py --db DB --out docs/campaign.md [--workdir paper-campaign/work]
-                          [--figures-rel figures/paper] [--planned-tasks 55]
+                          [--figures-rel figures/paper] [--planned-tasks 109]
 
 Reads the SQLite store (tasks, results, the results_by_point view and the
 curves table written by `rodflow aggregate`) and, where the work directory
@@ -40,8 +40,8 @@ CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
 EXTRA_POINTS = [(4.0, -2.0), (4.0, -2.5), (4.0, -3.0)]
 # The Q of statement 15's turn "beyond Q ~ 2.5", in order.
 BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
-# Pass 5: seeds 2 and 3 at Q = 3 and 4, I = 10^-2, 10^-2.5, 10^-3.
-PASS5_TASKS = 2 * 2 * 3
+# Pass 5: seeds 2 and 3 at every Q, I = 10^-2, 10^-2.5, 10^-3.
+PASS5_TASKS = 2 * 11 * 3
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
 # The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
@@ -739,9 +739,10 @@ def section_header(out, a, results, fits):
         "p_y = 1e-3, e = 0.5, dt = t_c/100, one seed, Q in {"
         + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, "
         "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5); "
-        "seeds 2 and 3 besides for Q = 3 and 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 5: the "
-        "single-run errors of their stresses are about half the truth, docs/accuracy.md, and "
-        "with 3 seeds a point's error is at least the seeds' spread, sd/sqrt(n)); run "
+        "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "
+        "2.5, 2, 1.5 and the near-spheres: the single-run errors of the rods' stresses are too "
+        "small, about half the truth at Q >= 3, docs/accuracy.md, and with 3 seeds a point's "
+        "error is at least the seeds' spread, sd/sqrt(n)); run "
         "as warm-start chains from the highest I down, with automatic stopping: the steady "
         "state found from the time series, averages until the error of mu is at most 0.003 "
         "(at least strain 2, at most strain 40 in all; 120 in pass 5 and in the reruns of runs "

@@ -9,6 +9,8 @@
 # a rerun anywhere skips what is done.
 #
 # Usage: scripts/paper_campaign.sh plan            expected CPU-hours of what is left
+#        scripts/paper_campaign.sh submit          queue the passes' tasks, run nothing
+#                                                  (for workers elsewhere, or beside a run)
 #        scripts/paper_campaign.sh run [--commit]  run it (one core, nice), export after
 #                                                  each task (--commit: git commit the CSV)
 #        scripts/paper_campaign.sh report          aggregate, figures, docs/campaign.md
@@ -22,10 +24,11 @@
 #   3: I = 10^-3.5 for the other Q
 #   4: Q = 4 (the issue's "add 4 if the budget allows": the paper's turn of
 #      N1, N2, phi, Z beyond Q ~ 2.5) at I = 10^-2, 10^-2.5, 10^-3
-#   5: seeds 2 and 3 for Q = 3 and 4 at I = 10^-2, 10^-2.5, 10^-3 (their own
-#      warm-start chains, strain up to 120): the single-run errors of the
-#      stresses of Q >= 3 are about half the truth (docs/accuracy.md), and
-#      with 3 seeds `aggregate` takes at least the seeds' spread
+#   5: seeds 2 and 3 at I = 10^-2, 10^-2.5, 10^-3 (their own warm-start
+#      chains, strain up to 120), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
+#      near-spheres: the single-run errors of the stresses of rods are too
+#      small (about half the truth at Q >= 3, docs/accuracy.md), and with 3
+#      seeds `aggregate` takes at least the seeds' spread
 # Within a pass the Q run in the order of QS below (the paper's key Q first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -52,7 +55,7 @@ QS="1 1.05 2 3 1.01 1.5 1.2 1.1 1.02 2.5"
 MAP_QS_PASS2="1 1.05 2 3 1.01"
 Q_PASS4=4
 IS_PASS4=-2,-2.5,-3
-QS_PASS5="3 4"
+QS_PASS5="3 4 2.5 2 1.5 1.05 1.1 1.2 1.02 1.01 1"
 IS_PASS5=-2,-2.5,-3
 SEEDS_PASS5=2,3
 COMMON=(--particles 500 --seeds 1 --warm-start --target-error 0.003 --target-quantity mu
@@ -152,6 +155,11 @@ case "$CMD" in
     done
     "$R" status --db "$DB"
     ;;
+  submit)
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA"
+    submit_passes | tee -a "$OUT/submit.log" | grep -v '^Q ' | tail -n 40
+    "$R" status --db "$DB" | head -3
+    ;;
   report)
     [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
     "$R" aggregate --db "$DB" --i-min 3.1e-4 --i-max 1.01e-2 --alpha 0.4 --alpha-z 0.5 |
@@ -160,5 +168,5 @@ case "$CMD" in
     "$R" plot --db "$DB" --out docs/figures/paper --workdir "$OUT/work"
     /usr/bin/python3 scripts/campaign_report.py --db "$DB" --out docs/campaign.md
     ;;
-  *) echo "paper_campaign.sh: command '$CMD' is not allowed: plan, run or report" >&2; exit 2 ;;
+  *) echo "paper_campaign.sh: command '$CMD' is not allowed: plan, submit, run or report" >&2; exit 2 ;;
 esac
