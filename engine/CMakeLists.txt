@@ -9,6 +9,7 @@ add_library(rodflow_engine
   sim/shear_run.cpp
   sim/run_parameters.cpp
   observe/block_average.cpp
+  observe/window_check.cpp
   observe/steady_state.cpp
   observe/orientation.cpp
   observe/power_law_fit.cpp

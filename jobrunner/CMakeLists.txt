@@ -23,6 +23,7 @@ add_library(rodflow_jobrunner
   refine_command.cpp
   cli_checks.cpp
   export_snapshot_command.cpp
+  error_windows_command.cpp
   report_command.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)

@@ -26,15 +26,10 @@ struct Frames {
 
 std::vector<double> read_doubles(hid_t f, const std::string& file, const std::string& name,
                                  std::size_t expected) {
-  if (!h5_exists(f, name))
-    throw std::runtime_error(file + ": no dataset " + name + " (not a rodflow output.h5?)");
-  std::size_t size = 1;
-  for (auto d : h5_dims(f, name)) size *= d;
-  if (size != expected)
-    throw std::runtime_error(file + ": dataset " + name + " has " + std::to_string(size) +
+  std::vector<double> v = h5_read_doubles(f, file, name);
+  if (v.size() != expected)
+    throw std::runtime_error(file + ": dataset " + name + " has " + std::to_string(v.size()) +
                              " values, expected " + std::to_string(expected));
-  std::vector<double> v(size);
-  if (size) h5_read(f, name, H5T_NATIVE_DOUBLE, v.data());
   return v;
 }
 

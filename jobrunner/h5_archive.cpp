@@ -112,6 +112,16 @@ bool h5_exists(hid_t loc, const std::string& name) {
   }
 }
 
+std::vector<double> h5_read_doubles(hid_t f, const std::string& file, const std::string& name) {
+  if (!h5_exists(f, name))
+    throw std::runtime_error(file + ": no dataset " + name + " (not a rodflow output.h5?)");
+  std::size_t size = 1;
+  for (auto d : h5_dims(f, name)) size *= d;
+  std::vector<double> v(size);
+  if (size) h5_read(f, name, H5T_NATIVE_DOUBLE, v.data());
+  return v;
+}
+
 std::vector<hsize_t> h5_dims(hid_t loc, const std::string& name) {
   if (!h5_exists(loc, name)) fail("missing dataset " + name);
   H5DatasetId set(H5Dopen2(loc, name.c_str(), H5P_DEFAULT));

@@ -95,6 +95,10 @@ void h5_attribute(hid_t loc, const std::string& object, const std::string& attr,
                   const std::string& value);
 // Whether the link `name` ("a/b/c") exists, every group on the way included.
 bool h5_exists(hid_t loc, const std::string& name);
+// Every value of the dataset `name` of `file` (open as f) as doubles; throws
+// std::runtime_error naming the file and the dataset when it is missing
+// ("not a rodflow output.h5?").
+std::vector<double> h5_read_doubles(hid_t f, const std::string& file, const std::string& name);
 
 class H5Archive {
  public:

@@ -11,6 +11,7 @@
 #include "aggregate_command.hpp"
 #include "campaign_data.hpp"
 #include "cli_checks.hpp"
+#include "error_windows_command.hpp"
 #include "export_snapshot_command.hpp"
 #include "refine_command.hpp"
 #include "report_command.hpp"
@@ -175,6 +176,26 @@ int main(int argc, char** argv) {
                        "file to write (for xdmf best beside output.h5; datasets are referenced "
                        "relative to it)")
       ->required();
+  jobrunner::ErrorWindowsOptions win_opts;
+  CLI::App* win_cmd = app.add_subcommand(
+      "error-windows",
+      "check a run's error bars from the run itself: the spread of the means of windows of its "
+      "averaged series against the windows' errors (ratio ~ 1: right; > 1: a slower fluctuation)");
+  win_cmd->add_option("--output", win_opts.output, "a run's output.h5 (run --output, or a task's)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  win_cmd->add_option("--window-strain", win_opts.window_strain, "shear strain of one window")
+      ->capture_default_str();
+  win_cmd->add_option("--from-strain", win_opts.from_strain,
+                      "start of the averaged part (default: where the run's averages begin)");
+  win_cmd->add_option("--quantities", win_opts.quantities, "series to check (comma-separated)")
+      ->delimiter(',')
+      ->capture_default_str();
+  win_cmd->add_option("--format", win_opts.format, "table (Markdown) or csv")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, jobrunner::WindowsFormat>{
+              {"table", jobrunner::WindowsFormat::Table}, {"csv", jobrunner::WindowsFormat::Csv}},
+          CLI::ignore_case));
   jobrunner::ImportOptions import_opts;
   CLI::App* import_cmd = app.add_subcommand(
       "import-results", "load exported results into a database as done tasks (skips what is done)");
@@ -321,6 +342,8 @@ int main(int argc, char** argv) {
         {export_cmd, "--out", jobrunner::non_empty()},
         {snap_cmd, "--out", jobrunner::non_empty()},
         {snap_cmd, "--frame", integer_in(0, 1000000000)},
+        {win_cmd, "--window-strain", real_in(0, 1e6, true)},
+        {win_cmd, "--from-strain", real_in(0, 1e9, false)},
         {refine_cmd, "--target-error-quasistatic", real_in(0, 1e6, true)},
         {refine_cmd, "--cpu-budget-hours", real_in(0, 1e9)},
         {refine_cmd, "--i-min", real_in(0, 10, true)},
@@ -416,6 +439,7 @@ int main(int argc, char** argv) {
     if (*export_cmd) return jobrunner::export_results(export_opts);
     if (*import_cmd) return jobrunner::import_results(import_opts);
     if (*snap_cmd) return jobrunner::export_snapshot(snap_opts);
+    if (*win_cmd) return jobrunner::error_windows(win_opts);
     if (*quantities_cmd) return jobrunner::print_quantities(quantities_format);
     if (*parameters_cmd) return jobrunner::print_parameters(parameters_format);
   } catch (const ParameterError& e) {

@@ -3,9 +3,12 @@
 
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "observe/block_average.hpp"
+#include "observe/window_check.hpp"
 #include "system/random.hpp"
 
 namespace rodflow::observe {
@@ -148,6 +151,56 @@ TEST(BlockAverage, BlockFactorIsTheVarianceOfTheBlockMean) {
 TEST(BlockAverage, FewSamplesAreFlaggedNotConverged) {
   EXPECT_FALSE(block_average({1.0, 2.0}).converged);
   EXPECT_FALSE(block_average({}).converged);
+}
+
+TEST(WindowCheck, FastFluctuationsGiveARatioNearOne) {
+  // 40 windows of 500 samples of an AR(1) series with tau = 5 samples: the
+  // windows' errors are right, the ratio is 1 within 1/sqrt(78) ~ 0.11.
+  Random rng(29);
+  const std::vector<double> x = ar1(std::exp(-1.0 / 5.0), 40 * 500 + 123, rng);
+  const WindowCheck c = window_check(x, 123, 500);
+  EXPECT_EQ(c.windows, 40u);
+  EXPECT_EQ(c.window_samples, 500u);
+  EXPECT_NEAR(c.ratio, 1.0, 0.3);
+  // The whole is the estimate of the averaged part.
+  const Estimate whole = block_average(std::vector<double>(x.begin() + 123, x.end()));
+  EXPECT_EQ(c.whole.mean, whole.mean);
+  EXPECT_EQ(c.whole.error, whole.error);
+}
+
+TEST(WindowCheck, ASlowComponentTheWindowsCannotSeeShowsAsARatioAboveOne) {
+  // A fast unit-variance AR(1) (tau = 5) plus a slow one (tau = 2000 samples,
+  // four windows) of a third of the standard deviation: a window's mean moves
+  // with the slow part, which no 500-sample window resolves. The spread of
+  // the window means is about twice their errors.
+  Random rng(31);
+  const std::size_t n = 40 * 500;
+  const std::vector<double> fast = ar1(std::exp(-1.0 / 5.0), n, rng);
+  const std::vector<double> slow = ar1(std::exp(-1.0 / 2000.0), n, rng);
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = fast[i] + 0.33 * slow[i];
+  const WindowCheck c = window_check(x, 0, 500);
+  EXPECT_GT(c.ratio, 1.5);
+  // Without the slow part the same fast series checks out.
+  EXPECT_NEAR(window_check(fast, 0, 500).ratio, 1.0, 0.3);
+}
+
+TEST(WindowCheck, TooFewWindowsOrSamplesAreRefusedWithTheNumbers) {
+  const std::vector<double> x(1000, 1.0);
+  try {
+    window_check(x, 200, 500);
+    FAIL() << "one window accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("800 averaged samples hold 1 window(s) of 500"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(window_check(x, 0, 3), std::invalid_argument);
+  EXPECT_THROW(window_check(x, 2000, 10), std::invalid_argument);
+  // A constant series: zero errors, ratio reported as 0 (nothing to compare).
+  const WindowCheck c = window_check(x, 0, 100);
+  EXPECT_EQ(c.sd_of_means, 0.0);
+  EXPECT_EQ(c.ratio, 0.0);
 }
 
 }  // namespace

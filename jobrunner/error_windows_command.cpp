@@ -1,0 +1,117 @@
+#include "error_windows_command.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "h5_archive.hpp"
+#include "observe/quantities.hpp"
+#include "observe/window_check.hpp"
+#include "sim/shear_run.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace {
+
+// The averaged quantities this file has a series of, for the error message.
+std::string series_in(hid_t f) {
+  std::string names;
+  for (const auto& q : observe::kQuantities) {
+    if (q.sampling != observe::Sampling::Average) continue;
+    if (!h5_exists(f, "series/" + std::string(q.name))) continue;
+    names += (names.empty() ? "" : ", ") + std::string(q.name);
+  }
+  return names;
+}
+
+std::string g(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+}  // namespace
+
+int error_windows(const ErrorWindowsOptions& o) {
+  if (!(o.window_strain > 0.0) || !std::isfinite(o.window_strain))
+    throw ParameterError("--window-strain = " + g(o.window_strain) +
+                         ": must be a finite strain > 0");
+  H5File file(o.output, H5File::Mode::Read);
+  const hid_t f = file.id();
+  for (const auto& q : o.quantities) {
+    if (!h5_exists(f, "series/" + q))
+      throw ParameterError("--quantities: '" + q + "' has no series in " + o.output +
+                           " (allowed: " + series_in(f) + ")");
+  }
+  const std::vector<double> strain = h5_read_doubles(f, o.output, "series/strain");
+  if (strain.size() < 8)
+    throw ParameterError("--output " + o.output + " has " + std::to_string(strain.size()) +
+                         " samples: at least 8 are needed");
+  double from = o.from_strain;
+  if (from < 0.0) from = h5_read_doubles(f, o.output, "averages/strains").at(0);
+  std::size_t first = 0;
+  while (first < strain.size() && strain[first] < from) ++first;
+  const std::size_t n = strain.size() - first;
+  if (n < 8)
+    throw ParameterError("--from-strain = " + g(from) + ": " + std::to_string(n) +
+                         " samples after it (the series ends at strain " + g(strain.back()) +
+                         "); at least 8 are needed");
+  const double span = strain.back() - strain[first];
+  const double ds = span / static_cast<double>(n - 1);
+  const auto window = static_cast<std::size_t>(std::llround(o.window_strain / ds));
+  if (window < 4 || n / window < 2)
+    throw ParameterError("--window-strain = " + g(o.window_strain) + ": the averaged part (strain " +
+                         g(strain[first]) + " to " + g(strain.back()) + ", " + std::to_string(n) +
+                         " samples) must hold at least 2 windows of at least 4 samples: allowed " +
+                         g(4 * ds) + " to " + g(0.5 * span));
+  const bool csv = o.format == WindowsFormat::Csv;
+  if (csv) {
+    std::printf("quantity,mean,error,correlation_strain,windows,window_strain,sd_of_window_means,"
+                "rms_window_error,ratio\n");
+  } else {
+    std::printf("%s: %zu samples from strain %.4g to %.4g, %zu windows of strain %.4g (%zu "
+                "samples); ratio = sd of the window means / rms window error (1 within about "
+                "%.2f when the errors are right)\n\n",
+                o.output.c_str(), n, strain[first], strain.back(), n / window,
+                static_cast<double>(window) * ds, window,
+                1.0 / std::sqrt(2.0 * static_cast<double>(n / window - 1)));
+    std::printf("| quantity | mean | error (whole) | correlation time (strain) | windows | sd of "
+                "window means | rms window error | ratio |\n|---|---|---|---|---|---|---|---|\n");
+  }
+  for (const auto& q : o.quantities) {
+    const std::vector<double> x = h5_read_doubles(f, o.output, "series/" + q);
+    if (x.size() != strain.size())
+      throw std::runtime_error(o.output + ": series/" + q + " has " + std::to_string(x.size()) +
+                               " values, series/strain " + std::to_string(strain.size()));
+    bool finite = true, constant = true;
+    for (std::size_t i = first; i < x.size(); ++i) {
+      finite = finite && std::isfinite(x[i]);
+      constant = constant && x[i] == x[first];
+    }
+    if (!finite || constant) {  // constant: e.g. the orientation of spheres
+      const char* why = finite ? "constant: nothing to check" : "not finite: not checked";
+      if (csv)
+        std::printf("%s,%s,,,,,,,\n", q.c_str(), finite ? g(x[first]).c_str() : "");
+      else
+        std::printf("| %s | %s | %s | | | | | |\n", q.c_str(), finite ? g(x[first]).c_str() : "",
+                    why);
+      continue;
+    }
+    const observe::WindowCheck c = observe::window_check(x, first, window);
+    const double tau = c.whole.correlation_time * ds;
+    if (csv) {
+      std::printf("%s,%.17g,%.17g,%.17g,%zu,%.17g,%.17g,%.17g,%.17g\n", q.c_str(), c.whole.mean,
+                  c.whole.error, tau, c.windows, static_cast<double>(window) * ds, c.sd_of_means,
+                  c.rms_error, c.ratio);
+    } else {
+      std::printf("| %s | %.6g | %.3g | %.3g | %zu | %.3g | %.3g | %.2f |\n", q.c_str(),
+                  c.whole.mean, c.whole.error, tau, c.windows, c.sd_of_means, c.rms_error,
+                  c.ratio);
+    }
+  }
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner
