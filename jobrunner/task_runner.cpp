@@ -213,6 +213,14 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
     const double end = now_seconds();
     const double rate =
         end > last_beat ? static_cast<double>(run->total_steps() - beat_steps) / (end - last_beat) : 0;
+    // The last heartbeat comes right before the output and the final
+    // checkpoint are written: it gives those writes (HDF5 and fsync) a fresh
+    // lease, and a worker whose task was taken over stops here instead of
+    // writing over the new holder's files.
+    if (!backend.heartbeat(progress_of(*run, params, rate))) {
+      warn(s, "lease lost before completion; result dropped");
+      return TaskOutcome::LostLease;
+    }
     TaskRecord rec;
     rec.params = &params;
     rec.run = run.get();
@@ -237,13 +245,6 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
     rec.resumed_from_step = first_step;
     if (!s.output_file.empty()) write_output(s.output_file, *run, rec.result);
     if (!s.dir.empty()) save_checkpoint(paths, *run);  // the final state, for warm starts
-    // The last heartbeat comes after the output and the final checkpoint are
-    // written (HDF5 writes and their fsync can take longer than a short lease
-    // on a loaded disk), so the lease is fresh when the result is stored.
-    if (!backend.heartbeat(progress_of(*run, params, rate))) {
-      warn(s, "lease lost before completion; result dropped");
-      return TaskOutcome::LostLease;
-    }
     if (!backend.complete(rec)) {
       warn(s, "lease lost before completion; result dropped");
       return TaskOutcome::LostLease;

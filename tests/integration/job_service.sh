@@ -131,15 +131,19 @@ check "term: CPU not estimated" test \
 
 # --- a short lease and a slow task: heartbeats keep the lease ---------------
 # Chunks of the run are sized by wall time (a quarter heartbeat at most), so
-# the lease (0.5 s) never expires under the live task although 2000 steps of
-# these 3000 rods take longer than the lease. A second worker polls every
-# 0.05 s and would take the task over at the first expiry.
+# the lease (1 s) never expires under the live task although 2000 steps of
+# these 3000 rods take several leases. A second worker polls every 0.05 s and
+# would take the task over at the first expiry. (A 0.5 s lease failed about
+# once in ten runs on a loaded 2-core VM, though the heartbeats came at most
+# 0.15 s apart in 5 measured runs: something stalled the worker for about
+# 0.4 s, a slow SQLite commit or fsync most likely, not caught in the act.
+# 1 s leaves 0.9 s of slack.)
 "$RODFLOW" submit --db lease.db --q 2 --inertial 0.1 --particles 3000 --dt-fraction 0.05 \
   --strain-equilibrate 0.02 --strain-average 0.03 --sample-strain 0.01 > /dev/null
-"$RODFLOW" worker --db lease.db --workdir lease --until-empty --quiet --lease-seconds 0.5 \
+"$RODFLOW" worker --db lease.db --workdir lease --until-empty --quiet --lease-seconds 1 \
   --heartbeat-seconds 0.1 & wa=$!
 sleep 0.5
-"$RODFLOW" worker --db lease.db --workdir lease --quiet --lease-seconds 0.5 \
+"$RODFLOW" worker --db lease.db --workdir lease --quiet --lease-seconds 1 \
   --heartbeat-seconds 0.1 --poll-seconds 0.05 & wb=$!
 wait $wa; rca=$?
 kill -TERM $wb; wait $wb
@@ -147,7 +151,7 @@ check "lease: first worker exits 0 (got $rca)" test $rca -eq 0
 check "lease: task done" test "$(sql lease.db "select state from tasks where id=1")" = done
 check "lease: one attempt, never reclaimed" test \
   "$(sql lease.db "select group_concat(outcome) from attempts where task_id=1")" = done
-check "lease: the task outlived many leases" test \
+check "lease: the task outlived several leases (more than 2.5 s)" test \
   "$(sql lease.db "select wall_seconds > 2.5 from results where task_id=1")" = 1
 "$RODFLOW" worker --db lease.db --workdir lease --lease-seconds 1 --heartbeat-seconds 0.6 \
   > /dev/null 2> lease.err

@@ -393,21 +393,21 @@ TEST_F(TaskFiles, ResumedTaskCountsTheCpuRecordedBesideItsCheckpoint) {
   EXPECT_LT(estimated.cpu_seconds, 1000.0);
 }
 
-// The order of the runner's last calls: the final heartbeat comes after the
-// output and the final checkpoint are on disk (their HDF5 writes and fsync can
-// outlast a short lease on a loaded disk), right before the result is stored.
+// The order of the runner's last calls: the final heartbeat comes right
+// before the output and the final checkpoint are written (a fresh lease for
+// their HDF5 writes and fsync, and no writing by a worker whose task was
+// taken over), and the result is stored after them.
 class OrderBackend final : public TaskBackend {
  public:
   OrderBackend(std::string output, std::string checkpoint)
       : output_(std::move(output)), checkpoint_(std::move(checkpoint)) {}
   bool heartbeat(const Progress&) override {
-    const bool files = std::filesystem::exists(output_) && std::filesystem::exists(checkpoint_);
-    events.push_back(files ? "beat, files written" : "beat");
+    events.push_back(files() ? "beat, files written" : "beat");
     return true;
   }
   bool checkpointed(const std::string&, std::uint64_t) override { return true; }
   bool complete(const TaskRecord&) override {
-    events.push_back("complete");
+    events.push_back(files() ? "complete, files written" : "complete");
     return true;
   }
   void fail(const std::string& why, FailureKind) override { events.push_back("fail: " + why); }
@@ -415,21 +415,41 @@ class OrderBackend final : public TaskBackend {
   std::vector<std::string> events;
 
  private:
+  bool files() const {
+    return std::filesystem::exists(output_) && std::filesystem::exists(checkpoint_);
+  }
   std::string output_, checkpoint_;
 };
 
-TEST_F(TaskFiles, LastHeartbeatComesAfterTheFinalFilesRightBeforeTheResult) {
+TEST_F(TaskFiles, LastHeartbeatComesRightBeforeTheFinalFilesAndTheResultAfterThem) {
   RunnerSettings s;
   s.dir = dir();
   s.output_file = dir() + "/output.h5";
   OrderBackend order(s.output_file, CheckpointPaths(dir()).latest);
   ASSERT_EQ(run_task(rods(), s, order), TaskOutcome::Done);
   ASSERT_GE(order.events.size(), 2u);
-  EXPECT_EQ(order.events.back(), "complete");
-  EXPECT_EQ(order.events[order.events.size() - 2], "beat, files written");
-  // Only that one heartbeat saw the files: none was skipped or doubled at the end.
-  EXPECT_EQ(std::count(order.events.begin(), order.events.end(), "beat, files written"), 1);
+  EXPECT_EQ(order.events.back(), "complete, files written");
+  EXPECT_EQ(order.events[order.events.size() - 2], "beat");  // before the files
+  // A lost lease at that heartbeat: no result, and no files written.
+  const std::string other = dir() + "/taken";
+  RunnerSettings t;
+  t.dir = other;
+  t.output_file = other + "/output.h5";
+  struct Lost final : TaskBackend {
+    bool heartbeat(const Progress&) override { return false; }
+    bool checkpointed(const std::string&, std::uint64_t) override { return true; }
+    bool complete(const TaskRecord&) override {
+      completed = true;
+      return true;
+    }
+    void fail(const std::string&, FailureKind) override {}
+    void release(int, std::uint64_t) override {}
+    bool completed = false;
+  } lost;
+  EXPECT_EQ(run_task(rods(), t, lost), TaskOutcome::LostLease);
+  EXPECT_FALSE(lost.completed);
+  EXPECT_FALSE(std::filesystem::exists(t.output_file));
+  EXPECT_FALSE(std::filesystem::exists(CheckpointPaths(other).latest));
 }
-
 }  // namespace
 }  // namespace rodflow::jobrunner
