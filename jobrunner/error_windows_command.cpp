@@ -41,8 +41,11 @@ int error_windows(const ErrorWindowsOptions& o) {
   H5File file(o.output, H5File::Mode::Read);
   const hid_t f = file.id();
   for (const auto& q : o.quantities) {
-    if (!h5_exists(f, "series/" + q))
-      throw ParameterError("--quantities: '" + q + "' has no series in " + o.output +
+    bool averaged = false;
+    for (const auto& info : observe::kQuantities)
+      averaged = averaged || (info.name == q && info.sampling == observe::Sampling::Average);
+    if (!averaged || !h5_exists(f, "series/" + q))
+      throw ParameterError("--quantities: '" + q + "' is not an averaged series of " + o.output +
                            " (allowed: " + series_in(f) + ")");
   }
   const std::vector<double> strain = h5_read_doubles(f, o.output, "series/strain");
@@ -50,7 +53,16 @@ int error_windows(const ErrorWindowsOptions& o) {
     throw ParameterError("--output " + o.output + " has " + std::to_string(strain.size()) +
                          " samples: at least 8 are needed");
   double from = o.from_strain;
-  if (from < 0.0) from = h5_read_doubles(f, o.output, "averages/strains").at(0);
+  if (from < 0.0) {
+    const std::vector<double> begin =
+        h5_exists(f, "averages/strains") ? h5_read_doubles(f, o.output, "averages/strains")
+                                         : std::vector<double>{};
+    if (begin.empty() || !std::isfinite(begin[0]))
+      throw ParameterError("--output " + o.output +
+                           " does not say where its averages begin (no averages/strains): give "
+                           "--from-strain");
+    from = begin[0];
+  }
   std::size_t first = 0;
   while (first < strain.size() && strain[first] < from) ++first;
   const std::size_t n = strain.size() - first;
@@ -60,16 +72,31 @@ int error_windows(const ErrorWindowsOptions& o) {
                          "); at least 8 are needed");
   const double span = strain.back() - strain[first];
   const double ds = span / static_cast<double>(n - 1);
-  const auto window = static_cast<std::size_t>(std::llround(o.window_strain / ds));
+  // Windows are whole numbers of samples, so the samples must be evenly
+  // spaced in strain (a run samples every --sample-strain).
+  for (std::size_t i = first + 1; i < strain.size(); ++i) {
+    const double step = strain[i] - strain[i - 1];
+    if (!(ds > 0.0) || !(std::abs(step - ds) <= 1e-3 * ds))
+      throw ParameterError("--output " + o.output + ": series/strain is not evenly spaced (samples " +
+                           std::to_string(i - 1) + " and " + std::to_string(i) + " at strain " +
+                           g(strain[i - 1]) + " and " + g(strain[i]) + ", the mean step " + g(ds) +
+                           "): windows need evenly spaced samples");
+  }
+  const double w_samples = o.window_strain / ds;
+  const std::size_t window =
+      w_samples < static_cast<double>(n) ? static_cast<std::size_t>(std::llround(w_samples)) : n;
   if (window < 4 || n / window < 2)
     throw ParameterError("--window-strain = " + g(o.window_strain) + ": the averaged part (strain " +
                          g(strain[first]) + " to " + g(strain.back()) + ", " + std::to_string(n) +
-                         " samples) must hold at least 2 windows of at least 4 samples: allowed " +
-                         g(4 * ds) + " to " + g(0.5 * span));
+                         " samples " + g(ds) +
+                         " apart) must hold at least 2 windows of at least 4 samples: allowed " +
+                         g(3.5 * ds) + " to " + g((static_cast<double>(n / 2) + 0.5) * ds) +
+                         " (a window is a whole number of samples, 4 to " +
+                         std::to_string(n / 2) + ")");
   const bool csv = o.format == WindowsFormat::Csv;
   if (csv) {
     std::printf("quantity,mean,error,correlation_strain,windows,window_strain,sd_of_window_means,"
-                "rms_window_error,ratio\n");
+                "rms_window_error,ratio,note\n");
   } else {
     std::printf("%s: %zu samples from strain %.4g to %.4g, %zu windows of strain %.4g (%zu "
                 "samples); ratio = sd of the window means / rms window error (1 within about "
@@ -93,7 +120,8 @@ int error_windows(const ErrorWindowsOptions& o) {
     if (!finite || constant) {  // constant: e.g. the orientation of spheres
       const char* why = finite ? "constant: nothing to check" : "not finite: not checked";
       if (csv)
-        std::printf("%s,%s,,,,,,,\n", q.c_str(), finite ? g(x[first]).c_str() : "");
+        std::printf("%s,%s,,,,,,,,%s\n", q.c_str(), finite ? g(x[first]).c_str() : "",
+                    finite ? "constant" : "not finite");
       else
         std::printf("| %s | %s | %s | | | | | |\n", q.c_str(), finite ? g(x[first]).c_str() : "",
                     why);
@@ -102,7 +130,7 @@ int error_windows(const ErrorWindowsOptions& o) {
     const observe::WindowCheck c = observe::window_check(x, first, window);
     const double tau = c.whole.correlation_time * ds;
     if (csv) {
-      std::printf("%s,%.17g,%.17g,%.17g,%zu,%.17g,%.17g,%.17g,%.17g\n", q.c_str(), c.whole.mean,
+      std::printf("%s,%.17g,%.17g,%.17g,%zu,%.17g,%.17g,%.17g,%.17g,\n", q.c_str(), c.whole.mean,
                   c.whole.error, tau, c.windows, static_cast<double>(window) * ds, c.sd_of_means,
                   c.rms_error, c.ratio);
     } else {

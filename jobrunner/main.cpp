@@ -183,15 +183,19 @@ int main(int argc, char** argv) {
       "averaged series against the windows' errors (ratio ~ 1: right; > 1: a slower fluctuation)");
   win_cmd->add_option("--output", win_opts.output, "a run's output.h5 (run --output, or a task's)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingFile)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   win_cmd->add_option("--window-strain", win_opts.window_strain, "shear strain of one window")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   win_cmd->add_option("--from-strain", win_opts.from_strain,
-                      "start of the averaged part (default: where the run's averages begin)");
+                      "start of the averaged part (default: where the run's averages begin)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   win_cmd->add_option("--quantities", win_opts.quantities, "series to check (comma-separated)")
       ->delimiter(',')
       ->capture_default_str();
-  win_cmd->add_option("--format", win_opts.format, "table (Markdown) or csv")
+  win_cmd->add_option("--format", win_opts.format, "table (Markdown, the default) or csv")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, jobrunner::WindowsFormat>{
               {"table", jobrunner::WindowsFormat::Table}, {"csv", jobrunner::WindowsFormat::Csv}},

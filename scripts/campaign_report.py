@@ -40,8 +40,9 @@ CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
 EXTRA_POINTS = [(4.0, -2.0), (4.0, -2.5), (4.0, -3.0)]
 # The Q of statement 15's turn "beyond Q ~ 2.5", in order.
 BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
-# Pass 5: seeds 2 and 3 at every Q, I = 10^-2, 10^-2.5, 10^-3.
-PASS5_TASKS = 2 * 11 * 3
+# Pass 5: seeds 2 and 3 at every Q (the grid's and 4), I = 10^-2, 10^-2.5, 10^-3.
+PASS5_SEEDS, PASS5_LOG10_I = 2, [-2.0, -2.5, -3.0]
+PASS5_TASKS = PASS5_SEEDS * (len(CAMPAIGN_QS) + len({q for q, _ in EXTRA_POINTS})) * len(PASS5_LOG10_I)
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
 # The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
@@ -736,7 +737,7 @@ def section_header(out, a, results, fits):
         "Do not edit by hand: `scripts/paper_campaign.sh report` writes it again.",
         "",
         "The campaign (`scripts/paper_campaign.sh`): frictionless spherocylinders, N = 500, "
-        "p_y = 1e-3, e = 0.5, dt = t_c/100, one seed, Q in {"
+        "p_y = 1e-3, e = 0.5, dt = t_c/100, seed 1, Q in {"
         + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, "
         "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5); "
         "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "

@@ -90,11 +90,11 @@ add_executable(test_params_codec unit/test_params_codec.cpp)
 target_link_libraries(test_params_codec PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_params_codec PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# Snapshots: run --snapshot-strain, export-snapshot, read back by ASE and
-# meshio (Debian's /usr/bin/python3; 77 skips without them).
 # rodflow error-windows on a small run's output.h5: table, CSV, bad input.
 add_test(NAME error_windows COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/error_windows.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(error_windows PROPERTIES LABELS integration TIMEOUT 300)
+# Snapshots: run --snapshot-strain, export-snapshot, read back by ASE and
+# meshio (Debian's /usr/bin/python3; 77 skips without them).
 add_test(NAME export_snapshot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/export_snapshot.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(export_snapshot PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
 

@@ -1,6 +1,7 @@
 #include "observe/window_check.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -37,7 +38,8 @@ WindowCheck window_check(const std::vector<double>& series, std::size_t from,
   for (double m : means) ss += (m - mean) * (m - mean);
   out.sd_of_means = std::sqrt(ss / static_cast<double>(k - 1));
   out.rms_error = std::sqrt(err2 / static_cast<double>(k));
-  out.ratio = out.rms_error > 0.0 ? out.sd_of_means / out.rms_error : 0.0;
+  out.ratio = out.rms_error > 0.0 ? out.sd_of_means / out.rms_error
+                                  : std::numeric_limits<double>::quiet_NaN();
   return out;
 }
 

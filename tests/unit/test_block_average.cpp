@@ -197,10 +197,10 @@ TEST(WindowCheck, TooFewWindowsOrSamplesAreRefusedWithTheNumbers) {
   }
   EXPECT_THROW(window_check(x, 0, 3), std::invalid_argument);
   EXPECT_THROW(window_check(x, 2000, 10), std::invalid_argument);
-  // A constant series: zero errors, ratio reported as 0 (nothing to compare).
+  // A constant series: zero errors, no ratio (nothing to compare).
   const WindowCheck c = window_check(x, 0, 100);
   EXPECT_EQ(c.sd_of_means, 0.0);
-  EXPECT_EQ(c.ratio, 0.0);
+  EXPECT_TRUE(std::isnan(c.ratio));
 }
 
 }  // namespace
