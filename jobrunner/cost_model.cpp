@@ -117,7 +117,7 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
     c.strain_max = p.strain_max;
     // The nearest finished target runs at this Q (closest in ln I): where
     // they found the steady state and how fast their error fell.
-    std::vector<double> steady, density;
+    std::vector<double> steady, density, total;
     double best = INFINITY;
     for (const auto& t : finished_) {
       if (!t.target || !near_q(t.q, p.aspect_ratio) || !(t.error_density > 0)) continue;
@@ -126,10 +126,12 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
         best = d;
         steady.clear();
         density.clear();
+        total.clear();
       }
       if (d <= best + 1e-9) {
         steady.push_back(t.strain_steady);
         density.push_back(t.error_density);
+        if (std::isfinite(t.strain_total) && t.strain_total > 0) total.push_back(t.strain_total);
       }
     }
     if (density.empty()) {
@@ -138,10 +140,16 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
     } else {
       const double needed = median(density) /
                             (p.target_error * p.target_error * static_cast<double>(p.particles));
-      c.strain = std::min(p.strain_max, median(steady) + std::max(p.strain_average, needed));
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "target error, from %zu finished run(s) at Q = %g",
-                    density.size(), p.aspect_ratio);
+      // At least as long as those runs took to find their steady state
+      // (where they stopped): the strain the error needs alone is too short
+      // where the slow quantities settle late (long rods: 58 against 19).
+      const double by_error = median(steady) + std::max(p.strain_average, needed);
+      const double found = total.empty() ? 0.0 : median(total);
+      c.strain = std::min(p.strain_max, std::max(by_error, found));
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "target error, from %zu finished run(s) at Q = %g%s",
+                    density.size(), p.aspect_ratio,
+                    found > by_error ? " (their stopping strain)" : "");
       c.strain_from = buf;
     }
   }

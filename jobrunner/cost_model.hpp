@@ -25,6 +25,11 @@ struct FinishedTask {
   double cpu_seconds = 0.0;       // one core (all threads' CPU time)
   double strain_averaged = 0.0;
   double strain_steady = 0.0;     // where the averages began (target runs)
+  // Where the run stopped (0: not known, rows older than the column). For a
+  // target run the steady state is only found later than it began: the
+  // watched slow quantities (the rods' order) must pass the drift test
+  // first, and the averages then start back at strain_steady.
+  double strain_total = 0.0;
   bool target = false;            // automatic stopping
   // error^2 x strain_averaged x N of the target quantity: about constant for
   // one (Q, I), so the strain an error E needs is this / (E^2 N).

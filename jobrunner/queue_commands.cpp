@@ -125,6 +125,7 @@ std::vector<FinishedTask> finished_tasks(const db::Store& store) {
     f.cpu_seconds = r.value("cpu_seconds");
     f.strain_averaged = r.value("strain_averaged");
     f.strain_steady = r.value("strain_steady");
+    f.strain_total = r.value("strain_total");
     f.target = p.target_error > 0.0;
     for (const auto& [k, v] : r.text)
       if (k == "extra_json") f.preparation_steps = json_number_or_zero(v, "preparation_steps");

@@ -94,6 +94,45 @@ TEST(CostModel, TargetErrorStrainFromTheErrorDensityOfFinishedRuns) {
   EXPECT_NEAR(CostModel({t}).estimate(p, true).strain, 1.5 + 1.0, 1e-9);
 }
 
+TEST(CostModel, TargetRunsAtLeastAsLongAsTheFinishedOnesTookToFindTheirSteadyState) {
+  // Long rods: the finished run's averages began at strain 17, but its steady
+  // state was found (and the run stopped) only at strain 58; the error alone
+  // would need 2.1 more. A new run of the same point is expected to stop at
+  // 58 too, not at 19.
+  RunParams p = small(3.0, 1e-2);
+  p.particles = 500;
+  p.target_error = 0.003;
+  p.strain_average = 2.0;
+  p.strain_max = 120.0;
+  FinishedTask t;
+  t.q = 3.0;
+  t.inertial = 1e-2;
+  t.particles = 500;
+  t.steps = 1e6;
+  t.cpu_seconds = 100;
+  t.target = true;
+  t.strain_steady = 17.0;
+  t.strain_averaged = 41.0;
+  t.strain_total = 58.0;
+  t.error_density = 0.00068 * 0.00068 * 41.0 * 500;
+  const auto c = CostModel({t}).estimate(p, false);
+  EXPECT_DOUBLE_EQ(c.strain, 58.0);
+  EXPECT_NE(c.strain_from.find("their stopping strain"), std::string::npos) << c.strain_from;
+  // Capped by the new run's strain_max.
+  p.strain_max = 40.0;
+  EXPECT_DOUBLE_EQ(CostModel({t}).estimate(p, false).strain, 40.0);
+  // A tighter target: the error's strain dominates again (0.0095 / (0.0005^2 500) = 75.8).
+  p.strain_max = 120.0;
+  p.target_error = 0.0005;
+  EXPECT_NEAR(CostModel({t}).estimate(p, false).strain, 17.0 + t.error_density / (0.0005 * 0.0005 * 500),
+              1e-9);
+  // Rows without a stopping strain (older databases): the error's strain alone.
+  t.strain_total = 0.0;
+  p.target_error = 0.003;
+  EXPECT_NEAR(CostModel({t}).estimate(p, false).strain,
+              17.0 + std::max(2.0, t.error_density / (0.003 * 0.003 * 500)), 1e-9);
+}
+
 TEST(CampaignCsv, FieldsRoundTripThroughQuoting) {
   const std::vector<std::string> fields = {"plain", "a,b", "say \"hi\"", "two\nlines", "", "{\"q\": 2}"};
   std::string line;
