@@ -898,6 +898,57 @@ def section_quasistatic(out, points, fits):
                 "it).", ""]
 
 
+SEED_CHECK = [("mu", "mu"), ("n1", "N1"), ("n2", "N2"), ("phi", "phi"), ("z", "Z"),
+              ("p", "p"), ("theta_av", "theta_av"), ("s", "S")]
+
+
+def section_seed_errors(out, results):
+    """The reported errors against the spread of the seeds, pooled per Q over the
+    points with 3 or more steady seeds (pass 5): ratio^2 = sum (n - 1) sd^2 / rms^2 over
+    sum (n - 1), sd the seeds' standard deviation, rms the rms reported error."""
+    out += ["## Error bars against the spread of the seeds", ""]
+    by_point = collections.defaultdict(list)
+    for r in results:
+        if r["stop_reason"] == "max_strain_not_steady":
+            continue
+        by_point[(qkey(r["q"]), ikey(r["i"]))].append(r)
+    rows = []
+    for q in sorted({k[0] for k in by_point}):
+        pts = [v for k, v in by_point.items() if k[0] == q and len(v) >= 3]
+        if not pts:
+            continue
+        cells, dof_all = [], 0
+        for col, _ in SEED_CHECK:
+            num = dof = 0.0
+            for v in pts:
+                xs = [r[col] for r in v if r[col] is not None and r[col + "_err"] is not None]
+                es = [r[col + "_err"] for r in v if r[col] is not None and r[col + "_err"] is not None]
+                if len(xs) < 3 or not all(math.isfinite(x) for x in xs):
+                    continue
+                m = sum(xs) / len(xs)
+                sd2 = sum((x - m) ** 2 for x in xs) / (len(xs) - 1)
+                rms2 = sum(e * e for e in es) / len(es)
+                if rms2 > 0:
+                    num += (len(xs) - 1) * sd2 / rms2
+                    dof += len(xs) - 1
+            cells.append(f"{math.sqrt(num / dof):.2f}" if dof else "—")
+            dof_all = max(dof_all, int(dof))
+        seeds = sum(len(v) for v in pts)
+        rows.append(f"| {fmt_q(q)} | {len(pts)} | {seeds} | " + " | ".join(cells)
+                    + f" | ±{1 / math.sqrt(2 * dof_all):.2f} |" if dof_all else "")
+    if not rows:
+        out += ["Not yet run: no (Q, I) point has 3 steady seeds (pass 5).", ""]
+        return
+    out += ["Per Q, over its points with 3 or more steady seeds (pass 5: seeds 2 and 3 at "
+            "I = 10^-2, 10^-2.5, 10^-3): the standard deviation of the seeds' means over their "
+            "rms reported error, pooled over the points (1 when the errors are right; the last "
+            "column is the ratio's own relative uncertainty, 1/sqrt(2 dof)). Where it is above 1, "
+            "a single-seed point's error is too small by about that factor; `aggregate` takes at "
+            "least the seeds' spread at these points.", "",
+            "| Q | points | seeds | " + " | ".join(n for _, n in SEED_CHECK) + " | uncertainty |",
+            "|---|---|---|" + "---|" * (len(SEED_CHECK) + 1)] + [r for r in rows if r] + [""]
+
+
 def section_cost(out, results):
     out += ["## Cost against the paper's fixed protocol", ""]
     usable = [r for r in results if r["cpu_seconds"] and r["strain_total"]]
@@ -986,6 +1037,7 @@ def main():
     section_provenance(out, results)
     section_results(out, results)
     section_quasistatic(out, points, fits)
+    section_seed_errors(out, results)
     section_cost(out, results)
     section_verdicts(out, Data(fits, points, maps, maps_note))
     section_figures(out, a)
