@@ -140,17 +140,27 @@ check "term: CPU not estimated" test \
 # 1 s leaves 0.9 s of slack.)
 "$RODFLOW" submit --db lease.db --q 2 --inertial 0.1 --particles 3000 --dt-fraction 0.05 \
   --strain-equilibrate 0.02 --strain-average 0.03 --sample-strain 0.01 > /dev/null
-"$RODFLOW" worker --db lease.db --workdir lease --until-empty --quiet --lease-seconds 1 \
-  --heartbeat-seconds 0.1 & wa=$!
+# Both workers log every heartbeat (no --quiet), to show the gap if it fails.
+"$RODFLOW" worker --db lease.db --workdir lease --until-empty --lease-seconds 1 \
+  --heartbeat-seconds 0.1 2> lease_a.log & wa=$!
 sleep 0.5
-"$RODFLOW" worker --db lease.db --workdir lease --quiet --lease-seconds 1 \
-  --heartbeat-seconds 0.1 --poll-seconds 0.05 & wb=$!
+"$RODFLOW" worker --db lease.db --workdir lease --lease-seconds 1 \
+  --heartbeat-seconds 0.1 --poll-seconds 0.05 2> lease_b.log & wb=$!
 wait $wa; rca=$?
 kill -TERM $wb; wait $wb
 check "lease: first worker exits 0 (got $rca)" test $rca -eq 0
 check "lease: task done" test "$(sql lease.db "select state from tasks where id=1")" = done
-check "lease: one attempt, never reclaimed" test \
-  "$(sql lease.db "select group_concat(outcome) from attempts where task_id=1")" = done
+attempts="$(sql lease.db "select group_concat(outcome) from attempts where task_id=1")"
+check "lease: one attempt, never reclaimed (got '$attempts')" test "$attempts" = done
+if [ "$attempts" != done ]; then  # what the workers saw: their last lines before the takeover
+  sql lease.db "select * from attempts where task_id=1"
+  echo "--- first worker:"; grep -v "\] task 1: \[" lease_a.log | tail -n 5; tail -n 3 lease_a.log
+  # The longest silence between two of its log lines (heartbeats every 0.1 s).
+  awk '{split(substr($2, 1, length($2) - 1), t, ":"); s = t[1] * 3600 + t[2] * 60 + t[3]
+        if (NR > 1 && s - p > g) {g = s - p; at = $0}; p = s}
+       END {printf "longest gap %.3f s, before: %s\n", g, at}' lease_a.log
+  echo "--- second worker:"; tail -n 5 lease_b.log
+fi
 check "lease: the task outlived several leases (more than 2.5 s)" test \
   "$(sql lease.db "select wall_seconds > 2.5 from results where task_id=1")" = 1
 "$RODFLOW" worker --db lease.db --workdir lease --lease-seconds 1 --heartbeat-seconds 0.6 \
