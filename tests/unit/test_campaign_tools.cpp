@@ -24,6 +24,23 @@ RunParams small(double q, double inertial) {
   return p;
 }
 
+// A finished target run at (q, inertial), N = 500: averages from strain
+// `steady` over `averaged`, with `error` of the target quantity at the end.
+FinishedTask finished_target(double q, double inertial, double steady, double averaged,
+                             double error) {
+  FinishedTask t;
+  t.q = q;
+  t.inertial = inertial;
+  t.particles = 500;
+  t.steps = 1e6;
+  t.cpu_seconds = 100;
+  t.target = true;
+  t.strain_steady = steady;
+  t.strain_averaged = averaged;
+  t.error_density = error * error * averaged * 500;
+  return t;
+}
+
 TEST(CostModel, StepsForStrainIsStrainOverShearRateTimesDt) {
   // gamma_dot = I sqrt(p_y) (d = rho = 1), dt = dt_fraction t_c.
   RunParams p = small(1.0, 1e-2);
@@ -72,16 +89,7 @@ TEST(CostModel, TargetErrorStrainFromTheErrorDensityOfFinishedRuns) {
   p.target_error = 0.002;
   p.strain_average = 1.0;
   p.strain_max = 50.0;
-  FinishedTask t;
-  t.q = 2.0;
-  t.inertial = 3e-3;
-  t.particles = 500;
-  t.steps = 1e6;
-  t.cpu_seconds = 100;
-  t.target = true;
-  t.strain_steady = 1.5;
-  t.strain_averaged = 4.0;
-  t.error_density = 0.003 * 0.003 * 4.0 * 500;  // error 0.003 after strain 4 at N = 500
+  const FinishedTask t = finished_target(2.0, 3e-3, 1.5, 4.0, 0.003);  // 0.003 after strain 4
   const auto c = CostModel({t}).estimate(p, true);
   // error^2 strain N constant (0.018): 0.002 at N = 60 needs 0.018 / (0.002^2 * 60)
   // = 75 strain, capped at strain_max.
@@ -104,17 +112,8 @@ TEST(CostModel, TargetRunsAtLeastAsLongAsTheFinishedOnesTookToFindTheirSteadySta
   p.target_error = 0.003;
   p.strain_average = 2.0;
   p.strain_max = 120.0;
-  FinishedTask t;
-  t.q = 3.0;
-  t.inertial = 1e-2;
-  t.particles = 500;
-  t.steps = 1e6;
-  t.cpu_seconds = 100;
-  t.target = true;
-  t.strain_steady = 17.0;
-  t.strain_averaged = 41.0;
+  FinishedTask t = finished_target(3.0, 1e-2, 17.0, 41.0, 0.00068);
   t.strain_total = 58.0;
-  t.error_density = 0.00068 * 0.00068 * 41.0 * 500;
   const auto c = CostModel({t}).estimate(p, false);
   EXPECT_DOUBLE_EQ(c.strain, 58.0);
   EXPECT_NE(c.strain_from.find("their stopping strain"), std::string::npos) << c.strain_from;
