@@ -331,6 +331,7 @@ int main(int argc, char** argv) {
         {worker, "--db-wait-seconds", real_in(0, 7 * day)},
         {worker, "--threads", integer_in(1, 1024)},
         {submit, "--strain-equilibrate-warm", real_in(0, 1e6)},
+        {submit, "--strain-max-warm", real_in(0, 1e6)},
         {status, "--watch", real_in(0, day)},
         {aggregate, "--i-min", real_in(0, 10, true)},
         {aggregate, "--i-max", real_in(0, 10, true)},

@@ -38,6 +38,9 @@ void add_submit_options(CLI::App& app, SubmitOptions& o) {
   app.add_option("--strain-equilibrate-warm", o.strain_equilibrate_warm,
                  "with --warm-start: shear strain before averaging for the chained tasks")
       ->capture_default_str();
+  app.add_option("--strain-max-warm", o.strain_max_warm,
+                 "with --warm-start and --target-error: the chained tasks' --strain-max (they start "
+                 "from a steady state; default: --strain-max)");
   app.add_flag("--dry-run", o.dry_run,
                "print the tasks and their expected CPU time (cost model calibrated on the "
                "database's finished tasks); write nothing");
@@ -198,6 +201,13 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
   RunParams base = finalize(o.run, false);  // each task is validated below
   if (!(o.strain_equilibrate_warm >= 0.0))
     usage("--strain-equilibrate-warm = " + fmt(o.strain_equilibrate_warm) + ": must be >= 0");
+  const bool max_warm = o.strain_max_warm >= 0.0;
+  if (max_warm && !o.warm_start)
+    usage("--strain-max-warm = " + fmt(o.strain_max_warm) + " needs --warm-start (it applies to "
+          "the chained tasks)");
+  if (max_warm && o.strain_max_warm < base.strain_average)
+    usage("--strain-max-warm = " + fmt(o.strain_max_warm) + ": must be >= --strain-average (" +
+          fmt(base.strain_average) + ")");
   struct Planned {
     RunParams p;
     bool has_parent;
@@ -212,6 +222,7 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
         p.seed = seed;
         const bool child = o.warm_start && k > 0;
         if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
+        if (child && max_warm) p.strain_max = o.strain_max_warm;
         validate(p);
         plan.push_back({p, child});
       }

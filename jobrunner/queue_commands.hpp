@@ -22,6 +22,7 @@ struct SubmitOptions {
   std::string q, inertial, log10_inertial, seeds;
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
+  double strain_max_warm = -1.0;          // the chained tasks' strain_max (< 0: --strain-max)
   bool dry_run = false;  // print the plan and its expected cost; write nothing
 };
 struct FinishedTask;

@@ -25,7 +25,8 @@
 #   4: Q = 4 (the issue's "add 4 if the budget allows": the paper's turn of
 #      N1, N2, phi, Z beyond Q ~ 2.5) at I = 10^-2, 10^-2.5, 10^-3
 #   5: seeds 2 and 3 at I = 10^-2, 10^-2.5, 10^-3 (their own warm-start
-#      chains, strain up to 120), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
+#      chains; strain up to 120 for the fresh packings at 10^-2, 40 for the
+#      warm starts as in passes 1-4), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
 #      near-spheres: the single-run errors of the stresses of rods are too
 #      small (about half the truth at Q >= 3, docs/accuracy.md), and with 3
 #      seeds `aggregate` takes at least the seeds' spread
@@ -70,7 +71,7 @@ submit_q() {  # submit_q Q LOG10I_LIST [--dry-run]
 
 submit_seeds() {  # submit_seeds Q [--dry-run]: pass 5's chains (later --seeds win)
   local q="$1"; shift
-  submit_q "$q" "$IS_PASS5" --seeds "$SEEDS_PASS5" --strain-max 120 "$@"
+  submit_q "$q" "$IS_PASS5" --seeds "$SEEDS_PASS5" --strain-max 120 --strain-max-warm 40 "$@"
 }
 
 submit_passes() {  # submit_passes [--dry-run]

@@ -186,6 +186,19 @@ check "warm: highest I first" test "$(sql warm.db "select inertial_number from t
 "$RODFLOW" worker --db warm.db --workdir warm --until-empty --quiet
 check "warm: both done" test "$(sql warm.db "select count(*) from tasks where state='done'")" = 2
 check "warm: child started from the parent" grep -q "warm-started from the final state of task 1" warm/logs/*.log
+# The chained tasks' own strain cap (automatic stopping): the head keeps --strain-max.
+"$RODFLOW" submit --db warmmax.db --q 2 --inertial 0.1,0.05,0.02 --seeds 1 "${SMALL[@]}" --warm-start \
+  --target-error 0.01 --strain-max 120 --strain-max-warm 40 > /dev/null
+check "warm: --strain-max-warm caps the chained tasks only" test \
+  "$(sql warmmax.db "select group_concat(json_extract(params_json, '$.strain_max')) from tasks")" = 120,40,40
+"$RODFLOW" submit --db warmmax.db --q 2 --inertial 0.1 "${SMALL[@]}" --target-error 0.01 \
+  --strain-max-warm 40 2> warmmax.err > /dev/null
+check "warm: --strain-max-warm without --warm-start refused (exit 2)" test $? -eq 2
+check "warm: ... naming the value" grep -q "strain-max-warm = 40 needs --warm-start" warmmax.err
+"$RODFLOW" submit --db warmmax.db --q 2 --inertial 0.1,0.05 "${SMALL[@]}" --warm-start \
+  --target-error 0.01 --strain-max-warm 0.1 2> warmmax.err > /dev/null
+check "warm: --strain-max-warm below --strain-average refused (exit 2)" test $? -eq 2
+check "warm: ... naming both values" grep -q "strain-max-warm = 0.1: must be >= --strain-average (0.3)" warmmax.err
 
 # --- cancel and retry -------------------------------------------------------
 "$RODFLOW" submit --db cancel.db --q 1 --inertial 0.1,0.05 "${SMALL[@]}" > /dev/null
