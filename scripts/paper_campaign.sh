@@ -26,7 +26,8 @@
 #      N1, N2, phi, Z beyond Q ~ 2.5) at I = 10^-2, 10^-2.5, 10^-3
 #   5: seeds 2 and 3 at I = 10^-2, 10^-2.5, 10^-3 (their own warm-start
 #      chains; strain up to 120 for the fresh packings at 10^-2, 40 for the
-#      warm starts as in passes 1-4), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
+#      warm starts as in passes 1-4, except Q = 3 and 4, whose chains were
+#      queued with 120 throughout), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
 #      near-spheres: the single-run errors of the stresses of rods are too
 #      small (about half the truth at Q >= 3, docs/accuracy.md), and with 3
 #      seeds `aggregate` takes at least the seeds' spread
@@ -71,7 +72,12 @@ submit_q() {  # submit_q Q LOG10I_LIST [--dry-run]
 
 submit_seeds() {  # submit_seeds Q [--dry-run]: pass 5's chains (later --seeds win)
   local q="$1"; shift
-  submit_q "$q" "$IS_PASS5" --seeds "$SEEDS_PASS5" --strain-max 120 --strain-max-warm 40 "$@"
+  # Q = 3 and 4 were queued (and partly run) before the warm starts' cap came
+  # down to 40: their chains keep 120 throughout, so that their tasks' hashes
+  # stay those of the results (a rerun elsewhere must not run them again).
+  local warm_cap=(--strain-max-warm 40)
+  case "$q" in 3|4) warm_cap=() ;; esac
+  submit_q "$q" "$IS_PASS5" --seeds "$SEEDS_PASS5" --strain-max 120 "${warm_cap[@]}" "$@"
 }
 
 submit_passes() {  # submit_passes [--dry-run]
