@@ -7,13 +7,11 @@
 
 namespace rodflow::jobrunner {
 
-namespace {
-std::string number_text(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+std::string number_text(double v, const char* f) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
-}  // namespace
 
 std::string printable(const std::string& s) {
   std::string out;
@@ -51,7 +49,7 @@ CLI::Validator integer_in(long long lo, long long hi) {
 
 CLI::Validator real_in(double lo, double hi, bool lo_open, bool hi_open) {
   const std::string range = std::string("a finite number in ") + (lo_open ? "(" : "[") +
-                            number_text(lo) + ", " + number_text(hi) + (hi_open ? ")" : "]");
+                            number_text(lo, "%.10g") + ", " + number_text(hi, "%.10g") + (hi_open ? ")" : "]");
   return CLI::Validator(
       [=](std::string& text) -> std::string {
         char* end = nullptr;

@@ -24,6 +24,10 @@ CLI::Validator non_empty();
 // a binary file's text never cuts or scrambles a message.
 std::string printable(const std::string& s);
 
+// A number as messages and tables print it (printf format f, default
+// "%.6g": plain digits, no trailing zeros).
+std::string number_text(double v, const char* f = "%.6g");
+
 constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
 
 }  // namespace rodflow::jobrunner

@@ -1,11 +1,13 @@
 #include "error_windows_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "h5_archive.hpp"
 #include "observe/quantities.hpp"
 #include "observe/window_check.hpp"
@@ -15,38 +17,30 @@ namespace rodflow::jobrunner {
 
 namespace {
 
-// The averaged quantities this file has a series of, for the error message.
-std::string series_in(hid_t f) {
-  std::string names;
-  for (const auto& q : observe::kQuantities) {
-    if (q.sampling != observe::Sampling::Average) continue;
-    if (!h5_exists(f, "series/" + std::string(q.name))) continue;
-    names += (names.empty() ? "" : ", ") + std::string(q.name);
-  }
+// The averaged quantities this file has a series of: those it can check.
+std::vector<std::string> averaged_series(hid_t f) {
+  std::vector<std::string> names;
+  for (const auto& q : observe::kQuantities)
+    if (q.sampling == observe::Sampling::Average && h5_exists(f, "series/" + std::string(q.name)))
+      names.emplace_back(q.name);
   return names;
-}
-
-std::string g(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
 }
 
 }  // namespace
 
 int error_windows(const ErrorWindowsOptions& o) {
   if (!(o.window_strain > 0.0) || !std::isfinite(o.window_strain))
-    throw ParameterError("--window-strain = " + g(o.window_strain) +
+    throw ParameterError("--window-strain = " + number_text(o.window_strain) +
                          ": must be a finite strain > 0");
   H5File file(o.output, H5File::Mode::Read);
   const hid_t f = file.id();
+  const std::vector<std::string> allowed = averaged_series(f);
   for (const auto& q : o.quantities) {
-    bool averaged = false;
-    for (const auto& info : observe::kQuantities)
-      averaged = averaged || (info.name == q && info.sampling == observe::Sampling::Average);
-    if (!averaged || !h5_exists(f, "series/" + q))
-      throw ParameterError("--quantities: '" + q + "' is not an averaged series of " + o.output +
-                           " (allowed: " + series_in(f) + ")");
+    if (std::find(allowed.begin(), allowed.end(), q) != allowed.end()) continue;
+    std::string names;
+    for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
+    throw ParameterError("--quantities: '" + q + "' is not an averaged series of " + o.output +
+                         " (allowed: " + names + ")");
   }
   const std::vector<double> strain = h5_read_doubles(f, o.output, "series/strain");
   if (strain.size() < 8)
@@ -67,9 +61,9 @@ int error_windows(const ErrorWindowsOptions& o) {
   while (first < strain.size() && strain[first] < from) ++first;
   const std::size_t n = strain.size() - first;
   if (n < 8)
-    throw ParameterError("--from-strain = " + g(from) + ": " + std::to_string(n) +
-                         " samples after it (the series ends at strain " + g(strain.back()) +
-                         "); at least 8 are needed");
+    throw ParameterError("--from-strain = " + number_text(from) + ": " + std::to_string(n) +
+                         " samples after it (the series ends at strain " +
+                         number_text(strain.back()) + "); at least 8 are needed");
   const double span = strain.back() - strain[first];
   const double ds = span / static_cast<double>(n - 1);
   // Windows are whole numbers of samples, so the samples must be evenly
@@ -77,33 +71,36 @@ int error_windows(const ErrorWindowsOptions& o) {
   for (std::size_t i = first + 1; i < strain.size(); ++i) {
     const double step = strain[i] - strain[i - 1];
     if (!(ds > 0.0) || !(std::abs(step - ds) <= 1e-3 * ds))
-      throw ParameterError("--output " + o.output + ": series/strain is not evenly spaced (samples " +
-                           std::to_string(i - 1) + " and " + std::to_string(i) + " at strain " +
-                           g(strain[i - 1]) + " and " + g(strain[i]) + ", the mean step " + g(ds) +
-                           "): windows need evenly spaced samples");
+      throw ParameterError(
+          "--output " + o.output + ": series/strain is not evenly spaced (samples " +
+          std::to_string(i - 1) + " and " + std::to_string(i) + " at strain " +
+          number_text(strain[i - 1]) + " and " + number_text(strain[i]) + ", the mean step " +
+          number_text(ds) + "): windows need evenly spaced samples");
   }
   const double w_samples = o.window_strain / ds;
   const std::size_t window =
       w_samples < static_cast<double>(n) ? static_cast<std::size_t>(std::llround(w_samples)) : n;
   if (window < 4 || n / window < 2)
-    throw ParameterError("--window-strain = " + g(o.window_strain) + ": the averaged part (strain " +
-                         g(strain[first]) + " to " + g(strain.back()) + ", " + std::to_string(n) +
-                         " samples " + g(ds) +
-                         " apart) must hold at least 2 windows of at least 4 samples: allowed " +
-                         g(3.5 * ds) + " to " + g((static_cast<double>(n / 2) + 0.5) * ds) +
-                         " (a window is a whole number of samples, 4 to " +
-                         std::to_string(n / 2) + ")");
+    throw ParameterError(
+        "--window-strain = " + number_text(o.window_strain) + ": the averaged part (strain " +
+        number_text(strain[first]) + " to " + number_text(strain.back()) + ", " +
+        std::to_string(n) + " samples " + number_text(ds) +
+        " apart) must hold at least 2 windows of at least 4 samples: allowed " +
+        number_text(3.5 * ds) + " to " + number_text((static_cast<double>(n / 2) + 0.5) * ds) +
+        " (a window is a whole number of samples, 4 to " + std::to_string(n / 2) + ")");
   const bool csv = o.format == WindowsFormat::Csv;
   if (csv) {
-    std::printf("quantity,mean,error,correlation_strain,windows,window_strain,sd_of_window_means,"
-                "rms_window_error,ratio,note\n");
+    std::printf(
+        "quantity,mean,error,correlation_strain,windows,window_strain,sd_of_window_means,"
+        "rms_window_error,ratio,note\n");
   } else {
-    std::printf("%s: %zu samples from strain %.4g to %.4g, %zu windows of strain %.4g (%zu "
-                "samples); ratio = sd of the window means / rms window error (1 within about "
-                "%.2f when the errors are right)\n\n",
-                o.output.c_str(), n, strain[first], strain.back(), n / window,
-                static_cast<double>(window) * ds, window,
-                1.0 / std::sqrt(2.0 * static_cast<double>(n / window - 1)));
+    std::printf(
+        "%s: %zu samples from strain %.4g to %.4g, %zu windows of strain %.4g (%zu "
+        "samples); ratio = sd of the window means / rms window error (1 within about "
+        "%.2f when the errors are right)\n\n",
+        o.output.c_str(), n, strain[first], strain.back(), n / window,
+        static_cast<double>(window) * ds, window,
+        1.0 / std::sqrt(2.0 * static_cast<double>(n / window - 1)));
     std::printf("| quantity | mean | error (whole) | correlation time (strain) | windows | sd of "
                 "window means | rms window error | ratio |\n|---|---|---|---|---|---|---|---|\n");
   }
@@ -120,11 +117,11 @@ int error_windows(const ErrorWindowsOptions& o) {
     if (!finite || constant) {  // constant: e.g. the orientation of spheres
       const char* why = finite ? "constant: nothing to check" : "not finite: not checked";
       if (csv)
-        std::printf("%s,%s,,,,,,,,%s\n", q.c_str(), finite ? g(x[first]).c_str() : "",
+        std::printf("%s,%s,,,,,,,,%s\n", q.c_str(), finite ? number_text(x[first]).c_str() : "",
                     finite ? "constant" : "not finite");
       else
-        std::printf("| %s | %s | %s | | | | | |\n", q.c_str(), finite ? g(x[first]).c_str() : "",
-                    why);
+        std::printf("| %s | %s | %s | | | | | |\n", q.c_str(),
+                    finite ? number_text(x[first]).c_str() : "", why);
       continue;
     }
     const observe::WindowCheck c = observe::window_check(x, first, window);

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "cost_model.hpp"
 #include "json_writer.hpp"
 #include "observe/quantities.hpp"
@@ -49,12 +50,6 @@ void add_submit_options(CLI::App& app, SubmitOptions& o) {
 namespace {
 
 [[noreturn]] void usage(const std::string& msg) { throw ParameterError(msg); }
-
-std::string fmt(double v, const char* f = "%.6g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 db::Filter filter_of(const QueryOptions& o) {
   db::Filter f;
@@ -190,7 +185,7 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
   if (app.count("--seeds")) {
     for (double s : parse_list("--seeds", o.seeds)) {
       if (s < 0 || s != std::floor(s) || s > 9e15)
-        usage("--seeds: " + fmt(s) + " is not allowed: seeds are integers >= 0");
+        usage("--seeds: " + number_text(s) + " is not allowed: seeds are integers >= 0");
       seeds.push_back(static_cast<std::uint64_t>(s));
     }
   } else {
@@ -200,14 +195,15 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
   std::sort(is.begin(), is.end(), std::greater<>());
   RunParams base = finalize(o.run, false);  // each task is validated below
   if (!(o.strain_equilibrate_warm >= 0.0))
-    usage("--strain-equilibrate-warm = " + fmt(o.strain_equilibrate_warm) + ": must be >= 0");
+    usage("--strain-equilibrate-warm = " + number_text(o.strain_equilibrate_warm) +
+          ": must be >= 0");
   const bool max_warm = o.strain_max_warm >= 0.0;
   if (max_warm && !o.warm_start)
-    usage("--strain-max-warm = " + fmt(o.strain_max_warm) + " needs --warm-start (it applies to "
-          "the chained tasks)");
+    usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
+          " needs --warm-start (it applies to the chained tasks)");
   if (max_warm && o.strain_max_warm < base.strain_average)
-    usage("--strain-max-warm = " + fmt(o.strain_max_warm) + ": must be >= --strain-average (" +
-          fmt(base.strain_average) + ")");
+    usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
+          ": must be >= --strain-average (" + number_text(base.strain_average) + ")");
   struct Planned {
     RunParams p;
     bool has_parent;
@@ -352,14 +348,15 @@ int results(const QueryOptions& o) {
     for (const auto& c : cols) std::printf(",%s,%s_err", c.c_str(), c.c_str());
     std::printf(",strain_averaged,steps,wall_seconds\n");
     for (const auto& r : rows) {
-      std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id), fmt(r.q, "%.17g").c_str(),
-                  fmt(r.inertial, "%.17g").c_str(), static_cast<unsigned long long>(r.seed));
+      std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id),
+                  number_text(r.q, "%.17g").c_str(), number_text(r.inertial, "%.17g").c_str(),
+                  static_cast<unsigned long long>(r.seed));
       for (const auto& c : cols)
-        std::printf(",%s,%s", fmt(r.value(c), "%.17g").c_str(),
-                    fmt(r.value(c + "_err"), "%.17g").c_str());
-      std::printf(",%s,%s,%s\n", fmt(r.value("strain_averaged"), "%.17g").c_str(),
-                  fmt(r.value("steps"), "%.17g").c_str(),
-                  fmt(r.value("wall_seconds"), "%.17g").c_str());
+        std::printf(",%s,%s", number_text(r.value(c), "%.17g").c_str(),
+                    number_text(r.value(c + "_err"), "%.17g").c_str());
+      std::printf(",%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
+                  number_text(r.value("steps"), "%.17g").c_str(),
+                  number_text(r.value("wall_seconds"), "%.17g").c_str());
     }
   } else if (o.format == "json") {
     std::printf("[");
@@ -383,9 +380,9 @@ int results(const QueryOptions& o) {
                   static_cast<unsigned long long>(r.seed));
       for (const auto& c : cols) {
         const double v = r.value(c);
-        const std::string cell =
-            std::isnan(v) ? "-"
-                          : fmt(v, "%.4g") + " +- " + fmt(r.value(c + "_err"), "%.2g");
+        const std::string cell = std::isnan(v) ? "-"
+                                               : number_text(v, "%.4g") + " +- " +
+                                                     number_text(r.value(c + "_err"), "%.2g");
         std::printf(" %-21s", cell.c_str());
       }
       std::printf("\n");

@@ -919,23 +919,24 @@ def section_seed_errors(out, results):
             continue
         cells, dof_all = [], 0
         for col, _ in SEED_CHECK:
-            num = dof = 0.0
+            num = dof = 0
             for v in pts:
-                xs = [r[col] for r in v if r[col] is not None and r[col + "_err"] is not None]
-                es = [r[col + "_err"] for r in v if r[col] is not None and r[col + "_err"] is not None]
-                if len(xs) < 3 or not all(math.isfinite(x) for x in xs):
+                pairs = [(r[col], r[col + "_err"]) for r in v
+                         if r[col] is not None and r[col + "_err"] is not None]
+                if len(pairs) < 3 or not all(math.isfinite(x) for x, _ in pairs):
                     continue
-                m = sum(xs) / len(xs)
-                sd2 = sum((x - m) ** 2 for x in xs) / (len(xs) - 1)
-                rms2 = sum(e * e for e in es) / len(es)
+                m = sum(x for x, _ in pairs) / len(pairs)
+                sd2 = sum((x - m) ** 2 for x, _ in pairs) / (len(pairs) - 1)
+                rms2 = sum(e * e for _, e in pairs) / len(pairs)
                 if rms2 > 0:
-                    num += (len(xs) - 1) * sd2 / rms2
-                    dof += len(xs) - 1
+                    num += (len(pairs) - 1) * sd2 / rms2
+                    dof += len(pairs) - 1
             cells.append(f"{math.sqrt(num / dof):.2f}" if dof else "—")
-            dof_all = max(dof_all, int(dof))
-        seeds = sum(len(v) for v in pts)
-        rows.append(f"| {fmt_q(q)} | {len(pts)} | {seeds} | " + " | ".join(cells)
-                    + f" | ±{1 / math.sqrt(2 * dof_all):.2f} |" if dof_all else "")
+            dof_all = max(dof_all, dof)
+        if dof_all:
+            seeds = sum(len(v) for v in pts)
+            rows.append(f"| {fmt_q(q)} | {len(pts)} | {seeds} | " + " | ".join(cells)
+                        + f" | ±{1 / math.sqrt(2 * dof_all):.2f} |")
     if not rows:
         out += ["Not yet run: no (Q, I) point has 3 steady seeds (pass 5).", ""]
         return
@@ -946,7 +947,7 @@ def section_seed_errors(out, results):
             "a single-seed point's error is too small by about that factor; `aggregate` takes at "
             "least the seeds' spread at these points.", "",
             "| Q | points | seeds | " + " | ".join(n for _, n in SEED_CHECK) + " | uncertainty |",
-            "|---|---|---|" + "---|" * (len(SEED_CHECK) + 1)] + [r for r in rows if r] + [""]
+            "|---|---|---|" + "---|" * (len(SEED_CHECK) + 1)] + rows + [""]
 
 
 def section_cost(out, results):
