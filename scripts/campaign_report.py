@@ -43,6 +43,9 @@ BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
 # Pass 5: seeds 2 and 3 at every Q (the grid's and 4), I = 10^-2, 10^-2.5, 10^-3.
 PASS5_SEEDS, PASS5_LOG10_I = 2, [-2.0, -2.5, -3.0]
 PASS5_TASKS = PASS5_SEEDS * (len(CAMPAIGN_QS) + len({q for q, _ in EXTRA_POINTS})) * len(PASS5_LOG10_I)
+# Pass 6 (on request): seeds 2 and 3 at I = 10^-3.5 for these Q.
+PASS6_QS, PASS6_LOG10_I = [2.5, 2.0, 1.05, 1.01, 1.0], -3.5
+PASS6_TASKS = PASS5_SEEDS * len(PASS6_QS)
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
 # The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
@@ -743,7 +746,10 @@ def section_header(out, a, results, fits):
         "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "
         "2.5, 2, 1.5 and the near-spheres: the single-run errors of the rods' stresses are too "
         "small, about half the truth at Q >= 3, docs/accuracy.md, and with 3 seeds a point's "
-        "error is at least the seeds' spread, sd/sqrt(n)); run "
+        "error is at least the seeds' spread, sd/sqrt(n))"
+        + (f"; and at I = 10^-3.5 for Q = {', '.join(fmt_q(q) for q in PASS6_QS)} (pass 6)"
+           if a.pass6 else "")
+        + "; run "
         "as warm-start chains from the highest I down, with automatic stopping: the steady "
         "state found from the time series, averages until the error of mu is at most 0.003 "
         "(at least strain 2, at most strain 40 in all; 120 in pass 5 and in the reruns of runs "
@@ -1016,8 +1022,9 @@ def main():
                     help="the workers' directory with task-ID/output.h5 (for the maps)")
     ap.add_argument("--figures-rel", default="figures/paper",
                     help="the figures' folder, relative to the output file's folder")
-    ap.add_argument("--planned-tasks", type=int, default=40 + len(EXTRA_POINTS) + PASS5_TASKS,
-                    help="tasks of the whole campaign")
+    ap.add_argument("--planned-tasks", type=int,
+                    help="tasks of the whole campaign (default: passes 1-5, and pass 6 where the "
+                         "database has its tasks)")
     a = ap.parse_args()
     if not os.path.exists(a.db):
         sys.exit(f"campaign_report: database {a.db} does not exist")
@@ -1028,6 +1035,11 @@ def main():
     except vocabulary.OldDatabase as e:
         sys.exit(f"campaign_report: {e}")
     tasks = read_tasks(con)
+    a.pass6 = any(t["seed"] != 1 and ikey(t["i"]) == PASS6_LOG10_I and t["state"] != "cancelled"
+                  for t in tasks)
+    if a.planned_tasks is None:
+        a.planned_tasks = (40 + len(EXTRA_POINTS) + PASS5_TASKS
+                           + (PASS6_TASKS if a.pass6 else 0))
     results = read_results(con)
     points = read_points(con)
     fits = read_curves(con)

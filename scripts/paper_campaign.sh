@@ -16,7 +16,7 @@
 #        scripts/paper_campaign.sh report          aggregate, figures, docs/campaign.md
 # Environment: RODFLOW (the binary; default build/jobrunner/rodflow),
 #   OUT (default paper-campaign/: database, work dir, logs; not in git),
-#   PASSES (default "1 2 3 4 5"; see below), NICE (default 19).
+#   PASSES (default "1 2 3 4 5"; 6 on request; see below), NICE (default 19).
 #
 # Passes, in the order they run (each pass's tasks queue after the last's):
 #   1: I = 10^-2, 10^-2.5, 10^-3 for every Q (the fits need 3 points)
@@ -31,6 +31,11 @@
 #      near-spheres: the single-run errors of the stresses of rods are too
 #      small (about half the truth at Q >= 3, docs/accuracy.md), and with 3
 #      seeds `aggregate` takes at least the seeds' spread
+#   6: (not in the default PASSES) seeds 2 and 3 at I = 10^-3.5 for
+#      Q = 2.5, 2, 1.05, 1.01 and 1, the lowest point of pass 5's chains: the
+#      extrapolation leans on it most. 5.2 CPU-hours by `PASSES=6 ... plan`.
+#      Q = 3 and 4 are left out: their chains keep strain 120 for the warm
+#      starts, and a Q = 3 point at 10^-3.5 ran to strain 40 in 3.2 CPU-hours.
 # Within a pass the Q run in the order of QS below (the paper's key Q first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -46,6 +51,12 @@ done
 OUT="${OUT:-paper-campaign}"
 PASSES="${PASSES:-1 2 3 4 5}"
 NICE="${NICE:-19}"
+for pass in $PASSES; do
+  case "$pass" in
+    1|2|3|4|5|6) ;;
+    *) echo "paper_campaign.sh: pass '$pass' (in PASSES) is not allowed: 1, 2, 3, 4, 5 or 6" >&2; exit 2 ;;
+  esac
+done
 DATA=docs/data/paper-campaign.csv
 if [ -z "${RODFLOW:-}" ]; then
   scripts/setup.sh build >/dev/null
@@ -60,6 +71,7 @@ IS_PASS4=-2,-2.5,-3
 QS_PASS5="3 4 2.5 2 1.5 1.05 1.1 1.2 1.02 1.01 1"
 IS_PASS5=-2,-2.5,-3
 SEEDS_PASS5=2,3
+QS_PASS6="2.5 2 1.05 1.01 1"
 COMMON=(--particles 500 --seeds 1 --warm-start --target-error 0.003 --target-quantity mu
         --strain-average 2 --strain-max 40)
 
@@ -70,14 +82,15 @@ submit_q() {  # submit_q Q LOG10I_LIST [--dry-run]
   "$R" submit --db "$DB" --q "$q" --log10-inertial="$is" "${COMMON[@]}" "${map[@]}" "$@"
 }
 
-submit_seeds() {  # submit_seeds Q [--dry-run]: pass 5's chains (later --seeds win)
-  local q="$1"; shift
+submit_seeds() {  # submit_seeds Q [LOG10I_LIST] [--dry-run]: pass 5's chains (later --seeds win)
+  local q="$1" is="$IS_PASS5"; shift
+  case "${1:-}" in --*|"") ;; *) is="$1"; shift ;; esac
   # Q = 3 and 4 were queued (and partly run) before the warm starts' cap came
   # down to 40: their chains keep 120 throughout, so that their tasks' hashes
   # stay those of the results (a rerun elsewhere must not run them again).
   local warm_cap=(--strain-max-warm 40)
   case "$q" in 3|4) warm_cap=() ;; esac
-  submit_q "$q" "$IS_PASS5" --seeds "$SEEDS_PASS5" --strain-max 120 "${warm_cap[@]}" "$@"
+  submit_q "$q" "$is" --seeds "$SEEDS_PASS5" --strain-max 120 "${warm_cap[@]}" "$@"
 }
 
 submit_passes() {  # submit_passes [--dry-run]
@@ -91,7 +104,8 @@ submit_passes() {  # submit_passes [--dry-run]
          done ;;
       4) submit_q "$Q_PASS4" "$IS_PASS4" "$@" ;;
       5) for q in $QS_PASS5; do submit_seeds "$q" "$@"; done ;;
-      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2, 3, 4 or 5" >&2; exit 2 ;;
+      6) for q in $QS_PASS6; do submit_seeds "$q" "$IS_PASS5,-3.5" "$@"; done ;;
+      *) echo "paper_campaign.sh: pass '$pass' is not allowed: 1, 2, 3, 4, 5 or 6" >&2; exit 2 ;;
     esac
   done
 }
@@ -127,7 +141,12 @@ case "$CMD" in
       [ -n "$is" ] && submit_q "$q" "$is" --dry-run
     done
     case " $PASSES " in *" 4 "*) submit_q "$Q_PASS4" "$IS_PASS4" --dry-run ;; esac
-    case " $PASSES " in *" 5 "*) for q in $QS_PASS5; do submit_seeds "$q" --dry-run; done ;; esac
+    # Pass 6 extends pass 5's chains: with both, each chain's plan once.
+    for q in $QS_PASS5; do
+      is5=""; case " $PASSES " in *" 5 "*) is5="$IS_PASS5" ;; esac
+      case " $PASSES " in *" 6 "*) case " $QS_PASS6 " in *" $q "*) is5="$IS_PASS5,-3.5" ;; esac ;; esac
+      [ -n "$is5" ] && submit_seeds "$q" "$is5" --dry-run
+    done
     } | tee "$OUT/plan.txt" | grep -v '^Q ' |
       awk '/already in the database/ {done++; next}
            /task\(s\) to run: expected/ {n += $1; cpu += $6; mx += $10; next} {print}
