@@ -2,11 +2,13 @@
 """Markdown report of the paper campaign (scripts/paper_campaign.sh) against Nagy et al. 2017.
 
 Usage: campaign_report.py --db DB --out docs/campaign.md [--workdir paper-campaign/work]
-                          [--figures-rel figures/paper] [--planned-tasks 109]
+                          [--maps-data docs/data/paper-campaign-maps.json]
+                          [--figures-rel figures/paper] [--planned-tasks N]
 
 Reads the SQLite store (tasks, results, the results_by_point view and the
 curves table written by `rodflow aggregate`) and, where the work directory
-is here, the dissipation maps of the per-task HDF5 files. Writes one
+is here, the dissipation maps of the per-task HDF5 files (else their rings
+from --maps-data, which the maps read here are written to). Writes one
 Markdown file: protocol, progress and provenance; every done task; the
 quasi-static values; the CPU cost against the paper's fixed-strain
 protocol; one row per statement of the paper's results section with
@@ -48,6 +50,7 @@ PASS6_QS, PASS6_LOG10_I = [2.5, 2.0, 1.05, 1.01, 1.0], -3.5
 PASS6_TASKS = PASS5_SEEDS * len(PASS6_QS)
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
+MU_C_AIM = 0.005  # issue 11: "aim: error of mu_c <= 0.005 for every Q"
 # The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
 # curves table has no row to read them from.
 FIT_I_MIN, FIT_I_MAX = 3.1e-4, 1.01e-2
@@ -208,17 +211,29 @@ def ring_areas(lower, upper, cap_start, q):
     return np.array(areas)
 
 
-def read_map(path, q, task_hash=None):
-    """Mean dissipated power per unit area over the band rings and over the cap rings of
-    one task's map, or None when the file has no map or is another task's. Reads the
-    datasets that scripts/plot_campaign.py reads, plus the ring bounds."""
+RING_KEYS = ("power_density", "ring_lower", "ring_upper")
+THETA_KEYS = ("theta_bins", "theta_pdf")
+
+
+def read_ring_data(path, task_hash=None):
+    """The rings of one task's dissipation map from its output.h5: {"power_density",
+    "ring_lower", "ring_upper"} (and "theta_bins", "theta_pdf") as lists, or None when the
+    file has no map or is another task's."""
     import h5py
     with h5py.File(path, "r") as f:
         if not bound_to_task(f, path, task_hash) or "dissipation" not in f:
             return None
-        dens = f["dissipation/power_density"][:]
-        lower = f["dissipation/ring_lower"][:]
-        upper = f["dissipation/ring_upper"][:]
+        rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS}
+        if "orientation" in f:  # for scripts/plot_campaign.py's theta distributions
+            rings.update({k: [float(v) for v in f[f"orientation/{k}"][:]] for k in THETA_KEYS})
+        return rings
+
+
+def band_and_cap(rings, q):
+    """Mean dissipated power per unit area over the band rings and over the cap rings, or
+    None when the map has no band rings; {"empty": True} for a map that holds nothing."""
+    dens = np.array(rings["power_density"])
+    lower, upper = rings["ring_lower"], rings["ring_upper"]
     # Band rings first (lower bounds 0, 1/n, ...), then cap rings (0, pi/2n, ...):
     # the cap rings start at the last lower bound equal to zero.
     zeros = [k for k, v in enumerate(lower) if v == 0.0]
@@ -226,39 +241,90 @@ def read_map(path, q, task_hash=None):
     areas = ring_areas(lower, upper, cap_start, q)
     if cap_start == 0 or areas[:cap_start].sum() <= 0:
         return None
+    if not dens.sum() > 0:
+        # A run that stopped right after its map was restarted (before 31fcff4)
+        # wrote an empty one.
+        return {"empty": True}
     band = float((dens[:cap_start] * areas[:cap_start]).sum() / areas[:cap_start].sum())
     cap = float((dens[cap_start:] * areas[cap_start:]).sum() / areas[cap_start:].sum())
     return {"band": band, "cap": cap}
 
 
-def read_maps(results, workdir):
+def load_maps_data(path):
+    """The committed rings of the maps (and theta distributions), {params_hash: rings}
+    (empty without the file). scripts/plot_campaign.py reads the same file."""
+    if not path or not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return {row["params_hash"]: row for row in json.load(f)["maps"]}
+
+
+def read_maps(results, workdir, maps_data_path=None):
     """Maps of the done tasks, {(qkey, ikey): {"q", "i", "band", "cap", "tasks"}} (seeds
-    averaged), and a note when they cannot be read here."""
-    if not workdir or not os.path.isdir(workdir):
-        return {}, f"the work directory `{workdir}` is not here (results imported from another " \
-                   "machine?): the dissipation maps are not available here"
-    if importlib.util.find_spec("h5py") is None:
-        return {}, "python3-h5py is missing: the dissipation maps are not available here"
+    averaged), and a note on what is missing. A task's rings come from its output.h5 under
+    workdir where that is here, else from the committed data file (maps_data_path, which
+    is then written again with every map read here: a report on another machine, without
+    the HDF5 files, still has the maps)."""
+    committed = load_maps_data(maps_data_path)
+    have_h5 = (bool(workdir) and os.path.isdir(workdir)
+               and importlib.util.find_spec("h5py") is not None)
     acc = collections.defaultdict(list)
+    empty = []
+    rows = []
     for r in results:
         if r["q"] <= 1.0:
             continue
-        path = os.path.join(workdir, f"task-{r['id']}", "output.h5")
-        if not os.path.exists(path):
+        rings = None
+        path = os.path.join(workdir, f"task-{r['id']}", "output.h5") if have_h5 else None
+        if path and os.path.exists(path):
+            try:
+                rings = read_ring_data(path, r.get("hash"))
+            except (OSError, KeyError):  # unreadable, or an older file without the ring bounds
+                rings = None
+        if rings is None and r.get("hash") in committed:
+            rings = committed[r["hash"]]
+        if rings is None:
             continue
-        try:
-            m = read_map(path, r["q"], r.get("hash"))
-        except (OSError, KeyError):  # unreadable, or an older file without the ring bounds
+        m = band_and_cap(rings, r["q"])
+        if m is None:
             continue
-        if m:
+        rows.append({"params_hash": r["hash"], "q": r["q"], "inertial": r["i"],
+                     "seed": r["seed"],
+                     **{k: rings[k] for k in RING_KEYS + THETA_KEYS if k in rings}})
+        if m.get("empty"):
+            empty.append(r)
+        else:
             acc[(qkey(r["q"]), ikey(r["i"]))].append((r, m))
+    if maps_data_path and rows:
+        # Tasks of the committed file not among the done results here are kept.
+        done = {row["params_hash"] for row in rows}
+        rows += [row for h, row in committed.items() if h not in done]
+        rows.sort(key=lambda row: (row["q"], -row["inertial"], row["seed"], row["params_hash"]))
+        os.makedirs(os.path.dirname(os.path.abspath(maps_data_path)), exist_ok=True)
+        with open(maps_data_path, "w") as f:
+            json.dump({"about": "rings of the paper campaign's dissipation maps (mean power "
+                                "per unit area) and theta distributions, from the tasks' "
+                                "output.h5, by params_hash; written by "
+                                "scripts/campaign_report.py, read by it and by "
+                                "scripts/plot_campaign.py where the HDF5 files are not",
+                       "maps": rows}, f, indent=0)
+            f.write("\n")
     maps = {}
     for key, items in acc.items():
         maps[key] = {"q": items[0][0]["q"], "i": items[0][0]["i"],
                      "band": float(np.mean([m["band"] for _, m in items])),
                      "cap": float(np.mean([m["cap"] for _, m in items])),
                      "tasks": [r["id"] for r, _ in items]}
-    note = None if maps else f"no dissipation map in the HDF5 files under `{workdir}`"
+    note = None
+    if not maps:
+        note = ("no dissipation map in the HDF5 files under `" + str(workdir) + "`" if have_h5
+                else "the HDF5 files are not readable here (work directory `" + str(workdir)
+                + "` missing, or python3-h5py) and the data file has no map")
+    if empty:
+        note = ((note + "; ") if note else "") + "empty maps left out (runs stopped right after " \
+            "their map was restarted, before 31fcff4): " + ", ".join(
+                f"task {r['id']} (Q = {fmt_q(r['q'])}, I = {i_label(r['i'])}, seed {r['seed']})"
+                for r in empty)
     return maps, note
 
 
@@ -625,6 +691,7 @@ def v_theta_s_linear(d):
 
 
 MAP_LOG10_I = -3.5
+MAP_QS = [1.01, 1.05, 2.0, 3.0]  # the issue's (and the paper's figure's) maps at 10^-3.5
 MAP_TOL = 0.05   # maps carry no error bars: band/cap within 5 % of 1 is not resolved
 
 
@@ -641,12 +708,19 @@ def v_dissipation(d):
         info = "; maps at other I (not used): " + ", ".join(
             f"Q = {fmt_q(q)}, I = 10^{li:g}: {ratio[(q, li)]:.2f}" for q, li in others)
     long_qs = [q for q in sorted(ratios) if q >= 2.0]
+    missing = [q for q in MAP_QS if q not in ratios]
+    info += ("; no map at I = 10^-3.5 yet for Q = " + ", ".join(fmt_q(q) for q in missing)
+             if missing else "")
+    info += f"; {d.maps_note}" if d.maps_note else ""
     if 1.05 not in ratios or not long_qs:
         return ("band/cap at I = 10^-3.5: "
                 + (", ".join(f"Q = {fmt_q(q)}: {r:.2f}" for q, r in sorted(ratios.items()))
                    or "no map") + "; needs maps at Q = 1.05 and a Q >= 2" + info), NOT_YET_RUN
     text = ("band/cap mean power per area at I = 10^-3.5: "
-            + ", ".join(f"Q = {fmt_q(q)}: {r:.2f}" for q, r in sorted(ratios.items()))
+            + ", ".join(f"Q = {fmt_q(q)}: {r:.2f}"
+                        + (f" ({len(d.maps[(q, MAP_LOG10_I)]['tasks'])} seeds)"
+                           if len(d.maps[(q, MAP_LOG10_I)]["tasks"]) > 1 else "")
+                        for q, r in sorted(ratios.items()))
             + f" (rule: > {1 + MAP_TOL:g} at Q = 1.05, < 1/{1 + MAP_TOL:g} at Q >= 2; "
               "maps have no error bars)" + info)
     hi, lo = 1.0 + MAP_TOL, 1.0 / (1.0 + MAP_TOL)
@@ -744,9 +818,11 @@ def section_header(out, a, results, fits):
         + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, "
         "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5); "
         "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "
-        "2.5, 2, 1.5 and the near-spheres: the single-run errors of the rods' stresses are too "
-        "small, about half the truth at Q >= 3, docs/accuracy.md, and with 3 seeds a point's "
-        "error is at least the seeds' spread, sd/sqrt(n))"
+        "2.5, 2, 1.5 and the near-spheres: the single-run errors of long rods are too small, "
+        "about half the truth for the stresses at Q >= 3 in docs/accuracy.md and, at this "
+        "campaign's protocol, up to 3-5x for phi, Z and the order at Q = 3 (section \"Error "
+        "bars against the spread of the seeds\"); with 3 seeds a point's error is at least "
+        "the seeds' spread, sd/sqrt(n))"
         + (f"; and at I = 10^-3.5 for Q = {', '.join(fmt_q(q) for q in PASS6_QS)} (pass 6)"
            if a.pass6 else "")
         + "; run "
@@ -898,6 +974,22 @@ def section_quasistatic(out, points, fits):
                    + " | ".join(fmt_pm(f["value"], f["error"]) if f else "—" for f in row)
                    + " | " + ", ".join(fmt(f["chi2"], 2) if f else "—" for f in row) + " |")
     out.append("")
+    mu_fits = {q: f for q, f in fits.get("mu", {}).items() if f}
+    if mu_fits:
+        over = [q for q in sorted(mu_fits) if mu_fits[q]["error"] > MU_C_AIM]
+        out.append(f"The issue's aim, an error of mu_c of at most {MU_C_AIM:g} at every Q: met at "
+                   f"{len(mu_fits) - len(over)} of {len(mu_fits)} Q"
+                   + ("; not met at " + ", ".join(
+                       f"Q = {fmt_q(q)} ({mu_fits[q]['error']:.2g})" for q in over) if over else "")
+                   + ".")
+    z_chi2 = sorted(f["chi2"] for f in fits.get("z", {}).values() if f and f["chi2"] is not None)
+    if z_chi2 and z_chi2[len(z_chi2) // 2] > 2.0:
+        out.append(f"The Z fits have chi2/dof {fmt(z_chi2[0], 2)} to {fmt(z_chi2[-1], 2)} (median "
+                   f"{fmt(z_chi2[len(z_chi2) // 2], 2)}): Z(I) = Z_c + Z_1 I^0.5 does not describe "
+                   "the points within their errors over this window (or those errors are too small: "
+                   "see the seed check below), so Z_c depends on the form more than its (scaled) "
+                   "error says.")
+    out.append("")
     if stale:
         out += [f"The fits of Q = {join_qs(stale)} have fewer points than the results now hold: "
                 "`rodflow aggregate` has not run since (`scripts/paper_campaign.sh report` runs "
@@ -1020,6 +1112,10 @@ def main():
     ap.add_argument("--out", required=True, help="the Markdown file to write")
     ap.add_argument("--workdir", default="paper-campaign/work",
                     help="the workers' directory with task-ID/output.h5 (for the maps)")
+    ap.add_argument("--maps-data", default=None,
+                    help="JSON file of the maps' rings: read where a task's output.h5 is not "
+                         "here, written again with the maps read here "
+                         "(scripts/paper_campaign.sh: docs/data/paper-campaign-maps.json)")
     ap.add_argument("--figures-rel", default="figures/paper",
                     help="the figures' folder, relative to the output file's folder")
     ap.add_argument("--planned-tasks", type=int,
@@ -1043,7 +1139,7 @@ def main():
     results = read_results(con)
     points = read_points(con)
     fits = read_curves(con)
-    maps, maps_note = read_maps(results, a.workdir)
+    maps, maps_note = read_maps(results, a.workdir, a.maps_data)
     out = []
     section_header(out, a, results, fits)
     section_progress(out, a, tasks)

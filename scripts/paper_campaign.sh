@@ -28,8 +28,9 @@
 #      chains; strain up to 120 for the fresh packings at 10^-2, 40 for the
 #      warm starts as in passes 1-4, except Q = 3 and 4, whose chains were
 #      queued with 120 throughout), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
-#      near-spheres: the single-run errors of the stresses of rods are too
-#      small (about half the truth at Q >= 3, docs/accuracy.md), and with 3
+#      near-spheres: the single-run errors of long rods are too small (about
+#      half the truth for the stresses at Q >= 3, docs/accuracy.md; up to 3-5x
+#      for phi, Z and the order at Q = 3, docs/campaign.md), and with 3
 #      seeds `aggregate` takes at least the seeds' spread
 #   6: (not in the default PASSES) seeds 2 and 3 at I = 10^-3.5 for
 #      Q = 2.5, 2, 1.05, 1.01 and 1, the lowest point of pass 5's chains: the
@@ -191,8 +192,12 @@ case "$CMD" in
     "$R" aggregate --db "$DB" --i-min 3.1e-4 --i-max 1.01e-2 --alpha 0.4 --alpha-z 0.5 |
       tee "$OUT/curves.txt"
     mkdir -p docs/figures/paper
-    "$R" plot --db "$DB" --out docs/figures/paper --workdir "$OUT/work"
-    /usr/bin/python3 scripts/campaign_report.py --db "$DB" --out docs/campaign.md
+    # `rodflow plot`'s script, with the committed maps' data for the tasks whose
+    # HDF5 files are on another machine.
+    /usr/bin/python3 scripts/plot_campaign.py --db "$DB" --out docs/figures/paper \
+      --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json
+    /usr/bin/python3 scripts/campaign_report.py --db "$DB" --out docs/campaign.md \
+      --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json
     ;;
   *) echo "paper_campaign.sh: command '$CMD' is not allowed: plan, submit, run or report" >&2; exit 2 ;;
 esac

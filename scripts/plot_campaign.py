@@ -12,11 +12,15 @@ HDF5 files for the orientation distributions. Writes PNG and SVG files:
   dissipation_maps.*  the dissipation maps of tasks run with --dissipation-map,
                       rendered on the particle surface (with --workdir)
 
-Usage: plot_campaign.py --db campaign.db --out DIR [--workdir WORK]
+Usage: plot_campaign.py --db campaign.db --out DIR [--workdir WORK] [--maps-data FILE]
 Needs Debian's python3-matplotlib and python3-numpy (python3-h5py for
---workdir).
+--workdir). --maps-data (scripts/campaign_report.py's file of the maps'
+rings and theta distributions) stands in for the HDF5 files that are not
+here: the theta distributions are drawn from it, and the dissipation maps,
+which need the files' meshes, are then not redrawn.
 """
 import argparse
+import json
 import os
 import sqlite3
 import sys
@@ -114,7 +118,31 @@ def plot_quasistatic(fits, out, label):
     save(fig, out, "quasistatic_vs_Q")
 
 
-def plot_orientation(con, pts, workdir, out):
+def load_committed(path):
+    """The committed maps' rings and theta distributions (scripts/campaign_report.py's
+    --maps-data file), {params_hash: row}; empty without the file."""
+    if not path or not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return {row["params_hash"]: row for row in json.load(f)["maps"]}
+
+
+def theta_distribution(workdir, task_id, task_hash, h5py, committed):
+    """(bins, pdf) of one task: from its output.h5 where that is here, else from the
+    committed data; None when neither has it."""
+    path = os.path.join(workdir, f"task-{task_id}", "output.h5") if workdir else None
+    if h5py and path and os.path.exists(path):
+        with h5py.File(path, "r") as f:
+            if not bound_to_task(f, path, task_hash):
+                return None
+            return f["orientation/theta_bins"][:], f["orientation/theta_pdf"][:]
+    row = committed.get(task_hash)
+    if row and "theta_pdf" in row:
+        return np.array(row["theta_bins"]), np.array(row["theta_pdf"])
+    return None
+
+
+def plot_orientation(con, pts, workdir, out, committed):
     rods = [p for p in pts if p["q"] > 1 and p["theta_av"] is not None]
     if not rods:
         print("no rods (Q > 1) in the campaign: skipping orientation")
@@ -124,7 +152,7 @@ def plot_orientation(con, pts, workdir, out):
         if p["q"] not in lowest or p["i"] < lowest[p["q"]]["i"]:
             lowest[p["q"]] = p
     sel = [lowest[q] for q in sorted(lowest)]
-    ncols = 3 if workdir else 2
+    ncols = 3 if workdir or committed else 2
     fig, axes = plt.subplots(1, ncols, figsize=(4.5 * ncols, 3.6))
     axes[0].errorbar([p["q"] for p in sel], [p["theta_av"] for p in sel],
                      yerr=[p["theta_av_err"] for p in sel], fmt="o-", capsize=2)
@@ -134,13 +162,15 @@ def plot_orientation(con, pts, workdir, out):
                      yerr=[p["s_err"] for p in sel], fmt="o-", capsize=2)
     axes[1].set_xlabel(r"aspect ratio $Q$")
     axes[1].set_ylabel(r"nematic order $S$")
-    if workdir:
-        try:
-            import h5py
-        except ImportError:
-            print("python3-h5py missing: no theta distributions", file=sys.stderr)
-            h5py = None
-        if h5py:
+    if ncols == 3:
+        h5py = None
+        if workdir:
+            try:
+                import h5py
+            except ImportError:
+                print("python3-h5py missing: theta distributions from --maps-data only",
+                      file=sys.stderr)
+        if h5py or committed:
             for p in sel:
                 # The lowest I of this Q whose file holds a distribution: a run
                 # that stopped right after its histograms were restarted (before
@@ -150,22 +180,19 @@ def plot_orientation(con, pts, workdir, out):
                     "and abs(q - ?) < 1e-9 and inertial_number >= ? * (1 - 1e-12) "
                     "order by inertial_number, id", (p["q"], p["i"])).fetchall()
                 for task_id, task_hash, inertial in rows:
-                    path = os.path.join(workdir, f"task-{task_id}", "output.h5")
-                    if not os.path.exists(path):
+                    theta = theta_distribution(workdir, task_id, task_hash, h5py, committed)
+                    if theta is None:
                         continue
-                    with h5py.File(path, "r") as f:
-                        if not bound_to_task(f, path, task_hash):
-                            continue
-                        pdf = f["orientation/theta_pdf"][:]
-                        if not pdf.sum() > 0:
-                            print(f"task {task_id} (Q = {p['q']:g}, I = {inertial:.3g}): empty theta "
-                                  "distribution, skipped", file=sys.stderr)
-                            continue
-                        label = f"Q = {p['q']:g}"
-                        if abs(inertial - p["i"]) > 1e-12 * p["i"]:
-                            label += f" (I = {inertial:.3g})"
-                        axes[2].plot(f["orientation/theta_bins"][:], pdf, label=label)
-                        break
+                    bins, pdf = theta
+                    if not pdf.sum() > 0:
+                        print(f"task {task_id} (Q = {p['q']:g}, I = {inertial:.3g}): empty theta "
+                              "distribution, skipped", file=sys.stderr)
+                        continue
+                    label = f"Q = {p['q']:g}"
+                    if abs(inertial - p["i"]) > 1e-12 * p["i"]:
+                        label += f" (I = {inertial:.3g})"
+                    axes[2].plot(bins, pdf, label=label)
+                    break
             axes[2].set_xlabel(r"$\theta$ (degrees)")
             axes[2].set_ylabel(r"$P(\theta)$ (1/degree)")
             axes[2].legend(fontsize=7)
@@ -174,7 +201,7 @@ def plot_orientation(con, pts, workdir, out):
     save(fig, out, "orientation")
 
 
-def plot_dissipation(con, workdir, out):
+def plot_dissipation(con, workdir, out, committed):
     """Render the dissipation maps (tasks run with --dissipation-map) on the
     particle surface, the lowest I of each Q."""
     if not workdir:
@@ -187,16 +214,35 @@ def plot_dissipation(con, workdir, out):
     found = {}
     for tid, q, inertial, task_hash in con.execute(
             "select id, q, inertial_number, params_hash from tasks where state = 'done' and q > 1 "
-            "order by q, inertial_number"):
+            "order by q, inertial_number, id"):
         path = os.path.join(workdir, f"task-{tid}", "output.h5")
         if q in found or not os.path.exists(path):
             continue
         with h5py.File(path, "r") as f:
             if not bound_to_task(f, path, task_hash) or "dissipation" not in f:
                 continue
+            if not f["dissipation/power_density"][:].sum() > 0:
+                # Stopped right after its map was restarted (before 31fcff4): the
+                # next task of this Q (another seed, or the next I up) is shown.
+                print(f"task {tid} (Q = {q:g}, I = {inertial:.3g}): empty dissipation map, "
+                      "skipped", file=sys.stderr)
+                continue
             found[q] = (inertial, f["dissipation/mesh_vertices"][:],
                         f["dissipation/mesh_triangles"][:], f["dissipation/mesh_triangle_ring"][:],
                         f["dissipation/power_density"][:])
+    # Maps known only from the committed data (their HDF5 files are on another
+    # machine) cannot be drawn here: keep the committed figure rather than drop them.
+    only_committed = sorted({
+        q for tid, q, inertial, task_hash in con.execute(
+            "select id, q, inertial_number, params_hash from tasks where state = 'done' and q > 1")
+        if (q not in found or inertial < found[q][0] * (1 - 1e-12)) and task_hash in committed
+        and sum(committed[task_hash]["power_density"]) > 0
+        and not os.path.exists(os.path.join(workdir, f"task-{tid}", "output.h5"))})
+    if only_committed:
+        print("the maps of Q = " + ", ".join(f"{q:g}" for q in only_committed) + " are only in "
+              "the committed data, without their HDF5 files: dissipation_maps not redrawn",
+              file=sys.stderr)
+        return
     if not found:
         print("no task with a dissipation map: skipping dissipation_maps")
         return
@@ -225,6 +271,9 @@ def main():
     ap.add_argument("--db", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--workdir", default=None)
+    ap.add_argument("--maps-data", default=None,
+                    help="the maps' rings and theta distributions committed by "
+                         "scripts/campaign_report.py, for tasks whose HDF5 files are not here")
     a = ap.parse_args()
     if not os.path.exists(a.db):
         sys.exit(f"plot: database {a.db} does not exist")
@@ -240,8 +289,9 @@ def main():
     fits = curves(con)
     plot_rheology(pts, fits, a.out, label)
     plot_quasistatic(fits, a.out, qs_label)
-    plot_orientation(con, pts, a.workdir, a.out)
-    plot_dissipation(con, a.workdir, a.out)
+    committed = load_committed(a.maps_data)
+    plot_orientation(con, pts, a.workdir, a.out, committed)
+    plot_dissipation(con, a.workdir, a.out, committed)
 
 
 if __name__ == "__main__":

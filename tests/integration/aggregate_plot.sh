@@ -131,5 +131,44 @@ else
   echo "SKIP: python3-matplotlib not installed, plot not tested"
 fi
 
+# The paper campaign's report and figures keep the maps where the HDF5 files
+# are not (scripts/campaign_report.py --maps-data, scripts/plot_campaign.py).
+SCRIPTS="$(cd "$(dirname "$0")/../../scripts" 2>/dev/null && pwd || true)"
+[ -d "$SCRIPTS" ] || SCRIPTS="$(realpath "$(dirname "$RODFLOW")/../../scripts" 2>/dev/null || true)"
+if /usr/bin/python3 -c "import matplotlib, h5py" 2>/dev/null && [ -f "$SCRIPTS/campaign_report.py" ]; then
+  REPORT=(/usr/bin/python3 "$SCRIPTS/campaign_report.py" --db c.db)
+  row14() { grep '^| 14 | Dissipation' "$1" | cut -d'|' -f4; }
+  "${REPORT[@]}" --out rep1.md --workdir w --maps-data maps.json > /dev/null 2> rep1.err
+  check "campaign report with the HDF5 files exits 0" test $? -eq 0
+  check "maps data: one row per map (the 2 tasks of Q = 2)" test \
+    "$(/usr/bin/python3 -c "import json; print(len(json.load(open('maps.json'))['maps']))")" = 2
+  check "maps data: theta distributions kept" test \
+    "$(/usr/bin/python3 -c "import json; print(sum('theta_pdf' in r for r in json.load(open('maps.json'))['maps']))")" = 2
+  check "report: the maps' band/cap ratios" grep -q "Q = 2, I = 10^-1: " rep1.md
+  "${REPORT[@]}" --out rep2.md --workdir nowhere --maps-data maps.json > /dev/null 2> rep2.err
+  check "report without the HDF5 files: same maps from the data" test "$(row14 rep1.md)" = "$(row14 rep2.md)"
+  "${REPORT[@]}" --out rep3.md --workdir nowhere > /dev/null 2> rep3.err
+  check "report without files or data: says why" grep -q "the HDF5 files are not readable here" rep3.md
+  # An empty map (a run stopped right after its map was restarted) is named and left out.
+  cp -r w wempty
+  tid=$(sql c.db "select min(id) from tasks where q = 2")
+  /usr/bin/python3 -c "import h5py; f = h5py.File('wempty/task-$tid/output.h5', 'r+'); f['dissipation/power_density'][...] = 0"
+  "${REPORT[@]}" --out rep4.md --workdir wempty > /dev/null 2> rep4.err
+  check "empty map named" grep -q "empty maps left out .*task $tid (Q = 2" rep4.md
+  check "the map before it was emptied was used" grep -qF "Q = 2, I = 10^-0.7: " rep1.md
+  check "empty map not used" bash -c "! grep -F 'Q = 2, I = 10^-0.7: ' rep4.md"
+  # Figures: the theta distributions from the data; the maps (which need the
+  # files' meshes) are not redrawn over the committed figure.
+  mkdir -p figs2 && cp figs/dissipation_maps.png figs2/
+  /usr/bin/python3 "$SCRIPTS/plot_campaign.py" --db c.db --out figs2 --workdir nowhere \
+    --maps-data maps.json > plot2.out 2>&1
+  check "plot from the data exits 0" test $? -eq 0
+  check "orientation figure drawn from the data" test -s figs2/orientation.png
+  check "maps not redrawn without their files" grep -q "only in the committed data" plot2.out
+  check "committed maps figure kept" cmp -s figs/dissipation_maps.png figs2/dissipation_maps.png
+else
+  echo "SKIP: python3-matplotlib or python3-h5py missing, campaign report not tested"
+fi
+
 echo "$pass passed, $fails failed"
 test $fails -eq 0
