@@ -536,7 +536,9 @@ def v_n2_sphere(d):
     x = d.at("n2", 1.0)
     if not x:
         return missing("N2_c at Q = 1", d.qs("n2")), NOT_YET_RUN
-    return f"N2_c(1)/p_y = {pm(x)} (rule: in [-0.02, -0.005])", in_range(x, *N2_SPHERE_RANGE)
+    return (f"N2_c(1)/p_y = {pm(x)}: {-100 * x[0]:.1f} ± {100 * x[1]:.1f} % of p_y, negative "
+            f"(rule: in [{N2_SPHERE_RANGE[0]:g}, {N2_SPHERE_RANGE[1]:g}], half to twice 1 %)"), \
+        in_range(x, *N2_SPHERE_RANGE)
 
 
 N2_STRONG = 0.01   # a change as large as the sphere's N2_c itself (1 % of p_y)
@@ -889,6 +891,9 @@ def section_progress(out, a, tasks):
                                    for s, n in sorted(c.items())))
         out.append(f"| {fmt_q(q)} | " + " | ".join(cells) + " |")
     out.append("")
+    if a.remaining:
+        out += [f"What is queued: {a.remaining.strip()}, by `rodflow status`; the model "
+                "underestimates the rod points at 10^-3.5 (README).", ""]
 
 
 def section_provenance(out, results):
@@ -1116,6 +1121,8 @@ def main():
                     help="JSON file of the maps' rings: read where a task's output.h5 is not "
                          "here, written again with the maps read here "
                          "(scripts/paper_campaign.sh: docs/data/paper-campaign-maps.json)")
+    ap.add_argument("--remaining", default=None,
+                    help="the `remaining:` line of `rodflow status` (what is queued, in CPU-hours)")
     ap.add_argument("--figures-rel", default="figures/paper",
                     help="the figures' folder, relative to the output file's folder")
     ap.add_argument("--planned-tasks", type=int,

@@ -196,8 +196,10 @@ case "$CMD" in
     # HDF5 files are on another machine.
     /usr/bin/python3 scripts/plot_campaign.py --db "$DB" --out docs/figures/paper \
       --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json
+    remaining=$("$R" status --db "$DB" | sed -n 's/^remaining: \(.*\); ETA.*/\1/p; s/^remaining: \([^;]*\)$/\1/p')
     /usr/bin/python3 scripts/campaign_report.py --db "$DB" --out docs/campaign.md \
-      --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json
+      --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json \
+      ${remaining:+--remaining "$remaining"}
     ;;
   *) echo "paper_campaign.sh: command '$CMD' is not allowed: plan, submit, run or report" >&2; exit 2 ;;
 esac
