@@ -46,7 +46,7 @@ BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
 PASS5_SEEDS, PASS5_LOG10_I = 2, [-2.0, -2.5, -3.0]
 PASS5_TASKS = PASS5_SEEDS * (len(CAMPAIGN_QS) + len({q for q, _ in EXTRA_POINTS})) * len(PASS5_LOG10_I)
 # Pass 6 (on request): seeds 2 and 3 at I = 10^-3.5 for these Q.
-PASS6_QS, PASS6_LOG10_I = [2.5, 2.0, 1.05, 1.01, 1.0], -3.5
+PASS6_QS, PASS6_LOG10_I, PASS6_SEEDS = [2.5, 2.0, 1.05, 1.01, 1.0], -3.5, (2, 3)
 PASS6_TASKS = PASS5_SEEDS * len(PASS6_QS)
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
@@ -250,27 +250,48 @@ def band_and_cap(rings, q):
     return {"band": band, "cap": cap}
 
 
+class MapsDataError(Exception):
+    pass
+
+
 def load_maps_data(path):
-    """The committed rings of the maps (and theta distributions), {params_hash: rings}
-    (empty without the file). scripts/plot_campaign.py reads the same file."""
+    """The committed rings of the maps (and theta distributions), {params_hash: row}
+    (empty without the file). scripts/plot_campaign.py reads the same file. A file that is
+    there but not readable as one raises MapsDataError: it is never replaced by less."""
     if not path or not os.path.exists(path):
         return {}
-    with open(path) as f:
-        return {row["params_hash"]: row for row in json.load(f)["maps"]}
+    try:
+        with open(path) as f:
+            rows = json.load(f)["maps"]
+        return {row["params_hash"]: row for row in rows}
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise MapsDataError(f"{path} is not a maps data file written by this script "
+                            f"({type(e).__name__}: {e}); fix or remove it (git checkout)")
 
 
-def read_maps(results, workdir, maps_data_path=None):
-    """Maps of the done tasks, {(qkey, ikey): {"q", "i", "band", "cap", "tasks"}} (seeds
-    averaged), and a note on what is missing. A task's rings come from its output.h5 under
-    workdir where that is here, else from the committed data file (maps_data_path, which
-    is then written again with every map read here: a report on another machine, without
-    the HDF5 files, still has the maps)."""
-    committed = load_maps_data(maps_data_path)
+def write_maps_data(path, rows):
+    """Write the maps data file atomically (a temporary file, then a rename)."""
+    rows = sorted(rows, key=lambda row: (row["q"], -row["inertial"], row["seed"],
+                                         row["params_hash"]))
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump({"about": "rings of the paper campaign's dissipation maps (mean power per "
+                            "unit area) and theta distributions, from the tasks' output.h5, by "
+                            "params_hash; written by scripts/campaign_report.py, read by it and "
+                            "by scripts/plot_campaign.py where the HDF5 files are not",
+                   "maps": rows}, f, indent=0)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
+def task_rings(results, workdir, committed):
+    """[(result, rings or None)] for the done tasks with Q > 1. A task's rings come from its
+    output.h5 under workdir where that is here and readable, else from the committed data;
+    a file without an orientation group keeps the committed theta distribution."""
     have_h5 = (bool(workdir) and os.path.isdir(workdir)
                and importlib.util.find_spec("h5py") is not None)
-    acc = collections.defaultdict(list)
-    empty = []
-    rows = []
+    out = []
     for r in results:
         if r["q"] <= 1.0:
             continue
@@ -281,51 +302,69 @@ def read_maps(results, workdir, maps_data_path=None):
                 rings = read_ring_data(path, r.get("hash"))
             except (OSError, KeyError):  # unreadable, or an older file without the ring bounds
                 rings = None
-        if rings is None and r.get("hash") in committed:
-            rings = committed[r["hash"]]
-        if rings is None:
-            continue
-        m = band_and_cap(rings, r["q"])
+        row = committed.get(r.get("hash"))
+        if rings is not None and row:
+            rings = {**{k: row[k] for k in RING_KEYS + THETA_KEYS if k in row}, **rings}
+        out.append((r, rings if rings is not None else row))
+    return out, have_h5
+
+
+def update_maps_data(path, pairs, committed):
+    """The data file with every map read here; its other rows (tasks not done here, or
+    whose files are not here) kept."""
+    rows = {h: row for h, row in committed.items()}
+    for r, rings in pairs:
+        if rings is not None:
+            rows[r["hash"]] = {"params_hash": r["hash"], "q": r["q"], "inertial": r["i"],
+                               "seed": r["seed"],
+                               **{k: rings[k] for k in RING_KEYS + THETA_KEYS if k in rings}}
+    if rows != committed:
+        write_maps_data(path, rows.values())
+
+
+def read_maps(results, workdir, maps_data_path=None):
+    """Maps of the done tasks, {(qkey, ikey): {"q", "i", "band", "cap", "tasks"}} (runs
+    averaged), and a note on what is missing. A task's rings come from its output.h5 under
+    workdir where that is here, else from the committed data file (maps_data_path, which
+    is then written again with every map read here: a report on another machine, without
+    the HDF5 files, still has the maps)."""
+    committed = load_maps_data(maps_data_path)
+    pairs, have_h5 = task_rings(results, workdir, committed)
+    if maps_data_path:
+        update_maps_data(maps_data_path, pairs, committed)
+    acc = collections.defaultdict(list)
+    empty, unread = [], []
+    for r, rings in pairs:
+        m = band_and_cap(rings, r["q"]) if rings is not None else None
+        if rings is None and r["params"].get("dissipation_map") and ikey(r["i"]) == MAP_LOG10_I:
+            unread.append(r)
         if m is None:
             continue
-        rows.append({"params_hash": r["hash"], "q": r["q"], "inertial": r["i"],
-                     "seed": r["seed"],
-                     **{k: rings[k] for k in RING_KEYS + THETA_KEYS if k in rings}})
         if m.get("empty"):
             empty.append(r)
         else:
             acc[(qkey(r["q"]), ikey(r["i"]))].append((r, m))
-    if maps_data_path and rows:
-        # Tasks of the committed file not among the done results here are kept.
-        done = {row["params_hash"] for row in rows}
-        rows += [row for h, row in committed.items() if h not in done]
-        rows.sort(key=lambda row: (row["q"], -row["inertial"], row["seed"], row["params_hash"]))
-        os.makedirs(os.path.dirname(os.path.abspath(maps_data_path)), exist_ok=True)
-        with open(maps_data_path, "w") as f:
-            json.dump({"about": "rings of the paper campaign's dissipation maps (mean power "
-                                "per unit area) and theta distributions, from the tasks' "
-                                "output.h5, by params_hash; written by "
-                                "scripts/campaign_report.py, read by it and by "
-                                "scripts/plot_campaign.py where the HDF5 files are not",
-                       "maps": rows}, f, indent=0)
-            f.write("\n")
     maps = {}
     for key, items in acc.items():
         maps[key] = {"q": items[0][0]["q"], "i": items[0][0]["i"],
                      "band": float(np.mean([m["band"] for _, m in items])),
                      "cap": float(np.mean([m["cap"] for _, m in items])),
                      "tasks": [r["id"] for r, _ in items]}
-    note = None
+    notes = []
     if not maps:
-        note = ("no dissipation map in the HDF5 files under `" + str(workdir) + "`" if have_h5
-                else "the HDF5 files are not readable here (work directory `" + str(workdir)
-                + "` missing, or python3-h5py) and the data file has no map")
+        notes.append("no dissipation map in the HDF5 files under `" + str(workdir) + "`" if have_h5
+                     else "the HDF5 files are not readable here (work directory `" + str(workdir)
+                     + "` missing, or python3-h5py) and the data file has no map")
+    if unread:
+        notes.append("maps at I = 10^-3.5 neither in an HDF5 file here nor in the data file: "
+                     + ", ".join(f"task {r['id']} (Q = {fmt_q(r['q'])}, seed {r['seed']})"
+                                 for r in unread))
     if empty:
-        note = ((note + "; ") if note else "") + "empty maps left out (runs stopped right after " \
-            "their map was restarted, before 31fcff4): " + ", ".join(
-                f"task {r['id']} (Q = {fmt_q(r['q'])}, I = {i_label(r['i'])}, seed {r['seed']})"
-                for r in empty)
-    return maps, note
+        notes.append("empty maps left out (runs stopped right after their map was restarted, "
+                     "before 31fcff4): " + ", ".join(
+                         f"task {r['id']} (Q = {fmt_q(r['q'])}, I = {i_label(r['i'])}, "
+                         f"seed {r['seed']})" for r in empty))
+    return maps, "; ".join(notes) or None
 
 
 # ---------------------------------------------------------------- statistics
@@ -536,7 +575,8 @@ def v_n2_sphere(d):
     x = d.at("n2", 1.0)
     if not x:
         return missing("N2_c at Q = 1", d.qs("n2")), NOT_YET_RUN
-    return (f"N2_c(1)/p_y = {pm(x)}: {-100 * x[0]:.1f} ± {100 * x[1]:.1f} % of p_y, negative "
+    return (f"N2_c(1)/p_y = {pm(x)}: {abs(100 * x[0]):.1f} ± {100 * x[1]:.1f} % of p_y, "
+            f"{'negative' if x[0] < 0 else 'positive'} "
             f"(rule: in [{N2_SPHERE_RANGE[0]:g}, {N2_SPHERE_RANGE[1]:g}], half to twice 1 %)"), \
         in_range(x, *N2_SPHERE_RANGE)
 
@@ -720,7 +760,7 @@ def v_dissipation(d):
                    or "no map") + "; needs maps at Q = 1.05 and a Q >= 2" + info), NOT_YET_RUN
     text = ("band/cap mean power per area at I = 10^-3.5: "
             + ", ".join(f"Q = {fmt_q(q)}: {r:.2f}"
-                        + (f" ({len(d.maps[(q, MAP_LOG10_I)]['tasks'])} seeds)"
+                        + (f" ({len(d.maps[(q, MAP_LOG10_I)]['tasks'])} runs)"
                            if len(d.maps[(q, MAP_LOG10_I)]["tasks"]) > 1 else "")
                         for q, r in sorted(ratios.items()))
             + f" (rule: > {1 + MAP_TOL:g} at Q = 1.05, < 1/{1 + MAP_TOL:g} at Q >= 2; "
@@ -830,8 +870,9 @@ def section_header(out, a, results, fits):
         + "; run "
         "as warm-start chains from the highest I down, with automatic stopping: the steady "
         "state found from the time series, averages until the error of mu is at most 0.003 "
-        "(at least strain 2, at most strain 40 in all; 120 in pass 5 and in the reruns of runs "
-        "not steady within 40). Quasi-static values from "
+        "(at least strain 2, at most strain 40 in all; 120 for the fresh packings of pass 5, the "
+        "warm starts of its Q = 3 and 4 chains, and the reruns of runs not steady within 40). "
+        "Quasi-static values from "
         "`rodflow aggregate`: y(I) = y_c + y_1 I^alpha over 10^-3.5 <= I <= 10^-2 with alpha "
         f"= 0.4 (0.5 for Z), weighted by the error bars, at least {FIT_MIN_POINTS} I per Q; "
         f"{window}.",
@@ -892,8 +933,11 @@ def section_progress(out, a, tasks):
         out.append(f"| {fmt_q(q)} | " + " | ".join(cells) + " |")
     out.append("")
     if a.remaining:
-        out += [f"What is queued: {a.remaining.strip()}, by `rodflow status`; the model "
-                "underestimates the rod points at 10^-3.5 (README).", ""]
+        low_rods = any(t["state"] in ("queued", "running") and t["q"] > 1.0
+                       and ikey(t["i"]) == MAP_LOG10_I for t in tasks)
+        out += [f"What is queued or running: {a.remaining.strip()}, by `rodflow status`"
+                + ("; the model underestimates the rod points at 10^-3.5 (README)"
+                   if low_rods else "") + ".", ""]
 
 
 def section_provenance(out, results):
@@ -1114,13 +1158,16 @@ def section_figures(out, a):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--db", required=True, help="the campaign's SQLite database")
-    ap.add_argument("--out", required=True, help="the Markdown file to write")
+    ap.add_argument("--out", help="the Markdown file to write (required unless --maps-only)")
     ap.add_argument("--workdir", default="paper-campaign/work",
                     help="the workers' directory with task-ID/output.h5 (for the maps)")
     ap.add_argument("--maps-data", default=None,
                     help="JSON file of the maps' rings: read where a task's output.h5 is not "
                          "here, written again with the maps read here "
                          "(scripts/paper_campaign.sh: docs/data/paper-campaign-maps.json)")
+    ap.add_argument("--maps-only", action="store_true",
+                    help="only bring --maps-data up to date with the HDF5 files here (what "
+                         "`paper_campaign.sh run` does after each task)")
     ap.add_argument("--remaining", default=None,
                     help="the `remaining:` line of `rodflow status` (what is queued, in CPU-hours)")
     ap.add_argument("--figures-rel", default="figures/paper",
@@ -1129,6 +1176,10 @@ def main():
                     help="tasks of the whole campaign (default: passes 1-5, and pass 6 where the "
                          "database has its tasks)")
     a = ap.parse_args()
+    if a.maps_only and not a.maps_data:
+        ap.error("--maps-only needs --maps-data")
+    if not a.maps_only and not a.out:
+        ap.error("--out is required (unless --maps-only)")
     if not os.path.exists(a.db):
         sys.exit(f"campaign_report: database {a.db} does not exist")
     # Read-only: the report never writes to the campaign (a worker may be running).
@@ -1138,15 +1189,22 @@ def main():
     except vocabulary.OldDatabase as e:
         sys.exit(f"campaign_report: {e}")
     tasks = read_tasks(con)
-    a.pass6 = any(t["seed"] != 1 and ikey(t["i"]) == PASS6_LOG10_I and t["state"] != "cancelled"
-                  for t in tasks)
+    a.pass6 = any(t["seed"] in PASS6_SEEDS and qkey(t["q"]) in PASS6_QS
+                  and ikey(t["i"]) == PASS6_LOG10_I and t["state"] != "cancelled" for t in tasks)
     if a.planned_tasks is None:
         a.planned_tasks = (40 + len(EXTRA_POINTS) + PASS5_TASKS
                            + (PASS6_TASKS if a.pass6 else 0))
     results = read_results(con)
+    try:
+        if a.maps_only:
+            committed = load_maps_data(a.maps_data)
+            update_maps_data(a.maps_data, task_rings(results, a.workdir, committed)[0], committed)
+            return
+        maps, maps_note = read_maps(results, a.workdir, a.maps_data)
+    except MapsDataError as e:
+        sys.exit(f"campaign_report: {e}")
     points = read_points(con)
     fits = read_curves(con)
-    maps, maps_note = read_maps(results, a.workdir, a.maps_data)
     out = []
     section_header(out, a, results, fits)
     section_progress(out, a, tasks)

@@ -59,6 +59,7 @@ for pass in $PASSES; do
   esac
 done
 DATA=docs/data/paper-campaign.csv
+MAPS=docs/data/paper-campaign-maps.json
 if [ -z "${RODFLOW:-}" ]; then
   scripts/setup.sh build >/dev/null
   RODFLOW=./build/jobrunner/rodflow
@@ -163,11 +164,17 @@ case "$CMD" in
       nice -n "$NICE" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 --until-empty \
         --quiet --checkpoint-minutes 10 || true
       "$R" export-results --db "$DB" --out "$DATA"
+      # The maps' rings and theta distributions, for reports on machines
+      # without this machine's HDF5 files.
+      /usr/bin/python3 scripts/campaign_report.py --db "$DB" --workdir "$OUT/work" \
+        --maps-data "$MAPS" --maps-only ||
+        echo "paper_campaign.sh: $MAPS not brought up to date (above)" >&2
       submit_repairs >> "$OUT/submit.log"
       if [ "$COMMIT" = 1 ]; then
         n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
         for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
-          if git add "$DATA" && git commit -q -m "paper campaign data: $n task(s) done" -- "$DATA"; then
+          if git add "$DATA" "$MAPS" &&
+             git commit -q -m "paper campaign data: $n task(s) done" -- "$DATA" "$MAPS"; then
             break
           fi
           sleep 5
@@ -195,10 +202,11 @@ case "$CMD" in
     # `rodflow plot`'s script, with the committed maps' data for the tasks whose
     # HDF5 files are on another machine.
     /usr/bin/python3 scripts/plot_campaign.py --db "$DB" --out docs/figures/paper \
-      --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json
-    remaining=$("$R" status --db "$DB" | sed -n 's/^remaining: \(.*\); ETA.*/\1/p; s/^remaining: \([^;]*\)$/\1/p')
+      --workdir "$OUT/work" --maps-data "$MAPS"
+    remaining=$("$R" status --db "$DB" |
+      sed -n 's/^remaining: \(.*\); ETA.*/\1/p; s/^remaining: \([^;]*\)$/\1/p') || remaining=""
     /usr/bin/python3 scripts/campaign_report.py --db "$DB" --out docs/campaign.md \
-      --workdir "$OUT/work" --maps-data docs/data/paper-campaign-maps.json \
+      --workdir "$OUT/work" --maps-data "$MAPS" \
       ${remaining:+--remaining "$remaining"}
     ;;
   *) echo "paper_campaign.sh: command '$CMD' is not allowed: plan, submit, run or report" >&2; exit 2 ;;

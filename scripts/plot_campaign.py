@@ -123,21 +123,43 @@ def load_committed(path):
     --maps-data file), {params_hash: row}; empty without the file."""
     if not path or not os.path.exists(path):
         return {}
-    with open(path) as f:
-        return {row["params_hash"]: row for row in json.load(f)["maps"]}
+    try:
+        with open(path) as f:
+            return {row["params_hash"]: row for row in json.load(f)["maps"]}
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        sys.exit(f"plot: {path} is not a maps data file of scripts/campaign_report.py "
+                 f"({type(e).__name__}: {e}); fix or remove it (git checkout)")
+
+
+def own_output(workdir, task_id, task_hash, h5py):
+    """This task's output.h5 under workdir, open, or None (not here, no h5py, another
+    task's file); the caller closes it."""
+    path = os.path.join(workdir, f"task-{task_id}", "output.h5") if workdir else None
+    if not (h5py and path and os.path.exists(path)):
+        return None
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        print(f"{path}: not readable ({e}): skipped", file=sys.stderr)
+        return None
+    if not bound_to_task(f, path, task_hash):
+        f.close()
+        return None
+    return f
 
 
 def theta_distribution(workdir, task_id, task_hash, h5py, committed):
-    """(bins, pdf) of one task: from its output.h5 where that is here, else from the
-    committed data; None when neither has it."""
-    path = os.path.join(workdir, f"task-{task_id}", "output.h5") if workdir else None
-    if h5py and path and os.path.exists(path):
-        with h5py.File(path, "r") as f:
-            if not bound_to_task(f, path, task_hash):
-                return None
-            return f["orientation/theta_bins"][:], f["orientation/theta_pdf"][:]
+    """(bins, pdf) of one task: from its output.h5 where that is here and holds one, else
+    from the committed data; None when neither has it."""
+    f = own_output(workdir, task_id, task_hash, h5py)
+    if f is not None:
+        with f:
+            if "orientation/theta_pdf" in f:
+                return f["orientation/theta_bins"][:], f["orientation/theta_pdf"][:]
     row = committed.get(task_hash)
     if row and "theta_pdf" in row:
+        print(f"task {task_id}: theta distribution from the committed maps data",
+              file=sys.stderr)
         return np.array(row["theta_bins"]), np.array(row["theta_pdf"])
     return None
 
@@ -211,16 +233,20 @@ def plot_dissipation(con, workdir, out, committed):
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
     except ImportError:
         return
-    found = {}
-    for tid, q, inertial, task_hash in con.execute(
-            "select id, q, inertial_number, params_hash from tasks where state = 'done' and q > 1 "
-            "order by q, inertial_number, id"):
-        path = os.path.join(workdir, f"task-{tid}", "output.h5")
-        if q in found or not os.path.exists(path):
+    found, absent = {}, []
+    for tid, q, inertial, task_hash, params in con.execute(
+            "select id, q, inertial_number, params_hash, params_json from tasks "
+            "where state = 'done' and q > 1 order by q, inertial_number, id"):
+        if q in found:
             continue
-        with h5py.File(path, "r") as f:
-            if not bound_to_task(f, path, task_hash) or "dissipation" not in f:
-                continue
+        f = own_output(workdir, tid, task_hash, h5py)
+        if f is None or "dissipation" not in f:
+            if f is not None:
+                f.close()
+            if json.loads(params or "{}").get("dissipation_map"):
+                absent.append((tid, q, inertial, task_hash))
+            continue
+        with f:
             if not f["dissipation/power_density"][:].sum() > 0:
                 # Stopped right after its map was restarted (before 31fcff4): the
                 # next task of this Q (another seed, or the next I up) is shown.
@@ -230,18 +256,22 @@ def plot_dissipation(con, workdir, out, committed):
             found[q] = (inertial, f["dissipation/mesh_vertices"][:],
                         f["dissipation/mesh_triangles"][:], f["dissipation/mesh_triangle_ring"][:],
                         f["dissipation/power_density"][:])
-    # Maps known only from the committed data (their HDF5 files are on another
-    # machine) cannot be drawn here: keep the committed figure rather than drop them.
-    only_committed = sorted({
-        q for tid, q, inertial, task_hash in con.execute(
-            "select id, q, inertial_number, params_hash from tasks where state = 'done' and q > 1")
-        if (q not in found or inertial < found[q][0] * (1 - 1e-12)) and task_hash in committed
-        and sum(committed[task_hash]["power_density"]) > 0
-        and not os.path.exists(os.path.join(workdir, f"task-{tid}", "output.h5"))})
-    if only_committed:
-        print("the maps of Q = " + ", ".join(f"{q:g}" for q in only_committed) + " are only in "
-              "the committed data, without their HDF5 files: dissipation_maps not redrawn",
-              file=sys.stderr)
+    # A map whose file is not here (it ran on another machine) cannot be drawn: where
+    # it would be drawn (a Q not found, or a lower I), keep the committed figure
+    # rather than draw fewer or other maps. A map the committed data shows empty does
+    # not count.
+    blocking = [(tid, q, inertial) for tid, q, inertial, task_hash in absent
+                if (q not in found or inertial < found[q][0] * (1 - 1e-12))
+                and not (task_hash in committed
+                         and not sum(committed[task_hash]["power_density"]) > 0)]
+    first = {}
+    for tid, q, inertial in blocking:  # in order of I: the one that would be drawn
+        first.setdefault(q, (tid, q, inertial))
+    if blocking:
+        print("the maps of task(s) " + ", ".join(f"{tid} (Q = {q:g}, I = {inertial:.3g})"
+                                                  for tid, q, inertial in first.values())
+              + " are not here (their HDF5 files are on another machine): dissipation_maps "
+              "not redrawn", file=sys.stderr)
         return
     if not found:
         print("no task with a dissipation map: skipping dissipation_maps")

@@ -5,6 +5,7 @@
 set -uo pipefail
 source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
+SCRIPTS="$(cd "$(dirname "$0")/../../scripts" 2>/dev/null && pwd || true)"
 TMP="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$TMP"' EXIT
 cd "$TMP"
@@ -133,8 +134,6 @@ fi
 
 # The paper campaign's report and figures keep the maps where the HDF5 files
 # are not (scripts/campaign_report.py --maps-data, scripts/plot_campaign.py).
-SCRIPTS="$(cd "$(dirname "$0")/../../scripts" 2>/dev/null && pwd || true)"
-[ -d "$SCRIPTS" ] || SCRIPTS="$(realpath "$(dirname "$RODFLOW")/../../scripts" 2>/dev/null || true)"
 if /usr/bin/python3 -c "import matplotlib, h5py" 2>/dev/null && [ -f "$SCRIPTS/campaign_report.py" ]; then
   REPORT=(/usr/bin/python3 "$SCRIPTS/campaign_report.py" --db c.db)
   row14() { grep '^| 14 | Dissipation' "$1" | cut -d'|' -f4; }
@@ -146,12 +145,13 @@ if /usr/bin/python3 -c "import matplotlib, h5py" 2>/dev/null && [ -f "$SCRIPTS/c
     "$(/usr/bin/python3 -c "import json; print(sum('theta_pdf' in r for r in json.load(open('maps.json'))['maps']))")" = 2
   check "report: the maps' band/cap ratios" grep -q "Q = 2, I = 10^-1: " rep1.md
   "${REPORT[@]}" --out rep2.md --workdir nowhere --maps-data maps.json > /dev/null 2> rep2.err
+  check "report: the dissipation row is there" test -n "$(row14 rep1.md)"
   check "report without the HDF5 files: same maps from the data" test "$(row14 rep1.md)" = "$(row14 rep2.md)"
   "${REPORT[@]}" --out rep3.md --workdir nowhere > /dev/null 2> rep3.err
   check "report without files or data: says why" grep -q "the HDF5 files are not readable here" rep3.md
   # An empty map (a run stopped right after its map was restarted) is named and left out.
   cp -r w wempty
-  tid=$(sql c.db "select min(id) from tasks where q = 2")
+  tid=$(sql c.db "select id from tasks where q = 2 and inertial_number = 0.2")
   /usr/bin/python3 -c "import h5py; f = h5py.File('wempty/task-$tid/output.h5', 'r+'); f['dissipation/power_density'][...] = 0"
   "${REPORT[@]}" --out rep4.md --workdir wempty > /dev/null 2> rep4.err
   check "empty map named" grep -q "empty maps left out .*task $tid (Q = 2" rep4.md
@@ -164,8 +164,20 @@ if /usr/bin/python3 -c "import matplotlib, h5py" 2>/dev/null && [ -f "$SCRIPTS/c
     --maps-data maps.json > plot2.out 2>&1
   check "plot from the data exits 0" test $? -eq 0
   check "orientation figure drawn from the data" test -s figs2/orientation.png
-  check "maps not redrawn without their files" grep -q "only in the committed data" plot2.out
+  check "theta distributions from the data" grep -q "theta distribution from the committed maps data" plot2.out
+  check "maps not redrawn without their files" grep -q "are not here (their HDF5 files are on another machine)" plot2.out
   check "committed maps figure kept" cmp -s figs/dissipation_maps.png figs2/dissipation_maps.png
+  # The data file keeps the rows of tasks whose files are not here, and a broken
+  # one is refused, named, and left as it was.
+  "${REPORT[@]}" --maps-only --workdir nowhere --maps-data maps.json
+  check "maps-only without the files keeps the data" test \
+    "$(/usr/bin/python3 -c "import json; print(len(json.load(open('maps.json'))['maps']))")" = 2
+  head -c 100 maps.json > broken.json
+  cp broken.json broken.orig
+  "${REPORT[@]}" --out rep5.md --workdir w --maps-data broken.json > rep5.out 2>&1
+  check "broken maps data refused with exit 1 ($?)" grep -q "broken.json is not a maps data file" rep5.out
+  check "broken maps data left as it was" cmp -s broken.json broken.orig
+  check "no report from broken maps data" test ! -e rep5.md
 else
   echo "SKIP: python3-matplotlib or python3-h5py missing, campaign report not tested"
 fi
