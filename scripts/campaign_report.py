@@ -32,7 +32,7 @@ import sys
 
 import numpy as np
 
-from output_files import bound_to_task
+from output_files import MapsDataError, bound_to_task, load_maps_data
 import vocabulary
 
 # The campaign's grid, as in scripts/paper_campaign.sh.
@@ -248,25 +248,6 @@ def band_and_cap(rings, q):
     band = float((dens[:cap_start] * areas[:cap_start]).sum() / areas[:cap_start].sum())
     cap = float((dens[cap_start:] * areas[cap_start:]).sum() / areas[cap_start:].sum())
     return {"band": band, "cap": cap}
-
-
-class MapsDataError(Exception):
-    pass
-
-
-def load_maps_data(path):
-    """The committed rings of the maps (and theta distributions), {params_hash: row}
-    (empty without the file). scripts/plot_campaign.py reads the same file. A file that is
-    there but not readable as one raises MapsDataError: it is never replaced by less."""
-    if not path or not os.path.exists(path):
-        return {}
-    try:
-        with open(path) as f:
-            rows = json.load(f)["maps"]
-        return {row["params_hash"]: row for row in rows}
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise MapsDataError(f"{path} is not a maps data file written by this script "
-                            f"({type(e).__name__}: {e}); fix or remove it (git checkout)")
 
 
 def write_maps_data(path, rows):

@@ -1,6 +1,28 @@
 """Reading a task's output.h5 from the Python scripts (plot_campaign.py,
-campaign_report.py): the check that a file belongs to its task."""
+campaign_report.py): the check that a file belongs to its task, and the
+committed stand-in for files on another machine (the maps data)."""
+import json
+import os
 import sys
+
+
+class MapsDataError(Exception):
+    """A maps data file that is there but not readable as one."""
+
+
+def load_maps_data(path):
+    """The committed rings of the maps and theta distributions (campaign_report.py's
+    --maps-data file), {params_hash: row}; empty without the file. A file that is there
+    but not readable as one raises MapsDataError: it is never replaced by less."""
+    if not path or not os.path.exists(path):
+        return {}
+    try:
+        with open(path) as f:
+            rows = json.load(f)["maps"]
+        return {row["params_hash"]: row for row in rows}
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise MapsDataError(f"{path} is not a maps data file of scripts/campaign_report.py "
+                            f"({type(e).__name__}: {e}); fix or remove it (git checkout)")
 
 
 def bound_to_task(f, path, task_hash):

@@ -31,7 +31,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from output_files import bound_to_task  # noqa: E402
+from output_files import MapsDataError, bound_to_task, load_maps_data  # noqa: E402
 import vocabulary  # noqa: E402
 
 def labels(con):
@@ -116,19 +116,6 @@ def plot_quasistatic(fits, out, label):
     axes[3].set_ylabel(r"$Z_c$")
     fig.suptitle(r"quasi-static values ($I \to 0$ extrapolation)")
     save(fig, out, "quasistatic_vs_Q")
-
-
-def load_committed(path):
-    """The committed maps' rings and theta distributions (scripts/campaign_report.py's
-    --maps-data file), {params_hash: row}; empty without the file."""
-    if not path or not os.path.exists(path):
-        return {}
-    try:
-        with open(path) as f:
-            return {row["params_hash"]: row for row in json.load(f)["maps"]}
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        sys.exit(f"plot: {path} is not a maps data file of scripts/campaign_report.py "
-                 f"({type(e).__name__}: {e}); fix or remove it (git checkout)")
 
 
 def own_output(workdir, task_id, task_hash, h5py):
@@ -319,7 +306,10 @@ def main():
     fits = curves(con)
     plot_rheology(pts, fits, a.out, label)
     plot_quasistatic(fits, a.out, qs_label)
-    committed = load_committed(a.maps_data)
+    try:
+        committed = load_maps_data(a.maps_data)
+    except MapsDataError as e:
+        sys.exit(f"plot: {e}")
     plot_orientation(con, pts, a.workdir, a.out, committed)
     plot_dissipation(con, a.workdir, a.out, committed)
 
