@@ -32,7 +32,7 @@ import sys
 
 import numpy as np
 
-from output_files import MapsDataError, bound_to_task, load_maps_data
+from output_files import MapsDataError, load_maps_data, open_task_output
 import vocabulary
 
 # The campaign's grid, as in scripts/paper_campaign.sh.
@@ -47,7 +47,7 @@ PASS5_SEEDS, PASS5_LOG10_I = 2, [-2.0, -2.5, -3.0]
 PASS5_TASKS = PASS5_SEEDS * (len(CAMPAIGN_QS) + len({q for q, _ in EXTRA_POINTS})) * len(PASS5_LOG10_I)
 # Pass 6 (on request): seeds 2 and 3 at I = 10^-3.5 for these Q.
 PASS6_QS, PASS6_LOG10_I, PASS6_SEEDS = [2.5, 2.0, 1.05, 1.01, 1.0], -3.5, (2, 3)
-PASS6_TASKS = PASS5_SEEDS * len(PASS6_QS)
+PASS6_TASKS = len(PASS6_SEEDS) * len(PASS6_QS)
 CAMPAIGN_PARTICLES = 500
 CAMPAIGN_TARGET_ERROR = 0.003
 MU_C_AIM = 0.005  # issue 11: "aim: error of mu_c <= 0.005 for every Q"
@@ -215,18 +215,16 @@ RING_KEYS = ("power_density", "ring_lower", "ring_upper")
 THETA_KEYS = ("theta_bins", "theta_pdf")
 
 
-def read_ring_data(path, task_hash=None):
-    """The rings of one task's dissipation map from its output.h5: {"power_density",
+def read_ring_data(f):
+    """The rings of one task's dissipation map from its open output.h5: {"power_density",
     "ring_lower", "ring_upper"} (and "theta_bins", "theta_pdf") as lists, or None when the
-    file has no map or is another task's."""
-    import h5py
-    with h5py.File(path, "r") as f:
-        if not bound_to_task(f, path, task_hash) or "dissipation" not in f:
-            return None
-        rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS}
-        if "orientation" in f:  # for scripts/plot_campaign.py's theta distributions
-            rings.update({k: [float(v) for v in f[f"orientation/{k}"][:]] for k in THETA_KEYS})
-        return rings
+    file has no map."""
+    if "dissipation" not in f:
+        return None
+    rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS}
+    if "orientation" in f:  # for scripts/plot_campaign.py's theta distributions
+        rings.update({k: [float(v) for v in f[f"orientation/{k}"][:]] for k in THETA_KEYS})
+    return rings
 
 
 def band_and_cap(rings, q):
@@ -272,17 +270,19 @@ def task_rings(results, workdir, committed):
     a file without an orientation group keeps the committed theta distribution."""
     have_h5 = (bool(workdir) and os.path.isdir(workdir)
                and importlib.util.find_spec("h5py") is not None)
+    h5py = importlib.import_module("h5py") if have_h5 else None
     out = []
     for r in results:
         if r["q"] <= 1.0:
             continue
         rings = None
-        path = os.path.join(workdir, f"task-{r['id']}", "output.h5") if have_h5 else None
-        if path and os.path.exists(path):
-            try:
-                rings = read_ring_data(path, r.get("hash"))
-            except (OSError, KeyError):  # unreadable, or an older file without the ring bounds
-                rings = None
+        f = open_task_output(workdir, r["id"], r.get("hash"), h5py)
+        if f is not None:
+            with f:
+                try:
+                    rings = read_ring_data(f)
+                except (OSError, KeyError):  # an older file without the ring bounds
+                    rings = None
         row = committed.get(r.get("hash"))
         if rings is not None and row:
             rings = {**{k: row[k] for k in RING_KEYS + THETA_KEYS if k in row}, **rings}
@@ -293,7 +293,7 @@ def task_rings(results, workdir, committed):
 def update_maps_data(path, pairs, committed):
     """The data file with every map read here; its other rows (tasks not done here, or
     whose files are not here) kept."""
-    rows = {h: row for h, row in committed.items()}
+    rows = dict(committed)
     for r, rings in pairs:
         if rings is not None:
             rows[r["hash"]] = {"params_hash": r["hash"], "q": r["q"], "inertial": r["i"],

@@ -6,6 +6,23 @@ import os
 import sys
 
 
+def open_task_output(workdir, task_id, task_hash, h5py):
+    """This task's output.h5 under workdir, open, or None (not here, no h5py, unreadable,
+    another task's file); the caller closes it."""
+    path = os.path.join(workdir, f"task-{task_id}", "output.h5") if workdir else None
+    if not (h5py and path and os.path.exists(path)):
+        return None
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        print(f"{path}: not readable ({e}): skipped", file=sys.stderr)
+        return None
+    if not bound_to_task(f, path, task_hash):
+        f.close()
+        return None
+    return f
+
+
 class MapsDataError(Exception):
     """A maps data file that is there but not readable as one."""
 

@@ -31,7 +31,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from output_files import MapsDataError, bound_to_task, load_maps_data  # noqa: E402
+from output_files import MapsDataError, load_maps_data, open_task_output  # noqa: E402
 import vocabulary  # noqa: E402
 
 def labels(con):
@@ -118,27 +118,10 @@ def plot_quasistatic(fits, out, label):
     save(fig, out, "quasistatic_vs_Q")
 
 
-def own_output(workdir, task_id, task_hash, h5py):
-    """This task's output.h5 under workdir, open, or None (not here, no h5py, another
-    task's file); the caller closes it."""
-    path = os.path.join(workdir, f"task-{task_id}", "output.h5") if workdir else None
-    if not (h5py and path and os.path.exists(path)):
-        return None
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        print(f"{path}: not readable ({e}): skipped", file=sys.stderr)
-        return None
-    if not bound_to_task(f, path, task_hash):
-        f.close()
-        return None
-    return f
-
-
 def theta_distribution(workdir, task_id, task_hash, h5py, committed):
     """(bins, pdf) of one task: from its output.h5 where that is here and holds one, else
     from the committed data; None when neither has it."""
-    f = own_output(workdir, task_id, task_hash, h5py)
+    f = open_task_output(workdir, task_id, task_hash, h5py)
     if f is not None:
         with f:
             if "orientation/theta_pdf" in f:
@@ -226,7 +209,7 @@ def plot_dissipation(con, workdir, out, committed):
             "where state = 'done' and q > 1 order by q, inertial_number, id"):
         if q in found:
             continue
-        f = own_output(workdir, tid, task_hash, h5py)
+        f = open_task_output(workdir, tid, task_hash, h5py)
         if f is None or "dissipation" not in f:
             if f is not None:
                 f.close()
