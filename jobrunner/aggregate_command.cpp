@@ -35,14 +35,76 @@ const std::vector<Quantity>& fitted_quantities() {
 
 }  // namespace
 
-double SeedStats::error() const {
-  const double reported = std::sqrt(err2) / n;
-  if (n < 3) return reported;
-  const double var = std::max(0.0, (sum2 - sum * sum / n) / (n - 1));
-  return std::max(reported, std::sqrt(var / n));
+namespace {
+// The seeds' sample variance, (sum x^2 - (sum x)^2 / n) / (n - 1); n >= 2.
+double seed_variance(const SeedStats& s) {
+  return std::max(0.0, (s.sum2 - s.sum * s.sum / s.n) / (s.n - 1));
+}
+}  // namespace
+
+void print_seed_calibrations(const SeedCalibrations& calibrations) {
+  for (const auto& [q, by_name] : calibrations) {
+    std::string scaled;
+    for (const auto& [name, c] : by_name) {
+      if (single_run_scale(c) <= 1.0) continue;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%s%s x%.2f", scaled.empty() ? "" : ", ", name.c_str(),
+                    single_run_scale(c));
+      scaled += buf;
+    }
+    if (scaled.empty()) continue;
+    const auto& any = by_name.begin()->second;
+    std::printf("Q = %g: errors of points with fewer than 3 seeds scaled by the seeds' spread "
+                "over the reported errors at its %d point(s) with 3 or more (%d dof, each ratio "
+                "+-%.2f): %s\n",
+                q, any.points, any.dof, 1.0 / std::sqrt(2.0 * any.dof), scaled.c_str());
+  }
 }
 
-ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded) {
+double SeedStats::error() const {
+  const double reported = std::sqrt(err2) / n;
+  if (n < 3) return reported * single_run_scale;
+  return std::max(reported, std::sqrt(seed_variance(*this) / n));
+}
+
+SeedCalibrations seed_calibrations(const ResultGrid& grid) {
+  SeedCalibrations out;
+  for (const auto& [q, by_i] : grid) {
+    std::map<std::string, double> pooled;  // sum (n - 1) sd^2 / rms^2
+    for (const auto& [inertial, by_name] : by_i) {
+      for (const auto& [name, s] : by_name) {
+        const double rms2 = s.err2 / s.n;
+        if (s.n < 3 || !(rms2 > 0.0)) continue;
+        pooled[name] += (s.n - 1) * seed_variance(s) / rms2;
+        auto& c = out[q][name];
+        c.dof += s.n - 1;
+        ++c.points;
+      }
+    }
+    for (auto& [name, c] : out[q]) c.ratio = std::sqrt(pooled[name] / c.dof);
+  }
+  return out;
+}
+
+double single_run_scale(const SeedCalibration& c) {
+  return c.dof >= kMinCalibrationDof ? std::max(1.0, c.ratio) : 1.0;
+}
+
+void apply_seed_calibrations(ResultGrid& grid, const SeedCalibrations& c) {
+  for (auto& [q, by_i] : grid) {
+    const auto by_q = c.find(q);
+    if (by_q == c.end()) continue;
+    for (auto& [inertial, by_name] : by_i) {
+      for (auto& [name, s] : by_name) {
+        const auto it = by_q->second.find(name);
+        s.single_run_scale = it == by_q->second.end() ? 1.0 : single_run_scale(it->second);
+      }
+    }
+  }
+}
+
+ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded,
+                       SeedCalibrations* calibrations) {
   ResultGrid grid;
   for (const auto& r : store.results({})) {
     bool not_steady = false;
@@ -68,6 +130,9 @@ ResultGrid result_grid(const db::Store& store, std::vector<std::string>* exclude
       ++p.n;
     }
   }
+  const SeedCalibrations c = seed_calibrations(grid);
+  apply_seed_calibrations(grid, c);
+  if (calibrations != nullptr) *calibrations = c;
   return grid;
 }
 
@@ -128,11 +193,13 @@ int aggregate(const AggregateOptions& o) {
   check_fit_window(o.fit);
   db::Store store = open_store(o.db);
   std::vector<std::string> excluded;
-  const ResultGrid grid = result_grid(store, &excluded);
+  SeedCalibrations calibrations;
+  const ResultGrid grid = result_grid(store, &excluded, &calibrations);
   for (const auto& e : excluded)
     std::printf("left out: %s never found a steady state (stop_reason max_strain_not_steady); "
                 "rerun it with a larger --strain-max\n",
                 e.c_str());
+  print_seed_calibrations(calibrations);
   std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",
               "value (I->0)", "coefficient", "alpha", "n", "chi2/dof", "err x", "free alpha",
               "free value");

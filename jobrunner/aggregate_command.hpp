@@ -22,19 +22,48 @@ namespace rodflow::jobrunner {
 // The seeds of one (Q, I) combined: mean, and error sqrt(sum err^2) / n (the
 // seeds are independent runs), as in the results_by_point view; with 3 or
 // more seeds at least the standard error of their spread, sd / sqrt(n),
-// which sees fluctuations slower than any one run.
+// which sees fluctuations slower than any one run. With fewer than 3 seeds
+// the error is multiplied by single_run_scale (1 unless the Q's seed
+// calibration says its single-run errors are too small: below).
 struct SeedStats {
   double sum = 0, sum2 = 0, err2 = 0, cpu = 0;
   int n = 0;
+  double single_run_scale = 1.0;
   double mean() const { return sum / n; }
   double error() const;
 };
-// q -> I -> quantity -> seeds combined, over the done tasks. Runs that never
-// found a steady state (stop_reason max_strain_not_steady: averages over the
-// second half, not to be trusted) are left out, and listed in `excluded`
-// ("Q = 3, I = 0.01, seed 1 (task 10)") when given.
 using ResultGrid = std::map<double, std::map<double, std::map<std::string, SeedStats>>>;
-ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded = nullptr);
+
+// The reported errors of one Q and quantity against the spread of its seeds,
+// pooled over the Q's points with 3 or more seeds (any I):
+//   ratio^2 = sum_points (n - 1) sd^2 / rms^2 / dof,  dof = sum_points (n - 1),
+// sd the seeds' standard deviation, rms their rms reported error (the table
+// of docs/campaign.md, "Error bars against the spread of the seeds"). 1 when
+// the single-run errors are right, uncertain by 1/sqrt(2 dof).
+struct SeedCalibration {
+  double ratio = 1.0;
+  int dof = 0;
+  int points = 0;
+};
+using SeedCalibrations = std::map<double, std::map<std::string, SeedCalibration>>;
+SeedCalibrations seed_calibrations(const ResultGrid& grid);
+// A calibration scales the points with fewer than 3 seeds of its Q and
+// quantity by max(1, ratio) when it has at least this many degrees of
+// freedom (two points of 3 seeds: ratio uncertain by +-0.35); it never makes
+// an error smaller.
+constexpr int kMinCalibrationDof = 4;
+double single_run_scale(const SeedCalibration& c);
+void apply_seed_calibrations(ResultGrid& grid, const SeedCalibrations& c);
+// One line per Q with a scale above 1: the scaled quantities and factors.
+void print_seed_calibrations(const SeedCalibrations& calibrations);
+
+// q -> I -> quantity -> seeds combined, over the done tasks, with the seed
+// calibrations applied (returned in `calibrations` when given). Runs that
+// never found a steady state (stop_reason max_strain_not_steady: averages
+// over the second half, not to be trusted) are left out, and listed in
+// `excluded` ("Q = 3, I = 0.01, seed 1 (task 10)") when given.
+ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded = nullptr,
+                       SeedCalibrations* calibrations = nullptr);
 
 // The fit window of the quasi-static curves (aggregate and report).
 struct FitWindow {

@@ -501,8 +501,10 @@ std::string page(const ReportOptions& o, const Campaign& c) {
               "Fits of y(I) = y_c + y_1 I^alpha per Q over I in [" + fmt("%g", o.fit.i_min) + ", " +
                   fmt("%g", o.fit.i_max) + "], alpha = " + fmt("%g", o.fit.alpha) + " (" +
                   fmt("%g", o.fit.alpha_z) +
-                  " for z); seeds of one (Q, I) combined; errors scaled by sqrt(chi2/dof) "
-                  "where it exceeds 1 (err x). The free-alpha fit is a check.",
+                  " for z); seeds of one (Q, I) combined, the errors of points with fewer "
+                  "than 3 seeds calibrated by the seeds' spread at the Q's other points (as "
+                  "aggregate prints); errors scaled by sqrt(chi2/dof) where it exceeds 1 "
+                  "(err x). The free-alpha fit is a check.",
               "class=\"note\"");
     std::vector<std::vector<std::string>> rows;
     std::vector<std::string> notes;

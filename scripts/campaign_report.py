@@ -845,7 +845,8 @@ def section_header(out, a, results, fits):
         "about half the truth for the stresses at Q >= 3 in docs/accuracy.md and, at this "
         "campaign's protocol, up to 3-5x for phi, Z and the order at Q = 3 (section \"Error "
         "bars against the spread of the seeds\"); with 3 seeds a point's error is at least "
-        "the seeds' spread, sd/sqrt(n))"
+        "the seeds' spread, sd/sqrt(n), and with fewer it is scaled by its Q's ratio of that "
+        "section where above 1)"
         + (f"; and at I = 10^-3.5 for Q = {', '.join(fmt_q(q) for q in PASS6_QS)} (pass 6)"
            if a.pass6 else "")
         + "; run "
@@ -1072,8 +1073,11 @@ def section_seed_errors(out, results):
             "I = 10^-2, 10^-2.5, 10^-3): the standard deviation of the seeds' means over their "
             "rms reported error, pooled over the points (1 when the errors are right; the last "
             "column is the ratio's own relative uncertainty, 1/sqrt(2 dof)). Where it is above 1, "
-            "a single-seed point's error is too small by about that factor; `aggregate` takes at "
-            "least the seeds' spread at these points.", "",
+            "a single-seed point's error is too small by about that factor: `aggregate` takes at "
+            "least the seeds' spread at the points with 3 seeds, and multiplies the errors of "
+            "the Q's points with fewer seeds (the single-seed points at I = 10^-3.5) by the "
+            "ratio of mu, N1, N2, phi or Z, where it is above 1 and rests on at least 4 dof "
+            "(it prints the factors).", "",
             "| Q | points | seeds | " + " | ".join(n for _, n in SEED_CHECK) + " | uncertainty |",
             "|---|---|---|" + "---|" * (len(SEED_CHECK) + 1)] + rows + [""]
 

@@ -1,9 +1,11 @@
 // The job runner's campaign tools: the cost model (steps and CPU from the
-// parameters and the measured speed) and the CSV format of exported results.
+// parameters and the measured speed), the CSV format of exported results,
+// refine's plan and aggregate's seed calibration of single-run errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "aggregate_command.hpp"
 #include "campaign_data.hpp"
 #include "cost_model.hpp"
 #include "observe/power_law_fit.hpp"
@@ -225,6 +227,71 @@ TEST(CostModel, DurationsAreReadable) {
   EXPECT_EQ(format_duration(42), "42s");
   EXPECT_EQ(format_duration(600), "10m");
   EXPECT_EQ(format_duration(3 * 3600 + 12 * 60 + 5), "3h12m");
+}
+
+// One more seed of a point: its mean and reported error.
+void add_seed(SeedStats& s, double value, double error) {
+  s.sum += value;
+  s.sum2 += value * value;
+  s.err2 += error * error;
+  ++s.n;
+}
+
+// Q = 2: two points of 3 seeds (values 1, 2, 3: sd 1; and 10, 12, 14: sd 2)
+// with reported errors 0.5 and 1 (ratio 2 at both), and a single-seed point.
+ResultGrid two_calibrating_points() {
+  ResultGrid g;
+  for (double v : {1.0, 2.0, 3.0}) add_seed(g[2.0][1e-2]["mu"], v, 0.5);
+  for (double v : {10.0, 12.0, 14.0}) add_seed(g[2.0][1e-3]["mu"], v, 1.0);
+  add_seed(g[2.0][1e-4]["mu"], 5.0, 0.3);
+  return g;
+}
+
+TEST(SeedCalibration, PooledRatioOfTheSeedsSpreadToTheReportedErrors) {
+  ResultGrid g = two_calibrating_points();
+  // A second point with half the spread per error: ratio^2 = (2*4 + 2*1) / 4.
+  g[2.0][1e-3]["mu"] = {};
+  for (double v : {10.0, 11.0, 12.0}) add_seed(g[2.0][1e-3]["mu"], v, 1.0);
+  const SeedCalibrations c = seed_calibrations(g);
+  const SeedCalibration& m = c.at(2.0).at("mu");
+  EXPECT_EQ(m.points, 2);
+  EXPECT_EQ(m.dof, 4);
+  EXPECT_NEAR(m.ratio, std::sqrt(10.0 / 4.0), 1e-12);
+}
+
+TEST(SeedCalibration, ScalesOnlyTheSingleSeedPointsOfItsQ) {
+  ResultGrid g = two_calibrating_points();
+  add_seed(g[3.0][1e-4]["mu"], 5.0, 0.3);  // another Q: no calibrating points
+  apply_seed_calibrations(g, seed_calibrations(g));
+  EXPECT_NEAR(g[2.0][1e-4]["mu"].error(), 2.0 * 0.3, 1e-12);
+  // The 3-seed points: the larger of the combined reported error and the
+  // spread's standard error, as before.
+  EXPECT_NEAR(g[2.0][1e-2]["mu"].error(), 1.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(g[2.0][1e-3]["mu"].error(), 2.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(g[3.0][1e-4]["mu"].error(), 0.3, 1e-12);
+}
+
+TEST(SeedCalibration, NeverMakesAnErrorSmaller) {
+  ResultGrid g;
+  for (double v : {1.0, 1.1, 1.2}) add_seed(g[1.0][1e-2]["mu"], v, 0.5);
+  for (double v : {2.0, 2.1, 2.2}) add_seed(g[1.0][1e-3]["mu"], v, 0.5);
+  add_seed(g[1.0][1e-4]["mu"], 5.0, 0.3);
+  const SeedCalibrations c = seed_calibrations(g);
+  EXPECT_LT(c.at(1.0).at("mu").ratio, 1.0);
+  apply_seed_calibrations(g, c);
+  EXPECT_NEAR(g[1.0][1e-4]["mu"].error(), 0.3, 1e-12);
+}
+
+TEST(SeedCalibration, OnePointOfThreeSeedsIsTooFewToScaleBy) {
+  ResultGrid g;
+  for (double v : {1.0, 2.0, 3.0}) add_seed(g[2.0][1e-2]["mu"], v, 0.1);  // ratio 10, 2 dof
+  add_seed(g[2.0][1e-4]["mu"], 5.0, 0.3);
+  add_seed(g[2.0][1e-4]["mu"], 5.5, 0.4);  // two seeds: still below 3
+  const SeedCalibrations c = seed_calibrations(g);
+  EXPECT_EQ(c.at(2.0).at("mu").dof, 2);
+  EXPECT_LT(c.at(2.0).at("mu").dof, kMinCalibrationDof);
+  apply_seed_calibrations(g, c);
+  EXPECT_NEAR(g[2.0][1e-4]["mu"].error(), 0.5 / 2.0, 1e-12);  // sqrt(0.3^2 + 0.4^2) / 2
 }
 
 }  // namespace
