@@ -1031,55 +1031,126 @@ SEED_CHECK = [("mu", "mu"), ("n1", "N1"), ("n2", "N2"), ("phi", "phi"), ("z", "Z
               ("p", "p"), ("theta_av", "theta_av"), ("s", "S")]
 
 
+def pooled_seed_ratio(pts, col):
+    """(ratio, dof) of the seeds' spread against their reported errors, pooled over the
+    points `pts` (lists of results) that have 3 or more finite seeds: ratio^2 =
+    sum (n - 1) sd^2 / rms^2 over sum (n - 1); (None, 0) without such a point."""
+    num = dof = 0
+    for v in pts:
+        pairs = [(r[col], r[col + "_err"]) for r in v
+                 if r[col] is not None and r[col + "_err"] is not None]
+        if len(pairs) < 3 or not all(math.isfinite(x) for x, _ in pairs):
+            continue
+        m = sum(x for x, _ in pairs) / len(pairs)
+        sd2 = sum((x - m) ** 2 for x, _ in pairs) / (len(pairs) - 1)
+        rms2 = sum(e * e for _, e in pairs) / len(pairs)
+        if rms2 > 0:
+            num += (len(pairs) - 1) * sd2 / rms2
+            dof += len(pairs) - 1
+    return (math.sqrt(num / dof), dof) if dof else (None, 0)
+
+
+# aggregate's rule (jobrunner/aggregate_command.hpp): a Q's single-seed points are
+# scaled by max(1, ratio) of its 3-seed points when that rests on >= 4 dof.
+MIN_CALIBRATION_DOF = 4
+FITTED_SEED_CHECK = ("mu", "n1", "n2", "phi", "z")
+
+
+def steady_points(results):
+    by_point = collections.defaultdict(list)
+    for r in results:
+        if r["stop_reason"] != "max_strain_not_steady":
+            by_point[(qkey(r["q"]), ikey(r["i"]))].append(r)
+    return by_point
+
+
 def section_seed_errors(out, results):
     """The reported errors against the spread of the seeds, pooled per Q over the
     points with 3 or more steady seeds (pass 5): ratio^2 = sum (n - 1) sd^2 / rms^2 over
-    sum (n - 1), sd the seeds' standard deviation, rms the rms reported error."""
+    sum (n - 1), sd the seeds' standard deviation, rms the rms reported error. Then the
+    calibration that aggregate takes from it, tested where it was not measured: the
+    3-seed points at I = 10^-3.5 (pass 6) against the ratio of the Q's other points."""
     out += ["## Error bars against the spread of the seeds", ""]
-    by_point = collections.defaultdict(list)
-    for r in results:
-        if r["stop_reason"] == "max_strain_not_steady":
-            continue
-        by_point[(qkey(r["q"]), ikey(r["i"]))].append(r)
+    by_point = steady_points(results)
     rows = []
     for q in sorted({k[0] for k in by_point}):
         pts = [v for k, v in by_point.items() if k[0] == q and len(v) >= 3]
-        if not pts:
-            continue
-        cells, dof_all = [], 0
-        for col, _ in SEED_CHECK:
-            num = dof = 0
-            for v in pts:
-                pairs = [(r[col], r[col + "_err"]) for r in v
-                         if r[col] is not None and r[col + "_err"] is not None]
-                if len(pairs) < 3 or not all(math.isfinite(x) for x, _ in pairs):
-                    continue
-                m = sum(x for x, _ in pairs) / len(pairs)
-                sd2 = sum((x - m) ** 2 for x, _ in pairs) / (len(pairs) - 1)
-                rms2 = sum(e * e for _, e in pairs) / len(pairs)
-                if rms2 > 0:
-                    num += (len(pairs) - 1) * sd2 / rms2
-                    dof += len(pairs) - 1
-            cells.append(f"{math.sqrt(num / dof):.2f}" if dof else "—")
-            dof_all = max(dof_all, dof)
+        ratios = [pooled_seed_ratio(pts, col) for col, _ in SEED_CHECK]
+        dof_all = max(dof for _, dof in ratios)
         if dof_all:
             seeds = sum(len(v) for v in pts)
-            rows.append(f"| {fmt_q(q)} | {len(pts)} | {seeds} | " + " | ".join(cells)
+            rows.append(f"| {fmt_q(q)} | {len(pts)} | {seeds} | "
+                        + " | ".join(f"{r:.2f}" if dof else "—" for r, dof in ratios)
                         + f" | ±{1 / math.sqrt(2 * dof_all):.2f} |")
     if not rows:
         out += ["Not yet run: no (Q, I) point has 3 steady seeds (pass 5).", ""]
         return
     out += ["Per Q, over its points with 3 or more steady seeds (pass 5: seeds 2 and 3 at "
-            "I = 10^-2, 10^-2.5, 10^-3): the standard deviation of the seeds' means over their "
-            "rms reported error, pooled over the points (1 when the errors are right; the last "
-            "column is the ratio's own relative uncertainty, 1/sqrt(2 dof)). Where it is above 1, "
-            "a single-seed point's error is too small by about that factor: `aggregate` takes at "
-            "least the seeds' spread at the points with 3 seeds, and multiplies the errors of "
-            "the Q's points with fewer seeds (the single-seed points at I = 10^-3.5) by the "
-            "ratio of mu, N1, N2, phi or Z, where it is above 1 and rests on at least 4 dof "
+            "I = 10^-2, 10^-2.5, 10^-3; pass 6 at 10^-3.5): the standard deviation of the seeds' "
+            "means over their rms reported error, pooled over the points (1 when the errors are "
+            "right; the last column is the ratio's own relative uncertainty, 1/sqrt(2 dof)). "
+            "Where it is above 1, a single-seed point's error is too small by about that factor: "
+            "`aggregate` takes at least the seeds' spread at the points with 3 seeds, and "
+            "multiplies the errors of the Q's points with fewer seeds by the ratio of mu, N1, "
+            f"N2, phi or Z, where it is above 1 and rests on at least {MIN_CALIBRATION_DOF} dof "
             "(it prints the factors).", "",
             "| Q | points | seeds | " + " | ".join(n for _, n in SEED_CHECK) + " | uncertainty |",
             "|---|---|---|" + "---|" * (len(SEED_CHECK) + 1)] + rows + [""]
+    section_calibration_check(out, by_point)
+
+
+def section_calibration_check(out, by_point):
+    """aggregate's calibration tested where it was not measured: each 3-seed point held
+    out in turn, its seeds' spread against its reported errors raw and scaled by the
+    ratio of the Q's other 3-seed points (leave one out)."""
+    out += ["### The calibration tested on points it was not taken from", ""]
+    names = dict(SEED_CHECK)
+    # per row: quantity -> [raw num, calibrated num, dof]
+    groups = {}
+    def add(row, col, raw, cal, dof):
+        g = groups.setdefault(row, {c: [0.0, 0.0, 0] for c in FITTED_SEED_CHECK})[col]
+        g[0] += dof * raw ** 2
+        g[1] += dof * cal ** 2
+        g[2] += dof
+    held = 0
+    for (q, li), v in sorted(by_point.items()):
+        if len(v) < 3:
+            continue
+        others = [w for k, w in by_point.items() if k[0] == q and k[1] != li and len(w) >= 3]
+        used = False
+        for col in FITTED_SEED_CHECK:
+            raw, dof = pooled_seed_ratio([v], col)
+            cal, cal_dof = pooled_seed_ratio(others, col)
+            if not dof or cal_dof < MIN_CALIBRATION_DOF:
+                continue
+            scaled = raw / max(1.0, cal)
+            used = True
+            for row in (fmt_q(q), "Q <= 1.5" if q <= 1.5 else "Q >= 2", "all"):  # pooled_rows
+                add(row, col, raw, scaled, dof)
+            if li == PASS6_LOG10_I:
+                add(f"I = 10^{li:g} only", col, raw, scaled, dof)
+        held += used
+    if not held:
+        out += ["Not yet run: no Q has 3 points with 3 steady seeds.", ""]
+        return
+    pooled_rows = ["Q <= 1.5", "Q >= 2", f"I = 10^{PASS6_LOG10_I:g} only", "all"]
+    order = [r for r in groups if r not in pooled_rows] + [r for r in pooled_rows if r in groups]
+    rows = []
+    for row in order:
+        by_col = groups[row]
+        dof = max(g[2] for g in by_col.values())
+        cells = [f"{math.sqrt(g[0] / g[2]):.2f} → {math.sqrt(g[1] / g[2]):.2f}" if g[2] else "—"
+                 for g in by_col.values()]
+        rows.append(f"| {row} | " + " | ".join(cells) + f" | ±{1 / math.sqrt(2 * dof):.2f} |")
+    out += ["Each point with 3 seeds held out in turn: its seeds' spread over their rms reported "
+            "error, raw → scaled as `aggregate` scales a single-seed point, by the ratio of the "
+            "Q's other points with 3 seeds (not the point itself; where above 1 and on at least "
+            f"{MIN_CALIBRATION_DOF} dof), pooled over the points of a row (1 when right; the last "
+            f"column is the row's uncertainty). {held} point(s); those at I = 10^"
+            f"{PASS6_LOG10_I:g} (pass 6), the lowest I of the fits and furthest from the points "
+            "that calibrate them, have a row of their own once they have 3 seeds.", "",
+            "| Q | " + " | ".join(names[c] for c in FITTED_SEED_CHECK) + " | uncertainty |",
+            "|---|" + "---|" * (len(FITTED_SEED_CHECK) + 1)] + rows + [""]
 
 
 def section_cost(out, results):
