@@ -42,28 +42,39 @@ double seed_variance(const SeedStats& s) {
 }
 }  // namespace
 
-void print_seed_calibrations(const SeedCalibrations& calibrations) {
+std::vector<std::string> seed_calibration_lines(const ResultGrid& grid,
+                                                const SeedCalibrations& calibrations) {
+  std::vector<std::string> lines;
   for (const auto& [q, by_name] : calibrations) {
     std::string scaled;
     for (const auto& [name, c] : by_name) {
-      if (single_run_scale(c) <= 1.0) continue;
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%s%s x%.2f", scaled.empty() ? "" : ", ", name.c_str(),
-                    single_run_scale(c));
+      const double scale = single_run_scale(c);
+      if (scale <= 1.0) continue;
+      int points = 0;
+      for (const auto& [inertial, stats] : grid.at(q)) {
+        const auto it = stats.find(name);
+        points += it != stats.end() && it->second.n < kMinSeedsForSpread ? 1 : 0;
+      }
+      if (points == 0) continue;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s%s x%.2f (%d dof, %d point(s))", scaled.empty() ? "" : ", ",
+                    name.c_str(), scale, c.dof, points);
       scaled += buf;
     }
     if (scaled.empty()) continue;
-    const auto& any = by_name.begin()->second;
-    std::printf("Q = %g: errors of points with fewer than 3 seeds scaled by the seeds' spread "
-                "over the reported errors at its %d point(s) with 3 or more (%d dof, each ratio "
-                "+-%.2f): %s\n",
-                q, any.points, any.dof, 1.0 / std::sqrt(2.0 * any.dof), scaled.c_str());
+    char head[160];
+    std::snprintf(head, sizeof head,
+                  "Q = %g: errors of points with fewer than %d seeds scaled by the seeds' spread "
+                  "over their reported errors at the points with more: ",
+                  q, kMinSeedsForSpread);
+    lines.push_back(head + scaled);
   }
+  return lines;
 }
 
 double SeedStats::error() const {
   const double reported = std::sqrt(err2) / n;
-  if (n < 3) return reported * single_run_scale;
+  if (n < kMinSeedsForSpread) return reported * single_run_scale;
   return std::max(reported, std::sqrt(seed_variance(*this) / n));
 }
 
@@ -74,7 +85,7 @@ SeedCalibrations seed_calibrations(const ResultGrid& grid) {
     for (const auto& [inertial, by_name] : by_i) {
       for (const auto& [name, s] : by_name) {
         const double rms2 = s.err2 / s.n;
-        if (s.n < 3 || !(rms2 > 0.0)) continue;
+        if (s.n < kMinSeedsForSpread || !(rms2 > 0.0) || !std::isfinite(rms2)) continue;
         pooled[name] += (s.n - 1) * seed_variance(s) / rms2;
         auto& c = out[q][name];
         c.dof += s.n - 1;
@@ -87,7 +98,7 @@ SeedCalibrations seed_calibrations(const ResultGrid& grid) {
 }
 
 double single_run_scale(const SeedCalibration& c) {
-  return c.dof >= kMinCalibrationDof ? std::max(1.0, c.ratio) : 1.0;
+  return c.dof >= kMinCalibrationDof && std::isfinite(c.ratio) ? std::max(1.0, c.ratio) : 1.0;
 }
 
 void apply_seed_calibrations(ResultGrid& grid, const SeedCalibrations& c) {
@@ -199,7 +210,8 @@ int aggregate(const AggregateOptions& o) {
     std::printf("left out: %s never found a steady state (stop_reason max_strain_not_steady); "
                 "rerun it with a larger --strain-max\n",
                 e.c_str());
-  print_seed_calibrations(calibrations);
+  for (const auto& line : seed_calibration_lines(grid, calibrations))
+    std::printf("%s\n", line.c_str());
   std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",
               "value (I->0)", "coefficient", "alpha", "n", "chi2/dof", "err x", "free alpha",
               "free value");

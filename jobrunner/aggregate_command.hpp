@@ -21,10 +21,11 @@ namespace rodflow::jobrunner {
 
 // The seeds of one (Q, I) combined: mean, and error sqrt(sum err^2) / n (the
 // seeds are independent runs), as in the results_by_point view; with 3 or
-// more seeds at least the standard error of their spread, sd / sqrt(n),
-// which sees fluctuations slower than any one run. With fewer than 3 seeds
-// the error is multiplied by single_run_scale (1 unless the Q's seed
-// calibration says its single-run errors are too small: below).
+// more seeds (kMinSeedsForSpread) at least the standard error of their
+// spread, sd / sqrt(n), which sees fluctuations slower than any one run.
+// With fewer the error is multiplied by single_run_scale (1 unless the Q's
+// seed calibration says its single-run errors are too small: below).
+constexpr int kMinSeedsForSpread = 3;
 struct SeedStats {
   double sum = 0, sum2 = 0, err2 = 0, cpu = 0;
   int n = 0;
@@ -35,7 +36,7 @@ struct SeedStats {
 using ResultGrid = std::map<double, std::map<double, std::map<std::string, SeedStats>>>;
 
 // The reported errors of one Q and quantity against the spread of its seeds,
-// pooled over the Q's points with 3 or more seeds (any I):
+// pooled over the Q's points with kMinSeedsForSpread or more seeds (any I):
 //   ratio^2 = sum_points (n - 1) sd^2 / rms^2 / dof,  dof = sum_points (n - 1),
 // sd the seeds' standard deviation, rms their rms reported error (the table
 // of docs/campaign.md, "Error bars against the spread of the seeds"). 1 when
@@ -47,15 +48,19 @@ struct SeedCalibration {
 };
 using SeedCalibrations = std::map<double, std::map<std::string, SeedCalibration>>;
 SeedCalibrations seed_calibrations(const ResultGrid& grid);
-// A calibration scales the points with fewer than 3 seeds of its Q and
-// quantity by max(1, ratio) when it has at least this many degrees of
-// freedom (two points of 3 seeds: ratio uncertain by +-0.35); it never makes
-// an error smaller.
+// A calibration scales the points with fewer than kMinSeedsForSpread seeds
+// of its Q and quantity by max(1, ratio) when it has at least this many
+// degrees of freedom (two points of 3 seeds: ratio uncertain by +-0.35) and
+// a finite ratio; it never makes an error smaller. Where the true ratio is 1
+// the max makes the scaled errors, on average, somewhat too large.
 constexpr int kMinCalibrationDof = 4;
 double single_run_scale(const SeedCalibration& c);
 void apply_seed_calibrations(ResultGrid& grid, const SeedCalibrations& c);
-// One line per Q with a scale above 1: the scaled quantities and factors.
-void print_seed_calibrations(const SeedCalibrations& calibrations);
+// One line per Q that has points scaled by more than 1: per quantity the
+// factor, its calibration's dof and the number of points it scales (what
+// aggregate and refine print and report lists).
+std::vector<std::string> seed_calibration_lines(const ResultGrid& grid,
+                                                const SeedCalibrations& calibrations);
 
 // q -> I -> quantity -> seeds combined, over the done tasks, with the seed
 // calibrations applied (returned in `calibrations` when given). Runs that

@@ -113,7 +113,10 @@ int refine(const RefineOptions& o) {
                 pending);
     return 0;
   }
-  const ResultGrid grid = result_grid(store);
+  SeedCalibrations calibrations;
+  const ResultGrid grid = result_grid(store, nullptr, &calibrations);
+  for (const auto& line : seed_calibration_lines(grid, calibrations))
+    std::printf("%s\n", line.c_str());
   const CostModel model(finished_tasks(store));
   // Done tasks by (q, I): the templates of new seeds, and the seeds in use.
   std::map<std::pair<double, double>, std::vector<db::Task>> done_at;

@@ -411,6 +411,7 @@ struct Campaign {
   std::vector<db::Task> running, failed;
   CampaignEta eta;
   std::vector<std::string> excluded;
+  std::vector<std::string> calibrated;  // seed_calibration_lines
   std::vector<QuantityFit> fits;
   ResultsTable results;
   std::vector<Figure> figures;
@@ -524,9 +525,10 @@ std::string page(const ReportOptions& o, const Campaign& c) {
             {"Q", "quantity", "value (I\u21920)", "coefficient", "alpha", "points", "chi2/dof",
              "err x", "free alpha", "free value"},
             rows);
-    if (!notes.empty() || !c.excluded.empty()) {
+    if (!notes.empty() || !c.excluded.empty() || !c.calibrated.empty()) {
       h.raw("<ul class=\"note\" id=\"curve-notes\">\n");
       for (const auto& n : notes) h.element("li", n);
+      for (const auto& n : c.calibrated) h.element("li", n);
       for (const auto& e : c.excluded)
         h.element("li", "left out: " + e +
                             " never found a steady state (stop_reason max_strain_not_steady)");
@@ -612,7 +614,10 @@ int report(const ReportOptions& o) {
     f.state = db::TaskState::Failed;
     c.failed = store.tasks(f);
     c.eta = campaign_eta(store);
-    c.fits = fit_curves(result_grid(store, &c.excluded), o.fit);
+    SeedCalibrations calibrations;
+    const ResultGrid grid = result_grid(store, &c.excluded, &calibrations);
+    c.calibrated = seed_calibration_lines(grid, calibrations);
+    c.fits = fit_curves(grid, o.fit);
     store.replace_curves(curve_rows(c.fits, o.fit));  // the snapshot's: what the figures draw
   }
   {

@@ -845,8 +845,8 @@ def section_header(out, a, results, fits):
         "about half the truth for the stresses at Q >= 3 in docs/accuracy.md and, at this "
         "campaign's protocol, up to 3-5x for phi, Z and the order at Q = 3 (section \"Error "
         "bars against the spread of the seeds\"); with 3 seeds a point's error is at least "
-        "the seeds' spread, sd/sqrt(n), and with fewer it is scaled by its Q's ratio of that "
-        "section where above 1)"
+        "the seeds' spread, sd/sqrt(n), and with fewer the error of mu, N1, N2, phi or Z is "
+        "scaled by its Q's ratio of that section where above 1 and on at least 4 dof)"
         + (f"; and at I = 10^-3.5 for Q = {', '.join(fmt_q(q) for q in PASS6_QS)} (pass 6)"
            if a.pass6 else "")
         + "; run "
@@ -1033,13 +1033,15 @@ SEED_CHECK = [("mu", "mu"), ("n1", "N1"), ("n2", "N2"), ("phi", "phi"), ("z", "Z
 
 def pooled_seed_ratio(pts, col):
     """(ratio, dof) of the seeds' spread against their reported errors, pooled over the
-    points `pts` (lists of results) that have 3 or more finite seeds: ratio^2 =
+    points `pts` (lists of results) that have MIN_SEEDS_FOR_SPREAD or more finite seeds: ratio^2 =
     sum (n - 1) sd^2 / rms^2 over sum (n - 1); (None, 0) without such a point."""
     num = dof = 0
     for v in pts:
+        # As aggregate: a seed with a missing or non-finite value or error does not count.
         pairs = [(r[col], r[col + "_err"]) for r in v
-                 if r[col] is not None and r[col + "_err"] is not None]
-        if len(pairs) < 3 or not all(math.isfinite(x) for x, _ in pairs):
+                 if r[col] is not None and r[col + "_err"] is not None
+                 and math.isfinite(r[col]) and math.isfinite(r[col + "_err"])]
+        if len(pairs) < MIN_SEEDS_FOR_SPREAD:
             continue
         m = sum(x for x, _ in pairs) / len(pairs)
         sd2 = sum((x - m) ** 2 for x, _ in pairs) / (len(pairs) - 1)
@@ -1050,8 +1052,11 @@ def pooled_seed_ratio(pts, col):
     return (math.sqrt(num / dof), dof) if dof else (None, 0)
 
 
-# aggregate's rule (jobrunner/aggregate_command.hpp): a Q's single-seed points are
-# scaled by max(1, ratio) of its 3-seed points when that rests on >= 4 dof.
+# aggregate's rule (jobrunner/aggregate_command.hpp): a point with 3 or more seeds
+# (kMinSeedsForSpread) has at least their spread as its error; a Q's points with
+# fewer are scaled by max(1, ratio) of the points with more when that rests on
+# >= 4 dof (kMinCalibrationDof).
+MIN_SEEDS_FOR_SPREAD = 3
 MIN_CALIBRATION_DOF = 4
 FITTED_SEED_CHECK = ("mu", "n1", "n2", "phi", "z")
 
@@ -1066,15 +1071,15 @@ def steady_points(results):
 
 def section_seed_errors(out, results):
     """The reported errors against the spread of the seeds, pooled per Q over the
-    points with 3 or more steady seeds (pass 5): ratio^2 = sum (n - 1) sd^2 / rms^2 over
-    sum (n - 1), sd the seeds' standard deviation, rms the rms reported error. Then the
-    calibration that aggregate takes from it, tested where it was not measured: the
-    3-seed points at I = 10^-3.5 (pass 6) against the ratio of the Q's other points."""
+    points with 3 or more steady seeds (passes 5 and 6): ratio^2 = sum (n - 1) sd^2 / rms^2
+    over sum (n - 1), sd the seeds' standard deviation, rms the rms reported error. Then
+    the calibration that aggregate takes from it, tested on points it was not taken from
+    (section_calibration_check)."""
     out += ["## Error bars against the spread of the seeds", ""]
     by_point = steady_points(results)
     rows = []
     for q in sorted({k[0] for k in by_point}):
-        pts = [v for k, v in by_point.items() if k[0] == q and len(v) >= 3]
+        pts = [v for k, v in by_point.items() if k[0] == q and len(v) >= MIN_SEEDS_FOR_SPREAD]
         ratios = [pooled_seed_ratio(pts, col) for col, _ in SEED_CHECK]
         dof_all = max(dof for _, dof in ratios)
         if dof_all:
@@ -1099,10 +1104,26 @@ def section_seed_errors(out, results):
     section_calibration_check(out, by_point)
 
 
+NEAR_SPHERE_Q_MAX = 1.5  # the seed check's near-spheres; longer rods above
+
+
+def calibration_rows(q, li):
+    """The rows of the calibration check a held-out point (Q, log10 I) counts in: its
+    Q, its group, I = 10^-3.5 where it lies there, and all; (None, None): the pooled
+    rows in table order."""
+    lowest = f"I = 10^{PASS6_LOG10_I:g} only"
+    near, rods = f"Q <= {fmt_q(NEAR_SPHERE_Q_MAX)}", f"Q > {fmt_q(NEAR_SPHERE_Q_MAX)}"
+    if q is None:
+        return [near, rods, lowest, "all"]
+    return ([fmt_q(q), near if q <= NEAR_SPHERE_Q_MAX else rods]
+            + ([lowest] if li == PASS6_LOG10_I else []) + ["all"])
+
+
 def section_calibration_check(out, by_point):
     """aggregate's calibration tested where it was not measured: each 3-seed point held
     out in turn, its seeds' spread against its reported errors raw and scaled by the
-    ratio of the Q's other 3-seed points (leave one out)."""
+    ratio of the Q's other 3-seed points (leave one out), pooled per Q and per group
+    (calibration_rows)."""
     out += ["### The calibration tested on points it was not taken from", ""]
     names = dict(SEED_CHECK)
     # per row: quantity -> [raw num, calibrated num, dof]
@@ -1114,9 +1135,10 @@ def section_calibration_check(out, by_point):
         g[2] += dof
     held = 0
     for (q, li), v in sorted(by_point.items()):
-        if len(v) < 3:
+        if len(v) < MIN_SEEDS_FOR_SPREAD:
             continue
-        others = [w for k, w in by_point.items() if k[0] == q and k[1] != li and len(w) >= 3]
+        others = [w for k, w in by_point.items()
+                  if k[0] == q and k[1] != li and len(w) >= MIN_SEEDS_FOR_SPREAD]
         used = False
         for col in FITTED_SEED_CHECK:
             raw, dof = pooled_seed_ratio([v], col)
@@ -1125,16 +1147,14 @@ def section_calibration_check(out, by_point):
                 continue
             scaled = raw / max(1.0, cal)
             used = True
-            for row in (fmt_q(q), "Q <= 1.5" if q <= 1.5 else "Q >= 2", "all"):  # pooled_rows
+            for row in calibration_rows(q, li):
                 add(row, col, raw, scaled, dof)
-            if li == PASS6_LOG10_I:
-                add(f"I = 10^{li:g} only", col, raw, scaled, dof)
         held += used
     if not held:
         out += ["Not yet run: no Q has 3 points with 3 steady seeds.", ""]
         return
-    pooled_rows = ["Q <= 1.5", "Q >= 2", f"I = 10^{PASS6_LOG10_I:g} only", "all"]
-    order = [r for r in groups if r not in pooled_rows] + [r for r in pooled_rows if r in groups]
+    pooled = calibration_rows(None, None)
+    order = [r for r in groups if r not in pooled] + [r for r in pooled if r in groups]
     rows = []
     for row in order:
         by_col = groups[row]

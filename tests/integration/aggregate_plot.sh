@@ -118,33 +118,41 @@ check "refine: at most 3 seeds per point" test \
 check "refine waits for queued tasks" grep -q "still queued or running" refine2.out
 "$RODFLOW" refine --db c.db --target-error-quasistatic 0 > refine_bad.out 2>&1
 check "refine: bad target refused with exit 2 ($?)" grep -qF "'0' is not allowed: a finite number in (0, 1000000]" refine_bad.out
-# The seeds refine added, run on a copy: aggregate calibrates the single-run
-# errors of each Q by its seeds' spread at the points with 3 seeds, printing
-# max(1, ratio) where above 1; the same ratio from the results by SQL.
+# The seeds refine added, run on a copy, except at Q = 1, I = 0.025 (left
+# single-seed): aggregate calibrates the errors of each Q's points with fewer
+# than 3 seeds by its seeds' spread at the points with 3, printing max(1,
+# ratio) where above 1 with the dof and the points it scales; the same ratio
+# and counts from the results by SQL.
 cp c.db cal.db
+"$RODFLOW" cancel --db cal.db --q 1 --inertial 0.025 --state queued > /dev/null
 "$RODFLOW" worker --db cal.db --workdir wcal --until-empty --quiet &
 "$RODFLOW" worker --db cal.db --workdir wcal --until-empty --quiet &
 wait
 "$RODFLOW" aggregate --db cal.db --i-min 0.02 --i-max 0.3 > cal.out 2>&1
 check "calibration: aggregate on the seeds exits 0" test $? -eq 0
+STEADY="coalesce(r.stop_reason, '') != 'max_strain_not_steady'"
 for q in 1 1.5; do
   # ratio^2 = sum (n-1) sd^2 / rms^2 / sum (n-1) over the points with 3+ seeds.
-  want=$(sql cal.db "select printf('%.2f', sqrt(sum((n - 1) * var / rms2) / sum(n - 1))), sum(n - 1)
+  want=$(sql cal.db "select sqrt(sum((n - 1) * var / rms2) / sum(n - 1)), sum(n - 1)
     from (select count(*) n, (sum(r.mu * r.mu) - sum(r.mu) * sum(r.mu) / count(*)) / (count(*) - 1) var,
                  sum(r.mu_err * r.mu_err) / count(*) rms2
-          from results r join tasks t on t.id = r.task_id
-          where t.q = $q and coalesce(r.stop_reason, '') != 'max_strain_not_steady'
+          from results r join tasks t on t.id = r.task_id where t.q = $q and $STEADY
           group by t.inertial_number having count(*) >= 3)")
   ratio=${want%|*} dof=${want#*|}
-  line="^Q = $q: errors of points with fewer than 3 seeds scaled .*($dof dof"
-  if [ -n "$dof" ] && [ "$dof" -ge 4 ] && awk "BEGIN { exit !($ratio > 1) }"; then
-    check "calibration Q = $q: mu x$ratio printed, as from the results ($dof dof)" \
-      grep -q "$line.*[:,] mu x$ratio\(,\|\$\)" cal.out
+  few=$(sql cal.db "select count(*) from (select 1 from results r join tasks t on t.id = r.task_id
+          where t.q = $q and $STEADY group by t.inertial_number having count(*) < 3)")
+  check "calibration Q = $q: at least 4 dof from the seeds ($dof)" test "${dof:-0}" -ge 4
+  shown=$(printf '%.2f' "$ratio")
+  if [ "$few" -gt 0 ] && awk "BEGIN { exit !($ratio > 1 && \"$shown\" + 0 > 1) }"; then
+    check "calibration Q = $q: mu x$shown ($dof dof, $few point(s)) printed, as from the results" \
+      grep -q "^Q = $q: errors of points with fewer than 3 seeds .*[:,] mu x$shown ($dof dof, $few point(s))" cal.out
   else
-    check "calibration Q = $q: no mu factor (ratio $ratio, $dof dof)" \
+    check "calibration Q = $q: no mu factor (ratio $ratio, $few point(s) with fewer seeds)" \
       bash -c "! grep -q '^Q = $q: .*[:,] mu x' cal.out"
   fi
 done
+check "calibration: Q = 1 keeps a point with fewer than 3 seeds" \
+  test "$(sql cal.db "select count(*) from tasks where q = 1 and inertial_number = 0.025 and state = 'done'")" = 1
 "$RODFLOW" cancel --db c.db --state queued > /dev/null
 
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then

@@ -294,5 +294,21 @@ TEST(SeedCalibration, OnePointOfThreeSeedsIsTooFewToScaleBy) {
   EXPECT_NEAR(g[2.0][1e-4]["mu"].error(), 0.5 / 2.0, 1e-12);  // sqrt(0.3^2 + 0.4^2) / 2
 }
 
+TEST(SeedCalibration, TwoSeedPointsAreScaledAndPointsWithoutErrorsDoNotCalibrate) {
+  ResultGrid g = two_calibrating_points();  // ratio 2 on 4 dof
+  for (double v : {7.0, 8.0, 9.0}) add_seed(g[2.0][3e-2]["mu"], v, 0.0);  // no reported error
+  add_seed(g[2.0][3e-4]["mu"], 5.0, 0.3);
+  add_seed(g[2.0][3e-4]["mu"], 5.5, 0.4);
+  const SeedCalibrations c = seed_calibrations(g);
+  EXPECT_EQ(c.at(2.0).at("mu").points, 2);
+  EXPECT_NEAR(c.at(2.0).at("mu").ratio, 2.0, 1e-12);
+  apply_seed_calibrations(g, c);
+  EXPECT_NEAR(g[2.0][3e-4]["mu"].error(), 2.0 * 0.5 / 2.0, 1e-12);
+  const auto lines = seed_calibration_lines(g, c);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("Q = 2: "), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("mu x2.00 (4 dof, 2 point(s))"), std::string::npos) << lines[0];
+}
+
 }  // namespace
 }  // namespace rodflow::jobrunner
