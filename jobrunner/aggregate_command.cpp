@@ -33,13 +33,11 @@ const std::vector<Quantity>& fitted_quantities() {
   return list;
 }
 
-}  // namespace
-
-namespace {
 // The seeds' sample variance, (sum x^2 - (sum x)^2 / n) / (n - 1); n >= 2.
 double seed_variance(const SeedStats& s) {
   return std::max(0.0, (s.sum2 - s.sum * s.sum / s.n) / (s.n - 1));
 }
+
 }  // namespace
 
 std::vector<std::string> seed_calibration_lines(const ResultGrid& grid,

@@ -503,8 +503,9 @@ std::string page(const ReportOptions& o, const Campaign& c) {
                   fmt("%g", o.fit.i_max) + "], alpha = " + fmt("%g", o.fit.alpha) + " (" +
                   fmt("%g", o.fit.alpha_z) +
                   " for z); seeds of one (Q, I) combined, the errors of points with fewer "
-                  "than 3 seeds calibrated by the seeds' spread at the Q's other points (as "
-                  "aggregate prints); errors scaled by sqrt(chi2/dof) where it exceeds 1 "
+                  "than 3 seeds calibrated by the seeds' spread at the Q's points with 3 or "
+                  "more (as aggregate prints: listed below); errors scaled by sqrt(chi2/dof) where "
+                  "it exceeds 1 "
                   "(err x). The free-alpha fit is a check.",
               "class=\"note\"");
     std::vector<std::vector<std::string>> rows;
