@@ -874,8 +874,13 @@ def section_header(out, a, results, fits):
 def section_progress(out, a, tasks):
     states = collections.Counter(t["state"] for t in tasks)
     done = states.get("done", 0)
+    # A run that never found a steady state is run again under a new hash (a
+    # larger strain limit): the same (Q, I, seed) done twice.
+    distinct = len({(qkey(t["q"]), ikey(t["i"]), t["seed"]) for t in tasks if t["state"] == "done"})
+    reruns = (f" ({distinct} of them planned, {done - distinct} rerun(s) of runs that never found "
+              "a steady state)") if done > distinct else ""
     out += ["## Progress", ""]
-    out.append(f"{done} task(s) done of {a.planned_tasks} planned"
+    out.append(f"{done} task(s) done of {a.planned_tasks} planned{reruns}"
                + "".join(f", {states[s]} {s}" for s in ["running", "queued", "failed", "cancelled"]
                          if states.get(s)) + ".")
     by_point = collections.defaultdict(list)
