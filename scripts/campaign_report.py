@@ -1061,9 +1061,9 @@ def pooled_seed_ratio(pts, col):
 # (kMinSeedsForSpread) has at least their spread as its error; a Q's points with
 # fewer are scaled by max(1, ratio) of the points with more when that rests on
 # >= 4 dof (kMinCalibrationDof).
+# The calibrated quantities are aggregate's fitted ones: QUANTITIES, from the vocabulary.
 MIN_SEEDS_FOR_SPREAD = 3
 MIN_CALIBRATION_DOF = 4
-FITTED_SEED_CHECK = ("mu", "n1", "n2", "phi", "z")
 
 
 def steady_points(results):
@@ -1134,7 +1134,7 @@ def section_calibration_check(out, by_point):
     # per row: quantity -> [raw num, calibrated num, dof]
     groups = {}
     def add(row, col, raw, cal, dof):
-        g = groups.setdefault(row, {c: [0.0, 0.0, 0] for c in FITTED_SEED_CHECK})[col]
+        g = groups.setdefault(row, {c: [0.0, 0.0, 0] for c in QUANTITIES})[col]
         g[0] += dof * raw ** 2
         g[1] += dof * cal ** 2
         g[2] += dof
@@ -1145,7 +1145,7 @@ def section_calibration_check(out, by_point):
         others = [w for k, w in by_point.items()
                   if k[0] == q and k[1] != li and len(w) >= MIN_SEEDS_FOR_SPREAD]
         used = False
-        for col in FITTED_SEED_CHECK:
+        for col in QUANTITIES:
             raw, dof = pooled_seed_ratio([v], col)
             cal, cal_dof = pooled_seed_ratio(others, col)
             if not dof or cal_dof < MIN_CALIBRATION_DOF:
@@ -1174,8 +1174,8 @@ def section_calibration_check(out, by_point):
             f"column is the row's uncertainty). {held} point(s); those at I = 10^"
             f"{PASS6_LOG10_I:g} (pass 6), the lowest I of the fits and furthest from the points "
             "that calibrate them, have a row of their own once they have 3 seeds.", "",
-            "| Q | " + " | ".join(names[c] for c in FITTED_SEED_CHECK) + " | uncertainty |",
-            "|---|" + "---|" * (len(FITTED_SEED_CHECK) + 1)] + rows + [""]
+            "| Q | " + " | ".join(names.get(c, c) for c in QUANTITIES) + " | uncertainty |",
+            "|---|" + "---|" * (len(QUANTITIES) + 1)] + rows + [""]
 
 
 def section_cost(out, results):
