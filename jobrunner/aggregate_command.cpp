@@ -72,8 +72,9 @@ std::vector<std::string> seed_calibration_lines(const ResultGrid& grid,
 
 double SeedStats::error() const {
   const double reported = std::sqrt(err2) / n;
-  if (n < kMinSeedsForSpread) return reported * single_run_scale;
-  return std::max(reported, std::sqrt(seed_variance(*this) / n));
+  const double spread = n >= 2 ? std::sqrt(seed_variance(*this) / n) : 0.0;
+  if (n < kMinSeedsForSpread) return std::max(reported * single_run_scale, spread);
+  return std::max(reported, spread);
 }
 
 SeedCalibrations seed_calibrations(const ResultGrid& grid) {

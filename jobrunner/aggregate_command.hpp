@@ -24,7 +24,8 @@ namespace rodflow::jobrunner {
 // more seeds (kMinSeedsForSpread) at least the standard error of their
 // spread, sd / sqrt(n), which sees fluctuations slower than any one run.
 // With fewer the error is multiplied by single_run_scale (1 unless the Q's
-// seed calibration says its single-run errors are too small: below).
+// seed calibration says its single-run errors are too small: below), and
+// two seeds' spread (one dof: a floor, never a replacement) is kept as well.
 constexpr int kMinSeedsForSpread = 3;
 struct SeedStats {
   double sum = 0, sum2 = 0, err2 = 0, cpu = 0;

@@ -310,5 +310,18 @@ TEST(SeedCalibration, TwoSeedPointsAreScaledAndPointsWithoutErrorsDoNotCalibrate
   EXPECT_NE(lines[0].find("mu x2.00 (4 dof, 2 point(s))"), std::string::npos) << lines[0];
 }
 
+TEST(SeedCalibration, TwoSeedsThatDisagreeKeepTheirSpread) {
+  // Two seeds 3.5 combined errors apart (as Q = 2 at 10^-3.5 once was): the
+  // calibrated error (2 x 0.25) is below their spread's standard error.
+  ResultGrid g = two_calibrating_points();  // ratio 2 on 4 dof
+  add_seed(g[2.0][3e-4]["mu"], 5.0, 0.3);
+  add_seed(g[2.0][3e-4]["mu"], 7.0, 0.4);
+  apply_seed_calibrations(g, seed_calibrations(g));
+  // sd = sqrt(2), sd / sqrt(2) = 1 > 2 * sqrt(0.3^2 + 0.4^2) / 2 = 0.5.
+  EXPECT_NEAR(g[2.0][3e-4]["mu"].error(), 1.0, 1e-12);
+  // A single seed has no spread: the calibrated error alone.
+  EXPECT_NEAR(g[2.0][1e-4]["mu"].error(), 2.0 * 0.3, 1e-12);
+}
+
 }  // namespace
 }  // namespace rodflow::jobrunner
