@@ -135,7 +135,8 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
       }
     }
     if (density.empty()) {
-      c.strain = std::min(p.strain_max, p.strain_equilibrate + p.strain_average);
+      c.strain = std::min(p.strain_max,
+                          std::max(p.strain_equilibrate, p.strain_steady_min) + p.strain_average);
       c.strain_from = "target error, no finished run at this Q: the fixed strains assumed";
     } else {
       const double needed = median(density) /
@@ -145,7 +146,8 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
       // where the slow quantities settle late (long rods: 58 against 19).
       const double by_error = median(steady) + std::max(p.strain_average, needed);
       const double found = total.empty() ? 0.0 : median(total);
-      c.strain = std::min(p.strain_max, std::max(by_error, found));
+      c.strain = std::min(p.strain_max,
+                          std::max({by_error, found, p.strain_steady_min + p.strain_average}));
       char buf[160];
       std::snprintf(buf, sizeof buf, "target error, from %zu finished run(s) at Q = %g%s",
                     density.size(), p.aspect_ratio,

@@ -232,6 +232,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   refine_cmd->add_option("--max-seeds", refine_opts.max_seeds_per_point, "seeds per point at most")
       ->capture_default_str();
+  refine_cmd->add_option("--strain-steady-min", refine_opts.strain_steady_min,
+                         "the new seeds' averages never begin before this shear strain (fresh "
+                         "packings of rods: 5); default: that of the point's chain's first task");
   refine_cmd->add_flag("--dry-run", refine_opts.dry_run, "print the plan, submit nothing");
   jobrunner::RunTaskOptions task_opts;
   CLI::App* run_task = app.add_subcommand(

@@ -219,6 +219,9 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
         const bool child = o.warm_start && k > 0;
         if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
         if (child && max_warm) p.strain_max = o.strain_max_warm;
+        // A chained task starts from its parent's steady state: no fresh
+        // packing's transient to wait out.
+        if (child) p.strain_steady_min = 0.0;
         validate(p);
         plan.push_back({p, child});
       }

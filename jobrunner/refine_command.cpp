@@ -99,6 +99,9 @@ int refine(const RefineOptions& o) {
     throw ParameterError("--cpu-budget-hours = " + std::to_string(o.cpu_budget_hours) +
                          " is not allowed: >= 0 (0: no limit)");
   check_fit_window({o.i_min, o.i_max});
+  if (o.strain_steady_min && !(*o.strain_steady_min >= 0.0 && std::isfinite(*o.strain_steady_min)))
+    throw ParameterError("--strain-steady-min = " + std::to_string(*o.strain_steady_min) +
+                         " is not allowed: a shear strain >= 0 (left out: the chain's own)");
   // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
   const double alpha = observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ
                            ? FitWindow{}.alpha_z
@@ -189,11 +192,16 @@ int refine(const RefineOptions& o) {
       const auto& existing = done_at.at({info[c].q, info[c].inertial[p]});
       RunParams p0 = params_from_json(existing.front().params_json);
       // A warm-started template's short equilibration belongs to its chain:
-      // a cold start takes that of the chain's first task.
+      // a cold start takes that of the chain's first task, and so its wait
+      // for a fresh packing's transient (or --strain-steady-min).
+      const db::Task* root = &existing.front();
+      while (root->parent_id && by_id.count(*root->parent_id)) root = &by_id.at(*root->parent_id);
+      const RunParams root_params = params_from_json(root->params_json);
       if (p0.target_error <= 0.0) {
-        const db::Task* root = &existing.front();
-        while (root->parent_id && by_id.count(*root->parent_id)) root = &by_id.at(*root->parent_id);
-        p0.strain_equilibrate = params_from_json(root->params_json).strain_equilibrate;
+        p0.strain_equilibrate = root_params.strain_equilibrate;
+      } else {
+        p0.strain_steady_min = o.strain_steady_min.value_or(root_params.strain_steady_min);
+        validate(p0);
       }
       std::uint64_t seed = 0;
       for (const auto& t : existing) seed = std::max<std::uint64_t>(seed, t.seed);

@@ -14,6 +14,7 @@
 // uses the new errors (scripts/refine_campaign.sh loops).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct RefineOptions {
   double i_min = 3.1622776601683795e-4, i_max = 1e-2;
   double alpha = 0.4;            // 0.5 is used for z
   int max_seeds_per_point = 16;
+  // The new seeds' strain_steady_min (automatic stopping); unset: that of
+  // the chain's first task (a new seed is a fresh packing).
+  std::optional<double> strain_steady_min;
   bool dry_run = false;
 };
 

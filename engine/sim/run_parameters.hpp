@@ -66,7 +66,7 @@ struct ParamInfo {
 };
 
 // clang-format off
-inline constexpr std::array<ParamInfo, 26> kParameters = {{
+inline constexpr std::array<ParamInfo, 27> kParameters = {{
     {"q", "aspect ratio q", "1", "aspect ratio Q = l / 2R (1: spheres)", ParamKind::Real,
      &RunParams::aspect_ratio, {1.0}, {20.0}, "1 is a sphere"},
     {"inertial", "inertial number I", "1", "inertial number I = gamma_dot d / sqrt(p_y / rho)",
@@ -130,6 +130,12 @@ inline constexpr std::array<ParamInfo, 26> kParameters = {{
      "keep the configuration every this much shear strain in output.h5 (snapshots/; rodflow "
      "export-snapshot)", ParamKind::Real, &RunParams::snapshot_strain, {0.0}, {kInf},
      "0: none", InHash::WhenPositive},
+    {"strain_steady_min", "strain-steady-min", "1",
+     "with --target-error: the averages never begin before this shear strain of the run (a fresh "
+     "packing's transient, e.g. the stress overshoot of rods while they align)", ParamKind::Real,
+     &RunParams::strain_steady_min, {0.0}, {kInf},
+     "0: where the steady-state detection puts it; and <= strain-max - strain-average",
+     InHash::WhenPositive},
 }};
 // clang-format on
 

@@ -66,7 +66,14 @@ void validate(const RunParams& p) {
     if (p.strain_max < p.strain_average)
       bad("strain-max", p.strain_max, "must be >= strain-average (" + short_number(p.strain_average) +
                                           ") and <= 1e6");
+    if (p.strain_steady_min + p.strain_average > p.strain_max)
+      bad("strain-steady-min", p.strain_steady_min,
+          "must be <= strain-max - strain-average (" + short_number(p.strain_max) + " - " +
+              short_number(p.strain_average) + ")");
   }
+  if (p.strain_steady_min > 0.0 && p.target_error == 0.0)
+    bad("strain-steady-min", p.strain_steady_min,
+        "needs --target-error (the fixed protocol averages after strain-equilibrate)");
   if (p.snapshot_strain > 0.0) {
     // Every frame holds the whole configuration: bound their number.
     const double span =
@@ -377,12 +384,20 @@ void ShearRun::check_steady_state() {
     if (q.watched && observe::applies_to(q, params_.aspect_ratio)) watched.emplace_back(q.name);
   if (std::find(watched.begin(), watched.end(), params_.target_quantity) == watched.end())
     watched.push_back(params_.target_quantity);
-  std::size_t index = 0;
-  bool steady = true;
+  // Nothing before strain_steady_min is a candidate: the detection looks at
+  // the samples from there on.
+  const auto& strain = series_.columns[0];
+  const std::size_t from = static_cast<std::size_t>(
+      std::lower_bound(strain.begin(), strain.end(), params_.strain_steady_min) - strain.begin());
+  std::size_t index = from;
+  bool steady = from < n;
   for (const auto& name : watched) {
-    const auto t = observe::mser_truncation(series_.column(name));
+    if (!steady) break;
+    const auto& column = series_.column(name);
+    const auto t = observe::mser_truncation(
+        std::vector<double>(column.begin() + static_cast<std::ptrdiff_t>(from), column.end()));
     steady = steady && t.steady;
-    index = std::max(index, t.index);
+    index = std::max(index, from + t.index);
   }
   if (steady) {
     steady_found_ = 1;
@@ -407,7 +422,7 @@ void ShearRun::check_steady_state() {
   }
   if (sim_->strain() >= params_.strain_max) {
     if (!steady_found_) {
-      steady_index_ = n / 2;
+      steady_index_ = std::min(std::max(n / 2, from), n - 1);
       stop_reason_ = StopReason::MaxStrainNotSteady;
     } else {
       stop_reason_ = StopReason::MaxStrain;

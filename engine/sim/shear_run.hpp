@@ -86,6 +86,12 @@ struct RunParams {
   // > 0: keep the configuration every snapshot_strain of shear strain
   // (Snapshots); 0: off, nothing stored or computed.
   double snapshot_strain = 0.0;
+  // With automatic stopping: the averages never begin before this shear
+  // strain of the run (0: where MSER puts the end of the transient). A fresh
+  // packing of rods overshoots in mu while it aligns (Q = 2, I = 10^-2: mu
+  // about 0.147 over strain 1-3 against 0.138 later), which MSER and the
+  // drift check can miss in a short run.
+  double strain_steady_min = 0.0;
 };
 
 // Checks every parameter; throws ParameterError naming the first bad one.

@@ -76,6 +76,30 @@ check "moved chain: only the child is new" grep -q "^1 task(s) added, 1 already 
 check "moved chain: the child ran from a fresh packing" test \
   "$(sql moved.db "select count(*) from results r join tasks t on t.id = r.task_id where t.parent_id is not null and json_extract(r.extra_json, '$.preparation_steps') > 0")" = 1
 check "moved chain: the worker said why" grep -rq "starting from a fresh packing" wmoved/logs
+# A fresh packing's wait (--strain-steady-min): the chain's first task
+# only, whose hash alone changes; refine's new seeds (fresh packings) take
+# it at every I.
+STEADY=(--q 1 --inertial 0.2,0.1,0.05 --seeds 7 --particles 120 --sample-strain 0.01 --warm-start
+        --target-error 0.05 --strain-average 0.3 --strain-max 3)
+"$RODFLOW" submit --db steady.db "${STEADY[@]}" --strain-steady-min 0.5 > /dev/null
+"$RODFLOW" submit --db nowait.db "${STEADY[@]}" > /dev/null
+check "strain-steady-min: on the chain's first task only" test \
+  "$(sql steady.db "select group_concat(coalesce(json_extract(params_json, '$.strain_steady_min'), 0), ' ') from (select * from tasks order by id)")" = "0.5 0 0"
+check "strain-steady-min: the first task's hash changes, the others' parameters do not" test \
+  "$(sql steady.db "select group_concat(params_hash = (select params_hash from tasks where id = 1), ' ') from (select * from tasks order by id)")" = "1 0 0"
+check "strain-steady-min: the chained tasks' parameters as without it" test \
+  "$(sql steady.db "select group_concat(params_json, '|') from tasks where parent_id is not null")" = \
+  "$(sql nowait.db "select group_concat(params_json, '|') from tasks where parent_id is not null")"
+"$RODFLOW" worker --db steady.db --workdir wsteady --until-empty --quiet
+check "strain-steady-min: the averages begin after it" test \
+  "$(sql steady.db "select count(*) from results r join tasks t on t.id = r.task_id where t.parent_id is null and r.strain_steady >= 0.5 and r.stop_reason = 'target_error'")" = 1
+"$RODFLOW" refine --db steady.db --target-error-quasistatic 1e-5 --i-min 0.04 --i-max 0.3 \
+  --max-seeds 2 > refine_steady.out
+check "strain-steady-min: refine's new seeds (3) wait too" test \
+  "$(sql steady.db "select count(*) from tasks where state = 'queued' and parent_id is null and json_extract(params_json, '$.strain_steady_min') = 0.5")" = 3
+"$RODFLOW" refine --db steady.db --target-error-quasistatic 1e-5 --strain-steady-min -2 > refine_steady_bad.out 2>&1
+check "strain-steady-min: refine refuses a negative one (exit $?)" \
+  grep -q "strain-steady-min = -2.* is not allowed: a shear strain >= 0" refine_steady_bad.out
 # A row whose parameters do not match its hash is refused, and nothing is written.
 sed '2s/""particles"": 120/""particles"": 121/' data.csv > edited.csv
 "$RODFLOW" import-results --db other.db edited.csv > edited.out 2>&1

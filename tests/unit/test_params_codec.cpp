@@ -85,6 +85,7 @@ void expect_equal(const RunParams& a, const RunParams& b) {
 TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
   RunParams p = with_target();
   p.snapshot_strain = 0.5;
+  p.strain_steady_min = 2.0;
   const std::string json = to_json(p);
   std::size_t at = 0;
   for (const auto& info : kParameters) {
@@ -97,7 +98,8 @@ TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
     at = k;
   }
   const std::string plain = to_json(RunParams{});
-  for (const char* off : {"target_error", "target_quantity", "strain_max", "snapshot_strain"})
+  for (const char* off :
+       {"target_error", "target_quantity", "strain_max", "snapshot_strain", "strain_steady_min"})
     EXPECT_EQ(plain.find(off), std::string::npos) << off;
   // Every number survives the round trip at a value other than its default.
   for (const auto& info : kParameters) {
@@ -121,7 +123,10 @@ TEST(ParamsCodec, RoundTripEqualsTheParameters) {
   big_seed.seed = 9007199254740993ULL;  // 2^53 + 1: not a double, kept exactly
   RunParams snap = with_map();
   snap.snapshot_strain = 0.25;
-  for (const RunParams& p : {RunParams{}, rods_slow(), with_target(), with_map(), big_seed, snap})
+  RunParams wait = with_target();
+  wait.strain_steady_min = 5.0;
+  for (const RunParams& p :
+       {RunParams{}, rods_slow(), with_target(), with_map(), big_seed, snap, wait})
     expect_equal(p, params_from_json(to_json(p)));
 }
 

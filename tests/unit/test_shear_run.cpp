@@ -220,6 +220,32 @@ TEST(AutomaticStopping, TheDissipationMapHoldsTheAveragingStrainAtTheStop) {
   EXPECT_GT(total, 0.0);
 }
 
+TEST(AutomaticStopping, TheAveragesNeverBeginBeforeStrainSteadyMin) {
+  // The same run as above, where the steady state is found within strain
+  // 0.5 or so: with strain_steady_min 1.5 it may not begin before 1.5.
+  RunParams p = small_run();
+  p.particles = 200;
+  p.target_error = 0.01;
+  p.strain_average = 0.5;
+  p.strain_max = 20.0;
+  ShearRun free_run(p);
+  while (!free_run.done()) free_run.advance(20000);
+  ASSERT_LT(free_run.result().strain_steady, 1.5)
+      << "the minimum must bite (else this shows nothing)";
+  p.strain_steady_min = 1.5;
+  ShearRun run(p);
+  while (!run.done()) run.advance(20000);
+  const auto r = run.result();
+  EXPECT_EQ(r.stop_reason, StopReason::TargetError);
+  EXPECT_GE(r.strain_steady, p.strain_steady_min);
+  EXPECT_GE(r.strain_averaged, p.strain_average);
+  const auto& strain = run.series().column("strain");
+  std::size_t steady = 0;
+  while (strain[steady] < r.strain_steady) ++steady;
+  EXPECT_EQ(r.samples, strain.size() - steady);
+  EXPECT_GE(run.strain_accumulated(), p.strain_average - 1e-9);
+}
+
 TEST(AutomaticStopping, ReportsAnUnreachableTargetAtTheMaximumStrain) {
   RunParams p = small_run();
   p.target_error = 1e-6;
@@ -245,11 +271,23 @@ TEST(AutomaticStopping, BadSettingsAreRefusedNamingThem) {
   p.strain_max = 1.0;
   EXPECT_NE(error_of(p).find("strain-max = 1"), std::string::npos);
   p.strain_max = 50.0;
+  p.strain_steady_min = 46.0;  // 46 + strain_average 5 > 50
+  EXPECT_NE(error_of(p).find("strain-steady-min = 46 is not allowed: must be <= strain-max - "
+                             "strain-average (50 - 5)"),
+            std::string::npos)
+      << error_of(p);
+  p.strain_steady_min = -1.0;
+  EXPECT_NE(error_of(p).find("strain-steady-min = -1"), std::string::npos);
+  p.strain_steady_min = 0.0;
   p.target_error = -1.0;
   EXPECT_NE(error_of(p).find("target-error = -1"), std::string::npos);
   p.target_error = 0.0;
   p.target_quantity = "anything";  // ignored without a target
   EXPECT_EQ(error_of(p), "");
+  p.strain_steady_min = 2.0;  // but not a wait for a steady state that is assumed
+  EXPECT_NE(error_of(p).find("strain-steady-min = 2 is not allowed: needs --target-error"),
+            std::string::npos)
+      << error_of(p);
 }
 
 TEST(ShearRun, VolumeControlKeepsTheVolumeFraction) {
