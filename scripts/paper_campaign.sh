@@ -38,6 +38,11 @@
 #      Q = 3 and 4 are left out: their chains keep strain 120 for the warm
 #      starts, and a Q = 3 point at 10^-3.5 ran to strain 40 in 3.2 CPU-hours.
 # Within a pass the Q run in the order of QS below (the paper's key Q first).
+# The chains' first tasks (fresh packings) run without --strain-steady-min,
+# which came later: the rods' 10^-2 points may hold part of the overshoot of
+# mu while the rods align (docs/accuracy.md). A task's hash is that of its
+# own parameters, so adding it here would rerun the first tasks alone and
+# keep their chains' results: a campaign with it needs its own OUT and DATA.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CMD="${1:-plan}"
