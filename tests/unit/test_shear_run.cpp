@@ -174,14 +174,25 @@ TEST(ShearRun, StrainBasedControllerHoldsSigmaYyAtHighIAndLowPressure) {
   }
 }
 
-TEST(AutomaticStopping, StopsWhenTheErrorReachesTheTarget) {
+// Automatic stopping on mu that finds its steady state within strain 0.5 or so.
+RunParams target_run() {
   RunParams p = small_run();
   p.particles = 200;
   p.target_error = 0.01;
   p.strain_average = 0.5;
   p.strain_max = 20.0;
+  return p;
+}
+
+ShearRun run_to_the_end(const RunParams& p) {
   ShearRun run(p);
   while (!run.done()) run.advance(20000);
+  return run;
+}
+
+TEST(AutomaticStopping, StopsWhenTheErrorReachesTheTarget) {
+  const RunParams p = target_run();
+  const ShearRun run = run_to_the_end(p);
   const auto r = run.result();
   EXPECT_EQ(r.stop_reason, StopReason::TargetError);
   EXPECT_LE(r.get("mu").error, p.target_error);
@@ -221,20 +232,12 @@ TEST(AutomaticStopping, TheDissipationMapHoldsTheAveragingStrainAtTheStop) {
 }
 
 TEST(AutomaticStopping, TheAveragesNeverBeginBeforeStrainSteadyMin) {
-  // The same run as above, where the steady state is found within strain
-  // 0.5 or so: with strain_steady_min 1.5 it may not begin before 1.5.
-  RunParams p = small_run();
-  p.particles = 200;
-  p.target_error = 0.01;
-  p.strain_average = 0.5;
-  p.strain_max = 20.0;
-  ShearRun free_run(p);
-  while (!free_run.done()) free_run.advance(20000);
-  ASSERT_LT(free_run.result().strain_steady, 1.5)
+  // With strain_steady_min 1.5 the averages may not begin before 1.5.
+  RunParams p = target_run();
+  ASSERT_LT(run_to_the_end(p).result().strain_steady, 1.5)
       << "the minimum must bite (else this shows nothing)";
   p.strain_steady_min = 1.5;
-  ShearRun run(p);
-  while (!run.done()) run.advance(20000);
+  const ShearRun run = run_to_the_end(p);
   const auto r = run.result();
   EXPECT_EQ(r.stop_reason, StopReason::TargetError);
   EXPECT_GE(r.strain_steady, p.strain_steady_min);
