@@ -987,7 +987,25 @@ def window_points(points, q, fits):
                and i_min * (1 - 1e-9) <= p["i"] <= i_max * (1 + 1e-9))
 
 
-def section_quasistatic(out, points, fits):
+# A fresh packing of rods overshoots in mu while the rods align (Q = 2,
+# I = 10^-2: strain 1-3, docs/accuracy.md); averages that began before this
+# strain, without --strain-steady-min, may hold part of it. Measured at Q = 2;
+# below Q = 1.5 the rods order little (S < 0.3) and it is not looked at.
+OVERSHOOT_STRAIN = 5.0
+OVERSHOOT_Q_MIN = 1.5
+
+
+def early_fresh_rods(results):
+    """The fresh-packing runs of Q >= OVERSHOOT_Q_MIN whose averages began before
+    OVERSHOOT_STRAIN, with no --strain-steady-min: [(q, i, seed, strain_steady)]."""
+    return [(r["q"], r["i"], r["seed"], r["strain_steady"]) for r in results
+            if r["parent"] is None and r["q"] >= OVERSHOOT_Q_MIN - 1e-9 and r["params"].get("target_error", 0) > 0
+            and not r["params"].get("strain_steady_min", 0)
+            and r["strain_steady"] is not None and r["strain_steady"] < OVERSHOOT_STRAIN
+            and r["stop_reason"] != "max_strain_not_steady"]
+
+
+def section_quasistatic(out, points, fits, results=()):
     out += ["## Quasi-static values (fixed alpha)", "",
             "From table `curves` (fit = 'fixed'); the errors include the scaling by "
             "sqrt(chi2/dof) where chi2/dof > 1. chi2/dof in the order mu, N1, N2, phi, Z.", "",
@@ -1025,6 +1043,18 @@ def section_quasistatic(out, points, fits):
                    "the points within their errors over this window (or those errors are too small: "
                    "see the seed check below), so Z_c depends on the form more than its (scaled) "
                    "error says.")
+    early = early_fresh_rods(results)
+    if early:
+        by_q = collections.defaultdict(list)
+        for q, i, seed, steady in early:
+            by_q[qkey(q)].append(f"{i_label(i)} seed {seed} from strain {steady:.2g}")
+        out.append(f"{len(early)} fresh packing(s) of rods (Q >= {OVERSHOOT_Q_MIN:g}) began their "
+                   f"averages before strain {OVERSHOOT_STRAIN:g}, without `--strain-steady-min` "
+                   "(which came later): "
+                   + "; ".join(f"Q = {fmt_q(q)}: " + ", ".join(v) for q, v in sorted(by_q.items()))
+                   + ". While the rods align, mu overshoots (Q = 2: about +0.01 over strain 1-3), "
+                   "so those points may be high by a few 10^-3 and the mu_c of their Q somewhat "
+                   "low (docs/accuracy.md, \"Toward a target error of mu_c\").")
     out.append("")
     if stale:
         out += [f"The fits of Q = {join_qs(stale)} have fewer points than the results now hold: "
@@ -1291,7 +1321,7 @@ def main():
     section_progress(out, a, tasks)
     section_provenance(out, results)
     section_results(out, results)
-    section_quasistatic(out, points, fits)
+    section_quasistatic(out, points, fits, results)
     section_seed_errors(out, results)
     section_cost(out, results)
     section_verdicts(out, Data(fits, points, maps, maps_note))

@@ -196,6 +196,19 @@ fi
 if /usr/bin/python3 -c "import matplotlib, h5py" 2>/dev/null && [ -f "$SCRIPTS/campaign_report.py" ]; then
   REPORT=(/usr/bin/python3 "$SCRIPTS/campaign_report.py" --db c.db)
   row14() { grep '^| 14 | Dissipation' "$1" | cut -d'|' -f4; }
+  # The rods' fresh packings whose averages began early: only a fresh (no
+  # parent) automatic run of Q >= 1.5 that found its steady state before
+  # strain 5 without --strain-steady-min.
+  early=$(/usr/bin/python3 -c "
+import sys; sys.path.insert(0, '$SCRIPTS'); import campaign_report as c
+base = dict(q=2.0, i=0.01, seed=1, parent=None, params={'target_error': 0.003},
+            strain_steady=2.5, stop_reason='target_error')
+rows = [base, dict(base, parent=5), dict(base, q=1.2), dict(base, strain_steady=6.0),
+        dict(base, params={'target_error': 0.003, 'strain_steady_min': 5}), dict(base, params={}),
+        dict(base, stop_reason='max_strain_not_steady')]
+print(c.early_fresh_rods(rows))")
+  check "report: the early fresh packings of rods are the one such run ($early)" \
+    test "$early" = "[(2.0, 0.01, 1, 2.5)]"
   "${REPORT[@]}" --out rep1.md --workdir w --maps-data maps.json > /dev/null 2> rep1.err
   check "campaign report with the HDF5 files exits 0" test $? -eq 0
   check "maps data: one row per map (the 2 tasks of Q = 2)" test \
