@@ -11,7 +11,8 @@
 # protocol's first k seeds on a copy of its database, k = 1..6.
 # STEADY_MIN > 0 gives the automatic protocol's fresh packings (its first
 # pass's I = 10^-1 and refine's new seeds) --strain-steady-min STEADY_MIN.
-# Usage: [Q=1] [TARGET=0.004] [STEADY_MIN=0] scripts/refine_vs_fixed.sh [OUTDIR]
+# WORKERS (default 1): workers for each queue (CPU seconds are the tasks' own).
+# Usage: [Q=1] [TARGET=0.004] [STEADY_MIN=0] [WORKERS=1] scripts/refine_vs_fixed.sh [OUTDIR]
 #   (default refine-vs-fixed/). Spheres (Q = 1, target 0.004): about 7 CPU-minutes;
 #   Q = 2 (target 0.005): about 14.
 set -euo pipefail
@@ -21,6 +22,11 @@ R="${RODFLOW:-./build/jobrunner/rodflow}"
 Q="${Q:-1}"
 TARGET="${TARGET:-0.004}"
 STEADY_MIN="${STEADY_MIN:-0}"
+WORKERS="${WORKERS:-1}"
+if ! [[ "$WORKERS" =~ ^[1-9][0-9]*$ ]]; then
+  echo "refine_vs_fixed.sh: WORKERS '$WORKERS' is not allowed: a positive integer" >&2
+  exit 2
+fi
 AUTO=(--target-error 0.006 --strain-average 1 --strain-max 30)
 if awk -v m="$STEADY_MIN" 'BEGIN {exit !(m > 0)}'; then AUTO+=(--strain-steady-min "$STEADY_MIN"); fi
 RANGE=(--i-min 0.0099 --i-max 0.101 --alpha 0.4)
@@ -29,10 +35,14 @@ mkdir -p "$OUT"
 # (a) fixed protocol, 6 seeds at every point (the evaluation takes the first k).
 "$R" submit --db "$OUT/fixed.db" "${COMMON[@]}" --seeds 1,2,3,4,5,6 --strain-equilibrate 25 \
   --strain-average 5 --strain-equilibrate-warm 10 > /dev/null
-nice -n 19 "$R" worker --db "$OUT/fixed.db" --workdir "$OUT/work-fixed" --until-empty --quiet
+for _ in $(seq "$WORKERS"); do
+  nice -n 19 "$R" worker --db "$OUT/fixed.db" --workdir "$OUT/work-fixed" --until-empty --quiet &
+done
+wait
 # (b) automatic stopping, then refine.
 "$R" submit --db "$OUT/refine.db" "${COMMON[@]}" --seeds 1 "${AUTO[@]}" > /dev/null
-RODFLOW="$R" nice -n 19 scripts/refine_campaign.sh "$OUT/refine.db" "$OUT/work-refine" "$TARGET" 0 1 \
+RODFLOW="$R" nice -n 19 scripts/refine_campaign.sh "$OUT/refine.db" "$OUT/work-refine" "$TARGET" 0 \
+  "$WORKERS" \
   -- "${RANGE[@]}" | tee "$OUT/refine.log"
 # aggregate's mu_c, its error, that error without the sqrt(chi2/dof) factor
 # (what the points' error bars alone give; 1 dof with 3 points makes the
