@@ -144,10 +144,11 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
       // At least as long as those runs took to find their steady state
       // (where they stopped): the strain the error needs alone is too short
       // where the slow quantities settle late (long rods: 58 against 19).
-      const double by_error = median(steady) + std::max(p.strain_average, needed);
+      // The averages begin no earlier than strain_steady_min.
+      const double by_error =
+          std::max(median(steady), p.strain_steady_min) + std::max(p.strain_average, needed);
       const double found = total.empty() ? 0.0 : median(total);
-      c.strain = std::min(p.strain_max,
-                          std::max({by_error, found, p.strain_steady_min + p.strain_average}));
+      c.strain = std::min(p.strain_max, std::max(by_error, found));
       char buf[160];
       std::snprintf(buf, sizeof buf, "target error, from %zu finished run(s) at Q = %g%s",
                     density.size(), p.aspect_ratio,

@@ -1,5 +1,6 @@
 #include "refine_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -8,10 +9,11 @@
 
 #include "aggregate_command.hpp"
 #include "cost_model.hpp"
-#include "observe/quantities.hpp"
 #include "observe/power_law_fit.hpp"
+#include "observe/quantities.hpp"
 #include "params_codec.hpp"
 #include "queue_commands.hpp"
+#include "sim/run_parameters.hpp"
 #include "store.hpp"
 #include "vocabulary.hpp"
 
@@ -86,6 +88,27 @@ bool in_range(double i, const RefineOptions& o) {
   return i >= o.i_min * (1 - 1e-9) && i <= o.i_max * (1 + 1e-9);
 }
 
+// The parameters of a new seed at a point (its done tasks `existing`): a
+// fresh packing, so a warm-started template's short equilibration (fixed
+// protocol), or its strain cap and missing wait (automatic stopping), give
+// way to those of the chain's first task; --strain-steady-min overrides the
+// wait. Throws ParameterError when validate() refuses the result.
+RunParams new_seed_params(const std::vector<db::Task>& existing,
+                          const std::map<std::int64_t, db::Task>& by_id, const RefineOptions& o) {
+  RunParams p = params_from_json(existing.front().params_json);
+  const db::Task* root = &existing.front();
+  while (root->parent_id && by_id.count(*root->parent_id)) root = &by_id.at(*root->parent_id);
+  const RunParams root_params = params_from_json(root->params_json);
+  if (p.target_error <= 0.0) {
+    p.strain_equilibrate = root_params.strain_equilibrate;
+  } else {
+    p.strain_max = std::max(p.strain_max, root_params.strain_max);
+    p.strain_steady_min = o.strain_steady_min.value_or(root_params.strain_steady_min);
+  }
+  validate(p);
+  return p;
+}
+
 }  // namespace
 
 int refine(const RefineOptions& o) {
@@ -137,6 +160,7 @@ int refine(const RefineOptions& o) {
   struct CurveInfo {
     double q;
     std::vector<double> inertial;
+    std::vector<RunParams> new_seed;  // per point
   };
   std::vector<RefineCurve> curves;
   std::vector<CurveInfo> info;
@@ -149,12 +173,26 @@ int refine(const RefineOptions& o) {
       const auto it = by_name.find(o.quantity);
       if (it == by_name.end()) continue;
       const SeedStats& s = it->second;
-      // One more seed: a cold start of the point's parameters.
-      const db::Task& tmpl = done_at.at({q, inertial}).front();
-      RunParams p = params_from_json(tmpl.params_json);
-      const double cpu = model.estimate(p, false).cpu_seconds;
+      const auto& existing = done_at.at({q, inertial});
+      if (o.strain_steady_min && params_from_json(existing.front().params_json).target_error <= 0)
+        throw ParameterError(
+            "--strain-steady-min is not allowed: the tasks at Q = " + short_number(q) +
+            ", I = " + short_number(inertial) +
+            " use the fixed protocol (strain-equilibrate), not automatic stopping");
+      // One more seed: a fresh packing. A point whose new seed would be
+      // refused (its chain's settings) gets none: infinite cost.
+      RunParams p;
+      double cpu = std::numeric_limits<double>::infinity();
+      try {
+        p = new_seed_params(existing, by_id, o);
+        cpu = model.estimate(p, false).cpu_seconds;
+      } catch (const ParameterError& e) {
+        std::printf("Q = %g, I = %.3g: no new seeds here, they would be refused: %s\n", q, inertial,
+                    e.what());
+      }
       c.points.push_back({inertial, s.error(), s.n, cpu});
       ci.inertial.push_back(inertial);
+      ci.new_seed.push_back(p);
       fit_points.push_back({inertial, s.mean(), s.error()});
     }
     if (c.points.size() < 3) {
@@ -190,19 +228,7 @@ int refine(const RefineOptions& o) {
                   format_duration(curves[c].points[p].cpu_per_seed).c_str());
       if (o.dry_run) continue;
       const auto& existing = done_at.at({info[c].q, info[c].inertial[p]});
-      RunParams p0 = params_from_json(existing.front().params_json);
-      // A warm-started template's short equilibration belongs to its chain:
-      // a cold start takes that of the chain's first task, and so its wait
-      // for a fresh packing's transient (or --strain-steady-min).
-      const db::Task* root = &existing.front();
-      while (root->parent_id && by_id.count(*root->parent_id)) root = &by_id.at(*root->parent_id);
-      const RunParams root_params = params_from_json(root->params_json);
-      if (p0.target_error <= 0.0) {
-        p0.strain_equilibrate = root_params.strain_equilibrate;
-      } else {
-        p0.strain_steady_min = o.strain_steady_min.value_or(root_params.strain_steady_min);
-        validate(p0);
-      }
+      const RunParams& p0 = info[c].new_seed[p];
       std::uint64_t seed = 0;
       for (const auto& t : existing) seed = std::max<std::uint64_t>(seed, t.seed);
       for (int n = 0; n < k; ++n) {

@@ -141,7 +141,7 @@ def read_tasks(con):
 
 
 RUN_COLS = ["strain_steady", "strain_total", "strain_averaged", "stop_reason", "cpu_seconds",
-            "git_hash", "version", "host", "finished_at"]
+            "git_hash", "version", "host", "finished_at", "extra_json"]
 
 
 def value_cols(con):
@@ -164,6 +164,10 @@ def read_results(con):
             d["params"] = json.loads(d.pop("params_json") or "{}")
         except ValueError:
             d["params"] = {}
+        try:
+            d["extra"] = json.loads(d.pop("extra_json") or "{}")
+        except ValueError:
+            d["extra"] = {}
         out.append(d)
     return out
 
@@ -995,11 +999,17 @@ OVERSHOOT_STRAIN = 5.0
 OVERSHOOT_Q_MIN = 1.5
 
 
+def fresh_packing(r):
+    """Whether a run began from a fresh packing: no parent, or a chained task whose parent's
+    final state was not there (it prepared a packing: preparation_steps > 0)."""
+    return r["parent"] is None or (r.get("extra") or {}).get("preparation_steps", 0) > 0
+
+
 def early_fresh_rods(results):
     """The fresh-packing runs of Q >= OVERSHOOT_Q_MIN whose averages began before
     OVERSHOOT_STRAIN, with no --strain-steady-min: [(q, i, seed, strain_steady)]."""
     return [(r["q"], r["i"], r["seed"], r["strain_steady"]) for r in results
-            if r["parent"] is None and r["q"] >= OVERSHOOT_Q_MIN - 1e-9 and r["params"].get("target_error", 0) > 0
+            if fresh_packing(r) and r["q"] >= OVERSHOOT_Q_MIN - 1e-9 and r["params"].get("target_error", 0) > 0
             and not r["params"].get("strain_steady_min", 0)
             and r["strain_steady"] is not None and r["strain_steady"] < OVERSHOOT_STRAIN
             and r["stop_reason"] != "max_strain_not_steady"]

@@ -26,7 +26,9 @@ struct Truncation {
 
 // series: the samples; batch: m (5 in MSER-5); min_batches: fewer batches
 // than this give steady = false; max_z: the drift check's threshold.
-Truncation mser_truncation(const std::vector<double>& series, std::size_t batch = 5,
-                           std::size_t min_batches = 20, double max_z = 3.0);
+inline constexpr std::size_t kMserBatch = 5;
+inline constexpr std::size_t kMserMinBatches = 20;
+Truncation mser_truncation(const std::vector<double>& series, std::size_t batch = kMserBatch,
+                           std::size_t min_batches = kMserMinBatches, double max_z = 3.0);
 
 }  // namespace rodflow::observe

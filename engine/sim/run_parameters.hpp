@@ -134,7 +134,8 @@ inline constexpr std::array<ParamInfo, 27> kParameters = {{
      "with --target-error: the averages never begin before this shear strain of the run (a fresh "
      "packing's transient, e.g. the stress overshoot of rods while they align)", ParamKind::Real,
      &RunParams::strain_steady_min, {0.0}, {kInf},
-     "0: where the steady-state detection puts it; and <= strain-max - strain-average",
+     "0: where the steady-state detection puts it; and <= strain-max - strain-average - 100 "
+     "sample-strain",
      InHash::WhenPositive},
 }};
 // clang-format on

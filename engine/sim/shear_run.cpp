@@ -66,10 +66,17 @@ void validate(const RunParams& p) {
     if (p.strain_max < p.strain_average)
       bad("strain-max", p.strain_max, "must be >= strain-average (" + short_number(p.strain_average) +
                                           ") and <= 1e6");
-    if (p.strain_steady_min + p.strain_average > p.strain_max)
+    // After the wait the detection needs its fewest samples, and the
+    // averages (restarted there) strain-average more.
+    const double detect =
+        static_cast<double>(observe::kMserBatch * observe::kMserMinBatches) * p.sample_strain;
+    if (p.strain_steady_min > 0.0 && p.strain_steady_min + detect + p.strain_average > p.strain_max)
       bad("strain-steady-min", p.strain_steady_min,
-          "must be <= strain-max - strain-average (" + short_number(p.strain_max) + " - " +
-              short_number(p.strain_average) + ")");
+          "must be <= strain-max - strain-average - " + short_number(detect) +
+              " (the steady-state detection's " +
+              std::to_string(observe::kMserBatch * observe::kMserMinBatches) +
+              " samples of sample-strain): " + short_number(p.strain_max) + " - " +
+              short_number(p.strain_average) + " - " + short_number(detect));
   }
   if (p.strain_steady_min > 0.0 && p.target_error == 0.0)
     bad("strain-steady-min", p.strain_steady_min,

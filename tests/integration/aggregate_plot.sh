@@ -80,13 +80,13 @@ check "moved chain: the worker said why" grep -rq "starting from a fresh packing
 # only, whose hash alone changes; refine's new seeds (fresh packings) take
 # it at every I.
 STEADY=(--q 1 --inertial 0.2,0.1,0.05 --seeds 7 --particles 120 --sample-strain 0.01 --warm-start
-        --target-error 0.05 --strain-average 0.3 --strain-max 3)
+        --target-error 0.05 --strain-average 0.3 --strain-max 3 --strain-max-warm 2.5)
 "$RODFLOW" submit --db steady.db "${STEADY[@]}" --strain-steady-min 0.5 > /dev/null
 "$RODFLOW" submit --db nowait.db "${STEADY[@]}" > /dev/null
 check "strain-steady-min: on the chain's first task only" test \
   "$(sql steady.db "select group_concat(coalesce(json_extract(params_json, '$.strain_steady_min'), 0), ' ') from (select * from tasks order by id)")" = "0.5 0 0"
-check "strain-steady-min: the first task's hash changes, the others' parameters do not" test \
-  "$(sql steady.db "select group_concat(params_hash = (select params_hash from tasks where id = 1), ' ') from (select * from tasks order by id)")" = "1 0 0"
+check "strain-steady-min: the first task's hash changes, the others' do not" test \
+  "$(sql steady.db "attach 'nowait.db' as n; select group_concat(t.params_hash = u.params_hash, ' ') from (select * from tasks order by id) t join n.tasks u on u.id = t.id")" = "0 1 1"
 check "strain-steady-min: the chained tasks' parameters as without it" test \
   "$(sql steady.db "select group_concat(params_json, '|') from tasks where parent_id is not null")" = \
   "$(sql nowait.db "select group_concat(params_json, '|') from tasks where parent_id is not null")"
@@ -95,8 +95,15 @@ check "strain-steady-min: the averages begin after it" test \
   "$(sql steady.db "select count(*) from results r join tasks t on t.id = r.task_id where t.parent_id is null and r.strain_steady >= 0.5 and r.stop_reason = 'target_error'")" = 1
 "$RODFLOW" refine --db steady.db --target-error-quasistatic 1e-5 --i-min 0.04 --i-max 0.3 \
   --max-seeds 2 > refine_steady.out
-check "strain-steady-min: refine's new seeds (3) wait too" test \
-  "$(sql steady.db "select count(*) from tasks where state = 'queued' and parent_id is null and json_extract(params_json, '$.strain_steady_min') = 0.5")" = 3
+check "strain-steady-min: refine's new seeds (3) wait too, with the first task's strain cap" test \
+  "$(sql steady.db "select count(*) from tasks where state = 'queued' and parent_id is null and json_extract(params_json, '$.strain_steady_min') = 0.5 and json_extract(params_json, '$.strain_max') = 3")" = 3
+n_fresh=$(sql fresh.db "select count(*) from tasks")
+"$RODFLOW" refine --db fresh.db --target-error-quasistatic 1e-5 --i-min 0.02 --i-max 0.3 \
+  --strain-steady-min 5 > refine_fixed_wait.out 2>&1
+rc=$?
+check "strain-steady-min: refine refuses it for fixed-protocol tasks (exit $rc)" \
+  grep -q "strain-steady-min is not allowed: the tasks at Q = 1, I = .* use the fixed protocol" refine_fixed_wait.out
+check "strain-steady-min: and submits nothing" test "$(sql fresh.db "select count(*) from tasks")" = "$n_fresh"
 "$RODFLOW" refine --db steady.db --target-error-quasistatic 1e-5 --strain-steady-min -2 > refine_steady_bad.out 2>&1
 check "strain-steady-min: refine refuses a negative one (exit $?)" \
   grep -q "strain-steady-min = -2.* is not allowed: a shear strain >= 0" refine_steady_bad.out
@@ -205,10 +212,11 @@ base = dict(q=2.0, i=0.01, seed=1, parent=None, params={'target_error': 0.003},
             strain_steady=2.5, stop_reason='target_error')
 rows = [base, dict(base, parent=5), dict(base, q=1.2), dict(base, strain_steady=6.0),
         dict(base, params={'target_error': 0.003, 'strain_steady_min': 5}), dict(base, params={}),
-        dict(base, stop_reason='max_strain_not_steady')]
+        dict(base, stop_reason='max_strain_not_steady'),
+        dict(base, parent=5, seed=2, extra={'preparation_steps': 1000})]
 print(c.early_fresh_rods(rows))")
-  check "report: the early fresh packings of rods are the one such run ($early)" \
-    test "$early" = "[(2.0, 0.01, 1, 2.5)]"
+  check "report: the early fresh packings of rods, a cold chained one included ($early)" \
+    test "$early" = "[(2.0, 0.01, 1, 2.5), (2.0, 0.01, 2, 2.5)]"
   "${REPORT[@]}" --out rep1.md --workdir w --maps-data maps.json > /dev/null 2> rep1.err
   check "campaign report with the HDF5 files exits 0" test $? -eq 0
   check "maps data: one row per map (the 2 tasks of Q = 2)" test \

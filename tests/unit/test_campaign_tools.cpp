@@ -132,6 +132,11 @@ TEST(CostModel, TargetRunsAtLeastAsLongAsTheFinishedOnesTookToFindTheirSteadySta
   p.target_error = 0.003;
   EXPECT_NEAR(CostModel({t}).estimate(p, false).strain,
               17.0 + std::max(2.0, t.error_density / (0.003 * 0.003 * 500)), 1e-9);
+  // A wait beyond where the finished run's averages began: the averages
+  // begin at the wait, and then the error's strain follows.
+  p.strain_steady_min = 30.0;
+  EXPECT_NEAR(CostModel({t}).estimate(p, false).strain,
+              30.0 + std::max(2.0, t.error_density / (0.003 * 0.003 * 500)), 1e-9);
 }
 
 TEST(CampaignCsv, FieldsRoundTripThroughQuoting) {

@@ -274,11 +274,14 @@ TEST(AutomaticStopping, BadSettingsAreRefusedNamingThem) {
   p.strain_max = 1.0;
   EXPECT_NE(error_of(p).find("strain-max = 1"), std::string::npos);
   p.strain_max = 50.0;
-  p.strain_steady_min = 46.0;  // 46 + strain_average 5 > 50
-  EXPECT_NE(error_of(p).find("strain-steady-min = 46 is not allowed: must be <= strain-max - "
-                             "strain-average (50 - 5)"),
+  p.strain_steady_min = 44.5;  // 44.5 + 100 samples of 0.01 + strain_average 5 > 50
+  EXPECT_NE(error_of(p).find("strain-steady-min = 44.5 is not allowed: must be <= strain-max - "
+                             "strain-average - 1 (the steady-state detection's 100 samples of "
+                             "sample-strain): 50 - 5 - 1"),
             std::string::npos)
       << error_of(p);
+  p.strain_steady_min = 44.0;  // just room
+  EXPECT_EQ(error_of(p), "");
   p.strain_steady_min = -1.0;
   EXPECT_NE(error_of(p).find("strain-steady-min = -1"), std::string::npos);
   p.strain_steady_min = 0.0;
