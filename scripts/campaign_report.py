@@ -1053,6 +1053,14 @@ def section_quasistatic(out, points, fits, results=()):
                    "the points within their errors over this window (or those errors are too small: "
                    "see the seed check below), so Z_c depends on the form more than its (scaled) "
                    "error says.")
+    cold = [r for r in results if r["parent"] is not None and fresh_packing(r)]
+    if cold:
+        out.append(f"{len(cold)} chained task(s) ran from a fresh packing, not warm-started: "
+                   "their parent's final state was not in the work directory where they ran "
+                   "(preparation_steps > 0): "
+                   + ", ".join(f"Q = {fmt_q(r['q'])} at {i_label(r['i'])} seed {r['seed']}"
+                               for r in cold)
+                   + ". Their steady state was found from the time series all the same.")
     early = early_fresh_rods(results)
     if early:
         by_q = collections.defaultdict(list)
