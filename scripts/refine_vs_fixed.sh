@@ -35,10 +35,12 @@ mkdir -p "$OUT"
 # (a) fixed protocol, 6 seeds at every point (the evaluation takes the first k).
 "$R" submit --db "$OUT/fixed.db" "${COMMON[@]}" --seeds 1,2,3,4,5,6 --strain-equilibrate 25 \
   --strain-average 5 --strain-equilibrate-warm 10 > /dev/null
+pids=()
 for _ in $(seq "$WORKERS"); do
   nice -n 19 "$R" worker --db "$OUT/fixed.db" --workdir "$OUT/work-fixed" --until-empty --quiet &
+  pids+=($!)
 done
-wait
+for pid in "${pids[@]}"; do wait "$pid"; done  # a failed worker stops the script (set -e)
 # (b) automatic stopping, then refine.
 "$R" submit --db "$OUT/refine.db" "${COMMON[@]}" --seeds 1 "${AUTO[@]}" > /dev/null
 RODFLOW="$R" nice -n 19 scripts/refine_campaign.sh "$OUT/refine.db" "$OUT/work-refine" "$TARGET" 0 \
@@ -54,13 +56,20 @@ evaluate() {  # evaluate DB K
   sqlite3 "$1" ".backup $copy"
   sqlite3 "$copy" "delete from results where task_id in (select id from tasks where seed > $2)"
   "$R" aggregate --db "$copy" "${RANGE[@]}" > "$OUT/aggregate-$(basename "$1" .db)-$2.txt"
-  sqlite3 -separator ' ' "$copy" "
+  local row
+  row=$(sqlite3 -separator ' ' "$copy" "
     select c.value, c.error, c.error / max(1.0, sqrt(c.reduced_chi2)), c.reduced_chi2,
            (select sum(cpu_seconds) from results),
            (select group_concat(n || ' at I = ' || printf('%.3g', i), ', ') from
               (select t.inertial_number as i, count(*) as n from results r join tasks t
                  on t.id = r.task_id group by t.inertial_number order by t.inertial_number desc))
-    from curves c where c.quantity = 'mu' and c.fit = 'fixed' and abs(c.q - $Q) < 1e-9"
+    from curves c where c.quantity = 'mu' and c.fit = 'fixed' and abs(c.q - $Q) < 1e-9")
+  if [ -z "$row" ]; then
+    echo "refine_vs_fixed.sh: no fit of mu for Q = $Q in $1 with seeds <= $2 (above)" >&2
+    cat "$OUT/aggregate-$(basename "$1" .db)-$2.txt" >&2
+    return 1
+  fi
+  echo "$row"
 }
 {
   echo "Q = $Q, N = 250, target error of mu_c $TARGET (aggregate's error), strain-steady-min $STEADY_MIN"
@@ -69,14 +78,16 @@ evaluate() {  # evaluate DB K
   echo "|---|---|---|---|---|---|---|"
   fixed_cpu=""
   for k in 1 2 3 4 5 6; do
-    read -r value err prop chi2 cpu _ <<< "$(evaluate "$OUT/fixed.db" "$k")"
+    row=$(evaluate "$OUT/fixed.db" "$k")
+    read -r value err prop chi2 cpu _ <<< "$row"
     printf '| fixed 25/10 + 5, uniform | %d | %.4f | %.4f | %.4f | %.2f | %.0f |\n' \
       "$k" "$value" "$err" "$prop" "$chi2" "$cpu"
     if [ -z "$fixed_cpu" ] && awk -v e="$err" -v t="$TARGET" 'BEGIN {exit !(e <= t)}'; then
       fixed_cpu="$cpu"
     fi
   done
-  read -r value err prop chi2 cpu seeds <<< "$(evaluate "$OUT/refine.db" 1000)"
+  row=$(evaluate "$OUT/refine.db" 1000)
+  read -r value err prop chi2 cpu seeds <<< "$row"
   printf '| automatic stopping + refine | %s | %.4f | %.4f | %.4f | %.2f | %.0f |\n' \
     "$seeds" "$value" "$err" "$prop" "$chi2" "$cpu"
   echo
