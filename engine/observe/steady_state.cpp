@@ -2,12 +2,13 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "observe/block_average.hpp"
 
 namespace rodflow::observe {
 
-Truncation mser_truncation(const std::vector<double>& series, std::size_t batch,
+Truncation mser_truncation(std::span<const double> series, std::size_t batch,
                            std::size_t min_batches, double max_z) {
   Truncation out;
   if (batch == 0) batch = 1;

@@ -14,7 +14,7 @@
 #pragma once
 
 #include <cstddef>
-#include <vector>
+#include <span>
 
 namespace rodflow::observe {
 
@@ -24,11 +24,12 @@ struct Truncation {
   double drift_z = 0.0;   // |mean(first third) - mean(last third)| / combined error
 };
 
-// series: the samples; batch: m (5 in MSER-5); min_batches: fewer batches
+// series: the samples (a view: a run passes the part of its series after a
+// wait without copying it); batch: m (5 in MSER-5); min_batches: fewer batches
 // than this give steady = false; max_z: the drift check's threshold.
 inline constexpr std::size_t kMserBatch = 5;
 inline constexpr std::size_t kMserMinBatches = 20;
-Truncation mser_truncation(const std::vector<double>& series, std::size_t batch = kMserBatch,
+Truncation mser_truncation(std::span<const double> series, std::size_t batch = kMserBatch,
                            std::size_t min_batches = kMserMinBatches, double max_z = 3.0);
 
 }  // namespace rodflow::observe

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 #include "observe/orientation.hpp"
 #include "observe/quantities.hpp"
@@ -400,9 +401,8 @@ void ShearRun::check_steady_state() {
   bool steady = from < n;
   for (const auto& name : watched) {
     if (!steady) break;
-    const auto& column = series_.column(name);
-    const auto t = observe::mser_truncation(
-        std::vector<double>(column.begin() + static_cast<std::ptrdiff_t>(from), column.end()));
+    const auto t =
+        observe::mser_truncation(std::span<const double>(series_.column(name)).subspan(from));
     steady = steady && t.steady;
     index = std::max(index, from + t.index);
   }
