@@ -88,15 +88,15 @@ bool in_range(double i, const RefineOptions& o) {
   return i >= o.i_min * (1 - 1e-9) && i <= o.i_max * (1 + 1e-9);
 }
 
-// The parameters of a new seed at a point (its done tasks `existing`): a
-// fresh packing, so a warm-started template's short equilibration (fixed
-// protocol), or its strain cap and missing wait (automatic stopping), give
-// way to those of the chain's first task; --strain-steady-min overrides the
-// wait. Throws ParameterError when validate() refuses the result.
-RunParams new_seed_params(const std::vector<db::Task>& existing,
+// The parameters of a new seed from those of a done task at its point
+// (`tmpl`, parameters `p`): a fresh packing, so a warm-started template's
+// short equilibration (fixed protocol), or its strain cap and missing wait
+// (automatic stopping), give way to those of the chain's first task;
+// --strain-steady-min overrides the wait. Throws ParameterError when
+// validate() refuses the result.
+RunParams new_seed_params(const db::Task& tmpl, RunParams p,
                           const std::map<std::int64_t, db::Task>& by_id, const RefineOptions& o) {
-  RunParams p = params_from_json(existing.front().params_json);
-  const db::Task* root = &existing.front();
+  const db::Task* root = &tmpl;
   while (root->parent_id && by_id.count(*root->parent_id)) root = &by_id.at(*root->parent_id);
   const RunParams root_params = params_from_json(root->params_json);
   if (p.target_error <= 0.0) {
@@ -173,8 +173,9 @@ int refine(const RefineOptions& o) {
       const auto it = by_name.find(o.quantity);
       if (it == by_name.end()) continue;
       const SeedStats& s = it->second;
-      const auto& existing = done_at.at({q, inertial});
-      if (o.strain_steady_min && params_from_json(existing.front().params_json).target_error <= 0)
+      const db::Task& tmpl = done_at.at({q, inertial}).front();
+      const RunParams tmpl_params = params_from_json(tmpl.params_json);
+      if (o.strain_steady_min && tmpl_params.target_error <= 0)
         throw ParameterError(
             "--strain-steady-min is not allowed: the tasks at Q = " + short_number(q) +
             ", I = " + short_number(inertial) +
@@ -184,7 +185,7 @@ int refine(const RefineOptions& o) {
       RunParams p;
       double cpu = std::numeric_limits<double>::infinity();
       try {
-        p = new_seed_params(existing, by_id, o);
+        p = new_seed_params(tmpl, tmpl_params, by_id, o);
         cpu = model.estimate(p, false).cpu_seconds;
       } catch (const ParameterError& e) {
         std::printf("Q = %g, I = %.3g: no new seeds here, they would be refused: %s\n", q, inertial,
