@@ -1009,7 +1009,8 @@ def early_fresh_rods(results):
     """The fresh-packing runs of Q >= OVERSHOOT_Q_MIN whose averages began before
     OVERSHOOT_STRAIN, with no --strain-steady-min: [(q, i, seed, strain_steady)]."""
     return [(r["q"], r["i"], r["seed"], r["strain_steady"]) for r in results
-            if fresh_packing(r) and r["q"] >= OVERSHOOT_Q_MIN - 1e-9 and r["params"].get("target_error", 0) > 0
+            if fresh_packing(r) and r["q"] >= OVERSHOOT_Q_MIN - 1e-9
+            and r["params"].get("target_error", 0) > 0
             and not r["params"].get("strain_steady_min", 0)
             and r["strain_steady"] is not None and r["strain_steady"] < OVERSHOOT_STRAIN
             and r["stop_reason"] != "max_strain_not_steady"]
@@ -1234,14 +1235,15 @@ def section_cost(out, results):
         return
     spent = sum(r["cpu_seconds"] for r in usable)
     paper = 0.0
-    fresh = warm = 0
+    # The paper's strain goes by the task's place in its chain (the paper
+    # warm-starts every chained task); the counts by how each task ran.
+    fresh = 0
     for r in usable:
         strain = PAPER_STRAIN_WARM if r["parent"] else PAPER_STRAIN_FRESH
-        fresh += r["parent"] is None
-        warm += r["parent"] is not None
+        fresh += fresh_packing(r)
         paper += r["cpu_seconds"] * strain / r["strain_total"]
     out += [f"Spent: {spent / 3600:.3g} CPU-hours for {len(usable)} task(s) ({fresh} fresh "
-            f"packing(s), {warm} warm start(s)), automatic stopping.",
+            f"packing(s), {len(usable) - fresh} warm start(s)), automatic stopping.",
             f"The paper's fixed protocol (strain 25 before averaging for a fresh packing, 10 for "
             f"a warm start, then 5 averaged) for the same tasks, estimated per task as CPU "
             f"seconds × paper strain / total strain (30 or 15): {paper / 3600:.3g} CPU-hours, "

@@ -51,11 +51,11 @@ RODFLOW="$R" nice -n 19 scripts/refine_campaign.sh "$OUT/refine.db" "$OUT/work-r
 # factor noisy), chi2/dof and the tasks' CPU, of a database whose results of
 # seeds above K are removed (on a copy): "VALUE ERROR PROPAGATED CHI2 CPU SEEDS".
 evaluate() {  # evaluate DB K
-  local copy="$OUT/eval.db"
+  local copy="$OUT/eval.db" log="$OUT/aggregate-$(basename "$1" .db)-$2.txt"
   rm -f "$copy"
   sqlite3 "$1" ".backup $copy"
   sqlite3 "$copy" "delete from results where task_id in (select id from tasks where seed > $2)"
-  "$R" aggregate --db "$copy" "${RANGE[@]}" > "$OUT/aggregate-$(basename "$1" .db)-$2.txt"
+  "$R" aggregate --db "$copy" "${RANGE[@]}" > "$log"
   local row
   row=$(sqlite3 -separator ' ' "$copy" "
     select c.value, c.error, c.error / max(1.0, sqrt(c.reduced_chi2)), c.reduced_chi2,
@@ -66,7 +66,7 @@ evaluate() {  # evaluate DB K
     from curves c where c.quantity = 'mu' and c.fit = 'fixed' and abs(c.q - $Q) < 1e-9")
   if [ -z "$row" ]; then
     echo "refine_vs_fixed.sh: no fit of mu for Q = $Q in $1 with seeds <= $2 (above)" >&2
-    cat "$OUT/aggregate-$(basename "$1" .db)-$2.txt" >&2
+    cat "$log" >&2
     return 1
   fi
   echo "$row"

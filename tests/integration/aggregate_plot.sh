@@ -203,9 +203,10 @@ fi
 if /usr/bin/python3 -c "import matplotlib, h5py" 2>/dev/null && [ -f "$SCRIPTS/campaign_report.py" ]; then
   REPORT=(/usr/bin/python3 "$SCRIPTS/campaign_report.py" --db c.db)
   row14() { grep '^| 14 | Dissipation' "$1" | cut -d'|' -f4; }
-  # The rods' fresh packings whose averages began early: only a fresh (no
-  # parent) automatic run of Q >= 1.5 that found its steady state before
-  # strain 5 without --strain-steady-min.
+  # The rods' fresh packings whose averages began early: only an automatic
+  # run of Q >= 1.5 from a fresh packing (no parent, or a chained one that
+  # prepared its own) that found its steady state before strain 5 without
+  # --strain-steady-min.
   early=$(/usr/bin/python3 -c "
 import sys; sys.path.insert(0, '$SCRIPTS'); import campaign_report as c
 base = dict(q=2.0, i=0.01, seed=1, parent=None, params={'target_error': 0.003},
