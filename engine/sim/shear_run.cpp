@@ -69,13 +69,12 @@ void validate(const RunParams& p) {
                                           ") and <= 1e6");
     // After the wait the detection needs its fewest samples, and the
     // averages (restarted there) strain-average more.
-    const double detect =
-        static_cast<double>(observe::kMserBatch * observe::kMserMinBatches) * p.sample_strain;
+    constexpr std::size_t kDetectSamples = observe::kMserBatch * observe::kMserMinBatches;
+    const double detect = static_cast<double>(kDetectSamples) * p.sample_strain;
     if (p.strain_steady_min > 0.0 && p.strain_steady_min + detect + p.strain_average > p.strain_max)
       bad("strain-steady-min", p.strain_steady_min,
           "must be <= strain-max - strain-average - " + short_number(detect) +
-              " (the steady-state detection's " +
-              std::to_string(observe::kMserBatch * observe::kMserMinBatches) +
+              " (the steady-state detection's " + std::to_string(kDetectSamples) +
               " samples of sample-strain): " + short_number(p.strain_max) + " - " +
               short_number(p.strain_average) + " - " + short_number(detect));
   }
