@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# The systematics of the headline curve (issue 28, item 4): how much the
+# difference mu(2) - mu(1) (and mu(1.05) - mu(1), phi(1), Z(1), N1(2)) moves
+# when one condition of the simulation changes. Measured at one inertial
+# number, I = 10^-2.5, from fresh packings, so that every condition starts
+# alike and no chain's parent state is needed (docs/verdicts.md says how a
+# shift measured at fixed I is carried to mu_c, and under which assumption).
+#
+# Every task: N = 500 (unless the condition says otherwise), automatic
+# stopping to an error of mu of 0.003, averages over at least strain 5, rods
+# (Q > 1) never averaged before strain 20 of their run (a fresh packing of
+# rods overshoots in mu while it aligns, docs/accuracy.md), spheres not
+# before strain 5; at most strain 120.
+#
+# Usage: scripts/systematics.sh submit            queue every condition's tasks (in the order below)
+#        scripts/systematics.sh run [--commit]    run them (one core, nice), export after each task
+#                                                 (--commit, or `touch $OUT/commit` later: git commit the CSV)
+#        scripts/systematics.sh table             the shifts against the baseline, from the data
+# Environment: RODFLOW (the binary; default: a copy of build/jobrunner/rodflow
+#   frozen in $OUT/bin on first use, so that every result comes from one build),
+#   OUT (default systematics/), NICE (default 19), CPU (default 1: taskset).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+CMD="${1:-table}"
+shift || true
+COMMIT=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --commit) COMMIT=1; shift ;;
+    *) echo "systematics.sh: unknown argument '$1' (allowed: --commit)" >&2; exit 2 ;;
+  esac
+done
+OUT="${OUT:-systematics}"
+NICE="${NICE:-19}"
+CPU="${CPU:-1}"
+DATA=docs/data/systematics.csv
+DB="$OUT/systematics.db"
+mkdir -p "$OUT/bin"
+if [ -z "${RODFLOW:-}" ]; then
+  if [ ! -x "$OUT/bin/rodflow" ]; then
+    scripts/setup.sh build >/dev/null
+    cp build/jobrunner/rodflow "$OUT/bin/rodflow"
+    git rev-parse HEAD > "$OUT/bin/commit"
+  fi
+  RODFLOW="$OUT/bin/rodflow"
+fi
+R="$RODFLOW"
+LOG10I=-2.5
+SEEDS=1,2
+COMMON=(--particles 500 --target-error 0.003 --target-quantity mu --strain-average 5
+        --strain-max 120)
+
+# One condition: a name (for the table), the Q it runs, and its options.
+# The order is the order of work: the baseline first, then the effects the
+# paper names (restitution, time step), then the controller and the size.
+CONDITIONS=(
+  "base|1,2|"
+  "restitution 0.3|1,2|--restitution 0.3"
+  "restitution 0.7|1,2|--restitution 0.7"
+  "dt t_c/200|2|--dt-fraction 0.005"
+  "controller gain x0.5|2|--controller-gain 0.5"
+  "controller gain x2|2|--controller-gain 2"
+  "base Q=1.05|1.05|"
+  "restitution 0.3 Q=1.05|1.05|--restitution 0.3"
+  "restitution 0.7 Q=1.05|1.05|--restitution 0.7"
+  "N=2000|1,2|--particles 2000"
+)
+
+submit_condition() {  # submit_condition QLIST OPTIONS...
+  local qs="$1"; shift
+  local q
+  for q in ${qs//,/ }; do
+    local wait=5
+    [ "$q" != 1 ] && wait=20
+    # shellcheck disable=SC2068
+    "$R" submit --db "$DB" --q "$q" --log10-inertial="$LOG10I" --seeds "$SEEDS" "${COMMON[@]}" \
+      --strain-steady-min "$wait" $@
+  done
+}
+
+submit_all() {
+  local c name qs opts
+  for c in "${CONDITIONS[@]}"; do
+    IFS='|' read -r name qs opts <<< "$c"
+    echo "# $name"
+    # shellcheck disable=SC2086
+    submit_condition "$qs" $opts
+  done
+}
+
+case "$CMD" in
+  submit)
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA"
+    submit_all | tee -a "$OUT/submit.log" | grep -v '^Q '
+    "$R" status --db "$DB" | head -3
+    ;;
+  run)
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA"
+    submit_all > "$OUT/submit.log"
+    while true; do
+      queued=$(sqlite3 "$DB" "select count(*) from tasks where state in ('queued', 'running')")
+      [ "$queued" -eq 0 ] && break
+      nice -n "$NICE" taskset -c "$CPU" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 \
+        --until-empty --quiet --checkpoint-minutes 10 || true
+      "$R" export-results --db "$DB" --out "$DATA"
+      # --commit, or a file $OUT/commit made while it runs, turns the commits on.
+      if [ "$COMMIT" = 1 ] || [ -e "$OUT/commit" ]; then
+        n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
+        for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
+          if git add "$DATA" && git commit -q -m "systematics data: $n task(s) done" -- "$DATA"; then
+            break
+          fi
+          sleep 5
+        done
+      fi
+      failed=$(sqlite3 "$DB" "select count(*) from tasks where state = 'failed'")
+      if [ "$failed" -gt 0 ]; then
+        "$R" status --db "$DB" >&2
+        echo "systematics.sh: $failed task(s) failed (above); stopping" >&2
+        exit 1
+      fi
+    done
+    "$R" status --db "$DB"
+    ;;
+  table)
+    [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
+    /usr/bin/python3 scripts/systematics_table.py --db "$DB"
+    ;;
+  *) echo "systematics.sh: command '$CMD' is not allowed: submit, run or table" >&2; exit 2 ;;
+esac
