@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# Proves that a change altered no bit of any result: a fixed set of tasks run
+# by a reference binary and by this build must give equal `rodflow run
+# --json` (all but the timing and thread fields) and equal output.h5 (h5diff,
+# every dataset and attribute), for 1 and 2 threads; the same warm-start
+# chain through the job service must export the same results and hashes; a
+# checkpoint written by the reference binary, killed mid-run, must resume in
+# this build to the results of an uninterrupted reference run; and the
+# committed campaign data must import with every task hash checked and export
+# byte-identical.
+#
+# Usage: scripts/bits_vs_build.sh REF_BINARY [NEW_BINARY]
+#   NEW_BINARY defaults to build/jobrunner/rodflow. Prints one line per check
+#   and "bits_vs_build: all N checks equal"; exits 1 at the first difference.
+#   Takes about 1-2 CPU-minutes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REF="${1:?usage: scripts/bits_vs_build.sh REF_BINARY [NEW_BINARY]}"
+NEW="${2:-build/jobrunner/rodflow}"
+REF=$(realpath "$REF"); NEW=$(realpath "$NEW")
+for b in "$REF" "$NEW"; do
+  [ -x "$b" ] || { echo "bits_vs_build: '$b' is not an executable" >&2; exit 2; }
+done
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+n=0
+pass() { n=$((n + 1)); echo "equal: $*"; }
+fail() { echo "bits_vs_build: DIFFERENT: $*" >&2; exit 1; }
+
+# run --json without the fields that measure the machine, not the physics.
+physics_json() {
+  /usr/bin/python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+for k in ("threads", "wall_seconds", "particle_steps_per_second", "shear_wall_seconds",
+          "shear_particle_steps_per_second", "cpu_seconds"):
+    d.pop(k, None)
+print(json.dumps(d, sort_keys=True))' "$1"
+}
+
+# The exported CSV without the columns that measure the machine or name the build.
+physics_csv() {
+  /usr/bin/python3 -c '
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+drop = {"wall_seconds", "particle_steps_per_second", "cpu_seconds", "version", "git_hash",
+        "build_type", "compiler", "host", "finished_at"}
+for r in rows:
+    print({k: v for k, v in r.items() if k not in drop})' "$1"
+}
+
+run_case() {  # run_case NAME OPTIONS...
+  local name="$1"; shift
+  for threads in 1 2; do
+    for which in ref new; do
+      local bin="$REF"; [ "$which" = new ] && bin="$NEW"
+      "$bin" run "$@" --threads "$threads" --json --quiet --output "$T/$which.h5" > "$T/$which.json"
+    done
+    [ "$(physics_json "$T/ref.json")" = "$(physics_json "$T/new.json")" ] ||
+      fail "$name, $threads thread(s): run --json"
+    h5diff "$T/ref.h5" "$T/new.h5" > "$T/h5diff.txt" 2>&1 || {
+      head -20 "$T/h5diff.txt" >&2; fail "$name, $threads thread(s): output.h5"; }
+    pass "$name, $threads thread(s): run --json and output.h5"
+  done
+}
+
+SHORT=(--particles 200 --inertial 0.05 --strain-equilibrate 0.3 --strain-average 0.3)
+run_case "spheres" --q 1 --seed 1 "${SHORT[@]}"
+run_case "spheres on the rod path" --q 1 --seed 2 --rod-path "${SHORT[@]}"
+run_case "Q = 1.05, dissipation map" --q 1.05 --seed 3 --dissipation-map "${SHORT[@]}"
+run_case "Q = 2, dissipation map" --q 2 --seed 4 --dissipation-map "${SHORT[@]}"
+run_case "Q = 2, automatic stopping" --q 2 --seed 5 --particles 200 --inertial 0.05 \
+  --target-error 0.02 --strain-average 0.5 --sample-strain 0.005 --strain-max 4
+run_case "Q = 1.05, volume control" --q 1.05 --seed 6 --volume-fraction 0.6 "${SHORT[@]}"
+
+# A warm-start chain through the job service: hashes, parents and results.
+for which in ref new; do
+  bin="$REF"; [ "$which" = new ] && bin="$NEW"
+  chain=(--inertial 0.1,0.05 --seeds 1 --particles 150 --warm-start --strain-equilibrate 0.3
+         --strain-equilibrate-warm 0.2 --strain-average 0.3)
+  "$bin" submit --db "$T/$which.db" --q 1 "${chain[@]}" > /dev/null
+  "$bin" submit --db "$T/$which.db" --q 2 "${chain[@]}" --dissipation-map > /dev/null
+  "$bin" worker --db "$T/$which.db" --workdir "$T/$which-work" --until-empty --quiet
+  "$bin" export-results --db "$T/$which.db" --out "$T/$which.csv"
+done
+[ "$(physics_csv "$T/ref.csv")" = "$(physics_csv "$T/new.csv")" ] ||
+  fail "warm-start chain (submit, worker, export-results)"
+pass "warm-start chain: task hashes, parents and results"
+
+# A checkpoint of the reference binary, killed mid-run, resumed by this build.
+"$REF" submit --db "$T/resume.db" --q 2 --inertial 0.05 --seeds 7 --particles 200 \
+  --strain-equilibrate 1.5 --strain-average 4 > /dev/null
+cp "$T/resume.db" "$T/whole.db"
+"$REF" worker --db "$T/whole.db" --workdir "$T/whole-work" --until-empty --quiet
+"$REF" export-results --db "$T/whole.db" --out "$T/whole.csv"
+"$REF" worker --db "$T/resume.db" --workdir "$T/resume-work" --until-empty --quiet \
+  --checkpoint-minutes 0.005 --lease-seconds 1 --heartbeat-seconds 0.2 &
+pid=$!
+sleep 3.5  # the preparation takes about 2 s of the run's 7
+kill -KILL "$pid"; wait "$pid" 2>/dev/null || true
+sleep 1.5  # the killed worker's lease runs out
+"$NEW" worker --db "$T/resume.db" --workdir "$T/resume-work" --until-empty --quiet
+"$NEW" export-results --db "$T/resume.db" --out "$T/resume.csv"
+grep -h "resumed from" "$T"/resume-work/logs/*.log || fail "this build did not resume from a checkpoint"
+[ "$(physics_csv "$T/whole.csv")" = "$(physics_csv "$T/resume.csv")" ] ||
+  fail "a reference checkpoint resumed by this build"
+pass "a reference checkpoint (killed at 3.5 s) resumed by this build"
+
+# The committed data: every hash checked on import, exported byte-identical.
+for data in docs/data/*.csv; do
+  "$NEW" import-results --db "$T/import.db" "$data" > /dev/null
+  "$NEW" export-results --db "$T/import.db" --out "$T/export.csv"
+  cmp -s "$data" "$T/export.csv" || fail "$data: import (hashes checked) and export"
+  rm -f "$T/import.db"
+  pass "$data: every task hash checked on import, export byte-identical"
+done
+echo "bits_vs_build: all $n checks equal ($REF against $NEW)"
