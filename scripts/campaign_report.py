@@ -12,13 +12,15 @@ from --maps-data, which the maps read here are written to). Writes one
 Markdown file: protocol, progress and provenance; every done task; the
 quasi-static values; the CPU cost against the paper's fixed-strain
 protocol; one row per statement of the paper's results section with
-rodflow's numbers and a verdict computed from the data; the figures that
-exist beside the output file.
+rodflow's numbers, the rule in short and the verdicts under its readings;
+the figures that exist beside the output file.
 
-Verdicts use 2-sigma criteria with combined errors: "reproduced",
-"not reproduced", "not resolved (error too large)", or "not yet run" where
-the data the statement needs are missing. Nothing is estimated where data
-are missing. Needs Debian's python3-numpy (and python3-h5py for the maps).
+The verdicts implement docs/verdicts.md, one rule per statement, under
+reading A (the headline, which the tally counts) and reading B where the
+paper's wording allows two: "reproduced", "not reproduced", "not resolved
+(error too large)", or "not yet run" where the data the rule needs are
+missing. Nothing is estimated where data are missing. Needs Debian's
+python3-numpy (and python3-h5py for the maps).
 """
 import argparse
 import collections
@@ -308,8 +310,8 @@ def update_maps_data(path, pairs, committed):
 
 
 def read_maps(results, workdir, maps_data_path=None):
-    """Maps of the done tasks, {(qkey, ikey): {"q", "i", "band", "cap", "tasks"}} (runs
-    averaged), and a note on what is missing. A task's rings come from its output.h5 under
+    """Maps of the done tasks, {(qkey, ikey): {"q", "i", "band", "cap", "ratios", "tasks"}}
+    (band and cap averaged over the runs, ratios: each run's band/cap), and a note on what is missing. A task's rings come from its output.h5 under
     workdir where that is here, else from the committed data file (maps_data_path, which
     is then written again with every map read here: a report on another machine, without
     the HDF5 files, still has the maps)."""
@@ -334,6 +336,7 @@ def read_maps(results, workdir, maps_data_path=None):
         maps[key] = {"q": items[0][0]["q"], "i": items[0][0]["i"],
                      "band": float(np.mean([m["band"] for _, m in items])),
                      "cap": float(np.mean([m["cap"] for _, m in items])),
+                     "ratios": [m["band"] / m["cap"] for _, m in items if m["cap"] > 0],
                      "tasks": [r["id"] for r, _ in items]}
     notes = []
     if not maps:
@@ -353,13 +356,26 @@ def read_maps(results, workdir, maps_data_path=None):
 
 
 # ---------------------------------------------------------------- statistics
+# The tests of docs/verdicts.md ("Definitions"). A value is (value, sigma); sigma
+# is the fit's statistical error s (the form systematic f is not in the curves yet).
 
 def comb(*errors):
     return math.sqrt(sum(e * e for e in errors))
 
 
+def all_of(*verdicts):
+    """Several conditions: reproduced when every one is, not reproduced when any is not,
+    not resolved otherwise (docs/verdicts.md)."""
+    if NOT_REPRODUCED in verdicts:
+        return NOT_REPRODUCED
+    if all(v == REPRODUCED for v in verdicts):
+        return REPRODUCED
+    return NOT_RESOLVED
+
+
 def greater(a, b):
-    """Claim a > b, each (value, error): decided at 2 combined sigma."""
+    """The claim a > b, each (value, sigma), d = a - b: reproduced when d > 2 sigma, not
+    reproduced when d < -2 sigma, not resolved otherwise."""
     d, s = a[0] - b[0], comb(a[1], b[1])
     if d > 2 * s:
         return REPRODUCED
@@ -368,36 +384,46 @@ def greater(a, b):
     return NOT_RESOLVED
 
 
-def in_range(x, lo, hi):
-    """Claim lo <= x <= hi, x = (value, error): not reproduced when the 2-sigma interval
-    misses the range; reproduced when the value is inside and 2 sigma is at most the
-    range's width; otherwise not resolved."""
-    v, e = x
-    if v + 2 * e < lo or v - 2 * e > hi:
-        return NOT_REPRODUCED
-    if lo <= v <= hi and 2 * e <= hi - lo:
+def equal_within(d, tol):
+    """The claim |d| <= tol, d = (value, sigma), an equivalence test: reproduced when
+    |d| + 2 sigma <= tol, not reproduced when |d| - 2 sigma > tol, not resolved otherwise
+    (a large error never passes)."""
+    v, s = abs(d[0]), d[1]
+    if v + 2 * s <= tol:
         return REPRODUCED
+    if v - 2 * s > tol:
+        return NOT_REPRODUCED
     return NOT_RESOLVED
 
 
-def chi2_too_large(chi2, dof):
-    """chi2 above its 2-sigma (97.7 %) quantile, Wilson-Hilferty approximation."""
-    if dof < 1:
-        return False
+def in_range(x, lo, hi):
+    """The claim lo <= x <= hi, x = (value, sigma): reproduced when the whole 2-sigma
+    interval is inside the range, not reproduced when it lies wholly outside, not
+    resolved otherwise."""
+    v, s = x
+    if v - 2 * s >= lo and v + 2 * s <= hi:
+        return REPRODUCED
+    if v + 2 * s < lo or v - 2 * s > hi:
+        return NOT_REPRODUCED
+    return NOT_RESOLVED
+
+
+def chi2_limit(dof):
+    """The 97.7 % (2-sigma) quantile of chi2 with `dof` degrees of freedom
+    (Wilson-Hilferty)."""
     k = float(dof)
-    z = ((chi2 / k) ** (1.0 / 3.0) - (1.0 - 2.0 / (9.0 * k))) / math.sqrt(2.0 / (9.0 * k))
-    return z > 2.0
+    return k * (1.0 - 2.0 / (9.0 * k) + 2.0 * math.sqrt(2.0 / (9.0 * k))) ** 3
 
 
-NEARLY_LINEAR = 0.15   # no point farther from the line than 15 % of the data's range
+LINE_DEV = 0.10   # reading B of "close to a line": no value off by more than 10 % of the range
 
 
 def linear_fit(xs, ys, es):
-    """Weighted straight line y = a + b x: slope b and its error (scaled by
-    sqrt(chi2/dof) where that exceeds 1, as rodflow aggregate does), chi2/dof, and
-    whether the data are close to a line: chi2 within its 2-sigma quantile, or (for
-    data more precise than their curvature) no point farther from the unweighted
-    line than 15 % of the range of the values."""
+    """The weighted straight line y = a + b x through values with errors: the slope b
+    and its error (scaled by sqrt(chi2/dof) where that exceeds 1, as `rodflow aggregate`
+    scales its fits), chi2 and its 97.7 % quantile (reading A of "close to a line"), and
+    the largest distance of a value from the unweighted line over the range of the
+    values (reading B)."""
     x, y = np.asarray(xs, float), np.asarray(ys, float)
     e = np.asarray([v if v and v > 0 else 1e-12 for v in es], float)
     w = 1.0 / e ** 2
@@ -413,398 +439,524 @@ def linear_fit(xs, ys, es):
     slope_u, icpt_u = np.polyfit(x, y, 1)
     span = float(y.max() - y.min())
     dev = float(np.abs(y - icpt_u - slope_u * x).max() / span) if span > 0 else 0.0
-    close = dof >= 1 and (not chi2_too_large(chi2, dof) or dev <= NEARLY_LINEAR)
-    return {"slope": float(b), "slope_err": b_err, "chi2": red, "dev": dev, "close": close,
-            "n": len(x)}
+    limit = chi2_limit(dof) if dof >= 1 else float("nan")
+    return {"slope": (float(b), b_err), "chi2": chi2, "dof": dof, "chi2_limit": limit,
+            "dev": dev,
+            "close_a": REPRODUCED if dof >= 1 and chi2 <= limit else NOT_REPRODUCED,
+            "close_b": REPRODUCED if dof >= 1 and dev <= LINE_DEV else NOT_REPRODUCED}
 
 
 def line_text(fit):
-    return (f"chi2/dof {fit['chi2']:.2g}, largest deviation from a line "
+    return (f"chi2 {fit['chi2']:.3g} for {fit['dof']} dof (97.7 % quantile "
+            f"{fit['chi2_limit']:.3g}), largest deviation from the unweighted line "
             f"{100 * fit['dev']:.0f} % of the range")
+
+
+def seed_mean(rows, col):
+    """The seeds' mean of a result column with its standard error: for n >= 2 seeds the
+    larger of the seeds' sd/sqrt(n) and the rms of the runs' own errors over sqrt(n), for
+    one seed its own error; (None, None, 0) without a finite value."""
+    pairs = [(r[col], r.get(col + "_err")) for r in rows
+             if r.get(col) is not None and math.isfinite(r[col])]
+    n = len(pairs)
+    if not n:
+        return None, None, 0
+    vals = [v for v, _ in pairs]
+    errs = [e for _, e in pairs if e is not None and math.isfinite(e)]
+    mean = sum(vals) / n
+    rms = math.sqrt(sum(e * e for e in errs) / len(errs)) if errs else 0.0
+    if n == 1:
+        return mean, rms, 1
+    sd = math.sqrt(sum((v - mean) ** 2 for v in vals) / (n - 1))
+    return mean, max(sd, rms) / math.sqrt(n), n
 
 
 # ---------------------------------------------------------------- the data for verdicts
 
+GRID_QS = CAMPAIGN_QS + [4.0]   # docs/verdicts.md's grid (4 at I >= 10^-3 only)
+
+
 class Data:
-    def __init__(self, fits, points, maps, maps_note):
+    def __init__(self, fits, points, maps, maps_note, results=()):
         self.fits, self.points, self.maps, self.maps_note = fits, points, maps, maps_note
+        # The runs that found a steady state, by (qkey, ikey), for the seeds' means.
+        self.by_point = steady_points(results)
 
     def qs(self, qty):
         return sorted(self.fits[qty])
 
     def at(self, qty, q):
-        """(value, error) of a quasi-static value, or None."""
+        """(value, sigma) of a quasi-static value, or None."""
         f = self.fits[qty].get(qkey(q))
         return (f["value"], f["error"]) if f else None
 
     def series(self, qty, lo=-math.inf, hi=math.inf):
         return [(q, self.at(qty, q)) for q in self.qs(qty) if lo - 1e-9 <= q <= hi + 1e-9]
 
+    def lacking(self, qty, qs):
+        """The Q of `qs` without a fitted value of qty."""
+        return [q for q in qs if not self.at(qty, q)]
 
-def missing(what, have):
-    return f"needs {what}; fitted so far: Q = {join_qs(have)}"
+    def point(self, q, log10_i, col):
+        """The seeds' mean (value, error, n) of a result column at (Q, I), or None."""
+        v, e, n = seed_mean(self.by_point.get((qkey(q), log10_i), []), col)
+        return (v, e, n) if n else None
+
+
+def missing(qty, qs, d):
+    return (f"needs {QTY_LABEL[qty]} at Q = {join_qs(sorted(d.lacking(qty, qs)))}; fitted so far: "
+            f"Q = {join_qs(d.qs(qty))}")
 
 
 def pm(x):
     return fmt_pm(x[0], x[1])
 
 
-# ---------------------------------------------------------------- one verdict per statement
-# Each returns (rodflow's numbers as text, verdict).
+def grid(lo=-math.inf, hi=math.inf, lo_open=False):
+    return [q for q in GRID_QS if (q > lo + 1e-9 if lo_open else q >= lo - 1e-9) and q <= hi + 1e-9]
 
-PEAK_WINDOW = (1.02, 1.1)   # "around Q = 1.05": the campaign's Q on either side of 1.05
+
+def listing(d, qty, qs):
+    return ", ".join(f"{fmt_q(q)}: {pm(d.at(qty, q))}" for q in qs if d.at(qty, q))
+
+
+# ---------------------------------------------------------------- one verdict per statement
+# Each implements its statement of docs/verdicts.md and returns (rodflow's numbers as
+# text, the rule in short, the verdict under reading A, the verdict under reading B or
+# None where the statement has one reading).
+
+def mu_peak_reading(d, window):
+    """Statement 1 for one window W: (verdict, text)."""
+    mu1, mu25 = d.at("mu", 1.0), d.at("mu", 2.5)
+    qp = max(window, key=lambda q: d.at("mu", q)[0])
+    peak = d.at("mu", qp)
+    above = [q for q, x in d.series("mu") if qkey(q) not in {qkey(w) for w in window}
+             and greater(x, peak) == REPRODUCED]
+    rise = (peak[0] - mu1[0]) / (qp - 1.0)
+    fall = (peak[0] - mu25[0]) / (2.5 - qp)
+    verdict = all_of(greater(peak, mu1), NOT_REPRODUCED if above else REPRODUCED,
+                     greater(peak, mu25), REPRODUCED if rise > fall else NOT_REPRODUCED)
+    text = (f"Q_p = {fmt_q(qp)}, mu_c(Q_p) - mu_c(1) = {pm((peak[0] - mu1[0], comb(peak[1], mu1[1])))}"
+            f", mu_c(Q_p) - mu_c(2.5) = {pm((peak[0] - mu25[0], comb(peak[1], mu25[1])))}, "
+            f"rise {rise:.3g} per unit Q, fall {fall:.3g}"
+            + (f", Q = {join_qs(above)} above mu_c(Q_p) at 2σ" if above else
+               ", no Q outside W above it at 2σ"))
+    return verdict, text
 
 
 def v_mu_peak(d):
-    """Reproduced: the highest mu_c of Q in [1.02, 1.1] exceeds the sphere's and the lowest
-    at Q >= 1.5 by 2 sigma. Not reproduced: some Q outside that window exceeds it by 2 sigma."""
-    s1, win = d.at("mu", 1.0), d.series("mu", *PEAK_WINDOW)
-    beyond = d.series("mu", 1.5)
-    if not s1 or not win or not beyond:
-        return missing("mu_c at Q = 1, at a Q in [1.02, 1.1] and at a Q >= 1.5", d.qs("mu")), \
-            NOT_YET_RUN
-    qp, peak = max(win, key=lambda t: t[1][0])
-    qlow, low = min(beyond, key=lambda t: t[1][0])
-    outside = [(q, x) for q, x in d.series("mu") if not PEAK_WINDOW[0] <= q <= PEAK_WINDOW[1]]
-    above = [(q, x) for q, x in outside if greater(x, peak) == REPRODUCED]
-    text = (f"mu_c(1) = {pm(s1)}, highest near 1.05: mu_c({fmt_q(qp)}) = {pm(peak)}, "
-            f"lowest at Q >= 1.5: mu_c({fmt_q(qlow)}) = {pm(low)}; "
-            f"all: {', '.join(f'{fmt_q(q)}: {x[0]:.3f}' for q, x in d.series('mu'))}")
-    if above:
-        return text + f"; Q = {join_qs([q for q, _ in above])} above the peak by > 2σ", \
-            NOT_REPRODUCED
-    if greater(peak, s1) == REPRODUCED and greater(peak, low) == REPRODUCED:
-        return text, REPRODUCED
-    return text, NOT_RESOLVED
+    win_a, win_b = [1.02, 1.05, 1.1], [1.05]
+    rule = ("W = {1.02, 1.05, 1.1} (B: {1.05}), Q_p the largest mu_c of W: mu_c(Q_p) > "
+            "mu_c(1) and > mu_c(2.5) at 2σ, no Q outside W above mu_c(Q_p) at 2σ, rise per "
+            "unit Q from 1 to Q_p > fall from Q_p to 2.5")
+    need = [1.0, 2.5] + win_a
+    if d.lacking("mu", need):
+        return missing("mu", need, d), rule, NOT_YET_RUN, NOT_YET_RUN
+    va, ta = mu_peak_reading(d, win_a)
+    vb, tb = mu_peak_reading(d, win_b)
+    text = (f"mu_c: {listing(d, 'mu', d.qs('mu'))}. A: {ta}. B: {tb}")
+    return text, rule, va, vb
 
 
-MU_BACK_TOL = 0.10   # "back to the sphere value": within 10 % of mu_c(1)
+MU_BACK_TOL = 0.010   # a tenth of the literature's mu_c of frictionless spheres (0.10)
+
+
+def mu_back_points(d):
+    """mu(2) - mu(1) at each I of the grid, from the seeds' means: the diagnostic."""
+    parts = []
+    for li in CAMPAIGN_LOG10_I:
+        a, b = d.point(2.0, li, "mu"), d.point(1.0, li, "mu")
+        if a and b:
+            parts.append(f"10^{li:g}: {pm((a[0] - b[0], comb(a[1], b[1])))} "
+                         f"({a[2]} and {b[2]} seeds)")
+        else:
+            parts.append(f"10^{li:g}: not yet run")
+    return "; ".join(parts)
 
 
 def v_mu_back(d):
-    """mu_c(2) - mu_c(1) within +-10 % of mu_c(1) (in_range)."""
-    s1, s2 = d.at("mu", 1.0), d.at("mu", 2.0)
-    if not s1 or not s2:
-        return missing("mu_c at Q = 1 and Q = 2", d.qs("mu")), NOT_YET_RUN
-    diff = (s2[0] - s1[0], comb(s1[1], s2[1]))
-    tol = MU_BACK_TOL * abs(s1[0])
-    return (f"mu_c(2) = {pm(s2)}, mu_c(1) = {pm(s1)}: difference {pm(diff)} "
-            f"(rule: within ±{tol:.3f}, 10 % of mu_c(1))"), in_range(diff, -tol, tol)
+    rule = (f"A: mu_c(2) equal to mu_c(1) within T = {MU_BACK_TOL:g} (|d| + 2σ <= T); "
+            "B: mu_c(1.5) > mu_c(1) > mu_c(2.5) at 2σ (the crossing between 1.5 and 2.5)")
+    mu1, mu2, mu15, mu25 = (d.at("mu", q) for q in (1.0, 2.0, 1.5, 2.5))
+    parts, va, vb = [], NOT_YET_RUN, NOT_YET_RUN
+    if mu1 and mu2:
+        diff = (mu2[0] - mu1[0], comb(mu1[1], mu2[1]))
+        parts.append(f"mu_c(2) = {pm(mu2)}, mu_c(1) = {pm(mu1)}: mu_c(2) - mu_c(1) = {pm(diff)}")
+        va = equal_within(diff, MU_BACK_TOL)
+    else:
+        parts.append(missing("mu", [1.0, 2.0], d))
+    if mu1 and mu15 and mu25:
+        parts.append(f"mu_c(1.5) - mu_c(1) = {pm((mu15[0] - mu1[0], comb(mu15[1], mu1[1])))}, "
+                     f"mu_c(1) - mu_c(2.5) = {pm((mu1[0] - mu25[0], comb(mu1[1], mu25[1])))}")
+        vb = all_of(greater(mu15, mu1), greater(mu1, mu25))
+    else:
+        parts.append("B " + missing("mu", [1.0, 1.5, 2.5], d))
+    parts.append("diagnostic (no verdict), mu(2) - mu(1) at the points, seeds' means: "
+                 + mu_back_points(d))
+    return "; ".join(parts), rule, va, vb
 
 
-N1_ZERO_TOL = 0.02   # "vanishes": |N1_c/p_y| <= 0.02
+N1_ZERO_TOL = 0.01   # the paper resolves 1 % of p_y (it reports N2_c/p_y of 1 % as non-zero)
 
 
 def v_n1_sphere(d):
+    rule = f"A: |N1_c(1)| + 2σ <= {N1_ZERO_TOL:g} (equal to 0 within T); B: |N1_c(1)| <= 2σ"
     x = d.at("n1", 1.0)
     if not x:
-        return missing("N1_c at Q = 1", d.qs("n1")), NOT_YET_RUN
-    return f"N1_c(1)/p_y = {pm(x)} (rule: within ±{N1_ZERO_TOL})", \
-        in_range(x, -N1_ZERO_TOL, N1_ZERO_TOL)
+        return missing("n1", [1.0], d), rule, NOT_YET_RUN, NOT_YET_RUN
+    vb = REPRODUCED if abs(x[0]) <= 2 * x[1] else NOT_REPRODUCED
+    return (f"N1_c(1)/p_y = {pm(x)} ({abs(x[0]) / x[1]:.2g}σ from 0)" if x[1] > 0
+            else f"N1_c(1)/p_y = {pm(x)}"), rule, equal_within(x, N1_ZERO_TOL), vb
 
 
 def v_n1_linear(d):
-    """Weighted line through N1_c(Q), Q <= 2.5 (>= 3 Q): reproduced when the slope is
-    positive by 2 sigma and the line is close (see linear_fit); not reproduced when the
-    slope is negative by 2 sigma or the line is not close."""
-    ser = d.series("n1", hi=2.5)
-    if len(ser) < 3:
-        return missing("N1_c at 3 Q <= 2.5 or more", d.qs("n1")), NOT_YET_RUN
+    qs = grid(1.0, 2.5)
+    rule = ("Q = 1 ... 2.5 (every grid Q): weighted line's slope > 0 at 2σ; close: A chi2 <= "
+            "its 97.7 % quantile, B every value within 10 % of the range of the unweighted line")
+    if d.lacking("n1", qs):
+        return missing("n1", qs, d), rule, NOT_YET_RUN, NOT_YET_RUN
+    ser = [(q, d.at("n1", q)) for q in qs]
     fit = linear_fit([q for q, _ in ser], [x[0] for _, x in ser], [x[1] for _, x in ser])
-    text = (f"slope {fmt_pm(fit['slope'], fit['slope_err'])} per unit Q over Q = "
-            f"{join_qs([q for q, _ in ser])}, {line_text(fit)}")
-    sign = greater((fit["slope"], fit["slope_err"]), (0.0, 0.0))
-    if sign == NOT_REPRODUCED or not fit["close"]:
-        return text, NOT_REPRODUCED
-    return text, sign
+    rises = greater(fit["slope"], (0.0, 0.0))
+    text = (f"slope {pm(fit['slope'])} per unit Q over Q = {join_qs(qs)}, {line_text(fit)}")
+    return text, rule, all_of(rises, fit["close_a"]), all_of(rises, fit["close_b"])
 
 
 def v_n2_negative(d):
-    """Needs a rod (Q > 1). Reproduced: every N2_c below zero by 2 sigma; not reproduced:
-    any above zero by 2 sigma."""
-    ser = d.series("n2")
-    if not any(q > 1.0 for q, _ in ser):
-        return missing("N2_c at a Q > 1", d.qs("n2")), NOT_YET_RUN
-    neg = [q for q, x in ser if x[0] + 2 * x[1] < 0]
+    qs = grid(1.0, lo_open=True)
+    rule = ("every grid Q > 1; A: none > 0 at 2σ and the error-weighted mean < 0 at 2σ; "
+            "B: every Q < 0 at 2σ (any > 0 at 2σ: N)")
+    if d.lacking("n2", qs):
+        return missing("n2", qs, d), rule, NOT_YET_RUN, NOT_YET_RUN
+    ser = [(q, d.at("n2", q)) for q in qs]
     pos = [q for q, x in ser if x[0] - 2 * x[1] > 0]
-    text = (f"{len(neg)} of {len(ser)} Q negative by > 2σ; "
-            + ", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in ser))
-    if pos:
-        return text + f"; positive by > 2σ at Q = {join_qs(pos)}", NOT_REPRODUCED
-    return text, REPRODUCED if len(neg) == len(ser) else NOT_RESOLVED
+    neg = [q for q, x in ser if x[0] + 2 * x[1] < 0]
+    w = [1.0 / max(x[1], 1e-12) ** 2 for _, x in ser]
+    mean = (sum(wi * x[0] for wi, (_, x) in zip(w, ser)) / sum(w), 1.0 / math.sqrt(sum(w)))
+    va = NOT_REPRODUCED if pos else (REPRODUCED if mean[0] + 2 * mean[1] < 0 else NOT_RESOLVED)
+    vb = NOT_REPRODUCED if pos else (REPRODUCED if len(neg) == len(ser) else NOT_RESOLVED)
+    text = (f"weighted mean over Q = {join_qs(qs)}: {pm(mean)}; {len(neg)} of {len(ser)} Q below 0 "
+            f"at 2σ, above 0 at 2σ: {join_qs(pos)}"
+            + (f", neither: {join_qs([q for q in qs if q not in neg and q not in pos])}"
+               if len(neg) + len(pos) < len(ser) else "")
+            + f"; {listing(d, 'n2', qs)}")
+    return text, rule, va, vb
+
+
+def n2_ratio(d, qs):
+    """R = sum N1_c / sum |N2_c| over qs with its error propagated from the sums."""
+    n1, n2 = [d.at("n1", q) for q in qs], [d.at("n2", q) for q in qs]
+    s1, s2 = sum(x[0] for x in n1), sum(abs(x[0]) for x in n2)
+    e1, e2 = comb(*[x[1] for x in n1]), comb(*[x[1] for x in n2])
+    if s1 == 0 or s2 == 0:
+        return None
+    ratio = s1 / s2
+    return ratio, abs(ratio) * math.sqrt((e1 / s1) ** 2 + (e2 / s2) ** 2)
 
 
 def v_n2_ratio(d):
-    """R = sum N1_c / sum |N2_c| over Q >= 1.5 in [2, 3] (in_range)."""
-    qs = [q for q in d.qs("n1") if q >= 1.5 - 1e-9 and d.at("n2", q)]
-    if not qs:
-        return missing("N1_c and N2_c at a Q >= 1.5", d.qs("n2")), NOT_YET_RUN
-    n1 = [d.at("n1", q) for q in qs]
-    n2 = [d.at("n2", q) for q in qs]
-    s1, s2 = sum(x[0] for x in n1), sum(abs(x[0]) for x in n2)
-    e1, e2 = comb(*[x[1] for x in n1]), comb(*[x[1] for x in n2])
-    per_q = ", ".join(f"{fmt_q(q)}: {a[0] / abs(b[0]):.2g}" if b[0] else f"{fmt_q(q)}: —"
-                      for q, a, b in zip(qs, n1, n2))
-    if s2 <= 0:
-        return f"N2_c is zero at Q = {join_qs(qs)}", NOT_RESOLVED
-    ratio = s1 / s2
-    err = abs(ratio) * math.sqrt((e1 / s1) ** 2 + (e2 / s2) ** 2) if s1 else math.inf
-    return (f"N1_c/|N2_c| = {fmt_pm(ratio, err)} (sums over Q = {join_qs(qs)}); per Q: {per_q}"
-            " (rule: in [2, 3])"), in_range((ratio, err), 2.0, 3.0)
-
-
-N2_SPHERE_RANGE = (-0.02, -0.005)   # "about 1 %": between half and twice 1 % of p_y
+    qs_a, qs_b = grid(1.0, 2.5, lo_open=True), grid(1.5, 2.5)
+    rule = "R = Σ N1_c / Σ |N2_c| in range [2, 3] (2σ inside); A: Q in (1, 2.5]; B: Q in [1.5, 2.5]"
+    lack = sorted(set(d.lacking("n1", qs_a)) | set(d.lacking("n2", qs_a)))
+    if lack:
+        return (f"needs N1_c and N2_c at Q = {join_qs(lack)}", rule, NOT_YET_RUN, NOT_YET_RUN)
+    ra, rb = n2_ratio(d, qs_a), n2_ratio(d, qs_b)
+    per_q = ", ".join(f"{fmt_q(q)}: {d.at('n1', q)[0] / abs(d.at('n2', q)[0]):.2g}"
+                      if d.at("n2", q)[0] else f"{fmt_q(q)}: —" for q in qs_a)
+    text = (f"A: R = {pm(ra) if ra else '—'} (Q = {join_qs(qs_a)}); "
+            f"B: R = {pm(rb) if rb else '—'} (Q = {join_qs(qs_b)}); per Q: {per_q}")
+    return (text, rule, in_range(ra, 2.0, 3.0) if ra else NOT_RESOLVED,
+            in_range(rb, 2.0, 3.0) if rb else NOT_RESOLVED)
 
 
 def v_n2_sphere(d):
+    rule = "A: N2_c(1)/p_y in range [-0.015, -0.005]; B: |N2_c(1)|/p_y in range [0.005, 0.02]"
     x = d.at("n2", 1.0)
     if not x:
-        return missing("N2_c at Q = 1", d.qs("n2")), NOT_YET_RUN
-    return (f"N2_c(1)/p_y = {pm(x)}: {abs(100 * x[0]):.1f} ± {100 * x[1]:.1f} % of p_y, "
-            f"{'negative' if x[0] < 0 else 'positive'} "
-            f"(rule: in [{N2_SPHERE_RANGE[0]:g}, {N2_SPHERE_RANGE[1]:g}], half to twice 1 %)"), \
-        in_range(x, *N2_SPHERE_RANGE)
+        return missing("n2", [1.0], d), rule, NOT_YET_RUN, NOT_YET_RUN
+    return (f"N2_c(1)/p_y = {pm(x)} ({100 * x[0]:.1f} ± {100 * x[1]:.1f} % of p_y)", rule,
+            in_range(x, -0.015, -0.005), in_range((abs(x[0]), x[1]), 0.005, 0.02))
 
 
 N2_STRONG = 0.01   # a change as large as the sphere's N2_c itself (1 % of p_y)
 
 
 def v_n2_near_one(d):
-    """Among Q in [1, 1.1]: reproduced when some pair differs by 2 sigma and by at least
-    0.01 p_y; not reproduced when every pair's difference plus 2 sigma is below 0.01."""
-    ser = d.series("n2", 1.0, 1.1)
-    if len(ser) < 2 or qkey(ser[0][0]) != 1.0:
-        return missing("N2_c at Q = 1 and another Q <= 1.1", d.qs("n2")), NOT_YET_RUN
+    qs = [1.0, 1.01, 1.02, 1.05, 1.1]
+    rule = (f"Q = 1 ... 1.1; A: some pair differs at 2σ and by >= {N2_STRONG:g} (N: every pair's "
+            f"|d| + 2σ < {N2_STRONG:g}); B: |N2_c(1.1) - N2_c(1)|/0.1 > "
+            "|N2_c(2.5) - N2_c(1.1)|/1.4 at 2σ")
+    if d.lacking("n2", qs):
+        return missing("n2", qs, d), rule, NOT_YET_RUN, NOT_YET_RUN
+    ser = [(q, d.at("n2", q)) for q in qs]
     pairs = [(qa, qb, (b[0] - a[0], comb(a[1], b[1])))
-             for i, (qa, a) in enumerate(ser) for qb, b in ser[i + 1:]]
+             for k, (qa, a) in enumerate(ser) for qb, b in ser[k + 1:]]
     qa, qb, big = max(pairs, key=lambda t: abs(t[2][0]) - 2 * t[2][1])
-    text = (", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in ser)
-            + f"; largest change N2_c({fmt_q(qb)}) - N2_c({fmt_q(qa)}) = {pm(big)}"
-            f" (rule: > 2σ and >= {N2_STRONG})")
     if any(abs(x[0]) > 2 * x[1] and abs(x[0]) >= N2_STRONG for _, _, x in pairs):
-        return text, REPRODUCED
-    if all(abs(x[0]) + 2 * x[1] < N2_STRONG for _, _, x in pairs):
-        return text, NOT_REPRODUCED
-    return text, NOT_RESOLVED
+        va = REPRODUCED
+    elif all(abs(x[0]) + 2 * x[1] < N2_STRONG for _, _, x in pairs):
+        va = NOT_REPRODUCED
+    else:
+        va = NOT_RESOLVED
+    text = (f"{listing(d, 'n2', qs)}; A: the most significant change N2_c({fmt_q(qb)}) - "
+            f"N2_c({fmt_q(qa)}) = {pm(big)}")
+    n1, n11, n25 = d.at("n2", 1.0), d.at("n2", 1.1), d.at("n2", 2.5)
+    vb = NOT_YET_RUN
+    if n25:
+        near = (abs(n11[0] - n1[0]) / 0.1, comb(n11[1], n1[1]) / 0.1)
+        far = (abs(n25[0] - n11[0]) / 1.4, comb(n25[1], n11[1]) / 1.4)
+        vb = greater(near, far)
+        text += f"; B: rate near spheres {pm(near)}, over the rods {pm(far)} per unit Q"
+    else:
+        text += "; B " + missing("n2", [2.5], d)
+    return text, rule, va, vb
 
 
 def v_phi_max(d):
-    """phi_c over Q <= 2.5: reproduced when the maximum is at an interior Q, above both
-    ends by 2 sigma, and the rise (per unit Q) is steeper than the fall; not reproduced
-    when an end is above every other Q by 2 sigma or the fall is the steeper; not yet
-    run while the maximum is at the largest Q fitted and that is below 2.5."""
-    ser = d.series("phi", hi=2.5)
-    if len(ser) < 3 or qkey(ser[0][0]) != 1.0:
-        return missing("phi_c at Q = 1 and 2 more Q <= 2.5", d.qs("phi")), NOT_YET_RUN
-    k = max(range(len(ser)), key=lambda j: ser[j][1][0])
-    (q0, first), (qm, top), (qn, last) = ser[0], ser[k], ser[-1]
-    text = ", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in ser)
-    if k in (0, len(ser) - 1):
-        others = [x for j, (_, x) in enumerate(ser) if j != k]
+    qs = grid(1.0, 2.5)
+    rule = ("every grid Q in [1, 2.5], Q_m the largest phi_c: Q_m inside (1, 2.5), phi_c(Q_m) > "
+            "phi_c(1) and > phi_c(2.5) at 2σ, rise per unit Q from 1 to Q_m > fall from Q_m "
+            "to 2.5; one reading")
+    if d.lacking("phi", qs):
+        return missing("phi", qs, d), rule, NOT_YET_RUN, None
+    ser = [(q, d.at("phi", q)) for q in qs]
+    qm, top = max(ser, key=lambda t: t[1][0])
+    first, last = ser[0][1], ser[-1][1]
+    text = listing(d, "phi", qs)
+    if qm in (qs[0], qs[-1]):
+        others = [x for q, x in ser if q != qm]
         text += f"; maximum at the end Q = {fmt_q(qm)}"
-        if k == len(ser) - 1 and qn < 2.5 - 1e-9:
-            return text + " (the fall needs the larger Q up to 2.5)", NOT_YET_RUN
-        if all(greater(top, x) == REPRODUCED for x in others):
-            return text, NOT_REPRODUCED
-        return text, NOT_RESOLVED
-    rise = (top[0] - first[0]) / (qm - q0)
-    fall = (top[0] - last[0]) / (qn - qm)
-    text += f"; maximum at Q = {fmt_q(qm)}, rise {rise:.3g} per unit Q, fall {fall:.3g}"
-    if greater(top, first) != REPRODUCED or greater(top, last) != REPRODUCED:
-        return text, NOT_RESOLVED
-    return text, REPRODUCED if rise > fall else NOT_REPRODUCED
+        above_all = all(greater(top, x) == REPRODUCED for x in others)
+        return text, rule, NOT_REPRODUCED if above_all else NOT_RESOLVED, None
+    rise = (top[0] - first[0]) / (qm - 1.0)
+    fall = (top[0] - last[0]) / (2.5 - qm)
+    text += (f"; Q_m = {fmt_q(qm)}: phi_c(Q_m) - phi_c(1) = "
+             f"{pm((top[0] - first[0], comb(top[1], first[1])))}, phi_c(Q_m) - phi_c(2.5) = "
+             f"{pm((top[0] - last[0], comb(top[1], last[1])))}; rise {rise:.3g} per unit Q, "
+             f"fall {fall:.3g}")
+    return text, rule, all_of(greater(top, first), greater(top, last),
+                              REPRODUCED if rise > fall else NOT_REPRODUCED), None
 
 
-Z_SLIGHT = 0.5   # "slightly above 6": by less than 0.5
+def z_sphere_reading(x, hi):
+    v, e = x
+    if v + 2 * e < 6.0 or v - 2 * e > hi:
+        return NOT_REPRODUCED
+    if v - 2 * e > 6.0 and v + 2 * e <= hi:
+        return REPRODUCED
+    return NOT_RESOLVED
 
 
 def v_z_sphere(d):
-    """Z_c(1) above 6 by 2 sigma and at most 6.5; not reproduced when below 6 or above 6.5
-    by 2 sigma."""
+    rule = "Z_c(1) > 6 at 2σ and Z_c(1) + 2σ <= 6.5 (B: 6.3)"
     x = d.at("z", 1.0)
     if not x:
-        return missing("Z_c at Q = 1", d.qs("z")), NOT_YET_RUN
-    v, e = x
-    text = f"Z_c(1) = {pm(x)} (rule: above 6 by 2σ, at most {6 + Z_SLIGHT:g})"
-    if v + 2 * e < 6.0 or v - 2 * e > 6.0 + Z_SLIGHT:
-        return text, NOT_REPRODUCED
-    if v - 2 * e > 6.0 and v <= 6.0 + Z_SLIGHT:
-        return text, REPRODUCED
-    return text, NOT_RESOLVED
+        return missing("z", [1.0], d), rule, NOT_YET_RUN, NOT_YET_RUN
+    return (f"Z_c(1) = {pm(x)}: 2σ interval [{x[0] - 2 * x[1]:.3f}, {x[0] + 2 * x[1]:.3f}]", rule,
+            z_sphere_reading(x, 6.5), z_sphere_reading(x, 6.3))
 
 
-Z_WINDOW = (1.5, 2.5)   # "around Q = 1.8": the campaign's Q around it
-Z_FLAT = 0.25           # flat: spread over the window at most a quarter of the rise
+Z_WINDOW = [1.5, 2.0, 2.5]   # "around Q = 1.8": its grid neighbours and the next
+Z_FLAT = 0.25                # flat: the spread over W at most a quarter of the rise
+
+
+def z_max_reading(d, qp):
+    """Statement 11 with the peak at qp: (verdict, text). Outside the peak's window
+    (W for reading A, {2} for reading B) no Q may be above it at 2 sigma."""
+    peak_window = Z_WINDOW if qp is None else [qp]
+    if qp is None:
+        qp = max(Z_WINDOW, key=lambda q: d.at("z", q)[0])
+    z1, peak = d.at("z", 1.0), d.at("z", qp)
+    hi_q = max(Z_WINDOW, key=lambda q: d.at("z", q)[0])
+    lo_q = min(Z_WINDOW, key=lambda q: d.at("z", q)[0])
+    hi, lo = d.at("z", hi_q), d.at("z", lo_q)
+    spread = (hi[0] - lo[0], comb(hi[1], lo[1]))
+    rise = peak[0] - z1[0]
+    above = [q for q, x in d.series("z") if qkey(q) not in {qkey(w) for w in peak_window}
+             and greater(x, peak) == REPRODUCED]
+    flat = REPRODUCED if spread[0] <= Z_FLAT * rise or spread[0] <= 2 * spread[1] else NOT_REPRODUCED
+    verdict = all_of(greater(peak, z1), NOT_REPRODUCED if above else REPRODUCED, flat)
+    text = (f"Q_p = {fmt_q(qp)}, rise Z_c(Q_p) - Z_c(1) = {pm((rise, comb(peak[1], z1[1])))}"
+            + (f", Q = {join_qs(above)} above it at 2σ" if above else "")
+            + f", spread over W {pm(spread)} ({'flat' if flat == REPRODUCED else 'not flat'})")
+    return verdict, text
 
 
 def v_z_max(d):
-    """Needs Z_c(1) and 2 Q in [1.5, 2.5] or more.
-    Reproduced: the highest Z_c of Q in [1.5, 2.5] is above Z_c(1) by 2 sigma, no Q
-    outside exceeds it by 2 sigma, and the window is flat (its spread is within 2 sigma
-    or at most a quarter of the rise). Not reproduced: a Q outside exceeds it, or the
-    window is not flat."""
-    s1, win = d.at("z", 1.0), d.series("z", *Z_WINDOW)
-    if not s1 or len(win) < 2:
-        return missing("Z_c at Q = 1 and at 2 Q in [1.5, 2.5]", d.qs("z")), NOT_YET_RUN
-    qp, peak = max(win, key=lambda t: t[1][0])
-    qm, low = min(win, key=lambda t: t[1][0])
-    rise = peak[0] - s1[0]
-    spread = (peak[0] - low[0], comb(peak[1], low[1]))
-    text = (", ".join(f"{fmt_q(q)}: {pm(x)}" for q, x in d.series("z"))
-            + f"; highest in [1.5, 2.5]: Z_c({fmt_q(qp)}), rise from Q = 1 {rise:.3g}, "
-              f"spread over [1.5, 2.5] {pm(spread)}")
-    outside = [q for q, x in d.series("z") if not Z_WINDOW[0] <= q <= Z_WINDOW[1]
-               and greater(x, peak) == REPRODUCED]
-    if outside:
-        return text + f"; Q = {join_qs(outside)} above it by > 2σ", NOT_REPRODUCED
-    if greater(peak, s1) != REPRODUCED:
-        return text, NOT_RESOLVED
-    if spread[0] > 2 * spread[1] and spread[0] > Z_FLAT * rise:
-        return text + " (not flat)", NOT_REPRODUCED
-    return text, REPRODUCED
+    rule = ("W = {1.5, 2, 2.5}, Q_p the largest Z_c of W (B: Q_p = 2): Z_c(Q_p) > Z_c(1) at "
+            "2σ, no Q outside W (B: no other Q) above Z_c(Q_p) at 2σ, flat: max - min over W "
+            "<= a quarter of the rise or within 2σ")
+    need = [1.0] + Z_WINDOW
+    if d.lacking("z", need):
+        return missing("z", need, d), rule, NOT_YET_RUN, NOT_YET_RUN
+    va, ta = z_max_reading(d, None)
+    vb, tb = z_max_reading(d, 2.0)
+    return f"Z_c: {listing(d, 'z', d.qs('z'))}. A: {ta}. B: {tb}", rule, va, vb
 
 
-THETA_RANGE = (42.0, 48.0)   # "about 45 degrees": within 3 degrees
-
-
-def lowest_point(points, q):
-    sel = [p for p in points if qkey(p["q"]) == qkey(q) and p["theta_av"] is not None]
-    return min(sel, key=lambda p: p["i"]) if sel else None
+MAP_LOG10_I = -3.5   # the paper's I = 3.16e-4: statements 12, 13, 14
 
 
 def v_theta_45(d):
-    p = lowest_point(d.points, 1.01)
-    if not p:
-        return "needs theta_av at Q = 1.01", NOT_YET_RUN
-    x = (p["theta_av"], p["theta_av_err"] or 0.0)
-    return (f"theta_av = {pm(x)}° at I = {i_label(p['i'])} (the lowest done; the paper's: "
-            f"3.16e-4), S = {fmt_pm(p['s'], p['s_err'])} (rule: in [42°, 48°])"), \
-        in_range(x, *THETA_RANGE)
-
-
-def orientation_set(points):
-    """The lowest I at which 3 or more Q > 1 have theta_av, and those points."""
-    by_i = collections.defaultdict(list)
-    for p in points:
-        if p["q"] > 1.0 and p["theta_av"] is not None:
-            by_i[ikey(p["i"])].append(p)
-    good = [k for k, ps in by_i.items() if len(ps) >= 3]
-    if not good:
-        return None, []
-    k = min(good)
-    return by_i[k][0]["i"], sorted(by_i[k], key=lambda p: p["q"])
+    rule = "theta_av(Q = 1.01, I = 10^-3.5), the seeds' mean, in range [42°, 48°] (B: [40°, 50°])"
+    th = d.point(1.01, MAP_LOG10_I, "theta_av")
+    if not th:
+        return "needs theta_av at Q = 1.01, I = 10^-3.5", rule, NOT_YET_RUN, NOT_YET_RUN
+    s = d.point(1.01, MAP_LOG10_I, "s")
+    x = th[:2]
+    return (f"theta_av = {pm(x)}° at I = 10^-3.5 ({th[2]} seed(s)), S = "
+            f"{pm(s[:2]) if s else '—'}", rule,
+            in_range(x, 42.0, 48.0), in_range(x, 40.0, 50.0))
 
 
 def v_theta_s_linear(d):
-    """Lines through theta_av(Q) and S(Q), Q > 1, at one I (the lowest with >= 3 Q):
-    reproduced when theta_av falls and S rises by 2 sigma and both lines are close;
-    not reproduced when a slope has the wrong sign by 2 sigma or a line is not close."""
-    inertial, ps = orientation_set(d.points)
-    if not ps:
-        return "needs theta_av and S at 3 Q > 1 at the same I", NOT_YET_RUN
-    qs = [p["q"] for p in ps]
-    th = linear_fit(qs, [p["theta_av"] for p in ps], [p["theta_av_err"] for p in ps])
-    s = linear_fit(qs, [p["s"] for p in ps], [p["s_err"] for p in ps])
-    text = (f"at I = {i_label(inertial)}, Q = {join_qs(qs)}: theta_av "
-            + ", ".join(f"{p['theta_av']:.1f}" for p in ps)
-            + f"° (slope {fmt_pm(th['slope'], th['slope_err'])}° per unit Q, {line_text(th)}); "
-              "S " + ", ".join(f"{p['s']:.3f}" for p in ps)
-            + f" (slope {fmt_pm(s['slope'], s['slope_err'])}, {line_text(s)})")
-    falls = greater((0.0, 0.0), (th["slope"], th["slope_err"]))
-    rises = greater((s["slope"], s["slope_err"]), (0.0, 0.0))
-    if NOT_REPRODUCED in (falls, rises) or not th["close"] or not s["close"]:
-        return text, NOT_REPRODUCED
-    return text, REPRODUCED if falls == rises == REPRODUCED else NOT_RESOLVED
+    rule = ("I = 10^-3.5, every grid Q > 1 there (seeds' means): theta_av's slope < 0 and S's > 0 "
+            "at 2σ, both lines close (A: chi2 <= its 97.7 % quantile; B: within 10 % of the range)")
+    ps = [(q, d.point(q, MAP_LOG10_I, "theta_av"), d.point(q, MAP_LOG10_I, "s"))
+          for q in grid(1.0, lo_open=True)]
+    ps = [(q, t, s) for q, t, s in ps if t and s]
+    if len(ps) < 3:
+        return ("needs theta_av and S at 3 Q > 1 at I = 10^-3.5; there: Q = "
+                + join_qs([q for q, _, _ in ps])), rule, NOT_YET_RUN, NOT_YET_RUN
+    qs = [q for q, _, _ in ps]
+    th = linear_fit(qs, [t[0] for _, t, _ in ps], [t[1] for _, t, _ in ps])
+    s = linear_fit(qs, [x[0] for _, _, x in ps], [x[1] for _, _, x in ps])
+    falls = greater((0.0, 0.0), th["slope"])
+    rises = greater(s["slope"], (0.0, 0.0))
+    text = (f"Q = {join_qs(qs)}: theta_av " + ", ".join(f"{t[0]:.1f}" for _, t, _ in ps)
+            + f"° (slope {pm(th['slope'])}° per unit Q, {line_text(th)}); S "
+            + ", ".join(f"{x[0]:.3f}" for _, _, x in ps)
+            + f" (slope {pm(s['slope'])}, {line_text(s)})")
+    return (text, rule, all_of(falls, rises, th["close_a"], s["close_a"]),
+            all_of(falls, rises, th["close_b"], s["close_b"]))
 
 
-MAP_LOG10_I = -3.5
 MAP_QS = [1.01, 1.05, 2.0, 3.0]  # the issue's (and the paper's figure's) maps at 10^-3.5
-MAP_TOL = 0.05   # maps carry no error bars: band/cap within 5 % of 1 is not resolved
+MAP_TOL = 0.05   # reading B, the earlier rule without errors: band/cap beyond 1 by 5 %
+MAP_MIN_SEEDS = 2
+# The grid's Q >= 2 at I = 10^-3.5 (Q = 4 runs at I >= 10^-3 only).
+MAP_ROD_QS = [q for q in CAMPAIGN_QS if q >= 2.0]
+
+
+def map_ratio(m):
+    """r = band/cap of one (Q, I): the mean of the tasks' ratios, its standard error over
+    the tasks (None with fewer than MAP_MIN_SEEDS), and the number of tasks."""
+    rs = m["ratios"]
+    mean = sum(rs) / len(rs)
+    if len(rs) < MAP_MIN_SEEDS:
+        return mean, None, len(rs)
+    sd = math.sqrt(sum((r - mean) ** 2 for r in rs) / (len(rs) - 1))
+    return mean, sd / math.sqrt(len(rs)), len(rs)
 
 
 def v_dissipation(d):
-    """Band/cap ratio of the mean power per unit area, maps at I = 10^-3.5: above 1.05 at
-    Q = 1.05 and below 1/1.05 at every Q >= 2."""
-    if d.maps_note and not d.maps:
-        return d.maps_note, NOT_YET_RUN
-    ratio = {k: m["band"] / m["cap"] for k, m in d.maps.items() if m["cap"] > 0}
-    ratios = {q: r for (q, li), r in ratio.items() if li == MAP_LOG10_I}
+    rule = ("r = band/cap power per area at I = 10^-3.5 (mean of the tasks' maps, error their "
+            f"standard error, >= {MAP_MIN_SEEDS} maps, else U); A: r(1.05) > 1 and r(Q) < 1 at "
+            f"2σ for every grid Q >= 2; B (no errors): r(1.05) > {1 + MAP_TOL:g}, r(Q) < "
+            f"1/{1 + MAP_TOL:g}")
+    ratio = {k: map_ratio(m) for k, m in d.maps.items() if m["ratios"]}
+    at_i = {q: r for (q, li), r in ratio.items() if li == MAP_LOG10_I}
     others = sorted((k for k in ratio if k[1] != MAP_LOG10_I), key=lambda k: (k[0], -k[1]))
     info = ""
     if others:
         info = "; maps at other I (not used): " + ", ".join(
-            f"Q = {fmt_q(q)}, I = 10^{li:g}: {ratio[(q, li)]:.2f}" for q, li in others)
-    long_qs = [q for q in sorted(ratios) if q >= 2.0]
-    missing = [q for q in MAP_QS if q not in ratios]
-    info += ("; no map at I = 10^-3.5 yet for Q = " + ", ".join(fmt_q(q) for q in missing)
-             if missing else "")
+            f"Q = {fmt_q(q)}, I = 10^{li:g}: {ratio[(q, li)][0]:.2f}" for q, li in others)
+    lacking = [q for q in MAP_QS if q not in at_i]
+    info += ("; no map at I = 10^-3.5 yet for Q = " + join_qs(lacking) if lacking else "")
     info += f"; {d.maps_note}" if d.maps_note else ""
-    if 1.05 not in ratios or not long_qs:
-        return ("band/cap at I = 10^-3.5: "
-                + (", ".join(f"Q = {fmt_q(q)}: {r:.2f}" for q, r in sorted(ratios.items()))
-                   or "no map") + "; needs maps at Q = 1.05 and a Q >= 2" + info), NOT_YET_RUN
-    text = ("band/cap mean power per area at I = 10^-3.5: "
-            + ", ".join(f"Q = {fmt_q(q)}: {r:.2f}"
-                        + (f" ({len(d.maps[(q, MAP_LOG10_I)]['tasks'])} runs)"
-                           if len(d.maps[(q, MAP_LOG10_I)]["tasks"]) > 1 else "")
-                        for q, r in sorted(ratios.items()))
-            + f" (rule: > {1 + MAP_TOL:g} at Q = 1.05, < 1/{1 + MAP_TOL:g} at Q >= 2; "
-              "maps have no error bars)" + info)
+
+    def show(q, r):
+        v, e, n = r
+        return (f"Q = {fmt_q(q)}: " + (fmt_pm(v, e) if e is not None else f"{v:.2f}, no error")
+                + f" ({n} map{'s' if n > 1 else ''})")
+
+    listed = ", ".join(show(q, r) for q, r in sorted(at_i.items())) or "no map"
+    need = [1.05] + MAP_ROD_QS
+    lack = [q for q in need if q not in at_i]
+    if lack:
+        return (f"band/cap at I = 10^-3.5: {listed}; needs maps at Q = {join_qs(lack)}{info}",
+                rule, NOT_YET_RUN, NOT_YET_RUN)
+    text = f"band/cap mean power per area at I = 10^-3.5: {listed}{info}"
+    rods = [at_i[q] for q in need[1:]]
+    band = at_i[1.05]
+    # A Q with fewer than MAP_MIN_SEEDS maps has no error: its condition is not resolved.
+    conds = [greater(band[:2], (1.0, 0.0)) if band[1] is not None else NOT_RESOLVED]
+    conds += [greater((1.0, 0.0), r[:2]) if r[1] is not None else NOT_RESOLVED for r in rods]
+    va = all_of(*conds)
     hi, lo = 1.0 + MAP_TOL, 1.0 / (1.0 + MAP_TOL)
-    if ratios[1.05] < lo or any(ratios[q] > hi for q in long_qs):
-        return text, NOT_REPRODUCED
-    if ratios[1.05] > hi and all(ratios[q] < lo for q in long_qs):
-        return text, REPRODUCED
-    return text, NOT_RESOLVED
+    if band[0] < lo or any(r[0] > hi for r in rods):
+        vb = NOT_REPRODUCED
+    elif band[0] > hi and all(r[0] < lo for r in rods):
+        vb = REPRODUCED
+    else:
+        vb = NOT_RESOLVED
+    return text, rule, va, vb
+
+
+BEYOND = ["n1", "n2", "phi", "z"]
+
+
+def beyond_reading_a(pts):
+    steps = [greater(b, a) for a, b in zip(pts, pts[1:])]
+    signs = {s for s in steps if s != NOT_RESOLVED}
+    if len(signs) == 2:
+        return REPRODUCED
+    if NOT_RESOLVED not in steps:
+        return NOT_REPRODUCED
+    return NOT_RESOLVED
+
+
+def beyond_reading_b(pts):
+    x2, x4 = pts[0], pts[-1]
+    for x in pts[1:-1]:
+        if (greater(x, x2) == greater(x, x4) == REPRODUCED
+                or greater(x2, x) == greater(x4, x) == REPRODUCED):
+            return REPRODUCED
+    # Monotonic (not reproduced) as in reading A: every step significant with one sign.
+    return NOT_REPRODUCED if beyond_reading_a(pts) == NOT_REPRODUCED else NOT_RESOLVED
 
 
 def v_beyond_2_5(d):
-    """For each of N1_c, N2_c, phi_c, Z_c over the fitted Q of BEYOND_QS (2, 2.5, 3, 4; at
-    least 3 of them): non-monotonic when two steps between neighbouring Q are significant
-    (2 sigma) with opposite signs, monotonic when every step is significant with the same
-    sign, not resolved otherwise. Reproduced: all four non-monotonic; not reproduced: any
-    monotonic."""
-    parts, verdicts = [], []
-    for qty in ["n1", "n2", "phi", "z"]:
-        pts = [(q, d.at(qty, q)) for q in BEYOND_QS if d.at(qty, q)]
-        if len(pts) < 3:
-            parts.append(f"{QTY_LABEL[qty]}: not yet run at 3 of Q = "
-                         + ", ".join(fmt_q(q) for q in BEYOND_QS))
-            verdicts.append(NOT_YET_RUN)
+    rule = ("Q = 2, 2.5, 3, 4, each of N1_c, N2_c, phi_c, Z_c: A: two neighbour steps "
+            "significant at 2σ with opposite signs; B: 2.5 or 3 above (below) both Q = 2 and "
+            "Q = 4 at 2σ; N (either): every step significant with one sign")
+    parts, va, vb = [], [], []
+    for qty in BEYOND:
+        if d.lacking(qty, BEYOND_QS):
+            parts.append(missing(qty, BEYOND_QS, d))
+            va.append(NOT_YET_RUN)
+            vb.append(NOT_YET_RUN)
             continue
-        steps = [greater(b, a) for (_, a), (_, b) in zip(pts, pts[1:])]
-        signs = {s for s in steps if s != NOT_RESOLVED}
-        if len(signs) == 2:
-            v = REPRODUCED
-        elif NOT_RESOLVED not in steps:
-            v = NOT_REPRODUCED
-        else:
-            v = NOT_RESOLVED
-        parts.append(f"{QTY_LABEL[qty]} at " + ", ".join(fmt_q(q) for q, _ in pts) + ": "
-                     + ", then ".join(f"{b[0] - a[0]:+.3g} ± {comb(a[1], b[1]):.2g}"
-                                      for (_, a), (_, b) in zip(pts, pts[1:]))
-                     + f" ({v})")
-        verdicts.append(v)
-    have4 = any(d.at(qty, 4.0) for qty in ["n1", "n2", "phi", "z"])
-    text = "; ".join(parts) + ("" if have4 else
-                               " (Q = 4, pass 4 of the campaign, not fitted yet: only a turn "
-                               "at Q = 2.5 can show)")
-    if NOT_REPRODUCED in verdicts:
-        return text, NOT_REPRODUCED
-    if NOT_YET_RUN in verdicts:
-        return text, NOT_YET_RUN
-    return text, REPRODUCED if all(v == REPRODUCED for v in verdicts) else NOT_RESOLVED
+        pts = [d.at(qty, q) for q in BEYOND_QS]
+        a, b = beyond_reading_a(pts), beyond_reading_b(pts)
+        parts.append(f"{QTY_LABEL[qty]} steps: "
+                     + ", then ".join(f"{y[0] - x[0]:+.3g} ± {comb(x[1], y[1]):.2g}"
+                                      for x, y in zip(pts, pts[1:]))
+                     + f" (A: {short(a)}, B: {short(b)})")
+        va.append(a)
+        vb.append(b)
+    text = "; ".join(parts)
+    overall = [NOT_YET_RUN if NOT_YET_RUN in v and NOT_REPRODUCED not in v else all_of(*v)
+               for v in (va, vb)]
+    return text, rule, overall[0], overall[1]
+
+
+SHORT = {REPRODUCED: "R", NOT_REPRODUCED: "N", NOT_RESOLVED: "U", NOT_YET_RUN: "not yet run"}
+
+
+def short(v):
+    return SHORT.get(v, v)
 
 
 STATEMENTS = [
     ("mu_c is non-monotonic in Q: it rises steeply above Q = 1, is highest around Q = 1.05, "
      "then decreases slowly.", v_mu_peak),
-    ("mu_c comes back to the sphere value near Q = 2 (SPEC.md's reading of Fig. 1d).",
+    ("mu_c comes back to the sphere value near Q = 2 (Fig. 1d; the readings of docs/verdicts.md).",
      v_mu_back),
     ("N1_c vanishes for spheres.", v_n1_sphere),
     ("N1_c increases close to linearly with Q for Q ≲ 2.5.", v_n1_linear),
     ("N2_c is negative.", v_n2_negative),
-    ("|N2_c| is 2-3 times smaller than N1_c (here: Q >= 1.5).", v_n2_ratio),
+    ("|N2_c| is 2-3 times smaller than N1_c.", v_n2_ratio),
     ("Even for spheres N2_c/p_y ≃ 1 %.", v_n2_sphere),
     ("N2_c has a very strong Q dependence for nearly spherical particles.", v_n2_near_one),
     ("phi_c first quickly increases with Q, then slowly decreases (Q ≲ 2.5).", v_phi_max),
@@ -1256,17 +1408,42 @@ def section_cost(out, results):
 
 def section_verdicts(out, data):
     out += ["## Against the paper, statement by statement", "",
-            "Each verdict is computed from the data above, at 2 combined standard errors: "
-            "\"reproduced\", \"not reproduced\", \"not resolved (error too large)\", or \"not "
-            "yet run\" where the values the statement needs are missing. The rule of each row "
-            "is in `scripts/campaign_report.py` (one function per row).", "",
-            "| # | The paper | rodflow | Verdict |", "|---|---|---|---|"]
-    tally = collections.Counter()
+            "Each row applies the rule that `docs/verdicts.md` fixes for its statement (written "
+            "before the defended-curve data; one function per row in "
+            "`scripts/campaign_report.py`): under reading A, the headline, and under reading B "
+            "where the paper's wording allows a second one (\"—\": one reading). The tests, "
+            "at 2 combined sigma: *greater* (a > b: R when a - b > 2σ, N when a - b < -2σ); "
+            "*equal within T* (R when |d| + 2σ <= T, N when |d| - 2σ > T: an equivalence "
+            "test, a large error never passes); *in range* (R when the whole 2σ interval is "
+            "inside the range, N when it lies wholly outside). R: reproduced, N: not "
+            "reproduced, U: not resolved (error too large); \"not yet run\" where the data "
+            "lack a Q or I the rule needs. A statement with several conditions is R when "
+            "every one is, N when any is, U otherwise.", "",
+            "**The form systematic is not in the curves yet**: a quasi-static value's sigma "
+            "here is the fit's statistical error s alone, not sqrt(s^2 + f^2) with f = "
+            "|y_c(alpha free) - y_c(alpha fixed)| as `docs/verdicts.md` defines it. Values at "
+            "one I (statement 2's diagnostic, 12, 13) are the seeds' means of the runs that "
+            "found a steady state, their error the larger of the seeds' sd/sqrt(n) and the "
+            "rms of the runs' own errors over sqrt(n) (one seed: its own error).", "",
+            "| # | The paper | rodflow | Rule | Verdict A | Verdict B |",
+            "|---|---|---|---|---|---|"]
+    tally_a, tally_b = collections.Counter(), collections.Counter()
+    single = []
     for k, (claim, rule) in enumerate(STATEMENTS, 1):
-        text, verdict = rule(data)
-        tally[verdict] += 1
-        out.append(f"| {k} | {md_cell(claim)} | {md_cell(text)} | **{verdict}** |")
-    out += ["", "Tally: " + ", ".join(f"{n} {v}" for v, n in tally.most_common()) + ".", ""]
+        text, short_rule, va, vb = rule(data)
+        tally_a[va] += 1
+        if vb is None:
+            single.append(k)
+        tally_b[va if vb is None else vb] += 1
+        out.append(f"| {k} | {md_cell(claim)} | {md_cell(text)} | {md_cell(short_rule)} | "
+                   f"**{va}** | " + (f"**{vb}**" if vb is not None else "—") + " |")
+
+    def tally(c):
+        return ", ".join(f"{n} {v}" for v, n in c.most_common())
+    out += ["", f"Tally (reading A): {tally(tally_a)}.",
+            f"Under reading B: {tally(tally_b)}"
+            + (f" (statement{'s' if len(single) > 1 else ''} {', '.join(map(str, single))}: one "
+               "reading, counted with its verdict)" if single else "") + ".", ""]
 
 
 def section_figures(out, a):
@@ -1344,7 +1521,7 @@ def main():
     section_quasistatic(out, points, fits, results)
     section_seed_errors(out, results)
     section_cost(out, results)
-    section_verdicts(out, Data(fits, points, maps, maps_note))
+    section_verdicts(out, Data(fits, points, maps, maps_note, results))
     section_figures(out, a)
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as f:
