@@ -1,0 +1,168 @@
+#!/usr/bin/python3
+"""Checks of the report scripts' rules, without the simulator: the tests of
+docs/verdicts.md in campaign_report.py (greater, equal within T, in range, the
+chi2 quantile, the seeds' standard error, statement 14's maps) and
+systematics_table.py on made-up databases (a full one, one without the base, one
+with a run that never found a steady state, an empty one).
+
+Usage: /usr/bin/python3 scripts/test_report_rules.py   (exit 0: every check passed)
+"""
+import json
+import math
+import os
+import sqlite3
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import campaign_report as c  # noqa: E402
+import systematics_table as st  # noqa: E402
+
+FAILED = []
+
+
+def check(what, ok):
+    print(("PASS: " if ok else "FAIL: ") + what)
+    if not ok:
+        FAILED.append(what)
+
+
+R, N, U, Y = c.REPRODUCED, c.NOT_REPRODUCED, c.NOT_RESOLVED, c.NOT_YET_RUN
+
+# ---------------------------------------------------------------- the three tests
+check("greater: R above 2 sigma", c.greater((1.0, 0.3), (0.0, 0.3)) == R)
+check("greater: U within 2 sigma", c.greater((0.5, 0.3), (0.0, 0.3)) == U)
+check("greater: N below -2 sigma", c.greater((0.0, 0.1), (1.0, 0.1)) == N)
+check("equal within: R when |d| + 2 sigma <= T", c.equal_within((0.002, 0.003), 0.01) == R)
+check("equal within: a large error never passes", c.equal_within((0.0, 0.01), 0.01) == U)
+check("equal within: N when |d| - 2 sigma > T", c.equal_within((-0.03, 0.005), 0.01) == N)
+check("in range: R only with the whole 2-sigma interval inside",
+      c.in_range((2.5, 0.2), 2.0, 3.0) == R and c.in_range((2.5, 0.3), 2.0, 3.0) == U)
+check("in range: N wholly outside", c.in_range((1.5, 0.2), 2.0, 3.0) == N)
+check("in range: the old pass inside with 2 sigma <= width is now U",
+      c.in_range((2.1, 0.4), 2.0, 3.0) == U)
+check("several conditions: any N is N, all R is R",
+      c.all_of(R, N, U) == N and c.all_of(R, R) == R and c.all_of(R, U) == U)
+# Wilson-Hilferty against the 97.725 % quantiles from the incomplete gamma function
+# (dof 7: 16.271, dof 20: 34.531).
+check("chi2 97.7 % quantile", abs(c.chi2_limit(7) - 16.271) < 0.01
+      and abs(c.chi2_limit(20) - 34.531) < 0.01)
+fit = c.linear_fit([1, 2, 3, 4], [1.0, 2.0, 3.0, 4.1], [0.1] * 4)
+check("line: close under A and B", fit["close_a"] == R and fit["close_b"] == R
+      and abs(fit["slope"][0] - 1.03) < 1e-9)
+fit = c.linear_fit([1, 2, 3, 4], [1.0, 1.3, 3.0, 4.0], [0.01] * 4)
+check("line: far under A (chi2) and B (10 %)", fit["close_a"] == N and fit["close_b"] == N)
+
+rows = [{"mu": 0.10, "mu_err": 0.001}, {"mu": 0.12, "mu_err": 0.001}]
+m, e, n = c.seed_mean(rows, "mu")
+check("seeds' mean: the spread when larger", n == 2 and abs(m - 0.11) < 1e-12
+      and abs(e - math.sqrt(2e-4) / math.sqrt(2)) < 1e-12)
+rows = [{"mu": 0.10, "mu_err": 0.01}, {"mu": 0.1001, "mu_err": 0.01}]
+check("seeds' mean: the runs' errors when larger",
+      abs(c.seed_mean(rows, "mu")[1] - 0.01 / math.sqrt(2)) < 1e-12)
+check("seeds' mean: one seed, its own error", c.seed_mean(rows[:1], "mu") == (0.10, 0.01, 1))
+
+
+# ---------------------------------------------------------------- statement 14
+
+def maps_data(ratios):
+    return {(c.qkey(q), -3.5): {"ratios": rs, "tasks": list(range(len(rs)))}
+            for q, rs in ratios.items()}
+
+
+c.QUANTITIES[:] = ["mu", "n1", "n2", "phi", "z"]
+empty_fits = {q: {} for q in c.QUANTITIES}
+good = {1.05: [4.1, 4.2], 2.0: [0.7, 0.68], 2.5: [0.59, 0.6], 3.0: [0.45, 0.46]}
+_, _, va, vb = c.v_dissipation(c.Data(empty_fits, [], maps_data(good), None))
+check(f"statement 14: 2 maps per Q, clear ratios: A and B reproduced ({va}, {vb})",
+      va == R and vb == R)
+_, _, va, vb = c.v_dissipation(c.Data(empty_fits, [], maps_data({**good, 3.0: [0.45]}),
+                                      None))
+check(f"statement 14: one map at a Q: A not resolved, B reproduced ({va}, {vb})",
+      va == U and vb == R)
+_, _, va, _ = c.v_dissipation(c.Data(empty_fits, [], maps_data({**good, 2.0: [1.3, 1.4]}),
+                                     None))
+check(f"statement 14: band above cap at Q = 2: not reproduced ({va})", va == N)
+text, _, va, vb = c.v_dissipation(c.Data(empty_fits, [], maps_data({1.05: [4.0, 4.1]}), None))
+check("statement 14: a Q >= 2 without a map: not yet run", va == vb == Y and "Q = 2, 2.5, 3" in text)
+
+
+# ---------------------------------------------------------------- systematics_table
+
+BASE_PARAMS = {"inertial": 10 ** -2.5, "particles": 500, "restitution": 0.5, "pressure": 0.001,
+               "dt_fraction": 0.01, "controller_time": 2, "controller_gain": 1,
+               "target_error": 0.003, "strain_max": 120}
+
+
+def make_db(path, tasks):
+    """tasks: [(q, seed, extra params, state, results or None, stop_reason)]."""
+    con = sqlite3.connect(path)
+    con.execute("create table tasks (id integer primary key, q real, inertial_number real, "
+                "seed integer, state text, params_json text, parent_id integer)")
+    cols = [x for col, _ in st.COLUMNS for x in (col, col + "_err")]
+    con.execute("create table results (task_id integer primary key, "
+                + ", ".join(f"{x} real" for x in cols) + ", stop_reason text)")
+    for k, (q, seed, extra, state, res, stop) in enumerate(tasks, 1):
+        params = dict(BASE_PARAMS, q=q, seed=seed, strain_steady_min=5 if q == 1 else 20, **extra)
+        con.execute("insert into tasks values (?, ?, ?, ?, ?, ?, null)",
+                    (k, q, params["inertial"], seed, state, json.dumps(params)))
+        if res:
+            con.execute(f"insert into results values (?, {', '.join('?' * len(cols))}, ?)",
+                        [k] + [res.get(x, 0.0) for x in cols] + [stop])
+    con.commit()
+    con.close()
+
+
+def res(mu, err=0.002, phi=0.64, z=5.6, n1=0.01, n2=-0.015):
+    return {"mu": mu, "mu_err": err, "phi": phi, "phi_err": 1e-4, "z": z, "z_err": 0.01,
+            "n1": n1, "n1_err": 0.003, "n2": n2, "n2_err": 0.003}
+
+
+def table(tasks):
+    with tempfile.TemporaryDirectory() as tmp:
+        db = os.path.join(tmp, "s.db")
+        make_db(db, tasks)
+        con = sqlite3.connect(db)
+        return st.report(db, st.read_tasks(con))
+
+
+def row(text, name):
+    return next((line for line in text.splitlines() if line.startswith(f"| {name} |")), "")
+
+
+full = [(1.0, 1, {}, "done", res(0.130), "target_error"),
+        (1.0, 2, {}, "done", res(0.132), "target_error"),
+        (2.0, 1, {}, "done", res(0.120), "target_error"),
+        (2.0, 2, {}, "done", res(0.122), "target_error"),
+        (1.0, 1, {"restitution": 0.3}, "done", res(0.140), "target_error"),
+        (1.0, 2, {"restitution": 0.3}, "done", res(0.142), "target_error"),
+        (2.0, 1, {"restitution": 0.3}, "done", res(0.121), "target_error"),
+        (2.0, 2, {"restitution": 0.3}, "done", res(0.123), "target_error"),
+        (2.0, 1, {"dt_fraction": 0.005}, "done", res(0.121), "target_error"),
+        (2.0, 2, {"dt_fraction": 0.005}, "queued", None, None),
+        (1.05, 1, {}, "done", res(0.150), "target_error"),
+        (1.0, 1, {"particles": 2000}, "done", res(0.131), "max_strain_not_steady"),
+        (2.0, 1, {"controller_gain": 2}, "queued", None, None)]
+text = table(full)
+r03 = row(text, "restitution 0.3")
+# base: mu(2) - mu(1) = 0.121 - 0.131 = -0.010; restitution 0.3: 0.122 - 0.141 = -0.019.
+check("systematics: restitution 0.3 named and shifted by -0.009", "-0.009" in r03.split("|")[2])
+check("systematics: restitution 0.3 moves mu(2) - mu(1) by > 2 sigma", "| yes (" in r03)
+check("systematics: a condition without Q = 1 has — for the differences",
+      row(text, "dt_fraction 0.005").split("|")[2].strip() == "—")
+check("systematics: the base's Q = 1.05 and the conditions lacking it",
+      "mu(1.05) - mu(1) = 0.019" in text and r03.split("|")[4].strip() == "—")
+check("systematics: a run without a steady state left out and named",
+      "Left out, no steady state found: task 12" in text and row(text, "particles 2000") == "")
+check("systematics: a queued condition listed, not in the shifts",
+      "### controller_gain 2" in text and row(text, "controller_gain 2") == "")
+check("systematics: strain_steady_min (set by Q) does not split the base",
+      text.count("### base") == 1 and "### strain_steady_min" not in text)
+text = table([t for t in full if t[2]])
+check("systematics: without the base, says so and names the others",
+      "The base condition has no task yet" in text and "### restitution 0.3" in text)
+text = table([])
+check("systematics: an empty database", "No task is done yet." in text)
+
+print(f"{len(FAILED)} failed" if FAILED else "all passed")
+sys.exit(1 if FAILED else 0)
