@@ -998,7 +998,7 @@ def section_header(out, a, results, fits):
         "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5); "
         "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "
         "2.5, 2, 1.5 and the near-spheres: the single-run errors of long rods are too small, "
-        "about half the truth for the stresses at Q >= 3 in docs/accuracy.md and, at this "
+        "about half the truth for the stresses at Q >= 3 in docs/notes/accuracy.md and, at this "
         "campaign's protocol, up to 3-5x for phi, Z and the order at Q = 3 (section \"Error "
         "bars against the spread of the seeds\"); with 3 seeds a point's error is at least "
         "the seeds' spread, sd/sqrt(n), and with fewer the error of mu, N1, N2, phi or Z is "
@@ -1144,7 +1144,7 @@ def window_points(points, q, fits):
 
 
 # A fresh packing of rods overshoots in mu while the rods align (Q = 2,
-# I = 10^-2: strain 1-3, docs/accuracy.md); averages that began before this
+# I = 10^-2: strain 1-3, docs/notes/accuracy.md); averages that began before this
 # strain, without --strain-steady-min, may hold part of it. Measured at Q = 2;
 # below Q = 1.5 the rods order little (S < 0.3) and it is not looked at.
 OVERSHOOT_STRAIN = 5.0
@@ -1225,7 +1225,7 @@ def section_quasistatic(out, points, fits, results=()):
                    + "; ".join(f"Q = {fmt_q(q)}: " + ", ".join(v) for q, v in sorted(by_q.items()))
                    + ". While the rods align, mu overshoots (Q = 2: about +0.01 over strain 1-3), "
                    "so those points may be high by a few 10^-3 and the mu_c of their Q somewhat "
-                   "low (docs/accuracy.md, \"Toward a target error of mu_c\").")
+                   "low (docs/notes/accuracy.md, \"Toward a target error of mu_c\").")
     out.append("")
     if stale:
         out += [f"The fits of Q = {join_qs(stale)} have fewer points than the results now hold: "
