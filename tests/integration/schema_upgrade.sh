@@ -6,8 +6,10 @@
 #   quantities table, the vocabulary's columns and the results_long view; its
 #   task hashes are the ones this build computes (a resubmission adds nothing);
 #   its queued task runs and stores every result quantity.
-# - The README's quantity and parameter tables are `rodflow quantities` and
-#   `rodflow parameters --format markdown`; every parameter is an option.
+# - docs/reference/quantities.md and parameters.md hold `rodflow quantities`
+#   and `rodflow parameters --format markdown`, and scripts/reference_docs.sh
+#   --check finds every generated reference page up to date; every parameter
+#   is an option.
 # - The committed campaign data (docs/data/paper-campaign.csv) imports into a
 #   fresh database with every row's hash checked, and exports again to the
 #   same columns.
@@ -72,20 +74,24 @@ if [ -f "$DATA" ]; then
   check "export writes the committed rows" test "$(wc -l < again.csv)" = "$(wc -l < "$DATA")"
 fi
 
-# The README's table of output quantities is the vocabulary's.
+# The reference table of output quantities is the vocabulary's.
 "$RODFLOW" quantities --format markdown > vocabulary.md
-check "README holds rodflow quantities --format markdown" \
+check "docs/reference/quantities.md holds rodflow quantities --format markdown" \
   /usr/bin/python3 -c 'import sys; sys.exit(open(sys.argv[1]).read() not in open(sys.argv[2]).read())' \
-  vocabulary.md "$SRC/README.md"
+  vocabulary.md "$SRC/docs/reference/quantities.md"
 "$RODFLOW" quantities --format json > vocabulary.json
 check "quantities as JSON" /usr/bin/python3 -c 'import json, sys; q = json.load(open(sys.argv[1])); sys.exit(not any(x["name"] == "mu" and x["fit"] == "alpha" for x in q))' vocabulary.json
 
-# The README's parameter table is the vocabulary's, and every parameter
-# with an option is an option of run (and so a TOML key).
+# The reference table of run parameters is the vocabulary's, and every
+# parameter with an option is an option of run (and so a TOML key).
 "$RODFLOW" parameters --format markdown > parameters.md
-check "README holds rodflow parameters --format markdown" \
+check "docs/reference/parameters.md holds rodflow parameters --format markdown" \
   /usr/bin/python3 -c 'import sys; sys.exit(open(sys.argv[1]).read() not in open(sys.argv[2]).read())' \
-  parameters.md "$SRC/README.md"
+  parameters.md "$SRC/docs/reference/parameters.md"
+# Every generated reference page (parameters, quantities, the --help of
+# every subcommand) is this binary's output.
+check "docs/reference/ is up to date (scripts/reference_docs.sh --check)" \
+  "$SRC/scripts/reference_docs.sh" "$RODFLOW" --check
 "$RODFLOW" parameters --format json > parameters.json
 "$RODFLOW" run --help > run_help.txt
 check "every parameter is an option of run" /usr/bin/python3 -c '
