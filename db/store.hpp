@@ -100,9 +100,6 @@ struct Claim {
   std::int64_t attempt_id = 0;
 };
 
-// What `complete` stores. values: any of result_value_columns() by name;
-// text: any of result_text_columns(). Missing ones are stored as NULL; an
-// unknown or repeated name is a StoreError.
 // What import_done did with one imported result.
 enum class ImportOutcome {
   Inserted,     // a new task, stored as done with its result
@@ -111,6 +108,9 @@ enum class ImportOutcome {
   Running,      // the same hash is running now: left as it is
 };
 
+// What `complete` stores. values: any of result_value_columns() by name;
+// text: any of result_text_columns(). Missing ones are stored as NULL; an
+// unknown or repeated name is a StoreError.
 struct ResultRow {
   std::vector<std::pair<std::string, double>> values;
   std::vector<std::pair<std::string, std::string>> text;

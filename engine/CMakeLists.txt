@@ -3,8 +3,8 @@ add_library(rodflow_engine
   system/thread_placement.cpp
   neighbor/verlet_list.cpp
   sim/simulation.cpp
-  sim/pair_kernel.cpp
-  sim/pair_kernel_avx512.cpp
+  kernel/dispatch.cpp
+  kernel/avx512.cpp
   sim/packing.cpp
   sim/shear_run.cpp
   sim/run_parameters.cpp
@@ -33,7 +33,7 @@ option(RODFLOW_AVX512 "Build the AVX-512 pair kernel (run-time dispatch)" ON)
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mavx512f -mavx512dq -mavx512vl" RODFLOW_COMPILER_AVX512)
 if(RODFLOW_AVX512 AND RODFLOW_COMPILER_AVX512)
-  set_source_files_properties(sim/pair_kernel_avx512.cpp PROPERTIES
+  set_source_files_properties(kernel/avx512.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl"
     COMPILE_DEFINITIONS RODFLOW_HAVE_AVX512)
 endif()

@@ -14,7 +14,7 @@
 #include "cli_checks.hpp"
 #include "json_writer.hpp"
 #include "observe/quantities.hpp"
-#include "sim/pair_kernel.hpp"
+#include "kernel/dispatch.hpp"
 #include "sim/run_parameters.hpp"
 #include "system/thread_placement.hpp"
 #include "task_files.hpp"

@@ -33,7 +33,8 @@ physics_json() {
 import json, sys
 d = json.load(open(sys.argv[1]))
 for k in ("threads", "wall_seconds", "particle_steps_per_second", "shear_wall_seconds",
-          "shear_particle_steps_per_second", "cpu_seconds"):
+          "shear_particle_steps_per_second", "cpu_seconds", "git_hash", "version",
+          "build_type", "compiler", "host"):
     d.pop(k, None)
 print(json.dumps(d, sort_keys=True))' "$1"
 }

@@ -14,7 +14,7 @@ Subcommands (all file names are explicit; nothing is hidden in globals):
   collision-check DIR ...           reads them back: mass, e, spin (exit 1 on failure)
   report ...                        the comparison table (markdown) and notes
 
-Units everywhere: mean diameter 1, density 1, stiffness k = 1 (SPEC.md);
+Units everywhere: mean diameter 1, density 1, stiffness k = 1 (docs/physics.md#units);
 LAMMPS runs in `units lj` with these numbers, so its pressure is in k/d.
 """
 import argparse
@@ -321,7 +321,7 @@ def _thermo_rows(text):
 
 def start_state_stress(h5name, k, b, gamma_dot, lead=0.0):
     """sigma (xx yy zz xy xz yz) and Z of rodflow's final configuration,
-    computed here from SPEC.md's definitions with rodflow's Lees-Edwards
+    computed here from the definitions of docs/physics.md#stress-tensor with rodflow's Lees-Edwards
     minimum image, independently of both codes: LAMMPS's sample at step 0
     (the start state, before any step) must reproduce it to rounding. `lead`
     is added to the offset, as in the data file."""
@@ -455,12 +455,12 @@ def report(args):
           f"{seg_builds}, LAMMPS {lg['neighbor_builds']} (dangerous {lg['dangerous_builds']})")
 
     # The common start: LAMMPS's stress at the start state (run 0) against
-    # SPEC.md's formulas applied to rodflow's final configuration.
+    # docs/physics.md's formulas applied to rodflow's final configuration.
     sig0, z0 = start_state_stress(args.start_h5, 1.0, args.b, args.gamma_dot, info["lead"])
     if lg["start_row"] is not None:
         l0 = stress_from_rows(np.array(lg["start_row"])[None, :], info["mass"], n)
         rel = float(np.max(np.abs(l0["sigma"][0] - sig0)) / np.max(np.abs(sig0)))
-        print(f"- start state: LAMMPS's stress tensor at step 0 matches SPEC.md's formulas applied "
+        print(f"- start state: LAMMPS's stress tensor at step 0 matches docs/physics.md's formulas applied "
               f"to rodflow's final configuration to {rel:.1e} (relative), Z {l0['z'][0]:.4f} vs "
               f"{z0:.4f} (box tilt = offset + {info['lead']:.3g}, one step ahead, in both)")
     # The first samples after the start: the two trajectories leave the same

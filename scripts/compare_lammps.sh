@@ -2,7 +2,7 @@
 # Runs the same sheared granular system in rodflow and in Debian's LAMMPS
 # (lmp, package lammps) and prints one table: the speed of each code
 # (particle-steps per second, one core each), their ratio, and mu, p and Z of
-# each with block-averaged errors and whether they agree (docs/lammps.md).
+# each with block-averaged errors and whether they agree (docs/notes/lammps.md).
 #
 # System: frictionless polydisperse spheres (radius std 10 % of the mean),
 # linear spring k = 1 with one velocity damping b for all pairs (e = 0.5),

@@ -3,7 +3,7 @@
 # Q = 1, 1.05, 2, 3 (N = 250, I = 10^-2, strains 5 + 5), and for the rods
 # also after a long equilibration (Q = 2: 15 + 5, Q = 3: 20 + 5), through the
 # job queue; then the spread of the seeds' means against the rms reported
-# error, per quantity (scripts/accuracy.py --seed-table-only; docs/accuracy.md).
+# error, per quantity (scripts/accuracy.py --seed-table-only; docs/notes/accuracy.md).
 # Usage: scripts/error_calibration.sh [OUTDIR] [WORKERS]   (about 1.5 CPU-hours)
 #   COMPARE_DB=old.db: print the ratio of the same runs from another binary beside.
 set -euo pipefail

@@ -29,7 +29,7 @@
 #      warm starts as in passes 1-4, except Q = 3 and 4, whose chains were
 #      queued with 120 throughout), Q = 3 and 4 first, then 2.5, 2, 1.5 and the
 #      near-spheres: the single-run errors of long rods are too small (about
-#      half the truth for the stresses at Q >= 3, docs/accuracy.md; up to 3-5x
+#      half the truth for the stresses at Q >= 3, docs/notes/accuracy.md; up to 3-5x
 #      for phi, Z and the order at Q = 3, docs/campaign.md), and with 3
 #      seeds `aggregate` takes at least the seeds' spread
 #   6: (not in the default PASSES) seeds 2 and 3 at I = 10^-3.5 for
@@ -40,7 +40,7 @@
 # Within a pass the Q run in the order of QS below (the paper's key Q first).
 # The chains' first tasks (fresh packings) run without --strain-steady-min,
 # which came later: the rods' 10^-2 points may hold part of the overshoot of
-# mu while the rods align (docs/accuracy.md). A task's hash is that of its
+# mu while the rods align (docs/notes/accuracy.md). A task's hash is that of its
 # own parameters, so adding it here would rerun the first tasks alone and
 # keep their chains' results: a campaign with it needs its own OUT and DATA.
 set -euo pipefail

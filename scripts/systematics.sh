@@ -9,7 +9,7 @@
 # Every task: N = 500 (unless the condition says otherwise), automatic
 # stopping to an error of mu of 0.003, averages over at least strain 5, rods
 # (Q > 1) never averaged before strain 20 of their run (a fresh packing of
-# rods overshoots in mu while it aligns, docs/accuracy.md), spheres not
+# rods overshoots in mu while it aligns, docs/notes/accuracy.md), spheres not
 # before strain 5; at most strain 120.
 #
 # Usage: scripts/systematics.sh submit            queue every condition's tasks (in the order below)

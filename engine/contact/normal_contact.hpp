@@ -1,4 +1,4 @@
-// Frictionless linear spring-dashpot normal contact (SPEC.md):
+// Frictionless linear spring-dashpot normal contact (docs/physics.md#normal-contact-law):
 //   F_i = (k delta - b v_n) n,
 // n the unit vector from the closest point of j to that of i, delta the
 // overlap, v_n = (v_i^c - v_j^c) . n the normal relative velocity at the
@@ -43,10 +43,10 @@ struct NormalContactParams {
 
 // The contact law as an evaluator (after HOOMD-blue's EvaluatorPair*): a
 // param_type with the constants, and the force, dissipated power and stored
-// energy of one contact, templated on the number type so that the scalar
-// kernels and the SIMD kernels (engine/sim/pair_simd_*.cpp, one lane per
-// pair) inline the same expressions, operation for operation: every path
-// gives the same bits.
+// energy of one contact, the force templated on the number type so that the
+// reference loop (Simulation::force_kernel) and every backend of the kernel
+// layer (kernel/pair_pipeline.hpp, one lane per pair) inline the same
+// expression, operation for operation: every path gives the same bits.
 //   force(delta, v_n)   = k delta - b v_n   along n, positive repulsive
 //   dissipation(v_n)    = b v_n^2           power lost by the dashpot
 //   energy(delta)       = k delta^2 / 2     stored in the spring
@@ -65,17 +65,9 @@ class NormalContactEvaluator {
   double force(double delta, double v_n) const noexcept { return force<double>(delta, v_n, k_, b_); }
   double dissipation(double v_n) const noexcept { return b_ * v_n * v_n; }
   double energy(double delta) const noexcept { return 0.5 * k_ * delta * delta; }
-  double stiffness() const noexcept { return k_; }
-  double damping() const noexcept { return b_; }
 
  private:
   double k_, b_;
 };
-
-// Magnitude of the normal force along n for overlap delta > 0 and normal
-// relative velocity v_n. Positive is repulsive.
-inline double normal_force(const NormalContactParams& p, double delta, double v_n) noexcept {
-  return NormalContactEvaluator(p).force(delta, v_n);
-}
 
 }  // namespace rodflow::contact

@@ -1,4 +1,4 @@
-// Periodic box with Lees-Edwards boundaries in y (SPEC.md).
+// Periodic box with Lees-Edwards boundaries in y (docs/physics.md#box-and-boundary-conditions).
 //
 // x (flow) and z (neutral) are periodic. The image of the box above (y + L_y)
 // is shifted by +offset in x and moves at +gamma_dot L_y in x; offset

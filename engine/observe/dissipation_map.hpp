@@ -1,4 +1,4 @@
-// Dissipation map (SPEC.md, paper Fig. 4): where on the particle surface
+// Dissipation map (docs/physics.md#dissipation-map, paper Fig. 4): where on the particle surface
 // the contacts dissipate. Each contact's dissipative power b v_n^2 is split
 // half and half between the two particles and binned at the contact's point
 // on each particle's surface, in the particle's own frame (axis = body z).

@@ -1,4 +1,4 @@
-// Weighted least-squares fit of y(I) = c + a I^alpha (SPEC.md aggregation:
+// Weighted least-squares fit of y(I) = c + a I^alpha (docs/physics.md#quasi-static-fits:
 // mu(I) = mu_c + mu_1 I^alpha, alpha fixed to 0.4, 0.5 for Z), and a
 // free-alpha variant as a check.
 //

@@ -9,7 +9,7 @@
 //
 // The order is the order of the time series (and of checkpointed series):
 // new entries go at the end, so that checkpoints of older builds still load.
-// Units: mean diameter d, density rho, stiffness k (SPEC.md); "1" is
+// Units: mean diameter d, density rho, stiffness k (docs/physics.md#units); "1" is
 // dimensionless. The stress sigma is tension-positive (a compressed packing
 // has sigma_yy = -p_y).
 #pragma once

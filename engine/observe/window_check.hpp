@@ -4,7 +4,7 @@
 // is compared with the windows' rms error. Where the errors are right the
 // ratio is 1 (within about 1/sqrt(2 (k - 1)) for k windows); a ratio well
 // above 1 says that the estimator misses a fluctuation slower than it can see
-// in a window that long (the rods' stresses at Q >= 3: docs/accuracy.md).
+// in a window that long (the rods' stresses at Q >= 3: docs/notes/accuracy.md).
 // Consecutive windows of one trajectory are correlated by just such slow
 // fluctuations, so the spread, and the ratio, are if anything too small.
 #pragma once

@@ -1,8 +1,13 @@
 #include "sim/run_parameters.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "observe/quantities.hpp"
+#include "observe/steady_state.hpp"
+#include "system/shape.hpp"
 
 namespace rodflow {
 
@@ -114,6 +119,113 @@ bool in_canonical_json(const ParamInfo& info, const RunParams& p) {
     case InHash::WhenPositive: return get_number(p, info) > 0.0;
   }
   return true;
+}
+
+namespace {
+
+[[noreturn]] void bad(const std::string& key, double value, const std::string& allowed) {
+  throw ParameterError(key + " = " + short_number(value) + " is not allowed: " + allowed);
+}
+
+}  // namespace
+
+double longest_particle(const RunParams& p) {
+  return p.aspect_ratio * (1.0 + p.polydispersity * std::sqrt(3.0));
+}
+
+double box_side(const RunParams& p) {
+  const double vmean = shape::volume(0.5, shape::half_length(0.5, p.aspect_ratio));
+  // Mean volume over the uniform radius distribution scales as <r^3>.
+  const double a = p.polydispersity * std::sqrt(3.0);
+  const double r3 = (std::pow(1 + a, 4) - std::pow(1 - a, 4)) / (8 * a);  // <(r/R)^3>
+  const double phi = p.volume_fraction > 0 ? p.volume_fraction : kPackingGuess;
+  return std::cbrt(static_cast<double>(p.particles) * vmean * (a > 0 ? r3 : 1.0) / phi);
+}
+
+
+void validate(const RunParams& p) {
+  // Every number within its range (the vocabulary's), in table order.
+  // (Those of automatic stopping only when it is on: they mean nothing
+  // otherwise and are not part of the task.)
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
+    if (info.hash == InHash::WithTargetError && p.target_error == 0.0) continue;
+    check_range(info, get_number(p, info));
+  }
+  // Then what depends on more than one parameter.
+  if (p.sample_strain > p.strain_average)
+    bad("sample-strain", p.sample_strain,
+        "must be > 0 and <= strain-average (" + short_number(p.strain_average) + ")");
+  if (p.dissipation_map == DissipationMapMode::On && p.aspect_ratio <= 1.0)
+    bad("aspect ratio q", p.aspect_ratio, "the dissipation map needs Q > 1 (a sphere has no axis)");
+  if (p.target_error > 0.0) {
+    const observe::QuantityInfo* target = observe::find_quantity(p.target_quantity);
+    if (target == nullptr || !target->target)
+      throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed: one of " +
+                           observe::joined_names(observe::is_target));
+    if (!observe::applies_to(*target, p.aspect_ratio))
+      throw ParameterError("target-quantity = '" + p.target_quantity +
+                           "' is not allowed for spheres (Q = 1): no orientation");
+    if (p.strain_max < p.strain_average)
+      bad("strain-max", p.strain_max, "must be >= strain-average (" + short_number(p.strain_average) +
+                                          ") and <= 1e6");
+    // After the wait the detection needs its fewest samples, and the
+    // averages (restarted there) strain-average more.
+    constexpr std::size_t kDetectSamples = observe::kMserBatch * observe::kMserMinBatches;
+    const double detect = static_cast<double>(kDetectSamples) * p.sample_strain;
+    if (p.strain_steady_min > 0.0 && p.strain_steady_min + detect + p.strain_average > p.strain_max)
+      bad("strain-steady-min", p.strain_steady_min,
+          "must be <= strain-max - strain-average - " + short_number(detect) +
+              " (the steady-state detection's " + std::to_string(kDetectSamples) +
+              " samples of sample-strain): " + short_number(p.strain_max) + " - " +
+              short_number(p.strain_average) + " - " + short_number(detect));
+  }
+  if (p.strain_steady_min > 0.0 && p.target_error == 0.0)
+    bad("strain-steady-min", p.strain_steady_min,
+        "needs --target-error (the fixed protocol averages after strain-equilibrate)");
+  if (p.snapshot_strain > 0.0) {
+    // Every frame holds the whole configuration: bound their number.
+    const double span =
+        p.target_error > 0.0 ? p.strain_max : p.strain_equilibrate + p.strain_average;
+    if (span / p.snapshot_strain > 10000.0)
+      bad("snapshot-strain", p.snapshot_strain,
+          "must be >= " + short_number(span / 10000.0) + ": at most 10000 configurations over the run's "
+          "shear strain of " + short_number(span));
+  }
+  // The minimum image must be unique for every listed pair: box sides of at
+  // least twice (longest particle + skin).
+  // Under stress control L_y shrinks from the cube of the packing guess to
+  // the sheared packing's volume fraction: up to 0.66 for spheres, 0.75 for
+  // 1 < Q <= 3 (campaign and stress test; Q = 3, N = 130 passed the cube
+  // test and collapsed after the preparation). Longer rods pack loosely in
+  // flow (Q = 6: 0.54 at I = 0.1), and there is too little data to bound
+  // them: the cube test only, and the collapse check after the preparation.
+  const double phi_dense =
+      p.aspect_ratio == 1.0 ? 0.66 : (p.aspect_ratio <= 3.0 ? 0.75 : kPackingGuess);
+  const double side = box_side(p), lmax = longest_particle(p) + p.skin;
+  const double smallest =
+      p.volume_fraction > 0.0 ? side : side * std::min(1.0, kPackingGuess / phi_dense);
+  if (smallest < 2.0 * lmax) {
+    // Smallest N whose box is twice that.
+    const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / smallest, 3.0);
+    throw ParameterError("particles = " + std::to_string(p.particles) + " gives a box side " +
+                         short_number(side) +
+                         (smallest < side ? " (L_y about " + short_number(smallest) + " once compressed)"
+                                          : std::string()) +
+                         " smaller than twice the longest particle plus skin (" +
+                         short_number(lmax) + "): too few particles for the box, use at least " +
+                         std::to_string(static_cast<long long>(std::ceil(need))) +
+                         " particles for Q = " + short_number(p.aspect_ratio));
+  }
+}
+
+double reference_mass(double aspect_ratio) {
+  return shape::volume(0.5, shape::half_length(0.5, aspect_ratio));
+}
+
+contact::NormalContactParams contact_for(const RunParams& p) {
+  return contact::NormalContactParams::from_restitution(1.0, p.restitution,
+                                                        0.5 * reference_mass(p.aspect_ratio));
 }
 
 }  // namespace rodflow

@@ -4,7 +4,7 @@
 //
 // The run advances in chunks (advance(max_steps)) so that the caller can
 // report progress and checkpoint between chunks; the engine itself does no
-// I/O. Units: mean diameter 1, density 1, stiffness 1 (SPEC.md).
+// I/O. Units: mean diameter 1, density 1, stiffness 1 (docs/physics.md#units).
 #pragma once
 
 #include <cstdint>
@@ -14,31 +14,17 @@
 #include <vector>
 
 #include "observe/block_average.hpp"
+#include "sim/run_parameters.hpp"
 #include "sim/simulation.hpp"
 #include "system/random.hpp"
 
 namespace rodflow {
-
-// A parameter outside its allowed range; the message names key, value, range.
-class ParameterError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 // Raised when the overdamped compression does not reach the target.
 class PreparationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-// Which contact/integration path to use.
-enum class PathChoice {
-  Auto,  // sphere path for Q = 1, rod path otherwise
-  Rod,   // rod path even for Q = 1 (for checks of the sphere shortcut)
-};
-
-// Whether a run accumulates the dissipation map (costs nothing when off).
-enum class DissipationMapMode { Off, On };
 
 // How the shear phase ended. FixedStrain: the paper's protocol
 // (strain_equilibrate, then strain_average). The others need target_error > 0:
@@ -49,57 +35,6 @@ enum class DissipationMapMode { Off, On };
 // half, not to be trusted).
 enum class StopReason { FixedStrain, TargetError, MaxStrain, MaxStrainNotSteady };
 const char* stop_reason_name(StopReason r) noexcept;
-
-struct RunParams {
-  double aspect_ratio = 1.0;        // Q = l / 2R >= 1
-  double inertial_number = 1e-2;    // I = gamma_dot d / sqrt(p_y / rho) > 0
-  std::uint64_t seed = 1;
-  std::size_t particles = 1000;
-  double restitution = 0.5;         // e in (0, 1]
-  double pressure = 1e-3;           // p_y, in k / d
-  // > 0 switches to volume control at this volume fraction (L_y fixed);
-  // gamma_dot is then still I sqrt(p_y) / d with p_y = `pressure`.
-  double volume_fraction = 0.0;
-  double strain_equilibrate = 25.0;
-  double strain_average = 5.0;
-  double dt_fraction = 0.01;        // dt = dt_fraction * t_c
-  double polydispersity = 0.1;      // std / mean of the radius
-  double skin = 0.3;                // Verlet skin, mean diameters
-  double sample_strain = 0.01;      // strain between samples
-  double controller_time = 2.0;     // L_y feedback time, in units of L_x sqrt(rho d / k)
-  double controller_gain = 1.0;     // L_y feedback per unit strain (StepSettings)
-  // Automatic stopping (0: off, the fixed protocol). With a target, the
-  // steady state is detected (MSER) instead of assumed after
-  // strain_equilibrate, averaging lasts at least strain_average and stops
-  // when the error of target_quantity is <= target_error, or at a total shear
-  // strain of strain_max.
-  double target_error = 0.0;
-  std::string target_quantity = "mu";
-  double strain_max = 100.0;
-  double overlap_limit = 0.5;       // blow-up guard, fraction of the smaller radius
-  int theta_bins = 36;
-  int profile_bins = 10;
-  PathChoice path = PathChoice::Auto;
-  DissipationMapMode dissipation_map = DissipationMapMode::Off;  // needs Q > 1
-  int map_band_rings = 8;  // rings over half the cylindrical band
-  int map_cap_rings = 8;   // rings over a cap, equator to pole
-  // > 0: keep the configuration every snapshot_strain of shear strain
-  // (Snapshots); 0: off, nothing stored or computed.
-  double snapshot_strain = 0.0;
-  // With automatic stopping: the averages never begin before this shear
-  // strain of the run (0: where MSER puts the end of the transient). A fresh
-  // packing of rods overshoots in mu while it aligns (Q = 2, I = 10^-2: mu
-  // about 0.147 over strain 1-3 against 0.138 later), which MSER and the
-  // drift check can miss in a short run.
-  double strain_steady_min = 0.0;
-};
-
-// Checks every parameter; throws ParameterError naming the first bad one.
-void validate(const RunParams& p);
-
-// Mean particle (radius 0.5) mass, and the contact law derived from it.
-double reference_mass(double aspect_ratio);
-contact::NormalContactParams contact_for(const RunParams& p);
 
 enum class Phase { Prepare, Equilibrate, Average, Done };
 const char* phase_name(Phase ph) noexcept;

@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "geometry/segment_distance.hpp"
-#include "integrate/drift_kernel.hpp"
+#include "kernel/drift_kernel.hpp"
 #include "integrate/free_rotation.hpp"
-#include "sim/load_balance.hpp"
-#include "sim/pair_kernel.hpp"
+#include "kernel/load_balance.hpp"
+#include "kernel/dispatch.hpp"
 
 #if defined(_OPENMP)
 #include <omp.h>

@@ -2,7 +2,7 @@
 // spring-dashpot contacts, velocity Verlet with exact free rotation between
 // torque half kicks, neighbour list with a skin, and box control in y.
 //
-// Units: mean diameter d = 1, density 1, stiffness k = 1 (SPEC.md).
+// Units: mean diameter d = 1, density 1, stiffness k = 1 (docs/physics.md#units).
 #pragma once
 
 #include <cstdint>
@@ -12,8 +12,9 @@
 
 #include "contact/normal_contact.hpp"
 #include "geometry/sheared_box.hpp"
-#include "integrate/drift_kernel.hpp"
-#include "sim/pair_kernel.hpp"
+#include "kernel/drift_kernel.hpp"
+#include "kernel/backend.hpp"
+#include "kernel/pair_kernel.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "observe/dissipation_map.hpp"
 #include "system/archive.hpp"
@@ -88,7 +89,8 @@ class Simulation {
              StepSettings settings, ShapePath path);
 
   // One velocity-Verlet step. A sample step also accumulates the full contact
-  // stress and the contact count of each particle (see last_sample()).
+  // stress and the contact count of each particle (see last_stress() and
+  // contact_counts()).
   void step(bool sample = false);
 
   // Forces and torques for the current configuration (also done by step()).
@@ -172,7 +174,6 @@ class Simulation {
     steps_ = steps;
   }
   void set_box_rate(double rate) { box_rate_ = rate; }
-  void set_box(const geometry::ShearedBox& b) { box_ = b; rebuild_neighbors(); }
 
   // Everything the future of the trajectory depends on, including the
   // forces of the last step (the next half kick uses them), the neighbour

@@ -194,7 +194,7 @@ double oscillator_restitution(double k, double b, double m) {
   return std::exp(-b * oscillator_duration(k, b, m) / (2.0 * m));
 }
 
-// The collision time of SPEC.md for restitution e and effective mass m (k = 1).
+// The collision time of docs/physics.md#damping-and-collision-time for restitution e and effective mass m (k = 1).
 double formula_collision_time(double e, double m) {
   return std::sqrt(kPi * kPi + std::log(e) * std::log(e)) * std::sqrt(m / 1.0);
 }
@@ -239,7 +239,7 @@ void approach(Body& b0, Body& b1, const Vec3& dir, double v_rel, double dt, doub
 // Entry phases scanned: where the contact starts between two steps.
 const std::vector<double> kPhases = {0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95};
 
-// Steps per collision time. SPEC.md's dt = t_c / 100, except for e = 0.3:
+// Steps per collision time. docs/physics.md's dt = t_c / 100, except for e = 0.3:
 // the dashpot force is sampled once per step and switches on and off
 // between steps, which shifts e by up to b dt / m_eff = -2 ln(e) dt / t_c
 // depending on the entry phase (2.4 % at e = 0.3, dt = t_c / 100; see

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <vector>
 
-#include "sim/load_balance.hpp"
+#include "kernel/load_balance.hpp"
 
 namespace rodflow::balance {
 namespace {

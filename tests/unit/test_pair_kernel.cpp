@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/pair_kernel.hpp"
+#include "kernel/dispatch.hpp"
 #include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
 

@@ -20,7 +20,7 @@
 // where d delta / dt = -v_n, so k delta v_n = -dU/dt. Summing, with
 // E = sum m c^2 / 2 + sum L . w / 2 + U and D = sum b v_n^2,
 //   dE/dt = -D - gamma_dot (sum r_y F_x + sum m c_x c_y) = gamma_dot V sigma_yx - D,
-// sigma = -(sum r (x) F + sum m c (x) c) / V, tension positive (SPEC.md;
+// sigma = -(sum r (x) F + sum m c (x) c) / V, tension positive (docs/physics.md#stress-tensor;
 // sigma_ab = -(1/V) sum r_a F_b). The shear work gamma_dot V sigma_xy is
 // positive (mu = sigma_xy / p_y > 0): "-sigma_xy" would be the
 // compression-positive convention. For rods the virial is not symmetric:

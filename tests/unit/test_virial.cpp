@@ -14,7 +14,7 @@
 // v_j + n_y gamma_dot L_y e_x (sheared_box.hpp). Each physical contact is
 // met once (the image of i seen from j is the same contact). The closest
 // points come from own_closest_points() below, itself checked against dense
-// sampling. Then (SPEC.md, contact/normal_contact.hpp)
+// sampling. Then (docs/physics.md#stress-tensor, contact/normal_contact.hpp)
 //   delta = R_i + R_j - |d|,  n = d / |d|,  contact point c midway through
 //   the overlap, v_n = (v_i + w_i x (c - x_i) - v_j' - w_j x (c - x_j')) . n,
 //   F = (k delta - b v_n) n on i, -F on the image j',
@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "prepared_packing.hpp"
-#include "sim/pair_kernel.hpp"
+#include "kernel/dispatch.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow {

@@ -4,13 +4,12 @@
 // rotation (free_rotation.hpp), over a range of particles, one SIMD lane per
 // particle. Each lane repeats Simulation::drift operation for operation
 // (Eigen's quaternion product and norm included), so every backend gives
-// the reference's bits (tests/unit/test_pair_kernel.cpp). Backends as for
-// the pair kernel (sim/pair_kernel.hpp).
+// the reference's bits (tests/unit/test_pair_kernel.cpp). This header holds
+// the data; the choice of backend is in kernel/dispatch.hpp, the arithmetic
+// in kernel/drift_pipeline.hpp.
 #pragma once
 
 #include <cstddef>
-
-#include "sim/pair_kernel.hpp"
 
 namespace rodflow::kernel {
 
@@ -42,17 +41,10 @@ struct DriftInput {
 
 // Drifts particles [i0, i1); returns the largest squared move bound.
 using DriftFunction = double (*)(const DriftInput&, std::size_t i0, std::size_t i1);
-DriftFunction drift_function(Backend b, bool rod) noexcept;
 
 // The closing half kick of particles [i0, i1) (Simulation::kick): velocity,
 // angular momentum and angular velocity; returns true when a speed exceeds
 // the guard (sqrt(vmax2)) or is NaN.
 using KickFunction = bool (*)(const DriftInput&, std::size_t i0, std::size_t i1);
-KickFunction kick_function(Backend b, bool rod) noexcept;
-
-namespace detail {
-DriftFunction avx512_drift_function(bool rod) noexcept;  // null if not built
-KickFunction avx512_kick_function(bool rod) noexcept;
-}  // namespace detail
 
 }  // namespace rodflow::kernel

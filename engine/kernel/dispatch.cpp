@@ -1,9 +1,10 @@
-#include "sim/pair_kernel.hpp"
+#include "kernel/dispatch.hpp"
 
 #include <cmath>
 
-#include "integrate/drift_pipeline.hpp"
-#include "sim/pair_pipeline.hpp"
+#include "kernel/avx512.hpp"
+#include "kernel/drift_pipeline.hpp"
+#include "kernel/pair_pipeline.hpp"
 
 namespace rodflow::kernel {
 

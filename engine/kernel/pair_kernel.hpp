@@ -10,18 +10,15 @@
 // each lane performs the same IEEE operations, in the same order, as the
 // scalar code (no FMA: -ffp-contract=off; std::min/max semantics kept).
 //
-// Backends: Scalar (any x86-64, and the reference for the others) and
-// Avx512 (AVX-512F/DQ/VL, chosen at run time when the CPU has it; the file
-// that holds it is compiled with those flags alone and shares no inline
-// function with the rest of the program).
+// This header holds the kernel's data (what it reads and writes); the
+// backends are in kernel/backend.hpp, the choice among them in
+// kernel/dispatch.hpp, the arithmetic in kernel/pair_pipeline.hpp.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
 namespace rodflow::kernel {
-
-enum class Backend { Scalar, Avx512 };
 
 // Particle and pair data as raw arrays. The particles are packed, built
 // from the store before each force pass, 64-byte aligned: a lane loads a
@@ -70,17 +67,5 @@ struct PairForces {
 // overlap exceeds overlap_limit times the smaller radius (or is NaN).
 using ChunkFunction = std::size_t (*)(const PairInput&, const PairForces&, std::size_t m0,
                                       std::size_t m1, bool* bad_overlap);
-
-// Whether this CPU (and this build) can run the backend.
-bool available(Backend b) noexcept;
-// The fastest available backend.
-Backend best_backend() noexcept;
-const char* backend_name(Backend b) noexcept;
-ChunkFunction chunk_function(Backend b, bool rod) noexcept;
-
-namespace detail {
-// Defined in pair_kernel_avx512.cpp (null when the compiler cannot build it).
-ChunkFunction avx512_chunk_function(bool rod) noexcept;
-}  // namespace detail
 
 }  // namespace rodflow::kernel

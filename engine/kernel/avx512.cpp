@@ -3,8 +3,7 @@
 // runs only after a run-time CPU check, and keeps everything it instantiates
 // local (anonymous namespace, templates on its own lane type), so that no
 // AVX-512 code can stand in for a generic inline function elsewhere.
-#include "integrate/drift_kernel.hpp"
-#include "sim/pair_kernel.hpp"
+#include "kernel/avx512.hpp"
 
 #if defined(RODFLOW_HAVE_AVX512)
 // GCC 12 warns inside its own gather intrinsic (an unset pass-through
@@ -15,8 +14,8 @@
 
 #include <cmath>
 
-#include "integrate/drift_pipeline.hpp"
-#include "sim/pair_pipeline.hpp"
+#include "kernel/drift_pipeline.hpp"
+#include "kernel/pair_pipeline.hpp"
 
 namespace rodflow::kernel {
 namespace {

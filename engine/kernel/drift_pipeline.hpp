@@ -1,20 +1,15 @@
 // The drift of drift_kernel.hpp written once for any backend B (see
-// sim/pair_pipeline.hpp for the backend operations). Included only by the
+// kernel/pair_pipeline.hpp for the backend operations). Included only by the
 // backend files.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "integrate/drift_kernel.hpp"
-#include "sim/pair_pipeline.hpp"
+#include "kernel/drift_kernel.hpp"
+#include "kernel/lanes.hpp"
 
 namespace rodflow::kernel::pipeline {
-
-template <class B>
-struct Quat4 {
-  typename B::V x, y, z, w;
-};
 
 // Eigen's quaternion product (Geometry_SIMD.h), term for term.
 template <class B>

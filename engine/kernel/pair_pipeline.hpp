@@ -1,8 +1,9 @@
-// The pair kernel (pair_kernel.hpp), written once for any
+// The pair kernel (kernel/pair_kernel.hpp), written once for any
 // backend B: a lane type V of B::W doubles, a mask M, an index vector I,
 // and the operations below. Included only by the backend files; everything
 // is a template on B, so that no inline function is shared between files
-// compiled for different instruction sets.
+// compiled for different instruction sets. The lane vectors are in
+// kernel/lanes.hpp.
 //
 // Each expression repeats the scalar reference (Simulation::force_kernel,
 // geometry::closest_points, ShearedBox::minimum_image) operation for
@@ -15,28 +16,10 @@
 #include <cstdint>
 
 #include "contact/normal_contact.hpp"
-#include "sim/pair_kernel.hpp"
+#include "kernel/lanes.hpp"
+#include "kernel/pair_kernel.hpp"
 
 namespace rodflow::kernel::pipeline {
-
-template <class B>
-struct Vec {
-  typename B::V x, y, z;
-};
-
-template <class B>
-inline typename B::V dot(const Vec<B>& a, const Vec<B>& b) {
-  return (a.x * b.x + a.y * b.y) + a.z * b.z;
-}
-template <class B>
-inline Vec<B> cross(const Vec<B>& a, const Vec<B>& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-// clamp(x, h) = std::min(std::max(x, -h), h)
-template <class B>
-inline typename B::V clamp(typename B::V x, typename B::V h) {
-  return B::min(B::max(x, -h), h);
-}
 
 template <class B, bool Rod>
 std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0,

@@ -1,0 +1,25 @@
+// The kernel layer's entry: which backends this CPU and build can run, and
+// the pair, drift and kick functions of a backend. The Scalar backend is
+// defined beside the dispatch (kernel/dispatch.cpp), the AVX-512 one in
+// kernel/avx512.cpp; both instantiate the same pipelines
+// (kernel/pair_pipeline.hpp, kernel/drift_pipeline.hpp), so every backend
+// gives the Scalar backend's bits.
+#pragma once
+
+#include "kernel/backend.hpp"
+#include "kernel/drift_kernel.hpp"
+#include "kernel/pair_kernel.hpp"
+
+namespace rodflow::kernel {
+
+// Whether this CPU (and this build) can run the backend.
+bool available(Backend b) noexcept;
+// The fastest available backend.
+Backend best_backend() noexcept;
+const char* backend_name(Backend b) noexcept;
+
+ChunkFunction chunk_function(Backend b, bool rod) noexcept;
+DriftFunction drift_function(Backend b, bool rod) noexcept;
+KickFunction kick_function(Backend b, bool rod) noexcept;
+
+}  // namespace rodflow::kernel
