@@ -2,7 +2,10 @@ find_package(SQLite3 REQUIRED)
 
 add_library(rodflow_db
   sqlite.cpp
-  store.cpp
+  connection.cpp
+  schema.cpp
+  queue.cpp
+  results.cpp
 )
 add_library(rodflow::db ALIAS rodflow_db)
 target_include_directories(rodflow_db PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

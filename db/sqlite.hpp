@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "store.hpp"
+#include "errors.hpp"
 
 namespace rodflow::db::detail {
 

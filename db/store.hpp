@@ -29,26 +29,14 @@
 #include <utility>
 #include <vector>
 
+#include "errors.hpp"
+
 struct sqlite3;
 
 namespace rodflow::db {
 
-// Any failure of the store: a SQLite error (the message names what was
-// attempted, the SQL and SQLite's message and code), a schema newer than this
-// code, or a bad argument (the message names it and the allowed values).
-class StoreError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 // SQLite's own wait for a lock before StoreBusy (sqlite.hpp's kBusyTimeout).
 std::chrono::milliseconds detail_busy_timeout() noexcept;
-
-// The database stayed locked by another connection for the whole busy
-// timeout (kBusyTimeout): retrying later may succeed.
-class StoreBusy : public StoreError {
- public:
-  using StoreError::StoreError;
-};
 
 // Stored as text: 'queued', 'running', 'done', 'failed', 'cancelled'.
 enum class TaskState { Queued, Running, Done, Failed, Cancelled };
