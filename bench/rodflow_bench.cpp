@@ -93,7 +93,8 @@ int shortcuts(double seconds) {
   row("observables on sample steps only (1 in 200)", "Q=1 N=1000", s1, s1, 1, 200, none, none);
   row("observables on sample steps only (1 in 200)", "Q=2 N=1000", s2, s2, 1, 200, none, none);
   observe::DissipationMap map(2.0, 8, 8);
-  row("dissipation map off (cost per sample step)", "Q=2 N=1000", s2, s2, 1, 1,
+  row(
+      "dissipation map off (cost per sample step)", "Q=2 N=1000", s2, s2, 1, 1,
       [&](Simulation& sim) { sim.set_dissipation_map(&map); }, none);
   auto every_step = [](Simulation& sim) { sim.settings_mutable().rebuild_interval = 1; };
   row("neighbour list rebuilt on demand (skin 0.3)", "Q=1 N=1000", s1, s1, 200, 200, every_step,
@@ -113,8 +114,8 @@ int shortcuts(double seconds) {
     return Simulation(std::move(p), sim.box(), sim.contact_params(), st, sim.path());
   };
   const Simulation s2big = prepared(2.0, 8000, PathChoice::Auto);
-  row("locality sort (every 20 list builds)", "Q=2 N=8000", shuffled(s2big, 0),
-      shuffled(s2big, 20), 200, 200, none, none);
+  row("locality sort (every 20 list builds)", "Q=2 N=8000", shuffled(s2big, 0), shuffled(s2big, 20),
+      200, 200, none, none);
   return 0;
 }
 
@@ -145,12 +146,15 @@ int openmp_costs() {
     t0 = clock::now();
     for (int r = 0; r < 2000; ++r) {
 #pragma omp parallel for num_threads(t) schedule(static)
-      for (int i = 0; i < (1 << 16); ++i) a[static_cast<std::size_t>(i)] = std::sqrt(a[static_cast<std::size_t>(i)] + 1.0);
+      for (int i = 0; i < (1 << 16); ++i)
+        a[static_cast<std::size_t>(i)] = std::sqrt(a[static_cast<std::size_t>(i)] + 1.0);
     }
     const double loop = std::chrono::duration<double>(clock::now() - t0).count() / 2000 * 1e6;
     if (t == 1) loop1 = loop;
-    std::printf("threads %d: parallel region %.2f us, barrier %.2f us, independent loop %.1f us "
-                "(speed-up %.2f)\n", t, fork, barrier, loop, loop1 / loop);
+    std::printf(
+        "threads %d: parallel region %.2f us, barrier %.2f us, independent loop %.1f us "
+        "(speed-up %.2f)\n",
+        t, fork, barrier, loop, loop1 / loop);
   }
   return 0;
 #else
@@ -241,8 +245,8 @@ int production_skins(const std::vector<double>& qs, const std::vector<std::size_
 // count (--production --scatter).
 int production_scatter(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
                        double seconds, int reps, double warm, const std::vector<int>& threads) {
-  std::printf("%-6s %-7s %-8s %-9s %-12s %-12s %-8s  (particle-steps/s, medians of %d)\n", "Q",
-              "N", "threads", "shared", "gather all", "scatter", "ratio", reps);
+  std::printf("%-6s %-7s %-8s %-9s %-12s %-12s %-8s  (particle-steps/s, medians of %d)\n", "Q", "N",
+              "threads", "shared", "gather all", "scatter", "ratio", reps);
   for (double q : qs) {
     for (std::size_t n : ns) {
       const ShearRun start = production_start(q, n, warm, threads.back());
@@ -276,8 +280,7 @@ int production_scatter(const std::vector<double>& qs, const std::vector<std::siz
 // threads) `reps` times; prints the medians and their ratios.
 int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns, double seconds,
                int reps, double warm, const std::vector<int>& thread_counts) {
-  std::printf("%-6s %-7s %-8s %-7s %-12s %-11s", "Q", "N", "phi", "Z", "pairs/part.",
-              "reference");
+  std::printf("%-6s %-7s %-8s %-7s %-12s %-11s", "Q", "N", "phi", "Z", "pairs/part.", "reference");
   for (int t : thread_counts) std::printf(" %-9s", (std::to_string(t) + " thr").c_str());
   std::printf(" %-9s", "new/ref");
   for (std::size_t k = 1; k < thread_counts.size(); ++k)
@@ -303,11 +306,11 @@ int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns
         }
       }
       const auto res = start.result();
-      std::printf("%-6.3g %-7zu %-8.4f %-7.3f %-12.2f %-11.3g", q, n, res.get("phi").mean,
-                  res.get("z").mean,
-                  static_cast<double>(start.simulation().neighbor_list().size()) /
-                      static_cast<double>(n),
-                  median_of(rates[0]));
+      std::printf(
+          "%-6.3g %-7zu %-8.4f %-7.3f %-12.2f %-11.3g", q, n, res.get("phi").mean,
+          res.get("z").mean,
+          static_cast<double>(start.simulation().neighbor_list().size()) / static_cast<double>(n),
+          median_of(rates[0]));
       for (std::size_t v = 1; v < variants.size(); ++v) std::printf(" %-9.3g", median_of(rates[v]));
       std::printf(" %-9.2f", median_of(rates[1]) / median_of(rates[0]));
       for (std::size_t v = 2; v < variants.size(); ++v)
@@ -379,11 +382,12 @@ int main(int argc, char** argv) {
     } else if (a.rfind("--n=", 0) == 0) {
       ns = {static_cast<std::size_t>(std::atol(a.c_str() + 4))};
     } else {
-      std::fprintf(stderr,
-                   "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts | --openmp |\n"
-                   "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
-                   "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n"
-                   "                     [--scatter]\n");
+      std::fprintf(
+          stderr,
+          "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts | --openmp |\n"
+          "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
+          "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n"
+          "                     [--scatter]\n");
       return 2;
     }
   }
@@ -393,8 +397,8 @@ int main(int argc, char** argv) {
     if (scatter) return production_scatter(qs, ns, seconds, reps, warm, thread_counts);
     return production(qs, ns, seconds, reps, warm, thread_counts);
   }
-  std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.",
-              "rebuilds", "particle-steps/s");
+  std::printf("%-6s %-7s %-10s %-12s %-10s %-14s\n", "Q", "N", "steps", "pairs/part.", "rebuilds",
+              "particle-steps/s");
   // Q = 1 also through the general rod path, to measure the sphere shortcut.
   struct Case {
     double q;
@@ -417,8 +421,7 @@ int main(int argc, char** argv) {
         steps += 200;
         elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
-      const std::string label =
-          path == PathChoice::Rod ? "1/rod" : std::to_string(q).substr(0, 4);
+      const std::string label = path == PathChoice::Rod ? "1/rod" : std::to_string(q).substr(0, 4);
       std::printf("%-6s %-7zu %-10llu %-12.2f %-10llu %-14.3g\n", label.c_str(), n,
                   static_cast<unsigned long long>(steps),
                   static_cast<double>(sim.neighbor_list().size()) / static_cast<double>(n),

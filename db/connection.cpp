@@ -1,7 +1,5 @@
 // The store's connection: opening (WAL, foreign keys, busy timeout), the
 // task states' names, and the rows shared by its files (store_internal.hpp).
-#include "store.hpp"
-
 #include <signal.h>
 
 #include <array>
@@ -15,6 +13,7 @@
 #include <variant>
 
 #include "sqlite.hpp"
+#include "store.hpp"
 #include "store_internal.hpp"
 
 namespace rodflow::db {
@@ -104,7 +103,6 @@ Task read_task(const Statement& s) {
   t.task_dir = s.column_text(21);
   return t;
 }
-
 
 Where where_of(const Filter& f, std::string_view table) {
   Where w;

@@ -1,8 +1,6 @@
 // The store's queue: submit, claim (with the lease and its fence),
 // heartbeat, checkpoints, fail, release, cancel, retry, the Slurm hand-over,
 // and the reads of tasks and attempts.
-#include "store.hpp"
-
 #include <signal.h>
 
 #include <array>
@@ -16,6 +14,7 @@
 #include <variant>
 
 #include "sqlite.hpp"
+#include "store.hpp"
 #include "store_internal.hpp"
 
 namespace rodflow::db {
@@ -152,8 +151,8 @@ std::optional<Claim> Store::claim(const std::string& host, int pid, double lease
     // Running: reclaimable if its lease expired, or if its owner is a
     // process of this host that no longer exists.
     const auto [owner_host, owner_pid] = split_owner(c.owner);
-    const bool lost = c.lease_null || c.lease_expiry < now ||
-                      (owner_host == host && process_gone(owner_pid));
+    const bool lost =
+        c.lease_null || c.lease_expiry < now || (owner_host == host && process_gone(owner_pid));
     if (!lost) continue;
     if (max_attempts > 0 && c.attempts >= max_attempts) {
       // Its worker died on every attempt (killed, crashed, out of memory):
@@ -168,7 +167,8 @@ std::optional<Claim> Store::claim(const std::string& host, int pid, double lease
                   "UPDATE tasks SET state = 'failed', lease_owner = NULL, lease_token = NULL, "
                   "lease_expiry = NULL, last_error = ?, updated_at = ? WHERE id = ?",
                   w);
-      f.bind_text(1, "worker died " + std::to_string(c.attempts) + " time(s) running it (killed, "
+      f.bind_text(1, "worker died " + std::to_string(c.attempts) +
+                         " time(s) running it (killed, "
                          "crashed or out of memory; --max-attempts " +
                          std::to_string(max_attempts) + "); last attempt by " + c.owner)
           .bind_text(2, now_text)
@@ -398,11 +398,12 @@ std::optional<Claim> Store::hand_over(std::int64_t id, const std::string& owner,
   const std::string token = random_token();
   const std::string stamp = iso8601_utc(now);
   {
-    Statement s(db,
-                "UPDATE tasks SET state = 'running', attempts = attempts + 1, lease_owner = ?, "
-                "lease_token = ?, lease_expiry = NULL, heartbeat = ?, slurm_job = '', "
-                "slurm_index = NULL, task_dir = ?, updated_at = ? WHERE id = ? AND state = 'queued'",
-                w);
+    Statement s(
+        db,
+        "UPDATE tasks SET state = 'running', attempts = attempts + 1, lease_owner = ?, "
+        "lease_token = ?, lease_expiry = NULL, heartbeat = ?, slurm_job = '', "
+        "slurm_index = NULL, task_dir = ?, updated_at = ? WHERE id = ? AND state = 'queued'",
+        w);
     s.bind_text(1, owner).bind_text(2, token).bind_double(3, now).bind_text(4, task_dir);
     s.bind_text(5, stamp).bind_int64(6, id);
     s.run();

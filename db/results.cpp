@@ -1,8 +1,6 @@
 // The store's results: completing a task with its results row, importing
 // done results (hashes checked by the caller), reading results, and the
 // fitted curves.
-#include "store.hpp"
-
 #include <signal.h>
 
 #include <array>
@@ -16,6 +14,7 @@
 #include <variant>
 
 #include "sqlite.hpp"
+#include "store.hpp"
 #include "store_internal.hpp"
 
 namespace rodflow::db {
@@ -45,9 +44,8 @@ using detail::where_of;
 namespace {
 // Inserts (or replaces) the results row of task `id`; column names come from
 // our own lists, never from the caller's strings.
-void insert_result(sqlite3* db, std::int64_t id, const std::string& finished_at,
-                   const ResultRow& r, const std::vector<std::string>& value_columns,
-                   const std::string& w) {
+void insert_result(sqlite3* db, std::int64_t id, const std::string& finished_at, const ResultRow& r,
+                   const std::vector<std::string>& value_columns, const std::string& w) {
   std::vector<std::string_view> columns;
   const std::vector<std::string_view> numeric(value_columns.begin(), value_columns.end());
   auto add_column = [&](std::span<const std::string_view> allowed, const std::string& name,
@@ -105,8 +103,7 @@ bool Store::complete(std::int64_t id, const std::string& token, std::int64_t att
   return true;
 }
 
-std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec,
-                                                          const ResultRow& r,
+std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec, const ResultRow& r,
                                                           const std::string& finished_at) {
   const std::string w = what("import_done");
   if (spec.hash.empty()) throw StoreError(w + ": the parameter hash is empty");

@@ -1,8 +1,6 @@
 // The store's schema: versions 1-5 (frozen texts; a new version is a new
 // migration step), the migration of an older database, and the declared
 // quantities with the views over the results.
-#include "store.hpp"
-
 #include <signal.h>
 
 #include <array>
@@ -16,6 +14,7 @@
 #include <variant>
 
 #include "sqlite.hpp"
+#include "store.hpp"
 #include "store_internal.hpp"
 
 namespace rodflow::db {
@@ -245,11 +244,15 @@ void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const st
              ")) / count(r." + c + ") AS " + e;
     long_view += std::string(long_view.empty() ? "" : "\n  UNION ALL") +
                  "\n  SELECT t.id AS task_id, t.q AS q, t.inertial_number AS inertial, t.seed AS "
-                 "seed, " + sql_literal(q.name) + " AS quantity, " + sql_literal(q.unit) +
-                 " AS unit, r." + c + " AS mean, r." + e + " AS error FROM results r JOIN tasks t "
-                 "ON t.id = r.task_id WHERE r." + c + " IS NOT NULL";
+                 "seed, " +
+                 sql_literal(q.name) + " AS quantity, " + sql_literal(q.unit) + " AS unit, r." + c +
+                 " AS mean, r." + e +
+                 " AS error FROM results r JOIN tasks t "
+                 "ON t.id = r.task_id WHERE r." +
+                 c + " IS NOT NULL";
   }
-  point += "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, t.inertial_number;";
+  point +=
+      "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, t.inertial_number;";
   exec(db, "DROP VIEW IF EXISTS results_by_point", w);
   exec(db, "DROP VIEW IF EXISTS results_long", w);
   exec(db, point, w);
@@ -302,8 +305,7 @@ void Store::declare_quantities(const std::vector<QuantityColumn>& declared) {
   if (up_to_date(read_quantities(db, w))) return;
   for (const auto& c : columns) {
     for (const std::string& name : {c, c + "_err"})
-      if (!has_column(name))
-        exec(db, "ALTER TABLE results ADD COLUMN \"" + name + "\" REAL", w);
+      if (!has_column(name)) exec(db, "ALTER TABLE results ADD COLUMN \"" + name + "\" REAL", w);
   }
   {
     for (std::size_t k = 0; k < declared.size(); ++k) {

@@ -15,8 +15,8 @@
 // ISO-8601 UTC text ("2024-05-01T12:00:00.000Z") of the same clock.
 #pragma once
 
-#include <cstdint>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -296,9 +296,7 @@ class Store {
   // The numeric columns of the file's results table, in table order (the
   // quantity columns of schema 1, then the bookkeeping columns, then the
   // columns declare_quantities added): what ResultRow::values may name.
-  const std::vector<std::string>& result_value_columns() const noexcept {
-    return value_columns_;
-  }
+  const std::vector<std::string>& result_value_columns() const noexcept { return value_columns_; }
 
   // Replaces the whole curves table in one transaction.
   void replace_curves(const std::vector<CurveRow>& rows);

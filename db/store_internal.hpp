@@ -19,15 +19,16 @@ namespace rodflow::db::detail {
 // The results columns that are not quantities: the key, the bookkeeping of
 // the run and its provenance.
 inline constexpr std::array<std::string_view, 10> kBookkeepingColumns = {
-    "task_id", "finished_at", "strain_averaged", "steps", "samples", "wall_seconds",
-    "particle_steps_per_second", "strain_steady", "strain_total", "cpu_seconds"};
+    "task_id",      "finished_at",  "strain_averaged",           "steps",
+    "samples",      "wall_seconds", "particle_steps_per_second", "strain_steady",
+    "strain_total", "cpu_seconds"};
 inline constexpr std::span<const std::string_view> kRunValueColumns(kBookkeepingColumns.begin() + 2,
-                                                             kBookkeepingColumns.end());
+                                                                    kBookkeepingColumns.end());
 inline constexpr std::array<std::string_view, 7> kTextColumns = {
     "version", "git_hash", "build_type", "compiler", "host", "extra_json", "stop_reason"};
 
-inline constexpr std::array<std::string_view, 5> kStateNames = {"queued", "running", "done", "failed",
-                                                         "cancelled"};
+inline constexpr std::array<std::string_view, 5> kStateNames = {"queued", "running", "done",
+                                                                "failed", "cancelled"};
 
 // The columns read into a Task, in the order read_task expects.
 inline constexpr std::string_view kTaskColumns =
@@ -36,7 +37,8 @@ inline constexpr std::string_view kTaskColumns =
     "checkpoint_step, last_error, parent_id, submitted_at, slurm_job, slurm_index, task_dir";
 
 // The fence every worker write carries: parameters `id` and `token`.
-inline constexpr std::string_view kFence = " WHERE id = ? AND state = 'running' AND lease_token = ?";
+inline constexpr std::string_view kFence =
+    " WHERE id = ? AND state = 'running' AND lease_token = ?";
 
 std::string iso8601_utc(double unix_seconds);
 // 16 random bytes as 32 hex digits.

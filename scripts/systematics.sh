@@ -15,7 +15,10 @@
 # Usage: scripts/systematics.sh submit            queue every condition's tasks (in the order below)
 #        scripts/systematics.sh run [--commit]    run them (one core, nice), export after each task
 #                                                 (--commit, or `touch $OUT/commit` later: git commit the CSV)
-#        scripts/systematics.sh table             the shifts against the baseline, from the data
+#        scripts/systematics.sh table             the shifts against the baseline, from the data,
+#                                                 written to docs/systematics.md
+# One condition alone (a row of the table, with the base it is held against):
+#   ONLY="restitution 0.3" scripts/systematics.sh run
 # Environment: RODFLOW (the binary; default: a copy of build/jobrunner/rodflow
 #   frozen in $OUT/bin on first use, so that every result comes from one build),
 #   OUT (default systematics/), NICE (default 19), CPU (default 1: taskset).
@@ -79,13 +82,23 @@ submit_condition() {  # submit_condition QLIST OPTIONS...
 }
 
 submit_all() {
-  local c name qs opts
+  local c name qs opts found=0
   for c in "${CONDITIONS[@]}"; do
     IFS='|' read -r name qs opts <<< "$c"
+    if [ -n "${ONLY:-}" ] && [ "$name" != base ] && [ "$name" != "base Q=1.05" ] &&
+       [ "$name" != "$ONLY" ]; then
+      continue
+    fi
+    [ "$name" = "${ONLY:-}" ] && found=1
     echo "# $name"
     # shellcheck disable=SC2086
     submit_condition "$qs" $opts
   done
+  if [ -n "${ONLY:-}" ] && [ "$found" = 0 ]; then
+    echo "systematics.sh: ONLY='$ONLY' names no condition; allowed:" >&2
+    for c in "${CONDITIONS[@]}"; do echo "  ${c%%|*}" >&2; done
+    exit 2
+  fi
 }
 
 case "$CMD" in
@@ -124,7 +137,14 @@ case "$CMD" in
     ;;
   table)
     [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
-    /usr/bin/python3 scripts/systematics_table.py --db "$DB"
+    /usr/bin/python3 scripts/systematics_table.py --db "$DB" --out "$OUT/runs.md"
+    RODFLOW="$R" scripts/fit_systematics.sh --out "$OUT/fits.md"
+    { cat "$OUT/runs.md"
+      printf '\n## The fit (item 4g): the committed paper campaign under each fit\n\n'
+      printf 'Written by `scripts/fit_systematics.sh` (one `rodflow aggregate` per row on a copy of '
+      printf 'the campaign database; nothing is run). chi2/dof above 3 is flagged.\n\n'
+      cat "$OUT/fits.md"; } > docs/systematics.md
+    echo "systematics.sh: docs/systematics.md written"
     ;;
   *) echo "systematics.sh: command '$CMD' is not allowed: submit, run or table" >&2; exit 2 ;;
 esac

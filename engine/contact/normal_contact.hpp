@@ -55,14 +55,15 @@ struct NormalContactParams {
 class NormalContactEvaluator {
  public:
   using param_type = NormalContactParams;
-  explicit NormalContactEvaluator(const param_type& p) noexcept
-      : k_(p.stiffness), b_(p.damping) {}
+  explicit NormalContactEvaluator(const param_type& p) noexcept : k_(p.stiffness), b_(p.damping) {}
   // The law for any number type (double, or a SIMD lane vector), given k, b.
   template <class T>
   static T force(T delta, T v_n, T k, T b) noexcept {
     return k * delta - b * v_n;
   }
-  double force(double delta, double v_n) const noexcept { return force<double>(delta, v_n, k_, b_); }
+  double force(double delta, double v_n) const noexcept {
+    return force<double>(delta, v_n, k_, b_);
+  }
   double dissipation(double v_n) const noexcept { return b_ * v_n * v_n; }
   double energy(double delta) const noexcept { return 0.5 * k_ * delta * delta; }
 

@@ -149,8 +149,7 @@ struct Avx512 {
     }
     return {out[0], out[1], out[2], out[3]};
   }
-  static void store4(double* base, std::size_t i, const pipeline::Quat4<Avx512>& q, M valid,
-                     I i4) {
+  static void store4(double* base, std::size_t i, const pipeline::Quat4<Avx512>& q, M valid, I i4) {
     if (valid != 0xFF) {
       scatter(base, i4, q.x, valid);
       scatter(base + 1, i4, q.y, valid);

@@ -24,7 +24,8 @@ struct Scalar {
     for (int c = 0; c < 8; ++c) out[c] = rec[8 * static_cast<std::size_t>(idx) + c];
   }
   static void load_records4(const double* rec, I idx, V out[4]) {
-    for (int c = 0; c < 4; ++c) out[c] = rec[4 * static_cast<std::size_t>(idx) + c];  // sphere records
+    for (int c = 0; c < 4; ++c)
+      out[c] = rec[4 * static_cast<std::size_t>(idx) + c];  // sphere records
   }
   static V load(const double* p, M valid) { return valid ? *p : 0.0; }
   static void store(double* p, V v, M valid) {
@@ -92,7 +93,8 @@ bool cpu_has_avx512() noexcept {
 
 bool available(Backend b) noexcept {
   switch (b) {
-    case Backend::Scalar: return true;
+    case Backend::Scalar:
+      return true;
     case Backend::Avx512:
       return detail::avx512_chunk_function(true) != nullptr && cpu_has_avx512();
   }
@@ -105,8 +107,10 @@ Backend best_backend() noexcept {
 
 const char* backend_name(Backend b) noexcept {
   switch (b) {
-    case Backend::Scalar: return "scalar";
-    case Backend::Avx512: return "avx512";
+    case Backend::Scalar:
+      return "scalar";
+    case Backend::Avx512:
+      return "avx512";
   }
   return "?";
 }

@@ -31,12 +31,12 @@ struct DriftInput {
   const double* inv_i_perp = nullptr;
   const double* half_length = nullptr;
   double dt = 0, hdt = 0;
-  double scale = 1;      // L_y' / L_y this step
+  double scale = 1;  // L_y' / L_y this step
   double gamma_dot = 0;
-  double ly_old = 0;     // L_y before the step
+  double ly_old = 0;                          // L_y before the step
   double lx = 0, ly = 0, lz = 0, offset = 0;  // the box after the step
-  double jump = 0;       // gamma_dot L_y
-  double vmax2 = 0;      // kick: the speed guard's limit, squared
+  double jump = 0;                            // gamma_dot L_y
+  double vmax2 = 0;                           // kick: the speed guard's limit, squared
 };
 
 // Drifts particles [i0, i1); returns the largest squared move bound.

@@ -41,10 +41,12 @@ inline void sinc_cos(typename B::V x, typename B::V& sinc, typename B::V& cosine
   using V = typename B::V;
   const V one = B::set1(1.0);
   const V x2 = x * x;
-  sinc = one - x2 / B::set1(6.0) *
-                   (one - x2 / B::set1(20.0) * (one - x2 / B::set1(42.0) * (one - x2 / B::set1(72.0))));
-  cosine = one - x2 / B::set1(2.0) *
-                     (one - x2 / B::set1(12.0) * (one - x2 / B::set1(30.0) * (one - x2 / B::set1(56.0))));
+  sinc = one -
+         x2 / B::set1(6.0) *
+             (one - x2 / B::set1(20.0) * (one - x2 / B::set1(42.0) * (one - x2 / B::set1(72.0))));
+  cosine = one -
+           x2 / B::set1(2.0) *
+               (one - x2 / B::set1(12.0) * (one - x2 / B::set1(30.0) * (one - x2 / B::set1(56.0))));
   const auto small = B::lt(B::abs(x), B::set1(1e-2));
   if (!B::all(small)) B::sinc_cos_large(x, small, sinc, cosine);
 }

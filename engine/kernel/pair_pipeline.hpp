@@ -22,8 +22,8 @@
 namespace rodflow::kernel::pipeline {
 
 template <class B, bool Rod>
-std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0,
-                       std::size_t m1, bool* bad_overlap) {
+std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0, std::size_t m1,
+                       bool* bad_overlap) {
   using V = typename B::V;
   using M = typename B::M;
   using I = typename B::I;

@@ -21,8 +21,7 @@ void VerletList::consider(const Particles& p, const geometry::ShearedBox& box, d
   const double reach = p.radius[i] + p.radius[j] + skin;
   const double centre_reach = reach + p.half_length[i] + p.half_length[j];
   if (r.squaredNorm() >= centre_reach * centre_reach) return;
-  const auto c =
-      geometry::closest_points(r, p.u[i], p.half_length[i], p.u[j], p.half_length[j]);
+  const auto c = geometry::closest_points(r, p.u[i], p.half_length[i], p.u[j], p.half_length[j]);
   if (c.dist2 >= reach * reach) return;
   first_.push_back(i);
   second_.push_back(j);
@@ -45,8 +44,7 @@ void VerletList::build(const Particles& p, const geometry::ShearedBox& box, doub
   }
 }
 
-void VerletList::build_all_pairs(const Particles& p, const geometry::ShearedBox& box,
-                                 double skin) {
+void VerletList::build_all_pairs(const Particles& p, const geometry::ShearedBox& box, double skin) {
   const auto n = static_cast<std::uint32_t>(p.size());
   cell_particles_.resize(n);
   for (std::uint32_t i = 0; i < n; ++i) cell_particles_[i] = i;

@@ -47,8 +47,8 @@ class VerletList {
  private:
   void build_cells(const Particles& p, const geometry::ShearedBox& box, double skin, double rc);
   void build_all_pairs(const Particles& p, const geometry::ShearedBox& box, double skin);
-  void consider(const Particles& p, const geometry::ShearedBox& box, double skin,
-                std::uint32_t i, std::uint32_t j);
+  void consider(const Particles& p, const geometry::ShearedBox& box, double skin, std::uint32_t i,
+                std::uint32_t j);
 
   std::vector<std::uint32_t> first_, second_;
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_particles_;

@@ -22,8 +22,8 @@ struct Level {
   double s2;      // naive squared standard error at this block size
 };
 
-constexpr double kTauMin = 0.05;      // samples
-constexpr double kTauMaxFraction = 0.2;   // of the run
+constexpr double kTauMin = 0.05;         // samples
+constexpr double kTauMaxFraction = 0.2;  // of the run
 constexpr double kConvergedFraction = 0.1;
 constexpr int kTauGrid = 240;
 
@@ -39,7 +39,8 @@ std::pair<double, double> fit_correlation_model(const std::vector<Level>& levels
     double sw = 0.0, swl = 0.0, swll = 0.0;
     bool usable = true;
     for (const auto& l : levels) {
-      const double predicted = (correlated_block_factor(l.block, r) / l.block - vn) / (l.blocks - 1.0);
+      const double predicted =
+          (correlated_block_factor(l.block, r) / l.block - vn) / (l.blocks - 1.0);
       if (!(predicted > 0.0)) {
         usable = false;
         break;
@@ -66,7 +67,8 @@ std::pair<double, double> fit_correlation_model(const std::vector<Level>& levels
 double correlated_block_factor(double block, double r) {
   if (r <= 0.0) return 1.0;
   const double one_minus = 1.0 - r;
-  return (1.0 + r) / one_minus - 2.0 * r * (1.0 - std::pow(r, block)) / (block * one_minus * one_minus);
+  return (1.0 + r) / one_minus -
+         2.0 * r * (1.0 - std::pow(r, block)) / (block * one_minus * one_minus);
 }
 
 Estimate block_average(const std::vector<double>& series) {

@@ -36,12 +36,12 @@ namespace rodflow::observe {
 
 struct Estimate {
   double mean = 0.0;
-  double error = 0.0;           // standard error of the mean (correlation model)
+  double error = 0.0;  // standard error of the mean (correlation model)
   std::size_t samples = 0;
-  std::size_t block_size = 1;   // block size of the plateau estimate, in samples
-  double error_blocking = 0.0;  // the plateau (Flyvbjerg-Petersen / Lee) estimate
+  std::size_t block_size = 1;     // block size of the plateau estimate, in samples
+  double error_blocking = 0.0;    // the plateau (Flyvbjerg-Petersen / Lee) estimate
   double correlation_time = 0.0;  // fitted tau, in samples (0: uncorrelated or too short)
-  bool converged = true;        // false: correlation time too long for the run
+  bool converged = true;          // false: correlation time too long for the run
 };
 
 // Requires at least one sample; with fewer than 4 samples the error is the

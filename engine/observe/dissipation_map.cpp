@@ -96,8 +96,8 @@ DissipationMesh DissipationMap::mesh(int azimuths) const {
   // Top cap from its equator to the pole.
   for (int k = 0; k <= cap_rings_; ++k) {
     const double beta = 0.5 * kPi * k / cap_rings_;
-    circles.push_back({h + r * std::sin(beta), r * std::cos(beta),
-                       k < cap_rings_ ? cap_ring(k) : -1});
+    circles.push_back(
+        {h + r * std::sin(beta), r * std::cos(beta), k < cap_rings_ ? cap_ring(k) : -1});
   }
   DissipationMesh m;
   for (const auto& c : circles)

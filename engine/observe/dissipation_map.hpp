@@ -26,9 +26,9 @@
 namespace rodflow::observe {
 
 struct DissipationMesh {
-  std::vector<Vec3> vertices;                  // body frame, mean particle
-  std::vector<std::uint32_t> triangles;        // 3 vertex indices each
-  std::vector<std::uint32_t> triangle_ring;    // ring of each triangle
+  std::vector<Vec3> vertices;                // body frame, mean particle
+  std::vector<std::uint32_t> triangles;      // 3 vertex indices each
+  std::vector<std::uint32_t> triangle_ring;  // ring of each triangle
 };
 
 class DissipationMap {
@@ -50,7 +50,9 @@ class DissipationMap {
     contacts_[static_cast<std::size_t>(ring)] += 1.0;
   }
   // One more sample of `particles` particles has been added.
-  void end_sample(std::size_t particles) noexcept { particle_samples_ += static_cast<double>(particles); }
+  void end_sample(std::size_t particles) noexcept {
+    particle_samples_ += static_cast<double>(particles);
+  }
 
   std::vector<double> power_density() const;    // per ring
   std::vector<double> contact_density() const;  // per ring

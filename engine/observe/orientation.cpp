@@ -22,7 +22,8 @@ OrientationSample orientation_sample(const std::vector<Vec3>& axes,
     sum_cos2 += std::cos(2.0 * rad);
     sum_sin2 += std::sin(2.0 * rad);
     if (!histogram.empty()) {
-      const auto b = static_cast<std::size_t>(std::clamp((th + 90.0) / 180.0 * bins, 0.0, bins - 1));
+      const auto b =
+          static_cast<std::size_t>(std::clamp((th + 90.0) / 180.0 * bins, 0.0, bins - 1));
       histogram[b] += 1.0;
     }
   }

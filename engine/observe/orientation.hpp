@@ -25,13 +25,12 @@ struct OrientationSample {
   // Mean flow angle of the directors: half the circular mean of 2 theta, in
   // (-90, 90] degrees (the arithmetic mean would depend on the cut at +-90).
   double theta_mean_deg = 0.0;
-  double order_s = 0.0;         // nematic order parameter S
+  double order_s = 0.0;             // nematic order parameter S
   double director_angle_deg = 0.0;  // flow angle of the director
 };
 
 // Statistics of one configuration; adds each particle's theta to histogram
 // (bins of equal width over [-90, 90)) when histogram is not empty.
-OrientationSample orientation_sample(const std::vector<Vec3>& axes,
-                                     std::vector<double>& histogram);
+OrientationSample orientation_sample(const std::vector<Vec3>& axes, std::vector<double>& histogram);
 
 }  // namespace rodflow::observe

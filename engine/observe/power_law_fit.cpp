@@ -65,8 +65,7 @@ PowerLawFit fit_fixed_alpha(const std::vector<FitPoint>& data, double alpha) {
   return f;
 }
 
-PowerLawFit fit_free_alpha(const std::vector<FitPoint>& data, double alpha_min,
-                           double alpha_max) {
+PowerLawFit fit_free_alpha(const std::vector<FitPoint>& data, double alpha_min, double alpha_max) {
   check(data, 4);
   // Coarse scan, then golden-section refinement around the best alpha.
   const int n = 200;

@@ -28,8 +28,8 @@ struct FitPoint {
 };
 
 struct PowerLawFit {
-  double c = 0.0, c_error = 0.0;  // the quasi-static value (I -> 0)
-  double a = 0.0, a_error = 0.0;  // the coefficient
+  double c = 0.0, c_error = 0.0;          // the quasi-static value (I -> 0)
+  double a = 0.0, a_error = 0.0;          // the coefficient
   double alpha = 0.0, alpha_error = 0.0;  // alpha_error 0 when alpha was fixed
   double chi2 = 0.0;
   double reduced_chi2 = 0.0;  // chi2 / (points - parameters); 0 with no dof

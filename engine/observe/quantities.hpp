@@ -40,15 +40,15 @@ enum class QuasiStaticFit {
 };
 
 struct QuantityInfo {
-  std::string_view name;     // series column and estimate name
-  std::string_view column;   // results column ("" = not in the results table; error in column_err)
+  std::string_view name;    // series column and estimate name
+  std::string_view column;  // results column ("" = not in the results table; error in column_err)
   std::string_view unit;
-  std::string_view symbol;   // a plot label (matplotlib mathtext, without $)
+  std::string_view symbol;  // a plot label (matplotlib mathtext, without $)
   std::string_view meaning;
   Sampling sampling = Sampling::Average;
   Applies applies = Applies::All;
-  bool target = false;       // allowed as RunParams::target_quantity (automatic stopping)
-  bool watched = false;      // the steady state waits until it has settled (MSER)
+  bool target = false;   // allowed as RunParams::target_quantity (automatic stopping)
+  bool watched = false;  // the steady state waits until it has settled (MSER)
   QuasiStaticFit fit = QuasiStaticFit::None;
 };
 

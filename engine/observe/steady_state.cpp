@@ -50,12 +50,14 @@ Truncation mser_truncation(std::span<const double> series, std::size_t batch,
   // thirds agreeing within max_z combined (correlated) standard errors.
   const std::size_t kept = series.size() - out.index, third = kept / 3;
   const auto part = [&](std::size_t from) {
-    return block_average(std::vector<double>(series.begin() + static_cast<std::ptrdiff_t>(from),
-                                             series.begin() + static_cast<std::ptrdiff_t>(from + third)));
+    return block_average(
+        std::vector<double>(series.begin() + static_cast<std::ptrdiff_t>(from),
+                            series.begin() + static_cast<std::ptrdiff_t>(from + third)));
   };
   const Estimate a = part(out.index), b = part(series.size() - third);
   const double spread = std::sqrt(a.error * a.error + b.error * b.error);
-  out.drift_z = spread > 0 ? std::abs(a.mean - b.mean) / spread : (a.mean == b.mean ? 0.0 : INFINITY);
+  out.drift_z =
+      spread > 0 ? std::abs(a.mean - b.mean) / spread : (a.mean == b.mean ? 0.0 : INFINITY);
   out.steady = out.drift_z <= max_z;
   return out;
 }

@@ -15,9 +15,9 @@ WindowCheck window_check(const std::vector<double>& series, std::size_t from,
                                 " samples: at least 4 are needed");
   const std::size_t k = n / window_samples;
   if (k < 2)
-    throw std::invalid_argument(std::to_string(n) + " averaged samples hold " +
-                                std::to_string(k) + " window(s) of " +
-                                std::to_string(window_samples) + " samples: at least 2 are needed");
+    throw std::invalid_argument(std::to_string(n) + " averaged samples hold " + std::to_string(k) +
+                                " window(s) of " + std::to_string(window_samples) +
+                                " samples: at least 2 are needed");
   WindowCheck out;
   const auto begin = series.begin() + static_cast<std::ptrdiff_t>(from);
   out.whole = block_average(std::vector<double>(begin, series.end()));
@@ -27,8 +27,8 @@ WindowCheck window_check(const std::vector<double>& series, std::size_t from,
   double err2 = 0.0, sum = 0.0;
   for (std::size_t w = 0; w < k; ++w) {
     const auto first = begin + static_cast<std::ptrdiff_t>(w * window_samples);
-    const Estimate e =
-        block_average(std::vector<double>(first, first + static_cast<std::ptrdiff_t>(window_samples)));
+    const Estimate e = block_average(
+        std::vector<double>(first, first + static_cast<std::ptrdiff_t>(window_samples)));
     means[w] = e.mean;
     sum += e.mean;
     err2 += e.error * e.error;

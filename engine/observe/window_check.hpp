@@ -17,12 +17,12 @@
 namespace rodflow::observe {
 
 struct WindowCheck {
-  Estimate whole;               // the whole averaged part
-  std::size_t windows = 0;      // k
+  Estimate whole;           // the whole averaged part
+  std::size_t windows = 0;  // k
   std::size_t window_samples = 0;
-  double sd_of_means = 0.0;     // standard deviation of the k window means (k - 1)
-  double rms_error = 0.0;       // sqrt(mean of the windows' squared errors)
-  double ratio = 0.0;           // sd_of_means / rms_error (NaN when rms_error is 0)
+  double sd_of_means = 0.0;  // standard deviation of the k window means (k - 1)
+  double rms_error = 0.0;    // sqrt(mean of the windows' squared errors)
+  double ratio = 0.0;        // sd_of_means / rms_error (NaN when rms_error is 0)
 };
 
 // series[from...] cut into floor((n - from) / window_samples) windows; the

@@ -107,16 +107,18 @@ void check_range(const ParamInfo& info, double v) {
   if (!std::isfinite(v) || below || above) {
     const bool interval = std::isfinite(info.lo.value) && std::isfinite(info.hi.value);
     throw ParameterError(std::string(info.label) + " = " + value_text(info, v) +
-                         " is not allowed: must be " +
-                         (interval ? "in " : "") + range_text(info));
+                         " is not allowed: must be " + (interval ? "in " : "") + range_text(info));
   }
 }
 
 bool in_canonical_json(const ParamInfo& info, const RunParams& p) {
   switch (info.hash) {
-    case InHash::Always: return true;
-    case InHash::WithTargetError: return p.target_error > 0.0;
-    case InHash::WhenPositive: return get_number(p, info) > 0.0;
+    case InHash::Always:
+      return true;
+    case InHash::WithTargetError:
+      return p.target_error > 0.0;
+    case InHash::WhenPositive:
+      return get_number(p, info) > 0.0;
   }
   return true;
 }
@@ -142,7 +144,6 @@ double box_side(const RunParams& p) {
   return std::cbrt(static_cast<double>(p.particles) * vmean * (a > 0 ? r3 : 1.0) / phi);
 }
 
-
 void validate(const RunParams& p) {
   // Every number within its range (the vocabulary's), in table order.
   // (Those of automatic stopping only when it is on: they mean nothing
@@ -167,8 +168,8 @@ void validate(const RunParams& p) {
       throw ParameterError("target-quantity = '" + p.target_quantity +
                            "' is not allowed for spheres (Q = 1): no orientation");
     if (p.strain_max < p.strain_average)
-      bad("strain-max", p.strain_max, "must be >= strain-average (" + short_number(p.strain_average) +
-                                          ") and <= 1e6");
+      bad("strain-max", p.strain_max,
+          "must be >= strain-average (" + short_number(p.strain_average) + ") and <= 1e6");
     // After the wait the detection needs its fewest samples, and the
     // averages (restarted there) strain-average more.
     constexpr std::size_t kDetectSamples = observe::kMserBatch * observe::kMserMinBatches;
@@ -189,8 +190,10 @@ void validate(const RunParams& p) {
         p.target_error > 0.0 ? p.strain_max : p.strain_equilibrate + p.strain_average;
     if (span / p.snapshot_strain > 10000.0)
       bad("snapshot-strain", p.snapshot_strain,
-          "must be >= " + short_number(span / 10000.0) + ": at most 10000 configurations over the run's "
-          "shear strain of " + short_number(span));
+          "must be >= " + short_number(span / 10000.0) +
+              ": at most 10000 configurations over the run's "
+              "shear strain of " +
+              short_number(span));
   }
   // The minimum image must be unique for every listed pair: box sides of at
   // least twice (longest particle + skin).
@@ -208,14 +211,14 @@ void validate(const RunParams& p) {
   if (smallest < 2.0 * lmax) {
     // Smallest N whose box is twice that.
     const double need = static_cast<double>(p.particles) * std::pow(2.0 * lmax / smallest, 3.0);
-    throw ParameterError("particles = " + std::to_string(p.particles) + " gives a box side " +
-                         short_number(side) +
-                         (smallest < side ? " (L_y about " + short_number(smallest) + " once compressed)"
-                                          : std::string()) +
-                         " smaller than twice the longest particle plus skin (" +
-                         short_number(lmax) + "): too few particles for the box, use at least " +
-                         std::to_string(static_cast<long long>(std::ceil(need))) +
-                         " particles for Q = " + short_number(p.aspect_ratio));
+    throw ParameterError(
+        "particles = " + std::to_string(p.particles) + " gives a box side " + short_number(side) +
+        (smallest < side ? " (L_y about " + short_number(smallest) + " once compressed)"
+                         : std::string()) +
+        " smaller than twice the longest particle plus skin (" + short_number(lmax) +
+        "): too few particles for the box, use at least " +
+        std::to_string(static_cast<long long>(std::ceil(need))) +
+        " particles for Q = " + short_number(p.aspect_ratio));
   }
 }
 

@@ -42,23 +42,23 @@ enum class PathChoice {
 enum class DissipationMapMode { Off, On };
 
 struct RunParams {
-  double aspect_ratio = 1.0;        // Q = l / 2R >= 1
-  double inertial_number = 1e-2;    // I = gamma_dot d / sqrt(p_y / rho) > 0
+  double aspect_ratio = 1.0;      // Q = l / 2R >= 1
+  double inertial_number = 1e-2;  // I = gamma_dot d / sqrt(p_y / rho) > 0
   std::uint64_t seed = 1;
   std::size_t particles = 1000;
-  double restitution = 0.5;         // e in (0, 1]
-  double pressure = 1e-3;           // p_y, in k / d
+  double restitution = 0.5;  // e in (0, 1]
+  double pressure = 1e-3;    // p_y, in k / d
   // > 0 switches to volume control at this volume fraction (L_y fixed);
   // gamma_dot is then still I sqrt(p_y) / d with p_y = `pressure`.
   double volume_fraction = 0.0;
   double strain_equilibrate = 25.0;
   double strain_average = 5.0;
-  double dt_fraction = 0.01;        // dt = dt_fraction * t_c
-  double polydispersity = 0.1;      // std / mean of the radius
-  double skin = 0.3;                // Verlet skin, mean diameters
-  double sample_strain = 0.01;      // strain between samples
-  double controller_time = 2.0;     // L_y feedback time, in units of L_x sqrt(rho d / k)
-  double controller_gain = 1.0;     // L_y feedback per unit strain (StepSettings)
+  double dt_fraction = 0.01;     // dt = dt_fraction * t_c
+  double polydispersity = 0.1;   // std / mean of the radius
+  double skin = 0.3;             // Verlet skin, mean diameters
+  double sample_strain = 0.01;   // strain between samples
+  double controller_time = 2.0;  // L_y feedback time, in units of L_x sqrt(rho d / k)
+  double controller_gain = 1.0;  // L_y feedback per unit strain (StepSettings)
   // Automatic stopping (0: off, the fixed protocol). With a target, the
   // steady state is detected (MSER) instead of assumed after
   // strain_equilibrate, averaging lasts at least strain_average and stops
@@ -67,7 +67,7 @@ struct RunParams {
   double target_error = 0.0;
   std::string target_quantity = "mu";
   double strain_max = 100.0;
-  double overlap_limit = 0.5;       // blow-up guard, fraction of the smaller radius
+  double overlap_limit = 0.5;  // blow-up guard, fraction of the smaller radius
   int theta_bins = 36;
   int profile_bins = 10;
   PathChoice path = PathChoice::Auto;
@@ -127,9 +127,9 @@ using ParamMember =
     std::variant<std::monostate, double RunParams::*, int RunParams::*, std::uint64_t RunParams::*>;
 
 struct ParamInfo {
-  std::string_view key;     // JSON and TOML key; command-line option --key with '_' -> '-'
-  std::string_view label;   // how messages name it ("aspect ratio q")
-  std::string_view unit;    // "1" is dimensionless; d, rho, k as in docs/physics.md#units
+  std::string_view key;    // JSON and TOML key; command-line option --key with '_' -> '-'
+  std::string_view label;  // how messages name it ("aspect ratio q")
+  std::string_view unit;   // "1" is dimensionless; d, rho, k as in docs/physics.md#units
   std::string_view meaning;
   ParamKind kind;
   ParamMember member;       // the field (monostate for Choice and Switch)

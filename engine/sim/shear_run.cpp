@@ -18,27 +18,35 @@ namespace rodflow {
 
 namespace {
 
-constexpr double kDilute = 0.15;       // volume fraction of the random placement
-constexpr double kSlowDown = 0.45;     // compression slows down above this volume fraction
+constexpr double kDilute = 0.15;    // volume fraction of the random placement
+constexpr double kSlowDown = 0.45;  // compression slows down above this volume fraction
 
 }  // namespace
 
 const char* phase_name(Phase ph) noexcept {
   switch (ph) {
-    case Phase::Prepare: return "prepare";
-    case Phase::Equilibrate: return "equilibrate";
-    case Phase::Average: return "average";
-    case Phase::Done: return "done";
+    case Phase::Prepare:
+      return "prepare";
+    case Phase::Equilibrate:
+      return "equilibrate";
+    case Phase::Average:
+      return "average";
+    case Phase::Done:
+      return "done";
   }
   return "?";
 }
 
 const char* stop_reason_name(StopReason r) noexcept {
   switch (r) {
-    case StopReason::FixedStrain: return "fixed_strain";
-    case StopReason::TargetError: return "target_error";
-    case StopReason::MaxStrain: return "max_strain";
-    case StopReason::MaxStrainNotSteady: return "max_strain_not_steady";
+    case StopReason::FixedStrain:
+      return "fixed_strain";
+    case StopReason::TargetError:
+      return "target_error";
+    case StopReason::MaxStrain:
+      return "max_strain";
+    case StopReason::MaxStrainNotSteady:
+      return "max_strain_not_steady";
   }
   return "?";
 }
@@ -62,8 +70,8 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   gamma_dot_ = params_.inertial_number * std::sqrt(params_.pressure);
   l_max_ = longest_particle(params_) + params_.skin;
 
-  Particles p = make_particles(params_.particles, params_.aspect_ratio, params_.polydispersity,
-                               rng_);
+  Particles p =
+      make_particles(params_.particles, params_.aspect_ratio, params_.polydispersity, rng_);
   const double side = box_side(params_);
   geometry::ShearedBox box;
   box.lx = box.lz = side;
@@ -90,8 +98,8 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   s.controller_time = params_.controller_time * side;
   const bool sphere = params_.aspect_ratio == 1.0 && params_.path == PathChoice::Auto;
   sim_.emplace(std::move(p), box, contact, s, sphere ? ShapePath::Sphere : ShapePath::Rod);
-  window_steps_ = std::max<std::uint64_t>(
-      1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_));
+  window_steps_ =
+      std::max<std::uint64_t>(1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_));
 
   series_.names.clear();
   for (const auto& q : observe::kQuantities) series_.names.emplace_back(q.name);
@@ -131,10 +139,11 @@ void ShearRun::warm_start_from(const ShearRun& parent) {
   if (q.particles != params_.particles || q.aspect_ratio != params_.aspect_ratio ||
       q.pressure != params_.pressure || q.volume_fraction != params_.volume_fraction ||
       q.polydispersity != params_.polydispersity || q.restitution != params_.restitution) {
-    throw ParameterError("warm start needs a parent of the same Q, N, p_y, e, polydispersity "
-                         "and control: parent has Q = " + short_number(q.aspect_ratio) + ", N = " +
-                         std::to_string(q.particles) + ", this task Q = " +
-                         short_number(params_.aspect_ratio) + ", N = " + std::to_string(params_.particles));
+    throw ParameterError(
+        "warm start needs a parent of the same Q, N, p_y, e, polydispersity "
+        "and control: parent has Q = " +
+        short_number(q.aspect_ratio) + ", N = " + std::to_string(q.particles) + ", this task Q = " +
+        short_number(params_.aspect_ratio) + ", N = " + std::to_string(params_.particles));
   }
   if (parent.phase_ == Phase::Prepare) {
     throw ParameterError("warm start from a run that is still in preparation");
@@ -196,9 +205,9 @@ void ShearRun::prepare_steps(std::uint64_t n) {
     if (settled && on_target) {
       start_shear();
     } else if (windows_ > 400) {
-      throw PreparationError("preparation did not converge after " +
-                             std::to_string(prep_steps_) + " steps: mean P_yy = " +
-                             short_number(mean_p) + " for target p_y = " + short_number(params_.pressure) +
+      throw PreparationError("preparation did not converge after " + std::to_string(prep_steps_) +
+                             " steps: mean P_yy = " + short_number(mean_p) +
+                             " for target p_y = " + short_number(params_.pressure) +
                              ", kinetic energy per particle " + short_number(ke));
     }
   }
@@ -347,10 +356,10 @@ void ShearRun::advance(std::uint64_t max_steps) {
     }
     Simulation& sim = *sim_;
     if (sim.box().ly < 2.0 * l_max_) {
-      throw NumericalBlowUp("box collapsed at step " + std::to_string(sim.steps()) +
-                            ": L_y = " + short_number(sim.box().ly) +
-                            " is below twice (longest particle + skin) = " +
-                            short_number(2.0 * l_max_) + " (the shear dilated too little or p_y is too high)");
+      throw NumericalBlowUp(
+          "box collapsed at step " + std::to_string(sim.steps()) +
+          ": L_y = " + short_number(sim.box().ly) + " is below twice (longest particle + skin) = " +
+          short_number(2.0 * l_max_) + " (the shear dilated too little or p_y is too high)");
     }
     if (phase_ == Phase::Equilibrate) {
       sim.step(false);
@@ -440,8 +449,8 @@ RunResult ShearRun::result() const {
       std::min<std::uint64_t>(steady_index_, series_.columns[0].size() - 1));
   for (std::size_t k = 1; k < series_.names.size(); ++k) {
     const auto& c = series_.columns[k];
-    r.estimates.push_back(
-        {series_.names[k], observe::block_average(std::vector<double>(c.begin() + first, c.end()))});
+    r.estimates.push_back({series_.names[k], observe::block_average(
+                                                 std::vector<double>(c.begin() + first, c.end()))});
   }
   const std::size_t bins = theta_hist_.size();
   double total = 0.0;

@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "geometry/segment_distance.hpp"
-#include "kernel/drift_kernel.hpp"
 #include "integrate/free_rotation.hpp"
-#include "kernel/load_balance.hpp"
 #include "kernel/dispatch.hpp"
+#include "kernel/drift_kernel.hpp"
+#include "kernel/load_balance.hpp"
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -45,8 +45,7 @@ double block_lane_sum(const double* x, std::size_t m0, std::size_t m1) {
 }  // namespace
 
 Simulation::Simulation(Particles particles, geometry::ShearedBox box,
-                       contact::NormalContactParams contact, StepSettings settings,
-                       ShapePath path)
+                       contact::NormalContactParams contact, StepSettings settings, ShapePath path)
     : p_(std::move(particles)), box_(box), c_(contact), s_(settings), path_(path) {
   if (!(s_.dt > 0.0)) throw std::invalid_argument("time step must be positive");
   const std::size_t n = p_.size();
@@ -308,7 +307,8 @@ void Simulation::index_pairs() {
   }
   trans_pair_.resize(np);
   std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
-  for (std::size_t m = 0; m < np; ++m) trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
+  for (std::size_t m = 0; m < np; ++m)
+    trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
   for (auto& a : pair_d_) a.resize(np);
   rec_.resize(16 * n + 8);  // the kernel's packed records (record_base)
   partition_team_ = 0;
@@ -340,8 +340,10 @@ void Simulation::partition_pairs(std::size_t team) {
     for (std::size_t t = 0; t < team; ++t) {
       for (std::size_t m = pair_split_[t]; m < pair_split_[t + 1]; ++m) {
         for (const std::uint32_t k : {first[m], second[m]}) {
-          if (reach_[k] == none && !gather_all_) reach_[k] = static_cast<std::uint32_t>(t);
-          else if (reach_[k] != t) reach_[k] = several;
+          if (reach_[k] == none && !gather_all_)
+            reach_[k] = static_cast<std::uint32_t>(t);
+          else if (reach_[k] != t)
+            reach_[k] = several;
         }
       }
     }
@@ -389,7 +391,8 @@ void Simulation::set_thread_shares(const std::vector<double>& shares) {
   for (std::size_t t = 0; t < shares.size(); ++t) {
     if (!(shares[t] > 0.0) || !std::isfinite(shares[t]))
       throw std::invalid_argument("thread share " + std::to_string(t) + " = " +
-                                  std::to_string(shares[t]) + " is not allowed: must be finite and > 0");
+                                  std::to_string(shares[t]) +
+                                  " is not allowed: must be finite and > 0");
     sum += shares[t];
   }
   fixed_shares_ = shares;
@@ -609,7 +612,8 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
       const std::size_t hi = std::min(cs[t + 1], block_end);
       if (!shared_.empty()) gather_shared(lo, hi);
       if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, lo, hi)) kick_bad_[t] = 1;
-      if (fp.kick && lo == q * kSumBlock && hi == block_end) kinetic_sums_[q] = kinetic_block_sum(q);
+      if (fp.kick && lo == q * kSumBlock && hi == block_end)
+        kinetic_sums_[q] = kinetic_block_sum(q);
       lo = hi;
     }
     if (timed) part_clock_[t].seconds[kClosePart] += seconds_since(t0);
@@ -636,8 +640,8 @@ void Simulation::force_pass_finish() {
   for (std::size_t t = 1; t < pass_.team; ++t) {
     const std::size_t m = pair_split_[t], q = m / kSumBlock;
     if (m % kSumBlock != 0 && m < pass_.np)
-      block_sums_[q] = block_lane_sum(pass_.out.ryfy, q * kSumBlock,
-                                      std::min(pass_.np, (q + 1) * kSumBlock));
+      block_sums_[q] =
+          block_lane_sum(pass_.out.ryfy, q * kSumBlock, std::min(pass_.np, (q + 1) * kSumBlock));
   }
   double vyy = 0.0;
   for (std::size_t q = 0; q < pass_.blocks; ++q) vyy += block_sums_[q];
@@ -686,7 +690,8 @@ void Simulation::drift() {
   double max_move2 = 0.0;
   // Each particle on its own: threads change nothing (max is exact).
 #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= 256) \
-    reduction(max : max_move2) schedule(static)
+    reduction(max                                                            \
+              : max_move2) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& v = p_.v[i];
     v += p_.f[i] * (p_.inv_mass[i] * hdt);
@@ -725,8 +730,8 @@ void Simulation::drift() {
     if constexpr (Rod) {
       Vec3& lm = p_.ang_mom[i];
       lm += p_.torque[i] * hdt;
-      p_.q[i] = integrate::free_rotation_inv(p_.q[i], lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i],
-                                             dt);
+      p_.q[i] =
+          integrate::free_rotation_inv(p_.q[i], lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i], dt);
       p_.u[i] = integrate::axis_of(p_.q[i]);
       p_.omega[i] = angular_velocity_inv(lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
       const double move = std::sqrt(move2) + p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
@@ -883,8 +888,7 @@ void Simulation::kick_kernel() {
   const std::size_t n = p_.size();
   if (n == 0) return;
   const kernel::DriftInput in = kick_input();
-  const kernel::KickFunction fn =
-      kernel::kick_function(lane_backend(), rod);
+  const kernel::KickFunction fn = kernel::kick_function(lane_backend(), rod);
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   bool bad = false;
@@ -936,8 +940,9 @@ void Simulation::kick() {
   const double vmax = s_.max_step_fraction * r_min_ / s_.dt;
   const double vmax2 = vmax * vmax;
   bool bad = false;
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= 256) \
-    reduction(|| : bad) schedule(static)
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= 256) reduction(||     \
+                                                                                       : bad) \
+    schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& v = p_.v[i];
     v += p_.f[i] * (p_.inv_mass[i] * hdt);
@@ -950,7 +955,6 @@ void Simulation::kick() {
   kinetic_yy_ = kinetic_yy_sum();
   bad_speed_ = bad;
 }
-
 
 void Simulation::check_neighbors() {
   if (rebuild_test()(max_move_)) rebuild_neighbors();
@@ -966,8 +970,8 @@ Simulation::RebuildTest Simulation::rebuild_test() const {
   test.offset = offset_travel_;
   test.affine = reach * std::abs(box_.ly / ly_at_build_ - 1.0);
   test.skin = s_.skin;
-  test.forced = s_.rebuild_interval > 0 &&
-                steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
+  test.forced =
+      s_.rebuild_interval > 0 && steps_ % static_cast<std::uint64_t>(s_.rebuild_interval) == 0;
   return test;
 }
 
@@ -1113,8 +1117,8 @@ void Simulation::report_overlap() const {
     box_.minimum_image(r);
     const auto cp =
         geometry::closest_points(r, p_.u[i], p_.half_length[i], p_.u[j], p_.half_length[j]);
-    double frac = (p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2)) /
-                  std::min(p_.radius[i], p_.radius[j]);
+    double frac =
+        (p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2)) / std::min(p_.radius[i], p_.radius[j]);
     if (std::isnan(frac)) frac = 1e300;
     if (frac > worst) {
       worst = frac;
@@ -1144,9 +1148,8 @@ void Simulation::report_speed() const {
   std::ostringstream os;
   os << "numerical blow-up at step " << steps_ << " (strain " << strain_
      << "): runaway kinetic energy, particle " << worst << " at position ("
-     << p_.x[worst].transpose() << ") has speed " << vmax << ", moving "
-     << vmax * s_.dt / r_min_ << " of the smallest radius per step (limit "
-     << s_.max_step_fraction << ")";
+     << p_.x[worst].transpose() << ") has speed " << vmax << ", moving " << vmax * s_.dt / r_min_
+     << " of the smallest radius per step (limit " << s_.max_step_fraction << ")";
   throw NumericalBlowUp(os.str());
 }
 

@@ -12,8 +12,8 @@
 
 #include "contact/normal_contact.hpp"
 #include "geometry/sheared_box.hpp"
-#include "kernel/drift_kernel.hpp"
 #include "kernel/backend.hpp"
+#include "kernel/drift_kernel.hpp"
 #include "kernel/pair_kernel.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "observe/dissipation_map.hpp"
@@ -46,9 +46,9 @@ class NumericalBlowUp : public std::runtime_error {
 };
 
 struct StepSettings {
-  double dt = 0.0;           // time step
-  double gamma_dot = 0.0;    // imposed shear rate
-  double skin = 0.3;         // Verlet skin, in mean diameters
+  double dt = 0.0;         // time step
+  double gamma_dot = 0.0;  // imposed shear rate
+  double skin = 0.3;       // Verlet skin, in mean diameters
   ShearControl control = ShearControl::Volume;
   double target_pressure = 1e-3;  // p_y, for ShearControl::Stress
   // Integral feedback on L_y: d ln L_y / dt = (P_yy - p_y) * g, clamped to
@@ -65,7 +65,8 @@ struct StepSettings {
   double imposed_box_rate = 0.0;  // d ln L_y / dt in ShearControl::Volume (0: fixed L_y)
   double drag_rate = 0.0;         // velocity drag (preparation only), 1/time
   double overlap_limit = 0.5;     // blow-up: overlap beyond this fraction of the smaller radius
-  double max_step_fraction = 0.5; // blow-up: a particle moving more than this fraction of R_min per step
+  double max_step_fraction =
+      0.5;  // blow-up: a particle moving more than this fraction of R_min per step
   // Every this many neighbour-list builds, reorder the particle store by
   // cell for memory locality (0: never; indices then change).
   int sort_interval = 0;
@@ -103,8 +104,8 @@ class Simulation {
   double last_dissipation() const noexcept { return dissipation_; }
 
   // Energies (for tests and diagnostics; loop over the pair list).
-  double kinetic_energy() const;            // translational + rotational, lab frame
-  double potential_energy() const;          // sum of k delta^2 / 2
+  double kinetic_energy() const;    // translational + rotational, lab frame
+  double potential_energy() const;  // sum of k delta^2 / 2
 
   // Mean normal stress P_yy = -sigma_yy of the last step (contact + kinetic).
   double pressure_yy() const noexcept { return pressure_yy_; }
@@ -195,7 +196,7 @@ class Simulation {
   void write_records(std::size_t i0, std::size_t i1);  // packed records of [i0, i1)
   void clear_sums(std::size_t i0, std::size_t i1);     // zero force (and torque) of [i0, i1)
   void partition_pairs(std::size_t team);  // pair ranges of the threads, deferred shares
-  void update_balance(std::size_t team);  // the shares from the measured times (load_balance.hpp)
+  void update_balance(std::size_t team);   // the shares from the measured times (load_balance.hpp)
   void gather_shared(std::size_t i0, std::size_t i1);  // sums of the shared particles in [i0, i1)
   double* record_base();  // rec_, 64-byte aligned: positions, then velocities
   // An ordinary step of the pair kernel, fused block by block, on several
@@ -244,8 +245,8 @@ class Simulation {
   double box_rate_ = 0.0;  // d ln L_y / dt applied in the next drift
 
   // Neighbour-list validity tracking.
-  std::vector<Vec3> disp_;    // displacement since the last build
-  std::vector<Vec3> u_ref_;   // axis at the last build
+  std::vector<Vec3> disp_;   // displacement since the last build
+  std::vector<Vec3> u_ref_;  // axis at the last build
   double offset_travel_ = 0.0;
   double ly_at_build_ = 0.0;
   double longest_ = 0.0;  // longest particle, 2 (h + R) (refresh_derived)
@@ -274,10 +275,10 @@ class Simulation {
   std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
   std::vector<double> block_sums_, kinetic_sums_;
   std::vector<char> kick_bad_;
-  std::vector<std::size_t> split_;          // per-thread particle ranges of the drift and records
-  std::vector<std::size_t> close_split_;    // per-thread particle ranges of the closing sums and kick
-  std::vector<double> rec_;                 // packed records (+ alignment slack; index_pairs sizes it)
-  std::vector<char> chunk_bad_;             // per thread: an overlap beyond the limit
+  std::vector<std::size_t> split_;        // per-thread particle ranges of the drift and records
+  std::vector<std::size_t> close_split_;  // per-thread particle ranges of the closing sums and kick
+  std::vector<double> rec_;      // packed records (+ alignment slack; index_pairs sizes it)
+  std::vector<char> chunk_bad_;  // per thread: an overlap beyond the limit
   // Thread t's pairs are the rows [pair_split_[t], pair_split_[t+1]) of the
   // list (at the measured pair shares, update_balance); a particle that two
   // threads' pairs reach is shared: its shares are stored per pair (defer_)
@@ -285,9 +286,9 @@ class Simulation {
   // (kernel::PairForces).
   std::vector<std::size_t> pair_split_;
   std::vector<std::uint8_t> defer_;
-  std::vector<std::uint32_t> shared_;       // ascending
-  std::vector<std::uint32_t> reach_;        // partition_pairs' scratch
-  std::size_t partition_team_ = 0;          // team of the partition; 0: none for this list
+  std::vector<std::uint32_t> shared_;  // ascending
+  std::vector<std::uint32_t> reach_;   // partition_pairs' scratch
+  std::size_t partition_team_ = 0;     // team of the partition; 0: none for this list
   // Load balance (load_balance.hpp): each part's shares of the work per
   // thread, and the time each thread took for its share since the last
   // update (padded: each thread writes its own line every step).
@@ -297,13 +298,13 @@ class Simulation {
   };
   std::vector<double> share_[kParts];
   std::vector<PartClock> part_clock_;
-  std::size_t balance_team_ = 0;            // team of share_; 0: none yet
-  std::vector<double> fixed_shares_;        // set_thread_shares; empty: measured
-  std::uint64_t timed_steps_ = 0;           // steps in part_clock_
-  std::vector<double> part_seconds_;        // update_balance's scratch: one part's times
-  std::vector<double> close_cost_;          // partition_pairs' scratch: cumulative closing cost
-  bool gather_all_ = false;                 // set_gather_all
-  struct ForcePass {  // one pass of the pair kernel (force_pass_setup)
+  std::size_t balance_team_ = 0;      // team of share_; 0: none yet
+  std::vector<double> fixed_shares_;  // set_thread_shares; empty: measured
+  std::uint64_t timed_steps_ = 0;     // steps in part_clock_
+  std::vector<double> part_seconds_;  // update_balance's scratch: one part's times
+  std::vector<double> close_cost_;    // partition_pairs' scratch: cumulative closing cost
+  bool gather_all_ = false;           // set_gather_all
+  struct ForcePass {                  // one pass of the pair kernel (force_pass_setup)
     kernel::PairInput in;
     kernel::PairForces out;
     kernel::ChunkFunction chunk = nullptr;
@@ -313,7 +314,7 @@ class Simulation {
     bool rod = false, kick = false;
     bool records_written = false;  // by the drift (fused_step)
   } pass_;
-  std::uint64_t sorts_ = 0;  // locality sorts so far (rebuild_neighbors)
+  std::uint64_t sorts_ = 0;         // locality sorts so far (rebuild_neighbors)
   kernel::DriftInput drift_in_;     // the drift of a fused step
   std::vector<double> thread_max_;  // its per-thread largest move^2
 };

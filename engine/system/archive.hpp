@@ -43,9 +43,9 @@ int io_version_since(Archive& ar, const std::string& name, int version, int olde
   if (ar.loading() && (v < oldest || v > version)) {
     throw CheckpointError("checkpoint component " + name + " has version " + std::to_string(v) +
                           ", this build reads version " +
-                          (oldest == version ? std::to_string(version)
-                                             : std::to_string(oldest) + " to " +
-                                                   std::to_string(version)));
+                          (oldest == version
+                               ? std::to_string(version)
+                               : std::to_string(oldest) + " to " + std::to_string(version)));
   }
   return v;
 }

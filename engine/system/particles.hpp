@@ -16,12 +16,12 @@ namespace rodflow {
 
 struct Particles {
   // Kinematics (space frame).
-  std::vector<Vec3> x;      // centre position, in [0, L) per axis
-  std::vector<Vec3> v;      // velocity (lab frame, includes the shear flow)
-  std::vector<Quat> q;      // orientation
-  std::vector<Vec3> u;      // axis unit vector, q * e_z
+  std::vector<Vec3> x;        // centre position, in [0, L) per axis
+  std::vector<Vec3> v;        // velocity (lab frame, includes the shear flow)
+  std::vector<Quat> q;        // orientation
+  std::vector<Vec3> u;        // axis unit vector, q * e_z
   std::vector<Vec3> ang_mom;  // angular momentum L about the centre
-  std::vector<Vec3> omega;  // angular velocity
+  std::vector<Vec3> omega;    // angular velocity
   // Forces of the current step.
   std::vector<Vec3> f;
   std::vector<Vec3> torque;

@@ -61,9 +61,7 @@ class Random {
   void set_state(const std::array<std::uint64_t, 4>& s) noexcept { state_ = s; }
 
  private:
-  static std::uint64_t rotl(std::uint64_t x, int k) noexcept {
-    return (x << k) | (x >> (64 - k));
-  }
+  static std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
   std::array<std::uint64_t, 4> state_{};
 };
 
