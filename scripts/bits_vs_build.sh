@@ -27,13 +27,14 @@ n=0
 pass() { n=$((n + 1)); echo "equal: $*"; }
 fail() { echo "bits_vs_build: DIFFERENT: $*" >&2; exit 1; }
 
-# run --json without the fields that measure the machine, not the physics.
+# run --json without the fields that measure the machine or name the build, not
+# the physics (as physics_csv below).
 physics_json() {
   /usr/bin/python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 for k in ("threads", "wall_seconds", "particle_steps_per_second", "shear_wall_seconds",
-          "shear_particle_steps_per_second", "cpu_seconds"):
+          "shear_particle_steps_per_second", "cpu_seconds", "version", "git_hash"):
     d.pop(k, None)
 print(json.dumps(d, sort_keys=True))' "$1"
 }
