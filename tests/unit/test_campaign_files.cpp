@@ -11,10 +11,10 @@
 #include <fstream>
 #include <string>
 
-#include "campaign_files.hpp"
-#include "network_fs.hpp"
-#include "params_codec.hpp"
-#include "task_runner.hpp"
+#include "io/campaign_files.hpp"
+#include "io/network_fs.hpp"
+#include "io/params_codec.hpp"
+#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 namespace {

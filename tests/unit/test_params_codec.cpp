@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "params_codec.hpp"
+#include "io/params_codec.hpp"
 #include "sim/run_parameters.hpp"
 #include "sim/shear_run.hpp"
 

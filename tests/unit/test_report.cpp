@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "report_command.hpp"
+#include "cli/report_command.hpp"
 
 namespace rodflow::jobrunner {
 namespace {

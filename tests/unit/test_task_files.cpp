@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "h5_archive.hpp"
-#include "params_codec.hpp"
+#include "io/h5_archive.hpp"
+#include "io/params_codec.hpp"
 #include "sim/shear_run.hpp"
-#include "task_files.hpp"
-#include "task_runner.hpp"
+#include "io/task_files.hpp"
+#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 namespace {

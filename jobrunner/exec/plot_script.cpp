@@ -1,4 +1,4 @@
-#include "plot_command.hpp"
+#include "exec/plot_script.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>

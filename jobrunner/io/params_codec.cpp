@@ -1,4 +1,4 @@
-#include "params_codec.hpp"
+#include "io/params_codec.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "fnv1a.hpp"
-#include "json_writer.hpp"
+#include "io/fnv1a.hpp"
+#include "io/json_writer.hpp"
 #include "sim/run_parameters.hpp"
 
 namespace rodflow::jobrunner {

@@ -1,4 +1,4 @@
-#include "refine_command.hpp"
+#include "campaign/refine.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,15 +7,15 @@
 #include <map>
 #include <set>
 
-#include "aggregate_command.hpp"
-#include "cost_model.hpp"
+#include "campaign/result_grid.hpp"
+#include "campaign/cost_model.hpp"
 #include "observe/power_law_fit.hpp"
 #include "observe/quantities.hpp"
-#include "params_codec.hpp"
-#include "queue_commands.hpp"
+#include "io/params_codec.hpp"
+#include "campaign/queue.hpp"
 #include "sim/run_parameters.hpp"
 #include "store.hpp"
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,8 +1,8 @@
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 #include <cstdio>
 
-#include "json_writer.hpp"
+#include "io/json_writer.hpp"
 #include "observe/quantities.hpp"
 #include "sim/run_parameters.hpp"
 #include "sim/shear_run.hpp"

@@ -14,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-#include "aggregate_command.hpp"
+#include "campaign/result_grid.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,4 +1,4 @@
-#include "queue_commands.hpp"
+#include "campaign/queue.hpp"
 
 #include <unistd.h>
 
@@ -14,13 +14,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_checks.hpp"
-#include "cost_model.hpp"
-#include "json_writer.hpp"
+#include "cli/checks.hpp"
+#include "campaign/cost_model.hpp"
+#include "io/json_writer.hpp"
 #include "observe/quantities.hpp"
-#include "params_codec.hpp"
+#include "io/params_codec.hpp"
 #include "store.hpp"
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "store.hpp"
-#include "task_runner.hpp"
+#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,4 +1,4 @@
-#include "cost_model.hpp"
+#include "campaign/cost_model.hpp"
 
 #include <algorithm>
 #include <cmath>

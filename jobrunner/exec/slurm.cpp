@@ -1,4 +1,4 @@
-#include "slurm_commands.hpp"
+#include "exec/slurm.hpp"
 
 #include <unistd.h>
 
@@ -10,12 +10,12 @@
 #include <set>
 #include <sstream>
 
-#include "campaign_files.hpp"
-#include "params_codec.hpp"
-#include "process.hpp"
-#include "run_command.hpp"
+#include "io/campaign_files.hpp"
+#include "io/params_codec.hpp"
+#include "exec/process.hpp"
+#include "cli/run_options.hpp"
 #include "store.hpp"
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,8 +1,8 @@
-#include "result_row.hpp"
+#include "exec/result_row.hpp"
 
 #include <unistd.h>
 
-#include "json_writer.hpp"
+#include "io/json_writer.hpp"
 #include "observe/quantities.hpp"
 #include "version.hpp"
 

@@ -1,4 +1,4 @@
-#include "network_fs.hpp"
+#include "io/network_fs.hpp"
 
 #include <sys/vfs.h>
 

@@ -1,4 +1,4 @@
-#include "error_windows_command.hpp"
+#include "campaign/error_windows.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cli_checks.hpp"
-#include "h5_archive.hpp"
+#include "cli/checks.hpp"
+#include "io/h5_archive.hpp"
 #include "observe/quantities.hpp"
 #include "observe/window_check.hpp"
 #include "sim/shear_run.hpp"

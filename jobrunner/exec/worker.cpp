@@ -1,6 +1,6 @@
-#include "worker.hpp"
+#include "exec/worker.hpp"
 
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -17,12 +17,12 @@
 #include <spdlog/spdlog.h>
 #include <thread>
 
-#include "params_codec.hpp"
-#include "result_row.hpp"
-#include "run_command.hpp"
+#include "io/params_codec.hpp"
+#include "exec/result_row.hpp"
+#include "cli/run_options.hpp"
 #include "store.hpp"
 #include "system/thread_placement.hpp"
-#include "task_runner.hpp"
+#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,4 +1,4 @@
-#include "run_command.hpp"
+#include "cli/run_options.hpp"
 
 #include <cerrno>
 #include <chrono>
@@ -11,14 +11,14 @@
 #include <iostream>
 #include <optional>
 
-#include "cli_checks.hpp"
-#include "json_writer.hpp"
+#include "cli/checks.hpp"
+#include "io/json_writer.hpp"
 #include "observe/quantities.hpp"
 #include "sim/pair_kernel.hpp"
 #include "sim/run_parameters.hpp"
 #include "system/thread_placement.hpp"
-#include "task_files.hpp"
-#include "task_runner.hpp"
+#include "io/task_files.hpp"
+#include "exec/task_runner.hpp"
 #include "version.hpp"
 
 namespace rodflow::jobrunner {

@@ -1,4 +1,4 @@
-#include "report_command.hpp"
+#include "cli/report_command.hpp"
 
 #include <sqlite3.h>
 #include <unistd.h>
@@ -20,12 +20,12 @@
 #include <thread>
 #include <vector>
 
-#include "plot_command.hpp"
-#include "queue_commands.hpp"
+#include "exec/plot_script.hpp"
+#include "campaign/queue.hpp"
 #include "sim/shear_run.hpp"
 #include "store.hpp"
 #include "version.hpp"
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,4 +1,4 @@
-#include "task_files.hpp"
+#include "io/task_files.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -6,10 +6,10 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "fnv1a.hpp"
-#include "h5_archive.hpp"
+#include "io/fnv1a.hpp"
+#include "io/h5_archive.hpp"
 #include "observe/quantities.hpp"
-#include "params_codec.hpp"
+#include "io/params_codec.hpp"
 
 namespace rodflow::jobrunner {
 

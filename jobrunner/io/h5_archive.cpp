@@ -1,4 +1,4 @@
-#include "h5_archive.hpp"
+#include "io/h5_archive.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

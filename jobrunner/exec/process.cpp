@@ -1,4 +1,4 @@
-#include "process.hpp"
+#include "exec/process.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

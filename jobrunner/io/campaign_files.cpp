@@ -1,4 +1,4 @@
-#include "campaign_files.hpp"
+#include "io/campaign_files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -15,10 +15,10 @@
 #include <map>
 #include <sstream>
 
-#include "fnv1a.hpp"
-#include "h5_archive.hpp"
-#include "json_writer.hpp"
-#include "params_codec.hpp"
+#include "io/fnv1a.hpp"
+#include "io/h5_archive.hpp"
+#include "io/json_writer.hpp"
+#include "io/params_codec.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "fnv1a.hpp"
+#include "io/fnv1a.hpp"
 #include "geometry/vec.hpp"
 #include "system/archive.hpp"
 

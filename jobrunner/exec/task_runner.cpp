@@ -1,4 +1,4 @@
-#include "task_runner.hpp"
+#include "exec/task_runner.hpp"
 
 #include <time.h>
 
@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "task_files.hpp"
+#include "io/task_files.hpp"
 
 namespace rodflow::jobrunner {
 

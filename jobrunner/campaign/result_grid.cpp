@@ -1,4 +1,4 @@
-#include "aggregate_command.hpp"
+#include "campaign/result_grid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "json_writer.hpp"
+#include "io/json_writer.hpp"
 #include "observe/quantities.hpp"
 #include "sim/shear_run.hpp"
 #include "store.hpp"
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

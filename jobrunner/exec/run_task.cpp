@@ -1,4 +1,4 @@
-#include "run_task_command.hpp"
+#include "exec/run_task.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -9,13 +9,13 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "campaign_files.hpp"
-#include "process.hpp"
-#include "result_row.hpp"
-#include "run_command.hpp"
+#include "io/campaign_files.hpp"
+#include "exec/process.hpp"
+#include "exec/result_row.hpp"
+#include "cli/run_options.hpp"
 #include "store.hpp"
 #include "system/thread_placement.hpp"
-#include "task_runner.hpp"
+#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,4 +1,4 @@
-#include "cli_checks.hpp"
+#include "cli/checks.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "campaign_data.hpp"
+#include "io/campaign_data.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,9 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "params_codec.hpp"
+#include "io/params_codec.hpp"
 #include "store.hpp"
-#include "vocabulary.hpp"
+#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

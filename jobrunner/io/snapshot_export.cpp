@@ -1,4 +1,4 @@
-#include "export_snapshot_command.hpp"
+#include "io/snapshot_export.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "h5_archive.hpp"
-#include "json_writer.hpp"
+#include "io/h5_archive.hpp"
+#include "io/json_writer.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
