@@ -2,7 +2,8 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp 
 
 add_library(rodflow_jobrunner
   # io/: file formats (HDF5 checkpoints and output, task and campaign files,
-  # the results CSV, the canonical JSON of parameters).
+  # the results CSV, the canonical JSON of parameters, the report's HTML).
+  io/text.cpp
   io/json_writer.cpp
   io/params_codec.cpp
   io/h5_archive.cpp
@@ -11,32 +12,54 @@ add_library(rodflow_jobrunner
   io/campaign_data.cpp
   io/network_fs.cpp
   io/snapshot_export.cpp
-  # campaign/: services on the store (queue, grid and fits, refine, costs).
+  io/html.cpp
+  # campaign/: services on the store and on results (queue, ETA, grid and
+  # fits, aggregate, refine, results exchange, report data and page).
   campaign/vocabulary.cpp
   campaign/cost_model.cpp
+  campaign/eta.cpp
   campaign/queue.cpp
+  campaign/exchange.cpp
   campaign/result_grid.cpp
+  campaign/aggregate.cpp
   campaign/refine.cpp
   campaign/error_windows.cpp
-  # exec/: running tasks (runner, worker, run-task, Slurm, child processes).
+  campaign/report_data.cpp
+  campaign/report_page.cpp
+  # exec/: running tasks and programs (runner, run, worker, run-task, Slurm,
+  # the plot script, child processes, signals).
   exec/process.cpp
+  exec/signals.cpp
   exec/task_runner.cpp
   exec/result_row.cpp
+  exec/foreground.cpp
   exec/worker.cpp
   exec/run_task.cpp
   exec/slurm.cpp
   exec/plot_script.cpp
-  # cli/: the commands, their options and checks.
+  # cli/: the commands, each with its own options, checks and help.
   cli/checks.cpp
+  cli/command.cpp
   cli/run_options.cpp
+  cli/fit_options.cpp
+  cli/run_command.cpp
+  cli/queue_commands.cpp
+  cli/worker_command.cpp
+  cli/aggregate_command.cpp
+  cli/plot_command.cpp
+  cli/vocabulary_commands.cpp
   cli/report_command.cpp
+  cli/exchange_commands.cpp
+  cli/output_commands.cpp
+  cli/refine_command.cpp
+  cli/slurm_commands.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rodflow_jobrunner PUBLIC rodflow::engine rodflow::db CLI11::CLI11
   spdlog::spdlog HDF5::HDF5 nlohmann_json::nlohmann_json)
-# cli/report_command.cpp reads a snapshot of the database with SQLite's own API
+# campaign/report_data.cpp reads a snapshot of the database with SQLite's own API
 # (the backup, and the results' columns by name).
 find_package(SQLite3 REQUIRED)
 target_link_libraries(rodflow_jobrunner PRIVATE SQLite::SQLite3)

@@ -1106,7 +1106,7 @@ def pooled_seed_ratio(pts, col):
     return (math.sqrt(num / dof), dof) if dof else (None, 0)
 
 
-# aggregate's rule (jobrunner/aggregate_command.hpp): a point with 3 or more seeds
+# aggregate's rule (jobrunner/campaign/result_grid.hpp): a point with 3 or more seeds
 # (kMinSeedsForSpread) has at least their spread as its error; a Q's points with
 # fewer are scaled by max(1, ratio) of the points with more when that rests on
 # >= 4 dof (kMinCalibrationDof).

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/checks.hpp"
 #include "io/h5_archive.hpp"
+#include "io/text.hpp"
 #include "observe/quantities.hpp"
 #include "observe/window_check.hpp"
 #include "sim/shear_run.hpp"

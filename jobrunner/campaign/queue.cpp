@@ -7,45 +7,20 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <thread>
 
-#include <filesystem>
-
-#include <nlohmann/json.hpp>
-
-#include "cli/checks.hpp"
 #include "campaign/cost_model.hpp"
-#include "io/json_writer.hpp"
-#include "observe/quantities.hpp"
-#include "io/params_codec.hpp"
-#include "store.hpp"
+#include "campaign/eta.hpp"
 #include "campaign/vocabulary.hpp"
+#include "io/json_writer.hpp"
+#include "io/params_codec.hpp"
+#include "io/text.hpp"
+#include "observe/quantities.hpp"
+#include "store.hpp"
 
 namespace rodflow::jobrunner {
-
-void add_submit_options(CLI::App& app, SubmitOptions& o) {
-  add_run_options(app, o.run, false);
-  app.add_option("--db", o.db, "SQLite database file (created if missing)")->required();
-  app.add_option("--q", o.q, "aspect ratios, comma separated");
-  auto* in = app.add_option("--inertial", o.inertial, "inertial numbers, comma separated");
-  auto* li = app.add_option("--log10-inertial", o.log10_inertial,
-                            "log10 of the inertial numbers, comma separated");
-  in->excludes(li);
-  app.add_option("--seeds", o.seeds, "random seeds, comma separated");
-  app.add_flag("--warm-start", o.warm_start,
-               "chain each (Q, seed)'s rates from the highest I down: each task starts from the "
-               "final state of the previous one");
-  app.add_option("--strain-equilibrate-warm", o.strain_equilibrate_warm,
-                 "with --warm-start: shear strain before averaging for the chained tasks")
-      ->capture_default_str();
-  app.add_option("--strain-max-warm", o.strain_max_warm,
-                 "with --warm-start and --target-error: the chained tasks' --strain-max (they start "
-                 "from a steady state; default: --strain-max)");
-  app.add_flag("--dry-run", o.dry_run,
-               "print the tasks and their expected CPU time (cost model calibrated on the "
-               "database's finished tasks); write nothing");
-}
 
 namespace {
 
@@ -63,80 +38,6 @@ db::Filter filter_of(const QueryOptions& o) {
   }
   return f;
 }
-
-// "1,1.05, 2" -> {1, 1.05, 2}; names the option and the bad item.
-std::vector<double> parse_list(const std::string& option, const std::string& text) {
-  std::vector<double> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = text.find(',', start);
-    std::string item = text.substr(start, end == std::string::npos ? end : end - start);
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    if (item.empty()) {
-      usage(option + " '" + text + "': empty list or empty item; give comma-separated numbers");
-    }
-    char* stop = nullptr;
-    const double v = std::strtod(item.c_str(), &stop);
-    if (*stop != '\0') usage(option + ": '" + item + "' is not a number");
-    out.push_back(v);
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  return out;
-}
-
-// A top-level number of a JSON object (the results' extra_json); 0 if absent
-// or not a finite number.
-double json_number_or_zero(const std::string& json, const std::string& key) {
-  const auto j = nlohmann::json::parse(json, nullptr, false);
-  if (!j.is_object()) return 0.0;
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) return 0.0;
-  const double v = it->get<double>();
-  return std::isfinite(v) ? v : 0.0;
-}
-
-}  // namespace
-
-std::vector<FinishedTask> finished_tasks(const db::Store& store) {
-  db::Filter done;
-  done.state = db::TaskState::Done;
-  std::map<std::int64_t, RunParams> params;
-  for (const auto& t : store.tasks(done)) {
-    try {
-      params.emplace(t.id, params_from_json(t.params_json));
-    } catch (const std::exception&) {
-      // parameters this version cannot read: not used for calibration
-    }
-  }
-  std::vector<FinishedTask> out;
-  for (const auto& r : store.results({})) {
-    const auto it = params.find(r.task_id);
-    if (it == params.end()) continue;
-    const RunParams& p = it->second;
-    FinishedTask f;
-    f.q = r.q;
-    f.inertial = r.inertial;
-    f.particles = static_cast<double>(p.particles);
-    f.steps = r.value("steps");
-    f.cpu_seconds = r.value("cpu_seconds");
-    f.strain_averaged = r.value("strain_averaged");
-    f.strain_steady = r.value("strain_steady");
-    f.strain_total = r.value("strain_total");
-    f.target = p.target_error > 0.0;
-    for (const auto& [k, v] : r.text)
-      if (k == "extra_json") f.preparation_steps = json_number_or_zero(v, "preparation_steps");
-    const double err = r.value(p.target_quantity + "_err");
-    if (std::isfinite(err) && err > 0 && f.strain_averaged > 0)
-      f.error_density = err * err * f.strain_averaged * f.particles;
-    if (!std::isfinite(f.cpu_seconds) || !std::isfinite(f.steps)) continue;
-    out.push_back(f);
-  }
-  return out;
-}
-
-namespace {
 
 // The plan of a submission: one line per task with its expected cost.
 void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
@@ -172,28 +73,13 @@ void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
 
 }  // namespace
 
-int submit(const SubmitOptions& o, const CLI::App& app) {
-  // Validate everything before writing anything.
-  std::vector<double> qs = app.count("--q") ? parse_list("--q", o.q)
-                                            : std::vector<double>{o.run.params.aspect_ratio};
-  std::vector<double> is;
-  if (app.count("--inertial")) is = parse_list("--inertial", o.inertial);
-  if (app.count("--log10-inertial"))
-    for (double l : parse_list("--log10-inertial", o.log10_inertial)) is.push_back(std::pow(10.0, l));
-  if (is.empty()) is.push_back(o.run.params.inertial_number);
-  std::vector<std::uint64_t> seeds;
-  if (app.count("--seeds")) {
-    for (double s : parse_list("--seeds", o.seeds)) {
-      if (s < 0 || s != std::floor(s) || s > 9e15)
-        usage("--seeds: " + number_text(s) + " is not allowed: seeds are integers >= 0");
-      seeds.push_back(static_cast<std::uint64_t>(s));
-    }
-  } else {
-    seeds.push_back(o.run.params.seed);
-  }
+int submit(const SubmitRequest& o) {
+  const std::vector<double>& qs = o.q;
+  const std::vector<std::uint64_t>& seeds = o.seeds;
+  std::vector<double> is = o.inertial;
   // Highest I first, so that warm-start chains run down in I.
   std::sort(is.begin(), is.end(), std::greater<>());
-  RunParams base = finalize(o.run, false);  // each task is validated below
+  const RunParams& base = o.base;
   if (!(o.strain_equilibrate_warm >= 0.0))
     usage("--strain-equilibrate-warm = " + number_text(o.strain_equilibrate_warm) +
           ": must be >= 0");
@@ -260,48 +146,6 @@ int submit(const SubmitOptions& o, const CLI::App& app) {
   }
   std::printf("%d task(s) added, %d already present (same parameters)\n", added, present);
   return 0;
-}
-
-void add_filter_options(CLI::App& app, QueryOptions& o) {
-  app.add_option("--db", o.db, "SQLite database file")->required()->check(CLI::ExistingFile);
-  app.add_option("--q", o.q, "only this aspect ratio");
-  app.add_option("--inertial", o.inertial, "only this inertial number");
-}
-
-CampaignEta campaign_eta(const db::Store& store) {
-  const CostModel model(finished_tasks(store));
-  CampaignEta eta;
-  eta.calibration_tasks = model.calibration_tasks();
-  for (const auto& t : store.tasks({})) {
-    if (t.state != db::TaskState::Queued && t.state != db::TaskState::Running) continue;
-    RunParams p;
-    try {
-      p = params_from_json(t.params_json);
-    } catch (const std::exception&) {
-      continue;
-    }
-    const double left = t.state == db::TaskState::Running ? std::clamp(1.0 - t.progress, 0.0, 1.0) : 1.0;
-    eta.cpu_seconds += left * model.estimate(p, t.parent_id.has_value()).cpu_seconds;
-    ++eta.tasks;
-    if (t.state == db::TaskState::Running) ++eta.running;
-  }
-  return eta;
-}
-
-std::string eta_text(const CampaignEta& eta) {
-  if (eta.tasks == 0) return "";
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "remaining: %d task(s), about %.3g CPU-hours (cost model, %zu finished task(s) "
-                "calibrating it)",
-                eta.tasks, eta.cpu_seconds / 3600.0, eta.calibration_tasks);
-  std::string text = buf;
-  if (eta.running > 0) {
-    std::snprintf(buf, sizeof buf, "; ETA %s at %d running task(s)",
-                  format_duration(eta.cpu_seconds / eta.running).c_str(), eta.running);
-    text += buf;
-  }
-  return text;
 }
 
 int status(const QueryOptions& o) {

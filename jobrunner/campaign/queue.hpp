@@ -1,36 +1,31 @@
-// The queue subcommands: submit, status, results, cancel, retry.
+// The queue's operations on the store: what submit, status, results,
+// cancel and retry do (their options are declared in cli/queue_commands.cpp).
 #pragma once
 
-#include <CLI/CLI.hpp>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "cli/run_options.hpp"
-
-namespace rodflow::db {
-class Store;
-}
+#include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
 
-struct SubmitOptions {
-  RunOptions run;  // every run option; q / inertial / seed come from the lists
+// A submission: every (Q, I, seed) of the lists, from the parameters `base`
+// (finalized, not yet validated: each task is).
+struct SubmitRequest {
   std::string db;
-  // Comma-separated lists, parsed in submit() so that a bad item gets a
-  // message naming it.
-  std::string q, inertial, log10_inertial, seeds;
+  RunParams base;
+  std::vector<double> q, inertial;  // inertial: any order (chains run from the highest down)
+  std::vector<std::uint64_t> seeds;
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
   double strain_max_warm = -1.0;          // the chained tasks' strain_max (< 0: --strain-max)
-  bool dry_run = false;  // print the plan and its expected cost; write nothing
+  bool dry_run = false;                   // print the plan and its expected cost; write nothing
 };
-struct FinishedTask;
-// The database's finished tasks as the cost model reads them.
-std::vector<FinishedTask> finished_tasks(const db::Store& store);
-
-void add_submit_options(CLI::App& app, SubmitOptions& o);
-int submit(const SubmitOptions& o, const CLI::App& app);
+// Validates every task before writing any; prints what it added (or, dry
+// run, the plan with its expected cost). Exit code.
+int submit(const SubmitRequest& r);
 
 struct QueryOptions {
   std::string db;
@@ -41,21 +36,6 @@ struct QueryOptions {
   bool all = false;
   double watch = 0.0;  // status --watch SECONDS
 };
-void add_filter_options(CLI::App& app, QueryOptions& o);
-
-// What is left of a campaign by the cost model (calibrated on its finished
-// tasks): the queued and running tasks (a running one counts for 1 -
-// progress of its cost), their CPU seconds, and how many run now.
-struct CampaignEta {
-  int tasks = 0, running = 0;
-  double cpu_seconds = 0.0;  // one core
-  std::size_t calibration_tasks = 0;
-};
-CampaignEta campaign_eta(const db::Store& store);
-// "remaining: 3 task(s), about 0.2 CPU-hours (cost model, ...); ETA 6m at 2
-// running task(s)" (the ETA: remaining CPU / running tasks); "" when no task
-// is left. As `status` prints it.
-std::string eta_text(const CampaignEta& eta);
 
 int status(const QueryOptions& o);
 int results(const QueryOptions& o);

@@ -7,15 +7,15 @@
 #include <map>
 #include <set>
 
-#include "campaign/result_grid.hpp"
 #include "campaign/cost_model.hpp"
+#include "campaign/eta.hpp"
+#include "campaign/result_grid.hpp"
+#include "campaign/vocabulary.hpp"
+#include "io/params_codec.hpp"
 #include "observe/power_law_fit.hpp"
 #include "observe/quantities.hpp"
-#include "io/params_codec.hpp"
-#include "campaign/queue.hpp"
 #include "sim/run_parameters.hpp"
 #include "store.hpp"
-#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -1,8 +1,8 @@
-// `rodflow aggregate`: from the results of a campaign to the quasi-static
-// curves (SPEC.md aggregation): per Q, seeds of the same (Q, I) combined,
-// then y(I) = y_c + y_1 I^alpha fitted over an I range for mu, N1/p_y,
-// N2/p_y, phi (alpha 0.4) and Z (alpha 0.5), plus a free-alpha check. The
-// fitted values go into the `curves` table and are printed.
+// The results of a campaign as the quasi-static curves see them (SPEC.md
+// aggregation): per Q, seeds of the same (Q, I) combined (with the seed
+// calibration of their errors), then y(I) = y_c + y_1 I^alpha fitted over
+// an I range for mu, N1/p_y, N2/p_y, phi (alpha 0.4) and Z (alpha 0.5),
+// plus a free-alpha check. What aggregate, refine and report share.
 #pragma once
 
 #include <map>
@@ -96,13 +96,5 @@ struct QuantityFit {
 std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w);
 // The rows of table `curves` for these fits (fixed, then free where present).
 std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const FitWindow& w);
-
-struct AggregateOptions {
-  std::string db;
-  FitWindow fit;
-  std::string format = "table";
-};
-
-int aggregate(const AggregateOptions& o);
 
 }  // namespace rodflow::jobrunner

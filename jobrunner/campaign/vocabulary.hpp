@@ -19,14 +19,6 @@ std::vector<db::QuantityColumn> quantity_columns();
 // least): every quantity column and its _err, then db::run_value_columns().
 std::vector<std::string> result_value_columns();
 
-// `rodflow quantities`: the vocabulary as a table (format "table"), a
-// Markdown table ("markdown", the README's), or JSON ("json"). Exit code.
-int print_quantities(const std::string& format);
-
-// `rodflow parameters`: the run parameters (key, option, unit, default,
-// allowed range, hash rule, meaning) as "table", "markdown" or "json".
-int print_parameters(const std::string& format);
-
 // Opens (creating or migrating) the database and declares the vocabulary.
 db::Store open_store(const std::string& path);
 

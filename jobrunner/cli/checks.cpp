@@ -5,27 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "exec/task_runner.hpp"
+#include "io/text.hpp"
+
 namespace rodflow::jobrunner {
-
-std::string number_text(double v, const char* f) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-std::string printable(const std::string& s) {
-  std::string out;
-  for (unsigned char c : s) {
-    if (c == '\n' || c == '\t' || (c >= 0x20 && c != 0x7f)) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  return out;
-}
 
 CLI::Validator integer_in(long long lo, long long hi) {
   const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
@@ -80,5 +63,16 @@ CLI::Validator non_empty() {
       },
       "non-empty");
 }
+
+namespace {
+const double kYearMinutes = 525600, kDaySeconds = 86400;
+}  // namespace
+
+CLI::Validator thread_count() { return integer_in(1, kMaxThreads); }
+CLI::Validator checkpoint_minutes() { return real_in(0, kYearMinutes, true); }
+CLI::Validator heartbeat_seconds() { return real_in(0, kDaySeconds, true); }
+CLI::Validator attempt_count() { return integer_in(1, 1000); }
+CLI::Validator fit_inertial() { return real_in(0, 10, true); }
+CLI::Validator fit_exponent() { return real_in(0, 5, true); }
 
 }  // namespace rodflow::jobrunner

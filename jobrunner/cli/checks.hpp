@@ -20,14 +20,26 @@ CLI::Validator finite_real();
 // A non-empty text (a file or directory name).
 CLI::Validator non_empty();
 
-// Printable form of a message or value: control bytes and NULs as \xNN, so
-// a binary file's text never cuts or scrambles a message.
-std::string printable(const std::string& s);
-
-// A number as messages and tables print it (printf format f, default
-// "%.6g": plain digits, no trailing zeros).
-std::string number_text(double v, const char* f = "%.6g");
-
 constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
+
+// The ranges that several commands share, each stated once here.
+// Cores of one task (run, worker, run-task --threads; slurm submit
+// --cpus-per-task): 1 to kMaxThreads (exec/task_runner.hpp).
+CLI::Validator thread_count();
+// Wall time between checkpoints, minutes (worker, run-task, slurm submit):
+// (0, one year].
+CLI::Validator checkpoint_minutes();
+// Wall time between heartbeats, seconds (worker, run-task, slurm submit):
+// (0, one day].
+CLI::Validator heartbeat_seconds();
+// Attempts of a task before it fails (worker --max-attempts, ingest
+// --max-attempts): 1 to 1000.
+CLI::Validator attempt_count();
+// An end of the fit window in I (aggregate, report, refine --i-min,
+// --i-max): (0, 10].
+CLI::Validator fit_inertial();
+// A fixed exponent of the quasi-static fits (aggregate, report, refine
+// --alpha, --alpha-z): (0, 5].
+CLI::Validator fit_exponent();
 
 }  // namespace rodflow::jobrunner

@@ -1,4 +1,7 @@
-// `rodflow run`: one simulation in the foreground, no database.
+// The run options shared by `run`, `submit` (and, through the tasks they
+// write, `worker`): every run parameter of the engine's vocabulary as an
+// option, --config FILE for a TOML file of the same keys, and the options
+// that derive parameters (--log10-inertial, --rod-path, --dissipation-map).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -11,22 +14,18 @@
 
 namespace rodflow::jobrunner {
 
-// The run options shared by `run` (and later `submit`), bound to params.
 // A bad or unreadable config file.
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
+// The run options, bound to params.
 struct RunOptions {
   RunParams params;
   std::optional<double> log10_inertial;
-  bool json = false;
-  bool quiet = false;
   bool force_rod_path = false;
   bool dissipation_map = false;
-  int threads = 1;          // cores for one step (results do not depend on it)
-  std::string output_file;  // `run --output`: the task's output.h5 (series, final state)
   std::string config_file;  // consumed by expand_config before parsing
 };
 
@@ -44,11 +43,5 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args, con
 // Applies the derived options (log10 inertial, path) and validates.
 // check = false leaves validation to the caller (submit validates each task).
 RunParams finalize(const RunOptions& o, bool check = true);
-
-// Settings outside the validated range (see scripts/stress_test.sh).
-std::vector<std::string> stability_warnings(const RunParams& p);
-
-// Runs the simulation, prints the result; returns the process exit code.
-int run_simulation(const RunOptions& o);
 
 }  // namespace rodflow::jobrunner

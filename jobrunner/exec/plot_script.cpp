@@ -3,14 +3,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "version.hpp"
 
 namespace rodflow::jobrunner {
+
+namespace fs = std::filesystem;
 
 int plot(const PlotOptions& o) {
   // The script from the source tree this binary was built from, or from
@@ -43,6 +49,69 @@ int plot(const PlotOptions& o) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
     throw std::runtime_error("cannot run " + python + " (apt-get install python3-matplotlib)");
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+namespace {
+
+// The plot script's "wrote ..." lines name the temporary folder: they go to
+// stderr, so that stdout says only where the page is.
+class StdoutToStderr {
+ public:
+  StdoutToStderr() {
+    std::fflush(stdout);
+    saved_ = dup(STDOUT_FILENO);
+    if (saved_ >= 0) dup2(STDERR_FILENO, STDOUT_FILENO);
+  }
+  ~StdoutToStderr() {
+    std::fflush(stdout);
+    if (saved_ >= 0) {
+      dup2(saved_, STDOUT_FILENO);
+      close(saved_);
+    }
+  }
+  StdoutToStderr(const StdoutToStderr&) = delete;
+  StdoutToStderr& operator=(const StdoutToStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in) throw std::runtime_error("cannot read figure " + p.string());
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<Figure> plot_figures(const std::string& db, const std::string& folder,
+                                 const std::string& workdir) {
+  const fs::path dir(folder);
+  PlotOptions p;
+  p.db = db;
+  p.out = dir.string();
+  p.workdir = workdir;
+  int rc;
+  {
+    StdoutToStderr redirect;
+    rc = plot(p);
+  }
+  if (rc != 0)
+    throw std::runtime_error("the plot script failed (exit " + std::to_string(rc) +
+                             ", its message above); no page written");
+  // Every PNG the script made, in the order it wrote them (its order of
+  // presentation), whatever their names.
+  std::vector<std::pair<fs::file_time_type, fs::path>> pngs;
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_regular_file() && e.path().extension() == ".png")
+        pngs.emplace_back(e.last_write_time(), e.path());
+  std::sort(pngs.begin(), pngs.end());
+  std::vector<Figure> out;
+  for (const auto& [time, path] : pngs) out.push_back({path.stem().string(), read_file(path)});
+  return out;
 }
 
 }  // namespace rodflow::jobrunner

@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "store.hpp"
 #include "exec/task_runner.hpp"
+#include "store.hpp"
 
 namespace rodflow::jobrunner {
 

@@ -9,22 +9,19 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "io/campaign_files.hpp"
 #include "exec/process.hpp"
 #include "exec/result_row.hpp"
-#include "cli/run_options.hpp"
+#include "exec/signals.hpp"
+#include "exec/task_runner.hpp"
+#include "io/campaign_files.hpp"
 #include "store.hpp"
 #include "system/thread_placement.hpp"
-#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<int> g_signal{0};
-extern "C" void on_run_task_signal(int sig) { g_signal.store(sig); }
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);
@@ -134,10 +131,7 @@ int run_task_command(const RunTaskOptions& o) {
   auto log = std::make_shared<spdlog::logger>(
       "run-task", std::make_shared<spdlog::sinks::stderr_sink_mt>());
   log->flush_on(spdlog::level::info);
-  struct sigaction sa = {};
-  sa.sa_handler = on_run_task_signal;
-  sigemptyset(&sa.sa_mask);
-  for (int sig : {SIGINT, SIGTERM, SIGUSR1}) sigaction(sig, &sa, nullptr);
+  catch_stop_signals({SIGINT, SIGTERM, SIGUSR1});
   const std::string element = slurm_element();
   log->info("run-task on {} (pid {}){}{}, {} task dir(s), restart {}", hostname(), getpid(),
             element.empty() ? "" : ", Slurm element ", element, o.dirs.size(),
@@ -181,7 +175,7 @@ int run_task_command(const RunTaskOptions& o) {
     s.checkpoint_seconds = 60.0 * o.checkpoint_minutes;
     s.heartbeat_seconds = o.heartbeat_seconds;
     s.threads = o.threads;
-    s.stop = &g_signal;
+    s.stop = &stop_signal();
     s.log = log;
     s.name = "task " + std::to_string(task.task_id);
     if (task.parent_id) {
@@ -202,7 +196,7 @@ int run_task_command(const RunTaskOptions& o) {
     backend.write("running", "started");
     const TaskOutcome out = run_task(task.params, s, backend);
     if (out == TaskOutcome::Released) {
-      const int sig = g_signal.load();
+      const int sig = stop_signal().load();
       if (sig == SIGUSR1 && !o.no_requeue) return requeue(log);
       return 128 + sig;
     }

@@ -10,12 +10,12 @@
 #include <set>
 #include <sstream>
 
+#include "campaign/vocabulary.hpp"
+#include "exec/process.hpp"
+#include "exec/task_runner.hpp"
 #include "io/campaign_files.hpp"
 #include "io/params_codec.hpp"
-#include "exec/process.hpp"
-#include "cli/run_options.hpp"
 #include "store.hpp"
-#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -293,8 +293,9 @@ int slurm_submit(const SlurmSubmitOptions& o) {
   if (o.dir.empty()) bad("--dir: give the campaign directory (on a file system the nodes see)");
   if (o.max_parallel < 0)
     bad("--max-parallel = " + std::to_string(o.max_parallel) + ": must be >= 0 (0: no limit)");
-  if (o.cpus_per_task < 1 || o.cpus_per_task > 1024)
-    bad("--cpus-per-task = " + std::to_string(o.cpus_per_task) + ": must be 1 to 1024");
+  if (o.cpus_per_task < 1 || o.cpus_per_task > kMaxThreads)
+    bad("--cpus-per-task = " + std::to_string(o.cpus_per_task) + ": must be 1 to " +
+        std::to_string(kMaxThreads));
   if (o.grace_seconds < 1 || o.grace_seconds > 65535)
     bad("--grace-seconds = " + std::to_string(o.grace_seconds) + ": must be 1 to 65535 s");
   if (o.max_array_size < 0)

@@ -1,5 +1,5 @@
 // A campaign on a Slurm cluster: `rodflow slurm submit` hands the queued
-// tasks to sbatch array jobs with per-task directories (campaign_files.hpp),
+// tasks to sbatch array jobs with per-task directories (io/campaign_files.hpp),
 // `rodflow slurm status` shows each task from its files and squeue, and
 // `rodflow ingest` loads the finished results into the database, idempotently.
 //

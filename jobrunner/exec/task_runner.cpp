@@ -157,6 +157,26 @@ double process_cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+std::vector<std::string> stability_warnings(const RunParams& p) {
+  std::vector<std::string> w;
+  if (p.dt_fraction > 0.05)
+    w.push_back("dt-fraction " + std::to_string(p.dt_fraction) +
+                " is beyond t_c/20: collisions are poorly resolved (restitution off by more "
+                "than ~-2 ln(e) dt/t_c) and large pressures may blow up; the paper uses 0.01");
+  if (p.pressure > 0.05)
+    w.push_back("pressure " + std::to_string(p.pressure) +
+                " is far from the rigid limit (overlaps of order p_y d/k): results depend on "
+                "the stiffness; the paper uses 1e-3");
+  if (p.restitution > 0.95)
+    w.push_back("restitution " + std::to_string(p.restitution) +
+                " dissipates (almost) nothing: frictionless grains then heat up under shear "
+                "without reaching a steady state");
+  if (p.inertial_number > 0.3)
+    w.push_back("inertial number " + std::to_string(p.inertial_number) +
+                " is in the collisional regime, beyond the dense-flow range");
+  return w;
+}
+
 TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBackend& backend) {
   try {
     const double t0 = now_seconds(), cpu0 = process_cpu_seconds();

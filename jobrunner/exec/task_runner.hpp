@@ -21,10 +21,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
+
+// Cores for one task at most (--threads, --cpus-per-task).
+constexpr int kMaxThreads = 1024;
 
 // Progress of a running task, given to every heartbeat.
 struct Progress {
@@ -121,5 +125,9 @@ std::string format_eta(double seconds);
 
 // CPU seconds of the whole process.
 double process_cpu_seconds();
+
+// Settings outside the validated range (see scripts/stress_test.sh): what
+// run, worker and run-task warn about before a task starts.
+std::vector<std::string> stability_warnings(const RunParams& p);
 
 }  // namespace rodflow::jobrunner

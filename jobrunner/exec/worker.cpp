@@ -1,7 +1,5 @@
 #include "exec/worker.hpp"
 
-#include "campaign/vocabulary.hpp"
-
 #include <signal.h>
 #include <unistd.h>
 
@@ -17,21 +15,19 @@
 #include <spdlog/spdlog.h>
 #include <thread>
 
-#include "io/params_codec.hpp"
+#include "campaign/vocabulary.hpp"
 #include "exec/result_row.hpp"
-#include "cli/run_options.hpp"
+#include "exec/signals.hpp"
+#include "exec/task_runner.hpp"
+#include "io/params_codec.hpp"
 #include "store.hpp"
 #include "system/thread_placement.hpp"
-#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<int> g_signal{0};
-extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
@@ -50,7 +46,7 @@ auto with_db_wait(const WorkerOptions& o, spdlog::logger& log, const char* what,
       return f();
     } catch (const db::StoreBusy& e) {
       waited += busy_wait;
-      if (waited >= o.db_wait_seconds || g_signal.load() != 0)
+      if (waited >= o.db_wait_seconds || stop_signal().load() != 0)
         throw db::StoreBusy(std::string(e.what()) + "; gave up " + what + " after waiting " +
                             std::to_string(static_cast<long long>(waited)) +
                             " s (--db-wait-seconds " +
@@ -127,7 +123,7 @@ class Worker {
 
   int loop() {
     int done = 0;
-    while (g_signal.load() == 0) {
+    while (stop_signal().load() == 0) {
       if (o_.max_tasks > 0 && done >= o_.max_tasks) {
         log_->info("reached --max-tasks {}, stopping", o_.max_tasks);
         return 0;
@@ -159,7 +155,7 @@ class Worker {
       if (out == TaskOutcome::Released) break;
       ++done;
     }
-    const int sig = g_signal.load();
+    const int sig = stop_signal().load();
     log_->info("stopped by signal {}", sig);
     return sig ? 128 + sig : 0;
   }
@@ -186,7 +182,7 @@ class Worker {
 
   void sleep_interruptible(double seconds) {
     const double end = now_seconds() + seconds;
-    while (g_signal.load() == 0 && now_seconds() < end)
+    while (stop_signal().load() == 0 && now_seconds() < end)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 
@@ -224,7 +220,7 @@ class Worker {
     s.checkpoint_seconds = 60.0 * o_.checkpoint_minutes;
     s.heartbeat_seconds = o_.heartbeat_seconds;
     s.threads = o_.threads;
-    s.stop = &g_signal;
+    s.stop = &stop_signal();
     s.log = log_;
     s.name = "task " + std::to_string(id);
     return run_task(params, s, backend);
@@ -266,11 +262,7 @@ int run_worker(const WorkerOptions& o) {
             o.db, o.workdir, o.threads);
   if (o.threads > 1) log->info("threads: {}", place_threads(o.threads).detail);
 
-  struct sigaction sa = {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  catch_stop_signals({SIGINT, SIGTERM});
 
   db::Store store =
       with_db_wait(o, *log, "opening the database", [&] { return open_store(o.db); });

@@ -11,7 +11,6 @@
 
 #include "io/params_codec.hpp"
 #include "store.hpp"
-#include "campaign/vocabulary.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -118,8 +117,7 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   return rows;
 }
 
-int export_results(const ExportOptions& o) {
-  db::Store store = open_store(o.db);
+std::string results_csv(const db::Store& store, int* row_count) {
   std::map<std::int64_t, db::Task> tasks;
   for (auto& t : store.tasks({})) tasks.emplace(t.id, std::move(t));
   std::string out;
@@ -142,127 +140,99 @@ int export_results(const ExportOptions& o) {
     out += "\n";
     ++rows;
   }
+  if (row_count != nullptr) *row_count = rows;
+  return out;
+}
+
+void write_results_csv(const std::string& path, const std::string& text) {
   // Write next to the target and rename: a reader never sees half a file.
-  const std::string tmp = o.out + ".tmp";
+  const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw std::runtime_error("cannot write '" + tmp + "'");
-    f << out;
+    f << text;
     f.flush();
     if (!f) throw std::runtime_error("writing '" + tmp + "' failed (disk full?)");
   }
-  std::filesystem::rename(tmp, o.out);
-  std::printf("%d done task(s) exported to %s\n", rows, o.out.c_str());
-  return 0;
+  std::filesystem::rename(tmp, path);
 }
 
-int import_results(const ImportOptions& o) {
-  struct Row {
-    db::TaskSpec spec;
-    std::string parent_hash, finished_at;
-    db::ResultRow result;
-  };
-  // Read and check every file before writing anything (the database is
-  // opened, and created, only then).
-  const std::vector<std::string> value_columns = result_value_columns();
-  std::vector<Row> rows;
-  for (const auto& file : o.files) {
-    std::vector<std::vector<std::string>> csv;
+std::vector<ImportRow> read_results_csv(const std::string& file,
+                                        const std::vector<std::string>& value_columns) {
+  std::vector<ImportRow> rows;
+  std::vector<std::vector<std::string>> csv;
+  try {
+    csv = parse_csv(read_file(file));
+  } catch (const std::runtime_error& e) {
+    throw ParameterError("'" + file + "': " + e.what());
+  }
+  if (csv.empty()) throw ParameterError("'" + file + "' is empty: expected a header line");
+  const auto& header = csv[0];
+  std::map<std::string, std::size_t> col;
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    const std::string& name = header[k];
+    bool known = false;
+    for (auto c : kKeyColumns) known = known || name == c;
+    for (const auto& c : value_columns) known = known || name == c;
+    for (auto c : db::result_text_columns()) known = known || name == c;
+    known = known || name == "finished_at";
+    if (!known)
+      throw ParameterError("'" + file + "': unknown column '" + name +
+                           "' (allowed: the key columns params_hash, parent_hash, q, inertial, "
+                           "seed, params_json, the result columns of the results table, "
+                           "finished_at)");
+    col[name] = k;
+  }
+  for (const char* need : {"params_hash", "params_json"})
+    if (!col.count(need))
+      throw ParameterError("'" + file + "': column '" + need + "' is missing");
+  for (std::size_t line = 1; line < csv.size(); ++line) {
+    const auto& f = csv[line];
+    const std::string where = "'" + file + "' row " + std::to_string(line + 1);
+    if (f.size() != header.size())
+      throw ParameterError(where + " has " + std::to_string(f.size()) + " fields, the header " +
+                           std::to_string(header.size()) + " (file truncated or edited?)");
+    auto get = [&](const std::string& name) -> std::string {
+      auto it = col.find(name);
+      return it == col.end() ? std::string() : f[it->second];
+    };
+    ImportRow r;
+    RunParams p;
     try {
-      csv = parse_csv(read_file(file));
-    } catch (const std::runtime_error& e) {
-      throw ParameterError("'" + file + "': " + e.what());
+      p = params_from_json(get("params_json"));
+    } catch (const std::exception& e) {
+      throw ParameterError(where + ": bad params_json: " + e.what());
     }
-    if (csv.empty()) throw ParameterError("'" + file + "' is empty: expected a header line");
-    const auto& header = csv[0];
-    std::map<std::string, std::size_t> col;
-    for (std::size_t k = 0; k < header.size(); ++k) {
-      const std::string& name = header[k];
-      bool known = false;
-      for (auto c : kKeyColumns) known = known || name == c;
-      for (const auto& c : value_columns) known = known || name == c;
-      for (auto c : db::result_text_columns()) known = known || name == c;
-      known = known || name == "finished_at";
-      if (!known)
-        throw ParameterError("'" + file + "': unknown column '" + name +
-                             "' (allowed: the key columns params_hash, parent_hash, q, inertial, "
-                             "seed, params_json, the result columns of the results table, "
-                             "finished_at)");
-      col[name] = k;
-    }
-    for (const char* need : {"params_hash", "params_json"})
-      if (!col.count(need))
-        throw ParameterError("'" + file + "': column '" + need + "' is missing");
-    for (std::size_t line = 1; line < csv.size(); ++line) {
-      const auto& f = csv[line];
-      const std::string where = "'" + file + "' row " + std::to_string(line + 1);
-      if (f.size() != header.size())
-        throw ParameterError(where + " has " + std::to_string(f.size()) + " fields, the header " +
-                             std::to_string(header.size()) + " (file truncated or edited?)");
-      auto get = [&](const std::string& name) -> std::string {
-        auto it = col.find(name);
-        return it == col.end() ? std::string() : f[it->second];
-      };
-      Row r;
-      RunParams p;
-      try {
-        p = params_from_json(get("params_json"));
-      } catch (const std::exception& e) {
-        throw ParameterError(where + ": bad params_json: " + e.what());
+    r.spec.q = p.aspect_ratio;
+    r.spec.inertial = p.inertial_number;
+    r.spec.seed = p.seed;
+    r.spec.params_json = to_json(p);
+    r.spec.hash = params_hash(p);
+    if (r.spec.hash != get("params_hash"))
+      throw ParameterError(where + ": params_hash " + get("params_hash") +
+                           " does not match its parameters (hash " + r.spec.hash +
+                           "): refused, the row was edited or written by an incompatible "
+                           "version");
+    r.parent_hash = get("parent_hash");
+    r.finished_at = get("finished_at");
+    for (const auto& c : value_columns) {
+      const std::string v = get(std::string(c));
+      if (!col.count(std::string(c))) continue;
+      double x = NAN;
+      if (!v.empty()) {
+        char* end = nullptr;
+        x = std::strtod(v.c_str(), &end);
+        if (*end != '\0')
+          throw ParameterError(where + ": column " + std::string(c) + " = '" + v +
+                               "' is not a number");
       }
-      r.spec.q = p.aspect_ratio;
-      r.spec.inertial = p.inertial_number;
-      r.spec.seed = p.seed;
-      r.spec.params_json = to_json(p);
-      r.spec.hash = params_hash(p);
-      if (r.spec.hash != get("params_hash"))
-        throw ParameterError(where + ": params_hash " + get("params_hash") +
-                             " does not match its parameters (hash " + r.spec.hash +
-                             "): refused, the row was edited or written by an incompatible "
-                             "version");
-      r.parent_hash = get("parent_hash");
-      r.finished_at = get("finished_at");
-      for (const auto& c : value_columns) {
-        const std::string v = get(std::string(c));
-        if (!col.count(std::string(c))) continue;
-        double x = NAN;
-        if (!v.empty()) {
-          char* end = nullptr;
-          x = std::strtod(v.c_str(), &end);
-          if (*end != '\0')
-            throw ParameterError(where + ": column " + std::string(c) + " = '" + v +
-                                 "' is not a number");
-        }
-        r.result.values.emplace_back(std::string(c), x);
-      }
-      for (auto c : db::result_text_columns())
-        if (col.count(std::string(c))) r.result.text.emplace_back(std::string(c), get(std::string(c)));
-      rows.push_back(std::move(r));
+      r.result.values.emplace_back(std::string(c), x);
     }
+    for (auto c : db::result_text_columns())
+      if (col.count(std::string(c))) r.result.text.emplace_back(std::string(c), get(std::string(c)));
+    rows.push_back(std::move(r));
   }
-  db::Store store = open_store(o.db);
-  int inserted = 0, completed = 0, done = 0, running = 0;
-  // Parents first: rows are written in file order, which export writes by id
-  // (a parent always has the smaller id).
-  for (auto& r : rows) {
-    if (!r.parent_hash.empty()) r.spec.parent_id = store.task_id_of_hash(r.parent_hash);
-    const auto [id, what] = store.import_done(r.spec, r.result, r.finished_at);
-    switch (what) {
-      case db::ImportOutcome::Inserted: ++inserted; break;
-      case db::ImportOutcome::Completed: ++completed; break;
-      case db::ImportOutcome::AlreadyDone: ++done; break;
-      case db::ImportOutcome::Running:
-        ++running;
-        std::printf("task %lld (Q = %g, I = %g, seed %llu) is running here: left as it is\n",
-                    static_cast<long long>(id), r.spec.q, r.spec.inertial,
-                    static_cast<unsigned long long>(r.spec.seed));
-        break;
-    }
-  }
-  std::printf("%zu row(s): %d new done task(s), %d waiting task(s) completed, %d already done, "
-              "%d running (left alone)\n",
-              rows.size(), inserted, completed, done, running);
-  return 0;
+  return rows;
 }
 
 }  // namespace rodflow::jobrunner

@@ -14,18 +14,29 @@
 #include <string>
 #include <vector>
 
+#include "store.hpp"
+
 namespace rodflow::jobrunner {
 
-struct ExportOptions {
-  std::string db, out;
-};
-struct ImportOptions {
-  std::string db;
-  std::vector<std::string> files;
-};
+// The whole file for the done tasks of `store` (header line first; every
+// row ends with a line end); *row_count, when given, is set to the rows.
+std::string results_csv(const db::Store& store, int* row_count = nullptr);
+// Writes it next to `path` and renames: a reader never sees half a file.
+void write_results_csv(const std::string& path, const std::string& text);
 
-int export_results(const ExportOptions& o);
-int import_results(const ImportOptions& o);
+// One row of an exported file, checked: its parameters hash to its
+// params_hash, every number reads.
+struct ImportRow {
+  db::TaskSpec spec;
+  std::string parent_hash, finished_at;
+  db::ResultRow result;
+};
+// Reads and checks every row of `file`; value_columns: the numeric result
+// columns a database has (campaign/vocabulary.hpp). Throws ParameterError
+// naming the file, the row and what is wrong (an unknown column, a field
+// count, a hash that does not match, a value that is not a number).
+std::vector<ImportRow> read_results_csv(const std::string& file,
+                                        const std::vector<std::string>& value_columns);
 
 // RFC 4180: fields separated by commas, quoted when they hold a comma, a
 // quote or a line break (quotes doubled). parse_csv throws std::runtime_error

@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
-#include "io/fnv1a.hpp"
 #include "geometry/vec.hpp"
+#include "io/fnv1a.hpp"
 #include "system/archive.hpp"
 
 namespace rodflow::jobrunner {

@@ -8,8 +8,8 @@
 
 #include "io/fnv1a.hpp"
 #include "io/h5_archive.hpp"
-#include "observe/quantities.hpp"
 #include "io/params_codec.hpp"
+#include "observe/quantities.hpp"
 
 namespace rodflow::jobrunner {
 

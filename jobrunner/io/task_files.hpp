@@ -5,7 +5,7 @@
 //                       histogram, velocity profile, final configuration
 //
 // Every one of them is bound to its task: it carries the task's parameter
-// hash and canonical parameters (params_codec.hpp), and a checkpoint is
+// hash and canonical parameters (io/params_codec.hpp), and a checkpoint is
 // refused for any other task. A work directory reused by a second campaign
 // (same task id, other parameters) can therefore never resume another
 // task's state.

@@ -1,6 +1,6 @@
-// The per-task files of the Slurm path (jobrunner/campaign_files.hpp), the
-// network file system table (jobrunner/network_fs.hpp) and the wall-time
-// chunk sizing of the runner (jobrunner/task_runner.hpp), on real files in a
+// The per-task files of the Slurm path (jobrunner/io/campaign_files.hpp), the
+// network file system table (jobrunner/io/network_fs.hpp) and the wall-time
+// chunk sizing of the runner (jobrunner/exec/task_runner.hpp), on real files in a
 // fresh temporary directory.
 #include <gtest/gtest.h>
 #include <linux/magic.h>
@@ -11,10 +11,10 @@
 #include <fstream>
 #include <string>
 
+#include "exec/task_runner.hpp"
 #include "io/campaign_files.hpp"
 #include "io/network_fs.hpp"
 #include "io/params_codec.hpp"
-#include "exec/task_runner.hpp"
 
 namespace rodflow::jobrunner {
 namespace {

@@ -5,11 +5,11 @@
 
 #include <cmath>
 
+#include "campaign/cost_model.hpp"
+#include "campaign/refine.hpp"
 #include "campaign/result_grid.hpp"
 #include "io/campaign_data.hpp"
-#include "campaign/cost_model.hpp"
 #include "observe/power_law_fit.hpp"
-#include "campaign/refine.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {

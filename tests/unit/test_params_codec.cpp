@@ -1,4 +1,4 @@
-// RunParams <-> canonical JSON (jobrunner/params_codec.hpp): the task hash of
+// RunParams <-> canonical JSON (jobrunner/io/params_codec.hpp): the task hash of
 // existing tasks is frozen (hashes computed with the hand-written reader's
 // release, edf51cf), the JSON read back equals what was written, strings
 // with escapes parse as JSON says, bad input is rejected naming the key.

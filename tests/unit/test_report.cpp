@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "cli/report_command.hpp"
+#include "io/html.hpp"
 
 namespace rodflow::jobrunner {
 namespace {

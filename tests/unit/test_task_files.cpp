@@ -1,4 +1,4 @@
-// The task's files (jobrunner/task_files.hpp) through real HDF5 files: a rod
+// The task's files (jobrunner/io/task_files.hpp) through real HDF5 files: a rod
 // run checkpointed, restored into a fresh object and finished equals the
 // uninterrupted run bit for bit (state, series, theta histogram, velocity
 // profile, dissipation map); a checkpoint is bound to its task and refused
@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "exec/task_runner.hpp"
 #include "io/h5_archive.hpp"
 #include "io/params_codec.hpp"
-#include "sim/shear_run.hpp"
 #include "io/task_files.hpp"
-#include "exec/task_runner.hpp"
+#include "sim/shear_run.hpp"
 
 namespace rodflow::jobrunner {
 namespace {

@@ -1,0 +1,195 @@
+#include "campaign/report_page.hpp"
+
+#include <algorithm>
+#include <ctime>
+#include <string_view>
+#include <vector>
+
+#include "io/html.hpp"
+#include "io/text.hpp"
+#include "version.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace {
+
+std::string fmt(const char* f, double v) { return number_text(v, f); }
+
+constexpr const char* kStyle = R"css(
+body { font: 14px/1.45 system-ui, sans-serif; margin: 1.5em 2em; color: #222; }
+h1 { font-size: 1.5em; margin-bottom: 0.2em; }
+h2 { font-size: 1.2em; margin-top: 1.8em; border-bottom: 1px solid #ccc; }
+.meta, .note { color: #555; }
+.empty { font-weight: bold; color: #a40; }
+.scroll { overflow-x: auto; }
+table { border-collapse: collapse; margin: 0.5em 0; }
+th, td { border: 1px solid #ddd; padding: 2px 8px; text-align: left; white-space: nowrap;
+         font-variant-numeric: tabular-nums; }
+th { background: #f2f2f2; position: sticky; top: 0; }
+tbody tr:nth-child(even) { background: #fafafa; }
+pre { white-space: pre-wrap; margin: 0; font-size: 12px; max-width: 70em; }
+figure { margin: 1em 0; }
+figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { color: #555; }
+)css";
+
+// On load the body records how many images there are and how many decoded
+// (naturalWidth > 0): a test, or a reader, sees a broken figure at once.
+constexpr const char* kScript = R"js(
+window.addEventListener('load', function () {
+  var images = document.querySelectorAll('img'), loaded = 0;
+  for (var k = 0; k < images.length; ++k)
+    if (images[k].complete && images[k].naturalWidth > 0) ++loaded;
+  document.body.setAttribute('data-figures', images.length);
+  document.body.setAttribute('data-figures-loaded', loaded);
+});
+)js";
+
+std::string utc_text(double unix_seconds) {
+  const auto t = static_cast<std::time_t>(unix_seconds);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return buf;
+}
+
+}  // namespace
+
+std::string report_page(const ReportOptions& o, const ReportData& c) {
+  Html h;
+  h.raw("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
+  h.element("title", "rodflow report: " + o.db);
+  h.raw("\n<style>").raw(kStyle).raw("</style>\n<script>").raw(kScript).raw("</script>\n");
+  h.raw("</head>\n<body>\n");
+  h.element("h1", "rodflow report");
+  h.element("p",
+            "database " + o.db + (o.workdir.empty() ? "" : ", workdir " + o.workdir) +
+                "; snapshot " + utc_text(c.taken) + " by rodflow " + build::version + " (git " +
+                build::git_hash + ")",
+            "class=\"meta\"");
+  const bool done = !c.results.quantity_rows.empty();
+  if (!done)
+    h.element("p", "No finished task yet: no results, no curves, no figures.",
+              "class=\"empty\" id=\"no-results\"");
+
+  // Tasks: as `rodflow status`.
+  h.element("h2", "Tasks");
+  {
+    std::vector<std::string> header, row;
+    int total = 0;
+    for (const char* s : {"queued", "running", "done", "failed", "cancelled"}) {
+      header.emplace_back(s);
+      const int n = c.counts.count(s) ? c.counts.at(s) : 0;
+      row.push_back(std::to_string(n));
+      total += n;
+    }
+    header.emplace_back("total");
+    row.push_back(std::to_string(total));
+    h.table("task-counts", header, {row});
+  }
+  const std::string eta = eta_text(c.eta);
+  h.element("p", eta.empty() ? "No task queued or running." : eta, "id=\"eta\"");
+  if (!c.running.empty()) {
+    h.element("h3", "Running");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& t : c.running)
+      rows.push_back({std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
+                      std::to_string(t.seed), t.lease_owner,
+                      t.heartbeat > 0 ? fmt("%.0f s ago", c.taken - t.heartbeat) : "never",
+                      fmt("%.0f %%", 100.0 * t.progress), t.progress_text});
+    h.table("running", {"task", "Q", "I", "seed", "on", "heartbeat", "progress", "status"}, rows);
+  }
+  if (!c.failed.empty()) {
+    h.element("h3", "Failed");
+    h.raw("<div class=\"scroll\"><table id=\"failed\"><thead><tr>");
+    for (const char* th : {"task", "Q", "I", "seed", "attempts", "error"}) h.element("th", th);
+    h.raw("</tr></thead><tbody>\n");
+    for (const auto& t : c.failed) {
+      h.raw("<tr>");
+      for (const std::string& cell : {std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
+                                      std::to_string(t.seed), std::to_string(t.attempts)})
+        h.element("td", cell);
+      h.raw("<td>").element("pre", t.last_error).raw("</td></tr>\n");
+    }
+    h.raw("</tbody></table></div>\n");
+  }
+
+  // Results: as `rodflow results`, one row per done task.
+  h.element("h2", "Results");
+  if (done) {
+    h.element("p",
+              "Steady-state averages of each done task with their statistical errors "
+              "(block averages), one row per task.",
+              "class=\"note\"");
+    std::vector<std::string> head = {"task", "Q", "I", "seed"};
+    auto qh = head, dh = head;
+    qh.insert(qh.end(), c.results.quantities.begin(), c.results.quantities.end());
+    dh.insert(dh.end(), c.results.details.begin(), c.results.details.end());
+    h.table("results", qh, c.results.quantity_rows);
+    h.raw("<details><summary>Run details (strains, steps, CPU, stop reason, build)</summary>\n");
+    h.table("run-details", dh, c.results.detail_rows);
+    h.raw("</details>\n");
+  } else {
+    h.element("p", "No finished task yet.", "class=\"empty\"");
+  }
+
+  // Curves: as `rodflow aggregate`, over the same window.
+  h.element("h2", "Quasi-static curves");
+  if (done) {
+    h.element("p",
+              "Fits of y(I) = y_c + y_1 I^alpha per Q over I in [" + fmt("%g", o.fit.i_min) + ", " +
+                  fmt("%g", o.fit.i_max) + "], alpha = " + fmt("%g", o.fit.alpha) + " (" +
+                  fmt("%g", o.fit.alpha_z) +
+                  " for z); seeds of one (Q, I) combined, the errors of points with fewer "
+                  "than 3 seeds calibrated by the seeds' spread at the Q's points with 3 or "
+                  "more (as aggregate prints: listed below); errors scaled by sqrt(chi2/dof) where "
+                  "it exceeds 1 "
+                  "(err x). The free-alpha fit is a check.",
+              "class=\"note\"");
+    std::vector<std::vector<std::string>> rows;
+    std::vector<std::string> notes;
+    for (const auto& f : c.fits) {
+      if (!f.fixed) {
+        notes.push_back("Q = " + fmt("%g", f.q) + ", " + f.quantity + ": no fit: " + f.error);
+        continue;
+      }
+      const auto& x = *f.fixed;
+      rows.push_back({fmt("%g", f.q), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
+                      plus_minus(x.a, x.a_error), fmt("%g", f.alpha), std::to_string(x.points),
+                      fmt("%.3g", x.reduced_chi2), fmt("%.3g", x.error_scale),
+                      f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g")
+                             : "(needs 4 points)",
+                      f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
+    }
+    h.table("curves",
+            {"Q", "quantity", "value (I\u21920)", "coefficient", "alpha", "points", "chi2/dof",
+             "err x", "free alpha", "free value"},
+            rows);
+    if (!notes.empty() || !c.excluded.empty() || !c.calibrated.empty()) {
+      h.raw("<ul class=\"note\" id=\"curve-notes\">\n");
+      for (const auto& n : notes) h.element("li", n);
+      for (const auto& n : c.calibrated) h.element("li", n);
+      for (const auto& e : c.excluded)
+        h.element("li", "left out: " + e +
+                            " never found a steady state (stop_reason max_strain_not_steady)");
+      h.raw("</ul>\n");
+    }
+  } else {
+    h.element("p", "No finished task yet: no curves.", "class=\"empty\"");
+  }
+
+  h.element("h2", "Figures");
+  if (c.figures.empty()) h.element("p", "No figures (no finished task).", "class=\"empty\"");
+  for (const auto& f : c.figures) {
+    std::string caption = f.name;
+    std::replace(caption.begin(), caption.end(), '_', ' ');
+    h.raw("<figure><img alt=\"").text(f.name).raw("\" src=\"data:image/png;base64,");
+    h.raw(base64_encode(f.png)).raw("\">");
+    h.element("figcaption", caption).raw("</figure>\n");
+  }
+  h.raw("</body></html>\n");
+  return h.str();
+}
+
+}  // namespace rodflow::jobrunner
