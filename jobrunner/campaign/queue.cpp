@@ -1,0 +1,264 @@
+#include "campaign/queue.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <thread>
+
+#include "campaign/cost_model.hpp"
+#include "campaign/eta.hpp"
+#include "campaign/vocabulary.hpp"
+#include "io/json_writer.hpp"
+#include "io/params_codec.hpp"
+#include "io/text.hpp"
+#include "observe/quantities.hpp"
+#include "store.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace {
+
+[[noreturn]] void usage(const std::string& msg) { throw ParameterError(msg); }
+
+db::Filter filter_of(const QueryOptions& o) {
+  db::Filter f;
+  f.q = o.q;
+  f.inertial = o.inertial;
+  for (auto id : o.ids) f.ids.push_back(id);
+  if (!o.state.empty()) {
+    auto s = db::parse_task_state(o.state);
+    if (!s) usage("--state " + o.state + ": allowed queued, running, done, failed, cancelled");
+    f.state = *s;
+  }
+  return f;
+}
+
+// The plan of a submission: one line per task with its expected cost.
+void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
+                const std::map<std::string, db::TaskState>& present, const CostModel& model) {
+  std::printf("%-6s %-9s %-5s %-6s %-9s %-12s %-10s %-10s %s\n", "Q", "I", "seed", "N", "strain",
+              "steps", "CPU", "CPU max", "speed from");
+  double total = 0.0, total_max = 0.0;
+  int counted = 0, skipped = 0;
+  for (const auto& [p, warm] : plan) {
+    const auto it = present.find(params_hash(p));
+    if (it != present.end() && it->second == db::TaskState::Done) {
+      std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)\n", p.aspect_ratio,
+                  p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles);
+      ++skipped;
+      continue;
+    }
+    const TaskCost c = model.estimate(p, warm);
+    const std::string state =
+        it == present.end() ? "" : " [" + std::string(db::state_name(it->second)) + " in the database]";
+    std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
+                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
+                c.steps, format_duration(c.cpu_seconds).c_str(),
+                format_duration(c.cpu_seconds_max).c_str(), c.speed_from.c_str(),
+                (c.strain_from + state).c_str());
+    total += c.cpu_seconds;
+    total_max += c.cpu_seconds_max;
+    ++counted;
+  }
+  std::printf("%d task(s) to run: expected %.3g CPU-hours (at most %.3g), one core each; %d already "
+              "done. Nothing written (--dry-run).\n",
+              counted, total / 3600.0, total_max / 3600.0, skipped);
+}
+
+}  // namespace
+
+int submit(const SubmitRequest& o) {
+  const std::vector<double>& qs = o.q;
+  const std::vector<std::uint64_t>& seeds = o.seeds;
+  std::vector<double> is = o.inertial;
+  // Highest I first, so that warm-start chains run down in I.
+  std::sort(is.begin(), is.end(), std::greater<>());
+  const RunParams& base = o.base;
+  if (!(o.strain_equilibrate_warm >= 0.0))
+    usage("--strain-equilibrate-warm = " + number_text(o.strain_equilibrate_warm) +
+          ": must be >= 0");
+  const bool max_warm = o.strain_max_warm >= 0.0;
+  if (max_warm && !o.warm_start)
+    usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
+          " needs --warm-start (it applies to the chained tasks)");
+  if (max_warm && o.strain_max_warm < base.strain_average)
+    usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
+          ": must be >= --strain-average (" + number_text(base.strain_average) + ")");
+  struct Planned {
+    RunParams p;
+    bool has_parent;
+  };
+  std::vector<Planned> plan;
+  for (double q : qs)
+    for (auto seed : seeds)
+      for (std::size_t k = 0; k < is.size(); ++k) {
+        RunParams p = base;
+        p.aspect_ratio = q;
+        p.inertial_number = is[k];
+        p.seed = seed;
+        const bool child = o.warm_start && k > 0;
+        if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
+        if (child && max_warm) p.strain_max = o.strain_max_warm;
+        // A chained task starts from its parent's steady state: no fresh
+        // packing's transient to wait out.
+        if (child) p.strain_steady_min = 0.0;
+        validate(p);
+        plan.push_back({p, child});
+      }
+  if (o.dry_run) {
+    std::map<std::string, db::TaskState> present;
+    std::vector<FinishedTask> finished;
+    if (std::filesystem::exists(o.db)) {  // never create the file for a dry run
+      db::Store store = open_store(o.db);
+      for (const auto& t : store.tasks({})) present.emplace(t.hash, t.state);
+      finished = finished_tasks(store);
+    }
+    std::vector<std::pair<RunParams, bool>> pairs;
+    for (const auto& t : plan) pairs.emplace_back(t.p, t.has_parent);
+    print_plan(pairs, present, CostModel(finished));
+    return 0;
+  }
+  db::Store store = open_store(o.db);
+  int added = 0, present = 0;
+  std::optional<std::int64_t> parent;
+  for (const auto& t : plan) {
+    db::TaskSpec spec;
+    spec.q = t.p.aspect_ratio;
+    spec.inertial = t.p.inertial_number;
+    spec.seed = t.p.seed;
+    spec.params_json = to_json(t.p);
+    spec.hash = params_hash(t.p);
+    if (t.has_parent) spec.parent_id = parent;
+    const auto [id, inserted] = store.submit(spec);
+    std::printf("%s task %lld: Q = %g, I = %g, seed %llu%s\n", inserted ? "added" : "exists",
+                static_cast<long long>(id), spec.q, spec.inertial,
+                static_cast<unsigned long long>(spec.seed),
+                spec.parent_id ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
+                               : "");
+    (inserted ? added : present)++;
+    parent = id;
+  }
+  std::printf("%d task(s) added, %d already present (same parameters)\n", added, present);
+  return 0;
+}
+
+int status(const QueryOptions& o) {
+  db::Store store = open_store(o.db);
+  do {
+    if (o.watch > 0) std::printf("\033[H\033[2J");
+    const auto counts = store.counts();
+    std::printf("tasks:");
+    for (const char* s : {"queued", "running", "done", "failed", "cancelled"})
+      std::printf("  %s %d", s, counts.count(s) ? counts.at(s) : 0);
+    std::printf("\n");
+    if (const std::string eta = eta_text(campaign_eta(store)); !eta.empty())
+      std::printf("%s\n", eta.c_str());
+    db::Filter running = filter_of(o);
+    running.state = db::TaskState::Running;
+    const auto now = db::unix_now();
+    for (const auto& t : store.tasks(running)) {
+      std::printf("  running %lld (Q = %g, I = %g, seed %llu) on %s, heartbeat %.0f s ago: %s\n",
+                  static_cast<long long>(t.id), t.q, t.inertial,
+                  static_cast<unsigned long long>(t.seed), t.lease_owner.c_str(),
+                  now - t.heartbeat, t.progress_text.c_str());
+    }
+    db::Filter failed = filter_of(o);
+    failed.state = db::TaskState::Failed;
+    for (const auto& t : store.tasks(failed)) {
+      std::printf("  failed %lld (Q = %g, I = %g, seed %llu) after %d attempt(s): %s\n",
+                  static_cast<long long>(t.id), t.q, t.inertial,
+                  static_cast<unsigned long long>(t.seed), t.attempts, t.last_error.c_str());
+    }
+    std::fflush(stdout);
+    if (o.watch > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o.watch));
+  } while (o.watch > 0);
+  return 0;
+}
+
+int results(const QueryOptions& o) {
+  db::Store store = open_store(o.db);
+  const auto rows = store.results(filter_of(o));
+  // Every result quantity of the vocabulary, in the order of the file's
+  // columns (older columns first: new quantities are appended).
+  std::vector<std::string> cols;
+  for (const auto& c : store.result_value_columns())
+    for (const auto& q : observe::kQuantities)
+      if (q.column == c) cols.push_back(c);
+  if (o.format == "csv") {
+    std::printf("task_id,q,inertial,seed");
+    for (const auto& c : cols) std::printf(",%s,%s_err", c.c_str(), c.c_str());
+    std::printf(",strain_averaged,steps,wall_seconds\n");
+    for (const auto& r : rows) {
+      std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id),
+                  number_text(r.q, "%.17g").c_str(), number_text(r.inertial, "%.17g").c_str(),
+                  static_cast<unsigned long long>(r.seed));
+      for (const auto& c : cols)
+        std::printf(",%s,%s", number_text(r.value(c), "%.17g").c_str(),
+                    number_text(r.value(c + "_err"), "%.17g").c_str());
+      std::printf(",%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
+                  number_text(r.value("steps"), "%.17g").c_str(),
+                  number_text(r.value("wall_seconds"), "%.17g").c_str());
+    }
+  } else if (o.format == "json") {
+    std::printf("[");
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& r = rows[k];
+      JsonObject j;
+      j.integer("task_id", r.task_id).number("q", r.q).number("inertial", r.inertial);
+      j.integer("seed", static_cast<long long>(r.seed));
+      for (const auto& [name, v] : r.values) j.number(name, v);
+      for (const auto& [name, v] : r.text)
+        if (name != "extra_json") j.string(name, v);
+      std::printf("%s%s", k ? ",\n" : "\n", j.str().c_str());
+    }
+    std::printf("\n]\n");
+  } else if (o.format == "table") {
+    std::printf("%-5s %-6s %-9s %-5s", "task", "Q", "I", "seed");
+    for (const auto& c : cols) std::printf(" %-21s", c.c_str());
+    std::printf("\n");
+    for (const auto& r : rows) {
+      std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
+                  static_cast<unsigned long long>(r.seed));
+      for (const auto& c : cols) {
+        const double v = r.value(c);
+        const std::string cell = std::isnan(v) ? "-"
+                                               : number_text(v, "%.4g") + " +- " +
+                                                     number_text(r.value(c + "_err"), "%.2g");
+        std::printf(" %-21s", cell.c_str());
+      }
+      std::printf("\n");
+    }
+  } else {
+    usage("--format " + o.format + ": allowed table, csv, json");
+  }
+  return 0;
+}
+
+namespace {
+void require_selection(const QueryOptions& o) {
+  if (!o.all && o.ids.empty() && !o.q && !o.inertial && o.state.empty())
+    usage("select tasks: give task ids, --q, --inertial, --state, or --all");
+}
+}  // namespace
+
+int cancel(const QueryOptions& o) {
+  require_selection(o);
+  db::Store store = open_store(o.db);
+  std::printf("%d task(s) cancelled\n", store.cancel(filter_of(o)));
+  return 0;
+}
+
+int retry(const QueryOptions& o) {
+  require_selection(o);
+  db::Store store = open_store(o.db);
+  std::printf("%d task(s) queued again\n", store.retry(filter_of(o)));
+  return 0;
+}
+
+}  // namespace rodflow::jobrunner

@@ -1,0 +1,78 @@
+#include "cli/checks.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "exec/task_runner.hpp"
+#include "io/text.hpp"
+
+namespace rodflow::jobrunner {
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        const std::string bad = "'" + printable(text) + "' is not allowed: " + range;
+        if (text.empty()) return bad;
+        std::size_t k = 0;
+        if (text[0] == '-' || text[0] == '+') k = 1;
+        if (k == text.size()) return bad;
+        for (std::size_t i = k; i < text.size(); ++i)
+          if (text[i] < '0' || text[i] > '9') return bad;
+        errno = 0;
+        char* end = nullptr;
+        const long long v = std::strtoll(text.c_str(), &end, 10);
+        if (errno == ERANGE || *end != '\0' || v < lo || v > hi) return bad;
+        return {};
+      },
+      range);
+}
+
+CLI::Validator real_in(double lo, double hi, bool lo_open, bool hi_open) {
+  const std::string range = std::string("a finite number in ") + (lo_open ? "(" : "[") +
+                            number_text(lo, "%.10g") + ", " + number_text(hi, "%.10g") + (hi_open ? ")" : "]");
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool ok = !text.empty() && *end == '\0' && std::isfinite(v) &&
+                        (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+        return ok ? std::string() : "'" + printable(text) + "' is not allowed: " + range;
+      },
+      range);
+}
+
+CLI::Validator finite_real() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (!text.empty() && *end == '\0' && std::isfinite(v)) return {};
+        return "'" + printable(text) + "' is not allowed: a finite number";
+      },
+      "a finite number");
+}
+
+CLI::Validator non_empty() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.empty() ? "an empty name is not allowed: give a file or directory name"
+                            : std::string();
+      },
+      "non-empty");
+}
+
+namespace {
+const double kYearMinutes = 525600, kDaySeconds = 86400;
+}  // namespace
+
+CLI::Validator thread_count() { return integer_in(1, kMaxThreads); }
+CLI::Validator checkpoint_minutes() { return real_in(0, kYearMinutes, true); }
+CLI::Validator heartbeat_seconds() { return real_in(0, kDaySeconds, true); }
+CLI::Validator attempt_count() { return integer_in(1, 1000); }
+CLI::Validator fit_inertial() { return real_in(0, 10, true); }
+CLI::Validator fit_exponent() { return real_in(0, 5, true); }
+
+}  // namespace rodflow::jobrunner

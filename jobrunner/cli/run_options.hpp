@@ -1,0 +1,47 @@
+// The run options shared by `run`, `submit` (and, through the tasks they
+// write, `worker`): every run parameter of the engine's vocabulary as an
+// option, --config FILE for a TOML file of the same keys, and the options
+// that derive parameters (--log10-inertial, --rod-path, --dissipation-map).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim/shear_run.hpp"
+
+namespace rodflow::jobrunner {
+
+// A bad or unreadable config file.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The run options, bound to params.
+struct RunOptions {
+  RunParams params;
+  std::optional<double> log10_inertial;
+  bool force_rod_path = false;
+  bool dissipation_map = false;
+  std::string config_file;  // consumed by expand_config before parsing
+};
+
+// Adds every run option (and --config FILE for a TOML file with the same
+// keys; unknown keys are rejected) to the subcommand. task_keys = false
+// leaves out --q, --inertial, --log10-inertial, --seed (submit takes lists).
+void add_run_options(CLI::App& app, RunOptions& o, bool task_keys = true);
+
+// Replaces every `--config FILE` in args (the arguments after the
+// subcommand) by the file's keys as options, in place, so that options after
+// it override the file. Throws ConfigError for an unknown key (naming it and
+// the allowed keys) or an unreadable file.
+std::vector<std::string> expand_config(const std::vector<std::string>& args, const CLI::App& app);
+
+// Applies the derived options (log10 inertial, path) and validates.
+// check = false leaves validation to the caller (submit validates each task).
+RunParams finalize(const RunOptions& o, bool check = true);
+
+}  // namespace rodflow::jobrunner
