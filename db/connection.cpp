@@ -169,28 +169,6 @@ void check_lease_seconds(double lease_seconds, const std::string& what) {
 
 }  // namespace detail
 
-using detail::bind_task_insert;
-using detail::bind_where;
-using detail::check_lease_seconds;
-using detail::exec;
-using detail::iso8601_utc;
-using detail::kBookkeepingColumns;
-using detail::kFence;
-using detail::kRunValueColumns;
-using detail::kStateNames;
-using detail::kTaskColumns;
-using detail::kTextColumns;
-using detail::process_gone;
-using detail::random_token;
-using detail::read_task;
-using detail::real_or_zero;
-using detail::split_owner;
-using detail::state_of_text;
-using detail::Statement;
-using detail::Transaction;
-using detail::Where;
-using detail::where_of;
-
 std::chrono::milliseconds detail_busy_timeout() noexcept { return detail::kBusyTimeout; }
 
 std::string_view state_name(TaskState s) noexcept {

@@ -31,6 +31,8 @@ import pathlib
 import sqlite3
 import sys
 
+from campaign_report import fmt_pm  # one way to print v ± e in every report
+
 BASE = {"particles": 500, "restitution": 0.5, "dt_fraction": 0.01, "controller_gain": 1,
         "controller_time": 2}
 LOG10_I = -2.5
@@ -41,16 +43,6 @@ NOT_STEADY = "max_strain_not_steady"
 
 
 # ---------------------------------------------------------------- formatting
-
-def fmt_pm(v, e, sig=2):
-    """v ± e with e to `sig` significant digits and v to the same decimal."""
-    if v is None or not math.isfinite(v):
-        return "—"
-    if e is None or not math.isfinite(e) or e <= 0:
-        return f"{v:.4g}"
-    decimals = max(0, sig - 1 - math.floor(math.log10(e)))
-    return f"{v:.{decimals}f} ± {e:.{decimals}f}"
-
 
 def pm(x):
     return fmt_pm(*x) if x else "—"

@@ -107,3 +107,8 @@ gtest_discover_tests(test_report PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_test(NAME report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/report.sh $<TARGET_FILE:rodflow>
   ${CMAKE_CURRENT_BINARY_DIR}/report-artifacts)
 set_tests_properties(report PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# The report's verdict tests and the systematics table on made-up databases
+# (scripts/test_report_rules.py; Debian's python3 with numpy).
+add_test(NAME report_rules COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_report_rules.py)
+set_tests_properties(report_rules PROPERTIES LABELS unit TIMEOUT 120)
