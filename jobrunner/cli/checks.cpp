@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "exec/task_runner.hpp"
 #include "io/text.hpp"
+#include "sim/run_parameters.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -31,8 +33,12 @@ CLI::Validator integer_in(long long lo, long long hi) {
 }
 
 CLI::Validator real_in(double lo, double hi, bool lo_open, bool hi_open) {
-  const std::string range = std::string("a finite number in ") + (lo_open ? "(" : "[") +
-                            number_text(lo, "%.10g") + ", " + number_text(hi, "%.10g") + (hi_open ? ")" : "]");
+  const std::string range =
+      std::isinf(hi) ? std::string("a finite number ") + (lo_open ? "> " : ">= ") +
+                           number_text(lo, "%.10g")
+                     : std::string("a finite number in ") + (lo_open ? "(" : "[") +
+                           number_text(lo, "%.10g") + ", " + number_text(hi, "%.10g") +
+                           (hi_open ? ")" : "]");
   return CLI::Validator(
       [=](std::string& text) -> std::string {
         char* end = nullptr;
@@ -53,6 +59,13 @@ CLI::Validator finite_real() {
         return "'" + printable(text) + "' is not allowed: a finite number";
       },
       "a finite number");
+}
+
+CLI::Validator range_of(std::string_view key) {
+  const ParamInfo* info = find_parameter(key);
+  if (info == nullptr || info->kind != ParamKind::Real)
+    throw std::logic_error("range_of: " + std::string(key) + " is not a real parameter");
+  return real_in(info->lo.value, info->hi.value, info->lo.open, info->hi.open);
 }
 
 CLI::Validator non_empty() {

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <limits>
 #include <string>
+#include <string_view>
 
 namespace rodflow::jobrunner {
 
@@ -19,6 +20,10 @@ CLI::Validator real_in(double lo, double hi, bool lo_open = false, bool hi_open 
 CLI::Validator finite_real();
 // A non-empty text (a file or directory name).
 CLI::Validator non_empty();
+// The range of a Real parameter of the engine's vocabulary
+// (sim/run_parameters.hpp), for an option that sets it outside the run
+// options (submit --strain-max-warm: the chained tasks' strain_max).
+CLI::Validator range_of(std::string_view key);
 
 constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
 

@@ -112,11 +112,11 @@ void add_submit_command(Commands& commands) {
   app->add_option("--strain-equilibrate-warm", o->strain_equilibrate_warm,
                   "with --warm-start: shear strain before averaging for the chained tasks")
       ->capture_default_str()
-      ->check(real_in(0, 1e6));
+      ->check(range_of("strain_equilibrate"));
   app->add_option("--strain-max-warm", o->strain_max_warm,
                   "with --warm-start and --target-error: the chained tasks' --strain-max (they "
                   "start from a steady state; default: --strain-max)")
-      ->check(real_in(0, 1e6));
+      ->check(range_of("strain_max"));
   app->add_flag("--dry-run", o->dry_run,
                 "print the tasks and their expected CPU time (cost model calibrated on the "
                 "database's finished tasks); write nothing");

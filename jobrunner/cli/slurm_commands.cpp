@@ -68,7 +68,7 @@ void add_slurm_command(Commands& commands) {
       ->add_option("--grace-seconds", sub->grace_seconds,
                    "USR1 this long before the time limit: checkpoint and requeue")
       ->capture_default_str()
-      ->check(integer_in(1, 86400));
+      ->check(integer_in(1, kMaxGraceSeconds));
   submit
       ->add_option("--max-array-size", sub->max_array_size,
                    "elements per array job (0: the cluster's MaxArraySize)")

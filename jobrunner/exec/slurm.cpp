@@ -296,8 +296,9 @@ int slurm_submit(const SlurmSubmitOptions& o) {
   if (o.cpus_per_task < 1 || o.cpus_per_task > kMaxThreads)
     bad("--cpus-per-task = " + std::to_string(o.cpus_per_task) + ": must be 1 to " +
         std::to_string(kMaxThreads));
-  if (o.grace_seconds < 1 || o.grace_seconds > 65535)
-    bad("--grace-seconds = " + std::to_string(o.grace_seconds) + ": must be 1 to 65535 s");
+  if (o.grace_seconds < 1 || o.grace_seconds > kMaxGraceSeconds)
+    bad("--grace-seconds = " + std::to_string(o.grace_seconds) + ": must be 1 to " +
+        std::to_string(kMaxGraceSeconds) + " s");
   if (o.max_array_size < 0)
     bad("--max-array-size = " + std::to_string(o.max_array_size) + ": must be >= 1 (0: ask Slurm)");
   if (!(o.checkpoint_minutes > 0))

@@ -13,6 +13,11 @@
 
 namespace rodflow::jobrunner {
 
+// The longest --grace-seconds: Slurm takes the time of --signal=B:SIG@TIME
+// as an integer from 0 to 65535 seconds (sbatch(1), --signal); below 1 s
+// the element could not checkpoint before its time limit.
+constexpr int kMaxGraceSeconds = 65535;
+
 struct SlurmSubmitOptions {
   std::string db, dir;
   std::string partition, time;      // passed to sbatch as given ("" : the cluster's default)
