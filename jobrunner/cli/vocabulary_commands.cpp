@@ -6,6 +6,7 @@
 
 #include "campaign/vocabulary.hpp"
 #include "io/json_writer.hpp"
+#include "io/text.hpp"
 #include "observe/quantities.hpp"
 #include "sim/run_parameters.hpp"
 #include "sim/shear_run.hpp"
@@ -66,7 +67,7 @@ int print_quantities(const std::string& format) {
 std::string default_text(const ParamInfo& info) {
   const RunParams d;
   switch (info.kind) {
-    case ParamKind::Real: return json_number(get_number(d, info));
+    case ParamKind::Real: return shortest_number(get_number(d, info));
     case ParamKind::Integer: return std::to_string(get_integer(d, info));
     case ParamKind::Switch: return d.dissipation_map == DissipationMapMode::On ? "1" : "0";
     case ParamKind::Choice: return info.key == "path" ? "auto" : d.target_quantity;

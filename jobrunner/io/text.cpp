@@ -1,5 +1,6 @@
 #include "io/text.hpp"
 
+#include <charconv>
 #include <cstdio>
 
 namespace rodflow::jobrunner {
@@ -8,6 +9,12 @@ std::string number_text(double v, const char* f) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+std::string shortest_number(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string printable(const std::string& s) {

@@ -15,4 +15,10 @@ std::string printable(const std::string& s);
 // "%.6g": plain digits, no trailing zeros).
 std::string number_text(double v, const char* f = "%.6g");
 
+// A number for people: the shortest text that reads back to the same
+// double (std::to_chars), e.g. 0.1, not 0.10000000000000001. Not for the
+// canonical JSON of parameters (io/params_codec.hpp: 17 digits, which the
+// task hashes are made of).
+std::string shortest_number(double v);
+
 }  // namespace rodflow::jobrunner
