@@ -9,6 +9,7 @@ BUILD_DIR="${1:-build}"
 PACKAGES=(build-essential cmake ninja-build git pkg-config
           libeigen3-dev libsqlite3-dev sqlite3 libhdf5-dev hdf5-tools
           libspdlog-dev libcli11-dev libgtest-dev nlohmann-json3-dev
+          clang-format  # scripts/check_style.sh (scripts/test.sh runs it)
           python3 python3-numpy python3-matplotlib python3-h5py
           python3-ase python3-meshio  # readers of the export-snapshot files (tests)
           slurm-wlm munge  # a real single-node Slurm for tests/integration/slurm.sh

@@ -16,9 +16,10 @@ int aggregate(const AggregateOptions& o) {
   SeedCalibrations calibrations;
   const ResultGrid grid = result_grid(store, &excluded, &calibrations);
   for (const auto& e : excluded)
-    std::printf("left out: %s never found a steady state (stop_reason max_strain_not_steady); "
-                "rerun it with a larger --strain-max\n",
-                e.c_str());
+    std::printf(
+        "left out: %s never found a steady state (stop_reason max_strain_not_steady); "
+        "rerun it with a larger --strain-max\n",
+        e.c_str());
   for (const auto& line : seed_calibration_lines(grid, calibrations))
     std::printf("%s\n", line.c_str());
   std::printf("%-6s %-5s %-24s %-20s %-6s %-3s %-8s %-5s | %-22s %-16s\n", "Q", "qty",

@@ -15,8 +15,8 @@ namespace {
 struct SpeedPoint {
   double q, rate;
 };
-constexpr SpeedPoint kBuiltinSpeed[] = {
-    {1.0, 1.84e7}, {1.01, 8.9e6}, {1.05, 8.9e6}, {2.0, 7.3e6}, {3.0, 5.5e6}, {6.0, 3.0e6}};
+constexpr SpeedPoint kBuiltinSpeed[] = {{1.0, 1.84e7}, {1.01, 8.9e6}, {1.05, 8.9e6},
+                                        {2.0, 7.3e6},  {3.0, 5.5e6},  {6.0, 3.0e6}};
 
 // Preparation (random placement and compression) when no finished cold task
 // says otherwise: about 1e5 steps at N = 250-1000.
@@ -107,7 +107,8 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
   if (!warm) {
     std::vector<double> prep;
     for (const auto& t : finished_)
-      if (t.preparation_steps > 0 && near_q(t.q, p.aspect_ratio)) prep.push_back(t.preparation_steps);
+      if (t.preparation_steps > 0 && near_q(t.q, p.aspect_ratio))
+        prep.push_back(t.preparation_steps);
     preparation = prep.empty() ? kDefaultPreparationSteps : median(prep);
   }
   if (p.target_error <= 0.0) {
@@ -139,8 +140,8 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
                           std::max(p.strain_equilibrate, p.strain_steady_min) + p.strain_average);
       c.strain_from = "target error, no finished run at this Q: the fixed strains assumed";
     } else {
-      const double needed = median(density) /
-                            (p.target_error * p.target_error * static_cast<double>(p.particles));
+      const double needed =
+          median(density) / (p.target_error * p.target_error * static_cast<double>(p.particles));
       // At least as long as those runs took to find their steady state
       // (where they stopped): the strain the error needs alone is too short
       // where the slow quantities settle late (long rods: 58 against 19).

@@ -20,30 +20,30 @@ namespace rodflow::jobrunner {
 struct FinishedTask {
   double q = 1.0, inertial = 0.0;
   double particles = 0.0;
-  double steps = 0.0;             // all steps, preparation included
-  double preparation_steps = 0.0; // 0 for a warm start
-  double cpu_seconds = 0.0;       // one core (all threads' CPU time)
+  double steps = 0.0;              // all steps, preparation included
+  double preparation_steps = 0.0;  // 0 for a warm start
+  double cpu_seconds = 0.0;        // one core (all threads' CPU time)
   double strain_averaged = 0.0;
-  double strain_steady = 0.0;     // where the averages began (target runs)
+  double strain_steady = 0.0;  // where the averages began (target runs)
   // Where the run stopped (0: not known, rows older than the column). For a
   // target run the steady state is only found later than it began: the
   // watched slow quantities (the rods' order) must pass the drift test
   // first, and the averages then start back at strain_steady.
   double strain_total = 0.0;
-  bool target = false;            // automatic stopping
+  bool target = false;  // automatic stopping
   // error^2 x strain_averaged x N of the target quantity: about constant for
   // one (Q, I), so the strain an error E needs is this / (E^2 N).
   double error_density = 0.0;
 };
 
 struct TaskCost {
-  double strain = 0.0;        // expected shear strain
-  double strain_max = 0.0;    // at most (= strain for fixed strains)
-  double steps = 0.0;         // expected time steps, preparation included
-  double cpu_seconds = 0.0;   // expected, one core
+  double strain = 0.0;       // expected shear strain
+  double strain_max = 0.0;   // at most (= strain for fixed strains)
+  double steps = 0.0;        // expected time steps, preparation included
+  double cpu_seconds = 0.0;  // expected, one core
   double cpu_seconds_max = 0.0;
-  std::string speed_from;     // "measured (k tasks near Q = ...)" or "built-in table"
-  std::string strain_from;    // "fixed strains", "target error, calibrated ..." or "... (no data)"
+  std::string speed_from;   // "measured (k tasks near Q = ...)" or "built-in table"
+  std::string strain_from;  // "fixed strains", "target error, calibrated ..." or "... (no data)"
 };
 
 class CostModel {

@@ -48,9 +48,9 @@ int error_windows(const ErrorWindowsOptions& o) {
                          " samples: at least 8 are needed");
   double from = o.from_strain;
   if (from < 0.0) {
-    const std::vector<double> begin =
-        h5_exists(f, "averages/strains") ? h5_read_doubles(f, o.output, "averages/strains")
-                                         : std::vector<double>{};
+    const std::vector<double> begin = h5_exists(f, "averages/strains")
+                                          ? h5_read_doubles(f, o.output, "averages/strains")
+                                          : std::vector<double>{};
     if (begin.empty() || !std::isfinite(begin[0]))
       throw ParameterError("--output " + o.output +
                            " does not say where its averages begin (no averages/strains): give "
@@ -101,8 +101,9 @@ int error_windows(const ErrorWindowsOptions& o) {
         o.output.c_str(), n, strain[first], strain.back(), n / window,
         static_cast<double>(window) * ds, window,
         1.0 / std::sqrt(2.0 * static_cast<double>(n / window - 1)));
-    std::printf("| quantity | mean | error (whole) | correlation time (strain) | windows | sd of "
-                "window means | rms window error | ratio |\n|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| quantity | mean | error (whole) | correlation time (strain) | windows | sd of "
+        "window means | rms window error | ratio |\n|---|---|---|---|---|---|---|---|\n");
   }
   for (const auto& q : o.quantities) {
     const std::vector<double> x = h5_read_doubles(f, o.output, "series/" + q);
@@ -132,8 +133,7 @@ int error_windows(const ErrorWindowsOptions& o) {
                   c.rms_error, c.ratio);
     } else {
       std::printf("| %s | %.6g | %.3g | %.3g | %zu | %.3g | %.3g | %.2f |\n", q.c_str(),
-                  c.whole.mean, c.whole.error, tau, c.windows, c.sd_of_means, c.rms_error,
-                  c.ratio);
+                  c.whole.mean, c.whole.error, tau, c.windows, c.sd_of_means, c.rms_error, c.ratio);
     }
   }
   return 0;

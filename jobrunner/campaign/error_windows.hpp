@@ -13,9 +13,9 @@ namespace rodflow::jobrunner {
 enum class WindowsFormat { Table, Csv };
 
 struct ErrorWindowsOptions {
-  std::string output;             // a run's output.h5
-  double window_strain = 5.0;     // strain of one window
-  double from_strain = -1.0;      // < 0: where the run's averages begin (averages/strains)
+  std::string output;          // a run's output.h5
+  double window_strain = 5.0;  // strain of one window
+  double from_strain = -1.0;   // < 0: where the run's averages begin (averages/strains)
   std::vector<std::string> quantities = {"mu", "n1", "n2", "p", "phi", "z", "theta_av", "s"};
   WindowsFormat format = WindowsFormat::Table;
 };

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 #include "io/params_codec.hpp"
@@ -76,7 +75,8 @@ CampaignEta campaign_eta(const db::Store& store) {
     } catch (const std::exception&) {
       continue;
     }
-    const double left = t.state == db::TaskState::Running ? std::clamp(1.0 - t.progress, 0.0, 1.0) : 1.0;
+    const double left =
+        t.state == db::TaskState::Running ? std::clamp(1.0 - t.progress, 0.0, 1.0) : 1.0;
     eta.cpu_seconds += left * model.estimate(p, t.parent_id.has_value()).cpu_seconds;
     ++eta.tasks;
     if (t.state == db::TaskState::Running) ++eta.running;

@@ -32,9 +32,15 @@ int import_results(const ImportOptions& o) {
     if (!r.parent_hash.empty()) r.spec.parent_id = store.task_id_of_hash(r.parent_hash);
     const auto [id, what] = store.import_done(r.spec, r.result, r.finished_at);
     switch (what) {
-      case db::ImportOutcome::Inserted: ++inserted; break;
-      case db::ImportOutcome::Completed: ++completed; break;
-      case db::ImportOutcome::AlreadyDone: ++done; break;
+      case db::ImportOutcome::Inserted:
+        ++inserted;
+        break;
+      case db::ImportOutcome::Completed:
+        ++completed;
+        break;
+      case db::ImportOutcome::AlreadyDone:
+        ++done;
+        break;
       case db::ImportOutcome::Running:
         ++running;
         std::printf("task %lld (Q = %g, I = %g, seed %llu) is running here: left as it is\n",
@@ -43,9 +49,10 @@ int import_results(const ImportOptions& o) {
         break;
     }
   }
-  std::printf("%zu row(s): %d new done task(s), %d waiting task(s) completed, %d already done, "
-              "%d running (left alone)\n",
-              rows.size(), inserted, completed, done, running);
+  std::printf(
+      "%zu row(s): %d new done task(s), %d waiting task(s) completed, %d already done, "
+      "%d running (left alone)\n",
+      rows.size(), inserted, completed, done, running);
   return 0;
 }
 

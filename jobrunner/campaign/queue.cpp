@@ -56,7 +56,8 @@ void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
     }
     const TaskCost c = model.estimate(p, warm);
     const std::string state =
-        it == present.end() ? "" : " [" + std::string(db::state_name(it->second)) + " in the database]";
+        it == present.end() ? ""
+                            : " [" + std::string(db::state_name(it->second)) + " in the database]";
     std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
                 p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
                 c.steps, format_duration(c.cpu_seconds).c_str(),
@@ -66,9 +67,10 @@ void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
     total_max += c.cpu_seconds_max;
     ++counted;
   }
-  std::printf("%d task(s) to run: expected %.3g CPU-hours (at most %.3g), one core each; %d already "
-              "done. Nothing written (--dry-run).\n",
-              counted, total / 3600.0, total_max / 3600.0, skipped);
+  std::printf(
+      "%d task(s) to run: expected %.3g CPU-hours (at most %.3g), one core each; %d already "
+      "done. Nothing written (--dry-run).\n",
+      counted, total / 3600.0, total_max / 3600.0, skipped);
 }
 
 }  // namespace
@@ -139,8 +141,9 @@ int submit(const SubmitRequest& o) {
     std::printf("%s task %lld: Q = %g, I = %g, seed %llu%s\n", inserted ? "added" : "exists",
                 static_cast<long long>(id), spec.q, spec.inertial,
                 static_cast<unsigned long long>(spec.seed),
-                spec.parent_id ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
-                               : "");
+                spec.parent_id
+                    ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
+                    : "");
     (inserted ? added : present)++;
     parent = id;
   }
@@ -165,8 +168,8 @@ int status(const QueryOptions& o) {
     for (const auto& t : store.tasks(running)) {
       std::printf("  running %lld (Q = %g, I = %g, seed %llu) on %s, heartbeat %.0f s ago: %s\n",
                   static_cast<long long>(t.id), t.q, t.inertial,
-                  static_cast<unsigned long long>(t.seed), t.lease_owner.c_str(),
-                  now - t.heartbeat, t.progress_text.c_str());
+                  static_cast<unsigned long long>(t.seed), t.lease_owner.c_str(), now - t.heartbeat,
+                  t.progress_text.c_str());
     }
     db::Filter failed = filter_of(o);
     failed.state = db::TaskState::Failed;

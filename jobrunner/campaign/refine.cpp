@@ -134,9 +134,10 @@ int refine(const RefineOptions& o) {
   const auto counts = store.counts();
   const int pending = counts.at("queued") + counts.at("running");
   if (pending > 0 && !o.dry_run) {
-    std::printf("%d task(s) still queued or running: run the workers first (the plan needs their "
-                "results); nothing submitted\n",
-                pending);
+    std::printf(
+        "%d task(s) still queued or running: run the workers first (the plan needs their "
+        "results); nothing submitted\n",
+        pending);
     return 0;
   }
   SeedCalibrations calibrations;
@@ -211,9 +212,8 @@ int refine(const RefineOptions& o) {
                 o.cpu_budget_hours);
     return 0;
   }
-  const RefinePlan plan =
-      plan_refinement(curves, alpha, o.target_error, o.cpu_budget_hours > 0 ? budget : 0.0,
-                      o.max_seeds_per_point);
+  const RefinePlan plan = plan_refinement(
+      curves, alpha, o.target_error, o.cpu_budget_hours > 0 ? budget : 0.0, o.max_seeds_per_point);
   int added = 0, reached = 0;
   for (std::size_t c = 0; c < curves.size(); ++c) {
     const bool ok_now = plan.error_before[c] <= o.target_error;
@@ -252,14 +252,15 @@ int refine(const RefineOptions& o) {
   int planned = 0;
   for (const auto& v : plan.new_seeds)
     for (int k : v) planned += k;
-  std::printf("%s%d new task(s), %.3g CPU-hours planned; %.3g CPU-hours spent so far%s; %d of %zu "
-              "Q at the target\n",
-              o.dry_run ? "dry run, would submit " : "submitted ", o.dry_run ? planned : added,
-              plan.cpu_seconds / 3600.0, spent / 3600.0,
-              o.cpu_budget_hours > 0
-                  ? (" of a budget of " + std::to_string(o.cpu_budget_hours) + " h").c_str()
-                  : "",
-              reached, curves.size());
+  std::printf(
+      "%s%d new task(s), %.3g CPU-hours planned; %.3g CPU-hours spent so far%s; %d of %zu "
+      "Q at the target\n",
+      o.dry_run ? "dry run, would submit " : "submitted ", o.dry_run ? planned : added,
+      plan.cpu_seconds / 3600.0, spent / 3600.0,
+      o.cpu_budget_hours > 0
+          ? (" of a budget of " + std::to_string(o.cpu_budget_hours) + " h").c_str()
+          : "",
+      reached, curves.size());
   return 0;
 }
 

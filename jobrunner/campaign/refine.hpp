@@ -22,11 +22,11 @@ namespace rodflow::jobrunner {
 
 struct RefineOptions {
   std::string db;
-  double target_error = 0.0;     // --target-error-quasistatic: on y_c, > 0
-  std::string quantity = "mu";   // mu, n1, n2, phi, z
-  double cpu_budget_hours = 0.0; // total CPU of the campaign, spent + planned; 0: no limit
+  double target_error = 0.0;      // --target-error-quasistatic: on y_c, > 0
+  std::string quantity = "mu";    // mu, n1, n2, phi, z
+  double cpu_budget_hours = 0.0;  // total CPU of the campaign, spent + planned; 0: no limit
   double i_min = 3.1622776601683795e-4, i_max = 1e-2;
-  double alpha = 0.4;            // 0.5 is used for z
+  double alpha = 0.4;  // 0.5 is used for z
   int max_seeds_per_point = 16;
   // The new seeds' strain_steady_min (automatic stopping); unset: that of
   // the chain's first task (a new seed is a fresh packing).
@@ -50,9 +50,9 @@ struct RefineCurve {
   double error_scale = 1.0;  // the fit's Birge ratio, kept for the prediction
 };
 struct RefinePlan {
-  std::vector<std::vector<int>> new_seeds;  // per curve, per point
+  std::vector<std::vector<int>> new_seeds;        // per curve, per point
   std::vector<double> error_before, error_after;  // predicted error of y_c per curve
-  double cpu_seconds = 0.0;                  // of the new seeds
+  double cpu_seconds = 0.0;                       // of the new seeds
 };
 
 // Error of y_c of the weighted least-squares fit y = y_c + a I^alpha with the

@@ -155,12 +155,12 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
         continue;
       }
       const auto& x = *f.fixed;
-      rows.push_back({fmt("%g", f.q), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
-                      plus_minus(x.a, x.a_error), fmt("%g", f.alpha), std::to_string(x.points),
-                      fmt("%.3g", x.reduced_chi2), fmt("%.3g", x.error_scale),
-                      f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g")
-                             : "(needs 4 points)",
-                      f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
+      rows.push_back(
+          {fmt("%g", f.q), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
+           plus_minus(x.a, x.a_error), fmt("%g", f.alpha), std::to_string(x.points),
+           fmt("%.3g", x.reduced_chi2), fmt("%.3g", x.error_scale),
+           f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g") : "(needs 4 points)",
+           f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
     }
     h.table("curves",
             {"Q", "quantity", "value (I\u21920)", "coefficient", "alpha", "points", "chi2/dof",

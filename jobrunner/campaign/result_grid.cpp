@@ -116,7 +116,8 @@ ResultGrid result_grid(const db::Store& store, std::vector<std::string>* exclude
   ResultGrid grid;
   for (const auto& r : store.results({})) {
     bool not_steady = false;
-    for (const auto& [k, v] : r.text) not_steady = not_steady || (k == "stop_reason" && v == "max_strain_not_steady");
+    for (const auto& [k, v] : r.text)
+      not_steady = not_steady || (k == "stop_reason" && v == "max_strain_not_steady");
     if (not_steady) {
       if (excluded != nullptr) {
         char buf[160];

@@ -15,7 +15,7 @@
 namespace rodflow::db {
 class Store;
 struct CurveRow;
-}
+}  // namespace rodflow::db
 
 namespace rodflow::jobrunner {
 

@@ -13,7 +13,8 @@
 namespace rodflow::jobrunner {
 
 CLI::Validator integer_in(long long lo, long long hi) {
-  const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const std::string range =
+      "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   return CLI::Validator(
       [lo, hi, range](std::string& text) -> std::string {
         const std::string bad = "'" + printable(text) + "' is not allowed: " + range;
@@ -34,11 +35,10 @@ CLI::Validator integer_in(long long lo, long long hi) {
 
 CLI::Validator real_in(double lo, double hi, bool lo_open, bool hi_open) {
   const std::string range =
-      std::isinf(hi) ? std::string("a finite number ") + (lo_open ? "> " : ">= ") +
-                           number_text(lo, "%.10g")
-                     : std::string("a finite number in ") + (lo_open ? "(" : "[") +
-                           number_text(lo, "%.10g") + ", " + number_text(hi, "%.10g") +
-                           (hi_open ? ")" : "]");
+      std::isinf(hi)
+          ? std::string("a finite number ") + (lo_open ? "> " : ">= ") + number_text(lo, "%.10g")
+          : std::string("a finite number in ") + (lo_open ? "(" : "[") + number_text(lo, "%.10g") +
+                ", " + number_text(hi, "%.10g") + (hi_open ? ")" : "]");
   return CLI::Validator(
       [=](std::string& text) -> std::string {
         char* end = nullptr;

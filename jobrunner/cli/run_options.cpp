@@ -29,9 +29,9 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
     const bool task_key = info.key == "q" || info.key == "inertial" || info.key == "seed";
     if (task_key && !task_keys) continue;  // submit takes lists of these
     const std::string range = range_text(info);
-    const std::string help = std::string(info.meaning) + " (" +
-                             (range.empty() ? "unit " + std::string(info.unit) : "allowed " + range) +
-                             ")";
+    const std::string help =
+        std::string(info.meaning) + " (" +
+        (range.empty() ? "unit " + std::string(info.unit) : "allowed " + range) + ")";
     CLI::Option* opt = std::visit(
         [&](auto m) -> CLI::Option* {
           if constexpr (std::is_same_v<decltype(m), std::monostate>) {
@@ -56,8 +56,7 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
     }
   }
   app.add_option("--target-quantity", p.target_quantity,
-                 "quantity of --target-error: " +
-                     observe::joined_names(observe::is_target))
+                 "quantity of --target-error: " + observe::joined_names(observe::is_target))
       ->capture_default_str();
   app.add_flag("--dissipation-map", o.dissipation_map,
                "accumulate the dissipation map on the particle surface (Q > 1)");
@@ -66,8 +65,7 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   app.get_option("--config")->check(non_empty());
 }
 
-std::vector<std::string> expand_config(const std::vector<std::string>& args,
-                                       const CLI::App& app) {
+std::vector<std::string> expand_config(const std::vector<std::string>& args, const CLI::App& app) {
   std::vector<std::string> out;
   for (std::size_t k = 0; k < args.size(); ++k) {
     std::string file;
@@ -82,17 +80,20 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args,
     }
     std::ifstream in(file, std::ios::binary);
     if (!in)
-      throw ConfigError("cannot read config file '" + printable(file) + "': " + std::strerror(errno));
+      throw ConfigError("cannot read config file '" + printable(file) +
+                        "': " + std::strerror(errno));
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (const auto nul = text.find('\0'); nul != std::string::npos)
-      throw ConfigError("config file '" + printable(file) + "' is not a text file (a NUL byte at offset " +
-                        std::to_string(nul) + "); expected TOML keys as in the README");
+      throw ConfigError("config file '" + printable(file) +
+                        "' is not a text file (a NUL byte at offset " + std::to_string(nul) +
+                        "); expected TOML keys as in the README");
     std::istringstream text_in(text);
     std::vector<CLI::ConfigItem> items;
     try {
       items = CLI::ConfigTOML().from_config(text_in);
     } catch (const std::exception& e) {
-      throw ConfigError("cannot parse config file '" + printable(file) + "': " + printable(e.what()));
+      throw ConfigError("cannot parse config file '" + printable(file) +
+                        "': " + printable(e.what()));
     }
     for (const auto& item : items) {
       if (item.name == "++" || item.name == "--") continue;  // section markers
@@ -105,8 +106,8 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args,
           if (names.empty() || names[0] == "help" || names[0] == "config") continue;
           allowed += (allowed.empty() ? "" : ", ") + names[0];
         }
-        throw ConfigError("unknown key '" + printable(key) + "' in config file '" + printable(file) +
-                          "'; allowed keys: " + allowed);
+        throw ConfigError("unknown key '" + printable(key) + "' in config file '" +
+                          printable(file) + "'; allowed keys: " + allowed);
       }
       if (opt->get_type_size() == 0) {  // a flag
         const std::string v = item.inputs.empty() ? "true" : item.inputs.front();

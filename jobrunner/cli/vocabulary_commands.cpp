@@ -67,25 +67,31 @@ int print_quantities(const std::string& format) {
 std::string default_text(const ParamInfo& info) {
   const RunParams d;
   switch (info.kind) {
-    case ParamKind::Real: return shortest_number(get_number(d, info));
-    case ParamKind::Integer: return std::to_string(get_integer(d, info));
-    case ParamKind::Switch: return d.dissipation_map == DissipationMapMode::On ? "1" : "0";
-    case ParamKind::Choice: return info.key == "path" ? "auto" : d.target_quantity;
+    case ParamKind::Real:
+      return shortest_number(get_number(d, info));
+    case ParamKind::Integer:
+      return std::to_string(get_integer(d, info));
+    case ParamKind::Switch:
+      return d.dissipation_map == DissipationMapMode::On ? "1" : "0";
+    case ParamKind::Choice:
+      return info.key == "path" ? "auto" : d.target_quantity;
   }
   return "";
 }
 
 std::string allowed_text(const ParamInfo& info) {
-  if (info.key == "target_quantity")
-    return observe::joined_names(observe::is_target);
+  if (info.key == "target_quantity") return observe::joined_names(observe::is_target);
   return range_text(info);
 }
 
 const char* hash_text(const ParamInfo& info) {
   switch (info.hash) {
-    case InHash::Always: return "always";
-    case InHash::WithTargetError: return "with target_error > 0";
-    case InHash::WhenPositive: return "when > 0";
+    case InHash::Always:
+      return "always";
+    case InHash::WithTargetError:
+      return "with target_error > 0";
+    case InHash::WhenPositive:
+      return "when > 0";
   }
   return "";
 }
@@ -100,8 +106,9 @@ std::string option_text(const ParamInfo& info) {
 // allowed range, hash rule, meaning) as "table", "markdown" or "json".
 int print_parameters(const std::string& format) {
   if (format == "markdown") {
-    std::printf("| key | option | unit | default | allowed | in the task hash | meaning |\n"
-                "|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| key | option | unit | default | allowed | in the task hash | meaning |\n"
+        "|---|---|---|---|---|---|---|\n");
     for (const auto& p : kParameters)
       std::printf("| `%s` | `%s` | %s | %s | %s | %s | %s |\n", std::string(p.key).c_str(),
                   option_text(p).c_str(), std::string(p.unit).c_str(), default_text(p).c_str(),

@@ -5,8 +5,8 @@
 
 #include "exec/task_runner.hpp"
 #include "io/json_writer.hpp"
-#include "observe/quantities.hpp"
 #include "kernel/dispatch.hpp"
+#include "observe/quantities.hpp"
 #include "system/thread_placement.hpp"
 #include "version.hpp"
 
@@ -17,8 +17,9 @@ namespace {
 std::string result_json(const RunParams& p, const RunResult& r, double wall, double shear_wall,
                         const observe::DissipationMap* map, int threads, const char* kernel) {
   JsonObject j;
-  j.number("q", p.aspect_ratio).number("inertial", p.inertial_number).integer(
-      "seed", static_cast<long long>(p.seed));
+  j.number("q", p.aspect_ratio)
+      .number("inertial", p.inertial_number)
+      .integer("seed", static_cast<long long>(p.seed));
   j.integer("particles", static_cast<long long>(p.particles));
   j.string("control", p.volume_fraction > 0 ? "volume" : "stress");
   for (const auto& e : r.estimates) {
@@ -93,10 +94,14 @@ void print_table(const RunParams& p, const RunResult& r, double wall) {
 
 static const char* kernel_name(const Simulation& sim) {
   switch (sim.force_backend()) {
-    case ForceBackend::Reference: return "reference";
-    case ForceBackend::Scalar: return "scalar";
-    case ForceBackend::Avx512: return "avx512";
-    case ForceBackend::Auto: break;
+    case ForceBackend::Reference:
+      return "reference";
+    case ForceBackend::Scalar:
+      return "scalar";
+    case ForceBackend::Avx512:
+      return "avx512";
+    case ForceBackend::Auto:
+      break;
   }
   return kernel::backend_name(kernel::best_backend());
 }
@@ -143,10 +148,12 @@ class ForegroundBackend final : public TaskBackend {
 }  // namespace
 
 int run_foreground(const RunParams& p, const ForegroundOptions& o) {
-  for (const auto& w : stability_warnings(p)) std::fprintf(stderr, "rodflow: warning: %s\n", w.c_str());
+  for (const auto& w : stability_warnings(p))
+    std::fprintf(stderr, "rodflow: warning: %s\n", w.c_str());
   if (o.threads > 1) {
     const ThreadPlacement placed = place_threads(o.threads);
-    if (!o.quiet) std::fprintf(stderr, "rodflow: %d threads: %s\n", o.threads, placed.detail.c_str());
+    if (!o.quiet)
+      std::fprintf(stderr, "rodflow: %d threads: %s\n", o.threads, placed.detail.c_str());
   }
   ForegroundBackend backend(o, p);
   RunnerSettings s;

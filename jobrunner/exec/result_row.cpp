@@ -37,10 +37,10 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
   row.values.push_back({"samples", static_cast<double>(r.samples)});
   row.values.push_back({"wall_seconds", wall});
   row.values.push_back({"cpu_seconds", rec.cpu_seconds});
-  row.values.push_back({"particle_steps_per_second",
-                        wall > 0 ? static_cast<double>(rec.steps_this_attempt) *
-                                       static_cast<double>(p.particles) / wall
-                                 : 0.0});
+  row.values.push_back(
+      {"particle_steps_per_second", wall > 0 ? static_cast<double>(rec.steps_this_attempt) *
+                                                   static_cast<double>(p.particles) / wall
+                                             : 0.0});
   JsonObject extra;
   for (const auto& e : r.estimates) {
     extra.number(e.name, e.value.mean).number(e.name + "_err", e.value.error);
@@ -49,9 +49,12 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
   extra.array("velocity_profile_vx", r.profile_vx);
   extra.integer("preparation_steps", static_cast<long long>(r.preparation_steps));
   if (rec.cpu_estimated) extra.integer("cpu_seconds_estimated", 1);
-  row.text = {{"version", build::version},       {"git_hash", build::git_hash},
-              {"build_type", build::build_type}, {"compiler", build::compiler},
-              {"host", host},                    {"extra_json", extra.str()},
+  row.text = {{"version", build::version},
+              {"git_hash", build::git_hash},
+              {"build_type", build::build_type},
+              {"compiler", build::compiler},
+              {"host", host},
+              {"extra_json", extra.str()},
               {"stop_reason", stop_reason_name(r.stop_reason)}};
   return row;
 }

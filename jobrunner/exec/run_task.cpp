@@ -1,13 +1,13 @@
 #include "exec/run_task.hpp"
 
 #include <signal.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
-#include <spdlog/sinks/stdout_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "exec/process.hpp"
 #include "exec/result_row.hpp"
@@ -74,9 +74,9 @@ class FileBackend final : public TaskBackend {
   }
   void release(int sig, std::uint64_t step) override {
     base_.step = static_cast<std::int64_t>(step);
-    write(sig == SIGUSR1 ? "requeued" : "stopped",
-          "signal " + std::to_string(sig) + " at step " + std::to_string(step) +
-              ", checkpoint written");
+    write(sig == SIGUSR1 ? "requeued" : "stopped", "signal " + std::to_string(sig) + " at step " +
+                                                       std::to_string(step) +
+                                                       ", checkpoint written");
   }
 
   // Records a failure found before the runner started (the task's files, the
@@ -100,9 +100,12 @@ class FileBackend final : public TaskBackend {
 
 int exit_code(FailureKind k) {
   switch (k) {
-    case FailureKind::BadParameters: return 2;
-    case FailureKind::BlowUp: return 3;
-    default: return 1;
+    case FailureKind::BadParameters:
+      return 2;
+    case FailureKind::BlowUp:
+      return 3;
+    default:
+      return 1;
   }
 }
 
@@ -117,8 +120,8 @@ int requeue(const std::shared_ptr<spdlog::logger>& log) {
   const ProcessResult r = run_process(argv);
   if (!r.started || r.status != 0) {
     log->error("{} failed ({}): {}{}; the checkpoint is written, resubmit the element to resume",
-               command_line(argv), r.started ? "exit " + std::to_string(r.status) : r.error,
-               r.out, r.err);
+               command_line(argv), r.started ? "exit " + std::to_string(r.status) : r.error, r.out,
+               r.err);
     return 1;
   }
   log->info("requeued job {} (it resumes from the checkpoint)", job);
@@ -128,8 +131,8 @@ int requeue(const std::shared_ptr<spdlog::logger>& log) {
 }  // namespace
 
 int run_task_command(const RunTaskOptions& o) {
-  auto log = std::make_shared<spdlog::logger>(
-      "run-task", std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto log = std::make_shared<spdlog::logger>("run-task",
+                                              std::make_shared<spdlog::sinks::stderr_sink_mt>());
   log->flush_on(spdlog::level::info);
   catch_stop_signals({SIGINT, SIGTERM, SIGUSR1});
   const std::string element = slurm_element();
@@ -184,8 +187,8 @@ int run_task_command(const RunTaskOptions& o) {
         if (!fs::exists(result_path(task.parent_dir)))
           throw TaskFileError("parent task " + std::to_string(*task.parent_id) +
                               " has no result in " + task.parent_dir);
-        s.warm_start = WarmStart{task.parent_dir, parent.params,
-                                 "task " + std::to_string(*task.parent_id)};
+        s.warm_start =
+            WarmStart{task.parent_dir, parent.params, "task " + std::to_string(*task.parent_id)};
       } catch (const std::exception& e) {
         backend.fail(std::string("parent task ") + std::to_string(*task.parent_id) +
                          " failed or is missing: " + e.what(),

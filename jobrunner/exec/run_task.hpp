@@ -22,7 +22,7 @@ struct RunTaskOptions {
   double checkpoint_minutes = 10;  // wall time between checkpoints
   double heartbeat_seconds = 60;   // wall time between two state.json updates
   int threads = 1;
-  bool no_requeue = false;         // USR1: checkpoint and stop, without scontrol requeue
+  bool no_requeue = false;  // USR1: checkpoint and stop, without scontrol requeue
 };
 
 // Returns the exit code: 0 done (or requeued), 2 bad parameters or task

@@ -81,8 +81,8 @@ std::string array_script(const SlurmSubmitOptions& o, const std::string& campaig
   for (const auto& a : o.sbatch_args) s += "#SBATCH " + a + "\n";
   char numbers[160];
   std::snprintf(numbers, sizeof numbers,
-                " --threads %d --checkpoint-minutes %.17g --heartbeat-seconds %.17g", o.cpus_per_task,
-                o.checkpoint_minutes, o.heartbeat_seconds);
+                " --threads %d --checkpoint-minutes %.17g --heartbeat-seconds %.17g",
+                o.cpus_per_task, o.checkpoint_minutes, o.heartbeat_seconds);
   s += "# rodflow campaign " + campaign + ", array " + std::to_string(number) +
        ":\n# element i runs the task dirs on line i + 1 of the list (a warm-start chain runs\n"
        "# in order). The signal before the time limit goes to rodflow itself (exec): it\n"
@@ -115,13 +115,20 @@ int next_array_number(const std::string& campaign) {
 enum class Kind { Done, Corrupt, Failed, Running, Pending, Missing, Unknown };
 const char* kind_name(Kind k) {
   switch (k) {
-    case Kind::Done: return "done";
-    case Kind::Corrupt: return "corrupt";
-    case Kind::Failed: return "failed";
-    case Kind::Running: return "running";
-    case Kind::Pending: return "pending";
-    case Kind::Missing: return "missing";
-    case Kind::Unknown: return "unknown";
+    case Kind::Done:
+      return "done";
+    case Kind::Corrupt:
+      return "corrupt";
+    case Kind::Failed:
+      return "failed";
+    case Kind::Running:
+      return "running";
+    case Kind::Pending:
+      return "pending";
+    case Kind::Missing:
+      return "missing";
+    case Kind::Unknown:
+      return "unknown";
   }
   return "?";
 }
@@ -138,7 +145,7 @@ struct Report {
 
 struct Squeue {
   bool available = false;
-  std::string why;                                              // when not available
+  std::string why;                                                      // when not available
   std::map<std::string, std::pair<std::string, std::string>> elements;  // JOB_IDX -> state, reason
 };
 
@@ -208,9 +215,9 @@ std::vector<Report> survey(const std::string& campaign, const Squeue& q,
                        " with hash " + r.task->hash;
           } else {
             r.kind = Kind::Done;
-            r.detail = "result.json" + (f.restarts > 0 ? ", after " + std::to_string(f.restarts) +
-                                                            " restart(s)"
-                                                      : std::string());
+            r.detail = "result.json" +
+                       (f.restarts > 0 ? ", after " + std::to_string(f.restarts) + " restart(s)"
+                                       : std::string());
             r.result = std::move(f);
           }
         } catch (const std::exception& e) {
@@ -283,7 +290,8 @@ void print_report(const Report& r) {
 
 void require_dir(const std::string& dir) {
   if (!fs::is_directory(fs::path(dir) / "arrays"))
-    bad("--dir " + dir + " is not a campaign directory (no arrays/ in it): give the --dir of "
+    bad("--dir " + dir +
+        " is not a campaign directory (no arrays/ in it): give the --dir of "
         "`rodflow slurm submit`");
 }
 
@@ -362,21 +370,22 @@ int slurm_submit(const SlurmSubmitOptions& o) {
       std::printf("# --- %s/arrays/%d.sh (%zu element(s)) ---\n", campaign.c_str(), number,
                   end - begin);
       std::printf("%s", array_script(o, campaign, number, static_cast<int>(end - begin), exe,
-                                     a ? std::optional<std::string>("<job id of array " +
-                                                                    std::to_string(number - 1) +
-                                                                    ">")
+                                     a ? std::optional<std::string>(
+                                             "<job id of array " + std::to_string(number - 1) + ">")
                                        : std::nullopt)
                             .c_str());
       std::printf("# --- %s/arrays/%d.tasks ---\n", campaign.c_str(), number);
       for (std::size_t k = begin; k < end; ++k) {
         std::printf("# element %zu:", k - begin);
-        for (const auto& t : elements[k]) std::printf(" task %lld", static_cast<long long>(t.task.id));
+        for (const auto& t : elements[k])
+          std::printf(" task %lld", static_cast<long long>(t.task.id));
         std::printf("\n");
       }
     }
-    std::printf("dry run: %zu task(s) in %zu element(s), %zu array(s); nothing written or "
-                "submitted\n",
-                tasks.size() - skipped, elements.size(), arrays);
+    std::printf(
+        "dry run: %zu task(s) in %zu element(s), %zu array(s); nothing written or "
+        "submitted\n",
+        tasks.size() - skipped, elements.size(), arrays);
     return 0;
   }
 
@@ -401,8 +410,9 @@ int slurm_submit(const SlurmSubmitOptions& o) {
       f.hash = params_hash(f.params);
       if (f.hash != pt.task.hash) {
         store.release(pt.task.id, c->token, c->attempt_id);
-        throw std::runtime_error("task " + std::to_string(pt.task.id) + ": its parameters hash to " +
-                                 f.hash + ", the database says " + pt.task.hash);
+        throw std::runtime_error("task " + std::to_string(pt.task.id) +
+                                 ": its parameters hash to " + f.hash + ", the database says " +
+                                 pt.task.hash);
       }
       f.parent_id = pt.task.parent_id;
       f.parent_dir = pt.parent_dir;
@@ -426,8 +436,8 @@ int slurm_submit(const SlurmSubmitOptions& o) {
     for (const auto& l : lines[a]) list += l + "\n";
     write_file_atomic(base.string() + ".tasks", list);
     const std::string script = base.string() + ".sh";
-    write_file_atomic(script, array_script(o, campaign, number,
-                                           static_cast<int>(lines[a].size()), exe, previous));
+    write_file_atomic(script, array_script(o, campaign, number, static_cast<int>(lines[a].size()),
+                                           exe, previous));
     const std::vector<std::string> argv = {"sbatch", "--parsable", script};
     const ProcessResult r = run_process(argv);
     std::string job = r.out.substr(0, r.out.find_first_of(";\n"));
@@ -446,18 +456,21 @@ int slurm_submit(const SlurmSubmitOptions& o) {
     }
     write_file_atomic(base.string() + ".job", job + "\n");
     // Line k of the list is element k; a chain shares its line.
-    for (const auto& h : held[a]) store.record_element(h.claim.task.id, h.claim.token, job, h.index);
+    for (const auto& h : held[a])
+      store.record_element(h.claim.task.id, h.claim.token, job, h.index);
     std::printf("array job %s: %s, %zu element(s)%s, logs in %s/logs/%d-INDEX.log\n", job.c_str(),
                 script.c_str(), lines[a].size(),
-                o.max_parallel > 0 ? (" at most " + std::to_string(o.max_parallel) + " at once").c_str()
-                                   : "",
+                o.max_parallel > 0
+                    ? (" at most " + std::to_string(o.max_parallel) + " at once").c_str()
+                    : "",
                 campaign.c_str(), number);
     previous = job;
   }
-  std::printf("%d task(s) submitted to Slurm%s; follow with `rodflow slurm status --dir %s`, "
-              "load with `rodflow ingest --db %s --dir %s`\n",
-              handed, skipped ? (", " + std::to_string(skipped) + " skipped").c_str() : "",
-              quote(campaign).c_str(), quote(o.db).c_str(), quote(campaign).c_str());
+  std::printf(
+      "%d task(s) submitted to Slurm%s; follow with `rodflow slurm status --dir %s`, "
+      "load with `rodflow ingest --db %s --dir %s`\n",
+      handed, skipped ? (", " + std::to_string(skipped) + " skipped").c_str() : "",
+      quote(campaign).c_str(), quote(o.db).c_str(), quote(campaign).c_str());
   return 0;
 }
 
@@ -520,9 +533,10 @@ int ingest(const IngestOptions& o) {
           print_report(r);
           ++loaded;
         } else {
-          std::printf("task %lld: result.json present but the task is %s in the database (not "
-                      "held by Slurm); not loaded\n",
-                      static_cast<long long>(t->id), std::string(db::state_name(t->state)).c_str());
+          std::printf(
+              "task %lld: result.json present but the task is %s in the database (not "
+              "held by Slurm); not loaded\n",
+              static_cast<long long>(t->id), std::string(db::state_name(t->state)).c_str());
           ++foreign;
         }
         break;
@@ -553,9 +567,10 @@ int ingest(const IngestOptions& o) {
         break;
     }
   }
-  std::printf("ingest: %d loaded, %d already in the database, %d failed, %d missing, %d corrupt "
-              "(refused), %d running or pending, %d not this database's\n",
-              loaded, present, failed, missing, corrupt, running, foreign);
+  std::printf(
+      "ingest: %d loaded, %d already in the database, %d failed, %d missing, %d corrupt "
+      "(refused), %d running or pending, %d not this database's\n",
+      loaded, present, failed, missing, corrupt, running, foreign);
   return 0;
 }
 

@@ -20,13 +20,13 @@ constexpr int kMaxGraceSeconds = 65535;
 
 struct SlurmSubmitOptions {
   std::string db, dir;
-  std::string partition, time;      // passed to sbatch as given ("" : the cluster's default)
-  int max_parallel = 0;             // %M of --array (0: no limit)
-  int cpus_per_task = 1;            // also the task's --threads
+  std::string partition, time;  // passed to sbatch as given ("" : the cluster's default)
+  int max_parallel = 0;         // %M of --array (0: no limit)
+  int cpus_per_task = 1;        // also the task's --threads
   std::vector<std::string> sbatch_args;
   bool dry_run = false;
-  int grace_seconds = 300;          // --signal=B:USR1@grace: checkpoint and requeue
-  int max_array_size = 0;           // 0: the cluster's MaxArraySize (scontrol show config)
+  int grace_seconds = 300;  // --signal=B:USR1@grace: checkpoint and requeue
+  int max_array_size = 0;   // 0: the cluster's MaxArraySize (scontrol show config)
   double checkpoint_minutes = 10;
   double heartbeat_seconds = 60;
 };

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <iomanip>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
 
 #include "io/task_files.hpp"
 
@@ -19,8 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 double now_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // The longest a chunk may last: signals are answered within it, and the
@@ -40,10 +39,10 @@ Progress progress_of(const ShearRun& run, const RunParams& p, double steps_per_s
                       : static_cast<double>(run.remaining_shear_steps()) / steps_per_second;
   g.fraction = run.done() ? 1.0 : g.total_strain > 0 ? g.strain / g.total_strain : 0.0;
   char text[256];
-  std::snprintf(text, sizeof text, "[%s] strain %.3f / %.3f, step %llu, %.3g particle-steps/s, ETA %s",
-                phase_name(g.phase), g.strain, g.total_strain,
-                static_cast<unsigned long long>(g.steps), g.particle_steps_per_second,
-                format_eta(g.eta_seconds).c_str());
+  std::snprintf(
+      text, sizeof text, "[%s] strain %.3f / %.3f, step %llu, %.3g particle-steps/s, ETA %s",
+      phase_name(g.phase), g.strain, g.total_strain, static_cast<unsigned long long>(g.steps),
+      g.particle_steps_per_second, format_eta(g.eta_seconds).c_str());
   g.text = text;
   return g;
 }
@@ -119,11 +118,13 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
       const std::string missing =
           "the final state of parent " + w.name + " is not in " + w.dir + " " + parent.problems;
       if (w.cold_if_missing && params.target_error > 0.0) {
-        warn(s, missing + ": starting from a fresh packing (automatic stopping finds the steady "
-                          "state)");
+        warn(s, missing +
+                    ": starting from a fresh packing (automatic stopping finds the steady "
+                    "state)");
         return run;
       }
-      throw std::runtime_error("warm start: " + missing + " (workers of a chain must share --workdir)");
+      throw std::runtime_error("warm start: " + missing +
+                               " (workers of a chain must share --workdir)");
     }
     run->warm_start_from(*parent.run);
     info(s, "warm-started from the final state of " + w.name);
@@ -213,7 +214,8 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
         return TaskOutcome::Released;
       }
       if (now - last_beat >= s.heartbeat_seconds && !run->done()) {
-        const double rate = static_cast<double>(run->total_steps() - beat_steps) / (now - last_beat);
+        const double rate =
+            static_cast<double>(run->total_steps() - beat_steps) / (now - last_beat);
         if (!backend.heartbeat(progress_of(*run, params, rate))) {
           warn(s, "lease lost (cancelled or reclaimed); dropping it");
           return TaskOutcome::LostLease;
@@ -232,7 +234,8 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
     }
     const double end = now_seconds();
     const double rate =
-        end > last_beat ? static_cast<double>(run->total_steps() - beat_steps) / (end - last_beat) : 0;
+        end > last_beat ? static_cast<double>(run->total_steps() - beat_steps) / (end - last_beat)
+                        : 0;
     // The last heartbeat comes right before the output and the final
     // checkpoint are written: it gives those writes (HDF5 and fsync) a fresh
     // lease, and a worker whose task was taken over stops here instead of
@@ -255,9 +258,9 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
       // Resumed from a checkpoint with no CPU record: the steps before it at
       // this attempt's CPU per step.
       const double steps = static_cast<double>(run->total_steps());
-      rec.cpu_seconds =
-          rec.steps_this_attempt > 0 ? cpu_now * steps / static_cast<double>(rec.steps_this_attempt)
-                                     : cpu_now;
+      rec.cpu_seconds = rec.steps_this_attempt > 0
+                            ? cpu_now * steps / static_cast<double>(rec.steps_this_attempt)
+                            : cpu_now;
       rec.cpu_estimated = true;
       warn(s, "no CPU record of the attempts before step " + std::to_string(first_step) +
                   ": their CPU estimated from this attempt's");

@@ -33,21 +33,21 @@ constexpr int kMaxThreads = 1024;
 // Progress of a running task, given to every heartbeat.
 struct Progress {
   Phase phase = Phase::Prepare;
-  double strain = 0.0, total_strain = 0.0;    // shear strain so far and its target
-  std::uint64_t steps = 0;                     // total steps of the run
-  double particle_steps_per_second = 0.0;      // since the previous heartbeat
-  double eta_seconds = 0.0;                    // NaN while preparing
-  double fraction = 0.0;                       // strain / total_strain
-  std::string text;                            // the one-line summary of the above
+  double strain = 0.0, total_strain = 0.0;  // shear strain so far and its target
+  std::uint64_t steps = 0;                  // total steps of the run
+  double particle_steps_per_second = 0.0;   // since the previous heartbeat
+  double eta_seconds = 0.0;                 // NaN while preparing
+  double fraction = 0.0;                    // strain / total_strain
+  std::string text;                         // the one-line summary of the above
 };
 
 // A finished task, as every backend records it.
 struct TaskRecord {
   const RunParams* params = nullptr;
-  const ShearRun* run = nullptr;       // the finished run (final state, map)
+  const ShearRun* run = nullptr;  // the finished run (final state, map)
   RunResult result;
-  double wall_seconds = 0.0;           // this attempt, from the runner's start
-  double shear_wall_seconds = 0.0;     // this attempt's shear phase
+  double wall_seconds = 0.0;        // this attempt, from the runner's start
+  double shear_wall_seconds = 0.0;  // this attempt's shear phase
   // CPU of the run, the whole process: this attempt plus the attempts before
   // it up to the checkpoint it resumed from (kept beside the checkpoint in
   // checkpoint.cpu). Where that record is missing (a checkpoint written by an
@@ -83,9 +83,9 @@ class TaskBackend {
 
 // Where a task warm-starts from: the final checkpoint of its parent.
 struct WarmStart {
-  std::string dir;      // the parent's task directory
-  RunParams params;     // the parent's parameters
-  std::string name;     // for messages ("task 3")
+  std::string dir;   // the parent's task directory
+  RunParams params;  // the parent's parameters
+  std::string name;  // for messages ("task 3")
   // The parent is done, possibly elsewhere (its result imported from
   // committed campaign data): if its final state is not in `dir`, a run with
   // automatic stopping starts from a fresh packing instead (its steady state
@@ -100,10 +100,10 @@ struct RunnerSettings {
   double checkpoint_seconds = std::numeric_limits<double>::infinity();  // wall time between
   double heartbeat_seconds = 10.0;
   int threads = 1;
-  std::optional<WarmStart> warm_start;       // used on a fresh start only
-  const std::atomic<int>* stop = nullptr;    // non-zero: checkpoint, release, stop
-  std::shared_ptr<spdlog::logger> log;       // may be null
-  std::string name = "task";                 // for log lines
+  std::optional<WarmStart> warm_start;     // used on a fresh start only
+  const std::atomic<int>* stop = nullptr;  // non-zero: checkpoint, release, stop
+  std::shared_ptr<spdlog::logger> log;     // may be null
+  std::string name = "task";               // for log lines
 };
 
 enum class TaskOutcome { Done, Released, LostLease, Failed };
@@ -113,8 +113,7 @@ enum class TaskOutcome { Done, Released, LostLease, Failed };
 // chunks, heartbeats, checkpoints, and on a stop signal checkpoints and
 // releases. Every error ends in backend.fail (never throws for the task's
 // own errors).
-TaskOutcome run_task(const RunParams& params, const RunnerSettings& settings,
-                     TaskBackend& backend);
+TaskOutcome run_task(const RunParams& params, const RunnerSettings& settings, TaskBackend& backend);
 
 // Next chunk size: aims at target_seconds from the last chunk's steps and
 // wall time, growing at most twofold, at least 1 step.

@@ -1,18 +1,18 @@
 #include "exec/worker.hpp"
 
 #include <signal.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
-#include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 #include <thread>
 
 #include "campaign/vocabulary.hpp"
@@ -30,8 +30,7 @@ namespace fs = std::filesystem;
 namespace {
 
 double now_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Runs a store operation; while the database is locked by another process
@@ -51,9 +50,10 @@ auto with_db_wait(const WorkerOptions& o, spdlog::logger& log, const char* what,
                             std::to_string(static_cast<long long>(waited)) +
                             " s (--db-wait-seconds " +
                             std::to_string(static_cast<long long>(o.db_wait_seconds)) + ")");
-      log.warn("{}: the database is locked by another process; retrying in {:.1f} s ({:.0f} s "
-               "waited, at most {:.0f})",
-               what, pause, waited, o.db_wait_seconds);
+      log.warn(
+          "{}: the database is locked by another process; retrying in {:.1f} s ({:.0f} s "
+          "waited, at most {:.0f})",
+          what, pause, waited, o.db_wait_seconds);
       std::this_thread::sleep_for(std::chrono::duration<double>(pause));
       waited += pause;
       pause = std::min(2.0 * pause, 30.0);
@@ -85,9 +85,10 @@ class SqliteBackend final : public TaskBackend {
     try {
       return store_.record_checkpoint(c_.task.id, c_.token, path, static_cast<std::int64_t>(step));
     } catch (const db::StoreBusy&) {
-      log_->warn("task {}: checkpoint at step {} written, not recorded (the database is locked); "
-                 "a resume finds the file anyway",
-                 c_.task.id, step);
+      log_->warn(
+          "task {}: checkpoint at step {} written, not recorded (the database is locked); "
+          "a resume finds the file anyway",
+          c_.task.id, step);
       return true;
     }
   }
@@ -137,8 +138,10 @@ class Worker {
         const std::string lines = last_log_lines(id, 5);
         log_->error("task {} failed: its worker died {} time(s) running it", id, o_.max_attempts);
         if (!lines.empty())
-          with_db_wait(o_, *log_, "recording the last log lines",
-                       [&] { store_.append_error(id, "; last log lines:\n" + lines); return 0; });
+          with_db_wait(o_, *log_, "recording the last log lines", [&] {
+            store_.append_error(id, "; last log lines:\n" + lines);
+            return 0;
+          });
       }
       if (!claim) {
         const auto counts =
@@ -165,7 +168,8 @@ class Worker {
   // (every worker of the campaign logs there), oldest first.
   std::string last_log_lines(std::int64_t id, std::size_t n) const {
     std::vector<std::string> lines;
-    const std::string a = "task " + std::to_string(id) + ":", b = "task " + std::to_string(id) + " ";
+    const std::string a = "task " + std::to_string(id) + ":",
+                      b = "task " + std::to_string(id) + " ";
     std::error_code ec;
     for (const auto& f : fs::directory_iterator(o_.workdir + "/logs", ec)) {
       std::ifstream in(f.path());
@@ -200,12 +204,10 @@ class Worker {
         // directory (workers of a chain must share --workdir).
         const auto parent = store_.task(*c.task.parent_id);
         if (!parent)
-          throw std::runtime_error("parent task " + std::to_string(*c.task.parent_id) +
-                                   " is gone");
-        s.warm_start = WarmStart{task_dir(o_.workdir, *c.task.parent_id),
-                                 params_from_json(parent->params_json),
-                                 "task " + std::to_string(*c.task.parent_id),
-                                 parent->state == db::TaskState::Done};
+          throw std::runtime_error("parent task " + std::to_string(*c.task.parent_id) + " is gone");
+        s.warm_start = WarmStart{
+            task_dir(o_.workdir, *c.task.parent_id), params_from_json(parent->params_json),
+            "task " + std::to_string(*c.task.parent_id), parent->state == db::TaskState::Done};
       }
     } catch (const ParameterError& e) {
       backend.fail(std::string("bad parameters: ") + e.what(), FailureKind::BadParameters);
@@ -264,8 +266,7 @@ int run_worker(const WorkerOptions& o) {
 
   catch_stop_signals({SIGINT, SIGTERM});
 
-  db::Store store =
-      with_db_wait(o, *log, "opening the database", [&] { return open_store(o.db); });
+  db::Store store = with_db_wait(o, *log, "opening the database", [&] { return open_store(o.db); });
   Worker w(o, store, log);
   return w.loop();
 }

@@ -22,8 +22,8 @@ struct WorkerOptions {
   // at most this long before the worker gives up with an error. Heartbeats
   // and checkpoint records are skipped while it is locked (the run goes on).
   double db_wait_seconds = 600;
-  bool quiet = false;              // no log to stderr (the log file is kept)
-  int threads = 1;                 // cores for one task
+  bool quiet = false;  // no log to stderr (the log file is kept)
+  int threads = 1;     // cores for one task
 };
 
 // Returns the process exit code (0: stopped normally, 130/143: by signal).

@@ -132,8 +132,12 @@ std::string results_csv(const db::Store& store, int* row_count) {
     const db::Task& t = tasks.at(r.task_id);
     std::string parent;
     if (t.parent_id) parent = tasks.at(*t.parent_id).hash;
-    std::vector<std::string> f = {t.hash,         parent, number(t.q), number(t.inertial),
-                                  std::to_string(t.seed), one_line(t.params_json)};
+    std::vector<std::string> f = {t.hash,
+                                  parent,
+                                  number(t.q),
+                                  number(t.inertial),
+                                  std::to_string(t.seed),
+                                  one_line(t.params_json)};
     for (const auto& [k, v] : r.values) f.push_back(number(v));
     for (const auto& [k, v] : r.text) f.push_back(k == "extra_json" ? one_line(v) : v);
     for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + csv_field(f[k]);
@@ -184,8 +188,7 @@ std::vector<ImportRow> read_results_csv(const std::string& file,
     col[name] = k;
   }
   for (const char* need : {"params_hash", "params_json"})
-    if (!col.count(need))
-      throw ParameterError("'" + file + "': column '" + need + "' is missing");
+    if (!col.count(need)) throw ParameterError("'" + file + "': column '" + need + "' is missing");
   for (std::size_t line = 1; line < csv.size(); ++line) {
     const auto& f = csv[line];
     const std::string where = "'" + file + "' row " + std::to_string(line + 1);
@@ -229,7 +232,8 @@ std::vector<ImportRow> read_results_csv(const std::string& file,
       r.result.values.emplace_back(std::string(c), x);
     }
     for (auto c : db::result_text_columns())
-      if (col.count(std::string(c))) r.result.text.emplace_back(std::string(c), get(std::string(c)));
+      if (col.count(std::string(c)))
+        r.result.text.emplace_back(std::string(c), get(std::string(c)));
     rows.push_back(std::move(r));
   }
   return rows;

@@ -43,10 +43,10 @@ std::string read_file(const std::string& path);
 // task.json + params.json.
 struct TaskFile {
   std::int64_t task_id = 0;
-  std::string hash;                 // params_hash of params
+  std::string hash;  // params_hash of params
   RunParams params;
   std::optional<std::int64_t> parent_id;
-  std::string parent_dir;           // the parent's task dir (warm start); "" if none
+  std::string parent_dir;  // the parent's task dir (warm start); "" if none
 };
 void write_task_files(const std::string& dir, const TaskFile& t);
 // Reads both files and checks that params.json hashes to task.json's hash.
@@ -61,7 +61,7 @@ struct TaskStatus {
   std::string element;        // "JOB_INDEX" of the Slurm element ("" outside Slurm)
   int restarts = 0;           // SLURM_RESTART_COUNT
   std::string host;
-  double updated = 0.0;       // unix seconds
+  double updated = 0.0;  // unix seconds
 };
 void write_task_state(const std::string& dir, const TaskStatus& s);
 std::optional<TaskStatus> read_task_state(const std::string& dir);  // nullopt: no file
@@ -83,11 +83,11 @@ ResultFile read_result_file(const std::string& dir);
 
 // The elements of the campaign's arrays, as written by `slurm submit`.
 struct Element {
-  int array = 0;                   // N of arrays/N.*
-  std::string job;                 // the array job id ("" before sbatch answered)
-  int index = 0;                   // the array index
-  std::vector<std::string> dirs;   // its task dirs, in run order
-  std::string log;                 // logs/N-INDEX.log
+  int array = 0;                  // N of arrays/N.*
+  std::string job;                // the array job id ("" before sbatch answered)
+  int index = 0;                  // the array index
+  std::vector<std::string> dirs;  // its task dirs, in run order
+  std::string log;                // logs/N-INDEX.log
 };
 std::vector<Element> read_elements(const std::string& campaign_dir);
 

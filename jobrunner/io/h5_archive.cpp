@@ -86,9 +86,9 @@ void H5File::write_to_disk() {
 
 void h5_write(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
               const void* data) {
-  H5SpaceId space(dims.empty() ? H5Screate(H5S_SCALAR)
-                               : H5Screate_simple(static_cast<int>(dims.size()), dims.data(),
-                                                  nullptr));
+  H5SpaceId space(dims.empty()
+                      ? H5Screate(H5S_SCALAR)
+                      : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr));
   if (!space.valid()) fail("cannot create the dataspace of dataset " + name);
   const H5PropertiesId props = link_props();
   H5DatasetId set(

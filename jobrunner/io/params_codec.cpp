@@ -5,11 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <type_traits>
-
-#include <nlohmann/json.hpp>
 
 #include "io/fnv1a.hpp"
 #include "io/json_writer.hpp"
@@ -25,8 +24,12 @@ std::string to_json(const RunParams& p) {
     if (!in_canonical_json(info, p)) continue;
     const std::string key(info.key);
     switch (info.kind) {
-      case ParamKind::Real: j.number(key, get_number(p, info)); break;
-      case ParamKind::Integer: j.integer(key, get_integer(p, info)); break;
+      case ParamKind::Real:
+        j.number(key, get_number(p, info));
+        break;
+      case ParamKind::Integer:
+        j.integer(key, get_integer(p, info));
+        break;
       case ParamKind::Switch:  // dissipation_map
         j.integer(key, p.dissipation_map == DissipationMapMode::On ? 1 : 0);
         break;
@@ -86,8 +89,9 @@ class FlatObjectHandler : public nlohmann::json_sax<nlohmann::json> {
 
  private:
   bool value(const std::string& v) {
-    if (depth_ != 1) return fail("a " + std::string(depth_ == 0 ? "scalar" : "nested value") +
-                                 ", expected a flat object");
+    if (depth_ != 1)
+      return fail("a " + std::string(depth_ == 0 ? "scalar" : "nested value") +
+                  ", expected a flat object");
     out_[key_] = v;
     return true;
   }
@@ -190,7 +194,8 @@ RunParams params_from_json(const std::string& text) {
               using T = std::remove_reference_t<decltype(p.*m)>;
               // The JSON-level bounds are the field type's; validate() then
               // checks the physical range.
-              const double lo = std::is_signed_v<T> ? static_cast<double>(std::numeric_limits<T>::min()) : 0.0;
+              const double lo =
+                  std::is_signed_v<T> ? static_cast<double>(std::numeric_limits<T>::min()) : 0.0;
               const double hi = static_cast<double>(std::numeric_limits<T>::max());
               integer(key.c_str(), p.*m, lo, hi);
             }

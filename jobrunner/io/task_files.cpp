@@ -19,12 +19,12 @@ TaskBinding TaskBinding::of(const RunParams& p) { return {params_hash(p), to_jso
 
 WrongTaskError::WrongTaskError(const std::string& file, const std::string& stored_hash,
                                const std::string& expected_hash, const std::string& differences)
-    : CheckpointError(
-          "checkpoint " + file + " belongs to another task: task hash " +
-          (stored_hash.empty() ? std::string("unknown (written before task binding)")
-                               : stored_hash) +
-          ", this task's is " + expected_hash + (differences.empty() ? "" : " (" + differences + ")") +
-          "; refused (a work directory reused by another campaign?)"),
+    : CheckpointError("checkpoint " + file + " belongs to another task: task hash " +
+                      (stored_hash.empty() ? std::string("unknown (written before task binding)")
+                                           : stored_hash) +
+                      ", this task's is " + expected_hash +
+                      (differences.empty() ? "" : " (" + differences + ")") +
+                      "; refused (a work directory reused by another campaign?)"),
       stored_hash_(stored_hash) {}
 
 namespace {
@@ -44,8 +44,10 @@ std::string differences(const std::string& stored_json, const std::string& expec
   };
   for (const auto& [key, value] : b) {
     auto it = a.find(key);
-    if (it == a.end()) add(key, "absent", value);
-    else if (it->second != value) add(key, it->second, value);
+    if (it == a.end())
+      add(key, "absent", value);
+    else if (it->second != value)
+      add(key, it->second, value);
   }
   for (const auto& [key, value] : a)
     if (!b.count(key)) add(key, value, "absent");
@@ -91,7 +93,8 @@ std::string fingerprint_differences(const std::map<std::string, std::string>& st
       out += (out.empty() ? "" : "; ") + key + ": " + in_file + " in the file, " + value + " here";
   }
   for (const auto& [key, value] : stored)
-    if (!expected.count(key)) out += (out.empty() ? "" : "; ") + key + ": " + value + " in the file, absent here";
+    if (!expected.count(key))
+      out += (out.empty() ? "" : "; ") + key + ": " + value + " in the file, absent here";
   return out;
 }
 
@@ -226,8 +229,8 @@ void write_frame_view(hid_t f, const std::string& frame_name, const std::string&
   if (!src_space.valid() || !dst_space.valid() || !dcpl.valid() || !lcpl.valid() ||
       H5Sselect_hyperslab(src_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
                           nullptr) < 0 ||
-      H5Pset_virtual(dcpl.get(), dst_space.get(), ".", ("/" + stacked).c_str(),
-                     src_space.get()) < 0 ||
+      H5Pset_virtual(dcpl.get(), dst_space.get(), ".", ("/" + stacked).c_str(), src_space.get()) <
+          0 ||
       H5Pset_create_intermediate_group(lcpl.get(), 1) < 0)
     throw CheckpointError("cannot describe the virtual dataset " + frame_name);
   H5DatasetId set(H5Dcreate2(f, frame_name.c_str(), H5T_NATIVE_DOUBLE, dst_space.get(), lcpl.get(),
@@ -267,7 +270,8 @@ void write_snapshots(hid_t f, const Snapshots& s) {
 // The unit of a series column (the vocabulary's; every column is one).
 std::string unit_of(const std::string& column) {
   const observe::QuantityInfo* q = observe::find_quantity(column);
-  if (q == nullptr) throw std::logic_error("series column '" + column + "' is not in the vocabulary");
+  if (q == nullptr)
+    throw std::logic_error("series column '" + column + "' is not in the vocabulary");
   return std::string(q->unit);
 }
 }  // namespace
@@ -295,7 +299,8 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
       vel.insert(vel.end(), {p.v[i].x(), p.v[i].y(), p.v[i].z()});
     }
     h5_write(f, "final/velocities", H5T_NATIVE_DOUBLE, {p.size(), 3}, vel.data());
-    h5_attribute(f, "final/velocities", "units", "sqrt(k / (rho d)) (lab frame, shear flow included)");
+    h5_attribute(f, "final/velocities", "units",
+                 "sqrt(k / (rho d)) (lab frame, shear flow included)");
     h5_write(f, "final/positions", H5T_NATIVE_DOUBLE, {p.size(), 3}, pos.data());
     h5_attribute(f, "final/positions", "units", "d (mean diameter)");
     h5_write(f, "final/axes", H5T_NATIVE_DOUBLE, {p.size(), 3}, axis.data());
@@ -316,7 +321,7 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
     write_vector(f, "averages/error", errors, "see series units");
     h5_attribute(f, "averages/mean", "names", names);
     const std::vector<double> strains = {result.strain_steady, result.strain_averaged,
-                                          result.strain_total};
+                                         result.strain_total};
     write_vector(f, "averages/strains", strains,
                  "shear strain: averages begin, averaged, total (series/strain is the same clock)");
     h5_attribute(f, "averages/mean", "stop_reason", stop_reason_name(result.stop_reason));
@@ -338,8 +343,8 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
       h5_attribute(f, "dissipation/mesh_vertices", "units", "d (mean particle, body frame)");
       h5_write(f, "dissipation/mesh_triangles", H5T_NATIVE_UINT32, {mesh.triangles.size() / 3, 3},
                mesh.triangles.data());
-      h5_write(f, "dissipation/mesh_triangle_ring", H5T_NATIVE_UINT32,
-               {mesh.triangle_ring.size()}, mesh.triangle_ring.data());
+      h5_write(f, "dissipation/mesh_triangle_ring", H5T_NATIVE_UINT32, {mesh.triangle_ring.size()},
+               mesh.triangle_ring.data());
     }
     if (run.params().snapshot_strain > 0.0 && run.snapshots().frames() > 0)
       write_snapshots(f, run.snapshots());

@@ -73,10 +73,10 @@ struct ForeignCheckpoint {
 };
 
 struct Restored {
-  std::unique_ptr<ShearRun> run;  // null: no usable checkpoint
-  std::string from;               // the file it came from
-  std::string problems;           // why files were skipped (corrupted, another task's)
-  std::string notes;              // an unbound (older) checkpoint accepted, and why
+  std::unique_ptr<ShearRun> run;           // null: no usable checkpoint
+  std::string from;                        // the file it came from
+  std::string problems;                    // why files were skipped (corrupted, another task's)
+  std::string notes;                       // an unbound (older) checkpoint accepted, and why
   std::vector<ForeignCheckpoint> foreign;  // files refused as another task's
 };
 

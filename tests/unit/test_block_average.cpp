@@ -121,7 +121,8 @@ TEST(BlockAverage, SlowFluctuationsAreSeenInShortRuns) {
   EXPECT_GT(blocking, 1.35);
   // Fast fluctuations: both agree with the spread.
   int fast_not_converged = 0;
-  const auto [fast_model, fast_blocking] = spread_over_reported(3.0, 500, 300, 19, &fast_not_converged);
+  const auto [fast_model, fast_blocking] =
+      spread_over_reported(3.0, 500, 300, 19, &fast_not_converged);
   EXPECT_NEAR(fast_model, 1.0, 0.12);
   EXPECT_NEAR(fast_blocking, 1.0, 0.12);
   EXPECT_LT(fast_not_converged, 15);  // tau = n / 167: converged nearly always
@@ -132,7 +133,8 @@ TEST(BlockAverage, CorrelationTimeTooLongForTheRunIsFlagged) {
   // > n / 10); a run that long cannot always tell (37 of 50 here).
   Random rng(23);
   int flagged = 0;
-  for (int r = 0; r < 50; ++r) flagged += block_average(ar1(std::exp(-1.0 / 400.0), 500, rng)).converged ? 0 : 1;
+  for (int r = 0; r < 50; ++r)
+    flagged += block_average(ar1(std::exp(-1.0 / 400.0), 500, rng)).converged ? 0 : 1;
   EXPECT_GE(flagged, 30);
 }
 

@@ -170,21 +170,18 @@ TEST_F(CampaignFilesTest, StateFileRoundTrips) {
 
 // The table against the kernel's own constants where the kernel has them.
 TEST(NetworkFs, KernelMagicNumbersAreNetworkFileSystems) {
-  for (unsigned long m : {static_cast<unsigned long>(NFS_SUPER_MAGIC),
-                          static_cast<unsigned long>(SMB_SUPER_MAGIC),
-                          static_cast<unsigned long>(CIFS_SUPER_MAGIC),
-                          static_cast<unsigned long>(SMB2_SUPER_MAGIC),
-                          static_cast<unsigned long>(CEPH_SUPER_MAGIC),
-                          static_cast<unsigned long>(AFS_SUPER_MAGIC),
-                          static_cast<unsigned long>(CODA_SUPER_MAGIC),
-                          static_cast<unsigned long>(OCFS2_SUPER_MAGIC)}) {
+  for (unsigned long m :
+       {static_cast<unsigned long>(NFS_SUPER_MAGIC), static_cast<unsigned long>(SMB_SUPER_MAGIC),
+        static_cast<unsigned long>(CIFS_SUPER_MAGIC), static_cast<unsigned long>(SMB2_SUPER_MAGIC),
+        static_cast<unsigned long>(CEPH_SUPER_MAGIC), static_cast<unsigned long>(AFS_SUPER_MAGIC),
+        static_cast<unsigned long>(CODA_SUPER_MAGIC),
+        static_cast<unsigned long>(OCFS2_SUPER_MAGIC)}) {
     EXPECT_TRUE(network_fs_name(m).has_value()) << std::hex << m;
   }
-  for (unsigned long m : {static_cast<unsigned long>(EXT4_SUPER_MAGIC),
-                          static_cast<unsigned long>(XFS_SUPER_MAGIC),
-                          static_cast<unsigned long>(BTRFS_SUPER_MAGIC),
-                          static_cast<unsigned long>(TMPFS_MAGIC),
-                          static_cast<unsigned long>(OVERLAYFS_SUPER_MAGIC)}) {
+  for (unsigned long m :
+       {static_cast<unsigned long>(EXT4_SUPER_MAGIC), static_cast<unsigned long>(XFS_SUPER_MAGIC),
+        static_cast<unsigned long>(BTRFS_SUPER_MAGIC), static_cast<unsigned long>(TMPFS_MAGIC),
+        static_cast<unsigned long>(OVERLAYFS_SUPER_MAGIC)}) {
     EXPECT_FALSE(network_fs_name(m).has_value()) << std::hex << m;
   }
 }
@@ -205,10 +202,10 @@ TEST(NetworkFs, ALocalDirectoryIsAcceptedAndAMissingFileLooksAtItsParent) {
 // twofold, never below one step: the wall time of a chunk stays bounded
 // whatever the cost of a step.
 TEST(NextChunk, AimsAtTheTargetFromTheMeasuredRate) {
-  EXPECT_EQ(next_chunk(1000, 0.5, 0.25), 500u);   // twice too long: halved
-  EXPECT_EQ(next_chunk(1000, 0.05, 0.25), 2000u); // five times too short: doubled only
-  EXPECT_EQ(next_chunk(1, 10.0, 0.25), 1u);       // one step longer than the target: still 1
-  EXPECT_EQ(next_chunk(64, 0.0, 0.25), 128u);     // no measurable time: doubled
+  EXPECT_EQ(next_chunk(1000, 0.5, 0.25), 500u);    // twice too long: halved
+  EXPECT_EQ(next_chunk(1000, 0.05, 0.25), 2000u);  // five times too short: doubled only
+  EXPECT_EQ(next_chunk(1, 10.0, 0.25), 1u);        // one step longer than the target: still 1
+  EXPECT_EQ(next_chunk(64, 0.0, 0.25), 128u);      // no measurable time: doubled
 }
 
 }  // namespace

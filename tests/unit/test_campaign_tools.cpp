@@ -125,8 +125,8 @@ TEST(CostModel, TargetRunsAtLeastAsLongAsTheFinishedOnesTookToFindTheirSteadySta
   // A tighter target: the error's strain dominates again (0.0095 / (0.0005^2 500) = 75.8).
   p.strain_max = 120.0;
   p.target_error = 0.0005;
-  EXPECT_NEAR(CostModel({t}).estimate(p, false).strain, 17.0 + t.error_density / (0.0005 * 0.0005 * 500),
-              1e-9);
+  EXPECT_NEAR(CostModel({t}).estimate(p, false).strain,
+              17.0 + t.error_density / (0.0005 * 0.0005 * 500), 1e-9);
   // Rows without a stopping strain (older databases): the error's strain alone.
   t.strain_total = 0.0;
   p.target_error = 0.003;
@@ -140,7 +140,8 @@ TEST(CostModel, TargetRunsAtLeastAsLongAsTheFinishedOnesTookToFindTheirSteadySta
 }
 
 TEST(CampaignCsv, FieldsRoundTripThroughQuoting) {
-  const std::vector<std::string> fields = {"plain", "a,b", "say \"hi\"", "two\nlines", "", "{\"q\": 2}"};
+  const std::vector<std::string> fields = {"plain",      "a,b", "say \"hi\"",
+                                           "two\nlines", "",    "{\"q\": 2}"};
   std::string line;
   for (std::size_t k = 0; k < fields.size(); ++k) line += (k ? "," : "") + csv_field(fields[k]);
   const std::string text = "h1,h2,h3,h4,h5,h6\n" + line + "\r\n";
@@ -185,7 +186,8 @@ std::vector<RefinePoint> paper_window(double sigma) {
 TEST(Refine, PredictedErrorIsTheFitsPropagatedError) {
   const auto pts = paper_window(0.003);
   std::vector<observe::FitPoint> fit;
-  for (const auto& p : pts) fit.push_back({p.inertial, 0.1 + 0.3 * std::pow(p.inertial, 0.4), p.error});
+  for (const auto& p : pts)
+    fit.push_back({p.inertial, 0.1 + 0.3 * std::pow(p.inertial, 0.4), p.error});
   EXPECT_NEAR(quasistatic_error(pts, {}, 0.4, 1.0), observe::fit_fixed_alpha(fit, 0.4).c_error,
               1e-12);
   // Four seeds at every point halve it (errors 1 / sqrt(n)).
@@ -221,7 +223,7 @@ TEST(Refine, StopsAtTheBudgetAndLeavesCurvesAtTheTargetAlone) {
   const RefinePlan plan = plan_refinement({{loose, 1.0}, {tight, 1.0}}, 0.4, 0.002, 450.0, 64);
   EXPECT_LE(plan.cpu_seconds, 450.0);
   for (int k : plan.new_seeds[1]) EXPECT_EQ(k, 0);  // already at the target
-  EXPECT_GT(plan.error_after[0], 0.002);           // the budget ran out first
+  EXPECT_GT(plan.error_after[0], 0.002);            // the budget ran out first
   EXPECT_LT(plan.error_after[0], plan.error_before[0]);
   // At most max_seeds per point.
   const RefinePlan capped = plan_refinement({{loose, 1.0}}, 0.4, 1e-6, 0.0, 3);
@@ -300,7 +302,7 @@ TEST(SeedCalibration, OnePointOfThreeSeedsIsTooFewToScaleBy) {
 }
 
 TEST(SeedCalibration, TwoSeedPointsAreScaledAndPointsWithoutErrorsDoNotCalibrate) {
-  ResultGrid g = two_calibrating_points();  // ratio 2 on 4 dof
+  ResultGrid g = two_calibrating_points();                                // ratio 2 on 4 dof
   for (double v : {7.0, 8.0, 9.0}) add_seed(g[2.0][3e-2]["mu"], v, 0.0);  // no reported error
   add_seed(g[2.0][3e-4]["mu"], 5.0, 0.3);
   add_seed(g[2.0][3e-4]["mu"], 5.5, 0.4);

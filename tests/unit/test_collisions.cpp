@@ -194,7 +194,8 @@ double oscillator_restitution(double k, double b, double m) {
   return std::exp(-b * oscillator_duration(k, b, m) / (2.0 * m));
 }
 
-// The collision time of docs/physics.md#damping-and-collision-time for restitution e and effective mass m (k = 1).
+// The collision time of docs/physics.md#damping-and-collision-time for restitution e and effective
+// mass m (k = 1).
 double formula_collision_time(double e, double m) {
   return std::sqrt(kPi * kPi + std::log(e) * std::log(e)) * std::sqrt(m / 1.0);
 }

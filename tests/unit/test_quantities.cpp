@@ -22,7 +22,8 @@ TEST(Quantities, NamesAndColumnsAreUniqueIdentifiers) {
       EXPECT_TRUE(columns.insert(q.column).second) << q.column;
     }
     for (std::string_view s : {q.name, q.column})
-      for (char c : s) EXPECT_TRUE((c >= 'a' && c <= 'z') || c == '_' || (c >= '0' && c <= '9')) << s;
+      for (char c : s)
+        EXPECT_TRUE((c >= 'a' && c <= 'z') || c == '_' || (c >= '0' && c <= '9')) << s;
     EXPECT_FALSE(q.unit.empty()) << q.name;
     EXPECT_FALSE(q.meaning.empty()) << q.name;
   }

@@ -61,7 +61,8 @@ TEST(RunParameters, ValidateRefusesEveryNumberOutsideItsRange) {
     for (const auto& [bound, sign] : {std::pair{info.lo, -1.0}, std::pair{info.hi, 1.0}}) {
       if (!std::isfinite(bound.value)) continue;
       if (info.key == "seed" && sign > 0) continue;  // the type's own limit
-      const double step = info.kind == ParamKind::Integer ? 1.0 : 1e-6 * std::max(1.0, std::abs(bound.value));
+      const double step =
+          info.kind == ParamKind::Integer ? 1.0 : 1e-6 * std::max(1.0, std::abs(bound.value));
       RunParams p;
       p.particles = 2000;  // big enough a box for every Q
       // Those of automatic stopping are checked when it is on.

@@ -1,7 +1,5 @@
 // Unit tests of geometry::closest_points. Every expectation is either an
 // analytic answer or an independent brute-force minimisation of |P(s)-Q(t)|.
-#include "geometry/segment_distance.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +7,8 @@
 #include <random>
 #include <utility>
 #include <vector>
+
+#include "geometry/segment_distance.hpp"
 
 namespace {
 

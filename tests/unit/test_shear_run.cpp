@@ -82,7 +82,8 @@ TEST(Validate, RejectsABoxSmallerThanTwiceTheLongestParticle) {
 }
 
 TEST(ContactLaw, DampingAndCollisionTimeFromRestitution) {
-  // docs/physics.md#damping-and-collision-time: e = 0.5, Q = 1: t_c = 1.6461, b = 0.22048 (m = pi/6, m_eff = m/2).
+  // docs/physics.md#damping-and-collision-time: e = 0.5, Q = 1: t_c = 1.6461, b = 0.22048 (m =
+  // pi/6, m_eff = m/2).
   RunParams p;
   const auto c = contact_for(p);
   const double m_eff = 0.5 * M_PI / 6.0, ln_e = std::log(0.5);

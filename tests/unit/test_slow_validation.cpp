@@ -2,9 +2,8 @@
 // `cd build && ctest -L slow`.
 #include <gtest/gtest.h>
 
-#include <vector>
-
 #include <cmath>
+#include <vector>
 
 #include "sim/shear_run.hpp"
 

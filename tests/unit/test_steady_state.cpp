@@ -35,7 +35,7 @@ TEST(SteadyState, StationaryNoiseIsSteadyWithLittleCut) {
     steady += t.steady ? 1 : 0;
     cut += static_cast<double>(t.index) / 50.0;
   }
-  EXPECT_GE(steady, 45);      // boundary minima by chance are rare
+  EXPECT_GE(steady, 45);       // boundary minima by chance are rare
   EXPECT_LT(cut, 0.1 * 2000);  // on average a small part is cut
 }
 

@@ -125,14 +125,13 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
   }
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
-  for (const char* sql : {"ALTER TABLE results DROP COLUMN strain_steady",
-                          "ALTER TABLE results DROP COLUMN strain_total",
-                          "ALTER TABLE results DROP COLUMN stop_reason",
-                          "ALTER TABLE results DROP COLUMN cpu_seconds",
-                          "ALTER TABLE tasks DROP COLUMN slurm_job",
-                          "ALTER TABLE tasks DROP COLUMN slurm_index",
-                          "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
-                          "PRAGMA user_version = 2"})
+  for (const char* sql :
+       {"ALTER TABLE results DROP COLUMN strain_steady",
+        "ALTER TABLE results DROP COLUMN strain_total",
+        "ALTER TABLE results DROP COLUMN stop_reason",
+        "ALTER TABLE results DROP COLUMN cpu_seconds", "ALTER TABLE tasks DROP COLUMN slurm_job",
+        "ALTER TABLE tasks DROP COLUMN slurm_index", "ALTER TABLE tasks DROP COLUMN task_dir",
+        "DROP TABLE quantities", "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -350,10 +349,10 @@ TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
   }
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
-  for (const char* sql : {"ALTER TABLE tasks DROP COLUMN slurm_job",
-                          "ALTER TABLE tasks DROP COLUMN slurm_index",
-                          "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
-                          "PRAGMA user_version = 3"})
+  for (const char* sql :
+       {"ALTER TABLE tasks DROP COLUMN slurm_job", "ALTER TABLE tasks DROP COLUMN slurm_index",
+        "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
+        "PRAGMA user_version = 3"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -853,9 +852,9 @@ TEST_F(StoreTest, ResultsByPointViewAveragesSeeds) {
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* st = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT seeds, mu, mu_err FROM results_by_point", -1, &st,
-                               nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_prepare_v2(raw, "SELECT seeds, mu, mu_err FROM results_by_point", -1, &st, nullptr),
+      SQLITE_OK);
   ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
   EXPECT_EQ(sqlite3_column_int(st, 0), 2);
   EXPECT_DOUBLE_EQ(sqlite3_column_double(st, 1), 0.4);
@@ -924,7 +923,10 @@ TEST_F(StoreTest, DeclaredQuantitiesGetColumnsAndViews) {
   // Declaring the same again writes nothing (the file's change counter stays).
   const auto before = rows("PRAGMA data_version");
   const int changes = sqlite3_total_changes(raw);
-  { Store again = open(); again.declare_quantities(vocabulary); }
+  {
+    Store again = open();
+    again.declare_quantities(vocabulary);
+  }
   EXPECT_EQ(sqlite3_total_changes(raw), changes);
   EXPECT_EQ(rows("SELECT count(*) FROM quantities"), std::vector<std::string>{"3"});
   (void)before;

@@ -148,10 +148,9 @@ TEST_F(TaskFiles, CheckpointOfAnotherTaskIsRefused) {
   ASSERT_EQ(r.foreign.size(), 1u);
   EXPECT_EQ(r.foreign[0].file, paths.latest);
   EXPECT_EQ(r.foreign[0].stored_hash, params_hash(rods(1)));
-  const std::string expected = "checkpoint " + paths.latest +
-                               " belongs to another task: task hash " + params_hash(rods(1)) +
-                               ", this task's is " + params_hash(other) +
-                               " (seed: 1 in the file, 2 here)";
+  const std::string expected =
+      "checkpoint " + paths.latest + " belongs to another task: task hash " + params_hash(rods(1)) +
+      ", this task's is " + params_hash(other) + " (seed: 1 in the file, 2 here)";
   EXPECT_NE(r.problems.find(expected), std::string::npos) << r.problems;
   // Its own task still resumes from it.
   EXPECT_TRUE(load_checkpoint(paths, rods(1)).run);
@@ -299,9 +298,9 @@ TEST_F(TaskFiles, SnapshotsAreKeptEverySnapshotStrainAndWrittenToOutput) {
   EXPECT_EQ(std::vector<double>(all.begin() + 2 * 3 * n, all.begin() + 3 * 3 * n), s.positions[2]);
   EXPECT_EQ(frame2, s.positions[2]);  // the per-frame view is that row
   f.close();
-  for (const char* name : {"snapshots/strain", "snapshots/time", "snapshots/box",
-                           "snapshots/positions", "snapshots/orientations", "snapshots/axes",
-                           "snapshots/radius", "snapshots/length"})
+  for (const char* name :
+       {"snapshots/strain", "snapshots/time", "snapshots/box", "snapshots/positions",
+        "snapshots/orientations", "snapshots/axes", "snapshots/radius", "snapshots/length"})
     EXPECT_NE(attribute_of(out, name, "units"), "<missing>") << name;
   EXPECT_EQ(attribute_of(out, "snapshots/positions", "units"), "d (mean diameter)");
 

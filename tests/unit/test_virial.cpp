@@ -33,8 +33,8 @@
 #include <string>
 #include <vector>
 
-#include "prepared_packing.hpp"
 #include "kernel/dispatch.hpp"
+#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow {
