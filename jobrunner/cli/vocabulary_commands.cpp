@@ -78,6 +78,7 @@ std::string default_text(const ParamInfo& info) {
 std::string allowed_text(const ParamInfo& info) {
   if (info.key == "target_quantity")
     return observe::joined_names(observe::is_target);
+  if (info.kind == ParamKind::Choice) return std::string(info.note);  // names, no range
   return range_text(info);
 }
 
