@@ -126,7 +126,6 @@ ResultGrid result_grid(const db::Store& store, std::vector<std::string>* exclude
       }
       continue;
     }
-    const double cpu = r.value("cpu_seconds");
     for (const auto& q : fitted_quantities()) {
       const double v = r.value(q.name), e = r.value(q.name + "_err");
       if (!std::isfinite(v) || !std::isfinite(e)) continue;
@@ -134,7 +133,6 @@ ResultGrid result_grid(const db::Store& store, std::vector<std::string>* exclude
       p.sum += v;
       p.sum2 += v * v;
       p.err2 += e * e;
-      p.cpu += std::isfinite(cpu) ? cpu : 0.0;
       ++p.n;
     }
   }

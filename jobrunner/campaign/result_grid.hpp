@@ -28,7 +28,7 @@ namespace rodflow::jobrunner {
 // two seeds' spread (one dof: a floor, never a replacement) is kept as well.
 constexpr int kMinSeedsForSpread = 3;
 struct SeedStats {
-  double sum = 0, sum2 = 0, err2 = 0, cpu = 0;
+  double sum = 0, sum2 = 0, err2 = 0;
   int n = 0;
   double single_run_scale = 1.0;
   double mean() const { return sum / n; }

@@ -151,8 +151,6 @@ Squeue query_squeue(const std::vector<Element>& elements) {
     q.available = true;
     return q;
   }
-  std::string list;
-  for (const auto& j : jobs) list += (list.empty() ? "" : ",") + j;
   // All jobs of the user (-j fails as a whole once one id is purged).
   const ProcessResult r = run_process({"squeue", "-h", "-r", "-o", "%i|%T|%r"});
   if (!r.started || r.status != 0) {
@@ -171,12 +169,10 @@ Squeue query_squeue(const std::vector<Element>& elements) {
     if (us == std::string::npos || !jobs.count(id.substr(0, us))) continue;
     q.elements[id] = {line.substr(a + 1, b - a - 1), line.substr(b + 1)};
   }
-  (void)list;
   return q;
 }
 
-std::vector<Report> survey(const std::string& campaign, const Squeue& q,
-                           const std::vector<Element>& elements) {
+std::vector<Report> survey(const Squeue& q, const std::vector<Element>& elements) {
   std::vector<Report> out;
   for (const auto& el : elements) {
     const std::string id = el.job.empty() ? "" : el.job + "_" + std::to_string(el.index);
@@ -264,7 +260,6 @@ std::vector<Report> survey(const std::string& campaign, const Squeue& q,
       out.push_back(std::move(r));
     }
   }
-  (void)campaign;
   return out;
 }
 
@@ -465,7 +460,7 @@ int slurm_status(const SlurmStatusOptions& o) {
   require_dir(o.dir);
   const auto elements = read_elements(o.dir);
   const Squeue q = query_squeue(elements);
-  const auto reports = survey(o.dir, q, elements);
+  const auto reports = survey(q, elements);
   std::map<Kind, int> counts;
   for (const auto& r : reports) {
     print_report(r);
@@ -486,7 +481,7 @@ int ingest(const IngestOptions& o) {
     bad("--max-attempts = " + std::to_string(o.max_attempts) + ": must be >= 1");
   const auto elements = read_elements(o.dir);
   const Squeue q = query_squeue(elements);
-  const auto reports = survey(o.dir, q, elements);
+  const auto reports = survey(q, elements);
   db::Store store = open_store(o.db);
   int loaded = 0, present = 0, failed = 0, corrupt = 0, running = 0, missing = 0, foreign = 0;
   for (const auto& r : reports) {

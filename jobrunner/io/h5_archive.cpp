@@ -315,15 +315,6 @@ void H5Archive::finish() {
   file_.write_to_disk();
 }
 
-void fsync_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) fail_os("cannot open " + path + " to fsync", errno);
-  const int rc = ::fsync(fd);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0) fail_os("fsync of " + path + " failed", err);
-}
-
 void fsync_directory(const std::string& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) fail_os("cannot open directory " + dir, errno);

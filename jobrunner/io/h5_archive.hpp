@@ -141,9 +141,8 @@ class H5Archive {
   std::uint64_t hash_ = kFnvOffset;
 };
 
-// Makes `path` durable: fsync the file, then its directory. Errors carry the
-// OS reason.
-void fsync_file(const std::string& path);
+// Makes a rename in `dir` durable (fsync of the directory; a file system
+// that refuses it is not an error). An open failure carries the OS reason.
 void fsync_directory(const std::string& dir);
 
 }  // namespace rodflow::jobrunner

@@ -39,9 +39,6 @@ JsonObject& JsonObject::number(const std::string& key, double value) {
 JsonObject& JsonObject::integer(const std::string& key, long long value) {
   return raw(key, std::to_string(value));
 }
-JsonObject& JsonObject::boolean(const std::string& key, bool value) {
-  return raw(key, value ? "true" : "false");
-}
 JsonObject& JsonObject::string(const std::string& key, const std::string& value) {
   return raw(key, json_escape(value));
 }

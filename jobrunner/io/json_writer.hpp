@@ -11,7 +11,6 @@ class JsonObject {
  public:
   JsonObject& number(const std::string& key, double value);
   JsonObject& integer(const std::string& key, long long value);
-  JsonObject& boolean(const std::string& key, bool value);
   JsonObject& string(const std::string& key, const std::string& value);
   JsonObject& array(const std::string& key, const std::vector<double>& values);
   JsonObject& raw(const std::string& key, const std::string& json);
