@@ -31,7 +31,10 @@ import pathlib
 import sqlite3
 import sys
 
-from campaign_report import fmt_pm  # one way to print v ± e in every report
+# One way to print v ± e, key a Q and combine errors in every report; the seeds' mean
+# and its error by the report's rule.
+from campaign_report import comb, fmt_pm, fmt_q, qkey
+from campaign_report import seed_mean as report_seed_mean
 
 BASE = {"particles": 500, "restitution": 0.5, "dt_fraction": 0.01, "controller_gain": 1,
         "controller_time": 2}
@@ -54,14 +57,6 @@ def fmt_value(v):
     if isinstance(v, float):
         return f"{v:g}"
     return str(v)
-
-
-def fmt_q(q):
-    return f"{q:g}"
-
-
-def qkey(q):
-    return round(float(q), 6)
 
 
 # ---------------------------------------------------------------- reading
@@ -152,26 +147,14 @@ def conditions(tasks):
 # ---------------------------------------------------------------- statistics
 
 def seed_mean(rows, col):
-    """(mean, standard error, n) of a column over the runs, or None: n >= 2, the larger
-    of the seeds' sd/sqrt(n) and the rms of the runs' errors over sqrt(n); n = 1, its
-    run's error."""
-    pairs = [(r[col], r[col + "_err"]) for r in rows
-             if r[col] is not None and math.isfinite(r[col])]
-    n = len(pairs)
-    if not n:
+    """(mean, standard error, n) of a column over the runs (campaign_report's rule: n >= 2,
+    the larger of the seeds' sd/sqrt(n) and the rms of the runs' errors over sqrt(n); n = 1,
+    its run's error), or None without a finite value. A run without an error gives nan,
+    not 0: a difference with it has no error either."""
+    mean, err, n = report_seed_mean(rows, col)
+    if n == 0:
         return None
-    vals = [v for v, _ in pairs]
-    errs = [e for _, e in pairs if e is not None and math.isfinite(e)]
-    mean = sum(vals) / n
-    rms = math.sqrt(sum(e * e for e in errs) / len(errs)) if errs else float("nan")
-    if n == 1:
-        return mean, rms, 1
-    sd = math.sqrt(sum((v - mean) ** 2 for v in vals) / (n - 1))
-    return mean, max(sd, rms) / math.sqrt(n), n
-
-
-def comb(*errors):
-    return math.sqrt(sum(e * e for e in errors))
+    return mean, err if err else float("nan"), n
 
 
 def by_q(ts):
