@@ -71,6 +71,8 @@ if [ -z "${RODFLOW:-}" ]; then
 fi
 R="$RODFLOW"
 DB="$OUT/campaign.db"
+# shellcheck source=scripts/queue_loop.sh
+. scripts/queue_loop.sh
 QS="1 1.05 2 3 1.01 1.5 1.2 1.1 1.02 2.5"
 MAP_QS_PASS2="1 1.05 2 3 1.01"
 Q_PASS4=4
@@ -163,9 +165,7 @@ case "$CMD" in
     [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA"
     submit_passes > "$OUT/submit.log"
     "$R" status --db "$DB" | head -3
-    while true; do
-      queued=$(sqlite3 "$DB" "select count(*) from tasks where state in ('queued', 'running')")
-      [ "$queued" -eq 0 ] && break
+    while [ "$(queue_left)" -gt 0 ]; do
       nice -n "$NICE" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 --until-empty \
         --quiet --checkpoint-minutes 10 || true
       "$R" export-results --db "$DB" --out "$DATA"
@@ -175,22 +175,8 @@ case "$CMD" in
         --maps-data "$MAPS" --maps-only ||
         echo "paper_campaign.sh: $MAPS not brought up to date (above)" >&2
       submit_repairs >> "$OUT/submit.log"
-      if [ "$COMMIT" = 1 ]; then
-        n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
-        for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
-          if git add "$DATA" "$MAPS" &&
-             git commit -q -m "paper campaign data: $n task(s) done" -- "$DATA" "$MAPS"; then
-            break
-          fi
-          sleep 5
-        done
-      fi
-      failed=$(sqlite3 "$DB" "select count(*) from tasks where state = 'failed'")
-      if [ "$failed" -gt 0 ]; then
-        "$R" status --db "$DB" >&2
-        echo "paper_campaign.sh: $failed task(s) failed (above); stopping" >&2
-        exit 1
-      fi
+      if [ "$COMMIT" = 1 ]; then commit_data "paper campaign data" "$DATA" "$MAPS"; fi
+      stop_if_failed paper_campaign.sh
     done
     "$R" status --db "$DB"
     ;;

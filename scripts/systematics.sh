@@ -48,6 +48,8 @@ if [ -z "${RODFLOW:-}" ]; then
   RODFLOW="$OUT/bin/rodflow"
 fi
 R="$RODFLOW"
+# shellcheck source=scripts/queue_loop.sh
+. scripts/queue_loop.sh
 LOG10I=-2.5
 SEEDS=1,2
 COMMON=(--particles 500 --target-error 0.003 --target-quantity mu --strain-average 5
@@ -110,28 +112,15 @@ case "$CMD" in
   run)
     [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA"
     submit_all > "$OUT/submit.log"
-    while true; do
-      queued=$(sqlite3 "$DB" "select count(*) from tasks where state in ('queued', 'running')")
-      [ "$queued" -eq 0 ] && break
+    while [ "$(queue_left)" -gt 0 ]; do
       nice -n "$NICE" taskset -c "$CPU" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 \
         --until-empty --quiet --checkpoint-minutes 10 || true
       "$R" export-results --db "$DB" --out "$DATA"
       # --commit, or a file $OUT/commit made while it runs, turns the commits on.
       if [ "$COMMIT" = 1 ] || [ -e "$OUT/commit" ]; then
-        n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
-        for try in 1 2 3 4 5; do  # the index may be locked by a concurrent git command
-          if git add "$DATA" && git commit -q -m "systematics data: $n task(s) done" -- "$DATA"; then
-            break
-          fi
-          sleep 5
-        done
+        commit_data "systematics data" "$DATA"
       fi
-      failed=$(sqlite3 "$DB" "select count(*) from tasks where state = 'failed'")
-      if [ "$failed" -gt 0 ]; then
-        "$R" status --db "$DB" >&2
-        echo "systematics.sh: $failed task(s) failed (above); stopping" >&2
-        exit 1
-      fi
+      stop_if_failed systematics.sh
     done
     "$R" status --db "$DB"
     ;;

@@ -1,0 +1,34 @@
+# Sourced by the campaign scripts that run a queue one task at a time and
+# commit its finished results as data (scripts/paper_campaign.sh,
+# scripts/systematics.sh): the pieces of their loop that are the same.
+# Each function takes the rodflow binary R and the database DB from the caller.
+
+# The number of tasks still to run (queued or running).
+queue_left() {
+  sqlite3 "$DB" "select count(*) from tasks where state in ('queued', 'running')"
+}
+
+# commit_data NAME PATH...: commit the data files as "NAME: N task(s) done",
+# retrying while a concurrent git command holds the index.
+commit_data() {
+  local name="$1"; shift
+  local n try
+  n=$(sqlite3 "$DB" "select count(*) from tasks where state = 'done'")
+  for try in 1 2 3 4 5; do
+    if git add "$@" && git commit -q -m "$name: $n task(s) done" -- "$@"; then
+      return 0
+    fi
+    sleep 5
+  done
+}
+
+# stop_if_failed SCRIPT: with a failed task, print the status and exit 1.
+stop_if_failed() {
+  local failed
+  failed=$(sqlite3 "$DB" "select count(*) from tasks where state = 'failed'")
+  if [ "$failed" -gt 0 ]; then
+    "$R" status --db "$DB" >&2
+    echo "$1: $failed task(s) failed (above); stopping" >&2
+    exit 1
+  fi
+}
