@@ -83,24 +83,29 @@ submit_condition() {  # submit_condition QLIST OPTIONS...
   done
 }
 
+# ONLY names a condition, or nothing is submitted.
+if [ -n "${ONLY:-}" ]; then
+  found=0
+  for c in "${CONDITIONS[@]}"; do [ "${c%%|*}" = "$ONLY" ] && found=1; done
+  if [ "$found" = 0 ]; then
+    echo "systematics.sh: ONLY='$ONLY' names no condition; allowed:" >&2
+    for c in "${CONDITIONS[@]}"; do echo "  ${c%%|*}" >&2; done
+    exit 2
+  fi
+fi
+
 submit_all() {
-  local c name qs opts found=0
+  local c name qs opts
   for c in "${CONDITIONS[@]}"; do
     IFS='|' read -r name qs opts <<< "$c"
     if [ -n "${ONLY:-}" ] && [ "$name" != base ] && [ "$name" != "base Q=1.05" ] &&
        [ "$name" != "$ONLY" ]; then
       continue
     fi
-    [ "$name" = "${ONLY:-}" ] && found=1
     echo "# $name"
     # shellcheck disable=SC2086
     submit_condition "$qs" $opts
   done
-  if [ -n "${ONLY:-}" ] && [ "$found" = 0 ]; then
-    echo "systematics.sh: ONLY='$ONLY' names no condition; allowed:" >&2
-    for c in "${CONDITIONS[@]}"; do echo "  ${c%%|*}" >&2; done
-    exit 2
-  fi
 }
 
 case "$CMD" in
