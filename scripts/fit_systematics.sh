@@ -55,7 +55,6 @@ def val(x, digits=4):
     return "—" if x is None else f"{x[0]:.{digits}f} ± {x[1]:.{digits}f}"
 print("| fit | mu_c(2) - mu_c(1) | mu_c(1.05) - mu_c(1) | phi_c(1) | Z_c(1) | N1_c(2)/p_y | chi2/dof of mu at Q = 1, 2 |")
 print("|---|---|---|---|---|---|---|")
-base = None
 for name, d in rows.items():
     m1, m2 = get(d, 1.0, "mu"), get(d, 2.0, "mu")
     chi = (f"{m1[2]:.2g}, {m2[2]:.2g}" + (" (> 3)" if max(m1[2], m2[2]) > 3 else "")) if m1 and m2 else "—"
