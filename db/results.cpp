@@ -150,6 +150,20 @@ std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
   return out;
 }
 
+void Store::set_setting(const std::string& key, const std::string& value) {
+  Statement s(db_.get(), "INSERT OR REPLACE INTO settings (key, value) VALUES (?, ?)",
+              what("set_setting"));
+  s.bind_text(1, key).bind_text(2, value);
+  s.run();
+}
+
+std::optional<std::string> Store::setting(const std::string& key) const {
+  Statement s(db_.get(), "SELECT value FROM settings WHERE key = ?", what("setting"));
+  s.bind_text(1, key);
+  if (!s.step()) return std::nullopt;
+  return s.column_text(0);
+}
+
 void Store::replace_curves(const std::vector<CurveRow>& rows) {
   const std::string w = what("replace_curves");
   Transaction tx(db_.get(), w);

@@ -1,4 +1,4 @@
-// The store's schema: versions 1-5 (frozen texts; a new version is a new
+// The store's schema: versions 1-6 (frozen texts; a new version is a new
 // migration step), the migration of an older database, and the declared
 // quantities with the views over the results.
 #include <signal.h>
@@ -21,7 +21,7 @@ namespace rodflow::db {
 
 namespace {
 
-constexpr int kSchemaVersion = 5;
+constexpr int kSchemaVersion = 6;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -158,6 +158,17 @@ CREATE TABLE quantities (
   applies TEXT NOT NULL,
   fit TEXT NOT NULL,
   target INTEGER NOT NULL
+);
+)sql";
+
+// Version 6: which quantities' errors had not converged in a run (comma
+// separated; '' none; NULL for results written before), and the campaign's
+// settings (its fit window: set once, used by aggregate, report, refine).
+constexpr std::string_view kSchemaV6 = R"sql(
+ALTER TABLE results ADD COLUMN errors_not_converged TEXT;
+CREATE TABLE settings (
+  key TEXT PRIMARY KEY,
+  value TEXT NOT NULL
 );
 )sql";
 
@@ -337,6 +348,7 @@ void Store::migrate() {
   if (version < 3) exec(db_.get(), kSchemaV3, w + " (migrate to version 3)");
   if (version < 4) exec(db_.get(), kSchemaV4, w + " (migrate to version 4)");
   if (version < 5) exec(db_.get(), kSchemaV5, w + " (migrate to version 5)");
+  if (version < 6) exec(db_.get(), kSchemaV6, w + " (migrate to version 6)");
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }

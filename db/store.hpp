@@ -105,8 +105,10 @@ struct ResultRow {
 };
 
 // The text result columns a caller may set, in order: version, git_hash,
-// build_type, compiler, host, extra_json, stop_reason. (finished_at is set
-// by the store.) The numeric ones are the file's: Store::result_value_columns.
+// build_type, compiler, host, extra_json, stop_reason, errors_not_converged
+// (schema 6: the quantities whose error had not converged, comma separated;
+// NULL for older results). (finished_at is set by the store.) The numeric ones are the file's:
+// Store::result_value_columns.
 std::span<const std::string_view> result_text_columns() noexcept;
 
 // The numeric results columns that are not quantities (the bookkeeping of a
@@ -297,6 +299,11 @@ class Store {
   // quantity columns of schema 1, then the bookkeeping columns, then the
   // columns declare_quantities added): what ResultRow::values may name.
   const std::vector<std::string>& result_value_columns() const noexcept { return value_columns_; }
+
+  // The campaign's settings (table settings, schema 6): key -> text, e.g.
+  // its fit window. setting() is empty when the key was never set.
+  void set_setting(const std::string& key, const std::string& value);
+  std::optional<std::string> setting(const std::string& key) const;
 
   // Replaces the whole curves table in one transaction.
   void replace_curves(const std::vector<CurveRow>& rows);

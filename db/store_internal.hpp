@@ -24,8 +24,9 @@ inline constexpr std::array<std::string_view, 10> kBookkeepingColumns = {
     "strain_total", "cpu_seconds"};
 inline constexpr std::span<const std::string_view> kRunValueColumns(kBookkeepingColumns.begin() + 2,
                                                                     kBookkeepingColumns.end());
-inline constexpr std::array<std::string_view, 7> kTextColumns = {
-    "version", "git_hash", "build_type", "compiler", "host", "extra_json", "stop_reason"};
+inline constexpr std::array<std::string_view, 8> kTextColumns = {
+    "version", "git_hash",   "build_type",  "compiler",
+    "host",    "extra_json", "stop_reason", "errors_not_converged"};
 
 inline constexpr std::array<std::string_view, 5> kStateNames = {"queued", "running", "done",
                                                                 "failed", "cancelled"};

@@ -21,6 +21,7 @@ add_library(rodflow_jobrunner
   campaign/queue.cpp
   campaign/exchange.cpp
   campaign/result_grid.cpp
+  campaign/fit_settings.cpp
   campaign/aggregate.cpp
   campaign/refine.cpp
   campaign/error_windows.cpp
@@ -40,6 +41,7 @@ add_library(rodflow_jobrunner
   # cli/: the commands, each with its own options, checks and help.
   cli/checks.cpp
   cli/command.cpp
+  cli/spelling.cpp
   cli/run_options.cpp
   cli/fit_options.cpp
   cli/run_command.cpp

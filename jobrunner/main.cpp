@@ -9,6 +9,7 @@
 #include "cli/aggregate_command.hpp"
 #include "cli/command.hpp"
 #include "cli/exchange_commands.hpp"
+#include "cli/fit_options.hpp"
 #include "cli/output_commands.hpp"
 #include "cli/plot_command.hpp"
 #include "cli/queue_commands.hpp"
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   add_results_command(commands);
   add_cancel_command(commands);
   add_retry_command(commands);
+  add_fit_window_command(commands);
   add_aggregate_command(commands);
   add_plot_command(commands);
   add_quantities_command(commands);

@@ -36,6 +36,12 @@ for k in ("threads", "wall_seconds", "particle_steps_per_second", "shear_wall_se
           "shear_particle_steps_per_second", "cpu_seconds", "git_hash", "version",
           "build_type", "compiler", "host"):
     d.pop(k, None)
+# The one renaming since 081ead0 (the newcomer issue): the measured I, once a
+# second "inertial" key (of which a JSON reader keeps the last), is now
+# "inertial_measured"; the requested I is "inertial". Read as the old file reads.
+if "inertial_measured" in d:
+    d["inertial"] = d.pop("inertial_measured")
+    d["inertial_err"] = d.pop("inertial_measured_err")
 print(json.dumps(d, sort_keys=True))' "$1"
 }
 
@@ -44,8 +50,10 @@ physics_csv() {
   /usr/bin/python3 -c '
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+# errors_not_converged (schema 6) is a column the reference binary does not
+# write; it restates the convergence of the estimates, which the results compare.
 drop = {"wall_seconds", "particle_steps_per_second", "cpu_seconds", "version", "git_hash",
-        "build_type", "compiler", "host", "finished_at"}
+        "build_type", "compiler", "host", "finished_at", "errors_not_converged"}
 for r in rows:
     print({k: v for k, v in r.items() if k not in drop})' "$1"
 }
@@ -55,7 +63,9 @@ run_case() {  # run_case NAME OPTIONS...
   for threads in 1 2; do
     for which in ref new; do
       local bin="$REF"; [ "$which" = new ] && bin="$NEW"
-      "$bin" run "$@" --threads "$threads" --json --quiet --output "$T/$which.h5" > "$T/$which.json"
+      rm -f "$T/$which.h5"  # (run refuses to overwrite its output)
+      "$bin" run "$@" --threads "$threads" --json --quiet --output "$T/$which.h5" > "$T/$which.json" \
+        2> >(grep -v "older name of '--out'" >&2)
     done
     [ "$(physics_json "$T/ref.json")" = "$(physics_json "$T/new.json")" ] ||
       fail "$name, $threads thread(s): run --json"
@@ -112,7 +122,7 @@ for data in docs/data/*.csv; do
   "$NEW" import-results --db "$T/import.db" "$data" > /dev/null
   "$NEW" export-results --db "$T/import.db" --out "$T/export.csv"
   cmp -s "$data" "$T/export.csv" || fail "$data: import (hashes checked) and export"
-  rm -f "$T/import.db"
+  rm -f "$T/import.db" "$T/export.csv"
   pass "$data: every task hash checked on import, export byte-identical"
 done
 echo "bits_vs_build: all $n checks equal ($REF against $NEW)"

@@ -23,4 +23,4 @@ $R status --db "$DB"
 $R results --db "$DB"
 $R aggregate --db "$DB" --i-min 0.01 --i-max 0.1 | tee "$OUT/curves.txt"
 mkdir -p docs/figures
-$R plot --db "$DB" --out docs/figures --workdir "$OUT/work"
+$R plot --db "$DB" --out docs/figures --workdir "$OUT/work" --force

@@ -87,7 +87,7 @@ RUN_ARGS=(run --q 1 --volume-fraction "$PHI" --inertial "$INERTIAL" --particles 
 # 1. rodflow: preparation + shear to steady state -> the common start state.
 log "rodflow: prepare and shear over strain $STRAIN_PREP (start state)"
 "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$STRAIN_PREP" --strain-average 0.01 \
-  --output "$WORK/start.h5" > "$WORK/start.json"
+  --out "$WORK/start.h5" > "$WORK/start.json"
 read -r GAMMA_DOT DT B SAMPLE STEPS START_STRAIN FIRST_STEP < <("$PY" "$HELPER" plan "$WORK/start.json" "$STRAIN_MEASURE")
 [ -n "${FIRST_STEP:-}" ] || { log "cannot read $WORK/start.json"; exit 1; }
 # fix deform updates the box at the end of a step, rodflow its offset before
@@ -125,7 +125,7 @@ log "LAMMPS (gran/hooke): the same $STEPS steps"
 log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRAIN_MEASURE"
 LOAD_R=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$START_STRAIN" \
-  --strain-average "$STRAIN_MEASURE" --output "$WORK/rodflow.h5" > "$WORK/rodflow.json"
+  --strain-average "$STRAIN_MEASURE" --out "$WORK/rodflow.h5" > "$WORK/rodflow.json"
 
 # 5. The table.
 "$PY" "$HELPER" report --rodflow-prep-json "$WORK/start.json" --rodflow-json "$WORK/rodflow.json" \

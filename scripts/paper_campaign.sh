@@ -168,7 +168,7 @@ case "$CMD" in
     while [ "$(queue_left)" -gt 0 ]; do
       nice -n "$NICE" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 --until-empty \
         --quiet --checkpoint-minutes 10 || true
-      "$R" export-results --db "$DB" --out "$DATA"
+      export_data "$DATA"
       # The maps' rings and theta distributions, for reports on machines
       # without this machine's HDF5 files.
       /usr/bin/python3 scripts/campaign_report.py --db "$DB" --workdir "$OUT/work" \

@@ -5,7 +5,7 @@ Reads the SQLite store (results, the results_by_point view and the curves
 table written by `rodflow aggregate`) and, with --workdir, the per-task
 HDF5 files for the orientation distributions. Writes PNG and SVG files:
 
-  rheology_vs_I.*     mu, N1/p_y, N2/p_y against I per Q, with the fits
+  rheology_vs_I.*     mu, N1/p_y, N2/p_y, phi and Z against I per Q, with the fits
   quasistatic_vs_Q.*  mu_c, N1_c, N2_c, phi_c, Z_c against Q
   orientation.*       theta_av and S against Q (lowest I of each Q), and the
                       theta distributions when --workdir is given
@@ -43,11 +43,51 @@ def labels(con):
     return per_point, quasi_static
 
 
+QUIET = False  # --quiet: no "wrote" lines (the report's figures go to a temporary folder)
+
+
 def save(fig, out, name):
     for ext in ("png", "svg"):
         fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110, bbox_inches="tight")
     plt.close(fig)
-    print(f"wrote {os.path.join(out, name)}.png/.svg")
+    if not QUIET:
+        print(f"wrote {os.path.join(out, name)}.png/.svg")
+
+
+def nice_ticks(lo, hi, most=5):
+    """Ticks for a log axis spanning less than a decade: values 1, 2, 5 (or
+    1..9 when few of those fall inside) times powers of ten in [lo, hi], thinned
+    to at most `most`, so that their labels never overlap."""
+    ticks = []
+    for mantissas in ((1, 2, 5), (1, 2, 3, 4, 5, 6, 7, 8, 9)):
+        ticks = [m * 10.0 ** e for e in range(int(np.floor(np.log10(lo))) - 1,
+                                               int(np.ceil(np.log10(hi))) + 1)
+                 for m in mantissas if lo <= m * 10.0 ** e <= hi]
+        if len(ticks) >= 2:
+            break
+    while len(ticks) > most:
+        ticks = ticks[::2]
+    return ticks
+
+
+def log_axis(ax, values):
+    """A log x axis whose tick labels never overlap: over a decade or more,
+    labels on at most 6 decades (minor ticks unlabelled); within less, a few
+    plain 1-2-5 values."""
+    from matplotlib import ticker
+    values = [v for v in values if v and v > 0]
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(ticker.NullFormatter())
+    if not values:
+        return
+    lo, hi = min(values) / 1.25, max(values) * 1.25
+    ax.set_xlim(lo, hi)
+    if hi / lo >= 10:
+        ax.xaxis.set_major_locator(ticker.LogLocator(base=10, numticks=6))
+        ax.xaxis.set_major_formatter(ticker.LogFormatterSciNotation())
+    else:
+        ax.xaxis.set_major_locator(ticker.FixedLocator(nice_ticks(lo, hi)))
+        ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
 
 
 def points(con):
@@ -72,9 +112,13 @@ def curves(con):
 
 def plot_rheology(pts, fits, out, label):
     qs = sorted({p["q"] for p in pts})
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    fig, grid = plt.subplots(2, 3, figsize=(13, 7.5))
+    axes = list(grid.flat)
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, len(qs))))
-    for ax, qty in zip(axes, ["mu", "n1", "n2"]):
+    shown = [qty for qty in ["mu", "n1", "n2", "phi", "z"] if qty in label]
+    for ax in axes[len(shown):]:
+        ax.set_axis_off()
+    for ax, qty in zip(axes, shown):
         for q, c in zip(qs, colors):
             sel = [p for p in pts if p["q"] == q and p[qty] is not None]
             if not sel:
@@ -86,10 +130,11 @@ def plot_rheology(pts, fits, out, label):
                 if f["q"] == q and f["quantity"] == qty:
                     x = np.logspace(np.log10(f["i_min"]), np.log10(f["i_max"]), 50)
                     ax.plot(x, f["value"] + f["coef"] * x ** f["alpha"], "-", color=c, lw=1)
-        ax.set_xscale("log")
+        log_axis(ax, [p["i"] for p in pts])
         ax.set_xlabel(r"inertial number $I$")
         ax.set_ylabel(label[qty])
     axes[0].legend(fontsize=7)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
     fig.suptitle("steady-state rheology (lines: fits $y_c + y_1 I^\\alpha$)")
     save(fig, out, "rheology_vs_I")
 
@@ -271,10 +316,13 @@ def main():
     ap.add_argument("--db", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--workdir", default=None)
+    ap.add_argument("--quiet", action="store_true", help="no 'wrote FILE' lines")
     ap.add_argument("--maps-data", default=None,
                     help="the maps' rings and theta distributions committed by "
                          "scripts/campaign_report.py, for tasks whose HDF5 files are not here")
     a = ap.parse_args()
+    global QUIET
+    QUIET = a.quiet
     if not os.path.exists(a.db):
         sys.exit(f"plot: database {a.db} does not exist")
     os.makedirs(a.out, exist_ok=True)

@@ -32,3 +32,11 @@ stop_if_failed() {
     exit 1
   fi
 }
+
+# export_data PATH: the done tasks' results written to PATH (a committed
+# CSV) through a new file renamed over it, so that a kill mid-export never
+# leaves the committed file cut short (and no --force is needed: any build).
+export_data() {
+  rm -f "$1.new"
+  "$R" export-results --db "$DB" --out "$1.new" && mv "$1.new" "$1"
+}

@@ -120,7 +120,7 @@ case "$CMD" in
     while [ "$(queue_left)" -gt 0 ]; do
       nice -n "$NICE" taskset -c "$CPU" "$R" worker --db "$DB" --workdir "$OUT/work" --max-tasks 1 \
         --until-empty --quiet --checkpoint-minutes 10 || true
-      "$R" export-results --db "$DB" --out "$DATA"
+      export_data "$DATA"
       # --commit, or a file $OUT/commit made while it runs, turns the commits on.
       if [ "$COMMIT" = 1 ] || [ -e "$OUT/commit" ]; then
         commit_data "systematics data" "$DATA"

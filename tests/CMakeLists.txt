@@ -112,3 +112,13 @@ set_tests_properties(report PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETUR
 # (scripts/test_report_rules.py; Debian's python3 with numpy).
 add_test(NAME report_rules COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_report_rules.py)
 set_tests_properties(report_rules PROPERTIES LABELS unit TIMEOUT 120)
+
+# A newcomer's first hour: the quick start (docs/guide/quickstart.md) run as
+# written, and each fall of the first hour refused or explained.
+add_test(NAME quickstart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/quickstart.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(quickstart PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME newcomer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/newcomer.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(newcomer PROPERTIES LABELS integration TIMEOUT 300)
+add_executable(test_spelling unit/test_spelling.cpp)
+target_link_libraries(test_spelling PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_spelling PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -147,7 +147,7 @@ inline constexpr std::array<ParamInfo, 27> kParameters = {{
      &RunParams::aspect_ratio, {1.0}, {20.0}, "1 is a sphere"},
     {"inertial", "inertial number I", "1", "inertial number I = gamma_dot d / sqrt(p_y / rho)",
      ParamKind::Real, &RunParams::inertial_number, {0.0, true}, {1.0}},
-    {"seed", "seed", "1", "random seed (placement, velocities)", ParamKind::Integer,
+    {"seed", "seed", "1", "random seed (radii, positions and orientations of the initial packing)", ParamKind::Integer,
      &RunParams::seed, {0.0}, {kInf}, "up to 2^63 - 1"},
     {"particles", "particles", "1", "number of particles", ParamKind::Integer,
      &RunParams::particles, {2.0}, {1e7}},

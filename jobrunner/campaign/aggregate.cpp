@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign/fit_settings.hpp"
 #include "campaign/vocabulary.hpp"
 #include "store.hpp"
 
@@ -15,6 +16,8 @@ int aggregate(const AggregateOptions& o) {
   std::vector<std::string> excluded;
   SeedCalibrations calibrations;
   const ResultGrid grid = result_grid(store, &excluded, &calibrations);
+  require_points_in_window(grid, o.fit);  // a fit of nothing is an error, not a silent 0
+  std::printf("fit window: %s\n", fit_window_text(o.fit).c_str());
   for (const auto& e : excluded)
     std::printf(
         "left out: %s never found a steady state (stop_reason max_strain_not_steady); "

@@ -44,7 +44,7 @@ int error_windows(const ErrorWindowsOptions& o) {
   }
   const std::vector<double> strain = h5_read_doubles(f, o.output, "series/strain");
   if (strain.size() < 8)
-    throw ParameterError("--output " + o.output + " has " + std::to_string(strain.size()) +
+    throw ParameterError("--input " + o.output + " has " + std::to_string(strain.size()) +
                          " samples: at least 8 are needed");
   double from = o.from_strain;
   if (from < 0.0) {
@@ -52,7 +52,7 @@ int error_windows(const ErrorWindowsOptions& o) {
                                           ? h5_read_doubles(f, o.output, "averages/strains")
                                           : std::vector<double>{};
     if (begin.empty() || !std::isfinite(begin[0]))
-      throw ParameterError("--output " + o.output +
+      throw ParameterError("--input " + o.output +
                            " does not say where its averages begin (no averages/strains): give "
                            "--from-strain");
     from = begin[0];
@@ -72,7 +72,7 @@ int error_windows(const ErrorWindowsOptions& o) {
     const double step = strain[i] - strain[i - 1];
     if (!(ds > 0.0) || !(std::abs(step - ds) <= 1e-3 * ds))
       throw ParameterError(
-          "--output " + o.output + ": series/strain is not evenly spaced (samples " +
+          "--input " + o.output + ": series/strain is not evenly spaced (samples " +
           std::to_string(i - 1) + " and " + std::to_string(i) + " at strain " +
           number_text(strain[i - 1]) + " and " + number_text(strain[i]) + ", the mean step " +
           number_text(ds) + "): windows need evenly spaced samples");

@@ -14,6 +14,7 @@
 #include "campaign/cost_model.hpp"
 #include "campaign/eta.hpp"
 #include "campaign/vocabulary.hpp"
+#include "io/campaign_data.hpp"
 #include "io/json_writer.hpp"
 #include "io/params_codec.hpp"
 #include "io/text.hpp"
@@ -189,14 +190,28 @@ int results(const QueryOptions& o) {
   const auto rows = store.results(filter_of(o));
   // Every result quantity of the vocabulary, in the order of the file's
   // columns (older columns first: new quantities are appended).
-  std::vector<std::string> cols;
+  std::vector<std::string> cols, names;
   for (const auto& c : store.result_value_columns())
     for (const auto& q : observe::kQuantities)
-      if (q.column == c) cols.push_back(c);
+      if (q.column == c) {
+        cols.push_back(c);
+        names.emplace_back(q.name);
+      }
+  // The quantities whose error had not converged in a run (schema 6; ""
+  // for older results: not known).
+  const auto unconverged = [](const db::Store::ResultRecord& r) {
+    for (const auto& [k, v] : r.text)
+      if (k == "errors_not_converged") return v;
+    return std::string();
+  };
+  const auto flagged = [&](const db::Store::ResultRecord& r, const std::string& name) {
+    const std::string list = "," + unconverged(r) + ",";
+    return list.find("," + name + ",") != std::string::npos;
+  };
   if (o.format == "csv") {
     std::printf("task_id,q,inertial,seed");
     for (const auto& c : cols) std::printf(",%s,%s_err", c.c_str(), c.c_str());
-    std::printf(",strain_averaged,steps,wall_seconds\n");
+    std::printf(",strain_averaged,steps,wall_seconds,errors_not_converged\n");
     for (const auto& r : rows) {
       std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id),
                   number_text(r.q, "%.17g").c_str(), number_text(r.inertial, "%.17g").c_str(),
@@ -204,9 +219,10 @@ int results(const QueryOptions& o) {
       for (const auto& c : cols)
         std::printf(",%s,%s", number_text(r.value(c), "%.17g").c_str(),
                     number_text(r.value(c + "_err"), "%.17g").c_str());
-      std::printf(",%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
+      std::printf(",%s,%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
                   number_text(r.value("steps"), "%.17g").c_str(),
-                  number_text(r.value("wall_seconds"), "%.17g").c_str());
+                  number_text(r.value("wall_seconds"), "%.17g").c_str(),
+                  csv_field(unconverged(r)).c_str());
     }
   } else if (o.format == "json") {
     std::printf("[");
@@ -225,18 +241,27 @@ int results(const QueryOptions& o) {
     std::printf("%-5s %-6s %-9s %-5s", "task", "Q", "I", "seed");
     for (const auto& c : cols) std::printf(" %-21s", c.c_str());
     std::printf("\n");
+    int marks = 0;
     for (const auto& r : rows) {
       std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
                   static_cast<unsigned long long>(r.seed));
-      for (const auto& c : cols) {
+      for (std::size_t k = 0; k < cols.size(); ++k) {
+        const std::string& c = cols[k];
         const double v = r.value(c);
+        const bool mark = !std::isnan(v) && flagged(r, names[k]);
+        marks += mark ? 1 : 0;
         const std::string cell = std::isnan(v) ? "-"
                                                : number_text(v, "%.4g") + " +- " +
-                                                     number_text(r.value(c + "_err"), "%.2g");
+                                                     number_text(r.value(c + "_err"), "%.2g") +
+                                                     (mark ? " *" : "");
         std::printf(" %-21s", cell.c_str());
       }
       std::printf("\n");
     }
+    if (marks > 0)
+      std::printf(
+          "* error not converged (the run was too short for its correlation time: "
+          "average longer)\n");
   } else {
     usage("--format " + o.format + ": allowed table, csv, json");
   }

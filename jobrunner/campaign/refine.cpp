@@ -9,6 +9,7 @@
 
 #include "campaign/cost_model.hpp"
 #include "campaign/eta.hpp"
+#include "campaign/fit_settings.hpp"
 #include "campaign/result_grid.hpp"
 #include "campaign/vocabulary.hpp"
 #include "io/params_codec.hpp"
@@ -127,7 +128,7 @@ int refine(const RefineOptions& o) {
                          " is not allowed: a shear strain >= 0 (left out: the chain's own)");
   // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
   const double alpha = observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ
-                           ? FitWindow{}.alpha_z
+                           ? o.alpha_z
                            : o.alpha;
 
   db::Store store = open_store(o.db);
@@ -142,6 +143,7 @@ int refine(const RefineOptions& o) {
   }
   SeedCalibrations calibrations;
   const ResultGrid grid = result_grid(store, nullptr, &calibrations);
+  require_points_in_window(grid, {o.i_min, o.i_max, o.alpha, o.alpha_z});
   for (const auto& line : seed_calibration_lines(grid, calibrations))
     std::printf("%s\n", line.c_str());
   const CostModel model(finished_tasks(store));

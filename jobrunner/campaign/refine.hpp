@@ -26,7 +26,8 @@ struct RefineOptions {
   std::string quantity = "mu";    // mu, n1, n2, phi, z
   double cpu_budget_hours = 0.0;  // total CPU of the campaign, spent + planned; 0: no limit
   double i_min = 3.1622776601683795e-4, i_max = 1e-2;
-  double alpha = 0.4;  // 0.5 is used for z
+  double alpha = 0.4;    // of mu, n1, n2, phi
+  double alpha_z = 0.5;  // of z
   int max_seeds_per_point = 16;
   // The new seeds' strain_steady_min (automatic stopping); unset: that of
   // the chain's first task (a new seed is a fresh packing).

@@ -10,6 +10,7 @@
 
 #include "campaign/vocabulary.hpp"
 #include "io/text.hpp"
+#include "observe/quantities.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -117,15 +118,29 @@ ResultsTable results_table(sqlite3* db) {
   ResultsTable t;
   for (auto [c, e] : quantity_cols) t.quantities.push_back(q.names[c]);
   for (int c : detail_cols) t.details.push_back(q.names[c]);
+  // A quantity whose error had not converged in the run (schema 6) is
+  // marked " *" (ResultsTable::unconverged counts them).
+  const int flags = index_of("errors_not_converged");
+  const auto flagged = [&](const std::vector<Cell>& row, const std::string& column) {
+    if (flags < 0 || row[flags].type != SQLITE_TEXT) return false;
+    std::string name = column;
+    for (const auto& info : observe::kQuantities)
+      if (info.column == column) name = std::string(info.name);
+    return ("," + row[flags].text + ",").find("," + name + ",") != std::string::npos;
+  };
   for (const auto& row : q.rows) {
     std::vector<std::string> head = {
         cell_text(row[0]), fmt("%g", number(row[1])), fmt("%.4g", number(row[2])),
         std::to_string(static_cast<std::uint64_t>(row[3].integer))};  // seed: a bit pattern
     auto qrow = head, drow = head;
-    for (auto [c, e] : quantity_cols)
-      qrow.push_back(!is_number(row[c])  ? cell_text(row[c])
-                     : is_number(row[e]) ? plus_minus(number(row[c]), number(row[e]))
-                                         : fmt("%.4g", number(row[c])));
+    for (auto [c, e] : quantity_cols) {
+      const bool mark = is_number(row[c]) && flagged(row, q.names[c]);
+      t.unconverged += mark ? 1 : 0;
+      qrow.push_back((!is_number(row[c])  ? cell_text(row[c])
+                      : is_number(row[e]) ? plus_minus(number(row[c]), number(row[e]))
+                                          : fmt("%.4g", number(row[c]))) +
+                     (mark ? " *" : ""));
+    }
     for (int c : detail_cols) drow.push_back(cell_text(row[c]));
     t.quantity_rows.push_back(std::move(qrow));
     t.detail_rows.push_back(std::move(drow));

@@ -31,6 +31,7 @@ void snapshot_database(const std::string& from, const std::string& to);
 struct ResultsTable {
   std::vector<std::string> quantities, details;
   std::vector<std::vector<std::string>> quantity_rows, detail_rows;  // task, Q, I, seed first
+  int unconverged = 0;  // values marked " *": their error had not converged
 };
 // Read from database file `db` with SQLite's own API.
 ResultsTable results_table(const std::string& db);

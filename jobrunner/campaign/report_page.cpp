@@ -127,6 +127,12 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
     qh.insert(qh.end(), c.results.quantities.begin(), c.results.quantities.end());
     dh.insert(dh.end(), c.results.details.begin(), c.results.details.end());
     h.table("results", qh, c.results.quantity_rows);
+    if (c.results.unconverged > 0)
+      h.element("p",
+                "* error not converged (" + std::to_string(c.results.unconverged) +
+                    " value(s)): the run was too short for the correlation time of that "
+                    "quantity, so its error bar is a lower bound; average longer.",
+                "class=\"note\" id=\"not-converged\"");
     h.raw("<details><summary>Run details (strains, steps, CPU, stop reason, build)</summary>\n");
     h.table("run-details", dh, c.results.detail_rows);
     h.raw("</details>\n");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 #include "exec/task_runner.hpp"
@@ -66,6 +67,56 @@ CLI::Validator range_of(std::string_view key) {
   if (info == nullptr || info->kind != ParamKind::Real)
     throw std::logic_error("range_of: " + std::string(key) + " is not a real parameter");
   return real_in(info->lo.value, info->hi.value, info->lo.open, info->hi.open);
+}
+
+void check_output(const std::string& option, const std::string& out,
+                  const std::vector<std::string>& inputs, bool force, bool folder,
+                  const std::vector<std::string>& existing) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const std::string& in : inputs) {
+    if (fs::exists(out, ec) && fs::equivalent(out, in, ec))
+      throw ParameterError(option + " '" + printable(out) + "' is the command's input ('" +
+                           printable(in) +
+                           "'): refused, it would be overwritten; name another "
+                           "file to write");
+  }
+  if (folder) {
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+      throw ParameterError(option + " '" + printable(out) +
+                           "' is a file: name a folder (it is created if missing)");
+  } else if (fs::is_directory(out, ec)) {
+    throw ParameterError(option + " '" + printable(out) + "' is a folder: name a file to write");
+  }
+  if (force) return;
+  if (folder && !existing.empty()) {
+    std::string list;
+    for (std::size_t k = 0; k < existing.size() && k < 3; ++k)
+      list += (k ? ", " : "") + printable(existing[k]);
+    if (existing.size() > 3) list += ", ...";
+    throw ParameterError(option + " '" + printable(out) + "' already holds " +
+                         std::to_string(existing.size()) + " file(s) this command writes (" + list +
+                         "): give --force to overwrite them, or another folder");
+  }
+  if (!folder && fs::exists(out, ec))
+    throw ParameterError(option + " '" + printable(out) +
+                         "' exists: give --force to overwrite it, or another name");
+}
+
+void add_force_flag(CLI::App& app, bool& force) {
+  app.add_flag("--force", force, "overwrite the output if it exists (never one of the inputs)");
+}
+
+CLI::Validator existing_database() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(v, ec)) return "";
+        if (std::filesystem::exists(v, ec)) return "'" + printable(v) + "' is not a database file";
+        return "the database '" + printable(v) +
+               "' does not exist (submit or import-results creates one)";
+      },
+      "DATABASE");
 }
 
 CLI::Validator non_empty() {

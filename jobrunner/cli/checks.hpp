@@ -9,6 +9,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace rodflow::jobrunner {
 
@@ -20,10 +21,25 @@ CLI::Validator real_in(double lo, double hi, bool lo_open = false, bool hi_open 
 CLI::Validator finite_real();
 // A non-empty text (a file or directory name).
 CLI::Validator non_empty();
+// The --db of a command that reads a campaign: an existing file, or a
+// message naming it and the commands that create one.
+CLI::Validator existing_database();
 // The range of a Real parameter of the engine's vocabulary
 // (sim/run_parameters.hpp), for an option that sets it outside the run
 // options (submit --strain-max-warm: the chained tasks' strain_max).
 CLI::Validator range_of(std::string_view key);
+
+// The file (or the files in a folder) that a command writes, checked before
+// anything is read or written: refused when it is one of the command's
+// inputs (the same file under any name), and when it exists unless force
+// (the command's --force). Throws ParameterError naming the option, the file
+// and what to do. A folder output (folder = true: plot's figures) may exist;
+// `existing` lists the files in it that the command would overwrite.
+void check_output(const std::string& option, const std::string& out,
+                  const std::vector<std::string>& inputs, bool force, bool folder = false,
+                  const std::vector<std::string>& existing = {});
+// Adds --force (overwrite an existing output) to a command that writes one.
+void add_force_flag(CLI::App& app, bool& force);
 
 constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
 

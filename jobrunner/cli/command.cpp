@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/checks.hpp"
 #include "cli/run_options.hpp"
+#include "cli/spelling.hpp"
 #include "io/network_fs.hpp"
 #include "io/text.hpp"
 #include "sim/shear_run.hpp"
@@ -34,9 +36,11 @@ int Commands::main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
     for (const Command& c : commands_) {
-      if (args.empty() || !c.expand_args || args[0] != c.app->get_name()) continue;
+      if (args.empty() || !c.app->check_name(args[0])) continue;
       std::vector<std::string> rest(args.begin() + 1, args.end());
-      rest = c.expand_args(rest);
+      if (c.expand_args) rest = c.expand_args(rest);
+      // One spelling: --strain_equilibrate is read as --strain-equilibrate.
+      rest = normalize_spelling(rest, *c.app, c.app->get_name());
       args.resize(1);
       args.insert(args.end(), rest.begin(), rest.end());
       break;
@@ -61,6 +65,24 @@ int Commands::main(int argc, char** argv) {
                    printable(args.back()).c_str(), names.c_str());
       return 2;
     }
+    // An unknown option of a command: name it and the nearest of the
+    // command's own options.
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr && any_subcommand) {
+      const CLI::App* sub = app_.get_subcommands().front();
+      const std::string msg = unknown_options_message(*sub, sub->remaining());
+      if (!msg.empty()) {
+        std::fprintf(stderr, "rodflow %s: %s (rodflow %s --help lists them)\n",
+                     sub->get_name().c_str(), msg.c_str(), sub->get_name().c_str());
+        return 2;
+      }
+    }
+    // A bad value that a config file gave: name the file and the key.
+    if (const std::string origin = config_source(e.what());
+        !origin.empty() && e.get_exit_code() != 0) {
+      std::fprintf(stderr, "rodflow: %s\n  (given by %s)\n", printable(e.what()).c_str(),
+                   origin.c_str());
+      return 2;
+    }
     // Help and version exit 0; a bad option is a bad parameter: exit 2
     // (README), whatever CLI11's own code for it.
     const int rc = app_.exit(e);
@@ -75,7 +97,12 @@ int Commands::main(int argc, char** argv) {
     for (const Command& c : commands_) {
       if (!*c.app) continue;
       if (c.database != nullptr) check_local_database(*c.database, allow_network_fs_);
-      return c.run();
+      const bool created = c.creates_database && !std::filesystem::exists(*c.database);
+      const int rc = c.run();
+      if (created && std::filesystem::exists(*c.database))
+        std::fprintf(stderr, "rodflow %s: created the database '%s' (it did not exist)\n",
+                     c.app->get_name().c_str(), printable(*c.database).c_str());
+      return rc;
     }
   } catch (const ParameterError& e) {
     std::fprintf(stderr, "rodflow: invalid parameter: %s\n", e.what());

@@ -25,6 +25,10 @@ struct Command {
   // submit: --config FILE -> the file's keys as options). May throw
   // ConfigError (cli/run_options.hpp): exit 2.
   std::function<std::vector<std::string>(const std::vector<std::string>&)> expand_args;
+  // Whether the command may create that database (submit, import-results:
+  // one line on stderr says so); every other command refuses a missing one
+  // by name (cli/checks.hpp existing_database()).
+  bool creates_database = false;
 };
 
 class Commands {

@@ -16,7 +16,8 @@ void add_export_snapshot_command(Commands& commands) {
       "export-snapshot",
       "write the configurations of a run's output.h5 (--snapshot-strain) as a LAMMPS dump (OVITO) "
       "or an XDMF file (ParaView)");
-  app->add_option("--output", o->output, "a task's output.h5")
+  auto force = std::make_shared<bool>(false);
+  app->add_option("--input", o->output, "the file read: a run's or a task's output.h5")
       ->required()
       ->check(CLI::ExistingFile);
   app->add_option("--format", o->format, "lammps (dump) or xdmf")
@@ -31,11 +32,18 @@ void add_export_snapshot_command(Commands& commands) {
   auto* all = app->add_flag("--all", o->all, "every frame (a trajectory)");
   frame->excludes(all);
   app->add_option("--out", o->out,
-                  "file to write (for xdmf best beside output.h5; datasets are referenced "
+                  "the file written (for xdmf best beside output.h5; datasets are referenced "
                   "relative to it)")
       ->required()
       ->check(non_empty());
-  commands.add({app, [o] { return export_snapshot(*o); }, nullptr, {}});
+  add_force_flag(*app, *force);
+  commands.add({app,
+                [o, force] {
+                  check_output("--out", o->out, {o->output}, *force);
+                  return export_snapshot(*o);
+                },
+                nullptr,
+                {}});
 }
 
 void add_error_windows_command(Commands& commands) {
@@ -44,7 +52,7 @@ void add_error_windows_command(Commands& commands) {
       "error-windows",
       "check a run's error bars from the run itself: the spread of the means of windows of its "
       "averaged series against the windows' errors (ratio ~ 1: right; > 1: a slower fluctuation)");
-  app->add_option("--output", o->output, "a run's output.h5 (run --output, or a task's)")
+  app->add_option("--input", o->output, "the file read: a run's output.h5 (run --out, or a task's)")
       ->required()
       ->check(CLI::ExistingFile)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);

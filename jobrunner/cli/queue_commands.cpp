@@ -80,7 +80,7 @@ int submit_command(const SubmitOptions& o, const CLI::App& app) {
 
 // --db, --q, --inertial of the commands that select tasks.
 void add_filter_options(CLI::App& app, QueryOptions& o) {
-  app.add_option("--db", o.db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  app.add_option("--db", o.db, "SQLite database file")->required()->check(existing_database());
   app.add_option("--q", o.q, "only this aspect ratio");
   app.add_option("--inertial", o.inertial, "only this inertial number");
 }
@@ -100,12 +100,14 @@ void add_submit_command(Commands& commands) {
       commands.app().add_subcommand("submit", "add (Q, I, seed) tasks or sweeps to the queue");
   add_run_options(*app, o->run, false);
   app->add_option("--db", o->db, "SQLite database file (created if missing)")->required();
+  // The lists of task keys, and the chain's options: config keys too.
+  app->option_defaults()->group(kRunGroup);
   app->add_option("--q", o->q, "aspect ratios, comma separated");
   auto* in = app->add_option("--inertial", o->inertial, "inertial numbers, comma separated");
   auto* li = app->add_option("--log10-inertial", o->log10_inertial,
                              "log10 of the inertial numbers, comma separated");
   in->excludes(li);
-  app->add_option("--seeds", o->seeds, "random seeds, comma separated");
+  app->add_option("--seeds,--seed", o->seeds, "random seeds, comma separated (--seed: one)");
   app->add_flag("--warm-start", o->warm_start,
                 "chain each (Q, seed)'s rates from the highest I down: each task starts from the "
                 "final state of the previous one");
@@ -117,11 +119,13 @@ void add_submit_command(Commands& commands) {
                   "with --warm-start and --target-error: the chained tasks' --strain-max (they "
                   "start from a steady state; default: --strain-max)")
       ->check(range_of("strain_max"));
+  app->option_defaults()->group("Options");
   app->add_flag("--dry-run", o->dry_run,
                 "print the tasks and their expected CPU time (cost model calibrated on the "
                 "database's finished tasks); write nothing");
   commands.add({app, [o, app] { return submit_command(*o, *app); }, &o->db,
-                [app](const std::vector<std::string>& args) { return expand_config(args, *app); }});
+                [app](const std::vector<std::string>& args) { return expand_config(args, *app); },
+                true});
 }
 
 void add_status_command(Commands& commands) {

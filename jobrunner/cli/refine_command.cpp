@@ -14,7 +14,7 @@ void add_refine_command(Commands& commands) {
   CLI::App* app = commands.app().add_subcommand(
       "refine",
       "add seeds where they most reduce the error of a quasi-static value per CPU second");
-  app->add_option("--db", o->db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  app->add_option("--db", o->db, "SQLite database file")->required()->check(existing_database());
   app->add_option("--target-error-quasistatic", o->target_error,
                   "error wanted on the quasi-static value (I -> 0) of every Q")
       ->required()
@@ -28,7 +28,8 @@ void add_refine_command(Commands& commands) {
       ->capture_default_str()
       ->check(real_in(0, 1e9));
   add_fit_range(*app, o->i_min, o->i_max);
-  app->add_option("--alpha", o->alpha, "fixed exponent (0.5 for z)")
+  app->add_option("--alpha", o->alpha,
+                  "fixed exponent of mu, N1, N2, phi (Z: the campaign's alpha-z)")
       ->capture_default_str()
       ->check(fit_exponent());
   app->add_option("--max-seeds", o->max_seeds_per_point, "seeds per point at most")
@@ -38,7 +39,21 @@ void add_refine_command(Commands& commands) {
                   "the new seeds' averages never begin before this shear strain (fresh "
                   "packings of rods: 5); default: that of the point's chain's first task");
   app->add_flag("--dry-run", o->dry_run, "print the plan, submit nothing");
-  commands.add({app, [o] { return refine(*o); }, &o->db, {}});
+  commands.add({app,
+                [o, app] {
+                  FitWindow given;
+                  given.i_min = o->i_min;
+                  given.i_max = o->i_max;
+                  given.alpha = o->alpha;
+                  const FitWindow w = command_fit_window(*app, given, o->db);
+                  o->i_min = w.i_min;
+                  o->i_max = w.i_max;
+                  o->alpha = w.alpha;
+                  o->alpha_z = w.alpha_z;
+                  return refine(*o);
+                },
+                &o->db,
+                {}});
 }
 
 }  // namespace rodflow::jobrunner

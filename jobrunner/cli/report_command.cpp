@@ -97,7 +97,7 @@ void add_report_command(Commands& commands) {
   CLI::App* app = commands.app().add_subcommand(
       "report",
       "one self-contained HTML page: task states and ETA, results, quasi-static fits, figures");
-  app->add_option("--db", o->db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  app->add_option("--db", o->db, "SQLite database file")->required()->check(existing_database());
   app->add_option("--out", o->out, "HTML file to write (its folder must exist)")
       ->required()
       ->check(non_empty());
@@ -106,7 +106,16 @@ void add_report_command(Commands& commands) {
                   "dissipation maps")
       ->check(non_empty());
   add_fit_window(*app, o->fit);
-  commands.add({app, [o] { return report(*o); }, &o->db, {}});
+  auto force = std::make_shared<bool>(false);
+  add_force_flag(*app, *force);
+  commands.add({app,
+                [o, force, app] {
+                  check_output("--out", o->out, {o->db}, *force);
+                  o->fit = command_fit_window(*app, o->fit, o->db);
+                  return report(*o);
+                },
+                &o->db,
+                {}});
 }
 
 }  // namespace rodflow::jobrunner

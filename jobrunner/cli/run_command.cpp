@@ -23,10 +23,19 @@ void add_run_command(Commands& commands) {
       ->capture_default_str()
       ->check(thread_count());
   app->add_flag("--quiet", o->foreground.quiet, "no progress on stderr");
-  app->add_option("--output", o->foreground.output_file,
+  app->add_option("--out", o->foreground.output_file,
                   "also write the HDF5 output (time series, averages, final configuration)")
       ->check(non_empty());
-  commands.add({app, [o] { return run_foreground(finalize(o->run), o->foreground); }, nullptr,
+  auto force = std::make_shared<bool>(false);
+  add_force_flag(*app, *force);
+  commands.add({app,
+                [o, force] {
+                  const RunParams p = finalize(o->run);
+                  if (!o->foreground.output_file.empty())
+                    check_output("--out", o->foreground.output_file, {}, *force);
+                  return run_foreground(p, o->foreground);
+                },
+                nullptr,
                 [app](const std::vector<std::string>& args) { return expand_config(args, *app); }});
 }
 

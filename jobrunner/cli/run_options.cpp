@@ -2,12 +2,14 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 
 #include "cli/checks.hpp"
+#include "cli/spelling.hpp"
 #include "io/text.hpp"
 #include "observe/quantities.hpp"
 #include "sim/run_parameters.hpp"
@@ -20,7 +22,10 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   // --config override the file's keys (see expand_config).
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--config", o.config_file,
-                 "TOML file with the same keys as these options (unknown keys are rejected)");
+                 "TOML file of run parameters, keys spelled as these options without the "
+                 "dashes (unknown keys are rejected)");
+  // The options a config file may set, listed apart in --help.
+  app.option_defaults()->group(kRunGroup);
   // Every number of the parameter vocabulary (run_parameters.hpp), with its
   // meaning, unit and range as help; checked at the boundary (reals finite,
   // integers digits in range: no wrap-around of "-1"), then by validate().
@@ -63,9 +68,46 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   app.add_flag("--rod-path", o.force_rod_path,
                "use the general rod path even for Q = 1 (checks the sphere shortcut)");
   app.get_option("--config")->check(non_empty());
+  app.option_defaults()->group("Options");
+}
+
+namespace {
+
+// Where each option that a config file set came from (the last
+// expand_config), for the message of a bad value (config_source).
+struct ConfigOrigin {
+  std::string option, value, file, key;
+};
+std::vector<ConfigOrigin>& config_origins() {
+  static std::vector<ConfigOrigin> origins;
+  return origins;
+}
+
+std::string allowed_config_keys(const CLI::App& app) {
+  std::string allowed;
+  for (const CLI::Option* o : app.get_options()) {
+    const auto& names = o->get_lnames();
+    if (names.empty() || o->get_group() != kRunGroup) continue;
+    allowed += (allowed.empty() ? "" : ", ") + names[0];
+  }
+  return allowed;
+}
+
+}  // namespace
+
+std::string config_source(const std::string& message) {
+  // CLI11 words a bad value as "--option: ..."; the last setting wins.
+  const auto& origins = config_origins();
+  for (auto o = origins.rbegin(); o != origins.rend(); ++o)
+    if (message.find("--" + o->option + ":") != std::string::npos ||
+        message.find("--" + o->option + " ") != std::string::npos)
+      return "key '" + o->key + "' of config file '" + printable(o->file) + "' (value '" +
+             printable(o->value) + "')";
+  return "";
 }
 
 std::vector<std::string> expand_config(const std::vector<std::string>& args, const CLI::App& app) {
+  config_origins().clear();
   std::vector<std::string> out;
   for (std::size_t k = 0; k < args.size(); ++k) {
     std::string file;
@@ -97,25 +139,51 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args, con
     }
     for (const auto& item : items) {
       if (item.name == "++" || item.name == "--") continue;  // section markers
-      const std::string key = item.fullname();
-      const CLI::Option* opt = app.get_option_no_throw("--" + key);
-      if (opt == nullptr || key == "config") {
-        std::string allowed;
-        for (const CLI::Option* o : app.get_options()) {
-          const auto& names = o->get_lnames();
-          if (names.empty() || names[0] == "help" || names[0] == "config") continue;
-          allowed += (allowed.empty() ? "" : ", ") + names[0];
-        }
-        throw ConfigError("unknown key '" + printable(key) + "' in config file '" +
-                          printable(file) + "'; allowed keys: " + allowed);
+      std::string key = item.fullname();
+      // The JSON spelling (strain_equilibrate) is read as the option's
+      // (strain-equilibrate), with a note.
+      if (const std::string dashed = dashed_spelling(app, key); !dashed.empty()) {
+        std::fprintf(stderr,
+                     "rodflow: note: key '%s' of config file '%s' read as '%s' (keys are "
+                     "spelled as the options, with dashes)\n",
+                     printable(key).c_str(), printable(file).c_str(), dashed.c_str());
+        key = dashed;
       }
-      if (opt->get_type_size() == 0) {  // a flag
+      const CLI::Option* opt = app.get_option_no_throw("--" + key);
+      if (opt == nullptr || opt->get_group() != kRunGroup) {
+        const auto near = opt == nullptr ? nearest_options(app, key) : std::vector<std::string>{};
+        std::string hint;
+        for (const std::string& n : near)
+          if (app.get_option_no_throw("--" + n)->get_group() == kRunGroup && hint.empty())
+            hint = "; did you mean '" + n + "'?";
+        throw ConfigError((opt == nullptr ? "unknown key '" : "key '") + printable(key) +
+                          "' in config file '" + printable(file) + "'" +
+                          (opt == nullptr ? "" : " is not a run parameter") + hint +
+                          "; allowed keys: " + allowed_config_keys(app));
+      }
+      if (opt->get_expected_max() == 0) {  // a flag: true / false
         const std::string v = item.inputs.empty() ? "true" : item.inputs.front();
+        if (item.inputs.size() > 1 || (v != "true" && v != "false" && v != "1" && v != "0"))
+          throw ConfigError("key '" + key + "' in config file '" + printable(file) +
+                            "' is a switch: its value must be true or false, not '" + printable(v) +
+                            "'");
         if (v == "true" || v == "1") out.push_back("--" + key);
         continue;
       }
+      std::string value;
+      if (item.inputs.size() > 1) {
+        // A TOML array: a comma list where the option takes one (submit's
+        // --q, --seeds, --inertial); refused where it takes one number.
+        if (opt->get_type_name() != "TEXT")
+          throw ConfigError("key '" + key + "' in config file '" + printable(file) +
+                            "' is a list; it takes one value (" + opt->get_type_name() + ")");
+        for (const auto& v : item.inputs) value += (value.empty() ? "" : ",") + v;
+      } else if (item.inputs.size() == 1) {
+        value = item.inputs.front();
+      }
       out.push_back("--" + key);
-      for (const auto& v : item.inputs) out.push_back(v);
+      out.push_back(value);
+      config_origins().push_back({key, value, file, item.fullname()});
     }
   }
   return out;

@@ -20,6 +20,15 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The --help group of the options that a config file may set (the run
+// parameters, and submit's lists of them); no other key is read from a file.
+inline constexpr const char* kRunGroup = "Run parameters";
+
+// For the message of a bad option value that a config file gave (CLI11's
+// message names the option): "key 'K' of config file 'F' (value 'V')", or ""
+// when no file of the last expand_config set that option.
+std::string config_source(const std::string& message);
+
 // The run options, bound to params.
 struct RunOptions {
   RunParams params;

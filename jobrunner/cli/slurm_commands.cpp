@@ -41,7 +41,9 @@ void add_slurm_command(Commands& commands) {
   auto sub = std::make_shared<SlurmSubmitOptions>();
   CLI::App* submit = slurm->add_subcommand(
       "submit", "write a directory per queued task and submit sbatch array jobs for them");
-  submit->add_option("--db", sub->db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  submit->add_option("--db", sub->db, "SQLite database file")
+      ->required()
+      ->check(existing_database());
   submit
       ->add_option("--dir", sub->dir, "campaign directory, on a file system the compute nodes see")
       ->required()
@@ -99,7 +101,7 @@ void add_ingest_command(Commands& commands) {
   auto o = std::make_shared<IngestOptions>();
   CLI::App* app = commands.app().add_subcommand(
       "ingest", "load the finished results of a Slurm campaign directory (twice = once)");
-  app->add_option("--db", o->db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  app->add_option("--db", o->db, "SQLite database file")->required()->check(existing_database());
   app->add_option("--dir", o->dir, "campaign directory of `slurm submit`")
       ->required()
       ->check(CLI::ExistingDirectory);

@@ -11,7 +11,7 @@ void add_worker_command(Commands& commands) {
   auto o = std::make_shared<WorkerOptions>();
   const double day = 86400;
   CLI::App* app = commands.app().add_subcommand("worker", "run queued tasks");
-  app->add_option("--db", o->db, "SQLite database file")->required()->check(CLI::ExistingFile);
+  app->add_option("--db", o->db, "SQLite database file")->required()->check(existing_database());
   app->add_option("--workdir", o->workdir, "checkpoints, task files and logs")
       ->capture_default_str()
       ->check(non_empty());

@@ -22,9 +22,14 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
       .integer("seed", static_cast<long long>(p.seed));
   j.integer("particles", static_cast<long long>(p.particles));
   j.string("control", p.volume_fraction > 0 ? "volume" : "stress");
+  // Each quantity under its results column's name: the measured I is
+  // inertial_measured (the requested one is "inertial", above), as in the
+  // results table.
   for (const auto& e : r.estimates) {
-    j.number(e.name, e.value.mean);
-    j.number(e.name + "_err", e.value.error);
+    const observe::QuantityInfo* q = observe::find_quantity(e.name);
+    const std::string key = q != nullptr && !q->column.empty() ? std::string(q->column) : e.name;
+    j.number(key, e.value.mean);
+    j.number(key + "_err", e.value.error);
   }
   std::string unconverged = "[";
   bool first = true;

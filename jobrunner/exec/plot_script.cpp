@@ -35,6 +35,7 @@ int plot(const PlotOptions& o) {
     args.push_back("--workdir");
     args.push_back(o.workdir);
   }
+  if (o.quiet) args.push_back("--quiet");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -53,8 +54,8 @@ int plot(const PlotOptions& o) {
 
 namespace {
 
-// The plot script's "wrote ..." lines name the temporary folder: they go to
-// stderr, so that stdout says only where the page is.
+// The plot script's other messages go to stderr, so that stdout says only
+// where the page is.
 class StdoutToStderr {
  public:
   StdoutToStderr() {
@@ -93,6 +94,7 @@ std::vector<Figure> plot_figures(const std::string& db, const std::string& folde
   p.db = db;
   p.out = dir.string();
   p.workdir = workdir;
+  p.quiet = true;  // the folder is temporary: its paths mean nothing to the reader
   int rc;
   {
     StdoutToStderr redirect;

@@ -12,6 +12,7 @@ namespace rodflow::jobrunner {
 
 struct PlotOptions {
   std::string db, out, workdir;
+  bool quiet = false;  // no "wrote FILE" lines (the report's temporary folder)
 };
 
 // Runs the plot script (no shell: arguments passed as they are); returns its

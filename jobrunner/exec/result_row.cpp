@@ -41,6 +41,10 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
       {"particle_steps_per_second", wall > 0 ? static_cast<double>(rec.steps_this_attempt) *
                                                    static_cast<double>(p.particles) / wall
                                              : 0.0});
+  // The quantities whose error had not converged ("none": every one had).
+  std::string unconverged;
+  for (const auto& e : r.estimates)
+    if (!e.value.converged) unconverged += (unconverged.empty() ? "" : ",") + e.name;
   JsonObject extra;
   for (const auto& e : r.estimates) {
     extra.number(e.name, e.value.mean).number(e.name + "_err", e.value.error);
@@ -55,7 +59,8 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
               {"compiler", build::compiler},
               {"host", host},
               {"extra_json", extra.str()},
-              {"stop_reason", stop_reason_name(r.stop_reason)}};
+              {"stop_reason", stop_reason_name(r.stop_reason)},
+              {"errors_not_converged", unconverged.empty() ? "none" : unconverged}};
   return row;
 }
 

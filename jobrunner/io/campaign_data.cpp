@@ -121,14 +121,26 @@ std::string results_csv(const db::Store& store, int* row_count) {
   std::map<std::int64_t, db::Task> tasks;
   for (auto& t : store.tasks({})) tasks.emplace(t.id, std::move(t));
   std::string out;
+  const std::vector<db::Store::ResultRecord> results = store.results({});
+  // A text column that no result has (errors_not_converged of results
+  // written before schema 6) is left out: their export stays as it was.
+  std::vector<bool> written;
+  for (auto c : db::result_text_columns()) {
+    bool any = false;
+    for (const auto& r : results)
+      for (const auto& [k, v] : r.text) any = any || (k == c && !v.empty());
+    written.push_back(any || c != "errors_not_converged");
+  }
   std::vector<std::string> header(std::begin(kKeyColumns), std::end(kKeyColumns));
   for (const auto& c : store.result_value_columns()) header.emplace_back(c);
-  for (auto c : db::result_text_columns()) header.emplace_back(c);
+  std::size_t k_text = 0;
+  for (auto c : db::result_text_columns())
+    if (written[k_text++]) header.emplace_back(c);
   header.emplace_back("finished_at");
   for (std::size_t k = 0; k < header.size(); ++k) out += (k ? "," : "") + header[k];
   out += "\n";
   int rows = 0;
-  for (const auto& r : store.results({})) {
+  for (const auto& r : results) {
     const db::Task& t = tasks.at(r.task_id);
     std::string parent;
     if (t.parent_id) parent = tasks.at(*t.parent_id).hash;
@@ -139,7 +151,11 @@ std::string results_csv(const db::Store& store, int* row_count) {
                                   std::to_string(t.seed),
                                   one_line(t.params_json)};
     for (const auto& [k, v] : r.values) f.push_back(number(v));
-    for (const auto& [k, v] : r.text) f.push_back(k == "extra_json" ? one_line(v) : v);
+    for (std::size_t k = 0; k < r.text.size(); ++k) {
+      const auto& [name, v] = r.text[k];
+      if (k < written.size() && !written[k]) continue;
+      f.push_back(name == "extra_json" ? one_line(v) : v);
+    }
     for (std::size_t k = 0; k < f.size(); ++k) out += (k ? "," : "") + csv_field(f[k]);
     out += "\n";
     ++rows;

@@ -37,7 +37,7 @@ Frames read_frames(const std::string& path) {
   H5File file(path, H5File::Mode::Read);
   const hid_t f = file.id();
   if (!h5_exists(f, "snapshots/strain"))
-    throw ParameterError("--output " + path +
+    throw ParameterError("--input " + path +
                          " has no snapshots (group snapshots/): the run had --snapshot-strain 0; "
                          "run it with --snapshot-strain S > 0");
   Frames fr;
@@ -129,7 +129,7 @@ void write_xdmf_grid(std::ostream& out, const Frames& fr, std::size_t k, const s
 
 int export_snapshot(const ExportSnapshotOptions& o) {
   const Frames fr = read_frames(o.output);
-  if (fr.frames == 0) throw ParameterError("--output " + o.output + " holds no frames");
+  if (fr.frames == 0) throw ParameterError("--input " + o.output + " holds no frames");
   if (o.frame >= 0 && static_cast<std::size_t>(o.frame) >= fr.frames)
     throw ParameterError("--frame " + std::to_string(o.frame) + " is out of range: " + o.output +
                          " has " + std::to_string(fr.frames) + " frames (0 to " +
@@ -146,7 +146,7 @@ int export_snapshot(const ExportSnapshotOptions& o) {
     const fs::path dir = fs::absolute(fs::path(o.out)).parent_path();
     const std::string h5 = fs::relative(fs::absolute(o.output), dir).generic_string();
     if (h5.find(':') != std::string::npos)
-      throw ParameterError("--output " + o.output +
+      throw ParameterError("--input " + o.output +
                            ": a path with ':' cannot be referenced from XDMF");
     out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n";
     if (o.all) {

@@ -51,9 +51,9 @@ TOML
 check "config file equals options" diff <(strip "$TMP/a.json") <(strip "$TMP/c.json")
 
 # Automatic stopping: the JSON says why the run stopped and where the
-# averages began; --output writes the HDF5 file with the same record.
+# averages began; --out writes the HDF5 file with the same record.
 "$RODFLOW" run --q 1 --inertial 0.1 --particles 150 --target-error 0.02 --strain-average 0.5 \
-  --strain-max 6 --json --quiet --output "$TMP/auto.h5" > "$TMP/auto.json" 2>/dev/null
+  --strain-max 6 --json --quiet --out "$TMP/auto.h5" > "$TMP/auto.json" 2>/dev/null
 check "target-error run exits 0" test $? -eq 0
 check "stop reason recorded" grep -qE '"stop_reason": "(target_error|max_strain)"' "$TMP/auto.json"
 check "steady-state strain recorded" grep -q '"strain_steady":' "$TMP/auto.json"

@@ -22,18 +22,18 @@ check() {  # check NAME CONDITION...
 
 SMALL=(--q 2 --inertial 0.1 --particles 150 --strain-equilibrate 0.1 --strain-average 0.2
        --sample-strain 0.02 --quiet)
-"$RODFLOW" run "${SMALL[@]}" --snapshot-strain 0.1 --output "$TMP/output.h5" > /dev/null
+"$RODFLOW" run "${SMALL[@]}" --snapshot-strain 0.1 --out "$TMP/output.h5" > /dev/null
 check "run with snapshots exits 0" test $? -eq 0
-"$RODFLOW" run "${SMALL[@]}" --output "$TMP/plain.h5" > /dev/null
+"$RODFLOW" run "${SMALL[@]}" --out "$TMP/plain.h5" > /dev/null
 check "run without snapshots exits 0" test $? -eq 0
 
-"$RODFLOW" export-snapshot --output "$TMP/output.h5" --format lammps --all --out "$TMP/all.dump"
+"$RODFLOW" export-snapshot --input "$TMP/output.h5" --format lammps --all --out "$TMP/all.dump"
 check "export lammps --all exits 0" test $? -eq 0
-"$RODFLOW" export-snapshot --output "$TMP/output.h5" --format xdmf --all --out "$TMP/all.xdmf"
+"$RODFLOW" export-snapshot --input "$TMP/output.h5" --format xdmf --all --out "$TMP/all.xdmf"
 check "export xdmf --all exits 0" test $? -eq 0
-"$RODFLOW" export-snapshot --output "$TMP/output.h5" --format xdmf --frame 1 --out "$TMP/f1.xdmf"
+"$RODFLOW" export-snapshot --input "$TMP/output.h5" --format xdmf --frame 1 --out "$TMP/f1.xdmf"
 check "export xdmf --frame 1 exits 0" test $? -eq 0
-"$RODFLOW" export-snapshot --output "$TMP/output.h5" --format lammps --out "$TMP/last.dump"
+"$RODFLOW" export-snapshot --input "$TMP/output.h5" --format lammps --out "$TMP/last.dump"
 check "export lammps (last frame) exits 0" test $? -eq 0
 check "dump has the OVITO columns" grep -q \
   '^ITEM: ATOMS id type x y z quatw quati quatj quatk shapex shapey shapez radius length$' \
@@ -125,15 +125,15 @@ check "negative snapshot strain named" grep -q "snapshot-strain.*-1.*>= 0" "$TMP
 "$RODFLOW" run "${SMALL[@]}" --snapshot-strain 1e-9 > /dev/null 2> "$TMP/tiny.err"
 check "too many frames exits 2" test $? -eq 2
 check "too many frames named" grep -q "at most 10000 configurations" "$TMP/tiny.err"
-"$RODFLOW" export-snapshot --output "$TMP/output.h5" --format lammps --frame 4 \
+"$RODFLOW" export-snapshot --input "$TMP/output.h5" --format lammps --frame 4 \
   --out "$TMP/x.dump" 2> "$TMP/range.err"
 check "frame out of range exits 2" test $? -eq 2
 check "frame out of range named" grep -q "frame 4 is out of range.*4 frames (0 to 3)" "$TMP/range.err"
-"$RODFLOW" export-snapshot --output "$TMP/plain.h5" --format xdmf --out "$TMP/x.xdmf" \
+"$RODFLOW" export-snapshot --input "$TMP/plain.h5" --format xdmf --out "$TMP/x.xdmf" \
   2> "$TMP/none.err"
 check "no snapshots exits 2" test $? -eq 2
 check "no snapshots explained" grep -q "no snapshots.*--snapshot-strain" "$TMP/none.err"
-"$RODFLOW" export-snapshot --output "$TMP/output.h5" --format pdb --out "$TMP/x" 2> "$TMP/fmt.err"
+"$RODFLOW" export-snapshot --input "$TMP/output.h5" --format pdb --out "$TMP/x" 2> "$TMP/fmt.err"
 check "unknown format refused" test $? -ne 0
 
 if ((fails)); then echo "$fails check(s) failed"; exit 1; fi

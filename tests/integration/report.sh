@@ -192,7 +192,7 @@ echo "not a database" > text.db
 bad "not a database" "--db text.db: cannot read it as an SQLite database" x4.html --db text.db --out x4.html
 # A failure after the snapshot (no plot script): the old page stays as it was.
 echo "old page" > keep.html
-RODFLOW_SCRIPTS="$TMP/noscripts" "$RODFLOW" report --db c.db --out keep.html > late.out 2>&1
+RODFLOW_SCRIPTS="$TMP/noscripts" "$RODFLOW" report --db c.db --out keep.html --force > late.out 2>&1
 rc=$?
 check "late failure: exit non-zero (got $rc)" test $rc -ne 0
 check "late failure: says why" grep -q "plot script .*noscripts/plot_campaign.py not found" late.out

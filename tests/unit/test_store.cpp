@@ -105,7 +105,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "5");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "6");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -131,7 +131,8 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
         "ALTER TABLE results DROP COLUMN stop_reason",
         "ALTER TABLE results DROP COLUMN cpu_seconds", "ALTER TABLE tasks DROP COLUMN slurm_job",
         "ALTER TABLE tasks DROP COLUMN slurm_index", "ALTER TABLE tasks DROP COLUMN task_dir",
-        "DROP TABLE quantities", "PRAGMA user_version = 2"})
+        "DROP TABLE quantities", "ALTER TABLE results DROP COLUMN errors_not_converged",
+        "DROP TABLE settings", "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -342,6 +343,16 @@ TEST_F(StoreTest, LivePidOnTheSameHostIsNotReclaimed) {
 
 // A version-3 database (before the Slurm columns) opens, keeps its tasks and
 // gets the columns, empty.
+TEST_F(StoreTest, SettingsRoundTripAndReplace) {
+  Store s = open();
+  EXPECT_FALSE(s.setting("fit.i_min").has_value());
+  s.set_setting("fit.i_min", "0.02");
+  s.set_setting("fit.i_min", "0.03");
+  EXPECT_EQ(s.setting("fit.i_min").value_or(""), "0.03");
+  Store again = open();  // kept in the file
+  EXPECT_EQ(again.setting("fit.i_min").value_or(""), "0.03");
+}
+
 TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
   {
     Store s = open();
@@ -352,6 +363,7 @@ TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
   for (const char* sql :
        {"ALTER TABLE tasks DROP COLUMN slurm_job", "ALTER TABLE tasks DROP COLUMN slurm_index",
         "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
+        "ALTER TABLE results DROP COLUMN errors_not_converged", "DROP TABLE settings",
         "PRAGMA user_version = 3"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
