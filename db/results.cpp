@@ -174,14 +174,14 @@ void Store::replace_curves(const std::vector<CurveRow>& rows) {
     }
     Statement s(db_.get(),
                 "INSERT INTO curves (q, quantity, fit, value, error, coefficient, "
-                "coefficient_error, alpha, alpha_error, i_min, i_max, points, reduced_chi2) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                "coefficient_error, alpha, alpha_error, i_min, i_max, points, reduced_chi2, "
+                "form_systematic) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 w);
     s.bind_double(1, r.q).bind_text(2, r.quantity).bind_text(3, r.fit);
     s.bind_double(4, r.value).bind_double(5, r.error).bind_double(6, r.coefficient);
     s.bind_double(7, r.coefficient_error).bind_double(8, r.alpha).bind_double(9, r.alpha_error);
     s.bind_double(10, r.i_min).bind_double(11, r.i_max).bind_int64(12, r.points);
-    s.bind_double(13, r.reduced_chi2);
+    s.bind_double(13, r.reduced_chi2).bind_double(14, r.form_systematic);  // NaN: NULL
     s.run();
   }
   tx.commit();
@@ -190,7 +190,7 @@ void Store::replace_curves(const std::vector<CurveRow>& rows) {
 std::vector<CurveRow> Store::curves() const {
   Statement s(db_.get(),
               "SELECT q, quantity, fit, value, error, coefficient, coefficient_error, alpha, "
-              "alpha_error, i_min, i_max, points, reduced_chi2 FROM curves "
+              "alpha_error, i_min, i_max, points, reduced_chi2, form_systematic FROM curves "
               "ORDER BY quantity, fit, q",
               what("curves"));
   std::vector<CurveRow> out;
@@ -209,6 +209,7 @@ std::vector<CurveRow> Store::curves() const {
     r.i_max = s.column_double(10);
     r.points = static_cast<int>(s.column_int64(11));
     r.reduced_chi2 = s.column_double(12);
+    r.form_systematic = s.column_double(13);  // NaN where NULL
     out.push_back(std::move(r));
   }
   return out;

@@ -1,4 +1,4 @@
-// The store's schema: versions 1-6 (frozen texts; a new version is a new
+// The store's schema: versions 1-7 (frozen texts; a new version is a new
 // migration step), the migration of an older database, and the declared
 // quantities with the views over the results.
 #include <signal.h>
@@ -21,7 +21,7 @@ namespace rodflow::db {
 
 namespace {
 
-constexpr int kSchemaVersion = 6;
+constexpr int kSchemaVersion = 7;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -170,6 +170,13 @@ CREATE TABLE settings (
   key TEXT PRIMARY KEY,
   value TEXT NOT NULL
 );
+)sql";
+
+// Version 7: the form systematic of each fixed-alpha fit (the largest shift
+// of its quasi-static value when the fit's form changes: the free-alpha fit,
+// alpha -+ 0.1), beside its statistical error.
+constexpr std::string_view kSchemaV7 = R"sql(
+ALTER TABLE curves ADD COLUMN form_systematic REAL;
 )sql";
 
 }  // namespace
@@ -349,6 +356,7 @@ void Store::migrate() {
   if (version < 4) exec(db_.get(), kSchemaV4, w + " (migrate to version 4)");
   if (version < 5) exec(db_.get(), kSchemaV5, w + " (migrate to version 5)");
   if (version < 6) exec(db_.get(), kSchemaV6, w + " (migrate to version 6)");
+  if (version < 7) exec(db_.get(), kSchemaV7, w + " (migrate to version 7)");
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }

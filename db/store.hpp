@@ -152,6 +152,9 @@ struct CurveRow {
   double i_min = 0.0, i_max = 0.0;
   int points = 0;
   double reduced_chi2 = 0.0;
+  // The fixed fit's form systematic (schema 7): the largest shift of `value`
+  // under another form of the fit; NaN (stored NULL) where none was made.
+  double form_systematic = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Unix seconds now (system clock).

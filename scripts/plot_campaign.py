@@ -100,14 +100,18 @@ def points(con):
 
 
 def curves(con):
-    try:
-        rows = con.execute(
-            "select q, quantity, value, error, coefficient, alpha, i_min, i_max "
-            "from curves where fit = 'fixed' order by q").fetchall()
-    except sqlite3.OperationalError:
-        return []
-    return [dict(zip(["q", "quantity", "value", "error", "coef", "alpha", "i_min", "i_max"], r))
-            for r in rows]
+    """The fixed-alpha fits, with their form systematic and chi2/dof (schema 7;
+    none for an older database's curves)."""
+    keys = ["q", "quantity", "value", "error", "coef", "alpha", "i_min", "i_max", "chi2", "form"]
+    for extra in ("reduced_chi2, form_systematic", "reduced_chi2, null"):
+        try:
+            rows = con.execute(
+                "select q, quantity, value, error, coefficient, alpha, i_min, i_max, "
+                f"{extra} from curves where fit = 'fixed' order by q").fetchall()
+            return [dict(zip(keys, r)) for r in rows]
+        except sqlite3.OperationalError:
+            continue
+    return []
 
 
 def plot_rheology(pts, fits, out, label):
@@ -149,9 +153,21 @@ def plot_quasistatic(fits, out, label):
         sel = [f for f in fits if f["quantity"] == qty]
         if not sel:
             continue
-        ax.errorbar([f["q"] for f in sel], [f["value"] for f in sel],
-                    yerr=[f["error"] for f in sel], fmt="o-", ms=4, capsize=2,
-                    label=label[qty])
+        qs = [f["q"] for f in sel]
+        values = [f["value"] for f in sel]
+        # Thin bars: the statistical error and the form systematic combined;
+        # thick: the statistical error alone. Open markers: chi2/dof > 3.
+        total = [np.hypot(f["error"], f["form"] or 0.0) for f in sel]
+        line = ax.errorbar(qs, values, yerr=total, fmt="-", lw=1, elinewidth=0.7, capsize=3,
+                           label=label[qty])
+        color = line[0].get_color()
+        ax.errorbar(qs, values, yerr=[f["error"] for f in sel], fmt="none", elinewidth=2.2,
+                    capsize=0, color=color)
+        good = [f for f in sel if not (f["chi2"] or 0) > 3]
+        bad = [f for f in sel if (f["chi2"] or 0) > 3]
+        ax.plot([f["q"] for f in good], [f["value"] for f in good], "o", ms=4, color=color)
+        ax.plot([f["q"] for f in bad], [f["value"] for f in bad], "o", ms=5, mfc="white",
+                color=color)
         ax.set_xlabel(r"aspect ratio $Q$")
     axes[0].set_ylabel(r"$\mu_c$")
     axes[1].set_ylabel(r"$N_{1,c}/p_y$, $N_{2,c}/p_y$")
@@ -159,7 +175,10 @@ def plot_quasistatic(fits, out, label):
     axes[1].axhline(0, color="gray", lw=0.5)
     axes[2].set_ylabel(r"$\phi_c$")
     axes[3].set_ylabel(r"$Z_c$")
-    fig.suptitle(r"quasi-static values ($I \to 0$ extrapolation)")
+    fig.suptitle(r"quasi-static values ($I \to 0$ extrapolation); thick bars: statistical "
+                 "error, thin: with the fit's form systematic; open: $\chi^2$/dof > 3",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     save(fig, out, "quasistatic_vs_Q")
 
 

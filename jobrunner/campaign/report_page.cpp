@@ -1,6 +1,7 @@
 #include "campaign/report_page.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <string_view>
 #include <vector>
@@ -155,23 +156,39 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
               "class=\"note\"");
     std::vector<std::vector<std::string>> rows;
     std::vector<std::string> notes;
+    int flagged = 0;
     for (const auto& f : c.fits) {
       if (!f.fixed) {
         notes.push_back("Q = " + fmt("%g", f.q) + ", " + f.quantity + ": no fit: " + f.error);
         continue;
       }
       const auto& x = *f.fixed;
+      const bool bad_form = x.reduced_chi2 > kFlagReducedChi2;
+      flagged += bad_form ? 1 : 0;
       rows.push_back(
           {fmt("%g", f.q), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
+           std::isfinite(f.form_systematic)
+               ? fmt("%.2g", f.form_systematic) + " (" + f.form_source + ")"
+               : "\u2013",
            plus_minus(x.a, x.a_error), fmt("%g", f.alpha), std::to_string(x.points),
-           fmt("%.3g", x.reduced_chi2), fmt("%.3g", x.error_scale),
+           fmt("%.3g", x.reduced_chi2) + (bad_form ? " !" : ""), fmt("%.3g", x.error_scale),
            f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g") : "(needs 4 points)",
            f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
     }
     h.table("curves",
-            {"Q", "quantity", "value (I\u21920)", "coefficient", "alpha", "points", "chi2/dof",
-             "err x", "free alpha", "free value"},
+            {"Q", "quantity", "value (I\u21920)", "form systematic", "coefficient", "alpha",
+             "points", "chi2/dof", "err x", "free alpha", "free value"},
             rows);
+    h.element("p",
+              "Form systematic: the largest shift of the value under another form of the fit "
+              "(the free-alpha fit, alpha \u2213 " +
+                  fmt("%g", kFormAlphaStep) + "), beside its statistical error." +
+                  (flagged > 0 ? " ! marks chi2/dof > " + fmt("%g", kFlagReducedChi2) + " (" +
+                                     std::to_string(flagged) +
+                                     " fit(s)): the form does not describe the points; read "
+                                     "the value with its form systematic."
+                               : std::string()),
+              "class=\"note\" id=\"form-systematic\"");
     if (!notes.empty() || !c.excluded.empty() || !c.calibrated.empty()) {
       h.raw("<ul class=\"note\" id=\"curve-notes\">\n");
       for (const auto& n : notes) h.element("li", n);

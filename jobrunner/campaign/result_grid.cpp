@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/text.hpp"
 #include "observe/quantities.hpp"
 #include "sim/shear_run.hpp"
 #include "store.hpp"
@@ -176,6 +177,22 @@ std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w) 
         f.free = observe::fit_free_alpha(pts);
       } catch (const observe::FitError&) {
       }
+      // The form systematic: the value under the other forms of the fit.
+      const auto consider = [&](double c, const std::string& source) {
+        const double shift = std::abs(c - f.fixed->c);
+        if (std::isfinite(shift) && !(shift <= f.form_systematic)) {
+          f.form_systematic = shift;
+          f.form_source = source;
+        }
+      };
+      if (f.free) consider(f.free->c, "free alpha");
+      for (const double a : {f.alpha - kFormAlphaStep, f.alpha + kFormAlphaStep}) {
+        if (!(a > 0)) continue;
+        try {
+          consider(observe::fit_fixed_alpha(pts, a).c, "alpha " + number_text(a));
+        } catch (const observe::FitError&) {
+        }
+      }
       out.push_back(std::move(f));
     }
   }
@@ -188,7 +205,7 @@ std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const
     if (!f.fixed) continue;
     const auto& x = *f.fixed;
     rows.push_back({f.q, f.quantity, "fixed", x.c, x.c_error, x.a, x.a_error, f.alpha, 0.0, w.i_min,
-                    w.i_max, x.points, x.reduced_chi2});
+                    w.i_max, x.points, x.reduced_chi2, f.form_systematic});
     if (const auto& fr = f.free)
       rows.push_back({f.q, f.quantity, "free", fr->c, fr->c_error, fr->a, fr->a_error, fr->alpha,
                       fr->alpha_error, w.i_min, w.i_max, fr->points, fr->reduced_chi2});

@@ -5,6 +5,7 @@
 // plus a free-alpha check. What aggregate, refine and report share.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -90,7 +91,18 @@ struct QuantityFit {
   double alpha = 0.0;    // the fixed exponent used
   std::optional<observe::PowerLawFit> fixed, free;
   std::string error;
+  // The form systematic of the fixed fit's value (docs/physics.md#quasi-static-fits):
+  // the largest |y_c' - y_c| over the other forms that could be fitted (the
+  // free-alpha fit; alpha - 0.1 and alpha + 0.1 fixed), NaN if none could;
+  // form_source names the form that gave it ("free alpha", "alpha 0.3", ...).
+  double form_systematic = std::numeric_limits<double>::quiet_NaN();
+  std::string form_source;
 };
+// The step of alpha of the form systematic's fixed-alpha variants.
+inline constexpr double kFormAlphaStep = 0.1;
+// chi2/dof above this is flagged where a fit is shown (aggregate, report,
+// figures): the form y_c + y_1 I^alpha does not describe the points.
+inline constexpr double kFlagReducedChi2 = 3.0;
 // Per Q (ascending), per quantity in the order mu, n1, n2, phi, z: the points
 // of the grid inside the window fitted. Precondition: check_fit_window(w).
 std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w);

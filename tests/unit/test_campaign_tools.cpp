@@ -3,6 +3,7 @@
 // refine's plan and aggregate's seed calibration of single-run errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "campaign/cost_model.hpp"
@@ -328,6 +329,54 @@ TEST(SeedCalibration, TwoSeedsThatDisagreeKeepTheirSpread) {
   EXPECT_NEAR(g[2.0][3e-4]["mu"].error(), 1.0, 1e-12);
   // A single seed has no spread: the calibrated error alone.
   EXPECT_NEAR(g[2.0][1e-4]["mu"].error(), 2.0 * 0.3, 1e-12);
+}
+
+// The form systematic of a fit (result_grid.hpp): points that follow
+// y = 0.1 + 0.3 I^0.4 exactly have, under alpha 0.3 and 0.5, the values the
+// fixed fits at those exponents give; the free fit finds 0.4 again.
+TEST(FormSystematic, IsTheLargestShiftUnderTheOtherForms) {
+  ResultGrid g;
+  std::vector<observe::FitPoint> pts;
+  for (double li : {-2.0, -2.5, -3.0, -3.5}) {
+    const double i = std::pow(10.0, li), y = 0.1 + 0.3 * std::pow(i, 0.4);
+    add_seed(g[1.0][i]["mu"], y, 1e-3);
+    pts.push_back({i, y, 1e-3});
+  }
+  FitWindow w;
+  w.i_min = 1e-4;
+  w.i_max = 2e-2;
+  const std::vector<QuantityFit> fits = fit_curves(g, w);
+  const auto f = std::find_if(fits.begin(), fits.end(),
+                              [](const QuantityFit& x) { return x.quantity == "mu"; });
+  ASSERT_NE(f, fits.end());
+  ASSERT_TRUE(f->fixed.has_value());
+  EXPECT_NEAR(f->fixed->c, 0.1, 1e-9);
+  const double at_03 = std::abs(observe::fit_fixed_alpha(pts, 0.3).c - 0.1);
+  const double at_05 = std::abs(observe::fit_fixed_alpha(pts, 0.5).c - 0.1);
+  EXPECT_GT(at_03, 1e-3);  // a real shift: the form matters at this I
+  EXPECT_NEAR(f->form_systematic, std::max(at_03, at_05), 1e-9);
+  EXPECT_EQ(f->form_source, at_03 > at_05 ? "alpha 0.3" : "alpha 0.5");
+  // Stored beside the fixed fit only.
+  const auto rows = curve_rows(fits, w);
+  for (const auto& r : rows)
+    if (r.quantity == "mu") EXPECT_EQ(std::isnan(r.form_systematic), r.fit == "free") << r.fit;
+}
+
+TEST(FormSystematic, WithoutAFreeFitTheAllowedFixedFormsGiveIt) {
+  ResultGrid g;  // three points: no free fit; alpha -+ 0.1 still fit
+  for (double li : {-2.0, -2.5, -3.0})
+    add_seed(g[2.0][std::pow(10.0, li)]["mu"], 0.1 + li * 0.01, 1e-3);
+  FitWindow w;
+  w.i_min = 1e-4;
+  w.i_max = 2e-2;
+  w.alpha = 0.05;  // alpha - 0.1 is not allowed
+  const auto fits = fit_curves(g, w);
+  const auto f = std::find_if(fits.begin(), fits.end(),
+                              [](const QuantityFit& x) { return x.quantity == "mu"; });
+  ASSERT_TRUE(f->fixed.has_value());
+  EXPECT_FALSE(f->free.has_value());
+  EXPECT_EQ(f->form_source, "alpha 0.15");
+  EXPECT_TRUE(std::isfinite(f->form_systematic));
 }
 
 }  // namespace

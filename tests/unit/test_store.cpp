@@ -105,7 +105,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "6");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "7");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -132,7 +132,8 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
         "ALTER TABLE results DROP COLUMN cpu_seconds", "ALTER TABLE tasks DROP COLUMN slurm_job",
         "ALTER TABLE tasks DROP COLUMN slurm_index", "ALTER TABLE tasks DROP COLUMN task_dir",
         "DROP TABLE quantities", "ALTER TABLE results DROP COLUMN errors_not_converged",
-        "DROP TABLE settings", "PRAGMA user_version = 2"})
+        "DROP TABLE settings", "ALTER TABLE curves DROP COLUMN form_systematic",
+        "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -364,7 +365,7 @@ TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
        {"ALTER TABLE tasks DROP COLUMN slurm_job", "ALTER TABLE tasks DROP COLUMN slurm_index",
         "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
         "ALTER TABLE results DROP COLUMN errors_not_converged", "DROP TABLE settings",
-        "PRAGMA user_version = 3"})
+        "ALTER TABLE curves DROP COLUMN form_systematic", "PRAGMA user_version = 3"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -828,7 +829,7 @@ TEST_F(StoreTest, ConcurrentWorkersDoEveryTaskExactlyOnce) {
 TEST_F(StoreTest, CurvesRoundTripAndReplace) {
   Store s = open();
   std::vector<CurveRow> rows = {
-      {1.0, "mu", "fixed", 0.1, 0.002, 0.5, 0.05, 0.4, 0.0, 3e-4, 1e-2, 5, 1.1},
+      {1.0, "mu", "fixed", 0.1, 0.002, 0.5, 0.05, 0.4, 0.0, 3e-4, 1e-2, 5, 1.1, 0.004},
       {1.0, "mu", "free", 0.098, 0.004, 0.45, 0.1, 0.37, 0.05, 3e-4, 1e-2, 5, 1.3},
       {2.0, "phi", "fixed", 0.7, 0.001, -0.3, 0.02, 0.4, 0.0, 3e-4, 1e-2, 4, 0.8}};
   s.replace_curves(rows);
@@ -839,6 +840,8 @@ TEST_F(StoreTest, CurvesRoundTripAndReplace) {
   EXPECT_DOUBLE_EQ(got[0].value, 0.1);
   EXPECT_DOUBLE_EQ(got[1].alpha_error, 0.05);
   EXPECT_EQ(got[2].points, 4);
+  EXPECT_DOUBLE_EQ(got[0].form_systematic, 0.004);
+  EXPECT_TRUE(std::isnan(got[1].form_systematic));  // none given: NULL, read as NaN
   // Replacing drops the old rows.
   s.replace_curves({rows[2]});
   EXPECT_EQ(s.curves().size(), 1u);
