@@ -32,7 +32,7 @@ void add_run_command(Commands& commands) {
                 [o, force] {
                   const RunParams p = finalize(o->run);
                   if (!o->foreground.output_file.empty())
-                    check_output("--out", o->foreground.output_file, {}, *force);
+                    check_output("--out", o->foreground.output_file, config_files_read(), *force);
                   return run_foreground(p, o->foreground);
                 },
                 nullptr,

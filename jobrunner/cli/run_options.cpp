@@ -1,5 +1,6 @@
 #include "cli/run_options.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -94,6 +95,13 @@ std::string allowed_config_keys(const CLI::App& app) {
 }
 
 }  // namespace
+
+std::vector<std::string> config_files_read() {
+  std::vector<std::string> files;
+  for (const ConfigOrigin& o : config_origins())
+    if (std::find(files.begin(), files.end(), o.file) == files.end()) files.push_back(o.file);
+  return files;
+}
 
 std::string config_source(const std::string& message) {
   // CLI11 words a bad value as "--option: ..."; the last setting wins.

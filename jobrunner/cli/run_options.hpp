@@ -28,6 +28,9 @@ inline constexpr const char* kRunGroup = "Run parameters";
 // message names the option): "key 'K' of config file 'F' (value 'V')", or ""
 // when no file of the last expand_config set that option.
 std::string config_source(const std::string& message);
+// The config files that the last expand_config read keys from (inputs a
+// command must not write over).
+std::vector<std::string> config_files_read();
 
 // The run options, bound to params.
 struct RunOptions {

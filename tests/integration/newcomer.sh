@@ -86,6 +86,10 @@ check "... and left as it was" cmp -s snap.dump keep.txt
 check "--force overwrites it" grep -q "ITEM: TIMESTEP" snap.dump
 "$R" run "${TINY[@]}" --quiet --out snap.h5 > /dev/null 2> runover.err
 check "run --out refuses an existing file" grep -q "'snap.h5' exists" runover.err
+cp under.toml under.keep
+"$R" run --config under.toml --quiet --out under.toml --force > /dev/null 2> cfgover.err
+check "run --out over its config file is refused, even with --force" grep -q "is the command's input" cfgover.err
+check "... the config file intact" cmp -s under.toml under.keep
 "$R" export-results --db seed.db --out seed.db > /dev/null 2> dbover.err
 check "export-results over its database is refused" grep -q "is the command's input" dbover.err
 check "... the database intact" test "$(sql seed.db "select count(*) from tasks")" = 2
