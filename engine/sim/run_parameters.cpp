@@ -119,6 +119,8 @@ bool in_canonical_json(const ParamInfo& info, const RunParams& p) {
       return p.target_error > 0.0;
     case InHash::WhenPositive:
       return get_number(p, info) > 0.0;
+    case InHash::WithFriction:
+      return p.friction > 0.0;
   }
   return true;
 }
@@ -151,6 +153,7 @@ void validate(const RunParams& p) {
   for (const auto& info : kParameters) {
     if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
     if (info.hash == InHash::WithTargetError && p.target_error == 0.0) continue;
+    if (info.hash == InHash::WithFriction && !(p.friction > 0.0)) continue;
     check_range(info, get_number(p, info));
   }
   // Then what depends on more than one parameter.
@@ -229,6 +232,11 @@ double reference_mass(double aspect_ratio) {
 contact::NormalContactParams contact_for(const RunParams& p) {
   return contact::NormalContactParams::from_restitution(1.0, p.restitution,
                                                         0.5 * reference_mass(p.aspect_ratio));
+}
+
+contact::TangentialContactParams friction_for(const RunParams& p) {
+  return contact::TangentialContactParams::from_ratios(p.friction, p.tangential_stiffness,
+                                                       p.tangential_damping, contact_for(p));
 }
 
 }  // namespace rodflow

@@ -23,6 +23,7 @@
 #include <variant>
 
 #include "contact/normal_contact.hpp"
+#include "contact/tangential_contact.hpp"
 
 namespace rodflow {
 
@@ -83,6 +84,12 @@ struct RunParams {
   // about 0.147 over strain 1-3 against 0.138 later), which MSER and the
   // drift check can miss in a short run.
   double strain_steady_min = 0.0;
+  // Coulomb friction with a tangential spring (docs/physics.md#friction):
+  // mu_p (0: frictionless, nothing of it computed), k_t / k and
+  // x_gt = gamma_t / b. Frictional spheres take the rod path (they spin).
+  double friction = 0.0;
+  double tangential_stiffness = 2.0 / 7.0;
+  double tangential_damping = 0.5;
 };
 
 // Checks every parameter against its entry of kParameters below, then what
@@ -92,6 +99,8 @@ void validate(const RunParams& p);
 // Mean particle (radius 0.5) mass, and the contact law derived from it.
 double reference_mass(double aspect_ratio);
 contact::NormalContactParams contact_for(const RunParams& p);
+// The tangential law of p (friction 0: off) on the normal law contact_for(p).
+contact::TangentialContactParams friction_for(const RunParams& p);
 
 // The box the parameters imply: the volume fraction that sets L_x = L_z
 // under stress control, the cube side that holds the particles at it (or at
@@ -112,6 +121,7 @@ enum class InHash {
   Always,
   WithTargetError,  // only with automatic stopping (target_error > 0)
   WhenPositive,     // only when its value is > 0 (off by default)
+  WithFriction,     // only with friction (friction > 0)
 };
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -142,7 +152,7 @@ struct ParamInfo {
 };
 
 // clang-format off
-inline constexpr std::array<ParamInfo, 27> kParameters = {{
+inline constexpr std::array<ParamInfo, 30> kParameters = {{
     {"q", "aspect ratio q", "1", "aspect ratio Q = l / 2R (1: spheres)", ParamKind::Real,
      &RunParams::aspect_ratio, {1.0}, {20.0}, "1 is a sphere"},
     {"inertial", "inertial number I", "1", "inertial number I = gamma_dot d / sqrt(p_y / rho)",
@@ -213,6 +223,16 @@ inline constexpr std::array<ParamInfo, 27> kParameters = {{
      "0: where the steady-state detection puts it; and <= strain-max - strain-average - 100 "
      "sample-strain",
      InHash::WhenPositive},
+    {"friction", "friction mu_p", "1",
+     "interparticle Coulomb friction coefficient mu_p, with a tangential spring and dashpot "
+     "(spheres then rotate)", ParamKind::Real, &RunParams::friction, {0.0}, {10.0},
+     "0: frictionless", InHash::WhenPositive},
+    {"tangential_stiffness", "tangential-stiffness", "1",
+     "with --friction: stiffness of the tangential spring k_t / k", ParamKind::Real,
+     &RunParams::tangential_stiffness, {0.0, true}, {10.0}, "", InHash::WithFriction},
+    {"tangential_damping", "tangential-damping", "1",
+     "with --friction: tangential dashpot x_gt = gamma_t / b (b the normal dashpot)",
+     ParamKind::Real, &RunParams::tangential_damping, {0.0}, {10.0}, "", InHash::WithFriction},
 }};
 // clang-format on
 

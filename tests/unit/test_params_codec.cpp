@@ -81,11 +81,12 @@ void expect_equal(const RunParams& a, const RunParams& b) {
 }
 
 // The canonical form is the vocabulary's: its keys in table order, those
-// of automatic stopping and snapshots only when on.
+// of automatic stopping, snapshots and friction only when on.
 TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
   RunParams p = with_target();
   p.snapshot_strain = 0.5;
   p.strain_steady_min = 2.0;
+  p.friction = 0.3;  // (and with it the tangential law's parameters)
   const std::string json = to_json(p);
   std::size_t at = 0;
   for (const auto& info : kParameters) {
@@ -99,7 +100,8 @@ TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
   }
   const std::string plain = to_json(RunParams{});
   for (const char* off :
-       {"target_error", "target_quantity", "strain_max", "snapshot_strain", "strain_steady_min"})
+       {"target_error", "target_quantity", "strain_max", "snapshot_strain", "strain_steady_min",
+        "friction", "tangential_stiffness", "tangential_damping"})
     EXPECT_EQ(plain.find(off), std::string::npos) << off;
   // Every number survives the round trip at a value other than its default.
   for (const auto& info : kParameters) {
@@ -113,6 +115,7 @@ TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
     if (info.key == "q") v = 1.3;
     set_number(q, info, v);
     if (info.key == "snapshot_strain") q.snapshot_strain = 0.25;
+    if (info.hash == InHash::WithFriction) q.friction = 0.5;
     const RunParams back = params_from_json(to_json(q));
     EXPECT_EQ(get_number(back, info), get_number(q, info)) << info.key;
   }

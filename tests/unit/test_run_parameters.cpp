@@ -67,6 +67,8 @@ TEST(RunParameters, ValidateRefusesEveryNumberOutsideItsRange) {
       p.particles = 2000;  // big enough a box for every Q
       // Those of automatic stopping are checked when it is on.
       if (info.hash == InHash::WithTargetError) p.target_error = 0.01;
+      // Those of friction when it is on.
+      if (info.hash == InHash::WithFriction) p.friction = 0.1;
       const double outside = bound.open ? bound.value : bound.value + sign * step;
       if (info.kind == ParamKind::Integer && outside < 0) continue;  // unsigned fields
       set_number(p, info, outside);
