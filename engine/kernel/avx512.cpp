@@ -202,7 +202,8 @@ struct Avx512 {
 
 namespace detail {
 // The instantiations on the local lane type have internal linkage.
-ChunkFunction avx512_chunk_function(bool rod) noexcept {
+ChunkFunction avx512_chunk_function(bool rod, bool friction) noexcept {
+  if (friction) return pipeline::pair_chunk<Avx512, true, true>;
   return rod ? pipeline::pair_chunk<Avx512, true> : pipeline::pair_chunk<Avx512, false>;
 }
 DriftFunction avx512_drift_function(bool rod) noexcept {
@@ -216,7 +217,7 @@ KickFunction avx512_kick_function(bool rod) noexcept {
 
 #else
 namespace rodflow::kernel::detail {
-ChunkFunction avx512_chunk_function(bool) noexcept { return nullptr; }
+ChunkFunction avx512_chunk_function(bool, bool) noexcept { return nullptr; }
 DriftFunction avx512_drift_function(bool) noexcept { return nullptr; }
 KickFunction avx512_kick_function(bool) noexcept { return nullptr; }
 }  // namespace rodflow::kernel::detail

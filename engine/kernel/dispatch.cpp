@@ -96,7 +96,7 @@ bool available(Backend b) noexcept {
     case Backend::Scalar:
       return true;
     case Backend::Avx512:
-      return detail::avx512_chunk_function(true) != nullptr && cpu_has_avx512();
+      return detail::avx512_chunk_function(true, false) != nullptr && cpu_has_avx512();
   }
   return false;
 }
@@ -115,8 +115,9 @@ const char* backend_name(Backend b) noexcept {
   return "?";
 }
 
-ChunkFunction chunk_function(Backend b, bool rod) noexcept {
-  if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod);
+ChunkFunction chunk_function(Backend b, bool rod, bool friction) noexcept {
+  if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod, friction);
+  if (friction) return pipeline::pair_chunk<Scalar, true, true>;  // (the rod path)
   return rod ? pipeline::pair_chunk<Scalar, true> : pipeline::pair_chunk<Scalar, false>;
 }
 

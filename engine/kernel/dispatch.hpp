@@ -18,7 +18,8 @@ bool available(Backend b) noexcept;
 Backend best_backend() noexcept;
 const char* backend_name(Backend b) noexcept;
 
-ChunkFunction chunk_function(Backend b, bool rod) noexcept;
+// friction: the frictional variant (rod path only; kernel/pair_pipeline.hpp).
+ChunkFunction chunk_function(Backend b, bool rod, bool friction = false) noexcept;
 DriftFunction drift_function(Backend b, bool rod) noexcept;
 KickFunction kick_function(Backend b, bool rod) noexcept;
 

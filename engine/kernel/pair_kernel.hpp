@@ -37,6 +37,9 @@ struct PairInput {
   double image_speed = 0;  // gamma_dot L_y: speed of the image above
   double stiffness = 0, damping = 0;
   double overlap_limit = 0;  // fraction of the smaller radius
+  // Friction (rods and spinning spheres, contact/tangential_contact.hpp):
+  // mu_p, -k_t, gamma_t and the time step of the history.
+  double friction = 0, neg_tangential_stiffness = 0, tangential_damping = 0, dt = 0;
 };
 
 // What the kernel does with each pair's results.
@@ -61,10 +64,15 @@ struct PairForces {
   double* f = nullptr;       // particles' force sums
   double* torque = nullptr;  // particles' torque sums (rods only)
   const std::uint8_t* defer = nullptr;
+  // Friction: each pair's tangential history (in and out; set to zero for
+  // pairs not in contact), x y z one array each, as long as the pair list.
+  // With friction the force and torques above include the tangential force.
+  double *xix = nullptr, *xiy = nullptr, *xiz = nullptr;
 };
 
 // Contacts of pairs [m0, m1): returns their number; sets *bad_overlap when an
 // overlap exceeds overlap_limit times the smaller radius (or is NaN).
+// (The frictional variant also updates the history of PairForces.)
 using ChunkFunction = std::size_t (*)(const PairInput&, const PairForces&, std::size_t m0,
                                       std::size_t m1, bool* bad_overlap);
 

@@ -16,14 +16,18 @@
 #include <cstdint>
 
 #include "contact/normal_contact.hpp"
+#include "contact/tangential_contact.hpp"
 #include "kernel/lanes.hpp"
 #include "kernel/pair_kernel.hpp"
 
 namespace rodflow::kernel::pipeline {
 
-template <class B, bool Rod>
+// Friction: the tangential law with each pair's history (PairForces::xi*),
+// the frictionless instantiations untouched by it.
+template <class B, bool Rod, bool Friction = false>
 std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0, std::size_t m1,
                        bool* bad_overlap) {
+  static_assert(Rod || !Friction, "frictional particles spin: the rod path");
   using V = typename B::V;
   using M = typename B::M;
   using I = typename B::I;
@@ -36,6 +40,8 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   [[maybe_unused]] const V par_tol = B::set1(1e-26);  // geometry::kParallelSin2
   const V k = B::set1(in.stiffness), b = B::set1(in.damping);
   const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
+  [[maybe_unused]] const V mu = B::set1(in.friction), neg_kt = B::set1(in.neg_tangential_stiffness);
+  [[maybe_unused]] const V gt = B::set1(in.tangential_damping), step = B::set1(in.dt);
   M bad = B::first_n(0);
   std::size_t contacts = 0;
   // The sums of the row's particle i (3 i: its offset in f), held while the
@@ -123,6 +129,11 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     if (!B::any(contact)) {
       // No force: zeros, which leave every sum of the gather unchanged.
       B::store(out.ryfy + m, zero, valid);
+      if constexpr (Friction) {  // no contact, no history
+        B::store(out.xix + m, zero, valid);
+        B::store(out.xiy + m, zero, valid);
+        B::store(out.xiz + m, zero, valid);
+      }
       if (keep) {
         B::store(out.fx + m, zero, valid);
         B::store(out.fy + m, zero, valid);
@@ -169,7 +180,21 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     }
     const V vn = dot<B>(vrel, nrm);
     const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
-    const Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
+    Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
+    if constexpr (Friction) {
+      // The tangential law (Simulation::force_kernel), its history kept on
+      // contact lanes and zeroed on the others.
+      V xi[3] = {B::load(out.xix + m, valid), B::load(out.xiy + m, valid),
+                 B::load(out.xiz + m, valid)};
+      const V n3[3] = {nrm.x, nrm.y, nrm.z};
+      const V vt[3] = {vrel.x - vn * nrm.x, vrel.y - vn * nrm.y, vrel.z - vn * nrm.z};
+      V ft[3];
+      contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, gt, mu, step, ft);
+      B::store(out.xix + m, B::select(contact, xi[0], zero), valid);
+      B::store(out.xiy + m, B::select(contact, xi[1], zero), valid);
+      B::store(out.xiz + m, B::select(contact, xi[2], zero), valid);
+      force = {force.x + ft[0], force.y + ft[1], force.z + ft[2]};
+    }
     B::store(out.ryfy + m, B::select(contact, ry * force.y, zero), valid);
     [[maybe_unused]] Vec<B> ti, tj;
     if constexpr (Rod) {

@@ -84,7 +84,29 @@ void Simulation::set_skin(double skin) {
   rebuild_neighbors();
 }
 
+void Simulation::set_friction(const contact::TangentialContactParams& t) {
+  if (t.friction > 0.0 && path_ != ShapePath::Rod)
+    throw std::invalid_argument("friction mu_p = " + std::to_string(t.friction) +
+                                " needs the rod path: frictional spheres spin");
+  t_ = t;
+  friction_ = t.friction > 0.0;
+  if (friction_) {
+    xi_.assign(list_.size());
+  } else {
+    xi_ = neighbor::PairHistory{};
+  }
+  xi_old_ = neighbor::PairHistory{};
+}
+
 void Simulation::rebuild_neighbors() {
+  if (friction_) {
+    // The history of the pairs of the old list, matched to the new list's
+    // below (docs/physics.md#friction).
+    old_first_ = list_.first();
+    old_second_ = list_.second();
+    xi_old_.swap(xi_);
+    sort_order_.clear();
+  }
   list_.build(p_, box_, s_.skin);
   if (s_.sort_interval > 0 && ++builds_since_sort_ >= s_.sort_interval) {
     // Particles close in space close in memory: the force loop then reads
@@ -96,7 +118,11 @@ void Simulation::rebuild_neighbors() {
     p_.permute(order);
     refresh_derived();
     list_.build(p_, box_, s_.skin);
+    if (friction_) sort_order_ = order;
   }
+  if (friction_)
+    neighbor::carry_history(old_first_, old_second_, xi_old_, list_.first(), list_.second(),
+                            sort_order_, p_.size(), xi_, carry_scratch_);
   std::fill(disp_.begin(), disp_.end(), Vec3::Zero());
   u_ref_ = p_.u;
   index_pairs();
@@ -108,8 +134,9 @@ void Simulation::rebuild_neighbors() {
 // ---------------------------------------------------------------------------
 // Forces. One kernel, specialised at compile time for spheres / rods and for
 // ordinary / sample steps, so that nothing unused is computed in the loop.
-template <bool Rod, bool Sample>
+template <bool Rod, bool Sample, bool Friction>
 void Simulation::force_kernel() {
+  static_assert(Rod || !Friction, "frictional particles spin: the rod path");
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) p_.f[i].setZero();
   if constexpr (Rod) {
@@ -127,6 +154,15 @@ void Simulation::force_kernel() {
   [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
   const double image_speed = s_.gamma_dot * box_.ly;
   const double limit = s_.overlap_limit;
+  // Friction: each pair's history, zeroed when it does not touch.
+  [[maybe_unused]] double* const hx = Friction ? xi_.x.data() : nullptr;
+  [[maybe_unused]] double* const hy = Friction ? xi_.y.data() : nullptr;
+  [[maybe_unused]] double* const hz = Friction ? xi_.z.data() : nullptr;
+  [[maybe_unused]] const double neg_kt = -t_.stiffness, gt = t_.damping, mu = t_.friction;
+  [[maybe_unused]] const double dt = s_.dt;
+  [[maybe_unused]] const auto lose = [&](std::size_t m) {
+    if constexpr (Friction) hx[m] = hy[m] = hz[m] = 0.0;
+  };
   double vyy = 0.0;
   // The current block's r_y F_y terms, zero off contact, summed as the
   // pair kernel sums its per-pair results (block_lane_sum).
@@ -148,9 +184,15 @@ void Simulation::force_kernel() {
     if constexpr (Rod) {
       const double hi = p_.half_length[i], hj = p_.half_length[j];
       const double reach = sum_r + hi + hj;
-      if (r.squaredNorm() >= reach * reach) continue;
+      if (r.squaredNorm() >= reach * reach) {
+        lose(m);
+        continue;
+      }
       const auto cp = geometry::closest_points(r, p_.u[i], hi, p_.u[j], hj);
-      if (cp.dist2 >= sum_r * sum_r) continue;
+      if (cp.dist2 >= sum_r * sum_r) {
+        lose(m);
+        continue;
+      }
       d = cp.d;
       dist2 = cp.dist2;
       s = cp.s;
@@ -177,7 +219,23 @@ void Simulation::force_kernel() {
     }
     const double vn = vrel.dot(nrm);
     const double fmag = contact::NormalContactEvaluator::force(delta, vn, k, b);
-    const Vec3 force = fmag * nrm;
+    Vec3 force = fmag * nrm;
+    if constexpr (Friction) {
+      // The tangential law on the history of pair m; the total force on i
+      // (normal plus tangential) then takes the normal force's place in the
+      // torques and the virial. The operations of kernel/pair_pipeline.hpp.
+      double xi[3] = {hx[m], hy[m], hz[m]};
+      const double n3[3] = {nrm.x(), nrm.y(), nrm.z()};
+      const double vt[3] = {vrel.x() - vn * nrm.x(), vrel.y() - vn * nrm.y(),
+                            vrel.z() - vn * nrm.z()};
+      double ft[3];
+      contact::TangentialContactEvaluator::force<contact::ScalarOps>(xi, n3, vt, fmag, neg_kt, gt,
+                                                                     mu, dt, ft);
+      hx[m] = xi[0];
+      hy[m] = xi[1];
+      hz[m] = xi[2];
+      force = Vec3(force.x() + ft[0], force.y() + ft[1], force.z() + ft[2]);
+    }
     p_.f[i] += force;
     p_.f[j] -= force;
     if constexpr (Rod) {
@@ -462,7 +520,16 @@ void Simulation::force_pass_setup(bool kick) {
   out.f = n > 0 ? p_.f[0].data() : nullptr;
   out.torque = n > 0 ? p_.torque[0].data() : nullptr;
   out.defer = defer_.empty() ? nullptr : defer_.data();
-  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod);
+  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod, friction_);
+  if (friction_) {
+    in.friction = t_.friction;
+    in.neg_tangential_stiffness = -t_.stiffness;
+    in.tangential_damping = t_.damping;
+    in.dt = s_.dt;
+    out.xix = xi_.x.data();
+    out.xiy = xi_.y.data();
+    out.xiz = xi_.z.data();
+  }
 
   // The r_y F_y sum in blocks of kSumBlock pairs (a block that two threads'
   // pairs share is summed in force_pass_finish).
@@ -652,7 +719,15 @@ void Simulation::force_pass_finish() {
 }
 
 void Simulation::compute_forces(bool sample) {
-  if (path_ == ShapePath::Rod) {
+  if (friction_) {  // (the rod path: set_friction)
+    if (sample) {
+      force_kernel<true, true, true>();
+    } else if (use_pair_kernel_) {
+      pair_kernel_forces();
+    } else {
+      force_kernel<true, false, true>();
+    }
+  } else if (path_ == ShapePath::Rod) {
     if (sample) {
       force_kernel<true, true>();
     } else if (use_pair_kernel_) {
@@ -1081,6 +1156,10 @@ double Simulation::potential_energy() const {
         geometry::closest_points(r, p_.u[i], p_.half_length[i], p_.u[j], p_.half_length[j]);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2);
     if (delta > 0.0) e += contact::NormalContactEvaluator(c_).energy(delta);
+    if (friction_) {  // the tangential springs (zero off contact)
+      const double xi[3] = {xi_.x[m], xi_.y[m], xi_.z[m]};
+      e += contact::TangentialContactEvaluator::energy(t_.stiffness, xi);
+    }
   }
   return e;
 }

@@ -1,5 +1,6 @@
-// The DEM time stepper: particles in a Lees-Edwards box, frictionless
-// spring-dashpot contacts, velocity Verlet with exact free rotation between
+// The DEM time stepper: particles in a Lees-Edwards box, spring-dashpot
+// contacts (frictionless, or with Coulomb friction and a tangential spring:
+// set_friction), velocity Verlet with exact free rotation between
 // torque half kicks, neighbour list with a skin, and box control in y.
 //
 // Units: mean diameter d = 1, density 1, stiffness k = 1 (docs/physics.md#units).
@@ -11,10 +12,12 @@
 #include <vector>
 
 #include "contact/normal_contact.hpp"
+#include "contact/tangential_contact.hpp"
 #include "geometry/sheared_box.hpp"
 #include "kernel/backend.hpp"
 #include "kernel/drift_kernel.hpp"
 #include "kernel/pair_kernel.hpp"
+#include "neighbor/contact_history.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "observe/dissipation_map.hpp"
 #include "system/archive.hpp"
@@ -105,7 +108,7 @@ class Simulation {
 
   // Energies (for tests and diagnostics; loop over the pair list).
   double kinetic_energy() const;    // translational + rotational, lab frame
-  double potential_energy() const;  // sum of k delta^2 / 2
+  double potential_energy() const;  // sum of k delta^2 / 2 (+ k_t |xi|^2 / 2 with friction)
 
   // Mean normal stress P_yy = -sigma_yy of the last step (contact + kinetic).
   double pressure_yy() const noexcept { return pressure_yy_; }
@@ -116,6 +119,19 @@ class Simulation {
   const StepSettings& settings() const noexcept { return s_; }
   StepSettings& settings_mutable() noexcept { return s_; }
   const contact::NormalContactParams& contact_params() const noexcept { return c_; }
+
+  // Coulomb friction with a tangential spring (contact/tangential_contact.hpp,
+  // docs/physics.md#friction), from the next force evaluation on; friction
+  // 0 switches it off (the frictionless kernels, nothing of it computed) and
+  // clears every contact's history. Needs the rod path (spheres with
+  // friction spin); throws std::invalid_argument otherwise.
+  void set_friction(const contact::TangentialContactParams& t);
+  bool frictional() const noexcept { return friction_; }
+  const contact::TangentialContactParams& friction_params() const noexcept { return t_; }
+  // The tangential displacement of each listed pair (i relative to j),
+  // indexed like neighbor_list(); zero for pairs not in contact. Empty
+  // without friction.
+  const neighbor::PairHistory& contact_history() const noexcept { return xi_; }
   ShapePath path() const noexcept { return path_; }
 
   double time() const noexcept { return time_; }
@@ -183,7 +199,7 @@ class Simulation {
   void checkpoint(Archive& ar);
 
  private:
-  template <bool Rod, bool Sample>
+  template <bool Rod, bool Sample, bool Friction = false>
   void force_kernel();
   // The pair kernel's forces alone (compute_forces); fused_step runs the
   // same pass with the closing half kick.
@@ -263,6 +279,13 @@ class Simulation {
   std::vector<double> inv_i_par_, inv_i_perp_;
   observe::DissipationMap* map_ = nullptr;
   int builds_since_sort_ = 0;
+
+  // Friction (set_friction): the law, and the history of each listed pair,
+  // carried across list rebuilds (neighbor/contact_history.hpp).
+  contact::TangentialContactParams t_{};
+  bool friction_ = false;
+  neighbor::PairHistory xi_, xi_old_;
+  std::vector<std::uint32_t> old_first_, old_second_, sort_order_, carry_scratch_;
 
   // Pair kernel (not part of the state: rebuilt with the list).
   int threads_ = 1;
@@ -377,6 +400,21 @@ void Simulation::checkpoint(Archive& ar) {
   ar.io("neighbor/ly_at_build", ly_at_build_);
   ar.io("neighbor/max_move", max_move_);
   ar.io("simulation/r_min", r_min_);
+  // Only frictional runs have these (a frictionless checkpoint is what it
+  // was before friction existed); whether a run is frictional comes from its
+  // parameters (set_friction before loading).
+  if (friction_) {
+    ar.io("contact/friction", t_.friction);
+    ar.io("contact/tangential_stiffness", t_.stiffness);
+    ar.io("contact/tangential_damping", t_.damping);
+    ar.io("contact/history_x", xi_.x);
+    ar.io("contact/history_y", xi_.y);
+    ar.io("contact/history_z", xi_.z);
+    if (ar.loading() && (xi_.x.size() != list_.size() || xi_.y.size() != list_.size() ||
+                         xi_.z.size() != list_.size()))
+      throw CheckpointError("checkpoint contact history has " + std::to_string(xi_.x.size()) +
+                            " pairs, its neighbour list " + std::to_string(list_.size()));
+  }
   if (ar.loading()) {
     refresh_derived();
     index_pairs();  // the per-particle views of the loaded list
