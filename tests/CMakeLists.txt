@@ -42,6 +42,8 @@ rodflow_unit_test(test_pair_kernel)
 rodflow_unit_test(test_load_balance)
 rodflow_unit_test(test_virial)
 rodflow_unit_test(test_power_balance)
+rodflow_unit_test(test_tangential_contact)
+rodflow_unit_test(test_friction_kernel)
 
 # Stability stress tests over the corners of the parameter space (label
 # "stress", not in the default run): ctest -L stress.
