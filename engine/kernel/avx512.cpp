@@ -203,10 +203,13 @@ struct Avx512 {
 namespace detail {
 // The instantiations on the local lane type have internal linkage.
 ChunkFunction avx512_chunk_function(bool rod, bool friction) noexcept {
-  if (friction) return pipeline::pair_chunk<Avx512, true, true>;
+  if (friction)
+    return rod ? pipeline::pair_chunk<Avx512, true, true>
+               : pipeline::pair_chunk<Avx512, false, true>;
   return rod ? pipeline::pair_chunk<Avx512, true> : pipeline::pair_chunk<Avx512, false>;
 }
-DriftFunction avx512_drift_function(bool rod) noexcept {
+DriftFunction avx512_drift_function(bool rod, bool spin) noexcept {
+  if (spin && !rod) return pipeline::drift_range<Avx512, false, true>;
   return rod ? pipeline::drift_range<Avx512, true> : pipeline::drift_range<Avx512, false>;
 }
 KickFunction avx512_kick_function(bool rod) noexcept {
@@ -218,7 +221,7 @@ KickFunction avx512_kick_function(bool rod) noexcept {
 #else
 namespace rodflow::kernel::detail {
 ChunkFunction avx512_chunk_function(bool, bool) noexcept { return nullptr; }
-DriftFunction avx512_drift_function(bool) noexcept { return nullptr; }
+DriftFunction avx512_drift_function(bool, bool) noexcept { return nullptr; }
 KickFunction avx512_kick_function(bool) noexcept { return nullptr; }
 }  // namespace rodflow::kernel::detail
 #endif

@@ -8,7 +8,7 @@
 namespace rodflow::kernel::detail {
 
 ChunkFunction avx512_chunk_function(bool rod, bool friction) noexcept;
-DriftFunction avx512_drift_function(bool rod) noexcept;
+DriftFunction avx512_drift_function(bool rod, bool spin) noexcept;
 KickFunction avx512_kick_function(bool rod) noexcept;
 
 }  // namespace rodflow::kernel::detail

@@ -117,12 +117,15 @@ const char* backend_name(Backend b) noexcept {
 
 ChunkFunction chunk_function(Backend b, bool rod, bool friction) noexcept {
   if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod, friction);
-  if (friction) return pipeline::pair_chunk<Scalar, true, true>;  // (the rod path)
+  if (friction)
+    return rod ? pipeline::pair_chunk<Scalar, true, true>
+               : pipeline::pair_chunk<Scalar, false, true>;
   return rod ? pipeline::pair_chunk<Scalar, true> : pipeline::pair_chunk<Scalar, false>;
 }
 
-DriftFunction drift_function(Backend b, bool rod) noexcept {
-  if (b == Backend::Avx512 && available(b)) return detail::avx512_drift_function(rod);
+DriftFunction drift_function(Backend b, bool rod, bool spin) noexcept {
+  if (b == Backend::Avx512 && available(b)) return detail::avx512_drift_function(rod, spin);
+  if (spin && !rod) return pipeline::drift_range<Scalar, false, true>;
   return rod ? pipeline::drift_range<Scalar, true> : pipeline::drift_range<Scalar, false>;
 }
 

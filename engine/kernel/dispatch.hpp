@@ -20,7 +20,8 @@ const char* backend_name(Backend b) noexcept;
 
 // friction: the frictional variant (rod path only; kernel/pair_pipeline.hpp).
 ChunkFunction chunk_function(Backend b, bool rod, bool friction = false) noexcept;
-DriftFunction drift_function(Backend b, bool rod) noexcept;
+// spin (with rod false): spinning spheres (angular momentum, no orientation).
+DriftFunction drift_function(Backend b, bool rod, bool spin = false) noexcept;
 KickFunction kick_function(Backend b, bool rod) noexcept;
 
 }  // namespace rodflow::kernel

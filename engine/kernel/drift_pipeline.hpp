@@ -51,7 +51,9 @@ inline void sinc_cos(typename B::V x, typename B::V& sinc, typename B::V& cosine
   if (!B::all(small)) B::sinc_cos_large(x, small, sinc, cosine);
 }
 
-template <class B, bool Rod>
+// Spin (with Rod false): spinning spheres, whose angular momentum takes its
+// half kick and gives omega, with no orientation to turn.
+template <class B, bool Rod, bool Spin = Rod>
 double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
   using V = typename B::V;
   using M = typename B::M;
@@ -138,6 +140,15 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
       const Vec<B> du{u.x - ur.x, u.y - ur.y, u.z - ur.z};
       const V move = B::sqrt(move2) + B::load(in.half_length + i, valid) * B::sqrt(dot<B>(du, du));
       move2 = move * move;
+    } else if constexpr (Spin) {
+      Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
+      const Vec<B> tq = B::load3(in.torque, i, valid, i3);
+      lm = add_scaled<B>(lm, tq, hdt);
+      B::store3(in.ang_mom, i, lm, valid, i3);
+      const V inv_par = B::load(in.inv_i_par + i, valid);
+      const V inv_perp = B::load(in.inv_i_perp + i, valid);
+      const Vec<B> u = B::load3(in.u, i, valid, i3);
+      B::store3(in.omega, i, angular_velocity<B>(lm, u, inv_par, inv_perp), valid, i3);
     }
     // std::max(max_move2, move2) over the valid lanes.
     max_move2 = B::select(valid, B::max(max_move2, move2), max_move2);

@@ -28,9 +28,17 @@ namespace rodflow::kernel {
 // system then take half the cache). Slots a kernel does not use (rec_vel 6,
 // 7 of a rod, 3 of a sphere) are loaded with the record but never used.
 inline constexpr std::size_t record_width(bool rod) noexcept { return rod ? 8 : 4; }
+// Spinning spheres (friction) have a sphere's position records and a rod's
+// velocity records (vx vy vz wx wy wz - -), the latter 64-byte aligned.
+// Where the velocity records start, in doubles after the position records'
+// start, for n particles.
+inline constexpr std::size_t velocity_offset(bool rod, bool spin, std::size_t n) noexcept {
+  return rod ? 8 * n : (spin ? (4 * n + 7) & ~std::size_t{7} : 4 * n);
+}
 struct PairInput {
   const double* rec_pos = nullptr;  // rods: x y z R ux uy uz h; spheres: x y z R
-  const double* rec_vel = nullptr;  // rods: vx vy vz wx wy wz - -; spheres: vx vy vz -
+  const double* rec_vel =
+      nullptr;  // rods, spinning spheres: vx vy vz wx wy wz - -; spheres: vx vy vz -
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
   double lx = 0, ly = 0, lz = 0, offset = 0;

@@ -23,11 +23,13 @@
 namespace rodflow::kernel::pipeline {
 
 // Friction: the tangential law with each pair's history (PairForces::xi*),
-// the frictionless instantiations untouched by it.
+// the frictionless instantiations untouched by it; with Rod false, spinning
+// spheres (velocity records with the spin, torques from the contact point on
+// the line of centres).
 template <class B, bool Rod, bool Friction = false>
 std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0, std::size_t m1,
                        bool* bad_overlap) {
-  static_assert(Rod || !Friction, "frictional particles spin: the rod path");
+  constexpr bool Torques = Rod || Friction;
   using V = typename B::V;
   using M = typename B::M;
   using I = typename B::I;
@@ -53,7 +55,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   const auto flush = [&] {
     if (row == kNone) return;
     for (int c = 0; c < 3; ++c) out.f[row + c] = acc[c];
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       for (int c = 0; c < 3; ++c) out.torque[row + c] = acc[3 + c];
     }
   };
@@ -138,7 +140,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
         B::store(out.fx + m, zero, valid);
         B::store(out.fy + m, zero, valid);
         B::store(out.fz + m, zero, valid);
-        if constexpr (Rod) {
+        if constexpr (Torques) {
           B::store(out.tix + m, zero, valid);
           B::store(out.tiy + m, zero, valid);
           B::store(out.tiz + m, zero, valid);
@@ -160,7 +162,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const Vec<B> nrm{B::select(positive, dx * inv, zero), B::select(positive, dy * inv, one),
                      B::select(positive, dz * inv, zero)};
     V vi[8], vj[8];  // vx vy vz wx wy wz of i and j
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       B::load_records(in.rec_vel, ii, vi);
       B::load_records(in.rec_vel, jj, vj);
     } else {  // vx vy vz only
@@ -174,6 +176,14 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       const V ci = ri - half * delta, cj = rj - half * delta;
       arm_i = {s * ui.x - ci * nrm.x, s * ui.y - ci * nrm.y, s * ui.z - ci * nrm.z};
       arm_j = {t * uj.x + cj * nrm.x, t * uj.y + cj * nrm.y, t * uj.z + cj * nrm.z};
+      const Vec<B> wi = cross<B>(Vec<B>{vi[3], vi[4], vi[5]}, arm_i);
+      const Vec<B> wj = cross<B>(Vec<B>{vj[3], vj[4], vj[5]}, arm_j);
+      vrel = {vrel.x + (wi.x - wj.x), vrel.y + (wi.y - wj.y), vrel.z + (wi.z - wj.z)};
+    } else if constexpr (Friction) {  // spinning spheres: the line of centres
+      const V ci = ri - half * delta, cj = rj - half * delta;
+      const V nci = -ci;
+      arm_i = {nci * nrm.x, nci * nrm.y, nci * nrm.z};
+      arm_j = {cj * nrm.x, cj * nrm.y, cj * nrm.z};
       const Vec<B> wi = cross<B>(Vec<B>{vi[3], vi[4], vi[5]}, arm_i);
       const Vec<B> wj = cross<B>(Vec<B>{vj[3], vj[4], vj[5]}, arm_j);
       vrel = {vrel.x + (wi.x - wj.x), vrel.y + (wi.y - wj.y), vrel.z + (wi.z - wj.z)};
@@ -197,7 +207,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     }
     B::store(out.ryfy + m, B::select(contact, ry * force.y, zero), valid);
     [[maybe_unused]] Vec<B> ti, tj;
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       ti = cross<B>(arm_i, force);
       tj = cross<B>(arm_j, force);
     }
@@ -205,7 +215,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       B::store(out.fx + m, B::select(contact, force.x, zero), valid);
       B::store(out.fy + m, B::select(contact, force.y, zero), valid);
       B::store(out.fz + m, B::select(contact, force.z, zero), valid);
-      if constexpr (Rod) {
+      if constexpr (Torques) {
         B::store(out.tix + m, B::select(contact, ti.x, zero), valid);
         B::store(out.tiy + m, B::select(contact, ti.y, zero), valid);
         B::store(out.tiz + m, B::select(contact, ti.z, zero), valid);
@@ -221,7 +231,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     B::store(lane[0], force.x, all);
     B::store(lane[1], force.y, all);
     B::store(lane[2], force.z, all);
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       B::store(lane[3], ti.x, all);
       B::store(lane[4], ti.y, all);
       B::store(lane[5], ti.z, all);
@@ -239,18 +249,18 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
           flush();
           row = i;
           for (int c = 0; c < 3; ++c) acc[c] = out.f[i + c];
-          if constexpr (Rod) {
+          if constexpr (Torques) {
             for (int c = 0; c < 3; ++c) acc[3 + c] = out.torque[i + c];
           }
         }
         for (int c = 0; c < 3; ++c) acc[c] += lane[c][l];
-        if constexpr (Rod) {
+        if constexpr (Torques) {
           for (int c = 0; c < 3; ++c) acc[3 + c] += lane[3 + c][l];
         }
       }
       if ((share & 2u) == 0) {
         for (int c = 0; c < 3; ++c) out.f[j + c] -= lane[c][l];
-        if constexpr (Rod) {
+        if constexpr (Torques) {
           for (int c = 0; c < 3; ++c) out.torque[j + c] -= lane[6 + c][l];
         }
       }

@@ -96,10 +96,13 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   s.imposed_box_rate = -s.max_box_rate;
   s.drag_rate = 1.0 / contact.collision_time;
   s.controller_time = params_.controller_time * side;
-  // Frictional spheres spin: they take the rod path (docs/physics.md#friction).
-  const bool sphere =
-      params_.aspect_ratio == 1.0 && params_.path == PathChoice::Auto && !(params_.friction > 0.0);
-  sim_.emplace(std::move(p), box, contact, s, sphere ? ShapePath::Sphere : ShapePath::Rod);
+  // Frictional spheres spin: the spinning-sphere path (docs/physics.md#friction).
+  const bool frictional = params_.friction > 0.0;
+  const bool sphere = params_.aspect_ratio == 1.0 && params_.path == PathChoice::Auto;
+  const ShapePath path = !sphere      ? ShapePath::Rod
+                         : frictional ? ShapePath::SpinningSphere
+                                      : ShapePath::Sphere;
+  sim_.emplace(std::move(p), box, contact, s, path);
   if (params_.friction > 0.0) sim_->set_friction(friction_for(params_));
   window_steps_ =
       std::max<std::uint64_t>(1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_));

@@ -85,9 +85,9 @@ void Simulation::set_skin(double skin) {
 }
 
 void Simulation::set_friction(const contact::TangentialContactParams& t) {
-  if (t.friction > 0.0 && path_ != ShapePath::Rod)
+  if (t.friction > 0.0 && !spins())
     throw std::invalid_argument("friction mu_p = " + std::to_string(t.friction) +
-                                " needs the rod path: frictional spheres spin");
+                                " needs a path with rotation (rod or spinning sphere)");
   t_ = t;
   friction_ = t.friction > 0.0;
   if (friction_) {
@@ -136,10 +136,12 @@ void Simulation::rebuild_neighbors() {
 // ordinary / sample steps, so that nothing unused is computed in the loop.
 template <bool Rod, bool Sample, bool Friction>
 void Simulation::force_kernel() {
-  static_assert(Rod || !Friction, "frictional particles spin: the rod path");
+  // Rod: the segment geometry; Friction: tangential forces, and torques on
+  // spheres too (ShapePath::SpinningSphere).
+  constexpr bool Torques = Rod || Friction;
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) p_.f[i].setZero();
-  if constexpr (Rod) {
+  if constexpr (Torques) {
     for (std::size_t i = 0; i < n; ++i) p_.torque[i].setZero();
   }
   if constexpr (Sample) {
@@ -200,7 +202,10 @@ void Simulation::force_kernel() {
     } else {
       d = r;
       dist2 = r.squaredNorm();
-      if (dist2 >= sum_r * sum_r) continue;
+      if (dist2 >= sum_r * sum_r) {
+        lose(m);
+        continue;
+      }
     }
     const double dist = std::sqrt(dist2);
     const double delta = sum_r - dist;
@@ -215,6 +220,12 @@ void Simulation::force_kernel() {
       // Contact point midway through the overlap, measured from each centre.
       arm_i = s * p_.u[i] - (ri - 0.5 * delta) * nrm;
       arm_j = t * p_.u[j] + (rj - 0.5 * delta) * nrm;
+      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
+    } else if constexpr (Friction) {
+      // A spinning sphere: the contact point on the line of centres.
+      const double ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
+      arm_i = (-ci) * nrm;
+      arm_j = cj * nrm;
       vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
     }
     const double vn = vrel.dot(nrm);
@@ -238,7 +249,7 @@ void Simulation::force_kernel() {
     }
     p_.f[i] += force;
     p_.f[j] -= force;
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       p_.torque[i] += arm_i.cross(force);
       p_.torque[j] -= arm_j.cross(force);
     }
@@ -489,6 +500,7 @@ void Simulation::pair_kernel_forces() {
 void Simulation::force_pass_setup(bool kick) {
   ForcePass& fp = pass_;
   fp.rod = path_ == ShapePath::Rod;
+  fp.spin = spins();
   fp.kick = kick;
   fp.records_written = false;
   const std::size_t n = p_.size(), np = list_.size();
@@ -496,7 +508,7 @@ void Simulation::force_pass_setup(bool kick) {
   kernel::PairInput& in = fp.in;
   // Packed records (pair_kernel.hpp), rewritten every step from the store.
   in.rec_pos = record_base();
-  in.rec_vel = in.rec_pos + kernel::record_width(fp.rod) * n;
+  in.rec_vel = in.rec_pos + kernel::velocity_offset(fp.rod, fp.spin, n);
   in.first = list_.first().data();
   in.second = list_.second().data();
   in.lx = box_.lx;
@@ -543,7 +555,7 @@ void Simulation::force_pass_setup(bool kick) {
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
-    fp.kick_fn = kernel::kick_function(lane_backend(), fp.rod);
+    fp.kick_fn = kernel::kick_function(lane_backend(), fp.spin);  // (spheres: u unused)
   }
   kick_bad_.assign(team, 0);
   if (kick) kinetic_sums_.assign((n + kSumBlock - 1) / kSumBlock, 0.0);
@@ -556,8 +568,20 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
   const bool rod = path_ == ShapePath::Rod;
   const std::size_t width = kernel::record_width(rod);
   double* const rec_pos = record_base();
-  double* const rec_vel = rec_pos + width * p_.size();
-  if (rod) {
+  double* const rec_vel = rec_pos + kernel::velocity_offset(rod, spins(), p_.size());
+  if (path_ == ShapePath::SpinningSphere) {
+    // Positions as a sphere's (x y z R), velocities as a rod's (v, omega).
+    for (std::size_t i = i0; i < i1; ++i) {
+      double* a = rec_pos + width * i;
+      double* b = rec_vel + 8 * i;
+      const Vec3& x = p_.x[i];
+      const Vec3& v = p_.v[i];
+      const Vec3& w = p_.omega[i];
+      a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+      b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
+    }
+  } else if (rod) {
     for (std::size_t i = i0; i < i1; ++i) {
       double* a = rec_pos + width * i;
       double* b = rec_vel + width * i;
@@ -585,7 +609,7 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
 // Zero sums for the scatter of the pair kernel (kernel::PairForces).
 void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
   for (std::size_t i = i0; i < i1; ++i) p_.f[i].setZero();
-  if (path_ == ShapePath::Rod)
+  if (spins())
     for (std::size_t i = i0; i < i1; ++i) p_.torque[i].setZero();
 }
 
@@ -593,7 +617,7 @@ void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
 // second, then as first: the order of the scatter loop).
 void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
   const kernel::PairForces& out = pass_.out;
-  const bool rod = pass_.rod;
+  const bool rod = pass_.spin;  // (torques: rods and spinning spheres)
   Vec3* const f = p_.f.data();
   Vec3* const torque = p_.torque.data();
   const std::uint32_t* const rows = row_start_.data();
@@ -719,13 +743,21 @@ void Simulation::force_pass_finish() {
 }
 
 void Simulation::compute_forces(bool sample) {
-  if (friction_) {  // (the rod path: set_friction)
+  if (friction_ && path_ == ShapePath::Rod) {
     if (sample) {
       force_kernel<true, true, true>();
     } else if (use_pair_kernel_) {
       pair_kernel_forces();
     } else {
       force_kernel<true, false, true>();
+    }
+  } else if (friction_) {  // spinning spheres (set_friction: a path that spins)
+    if (sample) {
+      force_kernel<false, true, true>();
+    } else if (use_pair_kernel_) {
+      pair_kernel_forces();
+    } else {
+      force_kernel<false, false, true>();
     }
   } else if (path_ == ShapePath::Rod) {
     if (sample) {
@@ -738,7 +770,7 @@ void Simulation::compute_forces(bool sample) {
   } else {
     if (sample) {
       force_kernel<false, true>();
-    } else if (use_pair_kernel_) {
+    } else if (pair_kernel_on()) {
       pair_kernel_forces();
     } else {
       force_kernel<false, false>();
@@ -749,7 +781,7 @@ void Simulation::compute_forces(bool sample) {
 
 // ---------------------------------------------------------------------------
 // Integration.
-template <bool Rod>
+template <bool Rod, bool Spin>
 void Simulation::drift() {
   const std::size_t n = p_.size();
   const double dt = s_.dt, hdt = 0.5 * s_.dt;
@@ -811,6 +843,11 @@ void Simulation::drift() {
       p_.omega[i] = angular_velocity_inv(lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
       const double move = std::sqrt(move2) + p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
       move2 = move * move;
+    } else if constexpr (Spin) {
+      // A spinning sphere: the half kick of L, no orientation to turn.
+      Vec3& lm = p_.ang_mom[i];
+      lm += p_.torque[i] * hdt;
+      p_.omega[i] = angular_velocity_inv(lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
     }
     max_move2 = std::max(max_move2, move2);
   }
@@ -859,7 +896,8 @@ void Simulation::drift_kernel() {
     return;
   }
   const kernel::DriftInput& in = drift_in_;
-  const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
+  const kernel::DriftFunction fn =
+      kernel::drift_function(lane_backend(), path_ == ShapePath::Rod, spins());
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   double max_move2 = 0.0;
@@ -886,7 +924,8 @@ void Simulation::fused_step() {
   drift_setup();
   const std::size_t n = p_.size();
   const std::size_t team = static_cast<std::size_t>(threads_);
-  const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
+  const kernel::DriftFunction fn =
+      kernel::drift_function(lane_backend(), path_ == ShapePath::Rod, spins());
   thread_max_.assign(team, 0.0);
   force_pass_setup(true);  // this step's box and list; again after a rebuild
   pass_.records_written = true;
@@ -959,7 +998,7 @@ kernel::DriftInput Simulation::kick_input() {
 }
 
 void Simulation::kick_kernel() {
-  const bool rod = path_ == ShapePath::Rod;
+  const bool rod = spins();  // (the rod kick; a sphere's u is never used)
   const std::size_t n = p_.size();
   if (n == 0) return;
   const kernel::DriftInput in = kick_input();
@@ -1064,7 +1103,7 @@ void Simulation::update_box_rate() {
 }
 
 void Simulation::step(bool sample) {
-  if (use_pair_kernel_ && !sample) {
+  if (pair_kernel_on() && !sample) {
     fused_step();
     if (bad_overlap_) report_overlap();
     if (bad_speed_) report_speed();
@@ -1077,6 +1116,8 @@ void Simulation::step(bool sample) {
     drift_kernel();
   } else if (path_ == ShapePath::Rod) {
     drift<true>();
+  } else if (path_ == ShapePath::SpinningSphere) {
+    drift<false, true>();
   } else {
     drift<false>();
   }
@@ -1084,8 +1125,8 @@ void Simulation::step(bool sample) {
   compute_forces(sample);
   if (use_pair_kernel_) {
     kick_kernel();
-  } else if (path_ == ShapePath::Rod) {
-    kick<true>();
+  } else if (spins()) {
+    kick<true>();  // (spinning spheres: L and omega; u unused)
   } else {
     kick<false>();
   }
@@ -1098,7 +1139,7 @@ void Simulation::finish_step() {
     const double keep = std::exp(-s_.drag_rate * s_.dt);
     for (std::size_t i = 0; i < p_.size(); ++i) {
       p_.v[i] *= keep;
-      if (path_ == ShapePath::Rod) {
+      if (spins()) {
         p_.ang_mom[i] *= keep;
         p_.omega[i] *= keep;
       }
@@ -1139,7 +1180,7 @@ double Simulation::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     e += 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
-    if (path_ == ShapePath::Rod) e += 0.5 * p_.ang_mom[i].dot(p_.omega[i]);
+    if (spins()) e += 0.5 * p_.ang_mom[i].dot(p_.omega[i]);
   }
   return e;
 }

@@ -31,8 +31,13 @@ enum class ShearControl {
   Volume,  // L_y fixed
 };
 
-// Which kernels run: spheres need no rotation and use the point distance.
-enum class ShapePath { Sphere, Rod };
+// Which kernels run: spheres need no rotation and use the point distance;
+// frictional spheres spin (torques from the tangential force) but need no
+// orientation: the point distance, and the angular momentum without the
+// free rotation of the rod path (docs/physics.md#friction). SpinningSphere
+// is meant for friction (set_friction); without it the forces come from the
+// reference loop.
+enum class ShapePath { Sphere, Rod, SpinningSphere };
 
 // Which code computes the forces of ordinary (non-sample) steps. Every
 // choice gives the same bits (tests/unit/test_pair_kernel.cpp): Reference is
@@ -123,8 +128,8 @@ class Simulation {
   // Coulomb friction with a tangential spring (contact/tangential_contact.hpp,
   // docs/physics.md#friction), from the next force evaluation on; friction
   // 0 switches it off (the frictionless kernels, nothing of it computed) and
-  // clears every contact's history. Needs the rod path (spheres with
-  // friction spin); throws std::invalid_argument otherwise.
+  // clears every contact's history. Needs a path that spins (Rod,
+  // SpinningSphere); throws std::invalid_argument otherwise.
   void set_friction(const contact::TangentialContactParams& t);
   bool frictional() const noexcept { return friction_; }
   const contact::TangentialContactParams& friction_params() const noexcept { return t_; }
@@ -133,6 +138,8 @@ class Simulation {
   // without friction.
   const neighbor::PairHistory& contact_history() const noexcept { return xi_; }
   ShapePath path() const noexcept { return path_; }
+  // Whether the particles carry angular momentum (rods, spinning spheres).
+  bool spins() const noexcept { return path_ != ShapePath::Sphere; }
 
   double time() const noexcept { return time_; }
   double strain() const noexcept { return strain_; }
@@ -229,12 +236,17 @@ class Simulation {
   };
   RebuildTest rebuild_test() const;
   void index_pairs();  // per-particle views of the list (after each build)
-  template <bool Rod>
+  template <bool Rod, bool Spin = Rod>
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
   void drift_setup();   // its serial part: the box moves, drift_in_ is filled
   void finish_step();   // drag, clock and box control after the forces and kick
   void kick_kernel();
+  // The pair kernel runs this path's forces (not SpinningSphere without
+  // friction, which the reference loop serves).
+  bool pair_kernel_on() const noexcept {
+    return use_pair_kernel_ && (path_ != ShapePath::SpinningSphere || friction_);
+  }
   kernel::DriftInput kick_input();  // the kick's view of the store (n > 0)
   kernel::Backend lane_backend() const noexcept {
     return simd_ ? kernel::Backend::Avx512 : kernel::Backend::Scalar;
@@ -334,7 +346,7 @@ class Simulation {
     kernel::DriftInput kin;
     kernel::KickFunction kick_fn = nullptr;
     std::size_t np = 0, blocks = 0, team = 1;
-    bool rod = false, kick = false;
+    bool rod = false, spin = false, kick = false;
     bool records_written = false;  // by the drift (fused_step)
   } pass_;
   std::uint64_t sorts_ = 0;         // locality sorts so far (rebuild_neighbors)

@@ -37,15 +37,19 @@ RunParams frictional(double q, double mu) {
   return p;
 }
 
-// A sheared frictional packing under stress control, prepared once per Q.
+// A sheared frictional packing under stress control, prepared once per Q
+// (q = -1: spheres on the rod path, --rod-path).
 const Simulation& sheared(double q) {
   static std::map<double, Simulation> cache;
   if (auto it = cache.find(q); it != cache.end()) return it->second;
-  ShearRun run(frictional(q, 0.5));
+  RunParams p = frictional(q < 0.0 ? 1.0 : q, 0.5);
+  if (q < 0.0) p.path = PathChoice::Rod;
+  ShearRun run(p);
   while (run.phase() == Phase::Prepare) run.advance(10000);
   Simulation sim = run.simulation();
   EXPECT_TRUE(sim.frictional());
-  EXPECT_EQ(sim.path(), ShapePath::Rod) << "frictional spheres spin: the rod path";
+  EXPECT_EQ(sim.path(), q == 1.0 ? ShapePath::SpinningSphere : ShapePath::Rod)
+      << "frictional spheres spin: their own path, unless the rod path is asked for";
   StepSettings& s = sim.settings_mutable();
   s.control = ShearControl::Stress;
   s.target_pressure = RunParams{}.pressure;
@@ -67,7 +71,9 @@ struct Case {
 };
 
 std::string name_of(const ::testing::TestParamInfo<Case>& info) {
-  const std::string q = info.param.q == 1.0 ? "spheres" : "q2";
+  const std::string q = info.param.q == 1.0  ? "spheres"
+                        : info.param.q < 0.0 ? "spheres_rodpath"
+                                             : "q2";
   const char* b = info.param.backend == ForceBackend::Scalar ? "scalar" : "avx512";
   return q + "_" + b + "_" + std::to_string(info.param.threads) + "threads";
 }
@@ -120,6 +126,8 @@ std::vector<Case> cases() {
   for (double q : {1.0, 2.0})
     for (ForceBackend b : {ForceBackend::Scalar, ForceBackend::Avx512})
       for (int t : {1, 2}) out.push_back({q, b, t});
+  out.push_back({-1.0, ForceBackend::Avx512, 1});
+  out.push_back({-1.0, ForceBackend::Scalar, 2});
   return out;
 }
 INSTANTIATE_TEST_SUITE_P(Backends, FrictionKernel, ::testing::ValuesIn(cases()), name_of);
@@ -246,6 +254,7 @@ TEST(FrictionCheckpoint, OnlyFrictionalCheckpointsHoldFrictionData) {
   // Six entries: mu_p, k_t, gamma_t and the three history components.
   EXPECT_EQ(ar_with.entries(), ar_without.entries() + 6);
   EXPECT_EQ(without.simulation().path(), ShapePath::Sphere);
+  EXPECT_EQ(with.simulation().path(), ShapePath::SpinningSphere);
 }
 
 // ---------------------------------------------------------------------------
@@ -329,7 +338,7 @@ Brute brute_force(const Simulation& sim) {
 }
 
 TEST(FrictionVirial, SampleStepEqualsBruteForceWithTangentialForces) {
-  for (double q : {1.0, 2.0}) {
+  for (double q : {1.0, -1.0, 2.0}) {
     SCOPED_TRACE(q);
     const Simulation& start = sheared(q);
     const Brute bf = brute_force(start);

@@ -82,7 +82,7 @@ Particles make_particles(const std::vector<Body>& bodies) {
 }
 
 // Two bodies, the normal law of restitution e for two spheres of radius
-// 1/2, friction mu_p with the default k_t / k and x_gt, dt = t_c / 100.
+// 1/2, friction mu_p with the default k_t / k and x_gt, dt = t_c / n.
 Simulation two_bodies(const std::vector<Body>& bodies, double e, double mu,
                       ForceBackend backend = ForceBackend::Reference, double steps_per_tc = 100.0) {
   const double m_ref = 0.5 * shape::volume(0.5, 0.0);
@@ -90,8 +90,11 @@ Simulation two_bodies(const std::vector<Body>& bodies, double e, double mu,
   StepSettings s;
   s.dt = c.collision_time / steps_per_tc;
   s.control = ShearControl::Volume;
+  // Spheres spin on their own path, rods on theirs.
+  bool spheres = true;
+  for (const Body& body : bodies) spheres = spheres && body.h == 0.0;
   Simulation sim(make_particles(bodies), geometry::ShearedBox{kBox, kBox, kBox, 0.0}, c, s,
-                 ShapePath::Rod);
+                 spheres ? ShapePath::SpinningSphere : ShapePath::Rod);
   sim.set_force_backend(backend);
   sim.set_friction(contact::TangentialContactParams::from_ratios(mu, kKt, kXgt, c));
   return sim;
