@@ -164,8 +164,10 @@ int openmp_costs() {
 }
 
 // The steady production state of Q, N (see production below).
-ShearRun production_start(double q, std::size_t n, double warm, int threads) {
+ShearRun production_start(double q, std::size_t n, double warm, int threads,
+                          double friction = 0.0) {
   RunParams p;
+  p.friction = friction;
   p.aspect_ratio = q;
   p.particles = n;
   p.inertial_number = 1e-2;
@@ -322,6 +324,37 @@ int production(const std::vector<double>& qs, const std::vector<std::size_t>& ns
   return 0;
 }
 
+// Frictional against frictionless production (--production --friction=MU):
+// each in its own steady state (seed 3, the run's preparation and a shear
+// strain of `warm`), the production kernel on one thread, alternating the
+// two `reps` times; prints the medians, their ratio, and each state's Z.
+int production_friction(const std::vector<double>& qs, const std::vector<std::size_t>& ns,
+                        double seconds, int reps, double warm, double mu) {
+  std::printf("%-6s %-7s %-8s %-8s %-12s %-12s %-9s   (particle-steps/s, medians of %d; mu_p %g)\n",
+              "Q", "N", "Z mu=0", "Z mu>0", "mu = 0", "mu > 0", "ratio", reps, mu);
+  for (double q : qs) {
+    for (std::size_t n : ns) {
+      const ShearRun plain = production_start(q, n, warm, 1);
+      const ShearRun rough = production_start(q, n, warm, 1, mu);
+      std::vector<double> rate_plain, rate_rough;
+      place_threads(1);
+      for (int r = 0; r < reps; ++r) {
+        for (int v = 0; v < 2; ++v) {
+          ShearRun run = v == 0 ? plain : rough;
+          run.set_threads(1);
+          run.set_force_backend(ForceBackend::Auto);
+          (v == 0 ? rate_plain : rate_rough).push_back(time_run(run, seconds, n).rate);
+        }
+      }
+      std::printf("%-6.3g %-7zu %-8.3f %-8.3f %-12.4g %-12.4g %-9.3f\n", q, n,
+                  plain.result().get("z").mean, rough.result().get("z").mean, median_of(rate_plain),
+                  median_of(rate_rough), median_of(rate_rough) / median_of(rate_plain));
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 std::vector<double> parse_list(const std::string& s) {
   std::vector<double> out;
   std::size_t k = 0;
@@ -347,6 +380,7 @@ int main(int argc, char** argv) {
   std::vector<double> skins;
   bool threads_given = false;
   bool scatter = false;
+  double friction = 0.0;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--production") {
@@ -360,6 +394,8 @@ int main(int argc, char** argv) {
       thread_counts.clear();
       for (double x : parse_list(a.substr(10))) thread_counts.push_back(static_cast<int>(x));
       threads_given = true;
+    } else if (a.rfind("--friction=", 0) == 0) {
+      friction = std::atof(a.c_str() + 11);
     } else if (a == "--scatter") {
       scatter = true;
     } else if (a.rfind("--skins=", 0) == 0) {
@@ -387,12 +423,13 @@ int main(int argc, char** argv) {
           "usage: rodflow_bench [--quick] [--q=Q] [--n=N] | [--quick] --shortcuts | --openmp |\n"
           "       rodflow_bench --production [--q=Q1,Q2] [--n=N1,N2] [--threads=1,2]\n"
           "                     [--seconds=S] [--reps=R] [--warm=STRAIN] [--skins=S1,S2]\n"
-          "                     [--scatter]\n");
+          "                     [--scatter] [--friction=MU]\n");
       return 2;
     }
   }
   if (prod) {
     if (!skins.empty()) return production_skins(qs, ns, seconds, reps, warm, skins);
+    if (friction > 0.0) return production_friction(qs, ns, seconds, reps, warm, friction);
     if (!threads_given) thread_counts = {1, 2};
     if (scatter) return production_scatter(qs, ns, seconds, reps, warm, thread_counts);
     return production(qs, ns, seconds, reps, warm, thread_counts);
