@@ -555,7 +555,8 @@ void Simulation::force_pass_setup(bool kick) {
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
-    fp.kick_fn = kernel::kick_function(lane_backend(), fp.spin);  // (spheres: u unused)
+    // (Spinning spheres take the rod kick: I_par = I_perp, so u drops out.)
+    fp.kick_fn = kernel::kick_function(lane_backend(), fp.spin);
   }
   kick_bad_.assign(team, 0);
   if (kick) kinetic_sums_.assign((n + kSumBlock - 1) / kSumBlock, 0.0);
@@ -998,7 +999,7 @@ kernel::DriftInput Simulation::kick_input() {
 }
 
 void Simulation::kick_kernel() {
-  const bool rod = spins();  // (the rod kick; a sphere's u is never used)
+  const bool rod = spins();  // (spinning spheres: the rod kick, I_par = I_perp)
   const std::size_t n = p_.size();
   if (n == 0) return;
   const kernel::DriftInput in = kick_input();
@@ -1126,7 +1127,7 @@ void Simulation::step(bool sample) {
   if (use_pair_kernel_) {
     kick_kernel();
   } else if (spins()) {
-    kick<true>();  // (spinning spheres: L and omega; u unused)
+    kick<true>();  // (spinning spheres: L and omega; I_par = I_perp, u drops out)
   } else {
     kick<false>();
   }

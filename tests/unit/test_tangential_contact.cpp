@@ -3,7 +3,9 @@
 // dragged tangentially sticks, then slides at exactly mu_p F_n; oblique
 // sphere collisions follow Walton's sticking and sliding regimes; no
 // collision of two free bodies gains energy; a sticking pair turned rigidly
-// keeps its tangential force; friction 0 is the frictionless engine.
+// keeps its tangential force; a spinning sphere pressed on another slows
+// down at the rate of its friction torque; friction 0 is the frictionless
+// engine.
 //
 // The expectations are formulas. Dragging at a constant tangential speed
 // v_t (a sphere of huge inertia spinning against a fixed one, so that the
@@ -56,6 +58,7 @@ struct Body {
   Quat q = Quat::Identity();
   Vec3 omega = Vec3::Zero();  // space frame
   double heavy = 1.0;         // mass and inertia multiplied by this
+  double heavy_spin = -1.0;   // inertia multiplied by this instead (< 0: by heavy)
 };
 
 Particles make_particles(const std::vector<Body>& bodies) {
@@ -68,8 +71,9 @@ Particles make_particles(const std::vector<Body>& bodies) {
     p.half_length[i] = b.h;
     p.mass[i] = shape::volume(b.radius, b.h) * b.heavy;
     p.inv_mass[i] = 1.0 / p.mass[i];
-    p.i_par[i] = in.parallel * b.heavy;
-    p.i_perp[i] = in.perpendicular * b.heavy;
+    const double spin = b.heavy_spin < 0.0 ? b.heavy : b.heavy_spin;
+    p.i_par[i] = in.parallel * spin;
+    p.i_perp[i] = in.perpendicular * spin;
     p.x[i] = b.x;
     p.v[i] = b.v;
     p.q[i] = b.q;
@@ -183,6 +187,40 @@ TEST(Friction, DraggedPairSticksThenSlidesAtExactlyMuFn) {
     EXPECT_EQ(sim.contact_history().x[0], 0.0);
     EXPECT_EQ(sim.contact_history().y[0], 0.0);
     EXPECT_EQ(sim.contact_history().z[0], 0.0);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// A spinning sphere pressed on another (both held in place) slides, and its
+// spin decreases at the rate of its friction torque: d omega / dt =
+// -a mu_p F_n / I, a = R - delta/2 the lever arm, I = (2/5) m R^2.
+TEST(Friction, SpinningSpherePressedOnAnotherDeceleratesAtItsTorqueRate) {
+  constexpr double kDelta = 0.01, kMu = 0.3, kSpeed = 0.2;
+  const double arm = 0.5 - 0.5 * kDelta;
+  for (ForceBackend backend : backends()) {
+    SCOPED_TRACE(static_cast<int>(backend));
+    Body top, bottom;
+    top.x.y() += 1.0 - kDelta;
+    top.heavy = bottom.heavy = 1e15;  // held in place
+    top.heavy_spin = 1.0;             // but free to spin down
+    top.omega = Vec3(0.0, 0.0, kSpeed / arm);
+    Simulation sim = two_bodies({top, bottom}, 0.5, kMu, backend);
+    const double inertia = sim.particles().i_perp[0];
+    EXPECT_NEAR(inertia, 0.4 * shape::volume(0.5, 0.0) * 0.25, 1e-15);
+    const double rate = arm * kMu * kDelta / inertia;  // F_n = k delta, k = 1
+    const double dt = sim.settings().dt;
+    // The spring reaches the limit in mu_p F_n / (k_t v) = 0.05 of time;
+    // measure from time 1 to time 10 (the sphere stops near 14).
+    const int k1 = static_cast<int>(1.0 / dt), k2 = static_cast<int>(10.0 / dt);
+    double w1 = 0.0;
+    for (int k = 1; k <= k2; ++k) {
+      sim.step(k % 97 == 0);
+      if (k == k1) w1 = sim.particles().omega[0].z();
+    }
+    const double w2 = sim.particles().omega[0].z();
+    const double measured = (w1 - w2) / ((k2 - k1) * dt);
+    EXPECT_NEAR(measured, rate, 1e-9 * rate);
+    EXPECT_GT(w2, 0.0) << "still sliding";
   }
 }
 
