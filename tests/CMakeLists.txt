@@ -74,6 +74,10 @@ set_tests_properties(reliability PROPERTIES LABELS integration TIMEOUT 300)
 add_executable(test_task_files unit/test_task_files.cpp)
 target_link_libraries(test_task_files PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_task_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# A frictional run's checkpoint through the task's HDF5 files.
+add_executable(test_friction_task_files unit/test_friction_task_files.cpp)
+target_link_libraries(test_friction_task_files PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_friction_task_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # A workdir reused by another campaign, a full disk (a tmpfs, as root; 77
 # skips), a read-only task directory.
