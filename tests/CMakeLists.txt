@@ -42,6 +42,8 @@ rodflow_unit_test(test_pair_kernel)
 rodflow_unit_test(test_load_balance)
 rodflow_unit_test(test_virial)
 rodflow_unit_test(test_power_balance)
+rodflow_unit_test(test_tangential_contact)
+rodflow_unit_test(test_friction_kernel)
 
 # Stability stress tests over the corners of the parameter space (label
 # "stress", not in the default run): ctest -L stress.
@@ -72,6 +74,10 @@ set_tests_properties(reliability PROPERTIES LABELS integration TIMEOUT 300)
 add_executable(test_task_files unit/test_task_files.cpp)
 target_link_libraries(test_task_files PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_task_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# A frictional run's checkpoint through the task's HDF5 files.
+add_executable(test_friction_task_files unit/test_friction_task_files.cpp)
+target_link_libraries(test_friction_task_files PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_friction_task_files PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # A workdir reused by another campaign, a full disk (a tmpfs, as root; 77
 # skips), a read-only task directory.

@@ -28,15 +28,26 @@ namespace rodflow::kernel {
 // system then take half the cache). Slots a kernel does not use (rec_vel 6,
 // 7 of a rod, 3 of a sphere) are loaded with the record but never used.
 inline constexpr std::size_t record_width(bool rod) noexcept { return rod ? 8 : 4; }
+// Spinning spheres (friction) have a sphere's position records and a rod's
+// velocity records (vx vy vz wx wy wz - -), the latter 64-byte aligned.
+// Where the velocity records start, in doubles after the position records'
+// start, for n particles.
+inline constexpr std::size_t velocity_offset(bool rod, bool spin, std::size_t n) noexcept {
+  return rod ? 8 * n : (spin ? (4 * n + 7) & ~std::size_t{7} : 4 * n);
+}
 struct PairInput {
   const double* rec_pos = nullptr;  // rods: x y z R ux uy uz h; spheres: x y z R
-  const double* rec_vel = nullptr;  // rods: vx vy vz wx wy wz - -; spheres: vx vy vz -
+  const double* rec_vel =
+      nullptr;  // rods, spinning spheres: vx vy vz wx wy wz - -; spheres: vx vy vz -
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
   double lx = 0, ly = 0, lz = 0, offset = 0;
   double image_speed = 0;  // gamma_dot L_y: speed of the image above
   double stiffness = 0, damping = 0;
   double overlap_limit = 0;  // fraction of the smaller radius
+  // Friction (rods and spinning spheres, contact/tangential_contact.hpp):
+  // mu_p, -k_t, gamma_t and the time step of the history.
+  double friction = 0, neg_tangential_stiffness = 0, tangential_damping = 0, dt = 0;
 };
 
 // What the kernel does with each pair's results.
@@ -61,10 +72,15 @@ struct PairForces {
   double* f = nullptr;       // particles' force sums
   double* torque = nullptr;  // particles' torque sums (rods only)
   const std::uint8_t* defer = nullptr;
+  // Friction: each pair's tangential history (in and out; set to zero for
+  // pairs not in contact), x y z one array each, as long as the pair list.
+  // With friction the force and torques above include the tangential force.
+  double *xix = nullptr, *xiy = nullptr, *xiz = nullptr;
 };
 
 // Contacts of pairs [m0, m1): returns their number; sets *bad_overlap when an
 // overlap exceeds overlap_limit times the smaller radius (or is NaN).
+// (The frictional variant also updates the history of PairForces.)
 using ChunkFunction = std::size_t (*)(const PairInput&, const PairForces&, std::size_t m0,
                                       std::size_t m1, bool* bad_overlap);
 

@@ -16,14 +16,20 @@
 #include <cstdint>
 
 #include "contact/normal_contact.hpp"
+#include "contact/tangential_contact.hpp"
 #include "kernel/lanes.hpp"
 #include "kernel/pair_kernel.hpp"
 
 namespace rodflow::kernel::pipeline {
 
-template <class B, bool Rod>
+// Friction: the tangential law with each pair's history (PairForces::xi*),
+// the frictionless instantiations untouched by it; with Rod false, spinning
+// spheres (velocity records with the spin, torques from the contact point on
+// the line of centres).
+template <class B, bool Rod, bool Friction = false>
 std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m0, std::size_t m1,
                        bool* bad_overlap) {
+  constexpr bool Torques = Rod || Friction;
   using V = typename B::V;
   using M = typename B::M;
   using I = typename B::I;
@@ -36,6 +42,8 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   [[maybe_unused]] const V par_tol = B::set1(1e-26);  // geometry::kParallelSin2
   const V k = B::set1(in.stiffness), b = B::set1(in.damping);
   const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
+  [[maybe_unused]] const V mu = B::set1(in.friction), neg_kt = B::set1(in.neg_tangential_stiffness);
+  [[maybe_unused]] const V gt = B::set1(in.tangential_damping), step = B::set1(in.dt);
   M bad = B::first_n(0);
   std::size_t contacts = 0;
   // The sums of the row's particle i (3 i: its offset in f), held while the
@@ -47,7 +55,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   const auto flush = [&] {
     if (row == kNone) return;
     for (int c = 0; c < 3; ++c) out.f[row + c] = acc[c];
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       for (int c = 0; c < 3; ++c) out.torque[row + c] = acc[3 + c];
     }
   };
@@ -123,11 +131,16 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     if (!B::any(contact)) {
       // No force: zeros, which leave every sum of the gather unchanged.
       B::store(out.ryfy + m, zero, valid);
+      if constexpr (Friction) {  // no contact, no history
+        B::store(out.xix + m, zero, valid);
+        B::store(out.xiy + m, zero, valid);
+        B::store(out.xiz + m, zero, valid);
+      }
       if (keep) {
         B::store(out.fx + m, zero, valid);
         B::store(out.fy + m, zero, valid);
         B::store(out.fz + m, zero, valid);
-        if constexpr (Rod) {
+        if constexpr (Torques) {
           B::store(out.tix + m, zero, valid);
           B::store(out.tiy + m, zero, valid);
           B::store(out.tiz + m, zero, valid);
@@ -149,7 +162,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const Vec<B> nrm{B::select(positive, dx * inv, zero), B::select(positive, dy * inv, one),
                      B::select(positive, dz * inv, zero)};
     V vi[8], vj[8];  // vx vy vz wx wy wz of i and j
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       B::load_records(in.rec_vel, ii, vi);
       B::load_records(in.rec_vel, jj, vj);
     } else {  // vx vy vz only
@@ -166,13 +179,35 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       const Vec<B> wi = cross<B>(Vec<B>{vi[3], vi[4], vi[5]}, arm_i);
       const Vec<B> wj = cross<B>(Vec<B>{vj[3], vj[4], vj[5]}, arm_j);
       vrel = {vrel.x + (wi.x - wj.x), vrel.y + (wi.y - wj.y), vrel.z + (wi.z - wj.z)};
+    } else if constexpr (Friction) {  // spinning spheres: the line of centres
+      const V ci = ri - half * delta, cj = rj - half * delta;
+      const V nci = -ci;
+      arm_i = {nci * nrm.x, nci * nrm.y, nci * nrm.z};
+      arm_j = {cj * nrm.x, cj * nrm.y, cj * nrm.z};
+      const Vec<B> wi = cross<B>(Vec<B>{vi[3], vi[4], vi[5]}, arm_i);
+      const Vec<B> wj = cross<B>(Vec<B>{vj[3], vj[4], vj[5]}, arm_j);
+      vrel = {vrel.x + (wi.x - wj.x), vrel.y + (wi.y - wj.y), vrel.z + (wi.z - wj.z)};
     }
     const V vn = dot<B>(vrel, nrm);
     const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
-    const Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
+    Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
+    if constexpr (Friction) {
+      // The tangential law (Simulation::force_kernel), its history kept on
+      // contact lanes and zeroed on the others.
+      V xi[3] = {B::load(out.xix + m, valid), B::load(out.xiy + m, valid),
+                 B::load(out.xiz + m, valid)};
+      const V n3[3] = {nrm.x, nrm.y, nrm.z};
+      const V vt[3] = {vrel.x - vn * nrm.x, vrel.y - vn * nrm.y, vrel.z - vn * nrm.z};
+      V ft[3];
+      contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, gt, mu, step, ft);
+      B::store(out.xix + m, B::select(contact, xi[0], zero), valid);
+      B::store(out.xiy + m, B::select(contact, xi[1], zero), valid);
+      B::store(out.xiz + m, B::select(contact, xi[2], zero), valid);
+      force = {force.x + ft[0], force.y + ft[1], force.z + ft[2]};
+    }
     B::store(out.ryfy + m, B::select(contact, ry * force.y, zero), valid);
     [[maybe_unused]] Vec<B> ti, tj;
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       ti = cross<B>(arm_i, force);
       tj = cross<B>(arm_j, force);
     }
@@ -180,7 +215,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       B::store(out.fx + m, B::select(contact, force.x, zero), valid);
       B::store(out.fy + m, B::select(contact, force.y, zero), valid);
       B::store(out.fz + m, B::select(contact, force.z, zero), valid);
-      if constexpr (Rod) {
+      if constexpr (Torques) {
         B::store(out.tix + m, B::select(contact, ti.x, zero), valid);
         B::store(out.tiy + m, B::select(contact, ti.y, zero), valid);
         B::store(out.tiz + m, B::select(contact, ti.z, zero), valid);
@@ -196,7 +231,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     B::store(lane[0], force.x, all);
     B::store(lane[1], force.y, all);
     B::store(lane[2], force.z, all);
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       B::store(lane[3], ti.x, all);
       B::store(lane[4], ti.y, all);
       B::store(lane[5], ti.z, all);
@@ -214,18 +249,18 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
           flush();
           row = i;
           for (int c = 0; c < 3; ++c) acc[c] = out.f[i + c];
-          if constexpr (Rod) {
+          if constexpr (Torques) {
             for (int c = 0; c < 3; ++c) acc[3 + c] = out.torque[i + c];
           }
         }
         for (int c = 0; c < 3; ++c) acc[c] += lane[c][l];
-        if constexpr (Rod) {
+        if constexpr (Torques) {
           for (int c = 0; c < 3; ++c) acc[3 + c] += lane[3 + c][l];
         }
       }
       if ((share & 2u) == 0) {
         for (int c = 0; c < 3; ++c) out.f[j + c] -= lane[c][l];
-        if constexpr (Rod) {
+        if constexpr (Torques) {
           for (int c = 0; c < 3; ++c) out.torque[j + c] -= lane[6 + c][l];
         }
       }

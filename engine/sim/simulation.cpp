@@ -84,7 +84,29 @@ void Simulation::set_skin(double skin) {
   rebuild_neighbors();
 }
 
+void Simulation::set_friction(const contact::TangentialContactParams& t) {
+  if (t.friction > 0.0 && !spins())
+    throw std::invalid_argument("friction mu_p = " + std::to_string(t.friction) +
+                                " needs a path with rotation (rod or spinning sphere)");
+  t_ = t;
+  friction_ = t.friction > 0.0;
+  if (friction_) {
+    xi_.assign(list_.size());
+  } else {
+    xi_ = neighbor::PairHistory{};
+  }
+  xi_old_ = neighbor::PairHistory{};
+}
+
 void Simulation::rebuild_neighbors() {
+  if (friction_) {
+    // The history of the pairs of the old list, matched to the new list's
+    // below (docs/physics.md#friction).
+    old_first_ = list_.first();
+    old_second_ = list_.second();
+    xi_old_.swap(xi_);
+    sort_order_.clear();
+  }
   list_.build(p_, box_, s_.skin);
   if (s_.sort_interval > 0 && ++builds_since_sort_ >= s_.sort_interval) {
     // Particles close in space close in memory: the force loop then reads
@@ -96,7 +118,11 @@ void Simulation::rebuild_neighbors() {
     p_.permute(order);
     refresh_derived();
     list_.build(p_, box_, s_.skin);
+    if (friction_) sort_order_ = order;
   }
+  if (friction_)
+    neighbor::carry_history(old_first_, old_second_, xi_old_, list_.first(), list_.second(),
+                            sort_order_, p_.size(), xi_, carry_scratch_);
   std::fill(disp_.begin(), disp_.end(), Vec3::Zero());
   u_ref_ = p_.u;
   index_pairs();
@@ -108,11 +134,14 @@ void Simulation::rebuild_neighbors() {
 // ---------------------------------------------------------------------------
 // Forces. One kernel, specialised at compile time for spheres / rods and for
 // ordinary / sample steps, so that nothing unused is computed in the loop.
-template <bool Rod, bool Sample>
+template <bool Rod, bool Sample, bool Friction>
 void Simulation::force_kernel() {
+  // Rod: the segment geometry; Friction: tangential forces, and torques on
+  // spheres too (ShapePath::SpinningSphere).
+  constexpr bool Torques = Rod || Friction;
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) p_.f[i].setZero();
-  if constexpr (Rod) {
+  if constexpr (Torques) {
     for (std::size_t i = 0; i < n; ++i) p_.torque[i].setZero();
   }
   if constexpr (Sample) {
@@ -127,6 +156,15 @@ void Simulation::force_kernel() {
   [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
   const double image_speed = s_.gamma_dot * box_.ly;
   const double limit = s_.overlap_limit;
+  // Friction: each pair's history, zeroed when it does not touch.
+  [[maybe_unused]] double* const hx = Friction ? xi_.x.data() : nullptr;
+  [[maybe_unused]] double* const hy = Friction ? xi_.y.data() : nullptr;
+  [[maybe_unused]] double* const hz = Friction ? xi_.z.data() : nullptr;
+  [[maybe_unused]] const double neg_kt = -t_.stiffness, gt = t_.damping, mu = t_.friction;
+  [[maybe_unused]] const double dt = s_.dt;
+  [[maybe_unused]] const auto lose = [&](std::size_t m) {
+    if constexpr (Friction) hx[m] = hy[m] = hz[m] = 0.0;
+  };
   double vyy = 0.0;
   // The current block's r_y F_y terms, zero off contact, summed as the
   // pair kernel sums its per-pair results (block_lane_sum).
@@ -148,9 +186,15 @@ void Simulation::force_kernel() {
     if constexpr (Rod) {
       const double hi = p_.half_length[i], hj = p_.half_length[j];
       const double reach = sum_r + hi + hj;
-      if (r.squaredNorm() >= reach * reach) continue;
+      if (r.squaredNorm() >= reach * reach) {
+        lose(m);
+        continue;
+      }
       const auto cp = geometry::closest_points(r, p_.u[i], hi, p_.u[j], hj);
-      if (cp.dist2 >= sum_r * sum_r) continue;
+      if (cp.dist2 >= sum_r * sum_r) {
+        lose(m);
+        continue;
+      }
       d = cp.d;
       dist2 = cp.dist2;
       s = cp.s;
@@ -158,7 +202,10 @@ void Simulation::force_kernel() {
     } else {
       d = r;
       dist2 = r.squaredNorm();
-      if (dist2 >= sum_r * sum_r) continue;
+      if (dist2 >= sum_r * sum_r) {
+        lose(m);
+        continue;
+      }
     }
     const double dist = std::sqrt(dist2);
     const double delta = sum_r - dist;
@@ -174,13 +221,35 @@ void Simulation::force_kernel() {
       arm_i = s * p_.u[i] - (ri - 0.5 * delta) * nrm;
       arm_j = t * p_.u[j] + (rj - 0.5 * delta) * nrm;
       vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
+    } else if constexpr (Friction) {
+      // A spinning sphere: the contact point on the line of centres.
+      const double ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
+      arm_i = (-ci) * nrm;
+      arm_j = cj * nrm;
+      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
     }
     const double vn = vrel.dot(nrm);
     const double fmag = contact::NormalContactEvaluator::force(delta, vn, k, b);
-    const Vec3 force = fmag * nrm;
+    Vec3 force = fmag * nrm;
+    if constexpr (Friction) {
+      // The tangential law on the history of pair m; the total force on i
+      // (normal plus tangential) then takes the normal force's place in the
+      // torques and the virial. The operations of kernel/pair_pipeline.hpp.
+      double xi[3] = {hx[m], hy[m], hz[m]};
+      const double n3[3] = {nrm.x(), nrm.y(), nrm.z()};
+      const double vt[3] = {vrel.x() - vn * nrm.x(), vrel.y() - vn * nrm.y(),
+                            vrel.z() - vn * nrm.z()};
+      double ft[3];
+      contact::TangentialContactEvaluator::force<contact::ScalarOps>(xi, n3, vt, fmag, neg_kt, gt,
+                                                                     mu, dt, ft);
+      hx[m] = xi[0];
+      hy[m] = xi[1];
+      hz[m] = xi[2];
+      force = Vec3(force.x() + ft[0], force.y() + ft[1], force.z() + ft[2]);
+    }
     p_.f[i] += force;
     p_.f[j] -= force;
-    if constexpr (Rod) {
+    if constexpr (Torques) {
       p_.torque[i] += arm_i.cross(force);
       p_.torque[j] -= arm_j.cross(force);
     }
@@ -431,6 +500,7 @@ void Simulation::pair_kernel_forces() {
 void Simulation::force_pass_setup(bool kick) {
   ForcePass& fp = pass_;
   fp.rod = path_ == ShapePath::Rod;
+  fp.spin = spins();
   fp.kick = kick;
   fp.records_written = false;
   const std::size_t n = p_.size(), np = list_.size();
@@ -438,7 +508,7 @@ void Simulation::force_pass_setup(bool kick) {
   kernel::PairInput& in = fp.in;
   // Packed records (pair_kernel.hpp), rewritten every step from the store.
   in.rec_pos = record_base();
-  in.rec_vel = in.rec_pos + kernel::record_width(fp.rod) * n;
+  in.rec_vel = in.rec_pos + kernel::velocity_offset(fp.rod, fp.spin, n);
   in.first = list_.first().data();
   in.second = list_.second().data();
   in.lx = box_.lx;
@@ -462,7 +532,16 @@ void Simulation::force_pass_setup(bool kick) {
   out.f = n > 0 ? p_.f[0].data() : nullptr;
   out.torque = n > 0 ? p_.torque[0].data() : nullptr;
   out.defer = defer_.empty() ? nullptr : defer_.data();
-  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod);
+  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod, friction_);
+  if (friction_) {
+    in.friction = t_.friction;
+    in.neg_tangential_stiffness = -t_.stiffness;
+    in.tangential_damping = t_.damping;
+    in.dt = s_.dt;
+    out.xix = xi_.x.data();
+    out.xiy = xi_.y.data();
+    out.xiz = xi_.z.data();
+  }
 
   // The r_y F_y sum in blocks of kSumBlock pairs (a block that two threads'
   // pairs share is summed in force_pass_finish).
@@ -476,7 +555,8 @@ void Simulation::force_pass_setup(bool kick) {
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
-    fp.kick_fn = kernel::kick_function(lane_backend(), fp.rod);
+    // (Spinning spheres take the rod kick: I_par = I_perp, so u drops out.)
+    fp.kick_fn = kernel::kick_function(lane_backend(), fp.spin);
   }
   kick_bad_.assign(team, 0);
   if (kick) kinetic_sums_.assign((n + kSumBlock - 1) / kSumBlock, 0.0);
@@ -489,8 +569,20 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
   const bool rod = path_ == ShapePath::Rod;
   const std::size_t width = kernel::record_width(rod);
   double* const rec_pos = record_base();
-  double* const rec_vel = rec_pos + width * p_.size();
-  if (rod) {
+  double* const rec_vel = rec_pos + kernel::velocity_offset(rod, spins(), p_.size());
+  if (path_ == ShapePath::SpinningSphere) {
+    // Positions as a sphere's (x y z R), velocities as a rod's (v, omega).
+    for (std::size_t i = i0; i < i1; ++i) {
+      double* a = rec_pos + width * i;
+      double* b = rec_vel + 8 * i;
+      const Vec3& x = p_.x[i];
+      const Vec3& v = p_.v[i];
+      const Vec3& w = p_.omega[i];
+      a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
+      b[0] = v.x(), b[1] = v.y(), b[2] = v.z();
+      b[3] = w.x(), b[4] = w.y(), b[5] = w.z();
+    }
+  } else if (rod) {
     for (std::size_t i = i0; i < i1; ++i) {
       double* a = rec_pos + width * i;
       double* b = rec_vel + width * i;
@@ -518,7 +610,7 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
 // Zero sums for the scatter of the pair kernel (kernel::PairForces).
 void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
   for (std::size_t i = i0; i < i1; ++i) p_.f[i].setZero();
-  if (path_ == ShapePath::Rod)
+  if (spins())
     for (std::size_t i = i0; i < i1; ++i) p_.torque[i].setZero();
 }
 
@@ -526,7 +618,7 @@ void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
 // second, then as first: the order of the scatter loop).
 void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
   const kernel::PairForces& out = pass_.out;
-  const bool rod = pass_.rod;
+  const bool rod = pass_.spin;  // (torques: rods and spinning spheres)
   Vec3* const f = p_.f.data();
   Vec3* const torque = p_.torque.data();
   const std::uint32_t* const rows = row_start_.data();
@@ -652,7 +744,23 @@ void Simulation::force_pass_finish() {
 }
 
 void Simulation::compute_forces(bool sample) {
-  if (path_ == ShapePath::Rod) {
+  if (friction_ && path_ == ShapePath::Rod) {
+    if (sample) {
+      force_kernel<true, true, true>();
+    } else if (use_pair_kernel_) {
+      pair_kernel_forces();
+    } else {
+      force_kernel<true, false, true>();
+    }
+  } else if (friction_) {  // spinning spheres (set_friction: a path that spins)
+    if (sample) {
+      force_kernel<false, true, true>();
+    } else if (use_pair_kernel_) {
+      pair_kernel_forces();
+    } else {
+      force_kernel<false, false, true>();
+    }
+  } else if (path_ == ShapePath::Rod) {
     if (sample) {
       force_kernel<true, true>();
     } else if (use_pair_kernel_) {
@@ -663,7 +771,7 @@ void Simulation::compute_forces(bool sample) {
   } else {
     if (sample) {
       force_kernel<false, true>();
-    } else if (use_pair_kernel_) {
+    } else if (pair_kernel_on()) {
       pair_kernel_forces();
     } else {
       force_kernel<false, false>();
@@ -674,7 +782,7 @@ void Simulation::compute_forces(bool sample) {
 
 // ---------------------------------------------------------------------------
 // Integration.
-template <bool Rod>
+template <bool Rod, bool Spin>
 void Simulation::drift() {
   const std::size_t n = p_.size();
   const double dt = s_.dt, hdt = 0.5 * s_.dt;
@@ -736,6 +844,11 @@ void Simulation::drift() {
       p_.omega[i] = angular_velocity_inv(lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
       const double move = std::sqrt(move2) + p_.half_length[i] * (p_.u[i] - u_ref_[i]).norm();
       move2 = move * move;
+    } else if constexpr (Spin) {
+      // A spinning sphere: the half kick of L, no orientation to turn.
+      Vec3& lm = p_.ang_mom[i];
+      lm += p_.torque[i] * hdt;
+      p_.omega[i] = angular_velocity_inv(lm, p_.u[i], inv_i_par_[i], inv_i_perp_[i]);
     }
     max_move2 = std::max(max_move2, move2);
   }
@@ -784,7 +897,8 @@ void Simulation::drift_kernel() {
     return;
   }
   const kernel::DriftInput& in = drift_in_;
-  const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
+  const kernel::DriftFunction fn =
+      kernel::drift_function(lane_backend(), path_ == ShapePath::Rod, spins());
   const int nthreads = threads_;
   const std::size_t chunks = static_cast<std::size_t>(nthreads);
   double max_move2 = 0.0;
@@ -811,7 +925,8 @@ void Simulation::fused_step() {
   drift_setup();
   const std::size_t n = p_.size();
   const std::size_t team = static_cast<std::size_t>(threads_);
-  const kernel::DriftFunction fn = kernel::drift_function(lane_backend(), path_ == ShapePath::Rod);
+  const kernel::DriftFunction fn =
+      kernel::drift_function(lane_backend(), path_ == ShapePath::Rod, spins());
   thread_max_.assign(team, 0.0);
   force_pass_setup(true);  // this step's box and list; again after a rebuild
   pass_.records_written = true;
@@ -884,7 +999,7 @@ kernel::DriftInput Simulation::kick_input() {
 }
 
 void Simulation::kick_kernel() {
-  const bool rod = path_ == ShapePath::Rod;
+  const bool rod = spins();  // (spinning spheres: the rod kick, I_par = I_perp)
   const std::size_t n = p_.size();
   if (n == 0) return;
   const kernel::DriftInput in = kick_input();
@@ -989,7 +1104,7 @@ void Simulation::update_box_rate() {
 }
 
 void Simulation::step(bool sample) {
-  if (use_pair_kernel_ && !sample) {
+  if (pair_kernel_on() && !sample) {
     fused_step();
     if (bad_overlap_) report_overlap();
     if (bad_speed_) report_speed();
@@ -1002,6 +1117,8 @@ void Simulation::step(bool sample) {
     drift_kernel();
   } else if (path_ == ShapePath::Rod) {
     drift<true>();
+  } else if (path_ == ShapePath::SpinningSphere) {
+    drift<false, true>();
   } else {
     drift<false>();
   }
@@ -1009,8 +1126,8 @@ void Simulation::step(bool sample) {
   compute_forces(sample);
   if (use_pair_kernel_) {
     kick_kernel();
-  } else if (path_ == ShapePath::Rod) {
-    kick<true>();
+  } else if (spins()) {
+    kick<true>();  // (spinning spheres: L and omega; I_par = I_perp, u drops out)
   } else {
     kick<false>();
   }
@@ -1023,7 +1140,7 @@ void Simulation::finish_step() {
     const double keep = std::exp(-s_.drag_rate * s_.dt);
     for (std::size_t i = 0; i < p_.size(); ++i) {
       p_.v[i] *= keep;
-      if (path_ == ShapePath::Rod) {
+      if (spins()) {
         p_.ang_mom[i] *= keep;
         p_.omega[i] *= keep;
       }
@@ -1064,7 +1181,7 @@ double Simulation::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     e += 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
-    if (path_ == ShapePath::Rod) e += 0.5 * p_.ang_mom[i].dot(p_.omega[i]);
+    if (spins()) e += 0.5 * p_.ang_mom[i].dot(p_.omega[i]);
   }
   return e;
 }
@@ -1081,6 +1198,10 @@ double Simulation::potential_energy() const {
         geometry::closest_points(r, p_.u[i], p_.half_length[i], p_.u[j], p_.half_length[j]);
     const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(cp.dist2);
     if (delta > 0.0) e += contact::NormalContactEvaluator(c_).energy(delta);
+    if (friction_) {  // the tangential springs (zero off contact)
+      const double xi[3] = {xi_.x[m], xi_.y[m], xi_.z[m]};
+      e += contact::TangentialContactEvaluator::energy(t_.stiffness, xi);
+    }
   }
   return e;
 }

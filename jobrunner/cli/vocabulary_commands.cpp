@@ -93,6 +93,8 @@ const char* hash_text(const ParamInfo& info) {
       return "with target_error > 0";
     case InHash::WhenPositive:
       return "when > 0";
+    case InHash::WithFriction:
+      return "with friction > 0";
   }
   return "";
 }
