@@ -38,6 +38,7 @@ add_library(rodflow_jobrunner
   exec/run_task.cpp
   exec/slurm.cpp
   exec/plot_script.cpp
+  exec/report_writer.cpp
   # cli/: the commands, each with its own options, checks and help.
   cli/checks.cpp
   cli/command.cpp

@@ -40,30 +40,47 @@ db::Filter filter_of(const QueryOptions& o) {
   return f;
 }
 
-// The plan of a submission: one line per task with its expected cost.
-void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
-                const std::map<std::string, db::TaskState>& present, const CostModel& model) {
+}  // namespace
+
+void print_plan_header() {
   std::printf("%-6s %-9s %-5s %-6s %-9s %-12s %-10s %-10s %s\n", "Q", "I", "seed", "N", "strain",
               "steps", "CPU", "CPU max", "speed from");
+}
+
+TaskCost print_plan_row(const RunParams& p, bool warm, std::optional<db::TaskState> state,
+                        const CostModel& model) {
+  if (state == db::TaskState::Done) {
+    std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)\n", p.aspect_ratio,
+                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles);
+    return {};
+  }
+  const TaskCost c = model.estimate(p, warm);
+  const std::string where =
+      state ? " [" + std::string(db::state_name(*state)) + " in the database]" : "";
+  std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
+              p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
+              c.steps, format_duration(c.cpu_seconds).c_str(),
+              format_duration(c.cpu_seconds_max).c_str(), c.speed_from.c_str(),
+              (c.strain_from + where).c_str());
+  return c;
+}
+
+namespace {
+
+// The plan of a submission: one line per task with its expected cost.
+void print_plan(const std::vector<PlannedTask>& plan,
+                const std::map<std::string, db::TaskState>& present, const CostModel& model) {
+  print_plan_header();
   double total = 0.0, total_max = 0.0;
   int counted = 0, skipped = 0;
-  for (const auto& [p, warm] : plan) {
-    const auto it = present.find(params_hash(p));
-    if (it != present.end() && it->second == db::TaskState::Done) {
-      std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)\n", p.aspect_ratio,
-                  p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles);
+  for (const auto& t : plan) {
+    const auto it = present.find(params_hash(t.p));
+    const auto state = it == present.end() ? std::nullopt : std::optional(it->second);
+    const TaskCost c = print_plan_row(t.p, t.has_parent, state, model);
+    if (state == db::TaskState::Done) {
       ++skipped;
       continue;
     }
-    const TaskCost c = model.estimate(p, warm);
-    const std::string state =
-        it == present.end() ? ""
-                            : " [" + std::string(db::state_name(it->second)) + " in the database]";
-    std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
-                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
-                c.steps, format_duration(c.cpu_seconds).c_str(),
-                format_duration(c.cpu_seconds_max).c_str(), c.speed_from.c_str(),
-                (c.strain_from + state).c_str());
     total += c.cpu_seconds;
     total_max += c.cpu_seconds_max;
     ++counted;
@@ -76,7 +93,7 @@ void print_plan(const std::vector<std::pair<RunParams, bool>>& plan,
 
 }  // namespace
 
-int submit(const SubmitRequest& o) {
+std::vector<PlannedTask> expand_submission(const SubmitRequest& o) {
   const std::vector<double>& qs = o.q;
   const std::vector<std::uint64_t>& seeds = o.seeds;
   std::vector<double> is = o.inertial;
@@ -93,11 +110,7 @@ int submit(const SubmitRequest& o) {
   if (max_warm && o.strain_max_warm < base.strain_average)
     usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
           ": must be >= --strain-average (" + number_text(base.strain_average) + ")");
-  struct Planned {
-    RunParams p;
-    bool has_parent;
-  };
-  std::vector<Planned> plan;
+  std::vector<PlannedTask> plan;
   for (double q : qs)
     for (auto seed : seeds)
       for (std::size_t k = 0; k < is.size(); ++k) {
@@ -105,6 +118,7 @@ int submit(const SubmitRequest& o) {
         p.aspect_ratio = q;
         p.inertial_number = is[k];
         p.seed = seed;
+        const RunParams fresh = p;
         const bool child = o.warm_start && k > 0;
         if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
         if (child && max_warm) p.strain_max = o.strain_max_warm;
@@ -112,22 +126,13 @@ int submit(const SubmitRequest& o) {
         // packing's transient to wait out.
         if (child) p.strain_steady_min = 0.0;
         validate(p);
-        plan.push_back({p, child});
+        plan.push_back({p, child, fresh});
       }
-  if (o.dry_run) {
-    std::map<std::string, db::TaskState> present;
-    std::vector<FinishedTask> finished;
-    if (std::filesystem::exists(o.db)) {  // never create the file for a dry run
-      db::Store store = open_store(o.db);
-      for (const auto& t : store.tasks({})) present.emplace(t.hash, t.state);
-      finished = finished_tasks(store);
-    }
-    std::vector<std::pair<RunParams, bool>> pairs;
-    for (const auto& t : plan) pairs.emplace_back(t.p, t.has_parent);
-    print_plan(pairs, present, CostModel(finished));
-    return 0;
-  }
-  db::Store store = open_store(o.db);
+  return plan;
+}
+
+std::pair<int, int> queue_tasks(db::Store& store, const std::vector<PlannedTask>& plan,
+                                bool print) {
   int added = 0, present = 0;
   std::optional<std::int64_t> parent;
   for (const auto& t : plan) {
@@ -139,15 +144,34 @@ int submit(const SubmitRequest& o) {
     spec.hash = params_hash(t.p);
     if (t.has_parent) spec.parent_id = parent;
     const auto [id, inserted] = store.submit(spec);
-    std::printf("%s task %lld: Q = %g, I = %g, seed %llu%s\n", inserted ? "added" : "exists",
-                static_cast<long long>(id), spec.q, spec.inertial,
-                static_cast<unsigned long long>(spec.seed),
-                spec.parent_id
-                    ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
-                    : "");
+    if (print)
+      std::printf("%s task %lld: Q = %g, I = %g, seed %llu%s\n", inserted ? "added" : "exists",
+                  static_cast<long long>(id), spec.q, spec.inertial,
+                  static_cast<unsigned long long>(spec.seed),
+                  spec.parent_id
+                      ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
+                      : "");
     (inserted ? added : present)++;
     parent = id;
   }
+  return {added, present};
+}
+
+int submit(const SubmitRequest& o) {
+  const std::vector<PlannedTask> plan = expand_submission(o);
+  if (o.dry_run) {
+    std::map<std::string, db::TaskState> present;
+    std::vector<FinishedTask> finished;
+    if (std::filesystem::exists(o.db)) {  // never create the file for a dry run
+      db::Store store = open_store(o.db);
+      for (const auto& t : store.tasks({})) present.emplace(t.hash, t.state);
+      finished = finished_tasks(store);
+    }
+    print_plan(plan, present, CostModel(finished));
+    return 0;
+  }
+  db::Store store = open_store(o.db);
+  const auto [added, present] = queue_tasks(store, plan, true);
   std::printf("%d task(s) added, %d already present (same parameters)\n", added, present);
   return 0;
 }

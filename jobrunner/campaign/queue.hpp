@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "campaign/cost_model.hpp"
 #include "sim/shear_run.hpp"
+#include "store.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -26,6 +28,29 @@ struct SubmitRequest {
 // Validates every task before writing any; prints what it added (or, dry
 // run, the plan with its expected cost). Exit code.
 int submit(const SubmitRequest& r);
+
+// One task of a submission: its parameters, whether it starts from the task
+// before it (a warm-start chain), and the parameters it would have as the
+// first task of a chain (a fresh packing: what a repair reruns).
+struct PlannedTask {
+  RunParams p;
+  bool has_parent = false;
+  RunParams fresh;
+};
+// The tasks of a submission in the order submit queues them (per Q, per
+// seed, I from the highest down), each validated: ParameterError at the
+// first bad one, before anything is written.
+std::vector<PlannedTask> expand_submission(const SubmitRequest& r);
+// Queues `tasks` (a task with has_parent starts from the one before it);
+// prints one line per task when `print`. Returns {added, already present}.
+std::pair<int, int> queue_tasks(db::Store& store, const std::vector<PlannedTask>& tasks,
+                                bool print);
+// The lines of `submit --dry-run`: the header, then one row per task (its
+// state in the database when it has one; a done task gets no cost). The
+// row returns the task's expected cost (zero for a done task).
+void print_plan_header();
+TaskCost print_plan_row(const RunParams& p, bool warm, std::optional<db::TaskState> state,
+                        const CostModel& model);
 
 struct QueryOptions {
   std::string db;

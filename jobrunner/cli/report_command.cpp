@@ -1,96 +1,12 @@
 #include "cli/report_command.hpp"
 
-#include <unistd.h>
-
-#include <algorithm>
-#include <cerrno>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
 #include <memory>
-#include <stdexcept>
 
-#include "campaign/report_data.hpp"
-#include "campaign/report_page.hpp"
 #include "cli/checks.hpp"
 #include "cli/fit_options.hpp"
-#include "exec/plot_script.hpp"
-#include "io/html.hpp"
-#include "sim/shear_run.hpp"
-#include "store.hpp"
+#include "exec/report_writer.hpp"
 
 namespace rodflow::jobrunner {
-
-namespace fs = std::filesystem;
-
-namespace {
-
-// A folder under $TMPDIR (or /tmp), removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "rodflow-report-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr)
-      throw std::runtime_error("cannot create a temporary folder " + pattern + ": " +
-                               std::strerror(errno));
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-void check_options(const ReportOptions& o) {
-  check_fit_window(o.fit);
-  if (o.db.empty() || !fs::is_regular_file(o.db))
-    throw ParameterError("--db '" + o.db + "': no such file");
-  if (o.out.empty()) throw ParameterError("--out: empty; give the HTML file to write");
-  const fs::path out(o.out);
-  if (fs::is_directory(out))
-    throw ParameterError("--out '" + o.out + "' is a folder; give the HTML file to write");
-  const fs::path folder = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder))
-    throw ParameterError("--out '" + o.out + "': folder '" + folder.string() + "' does not exist");
-  if (access(folder.c_str(), W_OK) != 0)
-    throw ParameterError("--out '" + o.out + "': folder '" + folder.string() + "' is not writable");
-  if (!o.workdir.empty() && !fs::is_directory(o.workdir))
-    throw ParameterError("--workdir '" + o.workdir + "': no such folder");
-}
-
-// Writes the page to a temporary file beside `out`, then renames it: a
-// failure never leaves a half page (nor touches an existing `out`). Bad
-// options throw ParameterError naming the option and its value; a failing
-// plot script or an unreadable database throw std::runtime_error. An empty
-// campaign (no done task) still gives a page, which says so.
-int report(const ReportOptions& o) {
-  check_options(o);
-  TempDir tmp;
-  const std::string copy = (tmp.path() / "campaign.db").string();
-  const double taken = db::unix_now();
-  snapshot_database(o.db, copy);
-
-  ReportData c = report_data(copy, o.fit, taken);
-  if (!c.results.quantity_rows.empty())
-    c.figures = plot_figures(copy, (tmp.path() / "figures").string(), o.workdir);
-
-  write_page_atomically(o.out, report_page(o, c));
-  std::printf("wrote %s: %zu done task(s), %zu curve fit(s), %zu figure(s)\n", o.out.c_str(),
-              c.results.quantity_rows.size(),
-              static_cast<std::size_t>(std::count_if(c.fits.begin(), c.fits.end(),
-                                                     [](const auto& f) { return f.fixed; })),
-              c.figures.size());
-  return 0;
-}
-
-}  // namespace
 
 void add_report_command(Commands& commands) {
   auto o = std::make_shared<ReportOptions>();
@@ -112,7 +28,7 @@ void add_report_command(Commands& commands) {
                 [o, force, app] {
                   check_output("--out", o->out, {o->db}, *force);
                   o->fit = command_fit_window(*app, o->fit, o->db);
-                  return report(*o);
+                  return write_report(*o);
                 },
                 &o->db,
                 {}});
