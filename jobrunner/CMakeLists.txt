@@ -13,6 +13,7 @@ add_library(rodflow_jobrunner
   io/network_fs.cpp
   io/snapshot_export.cpp
   io/html.cpp
+  io/toml_reader.cpp
   # campaign/: services on the store and on results (queue, ETA, grid and
   # fits, aggregate, refine, results exchange, report data and page).
   campaign/vocabulary.cpp
@@ -27,6 +28,7 @@ add_library(rodflow_jobrunner
   campaign/error_windows.cpp
   campaign/report_data.cpp
   campaign/report_page.cpp
+  campaign/study.cpp
   # exec/: running tasks and programs (runner, run, worker, run-task, Slurm,
   # the plot script, child processes, signals).
   exec/process.cpp
@@ -39,6 +41,7 @@ add_library(rodflow_jobrunner
   exec/slurm.cpp
   exec/plot_script.cpp
   exec/report_writer.cpp
+  exec/study_runner.cpp
   # cli/: the commands, each with its own options, checks and help.
   cli/checks.cpp
   cli/command.cpp
@@ -56,6 +59,8 @@ add_library(rodflow_jobrunner
   cli/output_commands.cpp
   cli/refine_command.cpp
   cli/slurm_commands.cpp
+  cli/campaign_file.cpp
+  cli/campaign_commands.cpp
 )
 add_library(rodflow::jobrunner ALIAS rodflow_jobrunner)
 target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -1,12 +1,14 @@
 // rodflow: command-line entry point. Subcommands: run (one simulation in the
 // foreground), submit / worker / status / results / cancel / retry (the
 // SQLite job queue), aggregate / plot / report (the campaign's curves,
-// figures and HTML page), and the import, export and Slurm tools. Each
+// figures and HTML page), the import, export and Slurm tools, and campaign
+// (a study stated in a campaign file). Each
 // command declares its own options in cli/; here they are only registered,
 // in the order `rodflow --help` lists them.
 #include <CLI/CLI.hpp>
 
 #include "cli/aggregate_command.hpp"
+#include "cli/campaign_commands.hpp"
 #include "cli/command.hpp"
 #include "cli/exchange_commands.hpp"
 #include "cli/fit_options.hpp"
@@ -45,5 +47,6 @@ int main(int argc, char** argv) {
   add_run_task_command(commands);
   add_slurm_command(commands);
   add_ingest_command(commands);
+  add_campaign_commands(commands);
   return commands.main(argc, argv);
 }

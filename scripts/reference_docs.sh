@@ -5,8 +5,9 @@
 #   docs/reference/quantities.md   `rodflow quantities --format markdown`
 #   docs/reference/cli.md          `rodflow --help` and the --help of every
 #                                  subcommand (found in the help itself)
+#   docs/reference/campaign-file.md `rodflow campaign schema`
 # Usage: scripts/reference_docs.sh BINARY [--check]
-#   without --check: writes the three files
+#   without --check: writes the four files
 #   --check: writes nothing; exit 1 and a diff when a file differs
 #   (tests/integration/schema_upgrade.sh runs it)
 set -euo pipefail
@@ -51,6 +52,14 @@ generated() {  # the line under each heading; $1: the command
   "$BIN" quantities --format markdown
 } > "$TMP/quantities.md"
 
+{
+  echo "# Campaign files"
+  echo
+  generated "rodflow campaign schema"
+  echo
+  "$BIN" campaign schema
+} > "$TMP/campaign-file.md"
+
 # The subcommands named in the "Subcommands:" section of a help text (first
 # word of each entry: "import-results, import" gives import-results).
 subcommands() {
@@ -84,7 +93,7 @@ help_page() {  # $@: the command words after the binary
 } > "$TMP/cli.md"
 
 status=0
-for f in parameters.md quantities.md cli.md; do
+for f in parameters.md quantities.md cli.md campaign-file.md; do
   if [ "$CHECK" -eq 1 ]; then
     if ! diff -u "$REF/$f" "$TMP/$f" --label "docs/reference/$f (committed)" --label "docs/reference/$f (from $BIN)"; then
       echo "reference_docs.sh: docs/reference/$f is not the output of $BIN: run scripts/reference_docs.sh $BIN" >&2

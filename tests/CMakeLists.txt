@@ -122,3 +122,9 @@ set_tests_properties(newcomer PROPERTIES LABELS integration TIMEOUT 300)
 add_executable(test_spelling unit/test_spelling.cpp)
 target_link_libraries(test_spelling PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_spelling PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Campaign files (issue 30): the TOML reader, a campaign file read into a
+# study (a block gives its submit's task hashes), the wall time on N workers.
+add_executable(test_campaign_study unit/test_campaign_study.cpp)
+target_link_libraries(test_campaign_study PRIVATE rodflow::jobrunner GTest::gtest_main)
+gtest_discover_tests(test_campaign_study PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -15,6 +15,18 @@
 
 namespace rodflow::jobrunner {
 
+namespace {
+
+// "submit", or "campaign plan" for a command of a family.
+std::string command_name(const CLI::App& app) {
+  const CLI::App* parent = app.get_parent();
+  return parent != nullptr && parent->get_parent() != nullptr
+             ? parent->get_name() + " " + app.get_name()
+             : app.get_name();
+}
+
+}  // namespace
+
 Commands::Commands(CLI::App& app) : app_(app) {
   app_.require_subcommand(0, 1);
   app_.add_flag("--version", show_version_, "print the version and exit");
@@ -101,7 +113,7 @@ int Commands::main(int argc, char** argv) {
       const int rc = c.run();
       if (created && std::filesystem::exists(*c.database))
         std::fprintf(stderr, "rodflow %s: created the database '%s' (it did not exist)\n",
-                     c.app->get_name().c_str(), printable(*c.database).c_str());
+                     command_name(*c.app).c_str(), printable(*c.database).c_str());
       return rc;
     }
   } catch (const ParameterError& e) {

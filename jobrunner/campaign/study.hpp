@@ -1,0 +1,107 @@
+// A study stated in a campaign file (config/campaigns/*.toml, read by
+// cli/campaign_file.hpp, schema in docs/reference/campaign-file.md): its
+// passes of submissions, run in file order, the fit window and the repair
+// rule, as plain data; and what `rodflow campaign plan|submit|status` do with
+// it on a campaign's database. Each block of a pass is exactly a `submit`
+// (campaign/queue.hpp), so the same parameters give the same task hashes.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "campaign/queue.hpp"
+#include "campaign/result_grid.hpp"
+
+namespace rodflow::db {
+class Store;
+}
+
+namespace rodflow::jobrunner {
+
+// A result that stopped for `stop_reason` is run again from a fresh packing
+// with strain_max = strain_max (its own task: same Q, I, seed and the
+// parameters of its block without the warm start), when its own strain_max
+// was lower.
+struct RepairRule {
+  std::string
+      stop_reason;  // a stop reason of the engine (shear_run.hpp), e.g. max_strain_not_steady
+  double strain_max = 0.0;
+};
+
+struct StudyPass {
+  std::string name;
+  std::string description;
+  bool optional = false;                 // planned only when asked for by name (--passes)
+  std::vector<SubmitRequest> blocks;     // db and dry_run unset; validated
+  std::vector<std::string> block_names;  // "pass 'x' block 2 (line 14)", for messages
+};
+
+struct Study {
+  std::string file;  // the campaign file
+  std::string name, description;
+  std::string data;  // the results CSV it imports and exports (resolved path; "" for none)
+  std::vector<StudyPass> passes;
+  std::optional<FitWindow> fit;
+  std::optional<RepairRule> repair;
+};
+
+// One task of a study: its parameters, the parameters it would have as a
+// fresh packing (what a repair reruns), and its warm-start parent.
+struct StudyTask {
+  RunParams p, fresh;
+  bool has_parent = false;
+  int parent = -1;  // index of the parent in the same list (-1: none, or not in it)
+  std::string hash;
+  std::size_t pass = 0;  // index into the passes; passes.size() for a repair
+};
+
+// The passes that a command works on: `names` (empty: every pass that is
+// not optional; "all": every pass). ParameterError for an unknown name,
+// listing the passes.
+std::vector<std::size_t> selected_passes(const Study& s, const std::vector<std::string>& names);
+
+// The selected passes' tasks, in submission order, each once: a task that an
+// earlier pass already holds keeps its first place (a chain that a later
+// pass extends lists its earlier tasks again, which add nothing).
+std::vector<StudyTask> study_tasks(const Study& s, const std::vector<std::size_t>& passes);
+
+// The repair tasks that the store's results call for (none without a rule):
+// for each task of `tasks` with a result of the rule's stop reason and a
+// strain_max below the rule's.
+std::vector<StudyTask> repair_tasks(const Study& s, const std::vector<StudyTask>& tasks,
+                                    const db::Store& store);
+
+// Wall time of `cpu_seconds[k]` on `workers` workers that each claim the
+// first task in order whose parent (`parent[k]`, an index or -1; a parent
+// already done counts as finished at 0) has finished, as the queue does.
+double wall_seconds(const std::vector<double>& cpu_seconds, const std::vector<int>& parent,
+                    int workers);
+
+struct StudyOptions {
+  std::string db;
+  std::vector<std::string> passes;  // names (see selected_passes)
+  int workers = 1;
+  bool list_tasks = true;  // submit: a line per task
+  bool summary = true;     // submit: the line of counts (a repair added always says so)
+};
+
+// Imports the study's data file into the database when it names one and the
+// file exists (creating the database); prints one line. No-op otherwise.
+void import_study_data(const Study& s, const std::string& db);
+// Exports the database's done tasks to the study's data file (when it names
+// one), atomically.
+void export_study_data(const Study& s, const std::string& db);
+
+// `campaign plan`: each pass's tasks (done, queued, to run), the repairs the
+// results call for, and the expected CPU and wall time for o.workers
+// workers. Writes nothing to the database (a missing one is not created).
+int plan_study(const Study& s, const StudyOptions& o);
+// `campaign submit`: queues the selected passes' tasks and the repairs;
+// the number of tasks added.
+int submit_study(const Study& s, const StudyOptions& o);
+// `campaign status`: the study's progress (done / total, CPU spent against
+// planned, ETA), overall and per pass.
+int study_status(const Study& s, const StudyOptions& o);
+
+}  // namespace rodflow::jobrunner

@@ -1,0 +1,488 @@
+#include "cli/campaign_file.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <optional>
+
+#include "cli/run_options.hpp"
+#include "cli/spelling.hpp"
+#include "io/text.hpp"
+#include "io/toml_reader.hpp"
+#include "observe/quantities.hpp"
+#include "sim/run_parameters.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace fs = std::filesystem;
+
+const std::vector<CampaignFileKey>& campaign_file_keys() {
+  static const std::vector<CampaignFileKey> keys = {
+      {"", "name", "a string", "the study's name (the report's title)", true},
+      {"", "description", "a string", "what the study asks, in a sentence or two"},
+      {"", "data", "a string",
+       "the results CSV of the study (export-results' format), relative to the campaign file: "
+       "imported before plan, submit, run, status and report, and written by run after each "
+       "task and by export"},
+      {"", "defaults", "a table", "run parameters and axes that every block starts from"},
+      {"", "pass", "an array of tables ([[pass]])",
+       "the order of work: passes run in file order (coarse to fine), each pass's tasks queued "
+       "after the last pass's",
+       true},
+      {"", "fit", "a table", "the fit window (stored as the campaign's fit-window)"},
+      {"", "repair", "a table", "a rule that runs a result again (optional)"},
+      {"pass", "name", "a string (letters, digits, - and _)",
+       "the pass's name (campaign plan --passes NAME,...)", true},
+      {"pass", "description", "a string", "what the pass is for"},
+      {"pass", "optional", "true or false (false)",
+       "an optional pass is planned and run only when named (--passes NAME or --passes all)"},
+      {"pass", "block", "an array of tables ([[pass.block]])",
+       "the pass's submissions, in order; each is one `rodflow submit`", true},
+      {"block", "q", "a number or a list of numbers",
+       "aspect ratios (required in the block or "
+       "in [defaults])"},
+      {"block", "inertial", "a number or a list of numbers > 0", "inertial numbers"},
+      {"block", "log10-inertial", "a number or a list of numbers", "log10 of the inertial numbers"},
+      {"block", "log10-inertial-range", "[from, to, points]",
+       "points values of log10 I evenly spaced from `from` to `to` (both included; points >= 2)"},
+      {"block", "seeds", "an integer >= 0 or a list of them (default [1])", "random seeds"},
+      {"block", "warm-start", "true or false (false)",
+       "chain each (Q, seed)'s I from the highest down (submit --warm-start)"},
+      {"block", "strain-equilibrate-warm", "a number >= 0 (10)",
+       "with warm-start: the chained tasks' strain-equilibrate"},
+      {"block", "strain-max-warm", "a number in [0, 1e6] (default: strain-max)",
+       "with warm-start and target-error: the chained tasks' strain-max"},
+      {"fit", "i-min", "a number in (0, 10] (0.000316)", "smallest I of the fits"},
+      {"fit", "i-max", "a number in (0, 10] (0.01)", "largest I of the fits"},
+      {"fit", "alpha", "a number in (0, 5] (0.4)", "fixed exponent for mu, N1, N2, phi"},
+      {"fit", "alpha-z", "a number in (0, 5] (0.5)", "fixed exponent for Z"},
+      {"repair", "stop-reason", "max_strain_not_steady or max_strain",
+       "the stop reason of the results to run again", true},
+      {"repair", "strain-max", "a number in [0, 1e6]",
+       "the rerun's strain-max (a fresh packing, the block's parameters otherwise); a result "
+       "whose strain-max was already this or more is left as it is",
+       true},
+  };
+  return keys;
+}
+
+namespace {
+
+// The run options of `submit`, as a probe for the keys and their parsing.
+struct RunProbe {
+  CLI::App app{"campaign file"};
+  RunOptions o;
+  RunProbe() { add_run_options(app, o, false); }
+};
+
+std::vector<std::string> run_keys_of(const CLI::App& app) {
+  std::vector<std::string> out;
+  for (const CLI::Option* opt : app.get_options()) {
+    const auto& names = opt->get_lnames();
+    if (!names.empty() && opt->get_group() == kRunGroup) out.push_back(names[0]);
+  }
+  return out;
+}
+
+std::vector<std::string> keys_of(std::string_view section) {
+  std::vector<std::string> out;
+  for (const auto& k : campaign_file_keys())
+    if (k.section == section) out.emplace_back(k.key);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+class Reader {
+ public:
+  explicit Reader(const std::string& file) : file_(file) {}
+
+  Study read() {
+    TomlValue root;
+    try {
+      root = read_toml_file(file_);
+    } catch (const TomlError& e) {
+      throw ParameterError("campaign file " + std::string(e.what()));
+    }
+    Study s;
+    s.file = file_;
+    check_keys(root, "", "the top level", keys_of(""));
+    s.name = string_of(root, "name", "the top level", true);
+    s.description = string_of(root, "description", "the top level", false);
+    const std::string data = string_of(root, "data", "the top level", false);
+    if (!data.empty()) {
+      const fs::path base = fs::path(file_).parent_path();
+      s.data = fs::path(data).is_absolute() ? data : (base / data).lexically_normal().string();
+    }
+    const TomlValue empty;
+    const TomlValue* defaults = root.find("defaults");
+    if (defaults != nullptr) require_kind(*defaults, TomlValue::Kind::Table, "defaults", "");
+    check_block_keys(defaults ? *defaults : empty, "[defaults]");
+    const TomlValue* passes = root.find("pass");
+    if (passes == nullptr || passes->kind != TomlValue::Kind::TableArray || passes->items.empty())
+      fail("the top level", "pass", passes ? passes->source_text() : "(none)",
+           passes ? passes->line : 0,
+           "at least one [[pass]] table, each with a name and [[pass.block]] tables");
+    for (std::size_t k = 0; k < passes->items.size(); ++k)
+      s.passes.push_back(pass(passes->items[k], k, defaults ? *defaults : empty, s.passes));
+    if (const TomlValue* fit = root.find("fit")) s.fit = fit_window(*fit);
+    if (const TomlValue* repair = root.find("repair")) s.repair = repair_rule(*repair);
+    return s;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& value,
+                         int line, const std::string& allowed) const {
+    throw ParameterError("campaign file '" + printable(file_) + "'" +
+                         (line > 0 ? ", line " + std::to_string(line) : "") + ", " + where +
+                         ": key '" + printable(key) + "' = " + value + ": allowed " + allowed);
+  }
+
+  void require_kind(const TomlValue& v, TomlValue::Kind kind, const std::string& key,
+                    const std::string& where) const {
+    if (v.kind == kind) return;
+    TomlValue probe;
+    probe.kind = kind;
+    fail(where.empty() ? "the top level" : where, key, v.source_text(), v.line, probe.kind_name());
+  }
+
+  void check_keys(const TomlValue& table, std::string_view section, const std::string& where,
+                  const std::vector<std::string>& allowed) const {
+    for (const auto& [k, v] : table.entries) {
+      if (std::find(allowed.begin(), allowed.end(), k) != allowed.end()) continue;
+      std::string hint;
+      std::size_t best = 3;
+      for (const auto& a : allowed)
+        if (const std::size_t d = edit_distance(k, a); d < best) {
+          best = d;
+          hint = "; did you mean '" + a + "'?";
+        }
+      throw ParameterError(
+          "campaign file '" + printable(file_) + "', line " + std::to_string(v.line) + ", " +
+          where + ": unknown key '" + printable(k) + "'" + hint + "; allowed keys" +
+          (section.empty() ? "" : " of [" + std::string(section) + "]") + ": " + joined(allowed));
+    }
+  }
+
+  std::vector<std::string> block_keys() const {
+    std::vector<std::string> keys = keys_of("block");
+    for (const auto& k : run_keys_of(RunProbe().app)) keys.push_back(k);
+    return keys;
+  }
+
+  void check_block_keys(const TomlValue& t, const std::string& where) const {
+    check_keys(t, "", where, block_keys());
+  }
+
+  std::string string_of(const TomlValue& t, const std::string& key, const std::string& where,
+                        bool required) const {
+    const TomlValue* v = t.find(key);
+    if (v == nullptr) {
+      if (required) fail(where, key, "(none)", t.line, "a string: it is required");
+      return "";
+    }
+    require_kind(*v, TomlValue::Kind::String, key, where);
+    return v->text;
+  }
+
+  double number_of(const TomlValue& v, const std::string& key, const std::string& where) const {
+    if (v.kind != TomlValue::Kind::Integer && v.kind != TomlValue::Kind::Float)
+      fail(where, key, v.source_text(), v.line, "a number");
+    return v.number;
+  }
+
+  bool bool_of(const TomlValue& v, const std::string& key, const std::string& where) const {
+    require_kind(v, TomlValue::Kind::Boolean, key, where);
+    return v.text == "true";
+  }
+
+  // A number or an array of numbers.
+  std::vector<double> numbers_of(const TomlValue& v, const std::string& key,
+                                 const std::string& where) const {
+    if (v.kind != TomlValue::Kind::Array) return {number_of(v, key, where)};
+    if (v.items.empty()) fail(where, key, "[]", v.line, "a number or a non-empty list of numbers");
+    std::vector<double> out;
+    for (const auto& x : v.items) {
+      if (x.kind != TomlValue::Kind::Integer && x.kind != TomlValue::Kind::Float)
+        fail(where, key, v.source_text(), v.line,
+             "a number or a list of numbers ('" + x.source_text() + "' is " + x.kind_name() + ")");
+      out.push_back(x.number);
+    }
+    return out;
+  }
+
+  // The block's value of a key, else the defaults'.
+  static const TomlValue* lookup(const TomlValue& block, const TomlValue& defaults,
+                                 const std::string& key) {
+    const TomlValue* v = block.find(key);
+    return v ? v : defaults.find(key);
+  }
+
+  SubmitRequest block(const TomlValue& b, const TomlValue& d, const std::string& where) const {
+    check_block_keys(b, where);
+    SubmitRequest r;
+    // The run parameters: the block's keys over the defaults', as the
+    // options of `submit`, parsed and checked by its own code.
+    const auto run_keys = run_keys_of(RunProbe().app);
+    std::vector<std::pair<std::string, const TomlValue*>> given;
+    for (const auto& k : run_keys)
+      if (const TomlValue* v = lookup(b, d, k)) given.emplace_back(k, v);
+    std::vector<std::string> args;
+    for (const auto& [k, v] : given) {
+      const std::string at = b.find(k) ? where : std::string("[defaults]");
+      RunProbe probe;
+      const CLI::Option* opt = probe.app.get_option("--" + k);
+      std::vector<std::string> one;
+      if (opt->get_expected_max() == 0) {
+        if (bool_of(*v, k, at)) one.push_back("--" + k);
+      } else {
+        if (v->kind == TomlValue::Kind::Array || v->kind == TomlValue::Kind::Table ||
+            v->kind == TomlValue::Kind::TableArray || v->kind == TomlValue::Kind::Boolean)
+          fail(at, k, v->source_text(), v->line,
+               "one value (" + opt->get_type_name() + "): " + opt->get_description());
+        one = {"--" + k, v->text};
+      }
+      try {
+        std::vector<std::string> rev(one.rbegin(), one.rend());
+        probe.app.parse(rev);
+      } catch (const CLI::ParseError& e) {
+        fail(at, k, v->source_text(), v->line, "by the option --" + k + " (" + e.what() + ")");
+      }
+      if (k == "target-quantity") {
+        const auto* q = observe::find_quantity(v->text);
+        if (q == nullptr || !observe::is_target(*q))
+          fail(at, k, v->source_text(), v->line, observe::joined_names(observe::is_target));
+      }
+      // The parameter's own range, here, where the key and its line are known.
+      std::string json_key = k;
+      std::replace(json_key.begin(), json_key.end(), '-', '_');
+      const ParamInfo* info = find_parameter(json_key);
+      if (info != nullptr && (info->kind == ParamKind::Real || info->kind == ParamKind::Integer)) {
+        try {
+          check_range(*info, get_number(probe.o.params, *info));
+        } catch (const ParameterError&) {
+          fail(at, k, v->source_text(), v->line, range_text(*info));
+        }
+      }
+      args.insert(args.end(), one.begin(), one.end());
+    }
+    RunProbe probe;
+    std::vector<std::string> rev(args.rbegin(), args.rend());
+    probe.app.parse(rev);  // each one parsed above
+    r.base = finalize(probe.o, false);
+
+    // The axes.
+    const TomlValue* q = lookup(b, d, "q");
+    if (q == nullptr)
+      fail(where, "q", "(none)", b.line, "aspect ratios, in the block or [defaults]");
+    r.q = numbers_of(*q, "q", b.find("q") ? where : "[defaults]");
+    // I: the block's own keys replace the defaults' (whichever of the three).
+    const char* i_keys[] = {"inertial", "log10-inertial", "log10-inertial-range"};
+    const TomlValue* from = &b;
+    std::string from_where = where;
+    if (!b.find(i_keys[0]) && !b.find(i_keys[1]) && !b.find(i_keys[2])) {
+      from = &d;
+      from_where = "[defaults]";
+    }
+    int given_i = 0;
+    for (const char* k : i_keys) given_i += from->find(k) ? 1 : 0;
+    if (given_i > 1)
+      fail(from_where, "inertial", "(several)", from->line,
+           "one of inertial, log10-inertial, log10-inertial-range");
+    if (const TomlValue* v = from->find("inertial")) {
+      r.inertial = numbers_of(*v, "inertial", from_where);
+    } else if (const TomlValue* v = from->find("log10-inertial")) {
+      for (double l : numbers_of(*v, "log10-inertial", from_where))
+        r.inertial.push_back(std::pow(10.0, l));
+    } else if (const TomlValue* v = from->find("log10-inertial-range")) {
+      const auto x = numbers_of(*v, "log10-inertial-range", from_where);
+      if (x.size() != 3 || x[2] < 2 || x[2] != std::floor(x[2]) || x[2] > 1000)
+        fail(from_where, "log10-inertial-range", v->source_text(), v->line,
+             "[from, to, points] with an integer number of points in [2, 1000]");
+      const int n = static_cast<int>(x[2]);
+      for (int k = 0; k < n; ++k) {
+        // The ends exactly as written; the points between evenly spaced.
+        const double l = k == n - 1 ? x[1] : x[0] + (x[1] - x[0]) * k / (n - 1);
+        r.inertial.push_back(std::pow(10.0, l));
+      }
+    } else {
+      fail(where, "inertial", "(none)", b.line,
+           "inertial, log10-inertial or log10-inertial-range, in the block or [defaults]");
+    }
+    if (const TomlValue* v = lookup(b, d, "seeds")) {
+      const std::string at = b.find("seeds") ? where : std::string("[defaults]");
+      for (double s : numbers_of(*v, "seeds", at)) {
+        if (s < 0 || s != std::floor(s) || s > 9e15)
+          fail(at, "seeds", v->source_text(), v->line, "integers >= 0");
+        r.seeds.push_back(static_cast<std::uint64_t>(s));
+      }
+    } else {
+      r.seeds.push_back(r.base.seed);
+    }
+    if (const TomlValue* v = lookup(b, d, "warm-start"))
+      r.warm_start = bool_of(*v, "warm-start", b.find("warm-start") ? where : "[defaults]");
+    const auto strain = [&](const char* key, const char* param, double& out) {
+      const TomlValue* v = lookup(b, d, key);
+      if (v == nullptr) return;
+      const std::string at = b.find(key) ? where : std::string("[defaults]");
+      out = number_of(*v, key, at);
+      try {
+        check_range(*find_parameter(param), out);
+      } catch (const ParameterError&) {
+        fail(at, key, v->source_text(), v->line, range_text(*find_parameter(param)));
+      }
+    };
+    strain("strain-equilibrate-warm", "strain_equilibrate", r.strain_equilibrate_warm);
+    strain("strain-max-warm", "strain_max", r.strain_max_warm);
+    // Every task, validated now: a bad one is refused with the block named.
+    try {
+      expand_submission(r);
+    } catch (const ParameterError& e) {
+      throw ParameterError("campaign file '" + printable(file_) + "', line " +
+                           std::to_string(b.line) + ", " + where + ": " + e.what());
+    }
+    return r;
+  }
+
+  StudyPass pass(const TomlValue& p, std::size_t index, const TomlValue& defaults,
+                 const std::vector<StudyPass>& before) const {
+    const std::string where0 = "[[pass]] " + std::to_string(index + 1);
+    check_keys(p, "pass", where0, keys_of("pass"));
+    StudyPass out;
+    out.name = string_of(p, "name", where0, true);
+    const bool name_ok =
+        !out.name.empty() && out.name != "all" &&
+        std::all_of(out.name.begin(), out.name.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+        });
+    if (!name_ok)
+      fail(where0, "name", "\"" + printable(out.name) + "\"", p.find("name")->line,
+           "a name of letters, digits, - and _ (not 'all')");
+    for (const auto& b : before)
+      if (b.name == out.name)
+        fail(where0, "name", "\"" + printable(out.name) + "\"", p.find("name")->line,
+             "a name no other pass has");
+    const std::string where = "pass '" + out.name + "'";
+    out.description = string_of(p, "description", where, false);
+    if (const TomlValue* v = p.find("optional")) out.optional = bool_of(*v, "optional", where);
+    const TomlValue* blocks = p.find("block");
+    if (blocks == nullptr || blocks->kind != TomlValue::Kind::TableArray || blocks->items.empty())
+      fail(where, "block", blocks ? blocks->source_text() : "(none)",
+           blocks ? blocks->line : p.line, "at least one [[pass.block]] table after the [[pass]]");
+    for (std::size_t k = 0; k < blocks->items.size(); ++k) {
+      const std::string bw = where + " block " + std::to_string(k + 1);
+      out.blocks.push_back(block(blocks->items[k], defaults, bw));
+      out.block_names.push_back(bw + " (line " + std::to_string(blocks->items[k].line) + ")");
+    }
+    return out;
+  }
+
+  FitWindow fit_window(const TomlValue& t) const {
+    require_kind(t, TomlValue::Kind::Table, "fit", "");
+    check_keys(t, "fit", "[fit]", keys_of("fit"));
+    FitWindow w;
+    const auto field = [&](const char* key, double& out, double lo, double hi) {
+      const TomlValue* v = t.find(key);
+      if (v == nullptr) return;
+      out = number_of(*v, key, "[fit]");
+      if (!(out > lo && out <= hi))
+        fail("[fit]", key, v->source_text(), v->line,
+             "a number in (" + number_text(lo) + ", " + number_text(hi) + "]");
+    };
+    field("i-min", w.i_min, 0.0, 10.0);
+    field("i-max", w.i_max, 0.0, 10.0);
+    field("alpha", w.alpha, 0.0, 5.0);
+    field("alpha-z", w.alpha_z, 0.0, 5.0);
+    if (!(w.i_min < w.i_max))
+      fail("[fit]", "i-min", number_text(w.i_min), t.line,
+           "i-min < i-max (i-max is " + number_text(w.i_max) + ")");
+    return w;
+  }
+
+  RepairRule repair_rule(const TomlValue& t) const {
+    require_kind(t, TomlValue::Kind::Table, "repair", "");
+    check_keys(t, "repair", "[repair]", keys_of("repair"));
+    RepairRule r;
+    r.stop_reason = string_of(t, "stop-reason", "[repair]", true);
+    if (r.stop_reason != "max_strain_not_steady" && r.stop_reason != "max_strain")
+      fail("[repair]", "stop-reason", "\"" + printable(r.stop_reason) + "\"",
+           t.find("stop-reason")->line, "max_strain_not_steady or max_strain");
+    const TomlValue* v = t.find("strain-max");
+    if (v == nullptr) fail("[repair]", "strain-max", "(none)", t.line, "a number: it is required");
+    r.strain_max = number_of(*v, "strain-max", "[repair]");
+    const ParamInfo& info = *find_parameter("strain_max");
+    try {
+      check_range(info, r.strain_max);
+    } catch (const ParameterError&) {
+      fail("[repair]", "strain-max", v->source_text(), v->line, range_text(info));
+    }
+    return r;
+  }
+
+  std::string file_;
+};
+
+}  // namespace
+
+std::vector<std::string> campaign_run_keys() { return run_keys_of(RunProbe().app); }
+
+Study read_campaign_file(const std::string& file) { return Reader(file).read(); }
+
+std::string campaign_schema_markdown() {
+  const auto section = [](std::string_view name) {
+    std::string s = "| key | value | meaning |\n|---|---|---|\n";
+    for (const auto& k : campaign_file_keys())
+      if (k.section == name)
+        s += "| `" + std::string(k.key) + "`" + (k.required ? " (required)" : "") + " | " +
+             std::string(k.value) + " | " + std::string(k.meaning) + " |\n";
+    return s;
+  };
+  std::string out =
+      "A campaign file states a study in TOML: its name, the run parameters every task starts "
+      "from (`[defaults]`), the order of work as passes of blocks (`[[pass]]`, "
+      "`[[pass.block]]`: each block is one `rodflow submit`, so the same parameters give the "
+      "same task hashes), the fit window (`[fit]`) and a repair rule (`[repair]`). `rodflow "
+      "campaign plan|submit|run|status|report|export|import FILE --db DB` work on it "
+      "([the guide](../guide/campaign-files.md)). Every key is checked: an unknown key, a value "
+      "of the wrong kind or out of range is refused (exit 2) with the file, the line, the key, "
+      "the value and what is allowed, before anything is written.\n\n"
+      "The TOML read: comments, `key = value`, strings, integers, floats, true and false, "
+      "arrays (over several lines too), `[table]` and `[[array of tables]]`. Dotted keys, "
+      "inline tables and dates are refused with their line.\n\n"
+      "```toml\n"
+      "name = \"two-points\"\n"
+      "[defaults]\n"
+      "particles = 150\n"
+      "[[pass]]\n"
+      "name = \"first\"\n"
+      "[[pass.block]]\n"
+      "q = [1, 2]\n"
+      "log10-inertial = [-1]\n"
+      "```\n\n";
+  out += "## The top level\n\n" + section("");
+  out += "\n## `[defaults]` and `[[pass.block]]`\n\n";
+  out +=
+      "A block is one `rodflow submit`: its keys over those of `[defaults]` (a block's own "
+      "`inertial`, `log10-inertial` or `log10-inertial-range` replaces any of the three in "
+      "`[defaults]`). The axes and the chain:\n\n" +
+      section("block");
+  out +=
+      "\nand every run parameter, spelled as the option of `submit` without the dashes "
+      "(meaning, unit and range in [parameters.md](parameters.md); a switch takes true or "
+      "false):\n\n";
+  std::string keys;
+  for (const auto& k : campaign_run_keys()) keys += (keys.empty() ? "" : ", ") + ("`" + k + "`");
+  out += keys + ".\n";
+  out += "\n## `[[pass]]`\n\n" + section("pass");
+  out += "\n## `[fit]`\n\n" + section("fit");
+  out += "\n## `[repair]`\n\n" + section("repair");
+  return out;
+}
+
+}  // namespace rodflow::jobrunner

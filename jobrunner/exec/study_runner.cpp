@@ -1,0 +1,148 @@
+#include "exec/study_runner.hpp"
+
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "campaign/vocabulary.hpp"
+#include "exec/signals.hpp"
+#include "io/text.hpp"
+#include "store.hpp"
+
+namespace rodflow::jobrunner {
+
+namespace {
+
+std::string self_executable() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find this program's own file (/proc/self/exe)");
+  return p.string();
+}
+
+// A child `rodflow worker` that gets SIGTERM when this process dies (kill
+// -9 included), so that it checkpoints and hands its task back.
+pid_t start_worker(const std::vector<std::string>& argv) {
+  const pid_t parent = getpid();
+  std::fflush(nullptr);  // nothing buffered is written twice
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(143);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "rodflow campaign run: cannot run %s: %s\n", args[0],
+                 std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+int count(const std::map<std::string, int>& counts, const char* state) {
+  const auto it = counts.find(state);
+  return it == counts.end() ? 0 : it->second;
+}
+
+void sleep_interruptible(double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (stop_signal().load() == 0 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+}  // namespace
+
+int run_study(const Study& s, const StudyRunOptions& o) {
+  catch_stop_signals({SIGINT, SIGTERM});
+  import_study_data(s, o.study.db);
+  StudyOptions quiet = o.study;
+  quiet.list_tasks = false;
+  submit_study(s, quiet);
+  quiet.summary = false;
+  std::filesystem::create_directories(o.workdir);
+  const std::vector<std::string> argv = {self_executable(),
+                                         "worker",
+                                         "--db",
+                                         o.study.db,
+                                         "--workdir",
+                                         o.workdir,
+                                         "--max-tasks",
+                                         "1",
+                                         "--until-empty",
+                                         "--quiet",
+                                         "--poll-seconds",
+                                         "1",
+                                         "--checkpoint-minutes",
+                                         number_text(o.checkpoint_minutes, "%.17g"),
+                                         "--threads",
+                                         std::to_string(o.threads)};
+  std::set<pid_t> children;
+  int finished = 0;
+  const auto counts = [&] { return open_store(o.study.db).counts(); };
+  while (true) {
+    if (const int sig = stop_signal().load(); sig != 0) {
+      std::printf("campaign run: stopped by signal %d: stopping %zu worker(s)\n", sig,
+                  children.size());
+      std::fflush(stdout);
+      for (pid_t c : children) kill(c, SIGTERM);
+      for (pid_t c : children) waitpid(c, nullptr, 0);
+      export_study_data(s, o.study.db);
+      return 128 + sig;
+    }
+    // Reap the workers that ended: each ran one task (or found none).
+    bool ended = false;
+    while (!children.empty()) {
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, WNOHANG);
+      if (pid <= 0) break;
+      if (children.erase(pid) == 0) continue;
+      ended = true;
+      ++finished;
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+        for (pid_t c : children) kill(c, SIGTERM);
+        for (pid_t c : children) waitpid(c, nullptr, 0);
+        throw std::runtime_error("campaign run: could not start a worker (" + argv[0] + ")");
+      }
+      if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+        std::fprintf(stderr, "campaign run: worker %d exited with %d (its log: %s/logs/)\n",
+                     static_cast<int>(pid), WEXITSTATUS(status), o.workdir.c_str());
+    }
+    if (ended) {
+      export_study_data(s, o.study.db);
+      submit_study(s, quiet);  // the repairs that the new results call for
+      const auto c = counts();
+      std::printf("campaign run: done %d, running %d, queued %d, failed %d\n", count(c, "done"),
+                  count(c, "running"), count(c, "queued"), count(c, "failed"));
+      std::fflush(stdout);
+    }
+    const auto c = counts();
+    const int queued = count(c, "queued"), running = count(c, "running");
+    if (queued == 0 && children.empty()) break;
+    const std::size_t target =
+        static_cast<std::size_t>(std::min(o.study.workers, queued + running));
+    if (children.size() < target) {
+      children.insert(start_worker(argv));
+      continue;
+    }
+    sleep_interruptible(0.2);
+  }
+  std::printf("\n");
+  study_status(s, o.study);
+  const db::Store store = open_store(o.study.db);
+  const auto c = store.counts();
+  return count(c, "failed") > 0 ? 1 : 0;
+}
+
+}  // namespace rodflow::jobrunner

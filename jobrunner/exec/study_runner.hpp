@@ -1,0 +1,29 @@
+// `rodflow campaign run`: a study (campaign/study.hpp) run to the end on
+// this machine. It imports the study's data, queues its passes, then keeps
+// up to `workers` child processes `rodflow worker --max-tasks 1
+// --until-empty` going (the worker of exec/worker.hpp, one task each) until
+// the queue is empty; after each one it exports the data file and queues
+// the repairs the new results call for. Resumable at any point: a second run
+// adds nothing and runs what is left; a killed run's workers get SIGTERM
+// (they checkpoint and hand their task back) and the next run resumes them.
+#pragma once
+
+#include <string>
+
+#include "campaign/study.hpp"
+
+namespace rodflow::jobrunner {
+
+struct StudyRunOptions {
+  StudyOptions study;   // db, passes, workers
+  std::string workdir;  // the workers' --workdir
+  double checkpoint_minutes = 10;
+  int threads = 1;  // cores per task
+};
+
+// Exit code: 0 when every task of the study is done, 1 when some failed
+// (named by the status printed at the end), 128 + signal when stopped by
+// SIGINT or SIGTERM (the workers stopped first, the data exported).
+int run_study(const Study& s, const StudyRunOptions& o);
+
+}  // namespace rodflow::jobrunner
