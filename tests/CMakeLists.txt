@@ -128,3 +128,9 @@ gtest_discover_tests(test_spelling PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_executable(test_campaign_study unit/test_campaign_study.cpp)
 target_link_libraries(test_campaign_study PRIVATE rodflow::jobrunner GTest::gtest_main)
 gtest_discover_tests(test_campaign_study PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# `rodflow campaign` end to end: the paper's campaign file against the
+# committed data (every task hash), bad files refused, a tiny study run by
+# `campaign run` (twice = once, killed and resumed, status, report).
+add_test(NAME campaign_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/campaign_file.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(campaign_file PROPERTIES LABELS integration TIMEOUT 300)

@@ -1,0 +1,224 @@
+#!/usr/bin/env bash
+# `rodflow campaign` with campaign files (issue 30):
+# - config/campaigns/nagy2017.toml: after importing the committed
+#   docs/data/paper-campaign.csv (the file's data key), `campaign plan`
+#   finds every committed point done (the task hashes of the file are those
+#   of scripts/paper_campaign.sh) and nothing else in the database;
+# - bad campaign files refused (exit 2) naming the file, the key, the value
+#   and what is allowed, with no database written;
+# - config/campaigns/tiny.toml (2 Q x 2 I x 1 seed, N = 150, longer
+#   averages here) run end to end by `campaign run --workers 2`: twice =
+#   once, a kill -9 of the run in the middle then a second run completes
+#   with the results of a calm run, bit for bit; status, report, export and
+#   import.
+# Usage: campaign_file.sh path/to/rodflow
+set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
+R="$(realpath "$1")"
+SRC="$(cd "$(dirname "$0")/../.." && pwd)"
+TMP="$(mktemp -d)"
+RUNNER=""
+cleanup() {
+  [ -n "$RUNNER" ] && kill -9 "$RUNNER" 2>/dev/null
+  rm -rf "$TMP"
+}
+trap cleanup EXIT
+
+# --- the paper's campaign: every committed point done ----------------------
+rows=$(($(/usr/bin/python3 -c "import csv,sys; print(sum(1 for _ in csv.DictReader(open(sys.argv[1]))))" \
+  "$SRC/docs/data/paper-campaign.csv")))
+"$R" campaign plan "$SRC/config/campaigns/nagy2017.toml" --db "$TMP/paper.db" --passes all \
+  > "$TMP/plan-all" 2> "$TMP/plan-all.err"
+check "nagy2017: plan --passes all exits 0" test $? -eq 0
+check "nagy2017: the committed data imported ($rows rows)" \
+  grep -q "^data .*paper-campaign.csv: $rows row(s): $rows new done task(s)" "$TMP/plan-all"
+check "nagy2017: every task of every pass done, none to run" \
+  grep -q "^$rows task(s) in the plan: $rows done, 0 to run" "$TMP/plan-all"
+check "nagy2017: no committed task outside the file's passes" \
+  bash -c "! grep -q 'other task(s)' '$TMP/plan-all'"
+check "nagy2017: the two repairs found and done" grep -q "^repairs: 2 task(s), 2 done, 0 to run" "$TMP/plan-all"
+grep -q "^$rows task(s) in the plan: $rows done, 0 to run" "$TMP/plan-all" || tail -30 "$TMP/plan-all"
+"$R" campaign plan "$SRC/config/campaigns/nagy2017.toml" --db "$TMP/paper.db" --workers 2 \
+  > "$TMP/plan" 2>&1
+check "nagy2017: plan (passes 1-5) exits 0" test $? -eq 0
+check "nagy2017: passes 1-5 and the repairs done, none to run" \
+  grep -qE "^[0-9]+ task\(s\) in the plan: ([0-9]+) done, 0 to run" "$TMP/plan"
+check "nagy2017: pass 6 (optional) is the rest of the data" \
+  grep -q "the database holds 10 other task(s) (10 done), not in the selected passes" "$TMP/plan"
+check "nagy2017: plan queued nothing" \
+  test "$(sql "$TMP/paper.db" "select count(*) from tasks where state != 'done'")" = 0
+check "nagy2017: the data file is untouched" git -C "$SRC" diff --quiet -- docs/data/paper-campaign.csv
+
+# --- bad campaign files ----------------------------------------------------
+cat > "$TMP/good-head.toml" << 'EOF'
+name = "bad"
+[defaults]
+particles = 150
+strain-average = 1
+EOF
+refused() {  # refused NAME FILE-BODY PATTERN...: exit 2, a message with every pattern, no db
+  local name="$1" body="$2"; shift 2
+  printf '%s\n' "$body" > "$TMP/bad.toml"
+  "$R" campaign plan "$TMP/bad.toml" --db "$TMP/bad.db" > "$TMP/bad.out" 2> "$TMP/bad.err"
+  local rc=$?
+  local ok=1
+  [ $rc -eq 2 ] || ok=0
+  grep -q "bad.toml" "$TMP/bad.err" || ok=0
+  local p
+  for p in "$@"; do grep -qF -- "$p" "$TMP/bad.err" || ok=0; done
+  [ ! -e "$TMP/bad.db" ] || ok=0
+  [ $ok = 1 ] || { echo "--- $name: exit $rc"; cat "$TMP/bad.err"; }
+  check "refused: $name" test $ok = 1
+}
+PASS='[[pass]]
+name = "p"
+[[pass.block]]
+q = [1]
+log10-inertial = [-1]'
+refused "an unknown top-level key" "nmae = \"x\"
+$PASS" "unknown key 'nmae'" "did you mean 'name'?" "allowed keys"
+refused "an unknown run parameter" "$(cat "$TMP/good-head.toml")
+partciles = 3
+$PASS" "unknown key 'partciles'" "did you mean 'particles'?" "line 5"
+refused "a value out of range" "$(cat "$TMP/good-head.toml")
+$PASS
+restitution = 1.5" "key 'restitution' = 1.5" "(0, 1]"
+refused "an integer parameter given a fraction" "$(cat "$TMP/good-head.toml")
+$PASS
+theta-bins = 2.5" "key 'theta-bins' = 2.5" "integer"
+refused "a list where one value goes" "$(cat "$TMP/good-head.toml")
+$PASS
+strain-max = [1, 2]" "key 'strain-max' = [1, 2]" "one value"
+refused "a word for a list of numbers" "name = \"x\"
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = \"two\"
+log10-inertial = [-1]" "key 'q' = \"two\"" "a number"
+refused "a switch given a number" "$(cat "$TMP/good-head.toml")
+warm-start = 1
+$PASS" "key 'warm-start' = 1" "true or false"
+refused "a bad log range" "$(cat "$TMP/good-head.toml")
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = [1]
+log10-inertial-range = [-1, -2]" "key 'log10-inertial-range' = [-1, -2]" "[from, to, points]"
+refused "an unknown stop reason" "$(cat "$TMP/good-head.toml")
+[repair]
+stop-reason = \"tired\"
+strain-max = 100
+$PASS" "key 'stop-reason' = \"tired\"" "max_strain_not_steady or max_strain"
+refused "a fit window upside down" "$(cat "$TMP/good-head.toml")
+[fit]
+i-min = 0.1
+i-max = 0.01
+$PASS" "key 'i-min' = 0.1" "i-min < i-max"
+refused "no pass" "$(cat "$TMP/good-head.toml")" "key 'pass'" "at least one [[pass]]"
+refused "a key given twice" "$(cat "$TMP/good-head.toml")
+particles = 200
+$PASS" "bad.toml:5:" "key 'particles' is given twice (first on line 3)"
+refused "a task that validate() refuses" "$(cat "$TMP/good-head.toml")
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = [3]
+particles = 20
+log10-inertial = [-1]" "pass 'p' block 1" "too few particles"
+refused "an unknown key of a pass" "$(cat "$TMP/good-head.toml")
+[[pass]]
+name = \"p\"
+optinal = true
+[[pass.block]]
+q = [1]
+log10-inertial = [-1]" "unknown key 'optinal'" "did you mean 'optional'?"
+"$R" campaign plan "$SRC/config/campaigns/tiny.toml" --db "$TMP/none.db" --passes coarse,nope \
+  > /dev/null 2> "$TMP/bad.err"
+check "refused: an unknown pass name (exit 2, the passes listed)" \
+  bash -c "[ $? -eq 2 ] && grep -q \"'nope' is not a pass\" '$TMP/bad.err' && grep -q 'its passes: coarse, fine' '$TMP/bad.err'"
+
+# --- the tiny campaign, end to end -----------------------------------------
+# Longer averages than the file's, so that a run can be killed in the middle.
+tiny() {  # tiny NAME: a copy of tiny.toml with its own data file
+  { echo "data = \"$1-data.csv\""; sed 's/^strain-average = 1$/strain-average = 5/' \
+      "$SRC/config/campaigns/tiny.toml"; } > "$TMP/$1.toml"
+}
+tiny calm
+"$R" campaign run "$TMP/calm.toml" --db "$TMP/calm.db" --workers 2 > "$TMP/run1" 2>&1
+check "tiny: campaign run exits 0" test $? -eq 0
+check "tiny: 4 tasks done" test "$(sql "$TMP/calm.db" "select count(*) from tasks where state = 'done'")" = 4
+check "tiny: the data exported after the tasks (4 rows)" \
+  test "$(($(wc -l < "$TMP/calm-data.csv") - 1))" = 4
+check "tiny: run ends with the study's status" grep -qE "^all +\[#+\] +4/4 +done" "$TMP/run1"
+attempts=$(sql "$TMP/calm.db" "select count(*) from attempts")
+cp "$TMP/calm-data.csv" "$TMP/calm-data.first"
+"$R" campaign run "$TMP/calm.toml" --db "$TMP/calm.db" --workers 2 > "$TMP/run2" 2>&1
+check "tiny: a second run exits 0" test $? -eq 0
+check "tiny: a second run adds nothing" grep -q "campaign 'tiny': 0 task(s) added" "$TMP/run2"
+check "tiny: a second run runs nothing" \
+  test "$(sql "$TMP/calm.db" "select count(*) from attempts")" = "$attempts"
+check "tiny: a second run leaves the data as it was" cmp -s "$TMP/calm-data.csv" "$TMP/calm-data.first"
+"$R" campaign submit "$TMP/calm.toml" --db "$TMP/calm.db" > "$TMP/submit" 2>&1
+check "tiny: submit again adds nothing" grep -q "0 task(s) added, 6 already present" "$TMP/submit"
+
+# A kill -9 of the run while a task runs (with a checkpoint), then a run again.
+tiny killed
+setsid "$R" campaign run "$TMP/killed.toml" --db "$TMP/killed.db" --workers 2 \
+  --checkpoint-minutes 0.005 > "$TMP/run-killed" 2>&1 &
+RUNNER=$!
+for _ in $(seq 1 600); do
+  n=$(sql "$TMP/killed.db" "select count(*) from tasks where state = 'running' and checkpoint_step > 0" 2>/dev/null || echo 0)
+  [ "${n:-0}" -ge 1 ] && break
+  sleep 0.05
+done
+workers=$(pgrep -P "$RUNNER" | tr '\n' ' ')
+kill -9 "$RUNNER"
+wait "$RUNNER" 2>/dev/null
+RUNNER=""
+check "kill: a task was running with a checkpoint when killed" test "${n:-0}" -ge 1
+for _ in $(seq 1 200); do  # its workers got SIGTERM: they hand their tasks back and exit
+  alive=0
+  for w in $workers; do kill -0 "$w" 2>/dev/null && alive=1; done
+  [ $alive = 0 ] && break
+  sleep 0.05
+done
+check "kill: the run's workers stopped with it" test $alive = 0
+check "kill: no task left running" \
+  test "$(sql "$TMP/killed.db" "select count(*) from tasks where state = 'running'")" = 0
+"$R" campaign status "$TMP/killed.toml" --db "$TMP/killed.db" --workers 2 > "$TMP/status-mid" 2>&1
+check "status: exits 0 in the middle" test $? -eq 0
+check "status: a progress bar short of the end" grep -qE "^all +\[[#.]*\.\] +[0-3]/4 +done" "$TMP/status-mid"
+check "status: CPU spent against planned" grep -qE "^CPU: .* spent of .* planned" "$TMP/status-mid"
+check "status: an ETA" grep -qE "^ETA: no worker is running; .* on 2 worker\(s\)" "$TMP/status-mid"
+"$R" campaign run "$TMP/killed.toml" --db "$TMP/killed.db" --workers 2 > "$TMP/run-resumed" 2>&1
+check "kill: a run again exits 0" test $? -eq 0
+check "kill: then 4 tasks done" \
+  test "$(sql "$TMP/killed.db" "select count(*) from tasks where state = 'done'")" = 4
+check "kill: a task resumed from its checkpoint" \
+  test "$(sql "$TMP/killed.db" "select count(*) from attempts")" -gt 4
+results() { sql "$1" "select t.q, t.inertial_number, r.mu, r.phi, r.z, r.n1, r.steps from results r join tasks t on t.id = r.task_id order by t.q, t.inertial_number"; }
+check "kill: the results are the calm run's, bit for bit" \
+  test "$(results "$TMP/killed.db")" = "$(results "$TMP/calm.db")"
+"$R" campaign status "$TMP/killed.toml" --db "$TMP/killed.db" > "$TMP/status-end" 2>&1
+check "status: 4/4 at the end" grep -qE "^all +\[#+\] +4/4 +done" "$TMP/status-end"
+check "status: nothing left" grep -q "^ETA: nothing left" "$TMP/status-end"
+
+# report, export, import
+"$R" campaign report "$TMP/calm.toml" --db "$TMP/calm.db" --out "$TMP/report.html" \
+  > "$TMP/report" 2>&1
+check "report: exits 0" test $? -eq 0
+check "report: the page written" grep -q "<html" "$TMP/report.html"
+check "report: the file's fit window stored" \
+  test "$(sql "$TMP/calm.db" "select value from settings where key = 'fit.i_min'")" = 0.01
+"$R" campaign report "$TMP/calm.toml" --db "$TMP/calm.db" --out "$TMP/report.html" \
+  > /dev/null 2>&1
+check "report: an existing page needs --force" test $? -eq 2
+"$R" campaign export "$TMP/calm.toml" --db "$TMP/calm.db" --out "$TMP/out.csv" > /dev/null 2>&1
+check "export: --out written" test "$(($(wc -l < "$TMP/out.csv") - 1))" = 4
+"$R" campaign import "$TMP/calm.toml" --db "$TMP/other.db" "$TMP/out.csv" > "$TMP/import" 2>&1
+check "import: the file's data and the CSV given" grep -q "8 row(s): 4 new done task(s)" "$TMP/import"
+"$R" campaign plan "$TMP/calm.toml" --db "$TMP/other.db" > "$TMP/plan-other" 2>&1
+check "import: then plan finds all done" grep -q "^4 task(s) in the plan: 4 done, 0 to run" "$TMP/plan-other"
+
+echo "$pass passed, $fails failed"
+[ "$fails" -eq 0 ]
