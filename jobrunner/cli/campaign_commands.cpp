@@ -12,6 +12,7 @@
 #include "cli/campaign_file.hpp"
 #include "cli/checks.hpp"
 #include "exec/report_writer.hpp"
+#include "exec/slurm.hpp"
 #include "exec/study_runner.hpp"
 #include "io/text.hpp"
 #include "store.hpp"
@@ -33,6 +34,9 @@ struct CampaignOptions {
   std::string out;
   bool force = false;
   std::vector<std::string> csv;  // import: files beside the campaign's data
+  bool slurm = false;
+  SlurmSubmitOptions slurm_options;
+  double poll_seconds = 30;
 };
 
 std::vector<std::string> pass_names(const std::string& text) {
@@ -148,9 +152,36 @@ void add_campaign_commands(Commands& commands) {
                     "wall time between checkpoints, minutes")
         ->capture_default_str()
         ->check(checkpoint_minutes());
-    app->add_option("--threads", o->threads, "cores for each task")
+    app->add_option("--threads", o->threads,
+                    "cores for each task (with --slurm: its --cpus-per-task)")
         ->capture_default_str()
         ->check(thread_count());
+    auto* slurm = app->add_flag("--slurm", o->slurm,
+                                "run the tasks as Slurm array jobs (slurm submit, then ingest "
+                                "every --poll-seconds) instead of local workers");
+    auto* dir = app->add_option("--slurm-dir", o->slurm_options.dir,
+                                "with --slurm: the campaign directory of slurm submit, on a file "
+                                "system the compute nodes see")
+                    ->check(non_empty());
+    slurm->needs(dir);
+    dir->needs(slurm);
+    for (auto* opt :
+         {app->add_option("--partition", o->slurm_options.partition,
+                          "with --slurm: sbatch --partition"),
+          app->add_option("--time", o->slurm_options.time,
+                          "with --slurm: sbatch --time of each element (e.g. 12:00:00)"),
+          app->add_option("--max-parallel", o->slurm_options.max_parallel,
+                          "with --slurm: at most this many elements at once (0: no limit)")
+              ->check(integer_in(0, 1000000)),
+          app->add_option("--sbatch-arg", o->slurm_options.sbatch_args,
+                          "with --slurm: one more sbatch option, as an #SBATCH line (repeatable)")
+              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+              ->allow_extra_args(false),
+          app->add_option("--poll-seconds", o->poll_seconds,
+                          "with --slurm: wall time between two ingests")
+              ->capture_default_str()
+              ->check(real_in(0, 86400, true))})
+      opt->needs(slurm);
     commands.add({app,
                   [o] {
                     const Study s = read_campaign_file(o->file);
@@ -159,6 +190,8 @@ void add_campaign_commands(Commands& commands) {
                     r.workdir = o->workdir.empty() ? default_workdir(o->db) : o->workdir;
                     r.checkpoint_minutes = o->checkpoint_minutes;
                     r.threads = o->threads;
+                    if (o->slurm) r.slurm = o->slurm_options;
+                    r.poll_seconds = o->poll_seconds;
                     return run_study(s, r);
                   },
                   &o->db,

@@ -62,6 +62,48 @@ void sleep_interruptible(double seconds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
+int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet) {
+  SlurmSubmitOptions submit = *o.slurm;
+  submit.db = o.study.db;
+  submit.checkpoint_minutes = o.checkpoint_minutes;
+  submit.cpus_per_task = o.threads;
+  const IngestOptions ingest_options{o.study.db, submit.dir};
+  const auto counts = [&] { return open_store(o.study.db).counts(); };
+  while (true) {
+    if (std::filesystem::is_directory(submit.dir)) {
+      ingest(ingest_options);
+      export_study_data(s, o.study.db);
+      submit_study(s, quiet);  // the repairs that the new results call for
+    }
+    auto c = counts();
+    if (count(c, "queued") > 0) {
+      slurm_submit(submit);
+      c = counts();
+      if (count(c, "queued") > 0 && count(c, "running") == 0)
+        throw std::runtime_error(
+            "campaign run --slurm: " + std::to_string(count(c, "queued")) +
+            " queued task(s) cannot go to Slurm (above: their chain's parent ran under a local "
+            "worker); run them with campaign run without --slurm");
+    }
+    std::printf("campaign run: done %d, running %d, queued %d, failed %d\n", count(c, "done"),
+                count(c, "running"), count(c, "queued"), count(c, "failed"));
+    std::fflush(stdout);
+    if (count(c, "queued") == 0 && count(c, "running") == 0) break;
+    sleep_interruptible(o.poll_seconds);
+    if (const int sig = stop_signal().load(); sig != 0) {
+      std::printf(
+          "campaign run: stopped by signal %d; the Slurm jobs go on (campaign run again "
+          "ingests them)\n",
+          sig);
+      export_study_data(s, o.study.db);
+      return 128 + sig;
+    }
+  }
+  std::printf("\n");
+  study_status(s, o.study);
+  return count(counts(), "failed") > 0 ? 1 : 0;
+}
+
 }  // namespace
 
 int run_study(const Study& s, const StudyRunOptions& o) {
@@ -71,6 +113,7 @@ int run_study(const Study& s, const StudyRunOptions& o) {
   quiet.list_tasks = false;
   submit_study(s, quiet);
   quiet.summary = false;
+  if (o.slurm) return run_with_slurm(s, o, quiet);
   std::filesystem::create_directories(o.workdir);
   const std::vector<std::string> argv = {self_executable(),
                                          "worker",

@@ -6,7 +6,8 @@
 # one that blows up and a warm-start chain of two runs as an array with %2;
 # one element is preempted mid-run and resumes from its checkpoint; the
 # results are ingested twice and compared, bit for bit, with `rodflow worker`
-# on the same tasks.
+# on the same tasks. Then config/campaigns/tiny.toml through `campaign run
+# --slurm` (slurm submit and ingest), twice = once, against local workers.
 # Exit 77 (ctest SKIP_RETURN_CODE): Slurm cannot run here (not root, no packages).
 # Usage: slurm.sh path/to/rodflow
 set -uo pipefail
@@ -217,6 +218,25 @@ echo "[${SECONDS} s] the same tasks through"
 check "worker: 10 done" test "$(sql w.db "select count(*) from tasks where state='done'")" = 10
 check "slurm results bit-identical to the worker's (preempted one included)" \
   diff <(physics w.db) <(physics c.db)
+
+# --- a campaign file through Slurm: campaign run --slurm (issue 30) ---------
+echo "[${SECONDS} s] campaign run --slurm"
+TINY="$(cd "$(dirname "$0")/../.." && pwd)/config/campaigns/tiny.toml"
+"$RODFLOW" campaign run "$TINY" --db tiny.db --slurm --slurm-dir tinycamp --poll-seconds 0.5 \
+  --checkpoint-minutes 0.05 > tiny-slurm.out 2>&1
+check "campaign run --slurm exits 0" test $? -eq 0
+check "campaign run --slurm: 4 tasks done" \
+  test "$(sql tiny.db "select count(*) from tasks where state='done'")" = 4
+check "campaign run --slurm: the chains as array elements" test -d tinycamp/tasks
+check "campaign run --slurm: the study's status at the end" \
+  grep -qE "^all +\[#+\] +4/4 +done" tiny-slurm.out
+"$RODFLOW" campaign run "$TINY" --db tiny.db --slurm --slurm-dir tinycamp --poll-seconds 0.5 \
+  > tiny-slurm2.out 2>&1
+check "campaign run --slurm twice = once" grep -q "campaign 'tiny': 0 task(s) added" tiny-slurm2.out
+check "campaign run --slurm twice: nothing submitted" bash -c "! grep -q 'task(s) submitted to Slurm' tiny-slurm2.out"
+"$RODFLOW" campaign run "$TINY" --db tiny-w.db --workers 2 > tiny-workers.out 2>&1
+check "campaign run --slurm: the bits of campaign run with local workers" \
+  diff <(physics tiny-w.db) <(physics tiny.db)
 
 echo "$pass passed, $fails failed"
 test $fails -eq 0
