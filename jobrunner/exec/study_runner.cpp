@@ -17,6 +17,7 @@
 #include "campaign/vocabulary.hpp"
 #include "exec/signals.hpp"
 #include "io/text.hpp"
+#include "sim/shear_run.hpp"
 #include "store.hpp"
 
 namespace rodflow::jobrunner {
@@ -107,6 +108,15 @@ int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet)
 }  // namespace
 
 int run_study(const Study& s, const StudyRunOptions& o) {
+  // The data file is written after every task: its folder must be there
+  // before the first one runs.
+  if (!s.data.empty()) {
+    const auto folder = std::filesystem::path(s.data).parent_path();
+    if (!folder.empty() && !std::filesystem::is_directory(folder))
+      throw ParameterError("campaign file '" + printable(s.file) + "': data '" + printable(s.data) +
+                           "': folder '" + folder.string() +
+                           "' does not exist (campaign run writes the data file after each task)");
+  }
   catch_stop_signals({SIGINT, SIGTERM});
   import_study_data(s, o.study.db);
   StudyOptions quiet = o.study;

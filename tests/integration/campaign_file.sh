@@ -137,6 +137,11 @@ log10-inertial = [-1]" "unknown key 'optinal'" "did you mean 'optional'?"
 check "refused: an unknown pass name (exit 2, the passes listed)" \
   bash -c "[ $? -eq 2 ] && grep -q \"'nope' is not a pass\" '$TMP/bad.err' && grep -q 'its passes: coarse, fine' '$TMP/bad.err'"
 
+{ echo 'data = "no-such-folder/data.csv"'; cat "$SRC/config/campaigns/tiny.toml"; } > "$TMP/nodata.toml"
+"$R" campaign run "$TMP/nodata.toml" --db "$TMP/nodata.db" > /dev/null 2> "$TMP/bad.err"
+check "refused: run with a data file in a missing folder (exit 2, nothing written)" \
+  bash -c "[ $? -eq 2 ] && grep -q \"folder '.*no-such-folder' does not exist\" '$TMP/bad.err' && [ ! -e '$TMP/nodata.db' ]"
+
 # --- the tiny campaign, end to end -----------------------------------------
 # Longer averages than the file's, so that a run can be killed in the middle.
 tiny() {  # tiny NAME: a copy of tiny.toml with its own data file
