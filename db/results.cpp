@@ -125,7 +125,9 @@ std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec, 
 
 std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
   const Where where = where_of(f, "t.");
-  std::string sql = "SELECT r.task_id, t.q, t.inertial_number, t.seed";
+  std::string sql =
+      "SELECT r.task_id, t.q, t.inertial_number, t.seed, "
+      "COALESCE(json_extract(t.params_json, '$.friction'), 0)";
   for (const auto& c : value_columns_) sql += ", r." + c;
   for (const auto c : kTextColumns) sql += ", r." + std::string(c);
   sql += ", r.finished_at FROM results r JOIN tasks t ON t.id = r.task_id WHERE t.state = 'done'" +
@@ -139,7 +141,8 @@ std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
     r.q = s.column_double(1);
     r.inertial = s.column_double(2);
     r.seed = static_cast<std::uint64_t>(s.column_int64(3));
-    int col = 4;
+    r.friction = s.column_double(4);
+    int col = 5;
     r.values.reserve(value_columns_.size());
     for (const auto& c : value_columns_) r.values.emplace_back(c, s.column_double(col++));
     r.text.reserve(kTextColumns.size() + 1);
@@ -175,13 +178,14 @@ void Store::replace_curves(const std::vector<CurveRow>& rows) {
     Statement s(db_.get(),
                 "INSERT INTO curves (q, quantity, fit, value, error, coefficient, "
                 "coefficient_error, alpha, alpha_error, i_min, i_max, points, reduced_chi2, "
-                "form_systematic) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                "form_systematic, friction) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 w);
     s.bind_double(1, r.q).bind_text(2, r.quantity).bind_text(3, r.fit);
     s.bind_double(4, r.value).bind_double(5, r.error).bind_double(6, r.coefficient);
     s.bind_double(7, r.coefficient_error).bind_double(8, r.alpha).bind_double(9, r.alpha_error);
     s.bind_double(10, r.i_min).bind_double(11, r.i_max).bind_int64(12, r.points);
     s.bind_double(13, r.reduced_chi2).bind_double(14, r.form_systematic);  // NaN: NULL
+    s.bind_double(15, r.friction);
     s.run();
   }
   tx.commit();
@@ -190,8 +194,8 @@ void Store::replace_curves(const std::vector<CurveRow>& rows) {
 std::vector<CurveRow> Store::curves() const {
   Statement s(db_.get(),
               "SELECT q, quantity, fit, value, error, coefficient, coefficient_error, alpha, "
-              "alpha_error, i_min, i_max, points, reduced_chi2, form_systematic FROM curves "
-              "ORDER BY quantity, fit, q",
+              "alpha_error, i_min, i_max, points, reduced_chi2, form_systematic, friction "
+              "FROM curves ORDER BY quantity, fit, friction, q",
               what("curves"));
   std::vector<CurveRow> out;
   while (s.step()) {
@@ -210,6 +214,7 @@ std::vector<CurveRow> Store::curves() const {
     r.points = static_cast<int>(s.column_int64(11));
     r.reduced_chi2 = s.column_double(12);
     r.form_systematic = s.column_double(13);  // NaN where NULL
+    r.friction = s.column_double(14);
     out.push_back(std::move(r));
   }
   return out;

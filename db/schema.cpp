@@ -1,4 +1,4 @@
-// The store's schema: versions 1-7 (frozen texts; a new version is a new
+// The store's schema: versions 1-8 (frozen texts; a new version is a new
 // migration step), the migration of an older database, and the declared
 // quantities with the views over the results.
 #include <signal.h>
@@ -21,7 +21,7 @@ namespace rodflow::db {
 
 namespace {
 
-constexpr int kSchemaVersion = 7;
+constexpr int kSchemaVersion = 8;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -179,6 +179,62 @@ constexpr std::string_view kSchemaV7 = R"sql(
 ALTER TABLE curves ADD COLUMN form_systematic REAL;
 )sql";
 
+// Version 8: friction. The curves are fitted per (Q, friction coefficient
+// mu_p): the table gets a friction column in its key (rebuilt, rows kept,
+// friction 0); results_full and results_by_point name each task's friction
+// (0 where its parameters have none: frictionless).
+constexpr std::string_view kSchemaV8 = R"sql(
+CREATE TABLE curves_v8 (
+  q REAL NOT NULL,
+  friction REAL NOT NULL DEFAULT 0,
+  quantity TEXT NOT NULL,
+  fit TEXT NOT NULL CHECK (fit IN ('fixed', 'free')),
+  value REAL, error REAL,
+  coefficient REAL, coefficient_error REAL,
+  alpha REAL, alpha_error REAL,
+  i_min REAL, i_max REAL,
+  points INTEGER,
+  reduced_chi2 REAL,
+  form_systematic REAL,
+  PRIMARY KEY (q, friction, quantity, fit)
+);
+INSERT INTO curves_v8 (q, quantity, fit, value, error, coefficient, coefficient_error, alpha,
+  alpha_error, i_min, i_max, points, reduced_chi2, form_systematic)
+  SELECT q, quantity, fit, value, error, coefficient, coefficient_error, alpha, alpha_error,
+    i_min, i_max, points, reduced_chi2, form_systematic FROM curves;
+DROP VIEW curves_fixed;
+DROP TABLE curves;
+ALTER TABLE curves_v8 RENAME TO curves;
+CREATE VIEW curves_fixed AS
+  SELECT q, friction, quantity, value, error, coefficient, alpha, points, reduced_chi2,
+    form_systematic
+  FROM curves WHERE fit = 'fixed';
+DROP VIEW results_full;
+CREATE VIEW results_full AS
+  SELECT t.id AS task_id, t.q AS q, t.inertial_number AS inertial,
+    COALESCE(json_extract(t.params_json, '$.friction'), 0) AS friction, t.seed AS seed, r.*
+  FROM results r JOIN tasks t ON t.id = r.task_id;
+)sql";
+
+// Schema 2's results_by_point with the friction of version 8, for a file
+// whose vocabulary (table quantities) is still empty.
+constexpr std::string_view kResultsByPointV8 = R"sql(
+DROP VIEW IF EXISTS results_by_point;
+CREATE VIEW results_by_point AS
+  SELECT t.q AS q, t.inertial_number AS inertial,
+    COALESCE(json_extract(t.params_json, '$.friction'), 0) AS friction, count(*) AS seeds,
+    avg(r.mu) AS mu, sqrt(sum(r.mu_err * r.mu_err)) / count(*) AS mu_err,
+    avg(r.n1) AS n1, sqrt(sum(r.n1_err * r.n1_err)) / count(*) AS n1_err,
+    avg(r.n2) AS n2, sqrt(sum(r.n2_err * r.n2_err)) / count(*) AS n2_err,
+    avg(r.phi) AS phi, sqrt(sum(r.phi_err * r.phi_err)) / count(*) AS phi_err,
+    avg(r.z) AS z, sqrt(sum(r.z_err * r.z_err)) / count(*) AS z_err,
+    avg(r.z_nr) AS z_nr, sqrt(sum(r.z_nr_err * r.z_nr_err)) / count(*) AS z_nr_err,
+    avg(r.theta_av) AS theta_av, sqrt(sum(r.theta_av_err * r.theta_av_err)) / count(*) AS theta_av_err,
+    avg(r.s) AS s, sqrt(sum(r.s_err * r.s_err)) / count(*) AS s_err
+  FROM results r JOIN tasks t ON t.id = r.task_id
+  GROUP BY t.q, friction, t.inertial_number;
+)sql";
+
 }  // namespace
 
 void Store::read_value_columns() {
@@ -231,7 +287,7 @@ std::string sql_literal(const std::string& text) {
 void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const std::string& w) {
   std::string point =
       "CREATE VIEW results_by_point AS\n  SELECT t.q AS q, t.inertial_number AS inertial, "
-      "count(*) AS seeds";
+      "COALESCE(json_extract(t.params_json, '$.friction'), 0) AS friction, count(*) AS seeds";
   std::string long_view;
   for (const auto& q : all) {
     if (q.column.empty()) continue;
@@ -248,7 +304,8 @@ void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const st
                  c + " IS NOT NULL";
   }
   point +=
-      "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, t.inertial_number;";
+      "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, friction, "
+      "t.inertial_number;";
   exec(db, "DROP VIEW IF EXISTS results_by_point", w);
   exec(db, "DROP VIEW IF EXISTS results_long", w);
   exec(db, point, w);
@@ -343,8 +400,12 @@ std::vector<QuantityColumn> Store::quantities() const {
 void Store::migrate() {
   const std::string w = what("migrate the schema");
   Transaction tx(db_.get(), w);
-  Statement v(db_.get(), "PRAGMA user_version", w);
-  const std::int64_t version = v.step() ? v.column_int64(0) : 0;
+  // The statement is finished before any migration runs: a pending one
+  // would lock the tables that version 8 drops (SQLITE_LOCKED).
+  const std::int64_t version = [&] {
+    Statement v(db_.get(), "PRAGMA user_version", w);
+    return v.step() ? v.column_int64(0) : std::int64_t{0};
+  }();
   if (version > kSchemaVersion) {
     throw StoreError(w + ": the database has schema version " + std::to_string(version) +
                      ", newer than the supported version " + std::to_string(kSchemaVersion) +
@@ -357,6 +418,17 @@ void Store::migrate() {
   if (version < 5) exec(db_.get(), kSchemaV5, w + " (migrate to version 5)");
   if (version < 6) exec(db_.get(), kSchemaV6, w + " (migrate to version 6)");
   if (version < 7) exec(db_.get(), kSchemaV7, w + " (migrate to version 7)");
+  if (version < 8) {
+    exec(db_.get(), kSchemaV8, w + " (migrate to version 8)");
+    // results_by_point groups by friction now: rebuilt over the file's
+    // quantities, or, in a file without a vocabulary yet, over schema 2's.
+    const auto declared = read_quantities(db_.get(), w);
+    if (!declared.empty()) {
+      rebuild_views(db_.get(), declared, w);
+    } else {
+      exec(db_.get(), kResultsByPointV8, w + " (migrate to version 8)");
+    }
+  }
   if (version != kSchemaVersion) {
     exec(db_.get(), "PRAGMA user_version = " + std::to_string(kSchemaVersion), w);
   }

@@ -155,6 +155,7 @@ struct CurveRow {
   // The fixed fit's form systematic (schema 7): the largest shift of `value`
   // under another form of the fit; NaN (stored NULL) where none was made.
   double form_systematic = std::numeric_limits<double>::quiet_NaN();
+  double friction = 0.0;  // the interparticle friction mu_p of the fitted runs (schema 8)
 };
 
 // Unix seconds now (system clock).
@@ -272,6 +273,7 @@ class Store {
     std::int64_t task_id = 0;
     double q = 0.0, inertial = 0.0;
     std::uint64_t seed = 0;
+    double friction = 0.0;  // the task's mu_p (its parameters' friction; 0: frictionless)
     std::vector<std::pair<std::string, double>> values;
     std::vector<std::pair<std::string, std::string>> text;
     // The value of a numeric column by name; NaN if NULL or not a column.

@@ -93,17 +93,30 @@ def log_axis(ax, values):
 def points(con):
     value_cols = [c for q in vocabulary.result_quantities(con)
                   for c in (q["column"], q["column"] + "_err")]
-    rows = con.execute(
-        f"select q, inertial, {', '.join(value_cols)} from results_by_point order by q, inertial"
-    ).fetchall()
-    return [dict(zip(["q", "i"] + value_cols, r)) for r in rows]
+    cols = ", ".join(value_cols)
+    try:  # schema 8: one point per (Q, friction, I)
+        rows = con.execute(f"select q, inertial, friction, {cols} from results_by_point "
+                           "order by q, friction, inertial").fetchall()
+    except sqlite3.OperationalError:  # an older file: frictionless
+        rows = [r[:2] + (0.0,) + r[2:] for r in con.execute(
+            f"select q, inertial, {cols} from results_by_point order by q, inertial")]
+    return [dict(zip(["q", "i", "friction"] + value_cols, r)) for r in rows]
+
+
+MARKERS = "osD^vP*X"
+
+
+def series_label(q, friction, frictional):
+    return f"Q = {q:g}" + (f", $\\mu_p$ = {friction:g}" if frictional else "")
 
 
 def curves(con):
     """The fixed-alpha fits, with their form systematic and chi2/dof (schema 7;
     none for an older database's curves)."""
-    keys = ["q", "quantity", "value", "error", "coef", "alpha", "i_min", "i_max", "chi2", "form"]
-    for extra in ("reduced_chi2, form_systematic", "reduced_chi2, null"):
+    keys = ["q", "quantity", "value", "error", "coef", "alpha", "i_min", "i_max", "chi2", "form",
+            "friction"]
+    for extra in ("reduced_chi2, form_systematic, friction", "reduced_chi2, form_systematic, 0",
+                  "reduced_chi2, null, 0"):
         try:
             rows = con.execute(
                 "select q, quantity, value, error, coefficient, alpha, i_min, i_max, "
@@ -116,22 +129,27 @@ def curves(con):
 
 def plot_rheology(pts, fits, out, label):
     qs = sorted({p["q"] for p in pts})
+    frictions = sorted({p["friction"] for p in pts})
+    frictional = frictions != [0.0]
     fig, grid = plt.subplots(2, 3, figsize=(13, 7.5))
     axes = list(grid.flat)
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, len(qs))))
     shown = [qty for qty in ["mu", "n1", "n2", "phi", "z"] if qty in label]
     for ax in axes[len(shown):]:
         ax.set_axis_off()
+    # Colour: Q; marker: the friction coefficient mu_p.
     for ax, qty in zip(axes, shown):
-        for q, c in zip(qs, colors):
-            sel = [p for p in pts if p["q"] == q and p[qty] is not None]
+        for (q, c), (k, mu_p) in [(qc, km) for qc in zip(qs, colors)
+                                  for km in enumerate(frictions)]:
+            sel = [p for p in pts
+                   if p["q"] == q and p["friction"] == mu_p and p[qty] is not None]
             if not sel:
                 continue
             ax.errorbar([p["i"] for p in sel], [p[qty] for p in sel],
-                        yerr=[p[qty + "_err"] or 0 for p in sel], fmt="o", color=c, ms=4,
-                        capsize=2, label=f"Q = {q:g}")
+                        yerr=[p[qty + "_err"] or 0 for p in sel], fmt=MARKERS[k % len(MARKERS)],
+                        color=c, ms=4, capsize=2, label=series_label(q, mu_p, frictional))
             for f in fits:
-                if f["q"] == q and f["quantity"] == qty:
+                if f["q"] == q and f["friction"] == mu_p and f["quantity"] == qty:
                     x = np.logspace(np.log10(f["i_min"]), np.log10(f["i_max"]), 50)
                     ax.plot(x, f["value"] + f["coef"] * x ** f["alpha"], "-", color=c, lw=1)
         log_axis(ax, [p["i"] for p in pts])
@@ -148,9 +166,12 @@ def plot_quasistatic(fits, out, label):
         print("no curves table (run `rodflow aggregate` first): skipping quasistatic_vs_Q")
         return
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
-    for qty, ax in [("mu", axes[0]), ("n1", axes[1]), ("n2", axes[1]), ("phi", axes[2]),
-                    ("z", axes[3])]:
-        sel = [f for f in fits if f["quantity"] == qty]
+    frictions = sorted({f["friction"] for f in fits})
+    frictional = frictions != [0.0]
+    for (qty, ax), mu_p in [(qa, m) for qa in [("mu", axes[0]), ("n1", axes[1]), ("n2", axes[1]),
+                                               ("phi", axes[2]), ("z", axes[3])]
+                            for m in frictions]:
+        sel = [f for f in fits if f["quantity"] == qty and f["friction"] == mu_p]
         if not sel:
             continue
         qs = [f["q"] for f in sel]
@@ -158,8 +179,9 @@ def plot_quasistatic(fits, out, label):
         # Thin bars: the statistical error and the form systematic combined;
         # thick: the statistical error alone. Open markers: chi2/dof > 3.
         total = [np.hypot(f["error"], f["form"] or 0.0) for f in sel]
+        name = label[qty] + (f", $\\mu_p$ = {mu_p:g}" if frictional else "")
         line = ax.errorbar(qs, values, yerr=total, fmt="-", lw=1, elinewidth=0.7, capsize=3,
-                           label=label[qty])
+                           label=name)
         color = line[0].get_color()
         ax.errorbar(qs, values, yerr=[f["error"] for f in sel], fmt="none", elinewidth=2.2,
                     capsize=0, color=color)
@@ -172,6 +194,8 @@ def plot_quasistatic(fits, out, label):
     axes[0].set_ylabel(r"$\mu_c$")
     axes[1].set_ylabel(r"$N_{1,c}/p_y$, $N_{2,c}/p_y$")
     axes[1].legend(fontsize=7)
+    if frictional:
+        axes[0].legend(fontsize=7)
     axes[1].axhline(0, color="gray", lw=0.5)
     axes[2].set_ylabel(r"$\phi_c$")
     axes[3].set_ylabel(r"$Z_c$")

@@ -140,3 +140,7 @@ gtest_discover_tests(test_campaign_study PROPERTIES LABELS unit DISCOVERY_TIMEOU
 # `campaign run` (twice = once, killed and resumed, status, report).
 add_test(NAME campaign_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/campaign_file.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(campaign_file PROPERTIES LABELS integration TIMEOUT 300)
+# Friction downstream: submit --friction sweeps, results, aggregate per (Q, mu_p), export/import,
+# report and plot.
+add_test(NAME friction_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/friction_study.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(friction_study PROPERTIES LABELS integration TIMEOUT 300)

@@ -7,34 +7,25 @@
 
 #include "campaign/fit_settings.hpp"
 #include "campaign/vocabulary.hpp"
+#include "io/text.hpp"
+#include "sim/run_parameters.hpp"
 #include "store.hpp"
 
 namespace rodflow::jobrunner {
 
-int aggregate(const AggregateOptions& o) {
-  check_fit_window(o.fit);
-  db::Store store = open_store(o.db);
-  std::vector<std::string> excluded;
-  SeedCalibrations calibrations;
-  const ResultGrid grid = result_grid(store, &excluded, &calibrations);
-  require_points_in_window(grid, o.fit);  // a fit of nothing is an error, not a silent 0
-  std::printf("fit window: %s\n", fit_window_text(o.fit).c_str());
-  for (const auto& e : excluded)
-    std::printf(
-        "left out: %s never found a steady state (stop_reason max_strain_not_steady); "
-        "rerun it with a larger --strain-max\n",
-        e.c_str());
-  for (const auto& line : seed_calibration_lines(grid, calibrations))
-    std::printf("%s\n", line.c_str());
+namespace {
+
+// The table of one friction coefficient's fits (all of them when the
+// campaign is frictionless); counts its messages and flags.
+void print_fits(const std::vector<QuantityFit>& fits, const FitWindow& w, int& messages,
+                int& flagged) {
   std::printf("%-6s %-5s %-24s %-10s %-20s %-6s %-3s %-9s %-5s | %-22s %-16s\n", "Q", "qty",
               "value (I->0)", "form sys", "coefficient", "alpha", "n", "chi2/dof", "err x",
               "free alpha", "free value");
-  const std::vector<QuantityFit> fits = fit_curves(grid, o.fit);
-  int messages = 0, flagged = 0;
   for (const auto& f : fits) {
     if (!f.fixed) {
-      std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", f.q, f.quantity.c_str(), o.fit.i_min,
-                  o.fit.i_max, f.error.c_str());
+      std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", f.q, f.quantity.c_str(), w.i_min,
+                  w.i_max, f.error.c_str());
       ++messages;
       continue;
     }
@@ -59,6 +50,49 @@ int aggregate(const AggregateOptions& o) {
     std::printf("%-6g %-5s %-24s %-10s %-20s %-6g %-3d %-9s %-5.3g | %-22s %-16s\n", f.q,
                 f.quantity.c_str(), value, form, coef, f.alpha, fixed.points, chi2,
                 fixed.error_scale, free_text.c_str(), free_value.c_str());
+  }
+}
+
+}  // namespace
+
+int aggregate(const AggregateOptions& o) {
+  check_fit_window(o.fit);
+  db::Store store = open_store(o.db);
+  // Curves per friction coefficient mu_p (one table each when the campaign
+  // has friction; the frictionless campaign's output as before).
+  const std::vector<double> frictions = result_frictions(store);
+  const bool frictional = frictions.size() > 1 || frictions.front() > 0;
+  std::vector<ResultGrid> grids;
+  std::vector<SeedCalibrations> calibrations(frictions.size());
+  std::vector<std::string> excluded;
+  int with_points = 0;
+  std::string no_points;
+  for (std::size_t k = 0; k < frictions.size(); ++k) {
+    grids.push_back(result_grid(store, &excluded, &calibrations[k], frictions[k]));
+    try {
+      require_points_in_window(grids.back(), o.fit);
+      ++with_points;
+    } catch (const ParameterError& e) {
+      if (no_points.empty()) no_points = e.what();
+    }
+  }
+  // A fit of nothing is an error, not a silent 0.
+  if (with_points == 0) throw ParameterError(no_points);
+  std::printf("fit window: %s\n", fit_window_text(o.fit).c_str());
+  for (const auto& e : excluded)
+    std::printf(
+        "left out: %s never found a steady state (stop_reason max_strain_not_steady); "
+        "rerun it with a larger --strain-max\n",
+        e.c_str());
+  std::vector<QuantityFit> fits;
+  int messages = 0, flagged = 0;
+  for (std::size_t k = 0; k < frictions.size(); ++k) {
+    if (frictional) std::printf("\nfriction mu_p = %s:\n", number_text(frictions[k]).c_str());
+    for (const auto& line : seed_calibration_lines(grids[k], calibrations[k]))
+      std::printf("%s\n", line.c_str());
+    const std::vector<QuantityFit> these = fit_curves(grids[k], o.fit, frictions[k]);
+    print_fits(these, o.fit, messages, flagged);
+    fits.insert(fits.end(), these.begin(), these.end());
   }
   std::printf(
       "form sys: the largest shift of the value under another form of the fit (free "

@@ -110,24 +110,28 @@ std::vector<PlannedTask> expand_submission(const SubmitRequest& o) {
   if (max_warm && o.strain_max_warm < base.strain_average)
     usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
           ": must be >= --strain-average (" + number_text(base.strain_average) + ")");
+  const std::vector<double> frictions =
+      o.friction.empty() ? std::vector<double>{base.friction} : o.friction;
   std::vector<PlannedTask> plan;
   for (double q : qs)
-    for (auto seed : seeds)
-      for (std::size_t k = 0; k < is.size(); ++k) {
-        RunParams p = base;
-        p.aspect_ratio = q;
-        p.inertial_number = is[k];
-        p.seed = seed;
-        const RunParams fresh = p;
-        const bool child = o.warm_start && k > 0;
-        if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
-        if (child && max_warm) p.strain_max = o.strain_max_warm;
-        // A chained task starts from its parent's steady state: no fresh
-        // packing's transient to wait out.
-        if (child) p.strain_steady_min = 0.0;
-        validate(p);
-        plan.push_back({p, child, fresh});
-      }
+    for (double mu_p : frictions)
+      for (auto seed : seeds)
+        for (std::size_t k = 0; k < is.size(); ++k) {
+          RunParams p = base;
+          p.aspect_ratio = q;
+          p.friction = mu_p;
+          p.inertial_number = is[k];
+          p.seed = seed;
+          const RunParams fresh = p;
+          const bool child = o.warm_start && k > 0;
+          if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
+          if (child && max_warm) p.strain_max = o.strain_max_warm;
+          // A chained task starts from its parent's steady state: no fresh
+          // packing's transient to wait out.
+          if (child) p.strain_steady_min = 0.0;
+          validate(p);
+          plan.push_back({p, child, fresh});
+        }
   return plan;
 }
 
@@ -145,9 +149,10 @@ std::pair<int, int> queue_tasks(db::Store& store, const std::vector<PlannedTask>
     if (t.has_parent) spec.parent_id = parent;
     const auto [id, inserted] = store.submit(spec);
     if (print)
-      std::printf("%s task %lld: Q = %g, I = %g, seed %llu%s\n", inserted ? "added" : "exists",
-                  static_cast<long long>(id), spec.q, spec.inertial,
-                  static_cast<unsigned long long>(spec.seed),
+      std::printf("%s task %lld: Q = %g, %sI = %g, seed %llu%s\n", inserted ? "added" : "exists",
+                  static_cast<long long>(id), spec.q,
+                  t.p.friction > 0 ? ("mu_p = " + number_text(t.p.friction) + ", ").c_str() : "",
+                  spec.inertial, static_cast<unsigned long long>(spec.seed),
                   spec.parent_id
                       ? (", warm start from task " + std::to_string(*spec.parent_id)).c_str()
                       : "");
@@ -235,7 +240,7 @@ int results(const QueryOptions& o) {
   if (o.format == "csv") {
     std::printf("task_id,q,inertial,seed");
     for (const auto& c : cols) std::printf(",%s,%s_err", c.c_str(), c.c_str());
-    std::printf(",strain_averaged,steps,wall_seconds,errors_not_converged\n");
+    std::printf(",strain_averaged,steps,wall_seconds,errors_not_converged,friction\n");
     for (const auto& r : rows) {
       std::printf("%lld,%s,%s,%llu", static_cast<long long>(r.task_id),
                   number_text(r.q, "%.17g").c_str(), number_text(r.inertial, "%.17g").c_str(),
@@ -246,7 +251,7 @@ int results(const QueryOptions& o) {
       std::printf(",%s,%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
                   number_text(r.value("steps"), "%.17g").c_str(),
                   number_text(r.value("wall_seconds"), "%.17g").c_str(),
-                  csv_field(unconverged(r)).c_str());
+                  csv_field(unconverged(r)).c_str(), number_text(r.friction, "%.17g").c_str());
     }
   } else if (o.format == "json") {
     std::printf("[");
@@ -254,7 +259,7 @@ int results(const QueryOptions& o) {
       const auto& r = rows[k];
       JsonObject j;
       j.integer("task_id", r.task_id).number("q", r.q).number("inertial", r.inertial);
-      j.integer("seed", static_cast<long long>(r.seed));
+      j.integer("seed", static_cast<long long>(r.seed)).number("friction", r.friction);
       for (const auto& [name, v] : r.values) j.number(name, v);
       for (const auto& [name, v] : r.text)
         if (name != "extra_json") j.string(name, v);
@@ -262,13 +267,16 @@ int results(const QueryOptions& o) {
     }
     std::printf("\n]\n");
   } else if (o.format == "table") {
-    std::printf("%-5s %-6s %-9s %-5s", "task", "Q", "I", "seed");
+    const bool frictional =
+        std::any_of(rows.begin(), rows.end(), [](const auto& r) { return r.friction > 0; });
+    std::printf("%-5s %-6s %s%-9s %-5s", "task", "Q", frictional ? "mu_p   " : "", "I", "seed");
     for (const auto& c : cols) std::printf(" %-21s", c.c_str());
     std::printf("\n");
     int marks = 0;
     for (const auto& r : rows) {
-      std::printf("%-5lld %-6g %-9.3g %-5llu", static_cast<long long>(r.task_id), r.q, r.inertial,
-                  static_cast<unsigned long long>(r.seed));
+      std::printf("%-5lld %-6g ", static_cast<long long>(r.task_id), r.q);
+      if (frictional) std::printf("%-6g ", r.friction);
+      std::printf("%-9.3g %-5llu", r.inertial, static_cast<unsigned long long>(r.seed));
       for (std::size_t k = 0; k < cols.size(); ++k) {
         const std::string& c = cols[k];
         const double v = r.value(c);

@@ -20,6 +20,8 @@ struct SubmitRequest {
   RunParams base;
   std::vector<double> q, inertial;  // inertial: any order (chains run from the highest down)
   std::vector<std::uint64_t> seeds;
+  // Interparticle friction coefficients mu_p swept like Q (empty: base's).
+  std::vector<double> friction;
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
   double strain_max_warm = -1.0;          // the chained tasks' strain_max (< 0: --strain-max)

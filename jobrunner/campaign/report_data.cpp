@@ -189,10 +189,15 @@ ReportData report_data(const std::string& copy, const FitWindow& fit, double tak
     f.state = db::TaskState::Failed;
     c.failed = store.tasks(f);
     c.eta = campaign_eta(store);
-    SeedCalibrations calibrations;
-    const ResultGrid grid = result_grid(store, &c.excluded, &calibrations);
-    c.calibrated = seed_calibration_lines(grid, calibrations);
-    c.fits = fit_curves(grid, fit);
+    // Fits per friction coefficient mu_p (one set for a frictionless campaign).
+    for (const double mu_p : result_frictions(store)) {
+      SeedCalibrations calibrations;
+      const ResultGrid grid = result_grid(store, &c.excluded, &calibrations, mu_p);
+      for (auto& line : seed_calibration_lines(grid, calibrations))
+        c.calibrated.push_back(mu_p > 0 ? "mu_p = " + number_text(mu_p) + ": " + line : line);
+      const auto these = fit_curves(grid, fit, mu_p);
+      c.fits.insert(c.fits.end(), these.begin(), these.end());
+    }
     store.replace_curves(curve_rows(c.fits, fit));  // the snapshot's: what the figures draw
   }
   c.results = results_table(copy);

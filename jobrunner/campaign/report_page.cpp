@@ -159,14 +159,16 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
     int flagged = 0;
     for (const auto& f : c.fits) {
       if (!f.fixed) {
-        notes.push_back("Q = " + fmt("%g", f.q) + ", " + f.quantity + ": no fit: " + f.error);
+        notes.push_back("Q = " + fmt("%g", f.q) +
+                        (f.friction > 0 ? ", mu_p = " + fmt("%g", f.friction) : std::string()) +
+                        ", " + f.quantity + ": no fit: " + f.error);
         continue;
       }
       const auto& x = *f.fixed;
       const bool bad_form = x.reduced_chi2 > kFlagReducedChi2;
       flagged += bad_form ? 1 : 0;
       rows.push_back(
-          {fmt("%g", f.q), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
+          {fmt("%g", f.q), fmt("%g", f.friction), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
            std::isfinite(f.form_systematic)
                ? fmt("%.2g", f.form_systematic) + " (" + f.form_source + ")"
                : "\u2013",
@@ -175,10 +177,18 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
            f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g") : "(needs 4 points)",
            f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
     }
-    h.table("curves",
-            {"Q", "quantity", "value (I\u21920)", "form systematic", "coefficient", "alpha",
-             "points", "chi2/dof", "err x", "free alpha", "free value"},
-            rows);
+    // The friction column only where a run had friction.
+    const bool frictional = std::any_of(c.fits.begin(), c.fits.end(),
+                                        [](const QuantityFit& f) { return f.friction > 0; });
+    std::vector<std::string> head = {
+        "Q",           "mu_p",      "quantity", "value (I\u21920)", "form systematic",
+        "coefficient", "alpha",     "points",   "chi2/dof",         "err x",
+        "free alpha",  "free value"};
+    if (!frictional) {
+      head.erase(head.begin() + 1);
+      for (auto& r : rows) r.erase(r.begin() + 1);
+    }
+    h.table("curves", head, rows);
     h.element("p",
               "Form systematic: the largest shift of the value under another form of the fit "
               "(the free-alpha fit, alpha \u2213 " +

@@ -112,18 +112,30 @@ void apply_seed_calibrations(ResultGrid& grid, const SeedCalibrations& c) {
   }
 }
 
+std::vector<double> result_frictions(const db::Store& store) {
+  std::vector<double> out;
+  for (const auto& r : store.results({}))
+    if (std::find(out.begin(), out.end(), r.friction) == out.end()) out.push_back(r.friction);
+  std::sort(out.begin(), out.end());
+  if (out.empty()) out.push_back(0.0);
+  return out;
+}
+
 ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded,
-                       SeedCalibrations* calibrations) {
+                       SeedCalibrations* calibrations, double friction) {
   ResultGrid grid;
   for (const auto& r : store.results({})) {
+    if (r.friction != friction) continue;
     bool not_steady = false;
     for (const auto& [k, v] : r.text)
       not_steady = not_steady || (k == "stop_reason" && v == "max_strain_not_steady");
     if (not_steady) {
       if (excluded != nullptr) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "Q = %g, I = %g, seed %llu (task %lld)", r.q, r.inertial,
-                      static_cast<unsigned long long>(r.seed), static_cast<long long>(r.task_id));
+        std::snprintf(buf, sizeof buf, "Q = %g, %sI = %g, seed %llu (task %lld)", r.q,
+                      friction > 0 ? ("mu_p = " + number_text(friction) + ", ").c_str() : "",
+                      r.inertial, static_cast<unsigned long long>(r.seed),
+                      static_cast<long long>(r.task_id));
         excluded->push_back(buf);
       }
       continue;
@@ -150,7 +162,7 @@ void check_fit_window(const FitWindow& w) {
                          "] is not allowed: need 0 < i-min < i-max");
 }
 
-std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w) {
+std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w, double friction) {
   std::vector<QuantityFit> out;
   for (const auto& [q, by_i] : grid) {
     for (const auto& qty : fitted_quantities()) {
@@ -164,6 +176,7 @@ std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w) 
       }
       QuantityFit f;
       f.q = q;
+      f.friction = friction;
       f.quantity = qty.name;
       f.alpha = qty.use_z_alpha ? w.alpha_z : w.alpha;
       try {
@@ -205,10 +218,11 @@ std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const
     if (!f.fixed) continue;
     const auto& x = *f.fixed;
     rows.push_back({f.q, f.quantity, "fixed", x.c, x.c_error, x.a, x.a_error, f.alpha, 0.0, w.i_min,
-                    w.i_max, x.points, x.reduced_chi2, f.form_systematic});
+                    w.i_max, x.points, x.reduced_chi2, f.form_systematic, f.friction});
     if (const auto& fr = f.free)
       rows.push_back({f.q, f.quantity, "free", fr->c, fr->c_error, fr->a, fr->a_error, fr->alpha,
-                      fr->alpha_error, w.i_min, w.i_max, fr->points, fr->reduced_chi2});
+                      fr->alpha_error, w.i_min, w.i_max, fr->points, fr->reduced_chi2,
+                      std::numeric_limits<double>::quiet_NaN(), f.friction});
   }
   return rows;
 }

@@ -69,8 +69,12 @@ std::vector<std::string> seed_calibration_lines(const ResultGrid& grid,
 // never found a steady state (stop_reason max_strain_not_steady: averages
 // over the second half, not to be trusted) are left out, and listed in
 // `excluded` ("Q = 3, I = 0.01, seed 1 (task 10)") when given.
+// Only the runs of one interparticle friction coefficient (mu_p, default 0:
+// the frictionless runs) enter a grid: curves are fitted per (Q, mu_p).
 ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded = nullptr,
-                       SeedCalibrations* calibrations = nullptr);
+                       SeedCalibrations* calibrations = nullptr, double friction = 0.0);
+// The friction coefficients of the done results, ascending ({0} when none).
+std::vector<double> result_frictions(const db::Store& store);
 
 // The fit window of the quasi-static curves (aggregate and report).
 struct FitWindow {
@@ -87,6 +91,7 @@ void check_fit_window(const FitWindow& w);
 // check (absent with fewer than 4 points).
 struct QuantityFit {
   double q = 0.0;
+  double friction = 0.0;  // mu_p of the grid's runs (fit_curves' argument)
   std::string quantity;  // mu, n1, n2, phi, z
   double alpha = 0.0;    // the fixed exponent used
   std::optional<observe::PowerLawFit> fixed, free;
@@ -105,7 +110,8 @@ inline constexpr double kFormAlphaStep = 0.1;
 inline constexpr double kFlagReducedChi2 = 3.0;
 // Per Q (ascending), per quantity in the order mu, n1, n2, phi, z: the points
 // of the grid inside the window fitted. Precondition: check_fit_window(w).
-std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w);
+std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w,
+                                   double friction = 0.0);
 // The rows of table `curves` for these fits (fixed, then free where present).
 std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const FitWindow& w);
 

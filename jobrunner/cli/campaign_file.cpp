@@ -48,6 +48,8 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
       {"block", "log10-inertial-range", "[from, to, points]",
        "points values of log10 I evenly spaced from `from` to `to` (both included; points >= 2)"},
       {"block", "seeds", "an integer >= 0 or a list of them (default [1])", "random seeds"},
+      {"block", "friction", "a number >= 0 or a list of them (default 0: frictionless)",
+       "interparticle friction coefficients mu_p, swept like q"},
       {"block", "warm-start", "true or false (false)",
        "chain each (Q, seed)'s I from the highest down (submit --warm-start)"},
       {"block", "strain-equilibrate-warm", "a number >= 0 (10)",
@@ -325,6 +327,8 @@ class Reader {
     } else {
       r.seeds.push_back(r.base.seed);
     }
+    if (const TomlValue* v = lookup(b, d, "friction"))
+      r.friction = numbers_of(*v, "friction", b.find("friction") ? where : "[defaults]");
     if (const TomlValue* v = lookup(b, d, "warm-start"))
       r.warm_start = bool_of(*v, "warm-start", b.find("warm-start") ? where : "[defaults]");
     const auto strain = [&](const char* key, const char* param, double& out) {

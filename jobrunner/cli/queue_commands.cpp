@@ -19,7 +19,7 @@ struct SubmitOptions {
   std::string db;
   // Comma-separated lists, parsed in submit_command() so that a bad item
   // gets a message naming it.
-  std::string q, inertial, log10_inertial, seeds;
+  std::string q, inertial, log10_inertial, seeds, friction;
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
   double strain_max_warm = -1.0;          // the chained tasks' strain_max (< 0: --strain-max)
@@ -69,6 +69,7 @@ int submit_command(const SubmitOptions& o, const CLI::App& app) {
   } else {
     r.seeds.push_back(o.run.params.seed);
   }
+  if (app.count("--friction")) r.friction = parse_list("--friction", o.friction);
   r.db = o.db;
   r.base = finalize(o.run, false);  // each task is validated by submit()
   r.warm_start = o.warm_start;
@@ -108,6 +109,9 @@ void add_submit_command(Commands& commands) {
                              "log10 of the inertial numbers, comma separated");
   in->excludes(li);
   app->add_option("--seeds,--seed", o->seeds, "random seeds, comma separated (--seed: one)");
+  app->add_option("--friction", o->friction,
+                  "interparticle friction coefficients mu_p, comma separated (swept like --q; "
+                  "default 0: frictionless)");
   app->add_flag("--warm-start", o->warm_start,
                 "chain each (Q, seed)'s rates from the highest I down: each task starts from the "
                 "final state of the previous one");

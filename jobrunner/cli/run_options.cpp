@@ -32,7 +32,8 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   // integers digits in range: no wrap-around of "-1"), then by validate().
   for (const auto& info : kParameters) {
     if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
-    const bool task_key = info.key == "q" || info.key == "inertial" || info.key == "seed";
+    const bool task_key =
+        info.key == "q" || info.key == "inertial" || info.key == "seed" || info.key == "friction";
     if (task_key && !task_keys) continue;  // submit takes lists of these
     const std::string range = range_text(info);
     const std::string help =

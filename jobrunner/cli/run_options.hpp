@@ -43,7 +43,8 @@ struct RunOptions {
 
 // Adds every run option (and --config FILE for a TOML file with the same
 // keys; unknown keys are rejected) to the subcommand. task_keys = false
-// leaves out --q, --inertial, --log10-inertial, --seed (submit takes lists).
+// leaves out --q, --inertial, --log10-inertial, --seed and --friction (submit
+// takes lists).
 void add_run_options(CLI::App& app, RunOptions& o, bool task_keys = true);
 
 // Replaces every `--config FILE` in args (the arguments after the

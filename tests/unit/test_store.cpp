@@ -105,7 +105,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "7");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "8");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -114,6 +114,20 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
 
 // A version-2 database (before the stop-reason columns) is migrated on
 // open, keeping its results.
+// The tables and views of schema 2 that schema 8 rebuilt (curves with
+// friction in its key), to make an older file of a current one.
+constexpr const char* kCurvesV2 =
+    "CREATE TABLE curves (q REAL NOT NULL, quantity TEXT NOT NULL, fit TEXT NOT NULL CHECK (fit "
+    "IN ('fixed', 'free')), value REAL, error REAL, coefficient REAL, coefficient_error REAL, "
+    "alpha REAL, alpha_error REAL, i_min REAL, i_max REAL, points INTEGER, reduced_chi2 REAL, "
+    "PRIMARY KEY (q, quantity, fit))";
+constexpr const char* kCurvesFixedV2 =
+    "CREATE VIEW curves_fixed AS SELECT q, quantity, value, error, coefficient, alpha, points, "
+    "reduced_chi2 FROM curves WHERE fit = 'fixed'";
+constexpr const char* kResultsFullV2 =
+    "CREATE VIEW results_full AS SELECT t.id AS task_id, t.q AS q, t.inertial_number AS "
+    "inertial, t.seed AS seed, r.* FROM results r JOIN tasks t ON t.id = r.task_id";
+
 TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
   {
     Store s = open();
@@ -132,8 +146,8 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
         "ALTER TABLE results DROP COLUMN cpu_seconds", "ALTER TABLE tasks DROP COLUMN slurm_job",
         "ALTER TABLE tasks DROP COLUMN slurm_index", "ALTER TABLE tasks DROP COLUMN task_dir",
         "DROP TABLE quantities", "ALTER TABLE results DROP COLUMN errors_not_converged",
-        "DROP TABLE settings", "ALTER TABLE curves DROP COLUMN form_systematic",
-        "PRAGMA user_version = 2"})
+        "DROP TABLE settings", "DROP VIEW curves_fixed", "DROP TABLE curves", kCurvesV2,
+        kCurvesFixedV2, "DROP VIEW results_full", kResultsFullV2, "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();
@@ -365,7 +379,8 @@ TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
        {"ALTER TABLE tasks DROP COLUMN slurm_job", "ALTER TABLE tasks DROP COLUMN slurm_index",
         "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
         "ALTER TABLE results DROP COLUMN errors_not_converged", "DROP TABLE settings",
-        "ALTER TABLE curves DROP COLUMN form_systematic", "PRAGMA user_version = 3"})
+        "DROP VIEW curves_fixed", "DROP TABLE curves", kCurvesV2, kCurvesFixedV2,
+        "DROP VIEW results_full", kResultsFullV2, "PRAGMA user_version = 3"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Friction downstream (issue 29, item 6): submit sweeps mu_p like Q, results
+# and aggregate are per (Q, mu_p), the curves table and views carry the
+# friction, export and import keep it (task hashes), plot and report show it;
+# a frictionless campaign's tasks keep their hashes.
+# Usage: friction_study.sh path/to/rodflow
+set -uo pipefail
+source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
+R="$(realpath "$1")"
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+cd "$TMP"
+SMALL=(--particles 150 --strain-equilibrate 0.3 --strain-average 0.3 --sample-strain 0.01)
+
+"$R" submit --db f.db --q 1 --friction 0,0.5 --inertial 0.1,0.07,0.05 "${SMALL[@]}" > sub.out 2>&1
+check "submit --friction 0,0.5: 6 tasks" test "$(sql f.db "select count(*) from tasks")" = 6
+check "... the frictional ones say mu_p" test "$(grep -c 'mu_p = 0.5' sub.out)" = 3
+check "... friction in their parameters only when > 0" \
+  test "$(sql f.db "select count(*) from tasks where params_json like '%friction%'")" = 3
+"$R" submit --db plain.db --q 1 --inertial 0.1,0.07,0.05 "${SMALL[@]}" > /dev/null 2>&1
+check "the frictionless tasks' hashes are those of a submit without --friction" \
+  test "$(sql f.db "select group_concat(params_hash) from (select params_hash from tasks where params_json not like '%friction%' order by params_hash)")" = \
+       "$(sql plain.db "select group_concat(params_hash) from (select params_hash from tasks order by params_hash)")"
+"$R" worker --db f.db --workdir w --until-empty --quiet
+check "all done" test "$(sql f.db "select count(*) from tasks where state = 'done'")" = 6
+check "results_by_point: a point per (Q, mu_p, I)" \
+  test "$(sql f.db "select count(*) from results_by_point")" = 6
+check "results_full names the friction" \
+  test "$(sql f.db "select count(*) from results_full where friction = 0.5")" = 3
+"$R" results --db f.db > res.out
+check "results shows a mu_p column" grep -q "mu_p" res.out
+"$R" fit-window --db f.db --i-min 0.04 --i-max 0.2 > /dev/null
+"$R" aggregate --db f.db > agg.out 2>&1
+check "aggregate exits 0" test $? -eq 0
+check "... a table per mu_p" test "$(grep -c '^friction mu_p = ' agg.out)" = 2
+check "curves per (Q, mu_p)" \
+  test "$(sql f.db "select count(distinct friction) from curves_fixed where quantity = 'mu'")" = 2
+mu0=$(sql f.db "select value from curves_fixed where quantity = 'mu' and friction = 0")
+mu5=$(sql f.db "select value from curves_fixed where quantity = 'mu' and friction = 0.5")
+check "friction raises mu_c (mu_c(0.5) $mu5 > mu_c(0) $mu0)" \
+  /usr/bin/python3 -c "import sys; sys.exit(0 if $mu5 > $mu0 + 0.05 else 1)"
+"$R" export-results --db f.db --out f.csv > /dev/null
+"$R" import-results --db again.db f.csv > /dev/null 2>&1
+check "export and import keep friction (hashes checked on import)" \
+  test "$(sql again.db "select count(*) from results_full where friction = 0.5")" = 3
+"$R" report --db f.db --out r.html > /dev/null 2>&1
+check "the report's curves have a mu_p column" grep -q "<th>mu_p</th>" r.html
+"$R" plot --db f.db --out figs > /dev/null 2>&1
+check "plot draws the frictional campaign" test -s figs/quasistatic_vs_Q.png
+echo "$pass passed, $fails failed"
+test $fails -eq 0
