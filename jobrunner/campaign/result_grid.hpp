@@ -92,8 +92,8 @@ void check_fit_window(const FitWindow& w);
 struct QuantityFit {
   double q = 0.0;
   double friction = 0.0;  // mu_p of the grid's runs (fit_curves' argument)
-  std::string quantity;  // mu, n1, n2, phi, z
-  double alpha = 0.0;    // the fixed exponent used
+  std::string quantity;   // mu, n1, n2, phi, z
+  double alpha = 0.0;     // the fixed exponent used
   std::optional<observe::PowerLawFit> fixed, free;
   std::string error;
   // The form systematic of the fixed fit's value (docs/physics.md#quasi-static-fits):
@@ -111,7 +111,7 @@ inline constexpr double kFlagReducedChi2 = 3.0;
 // Per Q (ascending), per quantity in the order mu, n1, n2, phi, z: the points
 // of the grid inside the window fitted. Precondition: check_fit_window(w).
 std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w,
-                                   double friction = 0.0);
+                                    double friction = 0.0);
 // The rows of table `curves` for these fits (fixed, then free where present).
 std::vector<db::CurveRow> curve_rows(const std::vector<QuantityFit>& fits, const FitWindow& w);
 
