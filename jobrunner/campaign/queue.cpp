@@ -49,14 +49,17 @@ void print_plan_header() {
 
 TaskCost print_plan_row(const RunParams& p, bool warm, std::optional<db::TaskState> state,
                         const CostModel& model) {
+  // A frictional task says its mu_p at the end of its row.
+  const std::string mu_p = p.friction > 0 ? "; mu_p = " + number_text(p.friction) : "";
   if (state == db::TaskState::Done) {
-    std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)\n", p.aspect_ratio,
-                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles);
+    std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)%s\n", p.aspect_ratio,
+                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles,
+                mu_p.c_str());
     return {};
   }
   const TaskCost c = model.estimate(p, warm);
   const std::string where =
-      state ? " [" + std::string(db::state_name(*state)) + " in the database]" : "";
+      (state ? " [" + std::string(db::state_name(*state)) + " in the database]" : "") + mu_p;
   std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
               p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
               c.steps, format_duration(c.cpu_seconds).c_str(),
