@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "campaign/vocabulary.hpp"
 #include "io/text.hpp"
@@ -177,6 +180,71 @@ ResultsTable results_table(const std::string& file) {
   return results_table(db.get());
 }
 
+namespace {
+
+PointsTable points_table(const db::Store& store) {
+  struct Acc {
+    std::vector<std::vector<double>> values, errors;  // per quantity, per seed
+  };
+  std::vector<std::pair<std::string, std::string>> quantities;  // name, column
+  for (const auto& c : store.result_value_columns())
+    for (const auto& q : observe::kQuantities)
+      if (q.column == c) quantities.emplace_back(std::string(q.name), c);
+  std::map<std::tuple<double, double, double>, Acc> points;  // (q, friction, I)
+  bool frictional = false;
+  for (const auto& r : store.results({})) {
+    frictional = frictional || r.friction > 0;
+    Acc& a = points[{r.q, r.friction, r.inertial}];
+    a.values.resize(quantities.size());
+    a.errors.resize(quantities.size());
+    for (std::size_t k = 0; k < quantities.size(); ++k) {
+      const double v = r.value(quantities[k].second);
+      if (!std::isfinite(v)) continue;
+      a.values[k].push_back(v);
+      a.errors[k].push_back(r.value(quantities[k].second + "_err"));
+    }
+  }
+  PointsTable t;
+  t.header = {"Q"};
+  if (frictional) t.header.emplace_back("mu_p");
+  t.header.insert(t.header.end(), {"I", "seeds"});
+  std::vector<bool> shown(quantities.size(), false);
+  for (const auto& [key, a] : points)
+    for (std::size_t k = 0; k < quantities.size(); ++k) shown[k] = shown[k] || !a.values[k].empty();
+  for (std::size_t k = 0; k < quantities.size(); ++k)
+    if (shown[k]) t.header.push_back(quantities[k].second);
+  for (const auto& [key, a] : points) {
+    const auto& [q, mu_p, inertial] = key;
+    std::vector<std::string> row = {fmt("%g", q)};
+    if (frictional) row.push_back(fmt("%g", mu_p));
+    std::size_t seeds = 0;
+    for (const auto& v : a.values) seeds = std::max(seeds, v.size());
+    row.insert(row.end(), {fmt("%.4g", inertial), std::to_string(seeds)});
+    for (std::size_t k = 0; k < quantities.size(); ++k) {
+      if (!shown[k]) continue;
+      const auto& v = a.values[k];
+      if (v.empty()) {
+        row.emplace_back("\u2013");
+        continue;
+      }
+      double mean = 0.0;
+      for (double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      double spread = a.errors[k].front();
+      if (v.size() >= 2) {
+        double ss = 0.0;
+        for (double x : v) ss += (x - mean) * (x - mean);
+        spread = std::sqrt(ss / static_cast<double>(v.size() - 1));
+      }
+      row.push_back(plus_minus(mean, spread));
+    }
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+}  // namespace
+
 ReportData report_data(const std::string& copy, const FitWindow& fit, double taken) {
   ReportData c;
   c.taken = taken;
@@ -199,6 +267,7 @@ ReportData report_data(const std::string& copy, const FitWindow& fit, double tak
       c.fits.insert(c.fits.end(), these.begin(), these.end());
     }
     store.replace_curves(curve_rows(c.fits, fit));  // the snapshot's: what the figures draw
+    c.points = points_table(store);
   }
   c.results = results_table(copy);
   return c;

@@ -36,6 +36,15 @@ struct ResultsTable {
 // Read from database file `db` with SQLite's own API.
 ResultsTable results_table(const std::string& db);
 
+// One row per (Q, mu_p, I) point: the seeds' mean of each quantity and
+// their spread (the seeds' standard deviation with 2 or more seeds, the
+// run's own error with one), as "mean +- spread"; the header is Q, mu_p
+// (only when a run had friction), I, seeds, then the quantities.
+struct PointsTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
 // One figure of the plot script: its file stem and its PNG bytes.
 struct Figure {
   std::string name, png;
@@ -51,6 +60,7 @@ struct ReportData {
   std::vector<std::string> calibrated;  // seed_calibration_lines
   std::vector<QuantityFit> fits;
   ResultsTable results;
+  PointsTable points;
   std::vector<Figure> figures;  // filled by the caller (the plot script)
 };
 

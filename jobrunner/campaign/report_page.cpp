@@ -26,7 +26,7 @@ h2 { font-size: 1.2em; margin-top: 1.8em; border-bottom: 1px solid #ccc; }
 table { border-collapse: collapse; margin: 0.5em 0; }
 th, td { border: 1px solid #ddd; padding: 2px 8px; text-align: left; white-space: nowrap;
          font-variant-numeric: tabular-nums; }
-th { background: #f2f2f2; position: sticky; top: 0; }
+th { background: #f2f2f2; position: sticky; top: 0; cursor: pointer; }
 tbody tr:nth-child(even) { background: #fafafa; }
 pre { white-space: pre-wrap; margin: 0; font-size: 12px; max-width: 70em; }
 figure { margin: 1em 0; }
@@ -38,6 +38,27 @@ figcaption { color: #555; }
 // (naturalWidth > 0): a test, or a reader, sees a broken figure at once.
 constexpr const char* kScript = R"js(
 window.addEventListener('load', function () {
+  // Every table sorts by a column when its head is clicked (numbers by the
+  // value before any +-, the rest as text; a second click reverses).
+  var heads = document.querySelectorAll('th');
+  for (var h = 0; h < heads.length; ++h) heads[h].addEventListener('click', function () {
+    var th = this, table = th.closest('table'), body = table.tBodies[0];
+    var col = Array.prototype.indexOf.call(th.parentNode.children, th);
+    var up = th.getAttribute('data-sorted') !== 'up';
+    var rows = Array.prototype.slice.call(body.rows);
+    var key = function (r) {
+      var t = r.cells[col] ? r.cells[col].textContent : '';
+      var x = parseFloat(t);
+      return isNaN(x) ? t : x;
+    };
+    rows.sort(function (a, b) {
+      var x = key(a), y = key(b);
+      var d = (typeof x === typeof y) ? (x < y ? -1 : x > y ? 1 : 0) : (typeof x === 'number' ? -1 : 1);
+      return up ? d : -d;
+    });
+    for (var k = 0; k < rows.length; ++k) body.appendChild(rows[k]);
+    th.setAttribute('data-sorted', up ? 'up' : 'down');
+  });
   var images = document.querySelectorAll('img'), loaded = 0;
   for (var k = 0; k < images.length; ++k)
     if (images[k].complete && images[k].naturalWidth > 0) ++loaded;
@@ -74,73 +95,15 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
     h.element("p", "No finished task yet: no results, no curves, no figures.",
               "class=\"empty\" id=\"no-results\"");
 
-  // Tasks: as `rodflow status`.
-  h.element("h2", "Tasks");
-  {
-    std::vector<std::string> header, row;
-    int total = 0;
-    for (const char* s : {"queued", "running", "done", "failed", "cancelled"}) {
-      header.emplace_back(s);
-      const int n = c.counts.count(s) ? c.counts.at(s) : 0;
-      row.push_back(std::to_string(n));
-      total += n;
-    }
-    header.emplace_back("total");
-    row.push_back(std::to_string(total));
-    h.table("task-counts", header, {row});
+  h.element("h2", "Figures");
+  if (c.figures.empty()) h.element("p", "No figures (no finished task).", "class=\"empty\"");
+  for (const auto& f : c.figures) {
+    std::string caption = f.name;
+    std::replace(caption.begin(), caption.end(), '_', ' ');
+    h.raw("<figure><img alt=\"").text(f.name).raw("\" src=\"data:image/png;base64,");
+    h.raw(base64_encode(f.png)).raw("\">");
+    h.element("figcaption", caption).raw("</figure>\n");
   }
-  const std::string eta = eta_text(c.eta);
-  h.element("p", eta.empty() ? "No task queued or running." : eta, "id=\"eta\"");
-  if (!c.running.empty()) {
-    h.element("h3", "Running");
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& t : c.running)
-      rows.push_back({std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
-                      std::to_string(t.seed), t.lease_owner,
-                      t.heartbeat > 0 ? fmt("%.0f s ago", c.taken - t.heartbeat) : "never",
-                      fmt("%.0f %%", 100.0 * t.progress), t.progress_text});
-    h.table("running", {"task", "Q", "I", "seed", "on", "heartbeat", "progress", "status"}, rows);
-  }
-  if (!c.failed.empty()) {
-    h.element("h3", "Failed");
-    h.raw("<div class=\"scroll\"><table id=\"failed\"><thead><tr>");
-    for (const char* th : {"task", "Q", "I", "seed", "attempts", "error"}) h.element("th", th);
-    h.raw("</tr></thead><tbody>\n");
-    for (const auto& t : c.failed) {
-      h.raw("<tr>");
-      for (const std::string& cell : {std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
-                                      std::to_string(t.seed), std::to_string(t.attempts)})
-        h.element("td", cell);
-      h.raw("<td>").element("pre", t.last_error).raw("</td></tr>\n");
-    }
-    h.raw("</tbody></table></div>\n");
-  }
-
-  // Results: as `rodflow results`, one row per done task.
-  h.element("h2", "Results");
-  if (done) {
-    h.element("p",
-              "Steady-state averages of each done task with their statistical errors "
-              "(block averages), one row per task.",
-              "class=\"note\"");
-    std::vector<std::string> head = {"task", "Q", "I", "seed"};
-    auto qh = head, dh = head;
-    qh.insert(qh.end(), c.results.quantities.begin(), c.results.quantities.end());
-    dh.insert(dh.end(), c.results.details.begin(), c.results.details.end());
-    h.table("results", qh, c.results.quantity_rows);
-    if (c.results.unconverged > 0)
-      h.element("p",
-                "* error not converged (" + std::to_string(c.results.unconverged) +
-                    " value(s)): the run was too short for the correlation time of that "
-                    "quantity, so its error bar is a lower bound; average longer.",
-                "class=\"note\" id=\"not-converged\"");
-    h.raw("<details><summary>Run details (strains, steps, CPU, stop reason, build)</summary>\n");
-    h.table("run-details", dh, c.results.detail_rows);
-    h.raw("</details>\n");
-  } else {
-    h.element("p", "No finished task yet.", "class=\"empty\"");
-  }
-
   // Curves: as `rodflow aggregate`, over the same window.
   h.element("h2", "Quasi-static curves");
   if (done) {
@@ -212,15 +175,79 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
     h.element("p", "No finished task yet: no curves.", "class=\"empty\"");
   }
 
-  h.element("h2", "Figures");
-  if (c.figures.empty()) h.element("p", "No figures (no finished task).", "class=\"empty\"");
-  for (const auto& f : c.figures) {
-    std::string caption = f.name;
-    std::replace(caption.begin(), caption.end(), '_', ' ');
-    h.raw("<figure><img alt=\"").text(f.name).raw("\" src=\"data:image/png;base64,");
-    h.raw(base64_encode(f.png)).raw("\">");
-    h.element("figcaption", caption).raw("</figure>\n");
+  // Results: one row per (Q, mu_p, I) point, every task's row behind it.
+  h.element("h2", "Results");
+  if (done) {
+    h.element("p",
+              "One row per point: the seeds' mean of each quantity \u00b1 their spread (the "
+              "standard deviation of the seeds; with one seed, the run's own error). Click a "
+              "column's head to sort.",
+              "class=\"note\"");
+    h.table("points", c.points.header, c.points.rows);
+    h.raw(
+        "<details id=\"every-task\"><summary>Every task: its steady-state averages with their "
+        "statistical errors (block averages), as <code>rodflow results</code></summary>\n");
+    std::vector<std::string> head = {"task", "Q", "I", "seed"};
+    auto qh = head, dh = head;
+    qh.insert(qh.end(), c.results.quantities.begin(), c.results.quantities.end());
+    dh.insert(dh.end(), c.results.details.begin(), c.results.details.end());
+    h.table("results", qh, c.results.quantity_rows);
+    if (c.results.unconverged > 0)
+      h.element("p",
+                "* error not converged (" + std::to_string(c.results.unconverged) +
+                    " value(s)): the run was too short for the correlation time of that "
+                    "quantity, so its error bar is a lower bound; average longer.",
+                "class=\"note\" id=\"not-converged\"");
+    h.raw("</details>\n");
+    h.raw("<details><summary>Run details (strains, steps, CPU, stop reason, build)</summary>\n");
+    h.table("run-details", dh, c.results.detail_rows);
+    h.raw("</details>\n");
+  } else {
+    h.element("p", "No finished task yet.", "class=\"empty\"");
   }
+
+  // Tasks: as `rodflow status` (last: what a reader came for is above).
+  h.element("h2", "Tasks");
+  {
+    std::vector<std::string> header, row;
+    int total = 0;
+    for (const char* s : {"queued", "running", "done", "failed", "cancelled"}) {
+      header.emplace_back(s);
+      const int n = c.counts.count(s) ? c.counts.at(s) : 0;
+      row.push_back(std::to_string(n));
+      total += n;
+    }
+    header.emplace_back("total");
+    row.push_back(std::to_string(total));
+    h.table("task-counts", header, {row});
+  }
+  const std::string eta = eta_text(c.eta);
+  h.element("p", eta.empty() ? "No task queued or running." : eta, "id=\"eta\"");
+  if (!c.running.empty()) {
+    h.element("h3", "Running");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& t : c.running)
+      rows.push_back({std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
+                      std::to_string(t.seed), t.lease_owner,
+                      t.heartbeat > 0 ? fmt("%.0f s ago", c.taken - t.heartbeat) : "never",
+                      fmt("%.0f %%", 100.0 * t.progress), t.progress_text});
+    h.table("running", {"task", "Q", "I", "seed", "on", "heartbeat", "progress", "status"}, rows);
+  }
+  if (!c.failed.empty()) {
+    h.element("h3", "Failed");
+    h.raw("<div class=\"scroll\"><table id=\"failed\"><thead><tr>");
+    for (const char* th : {"task", "Q", "I", "seed", "attempts", "error"}) h.element("th", th);
+    h.raw("</tr></thead><tbody>\n");
+    for (const auto& t : c.failed) {
+      h.raw("<tr>");
+      for (const std::string& cell : {std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
+                                      std::to_string(t.seed), std::to_string(t.attempts)})
+        h.element("td", cell);
+      h.raw("<td>").element("pre", t.last_error).raw("</td></tr>\n");
+    }
+    h.raw("</tbody></table></div>\n");
+  }
+
   h.raw("</body></html>\n");
   return h.str();
 }

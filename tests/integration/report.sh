@@ -118,6 +118,16 @@ imgs = re.findall(r"<img alt=\"([^\"]*)\" src=\"data:image/png;base64,([^\"]*)\"
 sys.exit(not imgs or any(base64.b64decode(b, validate=True) != open("figs/%s.png" % a, "rb").read()
                          for a, b in imgs))'
 
+# What a reader came for first: the fits, then one row per point, the tasks last.
+check "order: curves, points, every task, task counts" test \
+  "$(fact f.json '[i for i in f["ids"] if i in ("curves", "points", "results", "task-counts")]')" = \
+  "['curves', 'points', 'results', 'task-counts']"
+check "points: one row per (Q, I)" test "$(fact f.json 'len(t["points"]["rows"])')" = \
+  "$(sql c.db "select count(*) from results_by_point")"
+check "points: the seeds' mean of mu (one seed: the run's value)" test \
+  "$(fact f.json 't["points"]["rows"][0][3].split(" ")[0]')" = \
+  "$(sql c.db "select printf('%.4g', mu) from results_by_point order by q, inertial limit 1")"
+
 # Results: one row per done task, in id order, with the database's values.
 check "results: one row per done task" test "$(fact f.json 'len(t["results"]["rows"])')" = \
   "$(sql c.db "select count(*) from tasks where state = 'done'")"
