@@ -33,6 +33,9 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
        true},
       {"", "fit", "a table", "the fit window (stored as the campaign's fit-window)"},
       {"", "repair", "a table", "a rule that runs a result again (optional)"},
+      {"", "floors", "a table",
+       "protocol floors every task must meet (optional): a block that breaks one is refused, "
+       "naming the task and the floor"},
       {"pass", "name", "a string (letters, digits, - and _)",
        "the pass's name (campaign plan --passes NAME,...)", true},
       {"pass", "description", "a string", "what the pass is for"},
@@ -66,6 +69,15 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
        "the rerun's strain-max (a fresh packing, the block's parameters otherwise); a result "
        "whose strain-max was already this or more is left as it is",
        true},
+      {"floors", "strain-average-rods", "a number >= 0",
+       "every task of Q > 1 averages over at least this shear strain"},
+      {"floors", "strain-average-spheres", "a number >= 0",
+       "every task of Q = 1 averages over at least this shear strain"},
+      {"floors", "strain-steady-min-rods", "a number >= 0",
+       "a chain's first task of Q > 1 (a fresh packing) never averages before this strain of "
+       "its run: its strain-steady-min (automatic stopping) or strain-equilibrate (fixed "
+       "protocol) is at least this"},
+      {"floors", "strain-steady-min-spheres", "a number >= 0", "the same for Q = 1"},
   };
   return keys;
 }
@@ -126,6 +138,7 @@ class Reader {
     const TomlValue* defaults = root.find("defaults");
     if (defaults != nullptr) require_kind(*defaults, TomlValue::Kind::Table, "defaults", "");
     check_block_keys(defaults ? *defaults : empty, "[defaults]");
+    if (const TomlValue* floors = root.find("floors")) floors_ = read_floors(*floors);
     const TomlValue* passes = root.find("pass");
     if (passes == nullptr || passes->kind != TomlValue::Kind::TableArray || passes->items.empty())
       fail("the top level", "pass", passes ? passes->source_text() : "(none)",
@@ -345,14 +358,65 @@ class Reader {
     strain("strain-equilibrate-warm", "strain_equilibrate", r.strain_equilibrate_warm);
     strain("strain-max-warm", "strain_max", r.strain_max_warm);
     // Every task, validated now: a bad one is refused with the block named.
+    std::vector<PlannedTask> tasks;
     try {
-      expand_submission(r);
+      tasks = expand_submission(r);
     } catch (const ParameterError& e) {
       throw ParameterError("campaign file '" + printable(file_) + "', line " +
                            std::to_string(b.line) + ", " + where + ": " + e.what());
     }
+    for (const PlannedTask& t : tasks) check_floors(t, b, where);
     return r;
   }
+
+  // The protocol floors ([floors]) a block's tasks must meet.
+  struct Floors {
+    double strain_average_rods = 0, strain_average_spheres = 0;
+    double steady_min_rods = 0, steady_min_spheres = 0;
+  };
+
+  Floors read_floors(const TomlValue& t) const {
+    require_kind(t, TomlValue::Kind::Table, "floors", "");
+    check_keys(t, "floors", "[floors]", keys_of("floors"));
+    Floors f;
+    const auto field = [&](const char* key, double& out) {
+      const TomlValue* v = t.find(key);
+      if (v == nullptr) return;
+      out = number_of(*v, key, "[floors]");
+      if (!(out >= 0.0 && std::isfinite(out)))
+        fail("[floors]", key, v->source_text(), v->line, "a shear strain >= 0");
+    };
+    field("strain-average-rods", f.strain_average_rods);
+    field("strain-average-spheres", f.strain_average_spheres);
+    field("strain-steady-min-rods", f.steady_min_rods);
+    field("strain-steady-min-spheres", f.steady_min_spheres);
+    return f;
+  }
+
+  void check_floors(const PlannedTask& t, const TomlValue& b, const std::string& where) const {
+    const RunParams& p = t.p;
+    const bool rod = p.aspect_ratio > 1.0;
+    const std::string task = "the task Q = " + number_text(p.aspect_ratio) +
+                             ", I = " + number_text(p.inertial_number, "%.4g") + ", seed " +
+                             std::to_string(p.seed);
+    const double average = rod ? floors_.strain_average_rods : floors_.strain_average_spheres;
+    if (p.strain_average < average)
+      fail(where, "strain-average", number_text(p.strain_average), b.line,
+           "at least " + number_text(average) + " for " + task + " ([floors] strain-average-" +
+               (rod ? "rods" : "spheres") + ")");
+    if (t.has_parent) return;  // a chained task starts from its parent's steady state
+    const double wait = rod ? floors_.steady_min_rods : floors_.steady_min_spheres;
+    const bool automatic = p.target_error > 0;
+    const double begins = automatic ? p.strain_steady_min : p.strain_equilibrate;
+    if (begins < wait)
+      fail(where, automatic ? "strain-steady-min" : "strain-equilibrate", number_text(begins),
+           b.line,
+           "at least " + number_text(wait) + " for " + task +
+               ", a chain's first task (a fresh packing; [floors] strain-steady-min-" +
+               (rod ? "rods" : "spheres") + ")");
+  }
+
+  Floors floors_;
 
   StudyPass pass(const TomlValue& p, std::size_t index, const TomlValue& defaults,
                  const std::vector<StudyPass>& before) const {

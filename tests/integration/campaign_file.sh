@@ -95,6 +95,27 @@ name = \"p\"
 [[pass.block]]
 q = \"two\"
 log10-inertial = [-1]" "key 'q' = \"two\"" "a number"
+refused "a rod task under the floor of its averaging strain" "name = \"x\"
+[floors]
+strain-average-rods = 5
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = [2]
+log10-inertial = [-1]
+particles = 200
+strain-average = 2" "key 'strain-average' = 2" "at least 5 for the task Q = 2" "[floors] strain-average-rods"
+refused "a fresh rod packing averaged too early" "name = \"x\"
+[floors]
+strain-steady-min-rods = 20
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = [2]
+log10-inertial = [-1]
+particles = 200
+target-error = 0.01
+strain-steady-min = 5" "key 'strain-steady-min' = 5" "a chain's first task" "[floors] strain-steady-min-rods"
 refused "a switch given a number" "$(cat "$TMP/good-head.toml")
 warm-start = 1
 $PASS" "key 'warm-start' = 1" "true or false"
