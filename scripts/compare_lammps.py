@@ -104,6 +104,14 @@ def read_final(h5name):
     return x, v, r, box
 
 
+def read_omega(h5name):
+    """final/angular_velocities if rodflow's output has it (it does not, as
+    of this script), else None."""
+    import h5py
+    with h5py.File(h5name, "r") as f:
+        return np.array(f["final/angular_velocities"]) if "final/angular_velocities" in f else None
+
+
 def datafile(args):
     """Writes rodflow's final configuration as a LAMMPS data file
     (atom_style sphere: id type diameter density x y z; Velocities: id vx vy
@@ -123,6 +131,11 @@ def datafile(args):
     xy = math.fmod(off + lead, lx)
     xy = xy if xy < 0.5 * lx else xy - lx
     n = len(r)
+    # Angular velocities: rodflow's output.h5 stores none (final/ holds
+    # positions, velocities, axes, radius, half_length, box), so a frictional
+    # start gives LAMMPS omega = 0 as well as zero contact history; the
+    # report drops a transient (--strain-transient) for that.
+    omega = read_omega(args.h5)
     # Wrap x into the slanted cell at each height (a shift by L_x only: no
     # velocity change, the Lees-Edwards jump belongs to y crossings).
     xs = x[:, 0] - lx * np.floor((x[:, 0] - xy * x[:, 1] / ly) / lx)
@@ -135,10 +148,11 @@ def datafile(args):
             out.write(f"{i + 1} 1 {2.0 * r[i]!r} 1 {xs[i]!r} {x[i, 1]!r} {x[i, 2]!r}\n")
         out.write("\nVelocities\n\n")
         for i in range(n):
-            out.write(f"{i + 1} {v[i, 0]!r} {v[i, 1]!r} {v[i, 2]!r} 0 0 0\n")
+            w = omega[i] if omega is not None else (0, 0, 0)
+            out.write(f"{i + 1} {v[i, 0]!r} {v[i, 1]!r} {v[i, 2]!r} {w[0]!r} {w[1]!r} {w[2]!r}\n")
     mass = float(np.sum(4.0 / 3.0 * math.pi * r ** 3))
     json.dump({"n": n, "lx": lx, "ly": ly, "lz": lz, "xy": xy, "offset": off, "lead": lead,
-               "mass": mass,
+               "mass": mass, "omega_from_rodflow": omega is not None,
                "phi": mass / (lx * ly * lz)}, open(args.data + ".json", "w"))
 
 
@@ -157,9 +171,37 @@ CONTACT_LAW_HOOKE = ("pair_style gran/hooke {k!r} 0.0 {gamma_n!r} 0.0 0.0 0\n"
                      "pair_coeff * *\n")
 
 
+# With friction (--friction MU > 0): rodflow's law is that of pair granular
+# with linear_history (docs/physics.md#friction): k_t = tangential_stiffness
+# k (a stiffness, force/distance, in LAMMPS), gamma_t = x_gt b (LAMMPS:
+# x_gamma_t times the normal damping prefactor, b for `damping velocity`),
+# Coulomb cap mu. Rolling and twisting: none (the default).
+CONTACT_LAW_FRICTION = ("pair_style granular\n"
+                        "pair_coeff * * hooke {k!r} {b!r} tangential linear_history {kt!r} {xgt!r} "
+                        "{mu!r} damping velocity\n")
+
+# The older gran/hooke/history for the frictional speed row: Kn Kt gamma_n
+# gamma_t xmu dampflag, both dampings per pair mass (m_eff gamma v), so
+# gamma_n = b / m_eff(mean pair) and gamma_t = x_gt gamma_n as for gran/hooke;
+# its lever arm is R (not R - delta/2), its history is projected, not turned.
+CONTACT_LAW_HOOKE_HISTORY = ("pair_style gran/hooke/history {k!r} {kt!r} {gamma_n!r} {gamma_t!r} "
+                             "{mu!r} 1\n"
+                             "pair_coeff * *\n")
+
+
 def contact_law(args):
-    if getattr(args, "style", "granular") == "gran/hooke":
-        return CONTACT_LAW_HOOKE.format(k=args.k, gamma_n=args.b / (math.pi / 12.0))
+    style = getattr(args, "style", "granular")
+    mu = getattr(args, "friction", 0.0) or 0.0
+    kt = getattr(args, "tangential_stiffness", 2.0 / 7.0) * args.k
+    xgt = getattr(args, "tangential_damping", 0.5)
+    gamma_n = args.b / (math.pi / 12.0)
+    if style == "gran/hooke":
+        return CONTACT_LAW_HOOKE.format(k=args.k, gamma_n=gamma_n)
+    if style == "gran/hooke/history":
+        return CONTACT_LAW_HOOKE_HISTORY.format(k=args.k, kt=kt, gamma_n=gamma_n,
+                                                gamma_t=xgt * gamma_n, mu=mu)
+    if mu > 0.0:
+        return CONTACT_LAW_FRICTION.format(k=args.k, b=args.b, kt=kt, xgt=xgt, mu=mu)
     return CONTACT_LAW.format(k=args.k, b=args.b)
 
 
@@ -253,6 +295,10 @@ thermo {int(round(40.0 / args.dt))}
 run {2 * int(round(40.0 / args.dt))}
 """
         open(f"{args.dir}/{name}.in", "w").write(text)
+        if name == "oblique" and (getattr(args, "friction", 0.0) or 0.0) > 0.0:
+            law = CONTACT_LAW.format(k=args.k, b=args.b)
+            assert law in text
+            open(f"{args.dir}/friction.in", "w").write(text.replace(law, contact_law(args)))
 
 
 def _thermo_last(log):
@@ -280,11 +326,22 @@ def collision_check(args):
     ok &= abs(mass - math.pi / 6.0) < 1e-12
     ok &= abs(e - args.e) < 0.01
     ok &= spin == 0.0
+    fric = ""
+    try:
+        fo = _thermo_last(f"{args.dir}/friction.log")
+    except FileNotFoundError:
+        fo = None
+    if fo is not None:
+        # The frictional law in the installed binary: the same oblique
+        # collision must now spin the spheres (a torque exists).
+        fspin = max(r["c_wmax"] for r in fo)
+        ok &= fspin > 0.0
+        fric = f"; with the frictional law (linear_history) the same collision spins them, {fspin:.3g}"
     print(f"contact-law check (LAMMPS, two mean spheres, dt = t_c/100): mass {mass:.12g} "
           f"(pi/6 = {math.pi / 6:.12g}), head-on restitution e = {e:.4f} (target {args.e}, "
           f"b = {args.b:.5f} = -2 ln e sqrt(k m_eff)/sqrt(pi^2+ln^2 e) = "
           f"{-2 * ln_e * math.sqrt(m_eff) / math.sqrt(math.pi ** 2 + ln_e ** 2):.5f}), "
-          f"largest spin in an oblique collision {spin:.3g} (frictionless: 0): "
+          f"largest spin in an oblique collision {spin:.3g} (frictionless: 0){fric}: "
           f"{'OK' if ok else 'FAILED'}")
     if not ok:
         sys.exit(1)
@@ -319,12 +376,16 @@ def _thermo_rows(text):
     return []
 
 
-def start_state_stress(h5name, k, b, gamma_dot, lead=0.0):
+def start_state_stress(h5name, k, b, gamma_dot, lead=0.0, gamma_t=0.0, mu=0.0):
     """sigma (xx yy zz xy xz yz) and Z of rodflow's final configuration,
     computed here from the definitions of docs/physics.md#stress-tensor with rodflow's Lees-Edwards
     minimum image, independently of both codes: LAMMPS's sample at step 0
     (the start state, before any step) must reproduce it to rounding. `lead`
-    is added to the offset, as in the data file."""
+    is added to the offset, as in the data file. With friction (gamma_t, mu)
+    it is LAMMPS's own start: zero contact history and zero spin, so the
+    tangential force of its first evaluation (setup: the history is not
+    advanced) is the dashpot alone, -gamma_t v_t, or 0 where that exceeds
+    mu |F_n| (a zero history above the cap gives F_t = 0 in LAMMPS)."""
     x, v, r, box = read_final(h5name)
     lx, ly, lz, off = (float(c) for c in box)
     off += lead
@@ -347,7 +408,16 @@ def start_state_stress(h5name, k, b, gamma_dot, lead=0.0):
         vrel = v[i] - v[i + 1:][sel]
         vrel[:, 0] -= im * gamma_dot * ly
         vn = np.sum(vrel * nrm, axis=1)
-        f = (k * (r[i] + r[i + 1:][sel] - ds) - b * vn)[:, None] * nrm
+        fn = k * (r[i] + r[i + 1:][sel] - ds) - b * vn
+        f = fn[:, None] * nrm
+        if gamma_t > 0.0:
+            vt = vrel - vn[:, None] * nrm
+            ft = -gamma_t * vt
+            fs = np.sqrt(np.sum(ft * ft, axis=1))
+            cap = mu * np.abs(fn)
+            # LAMMPS (pair_granular.cpp, linear_history): above the cap it
+            # rescales the history; with a zero history it sets F_t = 0
+            f = f + ft * (fs <= cap)[:, None]
         w += dd.T @ f
         contacts += int(np.sum(sel))
     m = 4.0 / 3.0 * math.pi * r ** 3
@@ -375,12 +445,17 @@ def stress_from_rows(d, mass, n):
     mom = d[:, 13:16]
     z = d[:, 16] / n  # sum of contact/atom = 2 x pairs in contact
     vol = d[:, 17]
+    # (with friction the tensor is not symmetric: LAMMPS's virial xy is
+    # sum del_x F_y, rodflow's sigma(0, 1) is sum l_x F_y: the same entry)
     # Centre-of-mass drift of v' removed, as rodflow does: K - P P^T / M.
     pp = np.stack([mom[:, 0] ** 2, mom[:, 1] ** 2, mom[:, 2] ** 2, mom[:, 0] * mom[:, 1],
                    mom[:, 0] * mom[:, 2], mom[:, 1] * mom[:, 2]], axis=1) / mass
     sig = -(w + (kin - pp) / vol[:, None])  # xx yy zz xy xz yz
     return {"step": d[:, 0], "sigma": sig, "mu": sig[:, 3] / (-sig[:, 1]), "p": -(sig[:, 0] + sig[:, 1] + sig[:, 2]) / 3.0,
-            "z": z, "sxy": sig[:, 3], "syy": sig[:, 1]}
+            "z": z, "sxy": sig[:, 3], "syy": sig[:, 1],
+            # rodflow's volume-control definitions: p_y = -sigma_yy per sample
+            "n1": (sig[:, 0] - sig[:, 1]) / (-sig[:, 1]), "n2": (sig[:, 1] - sig[:, 2]) / (-sig[:, 1]),
+            "phi": mass / vol}
 
 
 def report(args):
@@ -393,9 +468,21 @@ def report(args):
     lg = lammps_log(args.lammps_log)
     ls = lammps_series(args.lammps_series, info["mass"], n, first_step=first)
     with h5py.File(args.rodflow_h5, "r") as f:
-        rs = {k: np.array(f["series/" + k]) for k in ("mu", "p", "z", "strain", "sxy", "syy")}
+        rs = {k: np.array(f["series/" + k])
+              for k in ("mu", "p", "z", "strain", "sxy", "syy", "n1", "n2", "phi")}
     inc = args.gamma_dot * args.dt
     start_strain = _strain_after(r1)
+    # With friction LAMMPS starts with zero contact history and zero spin
+    # (rodflow's start state has both): the first --strain-transient of the
+    # segment is dropped from both series, the same samples on both sides.
+    first_r = {k: v[0] for k, v in rs.items() if len(v)}
+    first_l = {k: v[0] for k, v in ls.items() if len(v)}
+    tr = args.strain_transient
+    if tr > 0.0:
+        keep = rs["strain"] > start_strain + tr
+        rs = {k: v[keep] for k, v in rs.items()}
+        keep = (ls["step"] - first) * inc > tr
+        ls = {k: (v[keep] if np.ndim(v) and len(v) == len(keep) else v) for k, v in ls.items()}
 
     # Speeds. LAMMPS: loop time of the measured run. rodflow: the shear phase
     # of the continuation run (JSON), and the measured segment alone, i.e.
@@ -410,26 +497,38 @@ def report(args):
 
     rows = []
     for key, label in (("mu", "mu = sigma_xy/(-sigma_yy)"), ("p", "p = -tr(sigma)/3"),
-                       ("z", "Z (contacts/particle)")):
+                       ("n1", "N1/(-sigma_yy)"), ("n2", "N2/(-sigma_yy)"),
+                       ("z", "Z (contacts/particle)"), ("phi", "phi (fixed: volume control)")):
         a = block_average(rs[key])
         b = block_average(ls[key])
         comb = math.hypot(a["error"], b["error"])
-        dev = abs(a["mean"] - b["mean"]) / comb if comb > 0 else float("inf")
-        rows.append((key, label, a, b, dev, r2[key], r2[key + "_err"]))
+        diff = abs(a["mean"] - b["mean"])
+        if comb > 0:
+            dev = diff / comb
+        else:  # a constant (phi in volume control): equal to rounding or not
+            dev = 0.0 if diff <= 1e-12 * abs(a["mean"]) else float("inf")
+        rows.append((key, label, a, b, dev, r2.get(key, float("nan")),
+                     r2.get(key + "_err", float("nan"))))
 
     def fmt(e, key):
         if key == "p":
             s = f"{e['mean']:.4e} ± {e['error']:.1e}"
+        elif key == "phi":
+            s = f"{e['mean']:.6f} ± {e['error']:.1e}"
         else:
             s = f"{e['mean']:.4f} ± {e['error']:.4f}"
         return s + ("" if e["converged"] else " (nc)")
 
     strain_l = lg["steps"] * inc
+    fr = ""
+    if args.friction > 0.0:
+        fr = (f", friction mu_p = {args.friction:g}, k_t = {args.tangential_stiffness:.6g} k, "
+              f"gamma_t = {args.tangential_damping:g} b, transient strain {tr:g} dropped from both")
     print()
     print(f"rodflow vs LAMMPS: N = {n}, phi = {info['phi']:.4f}, gamma_dot = {args.gamma_dot:.6g}, "
           f"dt = {args.dt:.6g}, b = {args.b:.6g}, measured strain {strain_l:.3g} from the common "
           f"start at strain {start_strain:.4g} ({lg['steps']} steps; rodflow {seg_steps}), "
-          f"one core each (the same CPU, pinned), one after the other")
+          f"one core each (the same CPU, pinned), one after the other{fr}")
     print()
     print("| quantity | rodflow | LAMMPS | abs(diff) / combined error | agree (< 2) |")
     print("|---|---|---|---|---|")
@@ -439,7 +538,7 @@ def report(args):
     if args.lammps_hooke_log:
         hg = lammps_log(args.lammps_hooke_log)
         hooke_speed = hg["steps"] * hg["atoms"] / hg["loop_s"]
-        print(f"| speed, LAMMPS pair_style gran/hooke | | {hooke_speed:.3e} | | |")
+        print(f"| speed, LAMMPS pair_style {args.lammps_hooke_style} | | {hooke_speed:.3e} | | |")
         print(f"| speed ratio rodflow / LAMMPS's faster style | "
               f"{rod_speed / max(lam_speed, hooke_speed):.2f} | | | |")
     for key, label, a, b, dev, _, _ in rows:
@@ -456,21 +555,31 @@ def report(args):
 
     # The common start: LAMMPS's stress at the start state (run 0) against
     # docs/physics.md's formulas applied to rodflow's final configuration.
-    sig0, z0 = start_state_stress(args.start_h5, 1.0, args.b, args.gamma_dot, info["lead"])
+    gt = args.tangential_damping * args.b if args.friction > 0.0 else 0.0
+    sig0, z0 = start_state_stress(args.start_h5, 1.0, args.b, args.gamma_dot, info["lead"],
+                                  gamma_t=gt, mu=args.friction)
     if lg["start_row"] is not None:
         l0 = stress_from_rows(np.array(lg["start_row"])[None, :], info["mass"], n)
         rel = float(np.max(np.abs(l0["sigma"][0] - sig0)) / np.max(np.abs(sig0)))
-        print(f"- start state: LAMMPS's stress tensor at step 0 matches docs/physics.md's formulas applied "
-              f"to rodflow's final configuration to {rel:.1e} (relative), Z {l0['z'][0]:.4f} vs "
-              f"{z0:.4f} (box tilt = offset + {info['lead']:.3g}, one step ahead, in both)")
+        what = ("docs/physics.md's formulas applied to rodflow's final configuration" if gt == 0.0 else
+                "the normal law plus LAMMPS's own frictional start (history 0, spin 0: F_t = "
+                "-gamma_t v_t, or 0 above mu |F_n|) applied to rodflow's final configuration")
+        print(f"- start state: LAMMPS's stress tensor at step 0 matches {what} to {rel:.1e} (relative), "
+              f"Z {l0['z'][0]:.4f} vs {z0:.4f} (box tilt = offset + {info['lead']:.3g}, one step "
+              f"ahead, in both)")
+    if args.friction > 0.0:
+        print(f"- frictional start: rodflow's output.h5 holds no angular velocities, so LAMMPS starts "
+              f"with omega = {'rodflow' if info.get('omega_from_rodflow') else '0'} and zero contact "
+              f"history; rodflow continues with both. The first strain {tr:g} of the segment is "
+              f"dropped from both series (samples kept: rodflow {len(rs['mu'])}, LAMMPS {len(ls['mu'])})")
     # The first samples after the start: the two trajectories leave the same
     # state; how far they still agree shows it (they decorrelate by chaos).
-    if len(rs["mu"]) and len(ls["mu"]):
-        ds = rs["strain"][0] - start_strain
-        dl = (ls["step"][0] - first) * inc
+    if first_r and first_l:
+        ds = first_r["strain"] - start_strain
+        dl = (first_l["step"] - first) * inc
         print(f"- first samples after the start (strain +{ds:.4f} rodflow, +{dl:.4f} LAMMPS): "
-              f"sigma_xy {rs['sxy'][0]:.9e} vs {ls['sxy'][0]:.9e}, sigma_yy {rs['syy'][0]:.9e} vs "
-              f"{ls['syy'][0]:.9e}")
+              f"sigma_xy {first_r['sxy']:.9e} vs {first_l['sxy']:.9e}, sigma_yy {first_r['syy']:.9e} vs "
+              f"{first_l['syy']:.9e}")
     print(f"- samples: rodflow {len(rs['mu'])}, LAMMPS {len(ls['mu'])} (every {args.sample} steps, "
           f"strain 0.01); rodflow's own JSON: " + ", ".join(
               f"{k} {v:.5g} ± {e:.2g}" for (k, _, _, _, _, v, e) in rows))
@@ -484,6 +593,8 @@ def report(args):
         big *= 2
     parts = []
     for key, _, a, b, _, _, _ in rows:
+        if key == "phi":
+            continue
         ea = _naive_error(_blocks(rs[key], big), a["mean"])
         eb = _naive_error(_blocks(ls[key], big), b["mean"])
         parts.append(f"{key} {ea / abs(a['mean']):.1%} / {eb / abs(b['mean']):.1%} "
@@ -494,10 +605,18 @@ def report(args):
         json.dump({"n": n, "phi": info["phi"], "gamma_dot": args.gamma_dot, "dt": args.dt,
                    "strain": strain_l, "rodflow_speed": rod_speed, "rodflow_segment_speed": seg_speed,
                    "lammps_speed": lam_speed, "ratio": rod_speed / lam_speed,
-                   "lammps_hooke_speed": hooke_speed,
+                   "lammps_hooke_speed": hooke_speed, "lammps_hooke_style": args.lammps_hooke_style,
+                   "friction": args.friction, "tangential_stiffness": args.tangential_stiffness,
+                   "tangential_damping": args.tangential_damping, "strain_transient": tr,
                    "rodflow": {r[0]: r[2] for r in rows}, "lammps": {r[0]: r[3] for r in rows},
                    "deviation_sigma": {r[0]: r[4] for r in rows}}, open(args.json_out, "w"),
                   indent=1)
+
+
+def _friction_args(s):
+    s.add_argument("--friction", type=float, default=0.0, help="mu_p (0: frictionless)")
+    s.add_argument("--tangential-stiffness", type=float, default=2.0 / 7.0, help="k_t / k")
+    s.add_argument("--tangential-damping", type=float, default=0.5, help="x_gt = gamma_t / b")
 
 
 def main():
@@ -522,12 +641,15 @@ def main():
         s.add_argument(a, type=float, required=True)
     for a in ("--steps", "--sample", "--thermo", "--first-step"):
         s.add_argument(a, type=int, required=True)
-    s.add_argument("--style", choices=("granular", "gran/hooke"), default="granular")
+    s.add_argument("--style", choices=("granular", "gran/hooke", "gran/hooke/history"),
+                   default="granular")
+    _friction_args(s)
     s.set_defaults(fn=lammps_input)
     s = sub.add_parser("collision-input")
     s.add_argument("dir")
     for a in ("--k", "--b", "--dt"):
         s.add_argument(a, type=float, required=True)
+    _friction_args(s)
     s.set_defaults(fn=collision_input)
     s = sub.add_parser("collision-check")
     s.add_argument("dir")
@@ -542,6 +664,11 @@ def main():
         s.add_argument(a, type=float, required=True)
     s.add_argument("--sample", type=int, required=True)
     s.add_argument("--lammps-hooke-log", help="log of the same segment with pair_style gran/hooke")
+    s.add_argument("--lammps-hooke-style", default="gran/hooke",
+                   help="its style (gran/hooke/history with friction)")
+    s.add_argument("--strain-transient", type=float, default=0.0,
+                   help="strain dropped at the start of the segment from both series")
+    _friction_args(s)
     s.add_argument("--json-out")
     s.set_defaults(fn=report)
     args = ap.parse_args()

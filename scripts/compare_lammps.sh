@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs the same sheared granular system in rodflow and in Debian's LAMMPS
 # (lmp, package lammps) and prints one table: the speed of each code
-# (particle-steps per second, one core each), their ratio, and mu, p and Z of
-# each with block-averaged errors and whether they agree (docs/notes/lammps.md).
+# (particle-steps per second, one core each), their ratio, and mu, p, N1, N2,
+# Z and phi of each with block-averaged errors and whether they agree
+# (docs/notes/lammps.md).
 #
 # System: frictionless polydisperse spheres (radius std 10 % of the mean),
 # linear spring k = 1 with one velocity damping b for all pairs (e = 0.5),
@@ -23,8 +24,18 @@
 # Usage: scripts/compare_lammps.sh [--build-dir build] [--workdir DIR]
 #          [--particles 2000] [--phi 0.62] [--inertial 1e-2] [--seed 1]
 #          [--strain-prep 2] [--strain-measure 8] [--cpu 0]
+#          [--friction MU [--tangential-stiffness 0.2857142857142857 (2/7)]
+#           [--tangential-damping 0.5]
+#           [--strain-transient 1]]
 # Work files (data file, inputs, logs, series, table.md) go to --workdir
 # (default: a new /tmp/compare_lammps.XXXXXX). About 9-11 minutes on 2 cores.
+# --friction MU: Coulomb friction with history in both codes (rodflow
+# --friction; LAMMPS pair granular `tangential linear_history k_t x_gt MU`,
+# spheres rotate under fix nve/sphere; the second LAMMPS speed row is
+# gran/hooke/history). LAMMPS starts with zero contact history and zero spin
+# (rodflow's output holds no angular velocities), so the first
+# --strain-transient of the segment (default 1 with friction, 0 without) is
+# run in both and dropped from both series.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -38,6 +49,10 @@ STRAIN_PREP=2
 STRAIN_MEASURE=8
 SKIN=0.3
 CPU=0
+MU=0
+KT=0.2857142857142857   # 2/7, rodflow's default
+XGT=0.5
+TRANSIENT=""
 while (($#)); do
   case "$1" in
     --build-dir) BUILD_DIR="$2"; shift 2 ;;
@@ -49,12 +64,21 @@ while (($#)); do
     --strain-prep) STRAIN_PREP="$2"; shift 2 ;;
     --strain-measure) STRAIN_MEASURE="$2"; shift 2 ;;
     --cpu) CPU="$2"; shift 2 ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    --friction) MU="$2"; shift 2 ;;
+    --tangential-stiffness) KT="$2"; shift 2 ;;
+    --tangential-damping) XGT="$2"; shift 2 ;;
+    --strain-transient) TRANSIENT="$2"; shift 2 ;;
+    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
     *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
 
 log() { echo "compare_lammps: $*" >&2; }
+FRICTIONAL=$(/usr/bin/python3 -c "import sys; print(1 if float(sys.argv[1]) > 0 else 0)" "$MU")
+if [ -z "$TRANSIENT" ]; then
+  if [ "$FRICTIONAL" = 1 ]; then TRANSIENT=1; else TRANSIENT=0; fi
+fi
+FRIC_PY=(--friction "$MU" --tangential-stiffness "$KT" --tangential-damping "$XGT")
 T0=$SECONDS
 
 # Build rodflow (and install its packages) exactly as the other scripts do.
@@ -83,12 +107,17 @@ log "work files in $WORK"
 
 RUN_ARGS=(run --q 1 --volume-fraction "$PHI" --inertial "$INERTIAL" --particles "$N"
           --seed "$SEED" --skin "$SKIN" --json --quiet)
+if [ "$FRICTIONAL" = 1 ]; then
+  RUN_ARGS+=(--friction "$MU" --tangential-stiffness "$KT" --tangential-damping "$XGT")
+fi
+# The segment: the transient (dropped from both series) and the measured strain.
+STRAIN_SEGMENT=$(/usr/bin/python3 -c "import sys; print(repr(float(sys.argv[1]) + float(sys.argv[2])))" "$TRANSIENT" "$STRAIN_MEASURE")
 
 # 1. rodflow: preparation + shear to steady state -> the common start state.
 log "rodflow: prepare and shear over strain $STRAIN_PREP (start state)"
 "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$STRAIN_PREP" --strain-average 0.01 \
   --out "$WORK/start.h5" > "$WORK/start.json"
-read -r GAMMA_DOT DT B SAMPLE STEPS START_STRAIN FIRST_STEP < <("$PY" "$HELPER" plan "$WORK/start.json" "$STRAIN_MEASURE")
+read -r GAMMA_DOT DT B SAMPLE STEPS START_STRAIN FIRST_STEP < <("$PY" "$HELPER" plan "$WORK/start.json" "$STRAIN_SEGMENT")
 [ -n "${FIRST_STEP:-}" ] || { log "cannot read $WORK/start.json"; exit 1; }
 # fix deform updates the box at the end of a step, rodflow its offset before
 # the forces: a tilt one step ahead (gamma_dot L_y dt) makes the image offset
@@ -99,8 +128,10 @@ LEAD=$("$PY" -c "import sys; print(repr(float(sys.argv[1]) * float(sys.argv[2]) 
 
 # 2. LAMMPS: is the installed contact law the intended one? (two particles, seconds)
 mkdir -p "$WORK/collision"
-"$PY" "$HELPER" collision-input "$WORK/collision" --k 1 --b "$B" --dt "$DT"
-for t in headon oblique; do
+"$PY" "$HELPER" collision-input "$WORK/collision" --k 1 --b "$B" --dt "$DT" "${FRIC_PY[@]}"
+COLL=(headon oblique)
+[ "$FRICTIONAL" = 1 ] && COLL+=(friction)
+for t in "${COLL[@]}"; do
   (cd "$WORK/collision" && "$LMP" -in "$t.in" -log "$t.log" -screen none -nocite)
 done
 "$PY" "$HELPER" collision-check "$WORK/collision" --b "$B" --e 0.5 >&2
@@ -108,30 +139,35 @@ done
 # 3. LAMMPS: the measured segment from the start state.
 "$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/lammps_series.txt" \
   --input "$WORK/segment.in" --k 1 --b "$B" --dt "$DT" --gamma-dot "$GAMMA_DOT" \
-  --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo $((10 * SAMPLE)) --first-step "$FIRST_STEP"
-log "LAMMPS: $STEPS steps (strain $STRAIN_MEASURE) from the start state"
+  --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo $((10 * SAMPLE)) --first-step "$FIRST_STEP" \
+  "${FRIC_PY[@]}"
+log "LAMMPS: $STEPS steps (strain $STRAIN_SEGMENT) from the start state"
 LOAD_L=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 (cd "$WORK" && "${PIN[@]}" "$LMP" -in segment.in -log lammps.log -screen none -nocite)
 # The same segment with LAMMPS's older gran/hooke style (faster; damping per
 # pair mass, see compare_lammps.py): its speed is the second LAMMPS row.
+# With friction: gran/hooke/history.
+HOOKE_STYLE=gran/hooke
+[ "$FRICTIONAL" = 1 ] && HOOKE_STYLE=gran/hooke/history
 "$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/lammps_hooke_series.txt" \
   --input "$WORK/segment_hooke.in" --k 1 --b "$B" --dt "$DT" --gamma-dot "$GAMMA_DOT" \
   --skin "$SKIN" --ly "$LY" --steps "$STEPS" --sample "$SAMPLE" --thermo $((10 * SAMPLE)) \
-  --first-step "$FIRST_STEP" --style gran/hooke
-log "LAMMPS (gran/hooke): the same $STEPS steps"
+  --first-step "$FIRST_STEP" --style "$HOOKE_STYLE" "${FRIC_PY[@]}"
+log "LAMMPS ($HOOKE_STYLE): the same $STEPS steps"
 (cd "$WORK" && "${PIN[@]}" "$LMP" -in segment_hooke.in -log lammps_hooke.log -screen none -nocite)
 
 # 4. rodflow: the same trajectory up to the start state, then the same segment.
-log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRAIN_MEASURE"
+log "rodflow: rerun to the start state (strain $START_STRAIN), then strain $STRAIN_SEGMENT"
 LOAD_R=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
 "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$START_STRAIN" \
-  --strain-average "$STRAIN_MEASURE" --out "$WORK/rodflow.h5" > "$WORK/rodflow.json"
+  --strain-average "$STRAIN_SEGMENT" --out "$WORK/rodflow.h5" > "$WORK/rodflow.json"
 
 # 5. The table.
 "$PY" "$HELPER" report --rodflow-prep-json "$WORK/start.json" --rodflow-json "$WORK/rodflow.json" \
   --rodflow-h5 "$WORK/rodflow.h5" --start-h5 "$WORK/start.h5" --data-json "$WORK/start.data.json" \
   --lammps-log "$WORK/lammps.log" --lammps-series "$WORK/lammps_series.txt" \
-  --lammps-hooke-log "$WORK/lammps_hooke.log" \
+  --lammps-hooke-log "$WORK/lammps_hooke.log" --lammps-hooke-style "$HOOKE_STYLE" \
+  --strain-transient "$TRANSIENT" "${FRIC_PY[@]}" \
   --gamma-dot "$GAMMA_DOT" --dt "$DT" --b "$B" --skin "$SKIN" --sample "$SAMPLE" \
   --json-out "$WORK/table.json" | tee "$WORK/table.md"
 echo
