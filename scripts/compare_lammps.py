@@ -503,10 +503,11 @@ def report(args):
         b = block_average(ls[key])
         comb = math.hypot(a["error"], b["error"])
         diff = abs(a["mean"] - b["mean"])
-        if comb > 0:
+        scale = 1e-12 * max(abs(a["mean"]), abs(b["mean"]))
+        if comb > scale:
             dev = diff / comb
         else:  # a constant (phi in volume control): equal to rounding or not
-            dev = 0.0 if diff <= 1e-12 * abs(a["mean"]) else float("inf")
+            dev = 0.0 if diff <= scale else float("inf")
         rows.append((key, label, a, b, dev, r2.get(key, float("nan")),
                      r2.get(key + "_err", float("nan"))))
 
