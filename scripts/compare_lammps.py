@@ -118,8 +118,10 @@ def datafile(args):
     vz wx wy wz). Same frame: y in [0, L_y), lab-frame velocities as rodflow
     has them (mean flow gamma_dot (y - L_y/2)). rodflow's image above (y +
     L_y) is shifted by +offset in x; a triclinic box's image is shifted by
-    xy, so xy = offset folded into [-L_x/2, L_x/2). Spheres of rodflow carry no
-    spin (frictionless: no torque), so omega = 0."""
+    xy, so xy = offset folded into [-L_x/2, L_x/2). omega: rodflow's
+    final/angular_velocities where output.h5 has it, else 0 (frictionless
+    spheres carry no spin; frictional ones do, but output.h5 stores none:
+    see read_omega and the report's note on the transient)."""
     x, v, r, box = read_final(args.h5)
     lx, ly, lz, off = (float(b) for b in box)
     # fix deform sets the box of step n at the end of step n, so the forces
