@@ -5,7 +5,8 @@
 # Z and phi of each with block-averaged errors and whether they agree
 # (docs/notes/lammps.md).
 #
-# System: frictionless polydisperse spheres (radius std 10 % of the mean),
+# System: polydisperse spheres (radius std 10 % of the mean; frictionless
+# unless --friction),
 # linear spring k = 1 with one velocity damping b for all pairs (e = 0.5),
 # volume control at phi, Lees-Edwards shear at gamma_dot = I sqrt(p_y),
 # dt = t_c/100, Verlet skin 0.3 in both codes.
@@ -68,7 +69,7 @@ while (($#)); do
     --tangential-stiffness) KT="$2"; shift 2 ;;
     --tangential-damping) XGT="$2"; shift 2 ;;
     --strain-transient) TRANSIENT="$2"; shift 2 ;;
-    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,39p' "$0"; exit 0 ;;
     *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
