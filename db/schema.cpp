@@ -310,9 +310,9 @@ void Store::declare_quantities(const std::vector<QuantityColumn>& declared) {
                     "symbol, meaning, applies, fit, target) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                     w);
       const auto& q = declared[k];
-      if (q.applies != "all" && q.applies != "rods")
+      if (q.applies != "all" && q.applies != "rods" && q.applies != "friction")
         throw StoreError(w + ": applies = '" + q.applies + "' of quantity " + q.name +
-                         " is not allowed: all or rods");
+                         " is not allowed: all, rods or friction");
       if (q.fit != "none" && q.fit != "alpha" && q.fit != "alpha_z")
         throw StoreError(w + ": fit = '" + q.fit + "' of quantity " + q.name +
                          " is not allowed: none, alpha or alpha_z");

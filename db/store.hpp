@@ -124,7 +124,7 @@ struct QuantityColumn {
   std::string name;    // the vocabulary's name (also the HDF5 series name)
   std::string column;  // results column, or ""
   std::string unit, symbol, meaning;
-  std::string applies;  // "all" or "rods" (undefined, NULL, for spheres)
+  std::string applies;  // "all", "rods" (NULL for spheres) or "friction" (NULL for mu_p = 0)
   std::string fit;      // quasi-static fit: "none", "alpha" or "alpha_z"
   bool target = false;  // allowed as the target quantity of automatic stopping
   bool operator==(const QuantityColumn&) const = default;

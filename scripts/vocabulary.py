@@ -12,7 +12,7 @@ class OldDatabase(RuntimeError):
 def quantities(con):
     """Every quantity, in the vocabulary's order: dicts with name, column (results
     column or None), unit, symbol (matplotlib mathtext, without $), meaning, applies
-    ('all' or 'rods'), fit ('none', 'alpha', 'alpha_z') and target (bool)."""
+    ('all', 'rods' or 'friction'), fit ('none', 'alpha', 'alpha_z') and target (bool)."""
     try:
         rows = con.execute(
             "select name, result_column, unit, symbol, meaning, applies, fit, target "
@@ -42,7 +42,12 @@ def fitted(con):
     return [q for q in quantities(con) if q["fit"] != "none"]
 
 
-def defined_for(q, aspect_ratio):
-    """Whether quantity q is defined for a run of this aspect ratio (orientation
-    is not, for spheres)."""
-    return q["applies"] == "all" or aspect_ratio > 1.0
+def defined_for(q, aspect_ratio, friction=0.0):
+    """Whether quantity q is defined for a run of this aspect ratio and friction
+    coefficient mu_p (orientation is not, for spheres; the measures of friction
+    are not, for mu_p = 0)."""
+    if q["applies"] == "rods":
+        return aspect_ratio > 1.0
+    if q["applies"] == "friction":
+        return friction > 0.0
+    return True

@@ -71,9 +71,10 @@ class TangentialContactEvaluator {
   // One contact: xi (in/out, the history), n the unit normal, vt the
   // tangential relative velocity, fn the normal force (with damping,
   // positive repulsive), dt the time step; writes the tangential force on i
-  // into ft. neg_kt = -k_t, gt = gamma_t, mu = mu_p.
+  // into ft. neg_kt = -k_t, gt = gamma_t, mu = mu_p. Returns the mask of the
+  // contacts that slide (step 4: ft capped at the Coulomb limit).
   template <class Ops, class T>
-  static void force(T (&xi)[3], const T (&n)[3], const T (&vt)[3], T fn, T neg_kt, T gt, T mu, T dt,
+  static auto force(T (&xi)[3], const T (&n)[3], const T (&vt)[3], T fn, T neg_kt, T gt, T mu, T dt,
                     T (&ft)[3]) {
     const T zero = Ops::set1(0.0), one = Ops::set1(1.0);
     // 1. Into the tangent plane, length kept.
@@ -99,6 +100,7 @@ class TangentialContactEvaluator {
       xi[c] = Ops::select(slip, (capped + gt * vt[c]) / neg_kt, xi[c]);
       ft[c] = Ops::select(slip, capped, ft[c]);
     }
+    return slip;
   }
 
   // The energy stored in the tangential spring, k_t |xi|^2 / 2.

@@ -30,7 +30,9 @@ enum class Sampling {
 // Which runs define it.
 enum class Applies {
   All,
-  Rods,  // Q > 1 only (orientation): undefined for spheres, NULL in the results
+  Rods,      // Q > 1 only (orientation): undefined for spheres, NULL in the results
+  Friction,  // friction mu_p > 0 only: absent from a frictionless run's series, output and
+             // results (NULL), which stay as they were before friction existed
 };
 // The quasi-static fit of `aggregate`: y(I) = y_c + a I^alpha.
 enum class QuasiStaticFit {
@@ -53,7 +55,7 @@ struct QuantityInfo {
 };
 
 // clang-format off
-inline constexpr std::array<QuantityInfo, 19> kQuantities = {{
+inline constexpr std::array<QuantityInfo, 22> kQuantities = {{
     {"strain", "", "1", R"(\gamma)", "shear strain of the shear phase", Sampling::Axis},
     {"mu", "mu", "1", R"(\mu = \sigma_{xy}/p_y)", "sigma_xy / p_y (effective friction)",
      Sampling::Average, Applies::All, true, true, QuasiStaticFit::Alpha},
@@ -83,7 +85,18 @@ inline constexpr std::array<QuantityInfo, 19> kQuantities = {{
     {"inertial", "inertial_measured", "1", R"(I)",
      "measured I = gamma_dot d / sqrt(-sigma_yy / rho)"},
     {"dissipation", "", "k d^2 / sqrt(rho d^3 / k)", R"(P_{diss})",
-     "total dissipated power of the contact damping, sum of b v_n^2 over contacts"},
+     "total dissipated power of the contacts: sum of b v_n^2 (normal dashpot), with friction "
+     "plus the tangential dissipation (dissipation_t)"},
+    {"sliding_fraction", "sliding_fraction", "1", R"(f_{slide})",
+     "fraction of the contacts with F_n > 0 that slide (their tangential force at the Coulomb "
+     "limit mu_p F_n this step)", Sampling::Average, Applies::Friction, true, false},
+    {"mobilisation", "mobilisation", "1", R"(\langle F_t / \mu_p F_n \rangle)",
+     "mean mobilisation of friction, the tangential force over its Coulomb limit mu_p F_n, over "
+     "the contacts with F_n > 0", Sampling::Average, Applies::Friction, true, false},
+    {"dissipation_t", "", "k d^2 / sqrt(rho d^3 / k)", R"(P_{diss,t})",
+     "dissipated power of the tangential law: over contacts, the work of F_t on the sliding "
+     "of the surfaces less the change of the spring energy (docs/physics.md#friction)",
+     Sampling::Average, Applies::Friction},
 }};
 // clang-format on
 
@@ -109,9 +122,26 @@ consteval std::size_t qi(std::string_view name) {
   return static_cast<std::size_t>(k);
 }
 
-// Whether the quantity is defined for a run of aspect ratio q.
-constexpr bool applies_to(const QuantityInfo& info, double q) noexcept {
-  return info.applies == Applies::All || q > 1.0;
+// Whether the quantity is defined for a run of aspect ratio q and friction
+// coefficient mu_p.
+constexpr bool applies_to(const QuantityInfo& info, double q, double friction) noexcept {
+  switch (info.applies) {
+    case Applies::All:
+      return true;
+    case Applies::Rods:
+      return q > 1.0;
+    case Applies::Friction:
+      return friction > 0.0;
+  }
+  return false;
+}
+
+// Whether a run's time series (and so its output and estimates) holds the
+// quantity: all of them but the frictional ones of a frictionless run
+// (rods-only quantities are recorded, as 0, for spheres too, as they always
+// were).
+constexpr bool recorded_for(const QuantityInfo& info, double friction) noexcept {
+  return info.applies != Applies::Friction || friction > 0.0;
 }
 
 // Whether automatic stopping may target it; whether aggregate fits it.

@@ -167,9 +167,12 @@ void validate(const RunParams& p) {
     if (target == nullptr || !target->target)
       throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed: one of " +
                            observe::joined_names(observe::is_target));
-    if (!observe::applies_to(*target, p.aspect_ratio))
-      throw ParameterError("target-quantity = '" + p.target_quantity +
-                           "' is not allowed for spheres (Q = 1): no orientation");
+    if (!observe::applies_to(*target, p.aspect_ratio, p.friction))
+      throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed " +
+                           (target->applies == observe::Applies::Friction
+                                ? std::string("without friction (friction = 0): no tangential "
+                                              "force")
+                                : std::string("for spheres (Q = 1): no orientation")));
     if (p.strain_max < p.strain_average)
       bad("strain-max", p.strain_max,
           "must be >= strain-average (" + short_number(p.strain_average) + ") and <= 1e6");

@@ -108,7 +108,8 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
       std::max<std::uint64_t>(1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_));
 
   series_.names.clear();
-  for (const auto& q : observe::kQuantities) series_.names.emplace_back(q.name);
+  for (const auto& q : observe::kQuantities)
+    if (observe::recorded_for(q, params_.friction)) series_.names.emplace_back(q.name);
   series_.columns.assign(series_.names.size(), {});
   theta_hist_.assign(static_cast<std::size_t>(params_.theta_bins), 0.0);
   profile_sum_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
@@ -267,20 +268,23 @@ void ShearRun::maybe_snapshot() {
 }
 
 void ShearRun::adopt_vocabulary() {
+  // This run's series: the table's quantities it records (observe::recorded_for).
+  std::vector<std::string_view> own;
+  for (const auto& q : observe::kQuantities)
+    if (observe::recorded_for(q, params_.friction)) own.push_back(q.name);
   auto& names = series_.names;
-  bool prefix = names.size() <= observe::kQuantities.size() &&
-                series_.columns.size() == names.size() && !names.empty();
-  for (std::size_t k = 0; prefix && k < names.size(); ++k)
-    prefix = names[k] == observe::kQuantities[k].name;
+  bool prefix =
+      names.size() <= own.size() && series_.columns.size() == names.size() && !names.empty();
+  for (std::size_t k = 0; prefix && k < names.size(); ++k) prefix = names[k] == own[k];
   if (!prefix) {
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
     throw CheckpointError("checkpoint series (" + list + ") are not this build's quantities " +
-                          "(observe/quantities.hpp) nor a prefix of them");
+                          "(observe/quantities.hpp) for this run nor a prefix of them");
   }
   const std::size_t samples = series_.columns[0].size();
-  for (std::size_t k = names.size(); k < observe::kQuantities.size(); ++k) {
-    names.emplace_back(observe::kQuantities[k].name);
+  for (std::size_t k = names.size(); k < own.size(); ++k) {
+    names.emplace_back(own[k]);
     series_.columns.emplace_back(samples, std::numeric_limits<double>::quiet_NaN());
   }
 }
@@ -300,7 +304,8 @@ void ShearRun::check_steady_state() {
   // The transient ends where the slowest of these has settled.
   std::vector<std::string> watched;
   for (const auto& q : observe::kQuantities)
-    if (q.watched && observe::applies_to(q, params_.aspect_ratio)) watched.emplace_back(q.name);
+    if (q.watched && observe::applies_to(q, params_.aspect_ratio, params_.friction))
+      watched.emplace_back(q.name);
   if (std::find(watched.begin(), watched.end(), params_.target_quantity) == watched.end())
     watched.push_back(params_.target_quantity);
   // Nothing before strain_steady_min is a candidate: the detection looks at
@@ -443,7 +448,20 @@ void ShearRun::record_sample() {
   values[qi("ke")] = sim.kinetic_energy() / n;
   values[qi("inertial")] = -sigma(1, 1) > 0 ? gamma_dot_ / std::sqrt(-sigma(1, 1)) : 0.0;
   values[qi("dissipation")] = sim.last_dissipation();
-  for (std::size_t k = 0; k < series_.columns.size(); ++k) series_.columns[k].push_back(values[k]);
+  if (sim.frictional()) {
+    // 0 in a sample without a contact that bears a normal force: none slides
+    // and no friction is mobilised.
+    const FrictionSample& f = sim.last_friction_sample();
+    const auto loaded = static_cast<double>(f.loaded);
+    values[qi("sliding_fraction")] = f.loaded > 0 ? static_cast<double>(f.sliding) / loaded : 0.0;
+    values[qi("mobilisation")] = f.loaded > 0 ? f.mobilisation_sum / loaded : 0.0;
+    values[qi("dissipation_t")] = f.dissipation;
+  }
+  // The run's series holds the quantities recorded_for it, in the table's order.
+  std::size_t column = 0;
+  for (std::size_t k = 0; k < values.size(); ++k)
+    if (observe::recorded_for(observe::kQuantities[k], params_.friction))
+      series_.columns[column++].push_back(values[k]);
   if (params_.dissipation_map == DissipationMapMode::On) map_.end_sample(p.size());
 }
 

@@ -96,6 +96,7 @@ void Simulation::set_friction(const contact::TangentialContactParams& t) {
     xi_ = neighbor::PairHistory{};
   }
   xi_old_ = neighbor::PairHistory{};
+  friction_sample_ = FrictionSample{};
 }
 
 void Simulation::rebuild_neighbors() {
@@ -162,8 +163,15 @@ void Simulation::force_kernel() {
   [[maybe_unused]] double* const hz = Friction ? xi_.z.data() : nullptr;
   [[maybe_unused]] const double neg_kt = -t_.stiffness, gt = t_.damping, mu = t_.friction;
   [[maybe_unused]] const double dt = s_.dt;
+  // Sample steps of frictional runs: the tangential law's measurements
+  // (FrictionSample); lost: sum of |xi|^2 of the pairs that separate.
+  [[maybe_unused]] FrictionSample fs{};
+  [[maybe_unused]] double lost = 0.0;
   [[maybe_unused]] const auto lose = [&](std::size_t m) {
-    if constexpr (Friction) hx[m] = hy[m] = hz[m] = 0.0;
+    if constexpr (Friction) {
+      if constexpr (Sample) lost += (hx[m] * hx[m] + hy[m] * hy[m]) + hz[m] * hz[m];
+      hx[m] = hy[m] = hz[m] = 0.0;
+    }
   };
   double vyy = 0.0;
   // The current block's r_y F_y terms, zero off contact, summed as the
@@ -231,6 +239,7 @@ void Simulation::force_kernel() {
     const double vn = vrel.dot(nrm);
     const double fmag = contact::NormalContactEvaluator::force(delta, vn, k, b);
     Vec3 force = fmag * nrm;
+    [[maybe_unused]] double tangential_power = 0.0;  // sample steps: this contact's D_t
     if constexpr (Friction) {
       // The tangential law on the history of pair m; the total force on i
       // (normal plus tangential) then takes the normal force's place in the
@@ -239,9 +248,25 @@ void Simulation::force_kernel() {
       const double n3[3] = {nrm.x(), nrm.y(), nrm.z()};
       const double vt[3] = {vrel.x() - vn * nrm.x(), vrel.y() - vn * nrm.y(),
                             vrel.z() - vn * nrm.z()};
+      [[maybe_unused]] const double old2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
       double ft[3];
-      contact::TangentialContactEvaluator::force<contact::ScalarOps>(xi, n3, vt, fmag, neg_kt, gt,
-                                                                     mu, dt, ft);
+      [[maybe_unused]] const auto slip =
+          contact::TangentialContactEvaluator::force<contact::ScalarOps>(xi, n3, vt, fmag, neg_kt,
+                                                                         gt, mu, dt, ft);
+      if constexpr (Sample) {
+        // The work of F_t on the relative motion of the surfaces, less what
+        // the spring stored meanwhile (docs/physics.md#friction).
+        const double new2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
+        tangential_power = -((ft[0] * vt[0] + ft[1] * vt[1]) + ft[2] * vt[2]) -
+                           0.5 * t_.stiffness * (new2 - old2) / dt;
+        fs.dissipation += tangential_power;
+        if (fmag > 0.0) {
+          ++fs.loaded;
+          if (slip) ++fs.sliding;
+          fs.mobilisation_sum +=
+              std::sqrt((ft[0] * ft[0] + ft[1] * ft[1]) + ft[2] * ft[2]) / (mu * fmag);
+        }
+      }
       hx[m] = xi[0];
       hy[m] = xi[1];
       hz[m] = xi[2];
@@ -285,6 +310,11 @@ void Simulation::force_kernel() {
     virial_ = vir;
     contact_total_ = count;
     dissipation_ = diss;
+    if constexpr (Friction) {
+      fs.dissipation += 0.5 * t_.stiffness * lost / dt;
+      friction_sample_ = fs;
+      dissipation_ = diss + fs.dissipation;
+    }
   }
 }
 

@@ -92,6 +92,22 @@ struct InstantStress {
   Mat3 sigma() const { return -(contact + kinetic) / volume; }
 };
 
+// What a sample step of a frictional run measures of the tangential law
+// (docs/physics.md#friction), instantaneous values.
+struct FrictionSample {
+  std::uint64_t loaded = 0;       // contacts with F_n > 0 (F_n the normal force with damping)
+  std::uint64_t sliding = 0;      // of those, the ones that slide (|F_t| = mu_p F_n)
+  double mobilisation_sum = 0.0;  // sum of |F_t| / (mu_p F_n) over the loaded contacts
+  // Tangential dissipation: over the contacts, the work of the tangential
+  // force on the relative motion of the surfaces, -F_t . v_t, less the
+  // change of the energy in the spring, k_t (|xi|^2 - |xi_before|^2) / (2 dt)
+  // (a sticking contact: gamma_t |v_t|^2 + k_t |v_t|^2 dt / 2; a sliding
+  // one: the work of the Coulomb force, less what the spring stores), plus
+  // k_t |xi_before|^2 / (2 dt) of the pairs that separated this step (the
+  // energy their history held).
+  double dissipation = 0.0;
+};
+
 class Simulation {
  public:
   Simulation(Particles particles, geometry::ShearedBox box, contact::NormalContactParams contact,
@@ -109,7 +125,11 @@ class Simulation {
   InstantStress last_stress() const;
   const std::vector<std::uint16_t>& contact_counts() const noexcept { return contacts_; }
   std::uint64_t last_contact_total() const noexcept { return contact_total_; }
+  // Dissipated power: normal dashpot, plus with friction the tangential
+  // dissipation of last_friction_sample().
   double last_dissipation() const noexcept { return dissipation_; }
+  // The tangential law's measurements (frictional runs only; zeros else).
+  const FrictionSample& last_friction_sample() const noexcept { return friction_sample_; }
 
   // Energies (for tests and diagnostics; loop over the pair list).
   double kinetic_energy() const;    // translational + rotational, lab frame
@@ -286,6 +306,7 @@ class Simulation {
   std::vector<std::uint16_t> contacts_;
   std::uint64_t contact_total_ = 0;
   double dissipation_ = 0.0;
+  FrictionSample friction_sample_{};
   bool bad_overlap_ = false, bad_speed_ = false;
   double r_min_ = 0.0;
   std::vector<double> inv_i_par_, inv_i_perp_;

@@ -4,6 +4,22 @@
 
 namespace rodflow::jobrunner {
 
+namespace {
+
+const char* applies_name(observe::Applies a) {
+  switch (a) {
+    case observe::Applies::Rods:
+      return "rods";
+    case observe::Applies::Friction:
+      return "friction";
+    case observe::Applies::All:
+      break;
+  }
+  return "all";
+}
+
+}  // namespace
+
 std::vector<db::QuantityColumn> quantity_columns() {
   std::vector<db::QuantityColumn> out;
   for (const auto& q : observe::kQuantities) {
@@ -11,8 +27,8 @@ std::vector<db::QuantityColumn> quantity_columns() {
                       : q.fit == observe::QuasiStaticFit::AlphaZ ? "alpha_z"
                                                                  : "none";
     out.push_back({std::string(q.name), std::string(q.column), std::string(q.unit),
-                   std::string(q.symbol), std::string(q.meaning),
-                   q.applies == observe::Applies::Rods ? "rods" : "all", fit, q.target});
+                   std::string(q.symbol), std::string(q.meaning), applies_name(q.applies), fit,
+                   q.target});
   }
   return out;
 }

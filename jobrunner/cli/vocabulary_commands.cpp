@@ -21,10 +21,12 @@ std::string roles(const db::QuantityColumn& q, bool axis) {
   auto add = [&](const std::string& s) { r += (r.empty() ? "" : "; ") + s; };
   if (!q.column.empty()) add("results column " + q.column + " (+ _err)");
   if (q.applies == "rods") add("Q > 1 only");
+  if (q.applies == "friction") add("friction > 0 only");
   if (q.target) add("target quantity");
   if (q.fit == "alpha") add("fitted (alpha)");
   if (q.fit == "alpha_z") add("fitted (alpha_z)");
-  return r.empty() ? "output.h5 series and extra_json only" : r;
+  if (q.column.empty()) add("output.h5 series and extra_json only");
+  return r;
 }
 
 // `rodflow quantities`: the vocabulary as a table (format "table"), a

@@ -83,7 +83,7 @@ void print_table(const RunParams& p, const RunResult& r, double wall) {
               stop_reason_name(r.stop_reason));
   for (const auto& e : r.estimates) {
     const observe::QuantityInfo* q = observe::find_quantity(e.name);
-    if (q != nullptr && !observe::applies_to(*q, p.aspect_ratio)) continue;
+    if (q != nullptr && !observe::applies_to(*q, p.aspect_ratio, p.friction)) continue;
     std::printf("  %-12s %14.6g +- %-12.3g%s\n", e.name.c_str(), e.value.mean, e.value.error,
                 e.value.converged ? "" : " (error not converged: average longer)");
   }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "io/params_codec.hpp"
+#include "observe/quantities.hpp"
 #include "store.hpp"
 
 namespace rodflow::jobrunner {
@@ -131,8 +132,25 @@ std::string results_csv(const db::Store& store, int* row_count) {
       for (const auto& [k, v] : r.text) any = any || (k == c && !v.empty());
     written.push_back(any || c != "errors_not_converged");
   }
+  // Likewise a value column of a quantity of frictional runs only
+  // (observe::Applies::Friction) that no result holds: the export of
+  // frictionless results stays as it was before friction existed.
+  const std::vector<std::string> value_columns = store.result_value_columns();
+  std::vector<bool> value_written;
+  for (std::size_t k = 0; k < value_columns.size(); ++k) {
+    const std::string& c = value_columns[k];
+    bool frictional = false;
+    for (const auto& q : observe::kQuantities)
+      frictional = frictional || (q.applies == observe::Applies::Friction && !q.column.empty() &&
+                                  (c == q.column || c == std::string(q.column) + "_err"));
+    bool any = !frictional;
+    for (const auto& r : results)
+      if (!any && k < r.values.size()) any = !std::isnan(r.values[k].second);
+    value_written.push_back(any);
+  }
   std::vector<std::string> header(std::begin(kKeyColumns), std::end(kKeyColumns));
-  for (const auto& c : store.result_value_columns()) header.emplace_back(c);
+  for (std::size_t k = 0; k < value_columns.size(); ++k)
+    if (value_written[k]) header.emplace_back(value_columns[k]);
   std::size_t k_text = 0;
   for (auto c : db::result_text_columns())
     if (written[k_text++]) header.emplace_back(c);
@@ -150,7 +168,8 @@ std::string results_csv(const db::Store& store, int* row_count) {
                                   number(t.inertial),
                                   std::to_string(t.seed),
                                   one_line(t.params_json)};
-    for (const auto& [k, v] : r.values) f.push_back(number(v));
+    for (std::size_t k = 0; k < r.values.size(); ++k)
+      if (k >= value_written.size() || value_written[k]) f.push_back(number(r.values[k].second));
     for (std::size_t k = 0; k < r.text.size(); ++k) {
       const auto& [name, v] = r.text[k];
       if (k < written.size() && !written[k]) continue;

@@ -36,7 +36,7 @@ check "old results unchanged, bit for bit" test "$before" = "$after"
 check "quantities table from the vocabulary" test \
   "$(sql v3.db "select unit from quantities where name = 'theta_av'")" = degree
 check "every results column of the vocabulary is described" test \
-  "$(sql v3.db "select count(*) from quantities where result_column is not null")" = 10
+  "$(sql v3.db "select count(*) from quantities where result_column is not null")" = 12
 check "results_long: one row per task and defined quantity" test \
   "$(sql v3.db "select count(*) from results_long")" = $((3 * 8 + 2 * 2))
 check "results_long carries units" test \

@@ -11,9 +11,11 @@
 
 namespace rodflow::testing {
 
+// friction: mu_p of the run (0: frictionless), from the preparation on.
 inline Simulation prepared_packing(double q, std::size_t particles, double inertial, double phi,
-                                   std::uint64_t seed = 1) {
+                                   std::uint64_t seed = 1, double friction = 0.0) {
   RunParams p;
+  p.friction = friction;
   p.aspect_ratio = q;
   p.particles = particles;
   p.inertial_number = inertial;

@@ -43,6 +43,27 @@
 // contact opens, so the balance holds to O(dt / t_c) (measured: -0.7 to
 // -1.2 dt / t_c of the power in over the cases and seeds tried, halved with
 // dt). Hence the second bound, |mismatch| <= 3 dt / t_c of the power in.
+//
+// With friction (mu_p = 0.5, phi = 0.55: flowing, spheres on their spinning
+// path and Q = 2) the contact force has the tangential part F_t too, and per
+// contact
+//   F . (relative velocity) = F_n v_n + F_t . v_t,
+//   F_t . v_t = -dE_t/dt - D_t,   E_t = k_t |xi|^2 / 2,
+// D_t the tangential dissipation, which the engine measures as the work
+// -F_t . v_t less the change of E_t over the step (docs/physics.md#friction;
+// gamma_t |v_t|^2 while the contact sticks, the work of the Coulomb force
+// less what the spring stores while it slides, E_t when the pair separates).
+// So the same balance holds with E including sum E_t (potential_energy())
+// and D = sum b v_n^2 + sum D_t (last_dissipation()); the spheres' stress is
+// then not symmetric either (their spins take up the torques), and the spin
+// term L_z enters for them too. The frictional cases are measured at dt and
+// at dt / 2, both held to the bounds above (measured: mismatch 0.9 and
+// 1.0 % of the power in for spheres, 0.3 and 0.05 % for Q = 2): an error
+// that does not shrink with dt cannot hide in the O(dt) bound. Counting
+// instead the whole work -F_t . v_t of a sliding contact as dissipated (and
+// gamma_t |v_t|^2 of a sticking one), which ignores what the spring stores
+// and releases while the contact slides, leaves a mismatch of 6 to 12 % of
+// the power in, at both steps (measured while choosing the definition).
 // (last_stress() takes the centre-of-mass drift out of the kinetic stress;
 // momentum conservation keeps that drift at rounding level.)
 #include <gtest/gtest.h>
@@ -74,9 +95,9 @@ double mechanical_energy(const Simulation& sim) {
   return sim.kinetic_energy() - lab + peculiar + sim.potential_energy();
 }
 
-// Total spin angular momentum about z (spheres carry none).
+// Total spin angular momentum about z (frictionless spheres carry none).
 double spin_z(const Simulation& sim) {
-  if (sim.path() != ShapePath::Rod) return 0.0;
+  if (!sim.spins()) return 0.0;
   double l = 0.0;
   for (const Vec3& a : sim.particles().ang_mom) l += a.z();
   return l;
@@ -87,20 +108,25 @@ struct Case {
   double q, phi, inertial;
   double warm_strain, measure_strain;
   double min_kinetic_share;  // least share of the kinetic stress in the power in (-1: none)
+  double friction = 0.0;     // mu_p
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
-class PowerBalance : public ::testing::TestWithParam<Case> {};
+// One measurement of the balance: after the warm-up, the window's averages.
+struct Balance {
+  observe::Estimate in_xy, in_yx, kin, out, bal_xy, bal_yx, tangential, sliding;
+  double de_dt = 0.0, spin_term = 0.0, mismatch_xy = 0.0, mismatch_yx = 0.0;
+  double dt_over_tc = 0.0;
+};
 
-TEST_P(PowerBalance, ShearWorkEqualsDissipationPlusEnergyChange) {
-  const Case c = GetParam();
-  Simulation sim = testing::prepared_packing(c.q, 300, c.inertial, c.phi, 2);
-  ASSERT_EQ(sim.settings().control, ShearControl::Volume);
-  ASSERT_EQ(sim.settings().imposed_box_rate, 0.0);
+// Shears a copy of the prepared packing at dt_factor times its time step.
+Balance measure(Simulation sim, const Case& c, double dt_factor) {
+  sim.settings_mutable().dt *= dt_factor;
   const double gd = sim.settings().gamma_dot, dt = sim.settings().dt;
-  const double dt_over_tc = dt / sim.contact_params().collision_time;
   const double volume = sim.box().volume();
+  Balance b;
+  b.dt_over_tc = dt / sim.contact_params().collision_time;
 
   const auto warm_steps = static_cast<long>(c.warm_strain / (gd * dt));
   for (long k = 0; k < warm_steps; ++k) sim.step(false);
@@ -108,7 +134,7 @@ TEST_P(PowerBalance, ShearWorkEqualsDissipationPlusEnergyChange) {
   const int every = 5;
   const long samples = static_cast<long>(c.measure_strain / (gd * dt) / every);
   const double e0 = mechanical_energy(sim), l0 = spin_z(sim), t0 = sim.time();
-  std::vector<double> p_xy, p_yx, p_kin, diss, net_xy, net_yx;
+  std::vector<double> p_xy, p_yx, p_kin, diss, diss_t, sliding, net_xy, net_yx;
   for (long m = 0; m < samples; ++m) {
     for (int k = 1; k < every; ++k) sim.step(false);
     sim.step(true);
@@ -118,55 +144,97 @@ TEST_P(PowerBalance, ShearWorkEqualsDissipationPlusEnergyChange) {
     p_yx.push_back(gd * st.volume * sigma(1, 0));
     p_kin.push_back(-gd * st.kinetic(0, 1));
     diss.push_back(sim.last_dissipation());
+    const FrictionSample& fs = sim.last_friction_sample();
+    diss_t.push_back(fs.dissipation);
+    sliding.push_back(fs.loaded > 0 ? static_cast<double>(fs.sliding) / fs.loaded : 0.0);
     net_xy.push_back(p_xy.back() - diss.back());
     net_yx.push_back(p_yx.back() - diss.back());
   }
   const double time = sim.time() - t0;
-  ASSERT_NEAR(time, samples * every * dt, 1e-9 * time);
+  EXPECT_NEAR(time, samples * every * dt, 1e-9 * time);
   EXPECT_DOUBLE_EQ(sim.box().volume(), volume) << "volume control";
-  const double de_dt = (mechanical_energy(sim) - e0) / time;
-  const double spin_term = gd * (spin_z(sim) - l0) / time;
+  b.de_dt = (mechanical_energy(sim) - e0) / time;
+  b.spin_term = gd * (spin_z(sim) - l0) / time;
 
-  const auto in_xy = observe::block_average(p_xy), in_yx = observe::block_average(p_yx);
-  const auto kin = observe::block_average(p_kin), out = observe::block_average(diss);
-  const auto bal_xy = observe::block_average(net_xy), bal_yx = observe::block_average(net_yx);
-  const double mismatch_xy = bal_xy.mean - (de_dt + spin_term);
-  const double mismatch_yx = bal_yx.mean - de_dt;
+  b.in_xy = observe::block_average(p_xy);
+  b.in_yx = observe::block_average(p_yx);
+  b.kin = observe::block_average(p_kin);
+  b.out = observe::block_average(diss);
+  b.bal_xy = observe::block_average(net_xy);
+  b.bal_yx = observe::block_average(net_yx);
+  b.tangential = observe::block_average(diss_t);
+  b.sliding = observe::block_average(sliding);
+  b.mismatch_xy = b.bal_xy.mean - (b.de_dt + b.spin_term);
+  b.mismatch_yx = b.bal_yx.mean - b.de_dt;
   std::printf(
-      "%s: %ld samples; power in (gd V sigma_xy) %.5e +- %.2e (kinetic part %.3e), "
-      "gd V sigma_yx %.5e +- %.2e, dissipation %.5e +- %.2e, dE/dt %.4e, gd dL_z/dt %.4e\n"
+      "%s, dt = %.4f t_c: %ld samples; power in (gd V sigma_xy) %.5e +- %.2e (kinetic part "
+      "%.3e), gd V sigma_yx %.5e +- %.2e, dissipation %.5e +- %.2e, dE/dt %.4e, gd dL_z/dt "
+      "%.4e\n"
       "  xy: in - D = %.5e +- %.2e, mismatch %.3e = %.2f sigma = %.4f of the power in\n"
       "  yx: in - D = %.5e +- %.2e, mismatch %.3e = %.2f sigma = %.4f of the power in\n",
-      c.name, samples, in_xy.mean, in_xy.error, kin.mean, in_yx.mean, in_yx.error, out.mean,
-      out.error, de_dt, spin_term, bal_xy.mean, bal_xy.error, mismatch_xy,
-      mismatch_xy / bal_xy.error, mismatch_xy / in_xy.mean, bal_yx.mean, bal_yx.error, mismatch_yx,
-      mismatch_yx / bal_yx.error, mismatch_yx / in_yx.mean);
+      c.name, b.dt_over_tc, samples, b.in_xy.mean, b.in_xy.error, b.kin.mean, b.in_yx.mean,
+      b.in_yx.error, b.out.mean, b.out.error, b.de_dt, b.spin_term, b.bal_xy.mean, b.bal_xy.error,
+      b.mismatch_xy, b.mismatch_xy / b.bal_xy.error, b.mismatch_xy / b.in_xy.mean, b.bal_yx.mean,
+      b.bal_yx.error, b.mismatch_yx, b.mismatch_yx / b.bal_yx.error, b.mismatch_yx / b.in_yx.mean);
+  if (c.friction > 0.0)
+    std::printf(
+        "  tangential dissipation %.5e +- %.2e (%.3f of the dissipation), sliding "
+        "fraction %.3f\n",
+        b.tangential.mean, b.tangential.error, b.tangential.mean / b.out.mean, b.sliding.mean);
+  return b;
+}
+
+class PowerBalance : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PowerBalance, ShearWorkEqualsDissipationPlusEnergyChange) {
+  const Case c = GetParam();
+  const Simulation start = testing::prepared_packing(c.q, 300, c.inertial, c.phi, 2, c.friction);
+  ASSERT_EQ(start.frictional(), c.friction > 0.0);
+  ASSERT_EQ(start.settings().control, ShearControl::Volume);
+  ASSERT_EQ(start.settings().imposed_box_rate, 0.0);
+  const Balance b = measure(start, c, 1.0);
 
   // The test measures something: positive shear work, measured to better
   // than 15 %, with the kinetic stress's share this case is meant to have.
-  EXPECT_GT(in_xy.mean, 0.0);
-  EXPECT_GT(out.mean, 0.0);
-  EXPECT_LT(in_xy.error, 0.15 * in_xy.mean);
-  EXPECT_GT(kin.mean, c.min_kinetic_share * in_xy.mean);
-  // The balance, in both forms.
-  EXPECT_LE(std::abs(mismatch_xy), 4.0 * bal_xy.error);
-  EXPECT_LE(std::abs(mismatch_yx), 4.0 * bal_yx.error);
-  EXPECT_LE(std::abs(mismatch_xy), 3.0 * dt_over_tc * in_xy.mean);
-  EXPECT_LE(std::abs(mismatch_yx), 3.0 * dt_over_tc * in_yx.mean);
-  if (c.q == 1.0) {
-    EXPECT_EQ(spin_term, 0.0);
-    EXPECT_NEAR(in_xy.mean, in_yx.mean, 1e-9 * in_xy.mean) << "spheres: symmetric stress";
+  EXPECT_GT(b.in_xy.mean, 0.0);
+  EXPECT_GT(b.out.mean, 0.0);
+  EXPECT_LT(b.in_xy.error, 0.15 * b.in_xy.mean);
+  EXPECT_GT(b.kin.mean, c.min_kinetic_share * b.in_xy.mean);
+  // The balance, in both forms (frictional: at dt and dt / 2).
+  std::vector<Balance> runs = {b};
+  if (c.friction > 0.0) runs.push_back(measure(start, c, 0.5));
+  for (const Balance& m : runs) {
+    SCOPED_TRACE("dt / t_c = " + std::to_string(m.dt_over_tc));
+    EXPECT_LE(std::abs(m.mismatch_xy), 4.0 * m.bal_xy.error);
+    EXPECT_LE(std::abs(m.mismatch_yx), 4.0 * m.bal_yx.error);
+    EXPECT_LE(std::abs(m.mismatch_xy), 3.0 * m.dt_over_tc * m.in_xy.mean);
+    EXPECT_LE(std::abs(m.mismatch_yx), 3.0 * m.dt_over_tc * m.in_yx.mean);
   }
+  if (c.friction == 0.0) {
+    EXPECT_EQ(b.tangential.mean, 0.0);
+    if (c.q == 1.0) {
+      EXPECT_EQ(b.spin_term, 0.0);
+      EXPECT_NEAR(b.in_xy.mean, b.in_yx.mean, 1e-9 * b.in_xy.mean) << "spheres: symmetric stress";
+    }
+    return;
+  }
+  // Friction carries a real share of the dissipation, and some contacts
+  // slide while others stick: both parts of D_t are exercised.
+  EXPECT_GT(b.tangential.mean, 0.2 * b.out.mean);
+  EXPECT_LT(b.tangential.mean, b.out.mean);
+  EXPECT_GT(b.sliding.mean, 0.05);
+  EXPECT_LT(b.sliding.mean, 0.95);
 }
 
-INSTANTIATE_TEST_SUITE_P(VolumeControl, PowerBalance,
-                         ::testing::Values(Case{"spheres_dense", 1.0, 0.6, 0.1, 1.0, 2.0, -1.0},
-                                           Case{"rods_q2_dense", 2.0, 0.6, 0.1, 1.0, 2.0, -1.0},
-                                           Case{"spheres_dilute", 1.0, 0.3, 0.5, 2.0, 3.0, 0.1},
-                                           Case{"rods_q2_dilute", 2.0, 0.3, 0.5, 2.0, 3.0, 0.1}),
-                         [](const ::testing::TestParamInfo<Case>& info) {
-                           return std::string(info.param.name);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    VolumeControl, PowerBalance,
+    ::testing::Values(Case{"spheres_dense", 1.0, 0.6, 0.1, 1.0, 2.0, -1.0},
+                      Case{"rods_q2_dense", 2.0, 0.6, 0.1, 1.0, 2.0, -1.0},
+                      Case{"spheres_dilute", 1.0, 0.3, 0.5, 2.0, 3.0, 0.1},
+                      Case{"rods_q2_dilute", 2.0, 0.3, 0.5, 2.0, 3.0, 0.1},
+                      Case{"spheres_dense_friction", 1.0, 0.55, 0.1, 1.0, 2.0, -1.0, 0.5},
+                      Case{"rods_q2_dense_friction", 2.0, 0.55, 0.1, 1.0, 2.0, -1.0, 0.5}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace rodflow

@@ -191,6 +191,67 @@ TEST(Friction, DraggedPairSticksThenSlidesAtExactlyMuFn) {
 }
 
 // ---------------------------------------------------------------------------
+// The same drag, every step a sample step: what a sample measures of the
+// tangential law (Simulation::last_friction_sample, docs/physics.md#friction).
+// The tangential dissipation is the work -F_t . v_t less the change of
+// k_t |xi|^2 / 2 over the step. Sticking after k evaluations: mobilisation
+// |F_t| / (mu_p F_n) = (k_t k v_t dt + gamma_t v_t) / (mu_p F_n), no slide,
+// and with xi = k v_t dt, F_t = -(k_t xi + gamma_t v_t) the dissipation is
+// gamma_t v_t^2 + k_t v_t^2 dt / 2 (the dashpot, and the O(dt) of the
+// explicit update of the spring: its force is that of the end of the step).
+// Sliding: mobilisation 1, one sliding contact, xi of constant length, so
+// the dissipation is the work of the Coulomb force, mu_p F_n v_t. Pulled
+// apart, the spring's last energy k_t |xi|^2 / 2 is dissipated in that step.
+TEST(Friction, SampleStepsMeasureMobilisationSlidingAndTangentialDissipation) {
+  constexpr double kDelta = 0.01, kVt = 1e-3, kMu = 0.3;
+  const double arm = 0.5 - 0.5 * kDelta;
+  Body top, bottom;
+  top.x.y() += 1.0 - kDelta;
+  top.heavy = bottom.heavy = 1e15;
+  top.omega = Vec3(0.0, 0.0, kVt / arm);
+  Simulation sim = two_bodies({top, bottom}, 0.5, kMu);
+  const double kt = sim.friction_params().stiffness, gt = sim.friction_params().damping;
+  const double dt = sim.settings().dt;
+  const double fn = kDelta, limit = kMu * fn;
+  const int stick_steps = static_cast<int>((limit - gt * kVt) / (kt * kVt * dt));
+  ASSERT_GT(stick_steps, 100);
+  const double sticking_power = gt * kVt * kVt + 0.5 * kt * kVt * kVt * dt;
+  const double sliding_power = limit * kVt;
+  int stuck = 0, slid = 0;
+  for (int k = 1; k <= 2 * stick_steps; ++k) {
+    sim.step(true);
+    const FrictionSample& f = sim.last_friction_sample();
+    ASSERT_EQ(f.loaded, 1u) << "step " << k;
+    if (k <= stick_steps) {
+      const double stretch = kt * k * kVt * dt + gt * kVt;
+      ASSERT_EQ(f.sliding, 0u) << "step " << k;
+      ASSERT_NEAR(f.mobilisation_sum, stretch / limit, 1e-9 * stretch / limit) << "step " << k;
+      ASSERT_NEAR(f.dissipation, sticking_power, 1e-7 * sticking_power) << "step " << k;
+      ++stuck;
+    } else if (k > stick_steps + 1) {
+      ASSERT_EQ(f.sliding, 1u) << "step " << k;
+      ASSERT_NEAR(f.mobilisation_sum, 1.0, 1e-12) << "step " << k;
+      ASSERT_NEAR(f.dissipation, sliding_power, 1e-7 * sliding_power) << "step " << k;
+      ++slid;
+    }
+    // No normal motion: the total is the tangential part (b v_n^2 = 0 to rounding).
+    ASSERT_NEAR(sim.last_dissipation(), f.dissipation, 1e-12 * sliding_power);
+  }
+  EXPECT_EQ(stuck, stick_steps);
+  EXPECT_EQ(slid, stick_steps - 1);
+  const double xi2 = std::pow(sim.contact_history().x[0], 2) +
+                     std::pow(sim.contact_history().y[0], 2) +
+                     std::pow(sim.contact_history().z[0], 2);
+  ASSERT_GT(xi2, 0.0);
+  sim.particles_mutable().x[0].y() += 0.05;
+  sim.rebuild_neighbors();
+  sim.step(true);
+  EXPECT_EQ(sim.last_friction_sample().loaded, 0u);
+  EXPECT_EQ(sim.last_friction_sample().sliding, 0u);
+  EXPECT_NEAR(sim.last_friction_sample().dissipation, 0.5 * kt * xi2 / dt, 1e-12 * kt * xi2 / dt);
+}
+
+// ---------------------------------------------------------------------------
 // A spinning sphere pressed on another (both held in place) slides, and its
 // spin decreases at the rate of its friction torque: d omega / dt =
 // -a mu_p F_n / I, a = R - delta/2 the lever arm, I = (2/5) m R^2.
