@@ -10,13 +10,16 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 }
 
-DissipationMap::DissipationMap(double aspect_ratio, int band_rings, int cap_rings)
+DissipationMap::DissipationMap(double aspect_ratio, int band_rings, int cap_rings,
+                               DissipationParts parts)
     : band_rings_(aspect_ratio > 1.0 ? band_rings : 0),
       cap_rings_(cap_rings),
       radius_(0.5),
-      half_length_(0.5 * (aspect_ratio - 1.0)) {
+      half_length_(0.5 * (aspect_ratio - 1.0)),
+      parts_(parts) {
   power_.assign(static_cast<std::size_t>(rings()), 0.0);
   contacts_.assign(static_cast<std::size_t>(rings()), 0.0);
+  if (tangential()) tangential_.assign(static_cast<std::size_t>(rings()), 0.0);
 }
 
 int DissipationMap::ring_of(double s, double h_i, const Vec3& axis,
@@ -45,8 +48,24 @@ double DissipationMap::ring_area(int ring) const noexcept {
 
 std::vector<double> DissipationMap::power_density() const {
   std::vector<double> out(power_.size(), 0.0);
+  for (int k = 0; k < rings(); ++k) {
+    const double power = tangential() ? power_[k] + tangential_[k] : power_[k];
+    if (particle_samples_ > 0) out[k] = power / (ring_area(k) * particle_samples_);
+  }
+  return out;
+}
+
+std::vector<double> DissipationMap::normal_power_density() const {
+  std::vector<double> out(power_.size(), 0.0);
   for (int k = 0; k < rings(); ++k)
     if (particle_samples_ > 0) out[k] = power_[k] / (ring_area(k) * particle_samples_);
+  return out;
+}
+
+std::vector<double> DissipationMap::tangential_power_density() const {
+  std::vector<double> out(tangential_.size(), 0.0);
+  for (int k = 0; k < static_cast<int>(tangential_.size()); ++k)
+    if (particle_samples_ > 0) out[k] = tangential_[k] / (ring_area(k) * particle_samples_);
   return out;
 }
 

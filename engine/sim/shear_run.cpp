@@ -116,7 +116,7 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   profile_count_.assign(static_cast<std::size_t>(params_.profile_bins), 0.0);
   if (params_.dissipation_map == DissipationMapMode::On)
     map_ = observe::DissipationMap(params_.aspect_ratio, params_.map_band_rings,
-                                   params_.map_cap_rings);
+                                   params_.map_cap_rings, map_parts());
   const double strain_per_step = gamma_dot_ * dt_;
   sample_every_ = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(std::llround(params_.sample_strain / strain_per_step)));
@@ -289,13 +289,18 @@ void ShearRun::adopt_vocabulary() {
   }
 }
 
+observe::DissipationParts ShearRun::map_parts() const noexcept {
+  return params_.friction > 0.0 ? observe::DissipationParts::NormalAndTangential
+                                : observe::DissipationParts::Normal;
+}
+
 void ShearRun::reset_accumulators() {
   std::fill(theta_hist_.begin(), theta_hist_.end(), 0.0);
   std::fill(profile_sum_.begin(), profile_sum_.end(), 0.0);
   std::fill(profile_count_.begin(), profile_count_.end(), 0.0);
   if (params_.dissipation_map == DissipationMapMode::On)
     map_ = observe::DissipationMap(params_.aspect_ratio, params_.map_band_rings,
-                                   params_.map_cap_rings);
+                                   params_.map_cap_rings, map_parts());
   accumulated_from_ = series_.columns[0].size();
 }
 

@@ -177,6 +177,8 @@ class ShearRun {
   // for the samples taken (their averages are NaN: NULL in the results).
   // Throws CheckpointError for any other list.
   void adopt_vocabulary();
+  // The dissipation map's parts: with friction, the tangential one apart.
+  observe::DissipationParts map_parts() const noexcept;
 
   RunParams params_;
   int threads_ = 1;

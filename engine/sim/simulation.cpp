@@ -301,6 +301,11 @@ void Simulation::force_kernel() {
           const double half = 0.5 * power;
           map_->add(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half);
           map_->add(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half);
+          if constexpr (Friction) {  // the tangential part at the same points
+            const double half_t = 0.5 * tangential_power;
+            map_->add_tangential(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half_t);
+            map_->add_tangential(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half_t);
+          }
         }
       }
     }

@@ -58,6 +58,10 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
     j.array("dissipation_ring_lower", map->ring_lower());
     j.array("dissipation_ring_upper", map->ring_upper());
     j.array("dissipation_power_density", map->power_density());
+    if (map->tangential()) {
+      j.array("dissipation_normal_power_density", map->normal_power_density());
+      j.array("dissipation_tangential_power_density", map->tangential_power_density());
+    }
     j.array("dissipation_contact_density", map->contact_density());
   }
   j.integer("threads", threads);

@@ -333,6 +333,12 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
                    "band rings: |z|/h; cap rings: latitude (radian)");
       write_vector(f, "dissipation/power_density", m.power_density(),
                    "k d^2 / sqrt(rho d^3 / k) per d^2 per particle");
+      if (m.tangential()) {  // friction: the two parts of power_density
+        write_vector(f, "dissipation/normal_power_density", m.normal_power_density(),
+                     "k d^2 / sqrt(rho d^3 / k) per d^2 per particle");
+        write_vector(f, "dissipation/tangential_power_density", m.tangential_power_density(),
+                     "k d^2 / sqrt(rho d^3 / k) per d^2 per particle");
+      }
       write_vector(f, "dissipation/contact_density", m.contact_density(),
                    "contacts per d^2 per particle");
       const auto mesh = m.mesh(24);

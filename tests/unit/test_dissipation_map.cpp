@@ -1,11 +1,13 @@
 // The dissipation map: geometry of its rings and mesh, binning, and that it
-// changes nothing in the dynamics.
+// changes nothing in the dynamics; with friction, its normal and tangential
+// parts.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
 #include "observe/dissipation_map.hpp"
+#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
 
 namespace rodflow::observe {
@@ -88,6 +90,61 @@ TEST(DissipationMap, OnOrOffTheDynamicsAreIdenticalAndTheMapHoldsAllTheDissipati
   mean /= static_cast<double>(d.size()) * static_cast<double>(p.particles);
   EXPECT_GT(mean, 0.0);
   EXPECT_NEAR(mapped, mean, 1e-12 * mean);
+}
+
+TEST(DissipationMap, TheTangentialPartIsKeptApartAndAddsToThePowerDensity) {
+  DissipationMap m(2.0, 4, 4, DissipationParts::NormalAndTangential);
+  ASSERT_TRUE(m.tangential());
+  m.add(1, 0.25);
+  m.add_tangential(1, 0.5);
+  m.add(6, 1.0);
+  m.end_sample(10);
+  const auto total = m.power_density(), normal = m.normal_power_density();
+  const auto tangential = m.tangential_power_density();
+  ASSERT_EQ(tangential.size(), total.size());
+  EXPECT_DOUBLE_EQ(normal[1], 0.25 / (m.ring_area(1) * 10.0));
+  EXPECT_DOUBLE_EQ(tangential[1], 0.5 / (m.ring_area(1) * 10.0));
+  EXPECT_DOUBLE_EQ(total[1], 0.75 / (m.ring_area(1) * 10.0));
+  EXPECT_DOUBLE_EQ(total[6], 1.0 / (m.ring_area(6) * 10.0));
+  EXPECT_EQ(tangential[6], 0.0);
+  // add_tangential counts no contact: the contact was counted by add.
+  EXPECT_DOUBLE_EQ(m.contact_density()[1], 1.0 / (m.ring_area(1) * 10.0));
+  // Frictionless: no tangential part.
+  const DissipationMap plain(2.0, 4, 4);
+  EXPECT_FALSE(plain.tangential());
+  EXPECT_TRUE(plain.tangential_power_density().empty());
+}
+
+// A frictional sample step puts each contact's tangential dissipation, half
+// on each particle, into the tangential part, and the normal dashpot's into
+// the normal part: summed over the rings (density times area, times the
+// particles), they are the step's FrictionSample dissipation and the rest
+// of last_dissipation(). The second of two evaluations at one configuration
+// is measured, so that no pair separates in it (a separating pair's energy
+// is in the FrictionSample but has no point on the surface).
+TEST(DissipationMap, AFrictionalSampleMapsItsNormalAndTangentialDissipation) {
+  Simulation sim = testing::prepared_packing(2.0, 150, 0.1, 0.6, 3, 0.5);
+  ASSERT_TRUE(sim.frictional());
+  for (int k = 0; k < 2000; ++k) sim.step(false);
+  DissipationMap m(2.0, 8, 8, DissipationParts::NormalAndTangential);
+  sim.compute_forces(true);
+  sim.set_dissipation_map(&m);
+  sim.compute_forces(true);
+  sim.set_dissipation_map(nullptr);
+  const auto n = sim.particles().size();
+  m.end_sample(n);
+  const auto normal = m.normal_power_density(), tangential = m.tangential_power_density();
+  double mapped_n = 0.0, mapped_t = 0.0;
+  for (int k = 0; k < m.rings(); ++k) {
+    mapped_n += normal[k] * m.ring_area(k) * static_cast<double>(n);
+    mapped_t += tangential[k] * m.ring_area(k) * static_cast<double>(n);
+  }
+  const double d_t = sim.last_friction_sample().dissipation;
+  const double d_n = sim.last_dissipation() - d_t;
+  EXPECT_GT(d_t, 0.0);
+  EXPECT_GT(d_n, 0.0);
+  EXPECT_NEAR(mapped_t, d_t, 1e-10 * d_t);
+  EXPECT_NEAR(mapped_n, d_n, 1e-10 * (d_n + d_t));
 }
 
 }  // namespace

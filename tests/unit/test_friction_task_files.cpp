@@ -2,7 +2,8 @@
 // (jobrunner/io/task_files.hpp): saved during averaging, restored into a
 // fresh object from the same parameters and finished, it equals the
 // uninterrupted run bit for bit, the contact history included
-// (docs/physics.md#friction), for spinning spheres and for Q = 2 rods.
+// (docs/physics.md#friction), for spinning spheres and for Q = 2 rods (with
+// the dissipation map, whose tangential part is checkpointed too).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -52,6 +53,7 @@ TEST_P(FrictionTaskFiles, ResumeThroughHdf5IsBitIdentical) {
   p.friction = 0.4;
   p.tangential_stiffness = 0.3;  // not the defaults: they must come back too
   p.tangential_damping = 0.7;
+  if (p.aspect_ratio > 1.0) p.dissipation_map = DissipationMapMode::On;
   ShearRun whole(p);
   finish(whole);
 
@@ -84,6 +86,17 @@ TEST_P(FrictionTaskFiles, ResumeThroughHdf5IsBitIdentical) {
   const RunResult ra = whole.result(), rb = resumed.result();
   for (std::size_t k = 0; k < ra.estimates.size(); ++k)
     EXPECT_EQ(ra.estimates[k].value.mean, rb.estimates[k].value.mean) << ra.estimates[k].name;
+  EXPECT_GT(ra.get("mobilisation").mean, 0.0);
+  if (p.aspect_ratio > 1.0) {
+    ASSERT_TRUE(whole.dissipation_map().tangential());
+    EXPECT_TRUE(same_bits(whole.dissipation_map().normal_power_density(),
+                          resumed.dissipation_map().normal_power_density()));
+    EXPECT_TRUE(same_bits(whole.dissipation_map().tangential_power_density(),
+                          resumed.dissipation_map().tangential_power_density()));
+    double tangential = 0.0;
+    for (double x : whole.dissipation_map().tangential_power_density()) tangential += x;
+    EXPECT_GT(tangential, 0.0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(SpheresAndRods, FrictionTaskFiles, ::testing::Values(1.0, 2.0),
