@@ -207,5 +207,29 @@ check "cancel by id" test "$(sql cancel.db "select state from tasks where id=2")
 "$RODFLOW" retry --db cancel.db --state cancelled > /dev/null
 check "retry by filter" test "$(sql cancel.db "select state from tasks where id=2")" = queued
 
+# --- friction's results columns ----------------------------------------------
+# A frictional task fills sliding_fraction and mobilisation, which export and
+# import carry; a frictionless task leaves them NULL, and an export of
+# frictionless results alone has no such columns (as before friction existed).
+"$RODFLOW" submit --db fric.db --q 1 --inertial 0.1 --seeds 1 "${SMALL[@]}" > /dev/null
+"$RODFLOW" worker --db fric.db --workdir fric --until-empty --quiet
+"$RODFLOW" export-results --db fric.db --out plain.csv > /dev/null
+check "friction: a frictionless export has no sliding_fraction column" \
+  bash -c "! head -1 plain.csv | grep -q sliding_fraction"
+"$RODFLOW" submit --db fric.db --q 1 --inertial 0.1 --seeds 1 --friction 0.5 "${SMALL[@]}" > /dev/null
+"$RODFLOW" worker --db fric.db --workdir fric --until-empty --quiet
+check "friction: the frictional task's fractions lie in (0, 1], mobilisation >= sliding" test \
+  "$(sql fric.db "select count(*) from results r join tasks t on t.id = r.task_id where t.params_json like '%friction%' and sliding_fraction >= 0 and mobilisation > 0 and mobilisation <= 1 and mobilisation >= sliding_fraction")" = 1
+check "friction: the frictionless task's are NULL" test \
+  "$(sql fric.db "select count(*) from results r join tasks t on t.id = r.task_id where t.params_json not like '%friction%' and sliding_fraction is null and mobilisation is null")" = 1
+"$RODFLOW" export-results --db fric.db --out fric.csv > /dev/null
+check "friction: the export has the columns" bash -c "head -1 fric.csv | grep -q 'mobilisation,mobilisation_err'"
+"$RODFLOW" import-results --db fric2.db fric.csv > /dev/null
+same="select group_concat(h || ' ' || quote(f) || ' ' || quote(e), ';') from (select t.params_hash h,
+  r.sliding_fraction f, r.mobilisation_err e from results r join tasks t on t.id = r.task_id order by h)"
+check "friction: imported as exported" test \
+  "$(sql fric.db "$same")" = \
+  "$(sql fric2.db "$same")"
+
 echo "$pass passed, $fails failed"
 test $fails -eq 0
