@@ -58,6 +58,10 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
     j.array("dissipation_ring_lower", map->ring_lower());
     j.array("dissipation_ring_upper", map->ring_upper());
     j.array("dissipation_power_density", map->power_density());
+    if (map->tangential()) {
+      j.array("dissipation_normal_power_density", map->normal_power_density());
+      j.array("dissipation_tangential_power_density", map->tangential_power_density());
+    }
     j.array("dissipation_contact_density", map->contact_density());
   }
   j.integer("threads", threads);
@@ -83,7 +87,7 @@ void print_table(const RunParams& p, const RunResult& r, double wall) {
               stop_reason_name(r.stop_reason));
   for (const auto& e : r.estimates) {
     const observe::QuantityInfo* q = observe::find_quantity(e.name);
-    if (q != nullptr && !observe::applies_to(*q, p.aspect_ratio)) continue;
+    if (q != nullptr && !observe::applies_to(*q, p.aspect_ratio, p.friction)) continue;
     std::printf("  %-12s %14.6g +- %-12.3g%s\n", e.name.c_str(), e.value.mean, e.value.error,
                 e.value.converged ? "" : " (error not converged: average longer)");
   }
