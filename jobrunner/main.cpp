@@ -24,7 +24,8 @@
 
 int main(int argc, char** argv) {
   using namespace rodflow::jobrunner;
-  CLI::App app{"rodflow: rheology of dense flows of spherocylinders, frictionless or frictional (DEM)"};
+  CLI::App app{
+      "rodflow: rheology of dense flows of spherocylinders, frictionless or frictional (DEM)"};
   Commands commands(app);
   add_run_command(commands);
   add_submit_command(commands);
