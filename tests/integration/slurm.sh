@@ -13,6 +13,7 @@
 set -uo pipefail
 source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 RODFLOW="$(realpath "$1")"
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"  # before the cd below: $0 may be relative
 skip() { echo "SKIP: $*"; exit 77; }
 
 [ "$(id -u)" -eq 0 ] || skip "a private Slurm needs root (SlurmUser=root, munged)"
@@ -221,7 +222,7 @@ check "slurm results bit-identical to the worker's (preempted one included)" \
 
 # --- a campaign file through Slurm: campaign run --slurm (issue 30) ---------
 echo "[${SECONDS} s] campaign run --slurm"
-TINY="$(cd "$(dirname "$0")/../.." && pwd)/config/campaigns/tiny.toml"
+TINY="$ROOT/config/campaigns/tiny.toml"
 "$RODFLOW" campaign run "$TINY" --db tiny.db --slurm --slurm-dir tinycamp --poll-seconds 0.5 \
   --checkpoint-minutes 0.05 > tiny-slurm.out 2>&1
 check "campaign run --slurm exits 0" test $? -eq 0
