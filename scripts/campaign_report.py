@@ -194,13 +194,20 @@ def read_curves(con):
     fits = {qty: {} for qty in QUANTITIES}
     if not table_exists(con, "curves"):
         return fits
-    for q, qty, value, error, alpha, i_min, i_max, points, chi2 in con.execute(
-            "select q, quantity, value, error, alpha, i_min, i_max, points, reduced_chi2 "
-            "from curves where fit = 'fixed' order by q"):
+    base = "select q, quantity, value, error, alpha, i_min, i_max, points, reduced_chi2"
+    for extra in (", form_systematic from curves where fit = 'fixed' and friction = 0",  # schema 8
+                  ", form_systematic from curves where fit = 'fixed'",  # schema 7
+                  ", null from curves where fit = 'fixed'"):
+        try:
+            rows = con.execute(base + extra + " order by q").fetchall()
+            break
+        except sqlite3.OperationalError:
+            continue
+    for q, qty, value, error, alpha, i_min, i_max, points, chi2, form in rows:
         if qty in fits and value is not None and error is not None:
             fits[qty][qkey(q)] = {"q": q, "value": value, "error": error, "alpha": alpha,
                                   "i_min": i_min, "i_max": i_max, "points": points,
-                                  "chi2": chi2}
+                                  "chi2": chi2, "form": form}
     return fits
 
 
@@ -1168,10 +1175,25 @@ def early_fresh_rods(results):
             and r["stop_reason"] != "max_strain_not_steady"]
 
 
+def with_form(f):
+    """value ± error [form systematic] of a fixed fit (no bracket where none was made)."""
+    text = fmt_pm(f["value"], f["error"])
+    form = f.get("form")
+    return text + (f" [{form:.2g}]" if form is not None else "")
+
+
+def chi2_text(f):
+    return fmt(f["chi2"], 2) + (" !" if (f["chi2"] or 0) > 3 else "")
+
+
 def section_quasistatic(out, points, fits, results=()):
     out += ["## Quasi-static values (fixed alpha)", "",
             "From table `curves` (fit = 'fixed'); the errors include the scaling by "
-            "sqrt(chi2/dof) where chi2/dof > 1. chi2/dof in the order mu, N1, N2, phi, Z.", "",
+            "sqrt(chi2/dof) where chi2/dof > 1. In brackets: the fit's form systematic (the "
+            "largest shift of the value under the free-alpha fit or alpha -+ 0.1, "
+            "docs/physics.md#quasi-static-fits), beside the statistical error. chi2/dof in the "
+            "order mu, N1, N2, phi, Z; ! marks chi2/dof > 3 (the form does not describe the "
+            "points).", "",
             "| Q | points | mu_c | N1_c/p_y | N2_c/p_y | phi_c | Z_c | chi2/dof |",
             "|---|---|---|---|---|---|---|---|"]
     qs = sorted(set(CAMPAIGN_QS) | {qkey(p["q"]) for p in points}
@@ -1188,8 +1210,8 @@ def section_quasistatic(out, points, fits, results=()):
         if k > npts:
             stale.append(q)
         out.append(f"| {fmt_q(q)} | {npts} | "
-                   + " | ".join(fmt_pm(f["value"], f["error"]) if f else "—" for f in row)
-                   + " | " + ", ".join(fmt(f["chi2"], 2) if f else "—" for f in row) + " |")
+                   + " | ".join(with_form(f) if f else "—" for f in row)
+                   + " | " + ", ".join(chi2_text(f) if f else "—" for f in row) + " |")
     out.append("")
     mu_fits = {q: f for q, f in fits.get("mu", {}).items() if f}
     if mu_fits:
