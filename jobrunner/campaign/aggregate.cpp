@@ -60,7 +60,8 @@ int aggregate(const AggregateOptions& o) {
   db::Store store = open_store(o.db);
   // Curves per friction coefficient mu_p (one table each when the campaign
   // has friction; the frictionless campaign's output as before).
-  const std::vector<double> frictions = result_frictions(store);
+  const std::vector<db::Store::ResultRecord> results = store.results({});
+  const std::vector<double> frictions = result_frictions(results);
   const bool frictional = frictions.size() > 1 || frictions.front() > 0;
   std::vector<ResultGrid> grids;
   std::vector<SeedCalibrations> calibrations(frictions.size());
@@ -68,7 +69,7 @@ int aggregate(const AggregateOptions& o) {
   int with_points = 0;
   std::string no_points;
   for (std::size_t k = 0; k < frictions.size(); ++k) {
-    grids.push_back(result_grid(store, &excluded, &calibrations[k], frictions[k]));
+    grids.push_back(result_grid(results, &excluded, &calibrations[k], frictions[k]));
     try {
       require_points_in_window(grids.back(), o.fit);
       ++with_points;

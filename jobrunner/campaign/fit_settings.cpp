@@ -73,7 +73,7 @@ std::vector<double> grid_inertial_numbers(const ResultGrid& grid) {
 void require_points_in_window(const ResultGrid& grid, const FitWindow& w) {
   const std::vector<double> is = grid_inertial_numbers(grid);
   for (double i : is)
-    if (i >= w.i_min * (1 - 1e-9) && i <= w.i_max * (1 + 1e-9)) return;
+    if (in_fit_window(w, i)) return;
   std::string have;
   for (double i : is) have += (have.empty() ? "" : ", ") + number_text(i, "%.4g");
   throw ParameterError("no result lies in the fit window I in [" + number_text(w.i_min, "%.4g") +

@@ -237,8 +237,7 @@ int results(const QueryOptions& o) {
     return std::string();
   };
   const auto flagged = [&](const db::Store::ResultRecord& r, const std::string& name) {
-    const std::string list = "," + unconverged(r) + ",";
-    return list.find("," + name + ",") != std::string::npos;
+    return error_not_converged(unconverged(r), name);
   };
   if (o.format == "csv") {
     std::printf("task_id,q,inertial,seed");

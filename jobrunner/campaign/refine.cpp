@@ -85,9 +85,7 @@ bool fitted(const std::string& name) {
   return q != nullptr && observe::is_fitted(*q) && q->column == q->name;
 }
 
-bool in_range(double i, const RefineOptions& o) {
-  return i >= o.i_min * (1 - 1e-9) && i <= o.i_max * (1 + 1e-9);
-}
+bool in_range(double i, const RefineOptions& o) { return in_fit_window({o.i_min, o.i_max}, i); }
 
 // The parameters of a new seed from those of a done task at its point
 // (`tmpl`, parameters `p`): a fresh packing, so a warm-started template's

@@ -129,7 +129,7 @@ ResultsTable results_table(sqlite3* db) {
     std::string name = column;
     for (const auto& info : observe::kQuantities)
       if (info.column == column) name = std::string(info.name);
-    return ("," + row[flags].text + ",").find("," + name + ",") != std::string::npos;
+    return error_not_converged(row[flags].text, name);
   };
   for (const auto& row : q.rows) {
     std::vector<std::string> head = {
@@ -182,7 +182,8 @@ ResultsTable results_table(const std::string& file) {
 
 namespace {
 
-PointsTable points_table(const db::Store& store) {
+PointsTable points_table(const db::Store& store,
+                         const std::vector<db::Store::ResultRecord>& results) {
   struct Acc {
     std::vector<std::vector<double>> values, errors;  // per quantity, per seed
   };
@@ -192,7 +193,7 @@ PointsTable points_table(const db::Store& store) {
       if (q.column == c) quantities.emplace_back(std::string(q.name), c);
   std::map<std::tuple<double, double, double>, Acc> points;  // (q, friction, I)
   bool frictional = false;
-  for (const auto& r : store.results({})) {
+  for (const auto& r : results) {
     frictional = frictional || r.friction > 0;
     Acc& a = points[{r.q, r.friction, r.inertial}];
     a.values.resize(quantities.size());
@@ -258,16 +259,17 @@ ReportData report_data(const std::string& copy, const FitWindow& fit, double tak
     c.failed = store.tasks(f);
     c.eta = campaign_eta(store);
     // Fits per friction coefficient mu_p (one set for a frictionless campaign).
-    for (const double mu_p : result_frictions(store)) {
+    const std::vector<db::Store::ResultRecord> results = store.results({});
+    for (const double mu_p : result_frictions(results)) {
       SeedCalibrations calibrations;
-      const ResultGrid grid = result_grid(store, &c.excluded, &calibrations, mu_p);
+      const ResultGrid grid = result_grid(results, &c.excluded, &calibrations, mu_p);
       for (auto& line : seed_calibration_lines(grid, calibrations))
         c.calibrated.push_back(mu_p > 0 ? "mu_p = " + number_text(mu_p) + ": " + line : line);
       const auto these = fit_curves(grid, fit, mu_p);
       c.fits.insert(c.fits.end(), these.begin(), these.end());
     }
     store.replace_curves(curve_rows(c.fits, fit));  // the snapshot's: what the figures draw
-    c.points = points_table(store);
+    c.points = points_table(store, results);
   }
   c.results = results_table(copy);
   return c;

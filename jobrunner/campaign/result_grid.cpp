@@ -112,9 +112,9 @@ void apply_seed_calibrations(ResultGrid& grid, const SeedCalibrations& c) {
   }
 }
 
-std::vector<double> result_frictions(const db::Store& store) {
+std::vector<double> result_frictions(const std::vector<db::Store::ResultRecord>& results) {
   std::vector<double> out;
-  for (const auto& r : store.results({}))
+  for (const auto& r : results)
     if (std::find(out.begin(), out.end(), r.friction) == out.end()) out.push_back(r.friction);
   std::sort(out.begin(), out.end());
   if (out.empty()) out.push_back(0.0);
@@ -123,8 +123,14 @@ std::vector<double> result_frictions(const db::Store& store) {
 
 ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded,
                        SeedCalibrations* calibrations, double friction) {
+  return result_grid(store.results({}), excluded, calibrations, friction);
+}
+
+ResultGrid result_grid(const std::vector<db::Store::ResultRecord>& results,
+                       std::vector<std::string>* excluded, SeedCalibrations* calibrations,
+                       double friction) {
   ResultGrid grid;
-  for (const auto& r : store.results({})) {
+  for (const auto& r : results) {
     if (r.friction != friction) continue;
     bool not_steady = false;
     for (const auto& [k, v] : r.text)
@@ -168,7 +174,7 @@ std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w, 
     for (const auto& qty : fitted_quantities()) {
       std::vector<observe::FitPoint> pts;
       for (const auto& [inertial, by_name] : by_i) {
-        if (inertial < w.i_min * (1 - 1e-9) || inertial > w.i_max * (1 + 1e-9)) continue;
+        if (!in_fit_window(w, inertial)) continue;
         auto it = by_name.find(qty.name);
         if (it == by_name.end()) continue;
         const auto& p = it->second;

@@ -12,11 +12,7 @@
 #include <vector>
 
 #include "observe/power_law_fit.hpp"
-
-namespace rodflow::db {
-class Store;
-struct CurveRow;
-}  // namespace rodflow::db
+#include "store.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -71,10 +67,15 @@ std::vector<std::string> seed_calibration_lines(const ResultGrid& grid,
 // `excluded` ("Q = 3, I = 0.01, seed 1 (task 10)") when given.
 // Only the runs of one interparticle friction coefficient (mu_p, default 0:
 // the frictionless runs) enter a grid: curves are fitted per (Q, mu_p).
+// A command that fits several friction coefficients reads the results once
+// and passes them to each grid.
+ResultGrid result_grid(const std::vector<db::Store::ResultRecord>& results,
+                       std::vector<std::string>* excluded = nullptr,
+                       SeedCalibrations* calibrations = nullptr, double friction = 0.0);
 ResultGrid result_grid(const db::Store& store, std::vector<std::string>* excluded = nullptr,
                        SeedCalibrations* calibrations = nullptr, double friction = 0.0);
-// The friction coefficients of the done results, ascending ({0} when none).
-std::vector<double> result_frictions(const db::Store& store);
+// The friction coefficients of the results, ascending ({0} when none).
+std::vector<double> result_frictions(const std::vector<db::Store::ResultRecord>& results);
 
 // The fit window of the quasi-static curves (aggregate and report).
 struct FitWindow {
@@ -85,6 +86,10 @@ struct FitWindow {
 };
 // ParameterError unless 0 < i_min < i_max.
 void check_fit_window(const FitWindow& w);
+// Whether a point's I lies in the window (ends included, to 1e-9 relative).
+inline bool in_fit_window(const FitWindow& w, double inertial) {
+  return !(inertial < w.i_min * (1 - 1e-9) || inertial > w.i_max * (1 + 1e-9));
+}
 
 // One quantity of one Q fitted over the window: the fixed-alpha fit (absent
 // when impossible: `error` says why, e.g. too few points) and the free-alpha

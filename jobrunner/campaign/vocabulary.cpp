@@ -44,6 +44,10 @@ std::vector<std::string> result_value_columns() {
   return out;
 }
 
+bool error_not_converged(const std::string& list, const std::string& name) {
+  return ("," + list + ",").find("," + name + ",") != std::string::npos;
+}
+
 db::Store open_store(const std::string& path) {
   db::Store store(path);
   static const std::vector<db::QuantityColumn> columns = quantity_columns();

@@ -19,6 +19,11 @@ std::vector<db::QuantityColumn> quantity_columns();
 // least): every quantity column and its _err, then db::run_value_columns().
 std::vector<std::string> result_value_columns();
 
+// Whether a result's errors_not_converged (the quantity names whose error
+// had not converged, comma separated, as exec/result_row.cpp writes them;
+// "none"; "" for results before schema 6) names the quantity `name`.
+bool error_not_converged(const std::string& list, const std::string& name);
+
 // Opens (creating or migrating) the database and declares the vocabulary.
 db::Store open_store(const std::string& path);
 
