@@ -5,7 +5,8 @@
 # every dataset and attribute), for 1 and 2 threads; the same warm-start
 # chain through the job service must export the same results and hashes; a
 # checkpoint written by the reference binary, killed mid-run, must resume in
-# this build to the results of an uninterrupted reference run; and the
+# this build to the results of an uninterrupted reference run (frictional
+# runs too, where the reference has friction); and the
 # committed campaign data must import with every task hash checked and export
 # byte-identical.
 #
@@ -84,6 +85,18 @@ run_case "Q = 2, automatic stopping" --q 2 --seed 5 --particles 200 --inertial 0
   --target-error 0.02 --strain-average 0.5 --sample-strain 0.005 --strain-max 4
 run_case "Q = 1.05, volume control" --q 1.05 --seed 6 --volume-fraction 0.6 "${SHORT[@]}"
 
+# Friction (where the reference binary has it): the tangential law with its
+# contact history, spheres (spinning path) and rods, 1 and 2 threads.
+if "$REF" run --help 2>/dev/null | grep -q -- '--friction'; then
+  run_case "frictional spheres, mu_p = 0.5" --q 1 --seed 8 --friction 0.5 "${SHORT[@]}"
+  run_case "frictional Q = 2, mu_p = 0.1, dissipation map" --q 2 --seed 9 --friction 0.1 \
+    --dissipation-map "${SHORT[@]}"
+  FRICTION_REF=1
+else
+  echo "note: $REF has no --friction; the frictional checks are left out"
+  FRICTION_REF=0
+fi
+
 # A warm-start chain through the job service: hashes, parents and results.
 for which in ref new; do
   bin="$REF"; [ "$which" = new ] && bin="$NEW"
@@ -116,6 +129,29 @@ grep -h "resumed from" "$T"/resume-work/logs/*.log || fail "this build did not r
 [ "$(physics_csv "$T/whole.csv")" = "$(physics_csv "$T/resume.csv")" ] ||
   fail "a reference checkpoint resumed by this build"
 pass "a reference checkpoint (killed at 3.5 s) resumed by this build"
+
+# A frictional checkpoint (contact history included) of the reference, resumed
+# by this build.
+if [ "$FRICTION_REF" = 1 ]; then
+  "$REF" submit --db "$T/fresume.db" --q 1.05 --inertial 0.05 --seeds 7 --particles 200 \
+    --friction 0.5 --strain-equilibrate 1.5 --strain-average 4 > /dev/null
+  cp "$T/fresume.db" "$T/fwhole.db"
+  "$REF" worker --db "$T/fwhole.db" --workdir "$T/fwhole-work" --until-empty --quiet
+  "$REF" export-results --db "$T/fwhole.db" --out "$T/fwhole.csv"
+  "$REF" worker --db "$T/fresume.db" --workdir "$T/fresume-work" --until-empty --quiet \
+    --checkpoint-minutes 0.005 --lease-seconds 1 --heartbeat-seconds 0.2 &
+  pid=$!
+  sleep 3.5
+  kill -KILL "$pid"; wait "$pid" 2>/dev/null || true
+  sleep 1.5
+  "$NEW" worker --db "$T/fresume.db" --workdir "$T/fresume-work" --until-empty --quiet
+  "$NEW" export-results --db "$T/fresume.db" --out "$T/fresume.csv"
+  grep -h "resumed from" "$T"/fresume-work/logs/*.log > /dev/null ||
+    fail "this build did not resume from the frictional checkpoint"
+  [ "$(physics_csv "$T/fwhole.csv")" = "$(physics_csv "$T/fresume.csv")" ] ||
+    fail "a frictional reference checkpoint resumed by this build"
+  pass "a frictional reference checkpoint (killed at 3.5 s) resumed by this build"
+fi
 
 # The committed data: every hash checked on import, exported byte-identical.
 for data in docs/data/*.csv; do

@@ -51,6 +51,26 @@ inline void sinc_cos(typename B::V x, typename B::V& sinc, typename B::V& cosine
   if (!B::all(small)) B::sinc_cos_large(x, small, sinc, cosine);
 }
 
+// The half kick of the angular momentum, L += T dt/2, stored and returned.
+template <class B>
+inline Vec<B> angular_half_kick(const DriftInput& in, std::size_t i, typename B::M valid,
+                                typename B::I i3, typename B::V hdt) {
+  Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
+  lm = add_scaled<B>(lm, B::load3(in.torque, i, valid, i3), hdt);
+  B::store3(in.ang_mom, i, lm, valid, i3);
+  return lm;
+}
+
+// omega from L about the particle's current axis u (angular_velocity above).
+template <class B>
+inline void store_omega(const DriftInput& in, std::size_t i, typename B::M valid, typename B::I i3,
+                        const Vec<B>& lm) {
+  const auto inv_par = B::load(in.inv_i_par + i, valid);
+  const auto inv_perp = B::load(in.inv_i_perp + i, valid);
+  const Vec<B> u = B::load3(in.u, i, valid, i3);
+  B::store3(in.omega, i, angular_velocity<B>(lm, u, inv_par, inv_perp), valid, i3);
+}
+
 // Spin (with Rod false): spinning spheres, whose angular momentum takes its
 // half kick and gives omega, with no orientation to turn.
 template <class B, bool Rod, bool Spin = Rod>
@@ -104,10 +124,7 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     if constexpr (Rod) {
       const V inv_par = B::load(in.inv_i_par + i, valid);
       const V inv_perp = B::load(in.inv_i_perp + i, valid);
-      Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
-      const Vec<B> tq = B::load3(in.torque, i, valid, i3);
-      lm = add_scaled<B>(lm, tq, hdt);
-      B::store3(in.ang_mom, i, lm, valid, i3);
+      const Vec<B> lm = angular_half_kick<B>(in, i, valid, i3, hdt);
       const Vec<B> u0 = B::load3(in.u, i, valid, i3);
       // free_rotation_inv: space-frame rotation about L, body rotation about u.
       const V c_perp = dt * inv_perp;
@@ -141,14 +158,7 @@ double drift_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
       const V move = B::sqrt(move2) + B::load(in.half_length + i, valid) * B::sqrt(dot<B>(du, du));
       move2 = move * move;
     } else if constexpr (Spin) {
-      Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
-      const Vec<B> tq = B::load3(in.torque, i, valid, i3);
-      lm = add_scaled<B>(lm, tq, hdt);
-      B::store3(in.ang_mom, i, lm, valid, i3);
-      const V inv_par = B::load(in.inv_i_par + i, valid);
-      const V inv_perp = B::load(in.inv_i_perp + i, valid);
-      const Vec<B> u = B::load3(in.u, i, valid, i3);
-      B::store3(in.omega, i, angular_velocity<B>(lm, u, inv_par, inv_perp), valid, i3);
+      store_omega<B>(in, i, valid, i3, angular_half_kick<B>(in, i, valid, i3, hdt));
     }
     // std::max(max_move2, move2) over the valid lanes.
     max_move2 = B::select(valid, B::max(max_move2, move2), max_move2);
@@ -175,14 +185,7 @@ bool kick_range(const DriftInput& in, std::size_t i0, std::size_t i1) {
     B::store3(in.v, i, v, valid, i3);
     bad = B::mor(bad, B::mand(valid, B::mnot(B::le(dot<B>(v, v), vmax2))));
     if constexpr (Rod) {
-      Vec<B> lm = B::load3(in.ang_mom, i, valid, i3);
-      const Vec<B> tq = B::load3(in.torque, i, valid, i3);
-      lm = add_scaled<B>(lm, tq, hdt);
-      B::store3(in.ang_mom, i, lm, valid, i3);
-      const V inv_par = B::load(in.inv_i_par + i, valid);
-      const V inv_perp = B::load(in.inv_i_perp + i, valid);
-      const Vec<B> u = B::load3(in.u, i, valid, i3);
-      B::store3(in.omega, i, angular_velocity<B>(lm, u, inv_par, inv_perp), valid, i3);
+      store_omega<B>(in, i, valid, i3, angular_half_kick<B>(in, i, valid, i3, hdt));
     }
   }
   return B::any(bad);
