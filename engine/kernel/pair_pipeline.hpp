@@ -59,7 +59,18 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       for (int c = 0; c < 3; ++c) out.torque[row + c] = acc[3 + c];
     }
   };
-  for (std::size_t m = m0; m < m1; m += W) {
+  // One group's forces and torques, lane by lane, with the mask of its
+  // contacts, waiting for the scatter.
+  struct Group {
+    alignas(64) double lane[9][W];
+    unsigned bits = 0;
+    std::size_t m = 0;
+  };
+  // The group of pairs [m, m + W): its forces into g (g.bits = 0 when no
+  // pair touches), the per-pair outputs stored.
+  const auto compute = [&](std::size_t m, Group& g) {
+    g.m = m;
+    g.bits = 0;
     const int lanes = m1 - m < W ? static_cast<int>(m1 - m) : W;
     const M valid = B::first_n(lanes);
     const I ii = B::load_idx(in.first + m, valid);
@@ -149,7 +160,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
           B::store(out.tjz + m, zero, valid);
         }
       }
-      continue;
+      return;
     }
     contacts += B::popcount(contact);
 
@@ -224,9 +235,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
         B::store(out.tjz + m, B::select(contact, tj.z, zero), valid);
       }
     }
-    // The scatter, contact by contact in list order (Simulation::force_kernel:
-    // f_i += F, f_j -= F, torque_i += arm_i x F, torque_j -= arm_j x F).
-    alignas(64) double lane[9][W];
+    double(&lane)[9][W] = g.lane;
     const M all = B::first_n(W);
     B::store(lane[0], force.x, all);
     B::store(lane[1], force.y, all);
@@ -239,7 +248,15 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       B::store(lane[7], tj.y, all);
       B::store(lane[8], tj.z, all);
     }
-    for (unsigned bits = B::bits(contact); bits != 0; bits &= bits - 1) {
+    g.bits = B::bits(contact);
+  };
+  // The scatter of a computed group, contact by contact in list order
+  // (Simulation::force_kernel: f_i += F, f_j -= F, torque_i += arm_i x F,
+  // torque_j -= arm_j x F).
+  const auto scatter = [&](const Group& g) {
+    const std::size_t m = g.m;
+    const double(&lane)[9][W] = g.lane;
+    for (unsigned bits = g.bits; bits != 0; bits &= bits - 1) {
       const int l = __builtin_ctz(bits);
       const std::size_t i = 3 * static_cast<std::size_t>(in.first[m + l]);
       const std::size_t j = 3 * static_cast<std::size_t>(in.second[m + l]);
@@ -265,7 +282,21 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
         }
       }
     }
+  };
+  // Software pipelined: group n + 1 is computed before group n is scattered,
+  // so that its arithmetic (a chain of square roots and divisions with
+  // friction) is issued ahead of the scatter's data-dependent branches and
+  // overlaps them. The scatter keeps list order, so the sums are the same.
+  Group groups[2];
+  int cur = 0;
+  bool pending = false;
+  for (std::size_t m = m0; m < m1; m += W) {
+    compute(m, groups[cur]);
+    if (pending) scatter(groups[cur ^ 1]);
+    pending = true;
+    cur ^= 1;
   }
+  if (pending) scatter(groups[cur ^ 1]);
   flush();
   if (B::any(bad)) *bad_overlap = true;
   return contacts;
