@@ -86,6 +86,127 @@ void Store::close_attempt(std::int64_t task_id, std::int64_t attempt_id, std::st
   }
 }
 
+namespace {
+
+// A task that claim may take: queued, or running and perhaps lost.
+struct Candidate {
+  std::int64_t id;
+  bool queued;
+  std::string owner;
+  bool lease_null;
+  double lease_expiry;
+  int attempts;
+};
+
+// Queued and running tasks, not held by a batch scheduler, whose parent (if
+// any) is done; by id.
+std::vector<Candidate> claim_candidates(sqlite3* db, const std::string& w) {
+  std::vector<Candidate> candidates;
+  Statement s(db,
+              "SELECT t.id, t.state, t.lease_owner, t.lease_expiry, t.attempts FROM tasks t "
+              "LEFT JOIN tasks p ON p.id = t.parent_id "
+              "WHERE t.state IN ('queued', 'running') "
+              "AND NOT (t.state = 'running' AND t.slurm_job IS NOT NULL) "
+              "AND (t.parent_id IS NULL OR p.state = 'done') ORDER BY t.id",
+              w);
+  while (s.step()) {
+    candidates.push_back({s.column_int64(0), s.column_text(1) == "queued", s.column_text(2),
+                          s.is_null(3), s.is_null(3) ? 0.0 : s.column_double(3),
+                          static_cast<int>(s.column_int64(4))});
+  }
+  return candidates;
+}
+
+// Running: reclaimable if its lease expired, or if its owner is a process
+// of this host that no longer exists.
+bool is_lost(const Candidate& c, const std::string& host, double now) {
+  const auto [owner_host, owner_pid] = split_owner(c.owner);
+  return c.lease_null || c.lease_expiry < now || (owner_host == host && process_gone(owner_pid));
+}
+
+// The attempt still open on task `id` (a previous holder's), if any, ends 'lost'.
+void lose_open_attempt(sqlite3* db, std::int64_t id, const std::string& stamp,
+                       const std::string& w) {
+  Statement s(db,
+              "UPDATE attempts SET outcome = 'lost', ended_at = ? "
+              "WHERE task_id = ? AND outcome = 'running'",
+              w);
+  s.bind_text(1, stamp).bind_int64(2, id);
+  s.run();
+}
+
+// Its worker died on every attempt (killed, crashed, out of memory): a crash
+// loop, not a task to try again.
+void fail_crash_loop(sqlite3* db, const Candidate& c, int max_attempts, const std::string& now_text,
+                     const std::string& w) {
+  lose_open_attempt(db, c.id, now_text, w);
+  Statement f(db,
+              "UPDATE tasks SET state = 'failed', lease_owner = NULL, lease_token = NULL, "
+              "lease_expiry = NULL, last_error = ?, updated_at = ? WHERE id = ?",
+              w);
+  f.bind_text(1, "worker died " + std::to_string(c.attempts) +
+                     " time(s) running it (killed, "
+                     "crashed or out of memory; --max-attempts " +
+                     std::to_string(max_attempts) + "); last attempt by " + c.owner)
+      .bind_text(2, now_text)
+      .bind_int64(3, c.id);
+  f.run();
+}
+
+// The first queued or lost candidate; lost ones that spent max_attempts
+// already (max_attempts > 0) are failed on the way and appended to
+// crash_failed.
+std::optional<std::int64_t> choose_task(sqlite3* db, const std::vector<Candidate>& candidates,
+                                        const std::string& host, double now,
+                                        const std::string& now_text, int max_attempts,
+                                        std::vector<std::int64_t>* crash_failed,
+                                        const std::string& w) {
+  for (const auto& c : candidates) {
+    if (c.queued) return c.id;
+    if (!is_lost(c, host, now)) continue;
+    if (max_attempts > 0 && c.attempts >= max_attempts) {
+      fail_crash_loop(db, c, max_attempts, now_text, w);
+      if (crash_failed != nullptr) crash_failed->push_back(c.id);
+      continue;
+    }
+    return c.id;
+  }
+  return std::nullopt;
+}
+
+// Task `id` running under `owner` with lease `token` until now + lease_seconds.
+void take_lease(sqlite3* db, std::int64_t id, const std::string& owner, const std::string& token,
+                double now, double lease_seconds, const std::string& stamp, const std::string& w) {
+  Statement s(db,
+              "UPDATE tasks SET state = 'running', attempts = attempts + 1, lease_owner = ?, "
+              "lease_token = ?, lease_expiry = ?, heartbeat = ?, updated_at = ? WHERE id = ?",
+              w);
+  s.bind_text(1, owner)
+      .bind_text(2, token)
+      .bind_double(3, now + lease_seconds)
+      .bind_double(4, now)
+      .bind_text(5, stamp)
+      .bind_int64(6, id);
+  s.run();
+}
+
+// A new attempt on task `id`, resumed from its checkpoint step; its id.
+std::int64_t open_new_attempt(sqlite3* db, std::int64_t id, const std::string& host, int pid,
+                              const std::string& owner, const std::string& stamp,
+                              const std::string& w) {
+  Statement s(db,
+              "INSERT INTO attempts (task_id, host, pid, owner, started_at, resumed_from_step, "
+              "outcome) SELECT id, ?, ?, ?, ?, checkpoint_step, 'running' FROM tasks "
+              "WHERE id = ?",
+              w);
+  s.bind_text(1, host).bind_int64(2, pid).bind_text(3, owner);
+  s.bind_text(4, stamp).bind_int64(5, id);
+  s.run();
+  return sqlite3_last_insert_rowid(db);
+}
+
+}  // namespace
+
 std::optional<Claim> Store::claim(const std::string& host, int pid, double lease_seconds,
                                   int max_attempts, std::vector<std::int64_t>* crash_failed) {
   const std::string w = what("claim");
@@ -97,67 +218,8 @@ std::optional<Claim> Store::claim(const std::string& host, int pid, double lease
   const std::string now_text = iso8601_utc(now);
   fail_orphans(now);
 
-  struct Candidate {
-    std::int64_t id;
-    bool queued;
-    std::string owner;
-    bool lease_null;
-    double lease_expiry;
-    int attempts;
-  };
-  std::vector<Candidate> candidates;
-  {
-    Statement s(db,
-                "SELECT t.id, t.state, t.lease_owner, t.lease_expiry, t.attempts FROM tasks t "
-                "LEFT JOIN tasks p ON p.id = t.parent_id "
-                "WHERE t.state IN ('queued', 'running') "
-                "AND NOT (t.state = 'running' AND t.slurm_job IS NOT NULL) "
-                "AND (t.parent_id IS NULL OR p.state = 'done') ORDER BY t.id",
-                w);
-    while (s.step()) {
-      candidates.push_back({s.column_int64(0), s.column_text(1) == "queued", s.column_text(2),
-                            s.is_null(3), s.is_null(3) ? 0.0 : s.column_double(3),
-                            static_cast<int>(s.column_int64(4))});
-    }
-  }
-  std::optional<std::int64_t> chosen;
-  for (const auto& c : candidates) {
-    if (c.queued) {
-      chosen = c.id;
-      break;
-    }
-    // Running: reclaimable if its lease expired, or if its owner is a
-    // process of this host that no longer exists.
-    const auto [owner_host, owner_pid] = split_owner(c.owner);
-    const bool lost =
-        c.lease_null || c.lease_expiry < now || (owner_host == host && process_gone(owner_pid));
-    if (!lost) continue;
-    if (max_attempts > 0 && c.attempts >= max_attempts) {
-      // Its worker died on every attempt (killed, crashed, out of memory):
-      // a crash loop, not a task to try again.
-      Statement a(db,
-                  "UPDATE attempts SET outcome = 'lost', ended_at = ? "
-                  "WHERE task_id = ? AND outcome = 'running'",
-                  w);
-      a.bind_text(1, now_text).bind_int64(2, c.id);
-      a.run();
-      Statement f(db,
-                  "UPDATE tasks SET state = 'failed', lease_owner = NULL, lease_token = NULL, "
-                  "lease_expiry = NULL, last_error = ?, updated_at = ? WHERE id = ?",
-                  w);
-      f.bind_text(1, "worker died " + std::to_string(c.attempts) +
-                         " time(s) running it (killed, "
-                         "crashed or out of memory; --max-attempts " +
-                         std::to_string(max_attempts) + "); last attempt by " + c.owner)
-          .bind_text(2, now_text)
-          .bind_int64(3, c.id);
-      f.run();
-      if (crash_failed != nullptr) crash_failed->push_back(c.id);
-      continue;
-    }
-    chosen = c.id;
-    break;
-  }
+  const std::optional<std::int64_t> chosen =
+      choose_task(db, claim_candidates(db, w), host, now, now_text, max_attempts, crash_failed, w);
   if (!chosen) {
     tx.commit();  // keeps the orphans and crash loops failed above
     return std::nullopt;
@@ -166,41 +228,10 @@ std::optional<Claim> Store::claim(const std::string& host, int pid, double lease
   const std::int64_t id = *chosen;
   const std::string owner = host + ":" + std::to_string(pid);
   const std::string token = random_token();
-  const std::string& stamp = now_text;
-  {
-    // The attempt of a previous holder, if any, ends here.
-    Statement s(db,
-                "UPDATE attempts SET outcome = 'lost', ended_at = ? "
-                "WHERE task_id = ? AND outcome = 'running'",
-                w);
-    s.bind_text(1, stamp).bind_int64(2, id);
-    s.run();
-  }
-  {
-    Statement s(db,
-                "UPDATE tasks SET state = 'running', attempts = attempts + 1, lease_owner = ?, "
-                "lease_token = ?, lease_expiry = ?, heartbeat = ?, updated_at = ? WHERE id = ?",
-                w);
-    s.bind_text(1, owner)
-        .bind_text(2, token)
-        .bind_double(3, now + lease_seconds)
-        .bind_double(4, now)
-        .bind_text(5, stamp)
-        .bind_int64(6, id);
-    s.run();
-  }
-  {
-    Statement s(db,
-                "INSERT INTO attempts (task_id, host, pid, owner, started_at, resumed_from_step, "
-                "outcome) SELECT id, ?, ?, ?, ?, checkpoint_step, 'running' FROM tasks "
-                "WHERE id = ?",
-                w);
-    s.bind_text(1, host).bind_int64(2, pid).bind_text(3, owner);
-    s.bind_text(4, stamp).bind_int64(5, id);
-    s.run();
-  }
+  lose_open_attempt(db, id, now_text, w);
+  take_lease(db, id, owner, token, now, lease_seconds, now_text, w);
   Claim c;
-  c.attempt_id = sqlite3_last_insert_rowid(db);
+  c.attempt_id = open_new_attempt(db, id, host, pid, owner, now_text, w);
   c.token = token;
   auto t = task(id);
   if (!t) throw StoreError(w + ": task " + std::to_string(id) + " vanished during its claim");
