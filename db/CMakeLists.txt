@@ -6,6 +6,7 @@ add_library(rodflow_db
   schema.cpp
   queue.cpp
   results.cpp
+  snapshot.cpp
 )
 add_library(rodflow::db ALIAS rodflow_db)
 target_include_directories(rodflow_db PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -67,10 +67,6 @@ target_include_directories(rodflow_jobrunner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rodflow_jobrunner PUBLIC rodflow::engine rodflow::db CLI11::CLI11
   spdlog::spdlog HDF5::HDF5 nlohmann_json::nlohmann_json)
-# campaign/report_data.cpp reads a snapshot of the database with SQLite's own API
-# (the backup, and the results' columns by name).
-find_package(SQLite3 REQUIRED)
-target_link_libraries(rodflow_jobrunner PRIVATE SQLite::SQLite3)
 
 add_executable(rodflow main.cpp)
 target_link_libraries(rodflow PRIVATE rodflow::jobrunner)

@@ -1,19 +1,15 @@
 #include "campaign/report_data.hpp"
 
-#include <sqlite3.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
-#include <memory>
 #include <stdexcept>
-#include <thread>
 #include <tuple>
 
 #include "campaign/vocabulary.hpp"
 #include "io/text.hpp"
 #include "observe/quantities.hpp"
+#include "snapshot.hpp"
 
 namespace rodflow::jobrunner {
 
@@ -21,78 +17,21 @@ namespace {
 
 std::string fmt(const char* f, double v) { return number_text(v, f); }
 
-struct CloseDb {
-  void operator()(sqlite3* db) const noexcept { sqlite3_close(db); }
-};
-using Db = std::unique_ptr<sqlite3, CloseDb>;
+using db::Cell;
+using db::CellType;
 
-Db open_db(const std::string& path, int flags) {
-  sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
-  Db db(raw);
-  if (rc != SQLITE_OK)
-    throw std::runtime_error("cannot open database " + path + ": " +
-                             (raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
-  sqlite3_busy_timeout(db.get(), 10000);
-  return db;
-}
-
-// One cell of a query, as SQLite typed it.
-struct Cell {
-  int type = SQLITE_NULL;
-  double real = 0.0;
-  long long integer = 0;
-  std::string text;
-};
-struct Query {
-  std::vector<std::string> names;
-  std::vector<std::vector<Cell>> rows;
-};
-
-Query run_query(sqlite3* db, const char* sql) {
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db, sql, -1, &raw, nullptr) != SQLITE_OK)
-    throw std::runtime_error(std::string("report: ") + sqlite3_errmsg(db) + " in " + sql);
-  std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt(raw, sqlite3_finalize);
-  Query q;
-  const int n = sqlite3_column_count(raw);
-  for (int c = 0; c < n; ++c) q.names.emplace_back(sqlite3_column_name(raw, c));
-  int rc;
-  while ((rc = sqlite3_step(raw)) == SQLITE_ROW) {
-    std::vector<Cell> row(n);
-    for (int c = 0; c < n; ++c) {
-      Cell& cell = row[c];
-      cell.type = sqlite3_column_type(raw, c);
-      if (cell.type == SQLITE_INTEGER) cell.integer = sqlite3_column_int64(raw, c);
-      if (cell.type == SQLITE_FLOAT) cell.real = sqlite3_column_double(raw, c);
-      if (cell.type == SQLITE_TEXT || cell.type == SQLITE_BLOB) {
-        const auto* t = reinterpret_cast<const char*>(sqlite3_column_text(raw, c));
-        cell.text.assign(t ? t : "", static_cast<std::size_t>(sqlite3_column_bytes(raw, c)));
-      }
-    }
-    q.rows.push_back(std::move(row));
-  }
-  if (rc != SQLITE_DONE)
-    throw std::runtime_error(std::string("report: ") + sqlite3_errmsg(db) + " in " + sql);
-  return q;
-}
-
-bool is_number(const Cell& c) { return c.type == SQLITE_INTEGER || c.type == SQLITE_FLOAT; }
+bool is_number(const Cell& c) { return c.type == CellType::Integer || c.type == CellType::Real; }
 double number(const Cell& c) {
-  return c.type == SQLITE_INTEGER ? static_cast<double>(c.integer) : c.real;
+  return c.type == CellType::Integer ? static_cast<double>(c.integer) : c.real;
 }
 std::string cell_text(const Cell& c) {
-  if (c.type == SQLITE_NULL) return "\u2013";
-  if (c.type == SQLITE_INTEGER) return std::to_string(c.integer);
-  if (c.type == SQLITE_FLOAT) return fmt("%.6g", c.real);
+  if (c.type == CellType::Null) return "\u2013";
+  if (c.type == CellType::Integer) return std::to_string(c.integer);
+  if (c.type == CellType::Real) return fmt("%.6g", c.real);
   return c.text;
 }
 
-ResultsTable results_table(sqlite3* db) {
-  const Query q = run_query(db,
-                            "SELECT t.id AS task, t.q AS q, t.inertial_number AS inertial, "
-                            "t.seed AS seed, r.* FROM results r JOIN tasks t ON t.id = r.task_id "
-                            "WHERE t.state = 'done' ORDER BY t.id");
+ResultsTable results_table(const db::Rows& q) {
   const int n = static_cast<int>(q.names.size());
   auto index_of = [&](const std::string& name) {
     for (int c = 4; c < n; ++c)
@@ -101,7 +40,7 @@ ResultsTable results_table(sqlite3* db) {
   };
   auto any_value = [&](int c) {
     return std::any_of(q.rows.begin(), q.rows.end(),
-                       [c](const auto& row) { return row[c].type != SQLITE_NULL; });
+                       [c](const auto& row) { return row[c].type != CellType::Null; });
   };
   std::vector<std::pair<int, int>> quantity_cols;  // value, error column
   std::vector<int> detail_cols;
@@ -125,7 +64,7 @@ ResultsTable results_table(sqlite3* db) {
   // marked " *" (ResultsTable::unconverged counts them).
   const int flags = index_of("errors_not_converged");
   const auto flagged = [&](const std::vector<Cell>& row, const std::string& column) {
-    if (flags < 0 || row[flags].type != SQLITE_TEXT) return false;
+    if (flags < 0 || row[flags].type != CellType::Text) return false;
     std::string name = column;
     for (const auto& info : observe::kQuantities)
       if (info.column == column) name = std::string(info.name);
@@ -158,26 +97,16 @@ std::string plus_minus(double v, double e, const char* fv, const char* fe) {
 }
 
 void snapshot_database(const std::string& from, const std::string& to) {
-  Db src = open_db(from, SQLITE_OPEN_READONLY);
-  Db dst = open_db(to, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  sqlite3_backup* b = sqlite3_backup_init(dst.get(), "main", src.get(), "main");
-  if (b == nullptr)
-    throw std::runtime_error("cannot copy database " + from + ": " + sqlite3_errmsg(dst.get()));
-  int rc = SQLITE_OK;
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while ((rc = sqlite3_backup_step(b, -1)) == SQLITE_BUSY || rc == SQLITE_LOCKED) {
-    if (std::chrono::steady_clock::now() > give_up) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  sqlite3_backup_finish(b);
-  if (rc != SQLITE_DONE)
+  try {
+    db::copy_database(from, to);
+  } catch (const db::UnreadableDatabase& e) {
     throw std::runtime_error("--db " + from + ": cannot read it as an SQLite database (" +
-                             sqlite3_errstr(rc) + ")");
+                             e.what() + ")");
+  }
 }
 
 ResultsTable results_table(const std::string& file) {
-  Db db = open_db(file, SQLITE_OPEN_READONLY);
-  return results_table(db.get());
+  return results_table(db::ReadOnly(file).done_results());
 }
 
 namespace {

@@ -21,7 +21,8 @@
 namespace rodflow::jobrunner {
 
 // A consistent copy of the database at one moment (workers may be writing:
-// the backup reads one snapshot under WAL).
+// the backup reads one snapshot under WAL; db::copy_database). A source
+// that is not an SQLite database is named as the option --db.
 void snapshot_database(const std::string& from, const std::string& to);
 
 // The results of the done tasks, columns taken from the query itself (so a
@@ -33,7 +34,7 @@ struct ResultsTable {
   std::vector<std::vector<std::string>> quantity_rows, detail_rows;  // task, Q, I, seed first
   int unconverged = 0;  // values marked " *": their error had not converged
 };
-// Read from database file `db` with SQLite's own API.
+// Read from database file `db` (db::ReadOnly, db/snapshot.hpp).
 ResultsTable results_table(const std::string& db);
 
 // One row per (Q, mu_p, I) point: the seeds' mean of each quantity and
