@@ -96,6 +96,237 @@ void add_workers(CLI::App& app, CampaignOptions& o, const char* help) {
   app.add_option("--workers", o.workers, help)->capture_default_str()->check(integer_in(1, 4096));
 }
 
+// campaign plan: each pass's tasks and the expected CPU and wall time.
+void add_campaign_plan(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "plan",
+                          "each pass's tasks, which are done, and the expected CPU and wall "
+                          "time (imports the file's data first; queues nothing)",
+                          *o, true);
+  add_passes(*app, *o);
+  add_workers(*app, *o, "workers of the wall-time estimate");
+  commands.add({app,
+                [o] { return plan_study(read_campaign_file(o->file), study_options(*o)); },
+                &o->db,
+                {},
+                true});
+}
+
+// campaign submit: queue the passes' tasks.
+void add_campaign_submit(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "submit",
+                          "queue the passes' tasks and the repairs the results call for "
+                          "(same parameters: nothing new)",
+                          *o, true);
+  add_passes(*app, *o);
+  commands.add({app,
+                [o] {
+                  const Study s = read_campaign_file(o->file);
+                  import_study_data(s, o->db);
+                  submit_study(s, study_options(*o));
+                  return 0;
+                },
+                &o->db,
+                {},
+                true});
+}
+
+// campaign run's --slurm and the options that need it.
+void add_run_slurm_options(CLI::App& app, CampaignOptions& o) {
+  auto* slurm = app.add_flag("--slurm", o.slurm,
+                             "run the tasks as Slurm array jobs (slurm submit, then ingest "
+                             "every --poll-seconds) instead of local workers");
+  auto* dir = app.add_option("--slurm-dir", o.slurm_options.dir,
+                             "with --slurm: the campaign directory of slurm submit, on a file "
+                             "system the compute nodes see")
+                  ->check(non_empty());
+  slurm->needs(dir);
+  dir->needs(slurm);
+  for (auto* opt :
+       {app.add_option("--partition", o.slurm_options.partition,
+                       "with --slurm: sbatch --partition"),
+        app.add_option("--time", o.slurm_options.time,
+                       "with --slurm: sbatch --time of each element (e.g. 12:00:00)"),
+        app.add_option("--max-parallel", o.slurm_options.max_parallel,
+                       "with --slurm: at most this many elements at once (0: no limit)")
+            ->check(integer_in(0, 1000000)),
+        app.add_option("--sbatch-arg", o.slurm_options.sbatch_args,
+                       "with --slurm: one more sbatch option, as an #SBATCH line (repeatable)")
+            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+            ->allow_extra_args(false),
+        app.add_option("--poll-seconds", o.poll_seconds,
+                       "with --slurm: wall time between two ingests")
+            ->capture_default_str()
+            ->check(real_in(0, 86400, true))})
+    opt->needs(slurm);
+}
+
+// campaign run: import, submit and run the queue (local workers or Slurm).
+void add_campaign_run(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "run",
+                          "import the data, submit, and run the queue with local workers until "
+                          "it is empty, exporting the data after each task (resumable)",
+                          *o, true);
+  add_passes(*app, *o);
+  add_workers(*app, *o, "worker processes, one task each at a time");
+  app->add_option("--workdir", o->workdir,
+                  "the workers' checkpoints, task files and logs (default: DB's name + -work, "
+                  "beside it)")
+      ->check(non_empty());
+  app->add_option("--checkpoint-minutes", o->checkpoint_minutes,
+                  "wall time between checkpoints, minutes")
+      ->capture_default_str()
+      ->check(checkpoint_minutes());
+  app->add_option("--threads", o->threads,
+                  "cores for each task (with --slurm: its --cpus-per-task)")
+      ->capture_default_str()
+      ->check(thread_count());
+  add_run_slurm_options(*app, *o);
+  commands.add({app,
+                [o] {
+                  const Study s = read_campaign_file(o->file);
+                  StudyRunOptions r;
+                  r.study = study_options(*o);
+                  r.workdir = o->workdir.empty() ? default_workdir(o->db) : o->workdir;
+                  r.checkpoint_minutes = o->checkpoint_minutes;
+                  r.threads = o->threads;
+                  if (o->slurm) r.slurm = o->slurm_options;
+                  r.poll_seconds = o->poll_seconds;
+                  return run_study(s, r);
+                },
+                &o->db,
+                {},
+                true});
+}
+
+// campaign status: the study's progress.
+void add_campaign_status(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "status",
+                          "the study's progress: tasks done of the plan, CPU spent against "
+                          "planned, ETA",
+                          *o, false);
+  add_passes(*app, *o);
+  add_workers(*app, *o, "workers of the ETA when none is running");
+  commands.add({app,
+                [o] { return study_status(read_campaign_file(o->file), study_options(*o)); },
+                &o->db,
+                {}});
+}
+
+// campaign report: aggregate over the file's fit window, then the page.
+void add_campaign_report(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "report",
+                          "aggregate over the file's fit window (stored as the campaign's "
+                          "fit-window), then write the report page",
+                          *o, false);
+  app->add_option("--out", o->out, "HTML file to write (its folder must exist)")
+      ->required()
+      ->check(non_empty());
+  app->add_option("--workdir", o->workdir,
+                  "the workers' --workdir, for the orientation distributions and dissipation "
+                  "maps (default: that of campaign run, when it exists)")
+      ->check(non_empty());
+  add_force_flag(*app, o->force);
+  commands.add({app,
+                [o] {
+                  const Study s = read_campaign_file(o->file);
+                  check_output("--out", o->out, {o->db}, o->force);
+                  import_study_data(s, o->db);
+                  FitWindow w;
+                  {
+                    db::Store store = open_store(o->db);
+                    if (s.fit) store_fit_window(store, *s.fit);
+                    w = campaign_fit_window(store);
+                  }
+                  std::printf("fit window: %s%s\n", fit_window_text(w).c_str(),
+                              s.fit ? " (the campaign file's)" : " (the campaign's)");
+                  aggregate({o->db, w});
+                  ReportOptions r;
+                  r.db = o->db;
+                  r.out = o->out;
+                  r.fit = w;
+                  r.workdir = o->workdir;
+                  if (r.workdir.empty() && fs::is_directory(default_workdir(o->db)))
+                    r.workdir = default_workdir(o->db);
+                  return write_report(r);
+                },
+                &o->db,
+                {}});
+}
+
+// campaign export: the done tasks' results CSV.
+void add_campaign_export(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "export",
+                          "write the done tasks' results CSV (export-results) to the file's "
+                          "data, or to --out",
+                          *o, false);
+  app->add_option("--out", o->out, "CSV file to write instead of the campaign file's data")
+      ->check(non_empty());
+  add_force_flag(*app, o->force);
+  commands.add({app,
+                [o] {
+                  const Study s = read_campaign_file(o->file);
+                  if (o->out.empty() && s.data.empty())
+                    throw ParameterError("campaign file '" + printable(o->file) +
+                                         "' names no data file: give --out FILE");
+                  // The study's own data file is its to rewrite; another needs --force.
+                  if (!o->out.empty()) check_output("--out", o->out, {o->db}, o->force);
+                  return export_results({o->db, o->out.empty() ? s.data : o->out});
+                },
+                &o->db,
+                {}});
+}
+
+// campaign import: the file's data (and more CSV) as done tasks.
+void add_campaign_import(Commands& commands, CLI::App* family) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* app = add_sub(*family, "import",
+                          "load the file's data (and any other results CSV given) into the "
+                          "database as done tasks (import-results; twice = once)",
+                          *o, true);
+  app->add_option("csv", o->csv, "more results CSV files (written by export)")
+      ->check(CLI::ExistingFile);
+  commands.add({app,
+                [o] {
+                  const Study s = read_campaign_file(o->file);
+                  std::vector<std::string> files = o->csv;
+                  if (!s.data.empty() && fs::exists(s.data)) files.insert(files.begin(), s.data);
+                  if (files.empty())
+                    throw ParameterError(
+                        "campaign file '" + printable(o->file) +
+                        "': no data file to import (its data key names " +
+                        (s.data.empty() ? std::string("none") : "'" + s.data + "', not there yet") +
+                        "); give CSV files after FILE");
+                  return import_results({o->db, files});
+                },
+                &o->db,
+                {},
+                true});
+}
+
+// campaign schema: the keys of a campaign file.
+void add_campaign_schema(Commands& commands, CLI::App* family) {
+  auto format = std::make_shared<std::string>("markdown");
+  CLI::App* app = family->add_subcommand(
+      "schema", "the keys of a campaign file (docs/reference/campaign-file.md)");
+  app->add_option("--format", *format, "markdown")->capture_default_str();
+  commands.add({app,
+                [format] {
+                  if (*format != "markdown")
+                    throw ParameterError("--format '" + printable(*format) +
+                                         "' is not allowed: markdown");
+                  std::printf("%s", campaign_schema_markdown().c_str());
+                  return 0;
+                },
+                nullptr,
+                {}});
+}
+
 }  // namespace
 
 void add_campaign_commands(Commands& commands) {
@@ -103,217 +334,14 @@ void add_campaign_commands(Commands& commands) {
       "campaign",
       "a study in one file: plan, submit, run, status, report, export, import FILE --db DB");
   family->require_subcommand(1);
-
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "plan",
-                            "each pass's tasks, which are done, and the expected CPU and wall "
-                            "time (imports the file's data first; queues nothing)",
-                            *o, true);
-    add_passes(*app, *o);
-    add_workers(*app, *o, "workers of the wall-time estimate");
-    commands.add({app,
-                  [o] { return plan_study(read_campaign_file(o->file), study_options(*o)); },
-                  &o->db,
-                  {},
-                  true});
-  }
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "submit",
-                            "queue the passes' tasks and the repairs the results call for "
-                            "(same parameters: nothing new)",
-                            *o, true);
-    add_passes(*app, *o);
-    commands.add({app,
-                  [o] {
-                    const Study s = read_campaign_file(o->file);
-                    import_study_data(s, o->db);
-                    submit_study(s, study_options(*o));
-                    return 0;
-                  },
-                  &o->db,
-                  {},
-                  true});
-  }
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "run",
-                            "import the data, submit, and run the queue with local workers until "
-                            "it is empty, exporting the data after each task (resumable)",
-                            *o, true);
-    add_passes(*app, *o);
-    add_workers(*app, *o, "worker processes, one task each at a time");
-    app->add_option("--workdir", o->workdir,
-                    "the workers' checkpoints, task files and logs (default: DB's name + -work, "
-                    "beside it)")
-        ->check(non_empty());
-    app->add_option("--checkpoint-minutes", o->checkpoint_minutes,
-                    "wall time between checkpoints, minutes")
-        ->capture_default_str()
-        ->check(checkpoint_minutes());
-    app->add_option("--threads", o->threads,
-                    "cores for each task (with --slurm: its --cpus-per-task)")
-        ->capture_default_str()
-        ->check(thread_count());
-    auto* slurm = app->add_flag("--slurm", o->slurm,
-                                "run the tasks as Slurm array jobs (slurm submit, then ingest "
-                                "every --poll-seconds) instead of local workers");
-    auto* dir = app->add_option("--slurm-dir", o->slurm_options.dir,
-                                "with --slurm: the campaign directory of slurm submit, on a file "
-                                "system the compute nodes see")
-                    ->check(non_empty());
-    slurm->needs(dir);
-    dir->needs(slurm);
-    for (auto* opt :
-         {app->add_option("--partition", o->slurm_options.partition,
-                          "with --slurm: sbatch --partition"),
-          app->add_option("--time", o->slurm_options.time,
-                          "with --slurm: sbatch --time of each element (e.g. 12:00:00)"),
-          app->add_option("--max-parallel", o->slurm_options.max_parallel,
-                          "with --slurm: at most this many elements at once (0: no limit)")
-              ->check(integer_in(0, 1000000)),
-          app->add_option("--sbatch-arg", o->slurm_options.sbatch_args,
-                          "with --slurm: one more sbatch option, as an #SBATCH line (repeatable)")
-              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
-              ->allow_extra_args(false),
-          app->add_option("--poll-seconds", o->poll_seconds,
-                          "with --slurm: wall time between two ingests")
-              ->capture_default_str()
-              ->check(real_in(0, 86400, true))})
-      opt->needs(slurm);
-    commands.add({app,
-                  [o] {
-                    const Study s = read_campaign_file(o->file);
-                    StudyRunOptions r;
-                    r.study = study_options(*o);
-                    r.workdir = o->workdir.empty() ? default_workdir(o->db) : o->workdir;
-                    r.checkpoint_minutes = o->checkpoint_minutes;
-                    r.threads = o->threads;
-                    if (o->slurm) r.slurm = o->slurm_options;
-                    r.poll_seconds = o->poll_seconds;
-                    return run_study(s, r);
-                  },
-                  &o->db,
-                  {},
-                  true});
-  }
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "status",
-                            "the study's progress: tasks done of the plan, CPU spent against "
-                            "planned, ETA",
-                            *o, false);
-    add_passes(*app, *o);
-    add_workers(*app, *o, "workers of the ETA when none is running");
-    commands.add({app,
-                  [o] { return study_status(read_campaign_file(o->file), study_options(*o)); },
-                  &o->db,
-                  {}});
-  }
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "report",
-                            "aggregate over the file's fit window (stored as the campaign's "
-                            "fit-window), then write the report page",
-                            *o, false);
-    app->add_option("--out", o->out, "HTML file to write (its folder must exist)")
-        ->required()
-        ->check(non_empty());
-    app->add_option("--workdir", o->workdir,
-                    "the workers' --workdir, for the orientation distributions and dissipation "
-                    "maps (default: that of campaign run, when it exists)")
-        ->check(non_empty());
-    add_force_flag(*app, o->force);
-    commands.add({app,
-                  [o] {
-                    const Study s = read_campaign_file(o->file);
-                    check_output("--out", o->out, {o->db}, o->force);
-                    import_study_data(s, o->db);
-                    FitWindow w;
-                    {
-                      db::Store store = open_store(o->db);
-                      if (s.fit) store_fit_window(store, *s.fit);
-                      w = campaign_fit_window(store);
-                    }
-                    std::printf("fit window: %s%s\n", fit_window_text(w).c_str(),
-                                s.fit ? " (the campaign file's)" : " (the campaign's)");
-                    aggregate({o->db, w});
-                    ReportOptions r;
-                    r.db = o->db;
-                    r.out = o->out;
-                    r.fit = w;
-                    r.workdir = o->workdir;
-                    if (r.workdir.empty() && fs::is_directory(default_workdir(o->db)))
-                      r.workdir = default_workdir(o->db);
-                    return write_report(r);
-                  },
-                  &o->db,
-                  {}});
-  }
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "export",
-                            "write the done tasks' results CSV (export-results) to the file's "
-                            "data, or to --out",
-                            *o, false);
-    app->add_option("--out", o->out, "CSV file to write instead of the campaign file's data")
-        ->check(non_empty());
-    add_force_flag(*app, o->force);
-    commands.add({app,
-                  [o] {
-                    const Study s = read_campaign_file(o->file);
-                    if (o->out.empty() && s.data.empty())
-                      throw ParameterError("campaign file '" + printable(o->file) +
-                                           "' names no data file: give --out FILE");
-                    // The study's own data file is its to rewrite; another needs --force.
-                    if (!o->out.empty()) check_output("--out", o->out, {o->db}, o->force);
-                    return export_results({o->db, o->out.empty() ? s.data : o->out});
-                  },
-                  &o->db,
-                  {}});
-  }
-  {
-    auto o = std::make_shared<CampaignOptions>();
-    CLI::App* app = add_sub(*family, "import",
-                            "load the file's data (and any other results CSV given) into the "
-                            "database as done tasks (import-results; twice = once)",
-                            *o, true);
-    app->add_option("csv", o->csv, "more results CSV files (written by export)")
-        ->check(CLI::ExistingFile);
-    commands.add({app,
-                  [o] {
-                    const Study s = read_campaign_file(o->file);
-                    std::vector<std::string> files = o->csv;
-                    if (!s.data.empty() && fs::exists(s.data)) files.insert(files.begin(), s.data);
-                    if (files.empty())
-                      throw ParameterError("campaign file '" + printable(o->file) +
-                                           "': no data file to import (its data key names " +
-                                           (s.data.empty() ? std::string("none")
-                                                           : "'" + s.data + "', not there yet") +
-                                           "); give CSV files after FILE");
-                    return import_results({o->db, files});
-                  },
-                  &o->db,
-                  {},
-                  true});
-  }
-  {
-    auto format = std::make_shared<std::string>("markdown");
-    CLI::App* app = family->add_subcommand(
-        "schema", "the keys of a campaign file (docs/reference/campaign-file.md)");
-    app->add_option("--format", *format, "markdown")->capture_default_str();
-    commands.add({app,
-                  [format] {
-                    if (*format != "markdown")
-                      throw ParameterError("--format '" + printable(*format) +
-                                           "' is not allowed: markdown");
-                    std::printf("%s", campaign_schema_markdown().c_str());
-                    return 0;
-                  },
-                  nullptr,
-                  {}});
-  }
+  add_campaign_plan(commands, family);
+  add_campaign_submit(commands, family);
+  add_campaign_run(commands, family);
+  add_campaign_status(commands, family);
+  add_campaign_report(commands, family);
+  add_campaign_export(commands, family);
+  add_campaign_import(commands, family);
+  add_campaign_schema(commands, family);
 }
 
 }  // namespace rodflow::jobrunner
