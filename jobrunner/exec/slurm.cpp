@@ -290,9 +290,7 @@ void require_dir(const std::string& dir) {
         "`rodflow slurm submit`");
 }
 
-}  // namespace
-
-int slurm_submit(const SlurmSubmitOptions& o) {
+void check_submit_options(const SlurmSubmitOptions& o) {
   if (o.dir.empty()) bad("--dir: give the campaign directory (on a file system the nodes see)");
   if (o.max_parallel < 0)
     bad("--max-parallel = " + std::to_string(o.max_parallel) + ": must be >= 0 (0: no limit)");
@@ -310,18 +308,22 @@ int slurm_submit(const SlurmSubmitOptions& o) {
     bad("--heartbeat-seconds = " + std::to_string(o.heartbeat_seconds) + ": must be > 0");
   for (const auto& a : o.sbatch_args)
     if (a.find('\n') != std::string::npos) bad("--sbatch-arg '" + a + "': no newlines allowed");
-  const std::string campaign = fs::absolute(o.dir).lexically_normal().string();
-  const std::string exe = self_executable();
+}
 
-  db::Store store = open_store(o.db);
-  db::Filter queued;
-  queued.state = db::TaskState::Queued;
-  const auto tasks = store.tasks(queued);
-  // Elements: a task whose parent is in this submission joins the parent's
-  // element (after it: ids grow down a chain).
+// The queued tasks as array elements, and how many were skipped (their
+// parent is neither in this submission nor done with a task directory).
+struct ElementPlan {
   std::vector<PlannedElement> elements;
-  std::map<std::int64_t, std::size_t> element_of;
   int skipped = 0;
+};
+
+// Elements: a task whose parent is in this submission joins the parent's
+// element (after it: ids grow down a chain).
+ElementPlan plan_elements(const db::Store& store, const std::vector<db::Task>& tasks,
+                          const std::string& campaign) {
+  ElementPlan plan;
+  std::vector<PlannedElement>& elements = plan.elements;
+  std::map<std::int64_t, std::size_t> element_of;
   for (const auto& t : tasks) {
     PlannedTask pt{t, campaign_task_dir(campaign, t.id), ""};
     if (t.parent_id) {
@@ -341,7 +343,7 @@ int slurm_submit(const SlurmSubmitOptions& o) {
                         ? " under a worker (its final state is in that worker's --workdir: run "
                           "this task with `rodflow worker` there)"
                         : "");
-        ++skipped;
+        ++plan.skipped;
         continue;
       }
       pt.parent_dir = parent->task_dir;
@@ -349,122 +351,188 @@ int slurm_submit(const SlurmSubmitOptions& o) {
     element_of[t.id] = elements.size();
     elements.push_back({pt});
   }
+  return plan;
+}
+
+// How the elements fall into arrays of at most max_size, numbered from
+// first_number.
+struct ArrayLayout {
+  int max_size = 0;
+  int first_number = 0;
+  std::size_t arrays = 0;
+};
+
+// What --dry-run prints: each array's script and task list.
+void print_dry_run(const SlurmSubmitOptions& o, const std::string& campaign, const std::string& exe,
+                   const std::vector<PlannedElement>& elements, const ArrayLayout& layout) {
+  const auto max_size = static_cast<std::size_t>(layout.max_size);
+  for (std::size_t a = 0; a < layout.arrays; ++a) {
+    const std::size_t begin = a * max_size, end = std::min(elements.size(), begin + max_size);
+    const int number = layout.first_number + static_cast<int>(a);
+    std::printf("# --- %s/arrays/%d.sh (%zu element(s)) ---\n", campaign.c_str(), number,
+                end - begin);
+    std::printf("%s", array_script(o, campaign, number, static_cast<int>(end - begin), exe,
+                                   a ? std::optional<std::string>("<job id of array " +
+                                                                  std::to_string(number - 1) + ">")
+                                     : std::nullopt)
+                          .c_str());
+    std::printf("# --- %s/arrays/%d.tasks ---\n", campaign.c_str(), number);
+    for (std::size_t k = begin; k < end; ++k) {
+      std::printf("# element %zu:", k - begin);
+      for (const auto& t : elements[k])
+        std::printf(" task %lld", static_cast<long long>(t.task.id));
+      std::printf("\n");
+    }
+  }
+}
+
+// A handed-over task and its element's index in its array.
+struct Held {
+  db::Claim claim;
+  std::int64_t index;
+};
+// Per array: the tasks handed over and the lines of its task list.
+struct HandedOver {
+  std::vector<std::vector<Held>> held;
+  std::vector<std::vector<std::string>> lines;
+  int handed = 0;
+};
+
+// Writes the task files of held task `pt` (its parameters checked against
+// the database's hash; on a mismatch the task is released and the
+// submission stops).
+void write_element_task(db::Store& store, const PlannedTask& pt, const db::Claim& c) {
+  TaskFile f;
+  f.task_id = pt.task.id;
+  f.params = params_from_json(pt.task.params_json);
+  f.hash = params_hash(f.params);
+  if (f.hash != pt.task.hash) {
+    store.release(pt.task.id, c.token, c.attempt_id);
+    throw std::runtime_error("task " + std::to_string(pt.task.id) + ": its parameters hash to " +
+                             f.hash + ", the database says " + pt.task.hash);
+  }
+  f.parent_id = pt.task.parent_id;
+  f.parent_dir = pt.parent_dir;
+  write_task_files(pt.dir, f);
+  fs::remove(pt.dir + "/state.json");  // from an earlier element of this task
+  fs::remove(pt.dir + "/result.json");
+}
+
+// Hand the tasks over (no worker takes them from here on), then write
+// their files; an element stops at a task some worker took meanwhile.
+HandedOver hand_over_elements(db::Store& store, const std::vector<PlannedElement>& elements,
+                              const ArrayLayout& layout) {
+  HandedOver h;
+  h.held.resize(layout.arrays);
+  h.lines.resize(layout.arrays);
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    const std::size_t a = k / layout.max_size;
+    std::string line;
+    for (const auto& pt : elements[k]) {
+      auto c = store.hand_over(pt.task.id, "slurm:submitting", pt.dir);
+      if (!c) break;
+      write_element_task(store, pt, *c);
+      line += (line.empty() ? "" : "\t") + pt.dir;
+      h.held[a].push_back({std::move(*c), static_cast<std::int64_t>(h.lines[a].size())});
+      ++h.handed;
+    }
+    if (!line.empty()) h.lines[a].push_back(line);
+  }
+  return h;
+}
+
+// Writes array `a`'s task list and script and submits it with sbatch
+// (after array `previous`, if any); its job id. On failure every task of
+// arrays a and later is released and the submission stops.
+std::string submit_array(const SlurmSubmitOptions& o, db::Store& store, const std::string& campaign,
+                         const std::string& exe, const HandedOver& h, std::size_t a, int number,
+                         const std::optional<std::string>& previous) {
+  const fs::path base = fs::path(campaign) / "arrays" / std::to_string(number);
+  std::string list;
+  for (const auto& l : h.lines[a]) list += l + "\n";
+  write_file_atomic(base.string() + ".tasks", list);
+  const std::string script = base.string() + ".sh";
+  write_file_atomic(script, array_script(o, campaign, number, static_cast<int>(h.lines[a].size()),
+                                         exe, previous));
+  const std::vector<std::string> argv = {"sbatch", "--parsable", script};
+  const ProcessResult r = run_process(argv);
+  std::string job = r.out.substr(0, r.out.find_first_of(";\n"));
+  if (!r.started || r.status != 0 || job.empty() ||
+      job.find_first_not_of("0123456789") != std::string::npos) {
+    // Give back every task not yet submitted.
+    int back = 0;
+    for (std::size_t b = a; b < h.held.size(); ++b)
+      for (const auto& held : h.held[b])
+        if (store.release(held.claim.task.id, held.claim.token, held.claim.attempt_id)) ++back;
+    fs::remove(base.string() + ".tasks");
+    throw std::runtime_error(command_line(argv) + " failed (" +
+                             (r.started ? "exit " + std::to_string(r.status) : r.error) + "): " +
+                             r.err + r.out + "; " + std::to_string(back) + " task(s) queued again");
+  }
+  write_file_atomic(base.string() + ".job", job + "\n");
+  // Line k of the list is element k; a chain shares its line.
+  for (const auto& held : h.held[a])
+    store.record_element(held.claim.task.id, held.claim.token, job, held.index);
+  std::printf(
+      "array job %s: %s, %zu element(s)%s, logs in %s/logs/%d-INDEX.log\n", job.c_str(),
+      script.c_str(), h.lines[a].size(),
+      o.max_parallel > 0 ? (" at most " + std::to_string(o.max_parallel) + " at once").c_str() : "",
+      campaign.c_str(), number);
+  return job;
+}
+
+// Submits the arrays that hold a task, one after the other.
+void submit_arrays(const SlurmSubmitOptions& o, db::Store& store, const std::string& campaign,
+                   const std::string& exe, const HandedOver& h, const ArrayLayout& layout) {
+  fs::create_directories(fs::path(campaign) / "arrays");
+  fs::create_directories(fs::path(campaign) / "logs");
+  std::optional<std::string> previous;
+  for (std::size_t a = 0; a < layout.arrays; ++a) {
+    if (h.lines[a].empty()) continue;
+    const int number = layout.first_number + static_cast<int>(a);
+    previous = submit_array(o, store, campaign, exe, h, a, number, previous);
+  }
+}
+
+}  // namespace
+
+int slurm_submit(const SlurmSubmitOptions& o) {
+  check_submit_options(o);
+  const std::string campaign = fs::absolute(o.dir).lexically_normal().string();
+  const std::string exe = self_executable();
+
+  db::Store store = open_store(o.db);
+  db::Filter queued;
+  queued.state = db::TaskState::Queued;
+  const auto tasks = store.tasks(queued);
+  const ElementPlan plan = plan_elements(store, tasks, campaign);
+  const std::vector<PlannedElement>& elements = plan.elements;
+  const int skipped = plan.skipped;
   if (elements.empty()) {
     std::printf("no queued task to submit%s\n",
                 skipped ? (" (" + std::to_string(skipped) + " skipped)").c_str() : "");
     return 0;
   }
-  const int max_size = o.max_array_size > 0 ? o.max_array_size : cluster_max_array_size();
-  const int first_number = next_array_number(campaign);
-  const std::size_t arrays = (elements.size() + max_size - 1) / max_size;
+  ArrayLayout layout;
+  layout.max_size = o.max_array_size > 0 ? o.max_array_size : cluster_max_array_size();
+  layout.first_number = next_array_number(campaign);
+  layout.arrays = (elements.size() + layout.max_size - 1) / layout.max_size;
 
   if (o.dry_run) {
-    for (std::size_t a = 0; a < arrays; ++a) {
-      const std::size_t begin = a * max_size, end = std::min(elements.size(), begin + max_size);
-      const int number = first_number + static_cast<int>(a);
-      std::printf("# --- %s/arrays/%d.sh (%zu element(s)) ---\n", campaign.c_str(), number,
-                  end - begin);
-      std::printf("%s", array_script(o, campaign, number, static_cast<int>(end - begin), exe,
-                                     a ? std::optional<std::string>(
-                                             "<job id of array " + std::to_string(number - 1) + ">")
-                                       : std::nullopt)
-                            .c_str());
-      std::printf("# --- %s/arrays/%d.tasks ---\n", campaign.c_str(), number);
-      for (std::size_t k = begin; k < end; ++k) {
-        std::printf("# element %zu:", k - begin);
-        for (const auto& t : elements[k])
-          std::printf(" task %lld", static_cast<long long>(t.task.id));
-        std::printf("\n");
-      }
-    }
+    print_dry_run(o, campaign, exe, elements, layout);
     std::printf(
         "dry run: %zu task(s) in %zu element(s), %zu array(s); nothing written or "
         "submitted\n",
-        tasks.size() - skipped, elements.size(), arrays);
+        tasks.size() - skipped, elements.size(), layout.arrays);
     return 0;
   }
 
-  // Hand the tasks over (no worker takes them from here on), then write
-  // their files; an element stops at a task some worker took meanwhile.
-  struct Held {
-    db::Claim claim;
-    std::int64_t index;
-  };
-  std::vector<std::vector<Held>> held(arrays);
-  std::vector<std::vector<std::string>> lines(arrays);
-  int handed = 0;
-  for (std::size_t k = 0; k < elements.size(); ++k) {
-    const std::size_t a = k / max_size;
-    std::string line;
-    for (const auto& pt : elements[k]) {
-      auto c = store.hand_over(pt.task.id, "slurm:submitting", pt.dir);
-      if (!c) break;
-      TaskFile f;
-      f.task_id = pt.task.id;
-      f.params = params_from_json(pt.task.params_json);
-      f.hash = params_hash(f.params);
-      if (f.hash != pt.task.hash) {
-        store.release(pt.task.id, c->token, c->attempt_id);
-        throw std::runtime_error("task " + std::to_string(pt.task.id) +
-                                 ": its parameters hash to " + f.hash + ", the database says " +
-                                 pt.task.hash);
-      }
-      f.parent_id = pt.task.parent_id;
-      f.parent_dir = pt.parent_dir;
-      write_task_files(pt.dir, f);
-      fs::remove(pt.dir + "/state.json");  // from an earlier element of this task
-      fs::remove(pt.dir + "/result.json");
-      line += (line.empty() ? "" : "\t") + pt.dir;
-      held[a].push_back({std::move(*c), static_cast<std::int64_t>(lines[a].size())});
-      ++handed;
-    }
-    if (!line.empty()) lines[a].push_back(line);
-  }
-  fs::create_directories(fs::path(campaign) / "arrays");
-  fs::create_directories(fs::path(campaign) / "logs");
-  std::optional<std::string> previous;
-  for (std::size_t a = 0; a < arrays; ++a) {
-    if (lines[a].empty()) continue;
-    const int number = first_number + static_cast<int>(a);
-    const fs::path base = fs::path(campaign) / "arrays" / std::to_string(number);
-    std::string list;
-    for (const auto& l : lines[a]) list += l + "\n";
-    write_file_atomic(base.string() + ".tasks", list);
-    const std::string script = base.string() + ".sh";
-    write_file_atomic(script, array_script(o, campaign, number, static_cast<int>(lines[a].size()),
-                                           exe, previous));
-    const std::vector<std::string> argv = {"sbatch", "--parsable", script};
-    const ProcessResult r = run_process(argv);
-    std::string job = r.out.substr(0, r.out.find_first_of(";\n"));
-    if (!r.started || r.status != 0 || job.empty() ||
-        job.find_first_not_of("0123456789") != std::string::npos) {
-      // Give back every task not yet submitted.
-      int back = 0;
-      for (std::size_t b = a; b < arrays; ++b)
-        for (const auto& h : held[b])
-          if (store.release(h.claim.task.id, h.claim.token, h.claim.attempt_id)) ++back;
-      fs::remove(base.string() + ".tasks");
-      throw std::runtime_error(command_line(argv) + " failed (" +
-                               (r.started ? "exit " + std::to_string(r.status) : r.error) +
-                               "): " + r.err + r.out + "; " + std::to_string(back) +
-                               " task(s) queued again");
-    }
-    write_file_atomic(base.string() + ".job", job + "\n");
-    // Line k of the list is element k; a chain shares its line.
-    for (const auto& h : held[a])
-      store.record_element(h.claim.task.id, h.claim.token, job, h.index);
-    std::printf("array job %s: %s, %zu element(s)%s, logs in %s/logs/%d-INDEX.log\n", job.c_str(),
-                script.c_str(), lines[a].size(),
-                o.max_parallel > 0
-                    ? (" at most " + std::to_string(o.max_parallel) + " at once").c_str()
-                    : "",
-                campaign.c_str(), number);
-    previous = job;
-  }
+  const HandedOver h = hand_over_elements(store, elements, layout);
+  submit_arrays(o, store, campaign, exe, h, layout);
   std::printf(
       "%d task(s) submitted to Slurm%s; follow with `rodflow slurm status --dir %s`, "
       "load with `rodflow ingest --db %s --dir %s`\n",
-      handed, skipped ? (", " + std::to_string(skipped) + " skipped").c_str() : "",
+      h.handed, skipped ? (", " + std::to_string(skipped) + " skipped").c_str() : "",
       quote(campaign).c_str(), quote(o.db).c_str(), quote(campaign).c_str());
   return 0;
 }
