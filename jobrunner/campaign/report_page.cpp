@@ -76,10 +76,7 @@ std::string utc_text(double unix_seconds) {
   return buf;
 }
 
-}  // namespace
-
-std::string report_page(const ReportOptions& o, const ReportData& c) {
-  Html h;
+void page_head(Html& h, const ReportOptions& o, const ReportData& c) {
   h.raw("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
   h.element("title", "rodflow report: " + o.db);
   h.raw("\n<style>").raw(kStyle).raw("</style>\n<script>").raw(kScript).raw("</script>\n");
@@ -90,11 +87,9 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
                 "; snapshot " + utc_text(c.taken) + " by rodflow " + build::version + " (git " +
                 build::git_hash + ")",
             "class=\"meta\"");
-  const bool done = !c.results.quantity_rows.empty();
-  if (!done)
-    h.element("p", "No finished task yet: no results, no curves, no figures.",
-              "class=\"empty\" id=\"no-results\"");
+}
 
+void figures_section(Html& h, const ReportData& c) {
   h.element("h2", "Figures");
   if (c.figures.empty()) h.element("p", "No figures (no finished task).", "class=\"empty\"");
   for (const auto& f : c.figures) {
@@ -104,150 +99,189 @@ std::string report_page(const ReportOptions& o, const ReportData& c) {
     h.raw(base64_encode(f.png)).raw("\">");
     h.element("figcaption", caption).raw("</figure>\n");
   }
-  // Curves: as `rodflow aggregate`, over the same window.
-  h.element("h2", "Quasi-static curves");
-  if (done) {
-    h.element("p",
-              "Fits of y(I) = y_c + y_1 I^alpha per Q over I in [" + fmt("%g", o.fit.i_min) + ", " +
-                  fmt("%g", o.fit.i_max) + "], alpha = " + fmt("%g", o.fit.alpha) + " (" +
-                  fmt("%g", o.fit.alpha_z) +
-                  " for z); seeds of one (Q, I) combined, the errors of points with fewer "
-                  "than 3 seeds calibrated by the seeds' spread at the Q's points with 3 or "
-                  "more (as aggregate prints: listed below); errors scaled by sqrt(chi2/dof) where "
-                  "it exceeds 1 "
-                  "(err x). The free-alpha fit is a check.",
-              "class=\"note\"");
-    std::vector<std::vector<std::string>> rows;
-    std::vector<std::string> notes;
-    int flagged = 0;
-    for (const auto& f : c.fits) {
-      if (!f.fixed) {
-        notes.push_back("Q = " + fmt("%g", f.q) +
+}
+
+// The curves table's rows (friction column included), the notes of the
+// fits that failed, and how many fixed fits have chi2/dof > kFlagReducedChi2.
+struct CurvesTable {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> notes;
+  int flagged = 0;
+};
+
+CurvesTable curves_table(const std::vector<QuantityFit>& fits) {
+  CurvesTable t;
+  for (const auto& f : fits) {
+    if (!f.fixed) {
+      t.notes.push_back("Q = " + fmt("%g", f.q) +
                         (f.friction > 0 ? ", mu_p = " + fmt("%g", f.friction) : std::string()) +
                         ", " + f.quantity + ": no fit: " + f.error);
-        continue;
-      }
-      const auto& x = *f.fixed;
-      const bool bad_form = x.reduced_chi2 > kFlagReducedChi2;
-      flagged += bad_form ? 1 : 0;
-      rows.push_back(
-          {fmt("%g", f.q), fmt("%g", f.friction), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
-           std::isfinite(f.form_systematic)
-               ? fmt("%.2g", f.form_systematic) + " (" + f.form_source + ")"
-               : "\u2013",
-           plus_minus(x.a, x.a_error), fmt("%g", f.alpha), std::to_string(x.points),
-           fmt("%.3g", x.reduced_chi2) + (bad_form ? " !" : ""), fmt("%.3g", x.error_scale),
-           f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g") : "(needs 4 points)",
-           f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
+      continue;
     }
-    // The friction column only where a run had friction.
-    const bool frictional = std::any_of(c.fits.begin(), c.fits.end(),
-                                        [](const QuantityFit& f) { return f.friction > 0; });
-    std::vector<std::string> head = {
-        "Q",           "mu_p",      "quantity", "value (I\u21920)", "form systematic",
-        "coefficient", "alpha",     "points",   "chi2/dof",         "err x",
-        "free alpha",  "free value"};
-    if (!frictional) {
-      head.erase(head.begin() + 1);
-      for (auto& r : rows) r.erase(r.begin() + 1);
-    }
-    h.table("curves", head, rows);
-    h.element("p",
-              "Form systematic: the largest shift of the value under another form of the fit "
-              "(the free-alpha fit, alpha \u2213 " +
-                  fmt("%g", kFormAlphaStep) + "), beside its statistical error." +
-                  (flagged > 0 ? " ! marks chi2/dof > " + fmt("%g", kFlagReducedChi2) + " (" +
-                                     std::to_string(flagged) +
+    const auto& x = *f.fixed;
+    const bool bad_form = x.reduced_chi2 > kFlagReducedChi2;
+    t.flagged += bad_form ? 1 : 0;
+    t.rows.push_back(
+        {fmt("%g", f.q), fmt("%g", f.friction), f.quantity, plus_minus(x.c, x.c_error, "%.5g"),
+         std::isfinite(f.form_systematic)
+             ? fmt("%.2g", f.form_systematic) + " (" + f.form_source + ")"
+             : "\u2013",
+         plus_minus(x.a, x.a_error), fmt("%g", f.alpha), std::to_string(x.points),
+         fmt("%.3g", x.reduced_chi2) + (bad_form ? " !" : ""), fmt("%.3g", x.error_scale),
+         f.free ? plus_minus(f.free->alpha, f.free->alpha_error, "%.3g") : "(needs 4 points)",
+         f.free ? plus_minus(f.free->c, f.free->c_error) : ""});
+  }
+  return t;
+}
+
+// Curves: as `rodflow aggregate`, over the same window.
+void curves_section(Html& h, const ReportOptions& o, const ReportData& c, bool done) {
+  h.element("h2", "Quasi-static curves");
+  if (!done) {
+    h.element("p", "No finished task yet: no curves.", "class=\"empty\"");
+    return;
+  }
+  h.element("p",
+            "Fits of y(I) = y_c + y_1 I^alpha per Q over I in [" + fmt("%g", o.fit.i_min) + ", " +
+                fmt("%g", o.fit.i_max) + "], alpha = " + fmt("%g", o.fit.alpha) + " (" +
+                fmt("%g", o.fit.alpha_z) +
+                " for z); seeds of one (Q, I) combined, the errors of points with fewer "
+                "than 3 seeds calibrated by the seeds' spread at the Q's points with 3 or "
+                "more (as aggregate prints: listed below); errors scaled by sqrt(chi2/dof) where "
+                "it exceeds 1 "
+                "(err x). The free-alpha fit is a check.",
+            "class=\"note\"");
+  CurvesTable t = curves_table(c.fits);
+  // The friction column only where a run had friction.
+  const bool frictional = std::any_of(c.fits.begin(), c.fits.end(),
+                                      [](const QuantityFit& f) { return f.friction > 0; });
+  std::vector<std::string> head = {
+      "Q",           "mu_p",      "quantity", "value (I\u21920)", "form systematic",
+      "coefficient", "alpha",     "points",   "chi2/dof",         "err x",
+      "free alpha",  "free value"};
+  if (!frictional) {
+    head.erase(head.begin() + 1);
+    for (auto& r : t.rows) r.erase(r.begin() + 1);
+  }
+  h.table("curves", head, t.rows);
+  h.element("p",
+            "Form systematic: the largest shift of the value under another form of the fit "
+            "(the free-alpha fit, alpha \u2213 " +
+                fmt("%g", kFormAlphaStep) + "), beside its statistical error." +
+                (t.flagged > 0 ? " ! marks chi2/dof > " + fmt("%g", kFlagReducedChi2) + " (" +
+                                     std::to_string(t.flagged) +
                                      " fit(s)): the form does not describe the points; read "
                                      "the value with its form systematic."
                                : std::string()),
-              "class=\"note\" id=\"form-systematic\"");
-    if (!notes.empty() || !c.excluded.empty() || !c.calibrated.empty()) {
-      h.raw("<ul class=\"note\" id=\"curve-notes\">\n");
-      for (const auto& n : notes) h.element("li", n);
-      for (const auto& n : c.calibrated) h.element("li", n);
-      for (const auto& e : c.excluded)
-        h.element("li", "left out: " + e +
-                            " never found a steady state (stop_reason max_strain_not_steady)");
-      h.raw("</ul>\n");
-    }
-  } else {
-    h.element("p", "No finished task yet: no curves.", "class=\"empty\"");
+            "class=\"note\" id=\"form-systematic\"");
+  if (!t.notes.empty() || !c.excluded.empty() || !c.calibrated.empty()) {
+    h.raw("<ul class=\"note\" id=\"curve-notes\">\n");
+    for (const auto& n : t.notes) h.element("li", n);
+    for (const auto& n : c.calibrated) h.element("li", n);
+    for (const auto& e : c.excluded)
+      h.element("li", "left out: " + e +
+                          " never found a steady state (stop_reason max_strain_not_steady)");
+    h.raw("</ul>\n");
   }
+}
 
-  // Results: one row per (Q, mu_p, I) point, every task's row behind it.
+// Results: one row per (Q, mu_p, I) point, every task's row behind it.
+void results_section(Html& h, const ReportData& c, bool done) {
   h.element("h2", "Results");
-  if (done) {
-    h.element("p",
-              "One row per point: the seeds' mean of each quantity \u00b1 their spread (the "
-              "standard deviation of the seeds; with one seed, the run's own error). Click a "
-              "column's head to sort.",
-              "class=\"note\"");
-    h.table("points", c.points.header, c.points.rows);
-    h.raw(
-        "<details id=\"every-task\"><summary>Every task: its steady-state averages with their "
-        "statistical errors (block averages), as <code>rodflow results</code></summary>\n");
-    std::vector<std::string> head = {"task", "Q", "I", "seed"};
-    auto qh = head, dh = head;
-    qh.insert(qh.end(), c.results.quantities.begin(), c.results.quantities.end());
-    dh.insert(dh.end(), c.results.details.begin(), c.results.details.end());
-    h.table("results", qh, c.results.quantity_rows);
-    if (c.results.unconverged > 0)
-      h.element("p",
-                "* error not converged (" + std::to_string(c.results.unconverged) +
-                    " value(s)): the run was too short for the correlation time of that "
-                    "quantity, so its error bar is a lower bound; average longer.",
-                "class=\"note\" id=\"not-converged\"");
-    h.raw("</details>\n");
-    h.raw("<details><summary>Run details (strains, steps, CPU, stop reason, build)</summary>\n");
-    h.table("run-details", dh, c.results.detail_rows);
-    h.raw("</details>\n");
-  } else {
+  if (!done) {
     h.element("p", "No finished task yet.", "class=\"empty\"");
+    return;
   }
+  h.element("p",
+            "One row per point: the seeds' mean of each quantity \u00b1 their spread (the "
+            "standard deviation of the seeds; with one seed, the run's own error). Click a "
+            "column's head to sort.",
+            "class=\"note\"");
+  h.table("points", c.points.header, c.points.rows);
+  h.raw(
+      "<details id=\"every-task\"><summary>Every task: its steady-state averages with their "
+      "statistical errors (block averages), as <code>rodflow results</code></summary>\n");
+  std::vector<std::string> head = {"task", "Q", "I", "seed"};
+  auto qh = head, dh = head;
+  qh.insert(qh.end(), c.results.quantities.begin(), c.results.quantities.end());
+  dh.insert(dh.end(), c.results.details.begin(), c.results.details.end());
+  h.table("results", qh, c.results.quantity_rows);
+  if (c.results.unconverged > 0)
+    h.element("p",
+              "* error not converged (" + std::to_string(c.results.unconverged) +
+                  " value(s)): the run was too short for the correlation time of that "
+                  "quantity, so its error bar is a lower bound; average longer.",
+              "class=\"note\" id=\"not-converged\"");
+  h.raw("</details>\n");
+  h.raw("<details><summary>Run details (strains, steps, CPU, stop reason, build)</summary>\n");
+  h.table("run-details", dh, c.results.detail_rows);
+  h.raw("</details>\n");
+}
 
-  // Tasks: as `rodflow status` (last: what a reader came for is above).
-  h.element("h2", "Tasks");
-  {
-    std::vector<std::string> header, row;
-    int total = 0;
-    for (const char* s : {"queued", "running", "done", "failed", "cancelled"}) {
-      header.emplace_back(s);
-      const int n = c.counts.count(s) ? c.counts.at(s) : 0;
-      row.push_back(std::to_string(n));
-      total += n;
-    }
-    header.emplace_back("total");
-    row.push_back(std::to_string(total));
-    h.table("task-counts", header, {row});
+void task_counts_table(Html& h, const ReportData& c) {
+  std::vector<std::string> header, row;
+  int total = 0;
+  for (const char* s : {"queued", "running", "done", "failed", "cancelled"}) {
+    header.emplace_back(s);
+    const int n = c.counts.count(s) ? c.counts.at(s) : 0;
+    row.push_back(std::to_string(n));
+    total += n;
   }
+  header.emplace_back("total");
+  row.push_back(std::to_string(total));
+  h.table("task-counts", header, {row});
+}
+
+void running_table(Html& h, const ReportData& c) {
+  h.element("h3", "Running");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& t : c.running)
+    rows.push_back({std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
+                    std::to_string(t.seed), t.lease_owner,
+                    t.heartbeat > 0 ? fmt("%.0f s ago", c.taken - t.heartbeat) : "never",
+                    fmt("%.0f %%", 100.0 * t.progress), t.progress_text});
+  h.table("running", {"task", "Q", "I", "seed", "on", "heartbeat", "progress", "status"}, rows);
+}
+
+// Failed tasks, each error in a <pre> (its lines kept).
+void failed_table(Html& h, const ReportData& c) {
+  h.element("h3", "Failed");
+  h.raw("<div class=\"scroll\"><table id=\"failed\"><thead><tr>");
+  for (const char* th : {"task", "Q", "I", "seed", "attempts", "error"}) h.element("th", th);
+  h.raw("</tr></thead><tbody>\n");
+  for (const auto& t : c.failed) {
+    h.raw("<tr>");
+    for (const std::string& cell : {std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
+                                    std::to_string(t.seed), std::to_string(t.attempts)})
+      h.element("td", cell);
+    h.raw("<td>").element("pre", t.last_error).raw("</td></tr>\n");
+  }
+  h.raw("</tbody></table></div>\n");
+}
+
+// Tasks: as `rodflow status` (last: what a reader came for is above).
+void tasks_section(Html& h, const ReportData& c) {
+  h.element("h2", "Tasks");
+  task_counts_table(h, c);
   const std::string eta = eta_text(c.eta);
   h.element("p", eta.empty() ? "No task queued or running." : eta, "id=\"eta\"");
-  if (!c.running.empty()) {
-    h.element("h3", "Running");
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& t : c.running)
-      rows.push_back({std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
-                      std::to_string(t.seed), t.lease_owner,
-                      t.heartbeat > 0 ? fmt("%.0f s ago", c.taken - t.heartbeat) : "never",
-                      fmt("%.0f %%", 100.0 * t.progress), t.progress_text});
-    h.table("running", {"task", "Q", "I", "seed", "on", "heartbeat", "progress", "status"}, rows);
-  }
-  if (!c.failed.empty()) {
-    h.element("h3", "Failed");
-    h.raw("<div class=\"scroll\"><table id=\"failed\"><thead><tr>");
-    for (const char* th : {"task", "Q", "I", "seed", "attempts", "error"}) h.element("th", th);
-    h.raw("</tr></thead><tbody>\n");
-    for (const auto& t : c.failed) {
-      h.raw("<tr>");
-      for (const std::string& cell : {std::to_string(t.id), fmt("%g", t.q), fmt("%.4g", t.inertial),
-                                      std::to_string(t.seed), std::to_string(t.attempts)})
-        h.element("td", cell);
-      h.raw("<td>").element("pre", t.last_error).raw("</td></tr>\n");
-    }
-    h.raw("</tbody></table></div>\n");
-  }
+  if (!c.running.empty()) running_table(h, c);
+  if (!c.failed.empty()) failed_table(h, c);
+}
 
+}  // namespace
+
+std::string report_page(const ReportOptions& o, const ReportData& c) {
+  Html h;
+  page_head(h, o, c);
+  const bool done = !c.results.quantity_rows.empty();
+  if (!done)
+    h.element("p", "No finished task yet: no results, no curves, no figures.",
+              "class=\"empty\" id=\"no-results\"");
+  figures_section(h, c);
+  curves_section(h, o, c, done);
+  results_section(h, c, done);
+  tasks_section(h, c);
   h.raw("</body></html>\n");
   return h.str();
 }
