@@ -108,9 +108,7 @@ RunParams new_seed_params(const db::Task& tmpl, RunParams p,
   return p;
 }
 
-}  // namespace
-
-int refine(const RefineOptions& o) {
+void check_refine_options(const RefineOptions& o) {
   if (!(o.target_error > 0) || !std::isfinite(o.target_error))
     throw ParameterError("--target-error-quasistatic = " + std::to_string(o.target_error) +
                          " is not allowed: the error wanted on the quasi-static value, > 0");
@@ -124,6 +122,157 @@ int refine(const RefineOptions& o) {
   if (o.strain_steady_min && !(*o.strain_steady_min >= 0.0 && std::isfinite(*o.strain_steady_min)))
     throw ParameterError("--strain-steady-min = " + std::to_string(*o.strain_steady_min) +
                          " is not allowed: a shear strain >= 0 (left out: the chain's own)");
+}
+
+// The campaign's tasks as refine needs them.
+struct KnownTasks {
+  // Done tasks by (q, I): the templates of new seeds, and the seeds in use.
+  std::map<std::pair<double, double>, std::vector<db::Task>> done_at;
+  std::map<std::int64_t, db::Task> by_id;
+  std::set<std::string> hashes;
+};
+
+KnownTasks known_tasks(const db::Store& store) {
+  KnownTasks k;
+  for (const auto& t : store.tasks({})) {
+    k.hashes.insert(t.hash);
+    k.by_id.emplace(t.id, t);
+    if (t.state == db::TaskState::Done) k.done_at[{t.q, t.inertial}].push_back(t);
+  }
+  return k;
+}
+
+// CPU seconds the done tasks spent.
+double cpu_spent(const db::Store& store) {
+  double spent = 0.0;
+  for (const auto& r : store.results({}))
+    if (std::isfinite(r.value("cpu_seconds"))) spent += r.value("cpu_seconds");
+  return spent;
+}
+
+// What the plan's curve needs besides the planner's view: its Q, and per
+// point its I and the parameters of a new seed there.
+struct CurveInfo {
+  double q;
+  std::vector<double> inertial;
+  std::vector<RunParams> new_seed;  // per point
+};
+struct Curves {
+  std::vector<RefineCurve> curves;
+  std::vector<CurveInfo> info;
+};
+
+// The parameters of one more seed at a point (`tmpl`: a done task there)
+// and its expected CPU seconds; infinite cost (a point that gets none) when
+// its new seed would be refused (its chain's settings).
+std::pair<RunParams, double> next_seed(const db::Task& tmpl, const RunParams& tmpl_params,
+                                       const KnownTasks& known, const CostModel& model,
+                                       const RefineOptions& o, double q, double inertial) {
+  if (o.strain_steady_min && tmpl_params.target_error <= 0)
+    throw ParameterError("--strain-steady-min is not allowed: the tasks at Q = " + short_number(q) +
+                         ", I = " + short_number(inertial) +
+                         " use the fixed protocol (strain-equilibrate), not automatic stopping");
+  // One more seed: a fresh packing.
+  RunParams p;
+  double cpu = std::numeric_limits<double>::infinity();
+  try {
+    p = new_seed_params(tmpl, tmpl_params, known.by_id, o);
+    cpu = model.estimate(p, false).cpu_seconds;
+  } catch (const ParameterError& e) {
+    std::printf("Q = %g, I = %.3g: no new seeds here, they would be refused: %s\n", q, inertial,
+                e.what());
+  }
+  return {p, cpu};
+}
+
+// One curve per Q with at least 3 points of the quantity in the I range.
+Curves refine_curves(const ResultGrid& grid, const KnownTasks& known, const CostModel& model,
+                     const RefineOptions& o, double alpha) {
+  Curves out;
+  for (const auto& [q, by_i] : grid) {
+    RefineCurve c;
+    CurveInfo ci{q, {}, {}};
+    std::vector<observe::FitPoint> fit_points;
+    for (const auto& [inertial, by_name] : by_i) {
+      if (!in_range(inertial, o)) continue;
+      const auto it = by_name.find(o.quantity);
+      if (it == by_name.end()) continue;
+      const SeedStats& s = it->second;
+      const db::Task& tmpl = known.done_at.at({q, inertial}).front();
+      const RunParams tmpl_params = params_from_json(tmpl.params_json);
+      const auto [p, cpu] = next_seed(tmpl, tmpl_params, known, model, o, q, inertial);
+      c.points.push_back({inertial, s.error(), s.n, cpu});
+      ci.inertial.push_back(inertial);
+      ci.new_seed.push_back(p);
+      fit_points.push_back({inertial, s.mean(), s.error()});
+    }
+    if (c.points.size() < 3) {
+      std::printf("Q = %g: %zu point(s) in the I range, a fit needs 3: run the first pass there\n",
+                  q, c.points.size());
+      continue;
+    }
+    c.error_scale = observe::fit_fixed_alpha(fit_points, alpha).error_scale;
+    out.curves.push_back(std::move(c));
+    out.info.push_back(std::move(ci));
+  }
+  return out;
+}
+
+// Submits k new seeds of parameters p0 (seeds above those in `existing`,
+// each with a hash not yet known); the count inserted.
+int submit_seeds(db::Store& store, const std::vector<db::Task>& existing, const RunParams& p0,
+                 int k, std::set<std::string>& hashes) {
+  int added = 0;
+  std::uint64_t seed = 0;
+  for (const auto& t : existing) seed = std::max<std::uint64_t>(seed, t.seed);
+  for (int n = 0; n < k; ++n) {
+    RunParams p = p0;
+    do {
+      p.seed = ++seed;
+    } while (hashes.count(params_hash(p)));
+    db::TaskSpec spec;
+    spec.q = p.aspect_ratio;
+    spec.inertial = p.inertial_number;
+    spec.seed = p.seed;
+    spec.params_json = to_json(p);
+    spec.hash = params_hash(p);
+    hashes.insert(spec.hash);
+    if (store.submit(spec).second) ++added;
+  }
+  return added;
+}
+
+// Prints each curve's error now and after the plan, and (unless a dry run)
+// submits the plan's new seeds; the tasks added and the curves already at
+// the target.
+std::pair<int, int> carry_out(db::Store& store, const RefineOptions& o, const RefinePlan& plan,
+                              const Curves& cv, KnownTasks& known) {
+  int added = 0, reached = 0;
+  for (std::size_t c = 0; c < cv.curves.size(); ++c) {
+    const bool ok_now = plan.error_before[c] <= o.target_error;
+    reached += ok_now ? 1 : 0;
+    std::printf("Q = %g: error of %s_c %.3g now (target %.3g)%s", cv.info[c].q, o.quantity.c_str(),
+                plan.error_before[c], o.target_error, ok_now ? ": reached\n" : "");
+    if (ok_now) continue;
+    std::printf(", %.3g predicted after:", plan.error_after[c]);
+    for (std::size_t p = 0; p < cv.curves[c].points.size(); ++p) {
+      const int k = plan.new_seeds[c][p];
+      if (k == 0) continue;
+      std::printf(" I = %.3g +%d seed(s) (%s each)", cv.info[c].inertial[p], k,
+                  format_duration(cv.curves[c].points[p].cpu_per_seed).c_str());
+      if (o.dry_run) continue;
+      added += submit_seeds(store, known.done_at.at({cv.info[c].q, cv.info[c].inertial[p]}),
+                            cv.info[c].new_seed[p], k, known.hashes);
+    }
+    std::printf("\n");
+  }
+  return {added, reached};
+}
+
+}  // namespace
+
+int refine(const RefineOptions& o) {
+  check_refine_options(o);
   // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
   const double alpha = observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ
                            ? o.alpha_z
@@ -145,110 +294,20 @@ int refine(const RefineOptions& o) {
   for (const auto& line : seed_calibration_lines(grid, calibrations))
     std::printf("%s\n", line.c_str());
   const CostModel model(finished_tasks(store));
-  // Done tasks by (q, I): the templates of new seeds, and the seeds in use.
-  std::map<std::pair<double, double>, std::vector<db::Task>> done_at;
-  std::map<std::int64_t, db::Task> by_id;
-  std::set<std::string> hashes;
-  for (const auto& t : store.tasks({})) {
-    hashes.insert(t.hash);
-    by_id.emplace(t.id, t);
-    if (t.state == db::TaskState::Done) done_at[{t.q, t.inertial}].push_back(t);
-  }
-  double spent = 0.0;
-  for (const auto& r : store.results({}))
-    if (std::isfinite(r.value("cpu_seconds"))) spent += r.value("cpu_seconds");
+  KnownTasks known = known_tasks(store);
+  const double spent = cpu_spent(store);
 
-  struct CurveInfo {
-    double q;
-    std::vector<double> inertial;
-    std::vector<RunParams> new_seed;  // per point
-  };
-  std::vector<RefineCurve> curves;
-  std::vector<CurveInfo> info;
-  for (const auto& [q, by_i] : grid) {
-    RefineCurve c;
-    CurveInfo ci{q, {}};
-    std::vector<observe::FitPoint> fit_points;
-    for (const auto& [inertial, by_name] : by_i) {
-      if (!in_range(inertial, o)) continue;
-      const auto it = by_name.find(o.quantity);
-      if (it == by_name.end()) continue;
-      const SeedStats& s = it->second;
-      const db::Task& tmpl = done_at.at({q, inertial}).front();
-      const RunParams tmpl_params = params_from_json(tmpl.params_json);
-      if (o.strain_steady_min && tmpl_params.target_error <= 0)
-        throw ParameterError(
-            "--strain-steady-min is not allowed: the tasks at Q = " + short_number(q) +
-            ", I = " + short_number(inertial) +
-            " use the fixed protocol (strain-equilibrate), not automatic stopping");
-      // One more seed: a fresh packing. A point whose new seed would be
-      // refused (its chain's settings) gets none: infinite cost.
-      RunParams p;
-      double cpu = std::numeric_limits<double>::infinity();
-      try {
-        p = new_seed_params(tmpl, tmpl_params, by_id, o);
-        cpu = model.estimate(p, false).cpu_seconds;
-      } catch (const ParameterError& e) {
-        std::printf("Q = %g, I = %.3g: no new seeds here, they would be refused: %s\n", q, inertial,
-                    e.what());
-      }
-      c.points.push_back({inertial, s.error(), s.n, cpu});
-      ci.inertial.push_back(inertial);
-      ci.new_seed.push_back(p);
-      fit_points.push_back({inertial, s.mean(), s.error()});
-    }
-    if (c.points.size() < 3) {
-      std::printf("Q = %g: %zu point(s) in the I range, a fit needs 3: run the first pass there\n",
-                  q, c.points.size());
-      continue;
-    }
-    c.error_scale = observe::fit_fixed_alpha(fit_points, alpha).error_scale;
-    curves.push_back(std::move(c));
-    info.push_back(std::move(ci));
-  }
+  const Curves cv = refine_curves(grid, known, model, o, alpha);
   const double budget = o.cpu_budget_hours > 0 ? o.cpu_budget_hours * 3600.0 - spent : 0.0;
   if (o.cpu_budget_hours > 0 && budget <= 0) {
     std::printf("CPU budget spent: %.3g of %.3g CPU-hours; nothing submitted\n", spent / 3600.0,
                 o.cpu_budget_hours);
     return 0;
   }
-  const RefinePlan plan = plan_refinement(
-      curves, alpha, o.target_error, o.cpu_budget_hours > 0 ? budget : 0.0, o.max_seeds_per_point);
-  int added = 0, reached = 0;
-  for (std::size_t c = 0; c < curves.size(); ++c) {
-    const bool ok_now = plan.error_before[c] <= o.target_error;
-    reached += ok_now ? 1 : 0;
-    std::printf("Q = %g: error of %s_c %.3g now (target %.3g)%s", info[c].q, o.quantity.c_str(),
-                plan.error_before[c], o.target_error, ok_now ? ": reached\n" : "");
-    if (ok_now) continue;
-    std::printf(", %.3g predicted after:", plan.error_after[c]);
-    for (std::size_t p = 0; p < curves[c].points.size(); ++p) {
-      const int k = plan.new_seeds[c][p];
-      if (k == 0) continue;
-      std::printf(" I = %.3g +%d seed(s) (%s each)", info[c].inertial[p], k,
-                  format_duration(curves[c].points[p].cpu_per_seed).c_str());
-      if (o.dry_run) continue;
-      const auto& existing = done_at.at({info[c].q, info[c].inertial[p]});
-      const RunParams& p0 = info[c].new_seed[p];
-      std::uint64_t seed = 0;
-      for (const auto& t : existing) seed = std::max<std::uint64_t>(seed, t.seed);
-      for (int n = 0; n < k; ++n) {
-        RunParams p = p0;
-        do {
-          p.seed = ++seed;
-        } while (hashes.count(params_hash(p)));
-        db::TaskSpec spec;
-        spec.q = p.aspect_ratio;
-        spec.inertial = p.inertial_number;
-        spec.seed = p.seed;
-        spec.params_json = to_json(p);
-        spec.hash = params_hash(p);
-        hashes.insert(spec.hash);
-        if (store.submit(spec).second) ++added;
-      }
-    }
-    std::printf("\n");
-  }
+  const RefinePlan plan =
+      plan_refinement(cv.curves, alpha, o.target_error, o.cpu_budget_hours > 0 ? budget : 0.0,
+                      o.max_seeds_per_point);
+  const auto [added, reached] = carry_out(store, o, plan, cv, known);
   int planned = 0;
   for (const auto& v : plan.new_seeds)
     for (int k : v) planned += k;
@@ -260,7 +319,7 @@ int refine(const RefineOptions& o) {
       o.cpu_budget_hours > 0
           ? (" of a budget of " + std::to_string(o.cpu_budget_hours) + " h").c_str()
           : "",
-      reached, curves.size());
+      reached, cv.curves.size());
   return 0;
 }
 
