@@ -239,65 +239,74 @@ class Reader {
     return v ? v : defaults.find(key);
   }
 
-  SubmitRequest block(const TomlValue& b, const TomlValue& d, const std::string& where) const {
-    check_block_keys(b, where);
-    SubmitRequest r;
-    // The run parameters: the block's keys over the defaults', as the
-    // options of `submit`, parsed and checked by its own code.
+  // Where a key's value comes from: the block, or [defaults].
+  static std::string origin(const TomlValue& b, const std::string& key, const std::string& where) {
+    return b.find(key) ? where : std::string("[defaults]");
+  }
+
+  // One run parameter `k` (value v, given at `at`) as the arguments of the
+  // option of `submit`, parsed and range-checked by a probe of its options.
+  std::vector<std::string> run_argument(const std::string& k, const TomlValue* v,
+                                        const std::string& at) const {
+    RunProbe probe;
+    const CLI::Option* opt = probe.app.get_option("--" + k);
+    std::vector<std::string> one;
+    if (opt->get_expected_max() == 0) {
+      if (bool_of(*v, k, at)) one.push_back("--" + k);
+    } else {
+      if (v->kind == TomlValue::Kind::Array || v->kind == TomlValue::Kind::Table ||
+          v->kind == TomlValue::Kind::TableArray || v->kind == TomlValue::Kind::Boolean)
+        fail(at, k, v->source_text(), v->line,
+             "one value (" + opt->get_type_name() + "): " + opt->get_description());
+      one = {"--" + k, v->text};
+    }
+    try {
+      std::vector<std::string> rev(one.rbegin(), one.rend());
+      probe.app.parse(rev);
+    } catch (const CLI::ParseError& e) {
+      fail(at, k, v->source_text(), v->line, "by the option --" + k + " (" + e.what() + ")");
+    }
+    if (k == "target-quantity") {
+      const auto* q = observe::find_quantity(v->text);
+      if (q == nullptr || !observe::is_target(*q))
+        fail(at, k, v->source_text(), v->line, observe::joined_names(observe::is_target));
+    }
+    // The parameter's own range, here, where the key and its line are known.
+    std::string json_key = k;
+    std::replace(json_key.begin(), json_key.end(), '-', '_');
+    const ParamInfo* info = find_parameter(json_key);
+    if (info != nullptr && (info->kind == ParamKind::Real || info->kind == ParamKind::Integer)) {
+      try {
+        check_range(*info, get_number(probe.o.params, *info));
+      } catch (const ParameterError&) {
+        fail(at, k, v->source_text(), v->line, range_text(*info));
+      }
+    }
+    return one;
+  }
+
+  // The run parameters: the block's keys over the defaults', as the
+  // options of `submit`, parsed and checked by its own code.
+  RunParams block_parameters(const TomlValue& b, const TomlValue& d,
+                             const std::string& where) const {
     const auto run_keys = run_keys_of(RunProbe().app);
     std::vector<std::pair<std::string, const TomlValue*>> given;
     for (const auto& k : run_keys)
       if (const TomlValue* v = lookup(b, d, k)) given.emplace_back(k, v);
     std::vector<std::string> args;
     for (const auto& [k, v] : given) {
-      const std::string at = b.find(k) ? where : std::string("[defaults]");
-      RunProbe probe;
-      const CLI::Option* opt = probe.app.get_option("--" + k);
-      std::vector<std::string> one;
-      if (opt->get_expected_max() == 0) {
-        if (bool_of(*v, k, at)) one.push_back("--" + k);
-      } else {
-        if (v->kind == TomlValue::Kind::Array || v->kind == TomlValue::Kind::Table ||
-            v->kind == TomlValue::Kind::TableArray || v->kind == TomlValue::Kind::Boolean)
-          fail(at, k, v->source_text(), v->line,
-               "one value (" + opt->get_type_name() + "): " + opt->get_description());
-        one = {"--" + k, v->text};
-      }
-      try {
-        std::vector<std::string> rev(one.rbegin(), one.rend());
-        probe.app.parse(rev);
-      } catch (const CLI::ParseError& e) {
-        fail(at, k, v->source_text(), v->line, "by the option --" + k + " (" + e.what() + ")");
-      }
-      if (k == "target-quantity") {
-        const auto* q = observe::find_quantity(v->text);
-        if (q == nullptr || !observe::is_target(*q))
-          fail(at, k, v->source_text(), v->line, observe::joined_names(observe::is_target));
-      }
-      // The parameter's own range, here, where the key and its line are known.
-      std::string json_key = k;
-      std::replace(json_key.begin(), json_key.end(), '-', '_');
-      const ParamInfo* info = find_parameter(json_key);
-      if (info != nullptr && (info->kind == ParamKind::Real || info->kind == ParamKind::Integer)) {
-        try {
-          check_range(*info, get_number(probe.o.params, *info));
-        } catch (const ParameterError&) {
-          fail(at, k, v->source_text(), v->line, range_text(*info));
-        }
-      }
+      const std::vector<std::string> one = run_argument(k, v, origin(b, k, where));
       args.insert(args.end(), one.begin(), one.end());
     }
     RunProbe probe;
     std::vector<std::string> rev(args.rbegin(), args.rend());
     probe.app.parse(rev);  // each one parsed above
-    r.base = finalize(probe.o, false);
+    return finalize(probe.o, false);
+  }
 
-    // The axes.
-    const TomlValue* q = lookup(b, d, "q");
-    if (q == nullptr)
-      fail(where, "q", "(none)", b.line, "aspect ratios, in the block or [defaults]");
-    r.q = numbers_of(*q, "q", b.find("q") ? where : "[defaults]");
-    // I: the block's own keys replace the defaults' (whichever of the three).
+  // I: the block's own keys replace the defaults' (whichever of the three).
+  std::vector<double> inertial_axis(const TomlValue& b, const TomlValue& d,
+                                    const std::string& where) const {
     const char* i_keys[] = {"inertial", "log10-inertial", "log10-inertial-range"};
     const TomlValue* from = &b;
     std::string from_where = where;
@@ -310,11 +319,12 @@ class Reader {
     if (given_i > 1)
       fail(from_where, "inertial", "(several)", from->line,
            "one of inertial, log10-inertial, log10-inertial-range");
+    std::vector<double> inertial;
     if (const TomlValue* v = from->find("inertial")) {
-      r.inertial = numbers_of(*v, "inertial", from_where);
+      inertial = numbers_of(*v, "inertial", from_where);
     } else if (const TomlValue* v = from->find("log10-inertial")) {
       for (double l : numbers_of(*v, "log10-inertial", from_where))
-        r.inertial.push_back(std::pow(10.0, l));
+        inertial.push_back(std::pow(10.0, l));
     } else if (const TomlValue* v = from->find("log10-inertial-range")) {
       const auto x = numbers_of(*v, "log10-inertial-range", from_where);
       if (x.size() != 3 || x[2] < 2 || x[2] != std::floor(x[2]) || x[2] > 1000)
@@ -324,40 +334,50 @@ class Reader {
       for (int k = 0; k < n; ++k) {
         // The ends exactly as written; the points between evenly spaced.
         const double l = k == n - 1 ? x[1] : x[0] + (x[1] - x[0]) * k / (n - 1);
-        r.inertial.push_back(std::pow(10.0, l));
+        inertial.push_back(std::pow(10.0, l));
       }
     } else {
       fail(where, "inertial", "(none)", b.line,
            "inertial, log10-inertial or log10-inertial-range, in the block or [defaults]");
     }
+    return inertial;
+  }
+
+  // The seeds key, else the run parameters' seed.
+  std::vector<std::uint64_t> seeds_axis(const TomlValue& b, const TomlValue& d,
+                                        const std::string& where, std::uint64_t base_seed) const {
+    std::vector<std::uint64_t> seeds;
     if (const TomlValue* v = lookup(b, d, "seeds")) {
-      const std::string at = b.find("seeds") ? where : std::string("[defaults]");
+      const std::string at = origin(b, "seeds", where);
       for (double s : numbers_of(*v, "seeds", at)) {
         if (s < 0 || s != std::floor(s) || s > 9e15)
           fail(at, "seeds", v->source_text(), v->line, "integers >= 0");
-        r.seeds.push_back(static_cast<std::uint64_t>(s));
+        seeds.push_back(static_cast<std::uint64_t>(s));
       }
     } else {
-      r.seeds.push_back(r.base.seed);
+      seeds.push_back(base_seed);
     }
-    if (const TomlValue* v = lookup(b, d, "friction"))
-      r.friction = numbers_of(*v, "friction", b.find("friction") ? where : "[defaults]");
-    if (const TomlValue* v = lookup(b, d, "warm-start"))
-      r.warm_start = bool_of(*v, "warm-start", b.find("warm-start") ? where : "[defaults]");
-    const auto strain = [&](const char* key, const char* param, double& out) {
-      const TomlValue* v = lookup(b, d, key);
-      if (v == nullptr) return;
-      const std::string at = b.find(key) ? where : std::string("[defaults]");
-      out = number_of(*v, key, at);
-      try {
-        check_range(*find_parameter(param), out);
-      } catch (const ParameterError&) {
-        fail(at, key, v->source_text(), v->line, range_text(*find_parameter(param)));
-      }
-    };
-    strain("strain-equilibrate-warm", "strain_equilibrate", r.strain_equilibrate_warm);
-    strain("strain-max-warm", "strain_max", r.strain_max_warm);
-    // Every task, validated now: a bad one is refused with the block named.
+    return seeds;
+  }
+
+  // A warm-start strain (key) in the range of run parameter `param`; out
+  // left as it is when the key is not given.
+  void warm_strain(const TomlValue& b, const TomlValue& d, const std::string& where,
+                   const char* key, const char* param, double& out) const {
+    const TomlValue* v = lookup(b, d, key);
+    if (v == nullptr) return;
+    const std::string at = origin(b, key, where);
+    out = number_of(*v, key, at);
+    try {
+      check_range(*find_parameter(param), out);
+    } catch (const ParameterError&) {
+      fail(at, key, v->source_text(), v->line, range_text(*find_parameter(param)));
+    }
+  }
+
+  // Every task, validated now: a bad one is refused with the block named.
+  void check_block_tasks(const SubmitRequest& r, const TomlValue& b,
+                         const std::string& where) const {
     std::vector<PlannedTask> tasks;
     try {
       tasks = expand_submission(r);
@@ -366,6 +386,28 @@ class Reader {
                            std::to_string(b.line) + ", " + where + ": " + e.what());
     }
     for (const PlannedTask& t : tasks) check_floors(t, b, where);
+  }
+
+  SubmitRequest block(const TomlValue& b, const TomlValue& d, const std::string& where) const {
+    check_block_keys(b, where);
+    SubmitRequest r;
+    r.base = block_parameters(b, d, where);
+
+    // The axes.
+    const TomlValue* q = lookup(b, d, "q");
+    if (q == nullptr)
+      fail(where, "q", "(none)", b.line, "aspect ratios, in the block or [defaults]");
+    r.q = numbers_of(*q, "q", origin(b, "q", where));
+    r.inertial = inertial_axis(b, d, where);
+    r.seeds = seeds_axis(b, d, where, r.base.seed);
+    if (const TomlValue* v = lookup(b, d, "friction"))
+      r.friction = numbers_of(*v, "friction", origin(b, "friction", where));
+    if (const TomlValue* v = lookup(b, d, "warm-start"))
+      r.warm_start = bool_of(*v, "warm-start", origin(b, "warm-start", where));
+    warm_strain(b, d, where, "strain-equilibrate-warm", "strain_equilibrate",
+                r.strain_equilibrate_warm);
+    warm_strain(b, d, where, "strain-max-warm", "strain_max", r.strain_max_warm);
+    check_block_tasks(r, b, where);
     return r;
   }
 
