@@ -144,3 +144,8 @@ set_tests_properties(campaign_file PROPERTIES LABELS integration TIMEOUT 300)
 # report and plot.
 add_test(NAME friction_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/friction_study.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(friction_study PROPERTIES LABELS integration TIMEOUT 300)
+
+# A chain's child whose parent's state is missing recomputes it, never a
+# fresh packing (issue 28, floor 2c).
+add_test(NAME recompute_parent COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recompute_parent.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(recompute_parent PROPERTIES LABELS integration TIMEOUT 300)

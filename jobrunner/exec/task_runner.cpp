@@ -78,9 +78,75 @@ double read_cpu_record(const std::string& dir, std::uint64_t step) {
   return cpu;
 }
 
+// The backend of a parent's recomputation (WarmStart::recompute_if_missing):
+// its heartbeats keep the child's lease (with the progress saying what
+// runs), its result is kept for the check, nothing is recorded in the
+// child's place.
+class RecomputeBackend final : public TaskBackend {
+ public:
+  RecomputeBackend(TaskBackend& child, std::string name) : child_(child), name_(std::move(name)) {}
+  bool heartbeat(const Progress& p) override {
+    Progress q = p;
+    q.text = "recomputing the final state of parent " + name_ + ": " + p.text;
+    return child_.heartbeat(q);
+  }
+  bool checkpointed(const std::string&, std::uint64_t) override { return true; }
+  bool complete(const TaskRecord& r) override {
+    mu = r.result.get("mu").mean;
+    return true;
+  }
+  void fail(const std::string& why, FailureKind) override { failure = why; }
+  void release(int, std::uint64_t) override {}
+
+  double mu = std::numeric_limits<double>::quiet_NaN();
+  std::string failure;
+
+ private:
+  TaskBackend& child_;
+  std::string name_;
+};
+
+// Recomputes the parent's final state in w.dir (WarmStart): Done, or the
+// outcome that ends the child's attempt too (Released, LostLease); a failed
+// recomputation throws with its reason.
+TaskOutcome recompute_parent(const WarmStart& w, const RunnerSettings& s, TaskBackend& backend) {
+  RunnerSettings ps = s;
+  ps.dir = w.dir;
+  ps.output_file.clear();
+  ps.name = w.name;
+  ps.warm_start.reset();
+  if (w.parent) ps.warm_start = *w.parent;
+  info(s, "the final state of parent " + w.name + " is not in " + w.dir +
+              ": recomputing it there (its own parameters" +
+              (w.parent ? ", warm-started from " + w.parent->name : std::string()) + ")");
+  RecomputeBackend rb(backend, w.name);
+  const TaskOutcome out = run_task(w.params, ps, rb);
+  if (out == TaskOutcome::Failed)
+    throw std::runtime_error("recomputing the final state of parent " + w.name +
+                             " failed: " + rb.failure);
+  if (out != TaskOutcome::Done) return out;
+  if (std::isnan(w.recorded_mu)) {
+    warn(s, "parent " + w.name + " recomputed (mu = " + std::to_string(rb.mu) +
+                "); no recorded mu to hold it against");
+  } else if (rb.mu == w.recorded_mu) {
+    info(s, "parent " + w.name + " recomputed: mu bit-identical to its recorded result");
+  } else {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "recomputed mu = %.17g, recorded mu = %.17g", rb.mu,
+                  w.recorded_mu);
+    warn(s, "parent " + w.name + " recomputed, but not to its recorded result (" + buf +
+                "; the record comes from another build): this task starts from this build's "
+                "state of the parent");
+  }
+  return TaskOutcome::Done;
+}
+
 // The run to continue: the newest checkpoint that verifies, else a fresh
-// run (warm-started from the parent's final state if asked).
-std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s, bool* resumed) {
+// run (warm-started from the parent's final state if asked; recomputed
+// first where it is missing and may be). nullptr, with *early set, when the
+// recomputation ended the attempt (released, lease lost).
+std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s,
+                                TaskBackend& backend, bool* resumed, TaskOutcome* early) {
   *resumed = false;
   if (!s.dir.empty()) {
     fs::create_directories(s.dir);
@@ -113,16 +179,18 @@ std::unique_ptr<ShearRun> start(const RunParams& params, const RunnerSettings& s
     // The parent's checkpoint must be the parent's (its hash): a foreign one
     // counts as missing and is left where it is (not our directory).
     auto parent = load_checkpoint(CheckpointPaths(w.dir), w.params);
+    if (w.recompute_if_missing && (!parent.run || !parent.run->done())) {
+      const TaskOutcome out = recompute_parent(w, s, backend);
+      if (out != TaskOutcome::Done) {
+        *early = out;
+        return nullptr;
+      }
+      parent = load_checkpoint(CheckpointPaths(w.dir), w.params);
+    }
     if (parent.run && !parent.notes.empty()) warn(s, "warm start: " + parent.notes);
     if (!parent.run || !parent.run->done()) {
       const std::string missing =
           "the final state of parent " + w.name + " is not in " + w.dir + " " + parent.problems;
-      if (w.cold_if_missing && params.target_error > 0.0) {
-        warn(s, missing +
-                    ": starting from a fresh packing (automatic stopping finds the steady "
-                    "state)");
-        return run;
-      }
       throw std::runtime_error("warm start: " + missing +
                                " (workers of a chain must share --workdir)");
     }
@@ -182,7 +250,12 @@ TaskOutcome run_task(const RunParams& params, const RunnerSettings& s, TaskBacke
   try {
     const double t0 = now_seconds(), cpu0 = process_cpu_seconds();
     bool resumed = false;
-    std::unique_ptr<ShearRun> run = start(params, s, &resumed);
+    TaskOutcome early = TaskOutcome::Done;
+    std::unique_ptr<ShearRun> run = start(params, s, backend, &resumed, &early);
+    if (!run) {
+      if (early == TaskOutcome::Released && s.stop != nullptr) backend.release(s.stop->load(), 0);
+      return early;
+    }
     run->set_threads(s.threads);
     const CheckpointPaths paths(s.dir.empty() ? std::string(".") : s.dir);
     const double chunk_seconds = std::min(kMaxChunkSeconds, 0.25 * s.heartbeat_seconds);

@@ -87,11 +87,18 @@ struct WarmStart {
   RunParams params;  // the parent's parameters
   std::string name;  // for messages ("task 3")
   // The parent is done, possibly elsewhere (its result imported from
-  // committed campaign data): if its final state is not in `dir`, a run with
-  // automatic stopping starts from a fresh packing instead (its steady state
-  // is found from the time series; preparation_steps > 0 in the result says
-  // so). Fixed strains assume the parent's state: they always fail then.
-  bool cold_if_missing = false;
+  // committed campaign data): if its final state is not in `dir`, it is
+  // recomputed there first (a run is deterministic: the parent's own
+  // parameters, warm-started in turn from its own parent, `parent`), and the
+  // child starts from that state, never from a fresh packing. The
+  // recomputation is checkpointed in `dir` (a kill resumes it), heartbeats
+  // go to the child's lease, and its mu is held against recorded_mu (the
+  // parent's recorded mean; NaN: none recorded): equal bits say the state is
+  // the recorded parent's, a difference (a result of another build) is
+  // logged with both values.
+  bool recompute_if_missing = false;
+  double recorded_mu = std::numeric_limits<double>::quiet_NaN();
+  std::shared_ptr<const WarmStart> parent;  // the parent's own warm start, if it had one
 };
 
 struct RunnerSettings {

@@ -190,6 +190,29 @@ class Worker {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 
+  // Where a child of `parent_id` starts: the parent's final state, its last
+  // checkpoint in the shared work directory (workers of a chain must share
+  // --workdir). A done parent whose state is not there (its result imported
+  // from committed data, or run under another work directory) is recomputed
+  // there first, from its own parent in turn (WarmStart).
+  std::shared_ptr<const WarmStart> warm_start_from(std::int64_t parent_id) {
+    const auto parent = store_.task(parent_id);
+    if (!parent) throw std::runtime_error("parent task " + std::to_string(parent_id) + " is gone");
+    auto w = std::make_shared<WarmStart>();
+    w->dir = task_dir(o_.workdir, parent_id);
+    w->params = params_from_json(parent->params_json);
+    w->name = "task " + std::to_string(parent_id);
+    w->recompute_if_missing = parent->state == db::TaskState::Done;
+    if (w->recompute_if_missing) {
+      db::Filter f;
+      f.ids = {parent_id};
+      const auto rows = store_.results(f);
+      if (!rows.empty()) w->recorded_mu = rows.front().value("mu");
+      if (parent->parent_id) w->parent = warm_start_from(*parent->parent_id);
+    }
+    return w;
+  }
+
   TaskOutcome run_claimed(const db::Claim& c) {
     const auto id = c.task.id;
     log_->info("task {} claimed (Q = {}, I = {}, seed {}, attempt {})", id, c.task.q,
@@ -199,16 +222,7 @@ class Worker {
     RunnerSettings s;
     try {
       params = params_from_json(c.task.params_json);
-      if (c.task.parent_id) {
-        // The parent's final state is its last checkpoint in the shared work
-        // directory (workers of a chain must share --workdir).
-        const auto parent = store_.task(*c.task.parent_id);
-        if (!parent)
-          throw std::runtime_error("parent task " + std::to_string(*c.task.parent_id) + " is gone");
-        s.warm_start = WarmStart{
-            task_dir(o_.workdir, *c.task.parent_id), params_from_json(parent->params_json),
-            "task " + std::to_string(*c.task.parent_id), parent->state == db::TaskState::Done};
-      }
+      if (c.task.parent_id) s.warm_start = *warm_start_from(*c.task.parent_id);
     } catch (const ParameterError& e) {
       backend.fail(std::string("bad parameters: ") + e.what(), FailureKind::BadParameters);
       return TaskOutcome::Failed;
