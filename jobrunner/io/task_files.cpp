@@ -305,6 +305,15 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
     h5_attribute(f, "final/positions", "units", "d (mean diameter)");
     h5_write(f, "final/axes", H5T_NATIVE_DOUBLE, {p.size(), 3}, axis.data());
     h5_attribute(f, "final/axes", "units", "1 (unit vectors)");
+    if (run.params().friction > 0.0) {
+      // Friction couples rotation to the forces (spheres spin too): the
+      // angular velocities. (Frictionless files keep their datasets.)
+      std::vector<double> omega;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        omega.insert(omega.end(), {p.omega[i].x(), p.omega[i].y(), p.omega[i].z()});
+      h5_write(f, "final/angular_velocities", H5T_NATIVE_DOUBLE, {p.size(), 3}, omega.data());
+      h5_attribute(f, "final/angular_velocities", "units", "sqrt(k / (rho d^3)) (lab frame)");
+    }
     write_vector(f, "final/radius", p.radius, "d (mean diameter)");
     write_vector(f, "final/half_length", p.half_length, "d (mean diameter)");
     const auto& b = run.simulation().box();

@@ -23,6 +23,12 @@ check "the frictionless tasks' hashes are those of a submit without --friction" 
        "$(sql plain.db "select group_concat(params_hash) from (select params_hash from tasks order by params_hash)")"
 "$R" worker --db f.db --workdir w --until-empty --quiet
 check "all done" test "$(sql f.db "select count(*) from tasks where state = 'done'")" = 6
+fric_id="$(sql f.db "select id from tasks where params_json like '%friction%' limit 1")"
+plain_id="$(sql f.db "select id from tasks where params_json not like '%friction%' limit 1")"
+check "a frictional output.h5 has the angular velocities (N x 3)" \
+  bash -c 'h5dump -H -d final/angular_velocities "$1" | grep -q "( 6[0-9]*, 3 )\|SIMPLE { ( [0-9]*, 3 )"' _ "w/task-$fric_id/output.h5"
+check "a frictionless one has none (its datasets as before)" \
+  bash -c '! h5dump -H -d final/angular_velocities "$1" > /dev/null 2>&1' _ "w/task-$plain_id/output.h5"
 check "results_by_point: a point per (Q, mu_p, I)" \
   test "$(sql f.db "select count(*) from results_by_point")" = 6
 check "results_full names the friction" \
