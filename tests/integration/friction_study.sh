@@ -26,7 +26,7 @@ check "all done" test "$(sql f.db "select count(*) from tasks where state = 'don
 fric_id="$(sql f.db "select id from tasks where params_json like '%friction%' limit 1")"
 plain_id="$(sql f.db "select id from tasks where params_json not like '%friction%' limit 1")"
 check "a frictional output.h5 has the angular velocities (N x 3)" \
-  bash -c 'h5dump -H -d final/angular_velocities "$1" | grep -q "( 6[0-9]*, 3 )\|SIMPLE { ( [0-9]*, 3 )"' _ "w/task-$fric_id/output.h5"
+  bash -c 'h5dump -H -d final/angular_velocities "$1" | grep -q "SIMPLE { ( [0-9]*, 3 )"' _ "w/task-$fric_id/output.h5"
 check "a frictionless one has none (its datasets as before)" \
   bash -c '! h5dump -H -d final/angular_velocities "$1" > /dev/null 2>&1' _ "w/task-$plain_id/output.h5"
 check "results_by_point: a point per (Q, mu_p, I)" \
