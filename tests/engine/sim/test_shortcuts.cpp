@@ -9,8 +9,8 @@
 #include <cmath>
 #include <map>
 
-#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
+#include "support/prepared_packing.hpp"
 
 namespace rodflow {
 namespace {

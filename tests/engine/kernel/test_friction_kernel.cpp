@@ -21,8 +21,8 @@
 
 #include "geometry/segment_distance.hpp"
 #include "kernel/dispatch.hpp"
-#include "memory_archive.hpp"
 #include "sim/shear_run.hpp"
+#include "support/memory_archive.hpp"
 
 namespace rodflow {
 namespace {

@@ -10,8 +10,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "memory_archive.hpp"
 #include "sim/shear_run.hpp"
+#include "support/memory_archive.hpp"
 
 namespace rodflow {
 namespace {

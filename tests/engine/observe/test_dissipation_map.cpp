@@ -7,8 +7,8 @@
 #include <numbers>
 
 #include "observe/dissipation_map.hpp"
-#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
+#include "support/prepared_packing.hpp"
 
 namespace rodflow::observe {
 namespace {

@@ -75,8 +75,8 @@
 #include <vector>
 
 #include "observe/block_average.hpp"
-#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
+#include "support/prepared_packing.hpp"
 
 namespace rodflow {
 namespace {

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "kernel/dispatch.hpp"
-#include "prepared_packing.hpp"
 #include "sim/shear_run.hpp"
+#include "support/prepared_packing.hpp"
 
 namespace rodflow {
 namespace {

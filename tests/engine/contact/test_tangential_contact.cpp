@@ -37,9 +37,9 @@
 #include "contact/tangential_contact.hpp"
 #include "geometry/segment_distance.hpp"
 #include "kernel/dispatch.hpp"
-#include "prepared_packing.hpp"
 #include "sim/run_parameters.hpp"
 #include "sim/simulation.hpp"
+#include "support/prepared_packing.hpp"
 #include "system/shape.hpp"
 
 namespace rodflow {
