@@ -4,7 +4,7 @@
 # stably (exit 0, finite results, sigma_yy within 5 % of -p_y, kinetic energy
 # per particle below p_y d^3) or stop with the blow-up guard's error (exit
 # 3) or be refused (exit 2) -- never write a garbage result. The same
-# corners run as the ctest group `ctest -L stress` (tests/unit/test_stress.cpp).
+# corners run as the ctest group `ctest -L stress` (tests/engine/sim/test_stress.cpp).
 # Usage: scripts/stress_test.sh [path/to/rodflow]   (exit 1 if a case misbehaves)
 set -uo pipefail
 cd "$(dirname "$0")/.."
