@@ -4,7 +4,7 @@
 // rotation (free_rotation.hpp), over a range of particles, one SIMD lane per
 // particle. Each lane repeats Simulation::drift operation for operation
 // (Eigen's quaternion product and norm included), so every backend gives
-// the reference's bits (tests/unit/test_pair_kernel.cpp). This header holds
+// the reference's bits (tests/engine/kernel/test_pair_kernel.cpp). This header holds
 // the data; the choice of backend is in kernel/dispatch.hpp, the arithmetic
 // in kernel/drift_pipeline.hpp.
 #pragma once

@@ -22,7 +22,7 @@
 //    fluctuations of rods) and corrects the low bias of short runs. On AR(1)
 //    series of 500 samples the rms error it reports matches the spread of the
 //    means within 8 % for tau <= 100 samples, where the plateau estimate is
-//    1.3x to 1.9x too small for tau = 20 to 100 (tests/unit/test_block_average).
+//    1.3x to 1.9x too small for tau = 20 to 100 (tests/engine/observe/test_block_average).
 //
 // `converged` is false when the fitted tau exceeds n / 10 (fewer than about
 // 5 independent samples: the error itself is then uncertain, and at the

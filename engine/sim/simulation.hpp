@@ -40,7 +40,7 @@ enum class ShearControl {
 enum class ShapePath { Sphere, Rod, SpinningSphere };
 
 // Which code computes the forces of ordinary (non-sample) steps. Every
-// choice gives the same bits (tests/unit/test_pair_kernel.cpp): Reference is
+// choice gives the same bits (tests/engine/kernel/test_pair_kernel.cpp): Reference is
 // the one-pair-at-a-time scatter loop (also used on sample steps, which
 // measure the full stress, contacts and dissipation); Scalar and Avx512 are
 // the one-pass pair kernel (sim/pair_kernel.hpp) with a per-particle gather,
