@@ -21,3 +21,7 @@ rodflow_jobrunner_test(io/test_task_files)
 rodflow_jobrunner_test(io/test_friction_task_files)
 rodflow_jobrunner_test(io/test_params_codec)
 rodflow_jobrunner_test(io/test_report)
+
+# exec: `slurm submit` against a stand-in sbatch (array scripts, task lists,
+# the store's hand-over).
+rodflow_jobrunner_test(exec/test_slurm)
