@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 #include <string>
 
+#include "observe/quantities.hpp"
 #include "sim/run_parameters.hpp"
 
 namespace rodflow {
@@ -87,6 +89,117 @@ TEST(RunParameters, ValidateRefusesEveryNumberOutsideItsRange) {
   EXPECT_NE(error_of(p).find("pressure p_y = 0 is not allowed: must be in (0, 1] k / d"),
             std::string::npos)
       << error_of(p);
+}
+
+// A label is unique and spells its key, as the option (dashes) or in words
+// (spaces), so that a message's name leads to the key to change.
+TEST(RunParameters, LabelsAreUniqueAndSpellTheirKey) {
+  std::set<std::string> labels;
+  for (const auto& p : kParameters) {
+    const std::string label(p.label);
+    EXPECT_TRUE(labels.insert(label).second) << label;
+    std::string dashes(p.key), spaces(p.key);
+    for (char& c : dashes)
+      if (c == '_') c = '-';
+    for (char& c : spaces)
+      if (c == '_') c = ' ';
+    EXPECT_TRUE(label.find(dashes) != std::string::npos || label.find(spaces) != std::string::npos)
+        << p.key << ": " << label;
+  }
+}
+
+// Every default (RunParams{}) and every legacy default lies in its range,
+// and the default choices are allowed ones.
+TEST(RunParameters, DefaultsLieInsideTheirRanges) {
+  const RunParams d;
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
+    EXPECT_NO_THROW(check_range(info, get_number(d, info))) << info.key;
+    if (!std::isnan(info.legacy_default)) {
+      EXPECT_NO_THROW(check_range(info, info.legacy_default)) << info.key;
+    }
+  }
+  EXPECT_EQ(d.path, PathChoice::Auto);
+  const observe::QuantityInfo* target = observe::find_quantity(d.target_quantity);
+  ASSERT_NE(target, nullptr);
+  EXPECT_TRUE(target->target);
+  EXPECT_TRUE(observe::applies_to(*target, d.aspect_ratio, d.friction));
+  EXPECT_EQ(error_of(d), "");
+}
+
+// The number after "label = " in a refusal.
+double value_in(const std::string& message, const std::string& label) {
+  const auto at = message.find(label + " = ");
+  if (at == std::string::npos) return std::nan("");
+  std::istringstream in(message.substr(at + label.size() + 3));
+  double v = std::nan("");
+  in >> v;
+  return v;
+}
+
+// A value well outside each finite bound is refused naming the label, the
+// value and the range: both bounds, each with its bracket ("[" closed, "("
+// open), and the unit.
+TEST(RunParameters, ARefusalNamesTheKeyTheValueAndTheRange) {
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
+    for (const auto& [bound, sign] : {std::pair{info.lo, -1.0}, std::pair{info.hi, 1.0}}) {
+      if (!std::isfinite(bound.value)) continue;
+      const double outside =
+          bound.open ? bound.value : bound.value + sign * std::max(1.0, std::abs(bound.value));
+      std::string e;
+      try {
+        check_range(info, outside);
+      } catch (const ParameterError& err) {
+        e = err.what();
+      }
+      SCOPED_TRACE(std::string(info.key) + " = " + short_number(outside) + ": " + e);
+      ASSERT_FALSE(e.empty()) << "accepted";
+      EXPECT_EQ(value_in(e, std::string(info.label)), outside);
+      EXPECT_NE(e.find("is not allowed: must be"), std::string::npos);
+      // Integers are shown whole, reals to 6 significant digits.
+      const auto text = [&](double x) {
+        return info.kind == ParamKind::Integer ? std::to_string(static_cast<long long>(x))
+                                               : short_number(x);
+      };
+      const std::string lo = text(info.lo.value), hi = text(info.hi.value);
+      if (std::isfinite(info.lo.value) && std::isfinite(info.hi.value)) {
+        EXPECT_NE(e.find((info.lo.open ? "(" : "[") + lo + ", " + hi + (info.hi.open ? ")" : "]")),
+                  std::string::npos);
+      } else if (std::isfinite(info.lo.value)) {
+        EXPECT_NE(e.find((info.lo.open ? "> " : ">= ") + lo), std::string::npos);
+      } else {
+        EXPECT_NE(e.find((info.hi.open ? "< " : "<= ") + hi), std::string::npos);
+      }
+      if (info.unit != "1") {
+        EXPECT_NE(e.find(std::string(info.unit)), std::string::npos);
+      }
+    }
+  }
+}
+
+// The value a refusal shows is the value refused: one just beyond a closed
+// bound must not read as the bound itself.
+// DISABLED: fails today. check_range shows reals with short_number (6
+// significant digits): restitution = 1.0000001 is refused as "restitution e
+// = 1 is not allowed: must be in (0, 1]". Run it with
+// --gtest_also_run_disabled_tests.
+TEST(RunParameters, DISABLED_TheValueARefusalShowsIsOutsideTheRange) {
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Real) continue;
+    for (const auto& [bound, sign] : {std::pair{info.lo, -1.0}, std::pair{info.hi, 1.0}}) {
+      if (!std::isfinite(bound.value) || bound.open) continue;
+      const double outside = bound.value + sign * 1e-7 * std::max(1.0, std::abs(bound.value));
+      try {
+        check_range(info, outside);
+        ADD_FAILURE() << info.key << " = " << outside << " accepted";
+      } catch (const ParameterError& e) {
+        const double shown = value_in(e.what(), std::string(info.label));
+        EXPECT_TRUE(sign < 0 ? shown < bound.value : shown > bound.value)
+            << info.key << " = " << outside << ": " << e.what();
+      }
+    }
+  }
 }
 
 TEST(RunParameters, HashRules) {
