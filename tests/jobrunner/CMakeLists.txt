@@ -23,6 +23,10 @@ rodflow_jobrunner_test(io/test_task_files)
 rodflow_jobrunner_test(io/test_friction_task_files)
 rodflow_jobrunner_test(io/test_params_codec)
 rodflow_jobrunner_test(io/test_report)
+# The exported-results CSV: quoting, read back and re-exported unchanged.
+rodflow_jobrunner_test(io/test_campaign_data)
+# The JSON writer read back by nlohmann-json.
+rodflow_jobrunner_test(io/test_json_writer)
 
 # exec: `slurm submit` against a stand-in sbatch (array scripts, task lists,
 # the store's hand-over).

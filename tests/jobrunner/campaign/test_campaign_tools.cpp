@@ -1,6 +1,6 @@
 // The job runner's campaign tools: the cost model (steps and CPU from the
-// parameters and the measured speed), the CSV format of exported results,
-// refine's plan and aggregate's seed calibration of single-run errors.
+// parameters and the measured speed), refine's plan and aggregate's seed
+// calibration of single-run errors. (The results CSV: io/test_campaign_data.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -138,39 +138,6 @@ TEST(CostModel, TargetRunsAtLeastAsLongAsTheFinishedOnesTookToFindTheirSteadySta
   p.strain_steady_min = 30.0;
   EXPECT_NEAR(CostModel({t}).estimate(p, false).strain,
               30.0 + std::max(2.0, t.error_density / (0.003 * 0.003 * 500)), 1e-9);
-}
-
-TEST(CampaignCsv, FieldsRoundTripThroughQuoting) {
-  const std::vector<std::string> fields = {"plain",      "a,b", "say \"hi\"",
-                                           "two\nlines", "",    "{\"q\": 2}"};
-  std::string line;
-  for (std::size_t k = 0; k < fields.size(); ++k) line += (k ? "," : "") + csv_field(fields[k]);
-  const std::string text = "h1,h2,h3,h4,h5,h6\n" + line + "\r\n";
-  const auto rows = parse_csv(text);
-  ASSERT_EQ(rows.size(), 2u);
-  EXPECT_EQ(rows[1], fields);
-}
-
-// A last line without its line end was cut, even where its fields look
-// complete (the last field, a time stamp, cut short).
-TEST(CampaignCsv, ALastLineWithoutLineEndIsRefused) {
-  EXPECT_EQ(parse_csv("a,b\n1,2\n").size(), 2u);
-  try {
-    parse_csv("a,b\n1,2\n3,2026-12-1");
-    FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("line 3 has no end of line"), std::string::npos)
-        << e.what();
-  }
-}
-
-TEST(CampaignCsv, ATruncatedQuotedFieldIsAnErrorNamingItsLine) {
-  try {
-    parse_csv("a,b\n1,\"{\"\"q\"\": 2\n");
-    FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
-  }
 }
 
 // The paper's window: I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, one seed each; the

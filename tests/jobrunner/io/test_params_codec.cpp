@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 
 #include "io/params_codec.hpp"
@@ -131,6 +132,59 @@ TEST(ParamsCodec, RoundTripEqualsTheParameters) {
   for (const RunParams& p :
        {RunParams{}, rods_slow(), with_target(), with_map(), big_seed, snap, wait})
     expect_equal(p, params_from_json(to_json(p)));
+}
+
+// Random valid parameters (every number drawn inside its range, automatic
+// stopping, friction, snapshots and the dissipation map switched on at
+// random): the JSON read back writes the same JSON, so the task hash is the
+// same, and every field is the one written, bit for bit.
+TEST(ParamsCodec, RandomValidParametersRoundTripWithTheirHash) {
+  std::mt19937_64 rng(27);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int accepted = 0;
+  for (int draw = 0; draw < 400; ++draw) {
+    RunParams p;
+    for (const auto& info : kParameters) {
+      if (info.kind != ParamKind::Real && info.kind != ParamKind::Integer) continue;
+      const double lo = info.lo.value;
+      const double hi = std::isfinite(info.hi.value) ? info.hi.value : lo + 100.0;
+      double v = lo + (0.001 + 0.998 * u(rng)) * (hi - lo);
+      if (info.kind == ParamKind::Integer) v = std::floor(lo + u(rng) * std::min(hi - lo, 50.0));
+      set_number(p, info, v);
+    }
+    p.seed = rng() >> 1;  // any seed up to 2^63 - 1
+    p.particles = 2000;
+    p.aspect_ratio = 1.0 + 2.0 * u(rng);
+    p.sample_strain = p.strain_average * u(rng) / 120.0;
+    p.target_error = u(rng) < 0.5 ? 0.0 : 0.001 + u(rng);
+    p.strain_max = p.strain_average + 200.0 * u(rng) + 1.0;
+    p.strain_steady_min = u(rng) < 0.7 ? 0.0 : u(rng);
+    p.friction = u(rng) < 0.5 ? 0.0 : p.friction;
+    p.snapshot_strain = u(rng) < 0.7 ? 0.0 : 1.0 + u(rng);
+    p.dissipation_map = u(rng) < 0.5 ? DissipationMapMode::On : DissipationMapMode::Off;
+    p.path = u(rng) < 0.5 ? PathChoice::Rod : PathChoice::Auto;
+    try {
+      validate(p);
+    } catch (const ParameterError&) {
+      continue;  // a combination the run refuses: not a task
+    }
+    ++accepted;
+    const std::string json = to_json(p);
+    const RunParams back = params_from_json(json);
+    ASSERT_EQ(to_json(back), json);
+    EXPECT_EQ(params_hash(back), params_hash(p));
+    for (const auto& info : kParameters) {
+      if (!in_canonical_json(info, p)) continue;
+      if (info.kind == ParamKind::Real) {
+        EXPECT_EQ(get_number(back, info), get_number(p, info)) << info.key << " in " << json;
+      } else if (info.kind == ParamKind::Integer) {
+        EXPECT_EQ(get_integer(back, info), get_integer(p, info)) << info.key << " in " << json;
+      }
+    }
+    EXPECT_EQ(back.path, p.path);
+    EXPECT_EQ(back.dissipation_map, p.dissipation_map);
+  }
+  EXPECT_GE(accepted, 100) << "too few valid draws to test anything";
 }
 
 // JSON written before the strain-based loop had no controller_gain: those
