@@ -8,6 +8,8 @@ endfunction()
 # campaign files read into a study (issue 30).
 rodflow_jobrunner_test(campaign/test_campaign_tools)
 rodflow_jobrunner_test(campaign/test_campaign_study)
+# The queue's operations (submit's expansion, queueing twice, results).
+rodflow_jobrunner_test(campaign/test_campaign_queue)
 # The vocabulary as the store gets it (quantity and results columns).
 rodflow_jobrunner_test(campaign/test_vocabulary)
 
