@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,6 +20,21 @@ std::string short_number(double x) {
 }
 
 namespace {
+
+// x as short_number does where that reads back as x, else with as many
+// digits as it takes (up to 17): a refused value never reads as a bound.
+std::string exact_number(double x) {
+  for (int digits = 6; digits < 17; ++digits) {
+    std::ostringstream os;
+    os.precision(digits);
+    os << x;
+    if (std::strtod(os.str().c_str(), nullptr) == x) return os.str();
+  }
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
 
 // A value of this parameter as text: integers whole, reals short_number.
 std::string value_text(const ParamInfo& info, double x) {
@@ -106,8 +122,10 @@ void check_range(const ParamInfo& info, double v) {
   const bool above = info.hi.open ? !(v < info.hi.value) : !(v <= info.hi.value);
   if (!std::isfinite(v) || below || above) {
     const bool interval = std::isfinite(info.lo.value) && std::isfinite(info.hi.value);
-    throw ParameterError(std::string(info.label) + " = " + value_text(info, v) +
-                         " is not allowed: must be " + (interval ? "in " : "") + range_text(info));
+    const std::string shown =
+        info.kind == ParamKind::Integer ? value_text(info, v) : exact_number(v);
+    throw ParameterError(std::string(info.label) + " = " + shown + " is not allowed: must be " +
+                         (interval ? "in " : "") + range_text(info));
   }
 }
 
@@ -128,7 +146,7 @@ bool in_canonical_json(const ParamInfo& info, const RunParams& p) {
 namespace {
 
 [[noreturn]] void bad(const std::string& key, double value, const std::string& allowed) {
-  throw ParameterError(key + " = " + short_number(value) + " is not allowed: " + allowed);
+  throw ParameterError(key + " = " + exact_number(value) + " is not allowed: " + allowed);
 }
 
 }  // namespace

@@ -250,7 +250,7 @@ int results(const QueryOptions& o) {
       for (const auto& c : cols)
         std::printf(",%s,%s", number_text(r.value(c), "%.17g").c_str(),
                     number_text(r.value(c + "_err"), "%.17g").c_str());
-      std::printf(",%s,%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
+      std::printf(",%s,%s,%s,%s,%s\n", number_text(r.value("strain_averaged"), "%.17g").c_str(),
                   number_text(r.value("steps"), "%.17g").c_str(),
                   number_text(r.value("wall_seconds"), "%.17g").c_str(),
                   csv_field(unconverged(r)).c_str(), number_text(r.friction, "%.17g").c_str());

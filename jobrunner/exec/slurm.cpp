@@ -59,6 +59,18 @@ struct PlannedTask {
 };
 using PlannedElement = std::vector<PlannedTask>;
 
+// A value as one argument of an #SBATCH directive: sbatch splits a
+// directive at white space and ends it at '#', and reads quotes and
+// backslashes, so each of those is escaped with a backslash.
+std::string directive_value(const std::string& v) {
+  std::string out;
+  for (const char c : v) {
+    if (c == ' ' || c == '\t' || c == '#' || c == '"' || c == '\'' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 std::string array_script(const SlurmSubmitOptions& o, const std::string& campaign, int number,
                          int elements, const std::string& exe,
                          const std::optional<std::string>& after) {
@@ -72,10 +84,10 @@ std::string array_script(const SlurmSubmitOptions& o, const std::string& campaig
   s += "#SBATCH --requeue\n";
   s += "#SBATCH --open-mode=append\n";
   s += "#SBATCH --signal=B:USR1@" + std::to_string(o.grace_seconds) + "\n";
-  s += "#SBATCH --output=" + log + "\n";
+  s += "#SBATCH --output=" + directive_value(log) + "\n";
   s += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
-  if (!o.partition.empty()) s += "#SBATCH --partition=" + o.partition + "\n";
-  if (!o.time.empty()) s += "#SBATCH --time=" + o.time + "\n";
+  if (!o.partition.empty()) s += "#SBATCH --partition=" + directive_value(o.partition) + "\n";
+  if (!o.time.empty()) s += "#SBATCH --time=" + directive_value(o.time) + "\n";
   // One array after the other, so that --max-parallel holds for the campaign.
   if (after) s += "#SBATCH --dependency=afterany:" + *after + "\n";
   for (const auto& a : o.sbatch_args) s += "#SBATCH " + a + "\n";

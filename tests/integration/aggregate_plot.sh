@@ -73,9 +73,14 @@ AUTO=(--q 1 --inertial 0.2,0.1 --seeds 7 --particles 120 --sample-strain 0.02 --
 "$RODFLOW" submit --db moved.db "${AUTO[@]}" > moved_submit.out
 check "moved chain: only the child is new" grep -q "^1 task(s) added, 1 already present" moved_submit.out
 "$RODFLOW" worker --db moved.db --workdir wmoved --until-empty --quiet 2> moved_worker.err
-check "moved chain: the child ran from a fresh packing" test \
-  "$(sql moved.db "select count(*) from results r join tasks t on t.id = r.task_id where t.parent_id is not null and json_extract(r.extra_json, '$.preparation_steps') > 0")" = 1
-check "moved chain: the worker said why" grep -rq "starting from a fresh packing" wmoved/logs
+check "moved chain: the child did not start from a fresh packing" test \
+  "$(sql moved.db "select count(*) from results r join tasks t on t.id = r.task_id where t.parent_id is not null and json_extract(r.extra_json, '$.preparation_steps') > 0")" = 0
+check "moved chain: the worker recomputed the parent's state, and said so" \
+  grep -rq "recomputed: mu bit-identical to its recorded result" wmoved/logs
+"$RODFLOW" worker --db chain.db --workdir wchain --until-empty --quiet
+check "moved chain: the child equals the chain run in one place, bit for bit" test \
+  "$(sql moved.db "select printf('%.17g %.17g', mu, phi) from results r join tasks t on t.id = r.task_id where t.parent_id is not null")" = \
+  "$(sql chain.db "select printf('%.17g %.17g', mu, phi) from results r join tasks t on t.id = r.task_id where t.parent_id is not null")"
 # A fresh packing's wait (--strain-steady-min): the chain's first task
 # only, whose hash alone changes; refine's new seeds (fresh packings) take
 # it at every I.

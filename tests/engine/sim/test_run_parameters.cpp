@@ -180,11 +180,9 @@ TEST(RunParameters, ARefusalNamesTheKeyTheValueAndTheRange) {
 
 // The value a refusal shows is the value refused: one just beyond a closed
 // bound must not read as the bound itself.
-// DISABLED: fails today. check_range shows reals with short_number (6
-// significant digits): restitution = 1.0000001 is refused as "restitution e
-// = 1 is not allowed: must be in (0, 1]". Run it with
-// --gtest_also_run_disabled_tests.
-TEST(RunParameters, DISABLED_TheValueARefusalShowsIsOutsideTheRange) {
+// (Once shown with 6 digits: restitution = 1.0000001 was refused as
+// "restitution e = 1 is not allowed: must be in (0, 1]".)
+TEST(RunParameters, TheValueARefusalShowsIsOutsideTheRange) {
   for (const auto& info : kParameters) {
     if (info.kind != ParamKind::Real) continue;
     for (const auto& [bound, sign] : {std::pair{info.lo, -1.0}, std::pair{info.hi, 1.0}}) {

@@ -130,13 +130,8 @@ TEST_F(QueueResults, JsonHoldsEveryDoneTaskWithItsValues) {
   }
 }
 
-// DISABLED: fails today. The header of `results --format csv` ends with
-// strain_averaged,steps,wall_seconds,errors_not_converged,friction but each
-// row prints four of those five (campaign/queue.cpp: printf(",%s,%s,%s,%s\n")
-// with five arguments; GCC warns -Wformat-extra-args): the friction column
-// is never written and every row is one field short of its header. Run it
-// with --gtest_also_run_disabled_tests.
-TEST_F(QueueResults, DISABLED_CsvRowsHaveTheHeadersFieldsAndTheStoredValues) {
+// (Once one field short: the friction column was never written.)
+TEST_F(QueueResults, CsvRowsHaveTheHeadersFieldsAndTheStoredValues) {
   const auto rows = parse_csv(print("csv"));
   ASSERT_EQ(rows.size(), expect_.size() + 1);
   const auto& header = rows[0];

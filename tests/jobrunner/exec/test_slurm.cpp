@@ -298,12 +298,9 @@ TEST_F(SlurmSubmitOddPaths, AChainRunsInOneElementInOrder) {
 
 // Every directive is one argument to sbatch, the log's path included, so
 // that the element's log lands in logs/ where `slurm status` points.
-// DISABLED: fails today. array_script (exec/slurm.cpp) writes
-// `#SBATCH --output=<campaign>/logs/N-%a.log` unquoted, and sbatch splits a
-// directive at white space (and ends it at an unescaped '#'): with a space
-// in the campaign directory the log goes to the path's first word. Run it
-// with --gtest_also_run_disabled_tests.
-TEST_F(SlurmSubmitOddPaths, DISABLED_EveryDirectiveIsOneSbatchArgument) {
+// (Once written unescaped: with a space in the campaign directory the log
+// went to the path's first word.)
+TEST_F(SlurmSubmitOddPaths, EveryDirectiveIsOneSbatchArgument) {
   submit(1);
   run(options());
   const std::string s = script(0);
