@@ -37,6 +37,8 @@ struct CampaignOptions {
   bool slurm = false;
   SlurmSubmitOptions slurm_options;
   double poll_seconds = 30;
+  std::string after_task;
+  bool stop_on_failure = false;
 };
 
 std::vector<std::string> pass_names(const std::string& text) {
@@ -184,6 +186,17 @@ void add_campaign_run(Commands& commands, CLI::App* family) {
       ->capture_default_str()
       ->check(thread_count());
   add_run_slurm_options(*app, *o);
+  auto* slurm = app->get_option("--slurm");
+  app->add_option("--after-task", o->after_task,
+                  "a shell command run after each finished task, once the data are exported "
+                  "(environment: RODFLOW_CAMPAIGN, RODFLOW_DB, RODFLOW_WORKDIR, RODFLOW_DATA, "
+                  "RODFLOW_DONE, RODFLOW_FAILED); a failure is reported and the run goes on")
+      ->check(non_empty())
+      ->excludes(slurm);
+  app->add_flag("--stop-on-failure", o->stop_on_failure,
+                "stop at the first task that fails in this run: the other workers checkpoint "
+                "and hand their tasks back, the data are exported, exit code 1")
+      ->excludes(slurm);
   commands.add({app,
                 [o] {
                   const Study s = read_campaign_file(o->file);
@@ -194,6 +207,8 @@ void add_campaign_run(Commands& commands, CLI::App* family) {
                   r.threads = o->threads;
                   if (o->slurm) r.slurm = o->slurm_options;
                   r.poll_seconds = o->poll_seconds;
+                  r.after_task = o->after_task;
+                  r.stop_on_failure = o->stop_on_failure;
                   return run_study(s, r);
                 },
                 &o->db,

@@ -8,8 +8,10 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -61,6 +63,37 @@ void sleep_interruptible(double seconds) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (stop_signal().load() == 0 && std::chrono::steady_clock::now() < end)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+// The --after-task command, run to its end (workers go on meanwhile).
+void run_after_task(const Study& s, const StudyRunOptions& o,
+                    const std::map<std::string, int>& counts) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    setenv("RODFLOW_CAMPAIGN", s.file.c_str(), 1);
+    setenv("RODFLOW_DB", o.study.db.c_str(), 1);
+    setenv("RODFLOW_WORKDIR", o.workdir.c_str(), 1);
+    setenv("RODFLOW_DATA", s.data.c_str(), 1);
+    setenv("RODFLOW_DONE", std::to_string(count(counts, "done")).c_str(), 1);
+    setenv("RODFLOW_FAILED", std::to_string(count(counts, "failed")).c_str(), 1);
+    execl("/bin/sh", "sh", "-c", o.after_task.c_str(), static_cast<char*>(nullptr));
+    std::fprintf(stderr, "rodflow campaign run: cannot run /bin/sh: %s\n", std::strerror(errno));
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    std::fprintf(stderr, "campaign run: --after-task '%s' %s %d; the run goes on\n",
+                 o.after_task.c_str(), WIFEXITED(status) ? "exited with" : "ended by signal",
+                 WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
+}
+
+void stop_workers(const std::set<pid_t>& children) {
+  for (pid_t c : children) kill(c, SIGTERM);
+  for (pid_t c : children) waitpid(c, nullptr, 0);
 }
 
 int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet) {
@@ -144,13 +177,14 @@ int run_study(const Study& s, const StudyRunOptions& o) {
   std::set<pid_t> children;
   int finished = 0;
   const auto counts = [&] { return open_store(o.study.db).counts(); };
+  // Failed tasks from before this run do not stop it (retry requeues them).
+  const int failed_before = count(counts(), "failed");
   while (true) {
     if (const int sig = stop_signal().load(); sig != 0) {
       std::printf("campaign run: stopped by signal %d: stopping %zu worker(s)\n", sig,
                   children.size());
       std::fflush(stdout);
-      for (pid_t c : children) kill(c, SIGTERM);
-      for (pid_t c : children) waitpid(c, nullptr, 0);
+      stop_workers(children);
       export_study_data(s, o.study.db);
       return 128 + sig;
     }
@@ -164,8 +198,7 @@ int run_study(const Study& s, const StudyRunOptions& o) {
       ended = true;
       ++finished;
       if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
-        for (pid_t c : children) kill(c, SIGTERM);
-        for (pid_t c : children) waitpid(c, nullptr, 0);
+        stop_workers(children);
         throw std::runtime_error("campaign run: could not start a worker (" + argv[0] + ")");
       }
       if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
@@ -179,6 +212,17 @@ int run_study(const Study& s, const StudyRunOptions& o) {
       std::printf("campaign run: done %d, running %d, queued %d, failed %d\n", count(c, "done"),
                   count(c, "running"), count(c, "queued"), count(c, "failed"));
       std::fflush(stdout);
+      if (!o.after_task.empty()) run_after_task(s, o, c);
+      if (o.stop_on_failure && count(c, "failed") > failed_before) {
+        std::printf("campaign run: %d task(s) failed (--stop-on-failure): stopping %zu worker(s)\n",
+                    count(c, "failed") - failed_before, children.size());
+        std::fflush(stdout);
+        stop_workers(children);
+        export_study_data(s, o.study.db);
+        std::printf("\n");
+        study_status(s, o.study);
+        return 1;
+      }
     }
     const auto c = counts();
     const int queued = count(c, "queued"), running = count(c, "running");

@@ -6,6 +6,9 @@
 // the repairs the new results call for. Resumable at any point: a second run
 // adds nothing and runs what is left; a killed run's workers get SIGTERM
 // (they checkpoint and hand their task back) and the next run resumes them.
+// Optionally, after each finished task (once the data are exported) a shell
+// command runs (a script's own step: more data brought up to date, a git
+// commit), and the run stops at the first task that fails.
 #pragma once
 
 #include <optional>
@@ -26,6 +29,17 @@ struct StudyRunOptions {
   // poll_seconds `ingest` loads what finished, until nothing is left.
   std::optional<SlurmSubmitOptions> slurm;
   double poll_seconds = 30;
+  // Local workers only. Given: run by /bin/sh -c after each finished task,
+  // once the data file is exported and the repairs queued, with
+  // RODFLOW_CAMPAIGN (the campaign file), RODFLOW_DB, RODFLOW_WORKDIR,
+  // RODFLOW_DATA (the data file, "" for none), RODFLOW_DONE and
+  // RODFLOW_FAILED (task counts) in its environment. A non-zero exit is
+  // reported and the run goes on.
+  std::string after_task;
+  // Local workers only: when a task fails during this run, stop the other
+  // workers (as for SIGTERM: they checkpoint and hand their tasks back) and
+  // end with exit code 1 instead of running the rest of the queue.
+  bool stop_on_failure = false;
 };
 
 // With slurm: the same, through `slurm submit` and `ingest`; a stopped run
@@ -33,8 +47,9 @@ struct StudyRunOptions {
 // A queued task that Slurm cannot take (a chain whose parent ran under a
 // local worker) ends the run with an error naming the way out.
 // Exit code: 0 when every task of the study is done, 1 when some failed
-// (named by the status printed at the end), 128 + signal when stopped by
-// SIGINT or SIGTERM (the workers stopped first, the data exported).
+// (named by the status printed at the end; with stop_on_failure, at the
+// first one), 128 + signal when stopped by SIGINT or SIGTERM (the workers
+// stopped first, the data exported).
 int run_study(const Study& s, const StudyRunOptions& o);
 
 }  // namespace rodflow::jobrunner
