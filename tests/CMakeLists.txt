@@ -144,3 +144,9 @@ set_tests_properties(campaign_file PROPERTIES LABELS integration TIMEOUT 300)
 # report and plot.
 add_test(NAME friction_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/friction_study.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(friction_study PROPERTIES LABELS integration TIMEOUT 300)
+
+# `campaign run --stop-on-failure / --after-task`, and the campaign file's
+# name, axes and protocol at the top of `campaign report`'s page (headless
+# Chromium where installed).
+add_test(NAME campaign_run_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/campaign_run_report.sh $<TARGET_FILE:rodflow>)
+set_tests_properties(campaign_run_report PROPERTIES LABELS integration TIMEOUT 300)

@@ -34,6 +34,13 @@ figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { color: #555; }
 )css";
 
+// The campaign block: label and text rows that wrap within the page.
+constexpr const char* kCampaignStyle = R"css(
+#campaign { width: 100%; max-width: 100em; table-layout: fixed; }
+#campaign td { white-space: normal; overflow-wrap: anywhere; vertical-align: top; }
+#campaign td.label { width: 7em; font-weight: bold; background: #f2f2f2; }
+)css";
+
 // On load the body records how many images there are and how many decoded
 // (naturalWidth > 0): a test, or a reader, sees a broken figure at once.
 constexpr const char* kScript = R"js(
@@ -79,7 +86,9 @@ std::string utc_text(double unix_seconds) {
 void page_head(Html& h, const ReportOptions& o, const ReportData& c) {
   h.raw("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
   h.element("title", "rodflow report: " + o.db);
-  h.raw("\n<style>").raw(kStyle).raw("</style>\n<script>").raw(kScript).raw("</script>\n");
+  h.raw("\n<style>").raw(kStyle);
+  if (!o.campaign.empty()) h.raw(kCampaignStyle);
+  h.raw("</style>\n<script>").raw(kScript).raw("</script>\n");
   h.raw("</head>\n<body>\n");
   h.element("h1", "rodflow report");
   h.element("p",
@@ -87,6 +96,16 @@ void page_head(Html& h, const ReportOptions& o, const ReportData& c) {
                 "; snapshot " + utc_text(c.taken) + " by rodflow " + build::version + " (git " +
                 build::git_hash + ")",
             "class=\"meta\"");
+}
+
+// What the campaign file states (campaign report only), before any result.
+void campaign_block(Html& h, const ReportOptions& o) {
+  if (o.campaign.empty()) return;
+  h.raw("<table id=\"campaign\"><tbody>\n");
+  for (const auto& [label, text] : o.campaign) {
+    h.raw("<tr>").element("td", label, "class=\"label\"").element("td", text).raw("</tr>\n");
+  }
+  h.raw("</tbody></table>\n");
 }
 
 void figures_section(Html& h, const ReportData& c) {
@@ -274,6 +293,7 @@ void tasks_section(Html& h, const ReportData& c) {
 std::string report_page(const ReportOptions& o, const ReportData& c) {
   Html h;
   page_head(h, o, c);
+  campaign_block(h, o);
   const bool done = !c.results.quantity_rows.empty();
   if (!done)
     h.element("p", "No finished task yet: no results, no curves, no figures.",

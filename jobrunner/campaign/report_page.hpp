@@ -6,6 +6,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "campaign/report_data.hpp"
 #include "campaign/result_grid.hpp"
@@ -17,6 +19,10 @@ struct ReportOptions {
   std::string out;      // the HTML file; its folder must exist
   std::string workdir;  // the workers' --workdir (optional): the plot's orientation, dissipation
   FitWindow fit;
+  // `campaign report`: the campaign file's summary (study_summary of
+  // campaign/study.hpp), label and text, shown at the top; empty for
+  // `rodflow report`, whose page has no such block.
+  std::vector<std::pair<std::string, std::string>> campaign;
 };
 
 // The page (the options name the database, the workdir and the fit window).

@@ -29,6 +29,14 @@ struct RepairRule {
   double strain_max = 0.0;
 };
 
+// The protocol floors ([floors]) that every task of a study meets: strains
+// of the averages, and before a fresh packing's averages begin (a shear
+// strain each, rods Q > 1 and spheres apart).
+struct StudyFloors {
+  double strain_average_rods = 0, strain_average_spheres = 0;
+  double steady_min_rods = 0, steady_min_spheres = 0;
+};
+
 struct StudyPass {
   std::string name;
   std::string description;
@@ -44,6 +52,7 @@ struct Study {
   std::vector<StudyPass> passes;
   std::optional<FitWindow> fit;
   std::optional<RepairRule> repair;
+  std::optional<StudyFloors> floors;
 };
 
 // One task of a study: its parameters, the parameters it would have as a
@@ -103,5 +112,14 @@ int submit_study(const Study& s, const StudyOptions& o);
 // `campaign status`: the study's progress (done / total, CPU spent against
 // planned, ETA), overall and per pass.
 int study_status(const Study& s, const StudyOptions& o);
+
+// What a campaign file states, in a few labelled lines of text (the head of
+// `campaign report`'s page): the file and its passes; the axes (the values
+// of Q, I, seed, N and mu_p over every pass's tasks); the parameters that
+// every task shares; and the protocol (stopping, target error, strain caps,
+// warm-start chains, floors, repair rule, fit window). Derived from the
+// tasks' canonical parameters, so it states what runs, not what the file
+// spells.
+std::vector<std::pair<std::string, std::string>> study_summary(const Study& s);
 
 }  // namespace rodflow::jobrunner

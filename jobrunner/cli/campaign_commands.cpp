@@ -265,6 +265,7 @@ void add_campaign_report(Commands& commands, CLI::App* family) {
                   r.out = o->out;
                   r.fit = w;
                   r.workdir = o->workdir;
+                  r.campaign = study_summary(s);
                   if (r.workdir.empty() && fs::is_directory(default_workdir(o->db)))
                     r.workdir = default_workdir(o->db);
                   return write_report(r);

@@ -138,7 +138,7 @@ class Reader {
     const TomlValue* defaults = root.find("defaults");
     if (defaults != nullptr) require_kind(*defaults, TomlValue::Kind::Table, "defaults", "");
     check_block_keys(defaults ? *defaults : empty, "[defaults]");
-    if (const TomlValue* floors = root.find("floors")) floors_ = read_floors(*floors);
+    if (const TomlValue* floors = root.find("floors")) s.floors = floors_ = read_floors(*floors);
     const TomlValue* passes = root.find("pass");
     if (passes == nullptr || passes->kind != TomlValue::Kind::TableArray || passes->items.empty())
       fail("the top level", "pass", passes ? passes->source_text() : "(none)",
@@ -412,15 +412,10 @@ class Reader {
   }
 
   // The protocol floors ([floors]) a block's tasks must meet.
-  struct Floors {
-    double strain_average_rods = 0, strain_average_spheres = 0;
-    double steady_min_rods = 0, steady_min_spheres = 0;
-  };
-
-  Floors read_floors(const TomlValue& t) const {
+  StudyFloors read_floors(const TomlValue& t) const {
     require_kind(t, TomlValue::Kind::Table, "floors", "");
     check_keys(t, "floors", "[floors]", keys_of("floors"));
-    Floors f;
+    StudyFloors f;
     const auto field = [&](const char* key, double& out) {
       const TomlValue* v = t.find(key);
       if (v == nullptr) return;
@@ -458,7 +453,7 @@ class Reader {
                (rod ? "rods" : "spheres") + ")");
   }
 
-  Floors floors_;
+  StudyFloors floors_;
 
   StudyPass pass(const TomlValue& p, std::size_t index, const TomlValue& defaults,
                  const std::vector<StudyPass>& before) const {
