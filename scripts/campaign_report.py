@@ -1,11 +1,14 @@
 #!/usr/bin/python3
-"""Markdown report of the paper campaign (scripts/paper_campaign.sh) against Nagy et al. 2017.
+"""Markdown report of the paper campaign (config/campaigns/nagy2017.toml) against Nagy et al. 2017.
 
-Usage: campaign_report.py --db DB --out docs/campaign.md [--workdir paper-campaign/work]
+Usage: campaign_report.py --db DB --out docs/campaign.md [--campaign config/campaigns/nagy2017.toml]
+                          [--workdir paper-campaign/work]
                           [--maps-data docs/data/paper-campaign-maps.json]
                           [--figures-rel figures/paper] [--planned-tasks N]
+(scripts/campaign_data.sh report FILE runs it.)
 
-Reads the SQLite store (tasks, results, the results_by_point view and the
+The campaign's grid (its Q, I, seeds, passes, N, target error and fit window)
+is that of the campaign file (scripts/campaign_file.py reads it). Reads the SQLite store (tasks, results, the results_by_point view and the
 curves table written by `rodflow aggregate`) and, where the work directory
 is here, the dissipation maps of the per-task HDF5 files (else their rings
 from --maps-data, which the maps read here are written to). Writes one
@@ -34,28 +37,24 @@ import sys
 
 import numpy as np
 
+from campaign_file import Campaign
 from output_files import MapsDataError, load_maps_data, open_task_output
 import vocabulary
 
-# The campaign's grid, as in scripts/paper_campaign.sh.
-CAMPAIGN_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0]
-CAMPAIGN_LOG10_I = [-2.0, -2.5, -3.0, -3.5]
-# Pass 4 of scripts/paper_campaign.sh: Q = 4 at the three higher I (the fits' minimum).
-EXTRA_POINTS = [(4.0, -2.0), (4.0, -2.5), (4.0, -3.0)]
+REPO = pathlib.Path(__file__).resolve().parent.parent
+
+# The campaign's grid, from its campaign file (--campaign): filled by main.
+CAMPAIGN = None
+CAMPAIGN_QS = []        # the Q that run at every I of the file
+CAMPAIGN_LOG10_I = []   # every log10 I of the file, from the highest down
+EXTRA_POINTS = []       # the (Q, log10 I) of the other Q (Q = 4 at the three higher I)
+OPTIONAL_TASKS = set()  # the (Q, log10 I, seed) that only the optional passes add
+OPTIONAL_QS = []        # their Q, in file order
+LOWEST_LOG10_I = -3.5   # the file's lowest I (the calibration check's row of its own)
 # The Q of statement 15's turn "beyond Q ~ 2.5", in order.
 BEYOND_QS = [2.0, 2.5, 3.0, 4.0]
-# Pass 5: seeds 2 and 3 at every Q (the grid's and 4), I = 10^-2, 10^-2.5, 10^-3.
-PASS5_SEEDS, PASS5_LOG10_I = 2, [-2.0, -2.5, -3.0]
-PASS5_TASKS = PASS5_SEEDS * (len(CAMPAIGN_QS) + len({q for q, _ in EXTRA_POINTS})) * len(PASS5_LOG10_I)
-# Pass 6 (on request): seeds 2 and 3 at I = 10^-3.5 for these Q.
-PASS6_QS, PASS6_LOG10_I, PASS6_SEEDS = [2.5, 2.0, 1.05, 1.01, 1.0], -3.5, (2, 3)
-PASS6_TASKS = len(PASS6_SEEDS) * len(PASS6_QS)
-CAMPAIGN_PARTICLES = 500
-CAMPAIGN_TARGET_ERROR = 0.003
 MU_C_AIM = 0.005  # issue 11: "aim: error of mu_c <= 0.005 for every Q"
-# The fits of `paper_campaign.sh report` (rodflow aggregate), used when the
-# curves table has no row to read them from.
-FIT_I_MIN, FIT_I_MAX = 3.1e-4, 1.01e-2
+# aggregate's fixed-alpha fit needs this many I per Q.
 FIT_MIN_POINTS = 3
 # The paper's fixed protocol: strain before averaging (25 fresh, 10 warm) plus 5 averaged.
 PAPER_STRAIN_FRESH, PAPER_STRAIN_WARM = 25.0 + 5.0, 10.0 + 5.0
@@ -480,7 +479,8 @@ def seed_mean(rows, col):
 
 # ---------------------------------------------------------------- the data for verdicts
 
-GRID_QS = CAMPAIGN_QS + [4.0]   # docs/verdicts.md's grid (4 at I >= 10^-3 only)
+# docs/verdicts.md's grid (4 at I >= 10^-3 only): the rules' Q, fixed in advance.
+GRID_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0]
 
 
 class Data:
@@ -842,7 +842,7 @@ MAP_QS = [1.01, 1.05, 2.0, 3.0]  # the issue's (and the paper's figure's) maps a
 MAP_TOL = 0.05   # reading B, the earlier rule without errors: band/cap beyond 1 by 5 %
 MAP_MIN_SEEDS = 2
 # The grid's Q >= 2 at I = 10^-3.5 (Q = 4 runs at I >= 10^-3 only).
-MAP_ROD_QS = [q for q in CAMPAIGN_QS if q >= 2.0]
+MAP_ROD_QS = [q for q in GRID_QS if 2.0 <= q < 4.0]
 
 
 def map_ratio(m):
@@ -997,12 +997,16 @@ def section_header(out, a, results, fits):
         "",
         f"Written by `scripts/campaign_report.py` from `{a.db}`"
         + (f" (data up to the last finished task, {last})." if last else "."),
-        "Do not edit by hand: `scripts/paper_campaign.sh report` writes it again.",
+        f"Do not edit by hand: `scripts/campaign_data.sh report {a.campaign_rel}` writes it again.",
         "",
-        "The campaign (`scripts/paper_campaign.sh`): frictionless spherocylinders, N = 500, "
+        f"The campaign (`{a.campaign_rel}`): frictionless spherocylinders, N = "
+        + ", ".join(str(n) for n in CAMPAIGN.particles()) + ", "
         "p_y = 1e-3, e = 0.5, dt = t_c/100, seed 1, Q in {"
-        + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = 10^-2, 10^-2.5, 10^-3, 10^-3.5, "
-        "and Q = 4 at I = 10^-2, 10^-2.5, 10^-3 (pass 4, for the turn beyond Q ~ 2.5); "
+        + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = "
+        + ", ".join(f"10^{li:g}" for li in CAMPAIGN_LOG10_I) + ", "
+        + "".join(f"and Q = {fmt_q(q)} at I = {', '.join(f'10^{li:g}' for li in lis)} "
+                  for q, lis in extra_by_q().items())
+        + "(pass 4, for the turn beyond Q ~ 2.5); "
         "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "
         "2.5, 2, 1.5 and the near-spheres: the single-run errors of long rods are too small, "
         "about half the truth for the stresses at Q >= 3 in docs/notes/accuracy.md and, at this "
@@ -1010,8 +1014,8 @@ def section_header(out, a, results, fits):
         "bars against the spread of the seeds\"); with 3 seeds a point's error is at least "
         "the seeds' spread, sd/sqrt(n), and with fewer the error of mu, N1, N2, phi or Z is "
         "scaled by its Q's ratio of that section where above 1 and on at least 4 dof)"
-        + (f"; and at I = 10^-3.5 for Q = {', '.join(fmt_q(q) for q in PASS6_QS)} (pass 6)"
-           if a.pass6 else "")
+        + (f"; and at I = 10^{LOWEST_LOG10_I:g} for Q = {', '.join(fmt_q(q) for q in OPTIONAL_QS)}"
+           f" (pass {', '.join(CAMPAIGN.optional_names())})" if a.pass6 else "")
         + "; run "
         "as warm-start chains from the highest I down, with automatic stopping: the steady "
         "state found from the time series, averages until the error of mu is at most 0.003 "
@@ -1023,15 +1027,24 @@ def section_header(out, a, results, fits):
         f"{window}.",
         "",
         "To rerun or continue it (resumable: done results are imported from "
-        "`docs/data/paper-campaign.csv`):",
+        f"`{os.path.relpath(CAMPAIGN.data, REPO)}`):",
         "",
         "```",
-        "scripts/paper_campaign.sh plan     # expected CPU-hours of what is left",
-        "scripts/paper_campaign.sh run      # run it (one core, nice), export after each task",
-        "scripts/paper_campaign.sh report   # aggregate, figures, this file",
+        f"rodflow campaign plan {a.campaign_rel} --db {a.db}  # expected CPU-hours of what is left",
+        f"scripts/campaign_data.sh run {a.campaign_rel}     # run it (one core, nice), export after "
+        "each task",
+        f"scripts/campaign_data.sh report {a.campaign_rel}  # aggregate, figures, this file",
         "```",
         "",
     ]
+
+
+def extra_by_q():
+    """EXTRA_POINTS as Q -> its log10 I, from the highest down."""
+    by_q = {}
+    for q, li in EXTRA_POINTS:
+        by_q.setdefault(q, []).append(li)
+    return by_q
 
 
 def section_progress(out, a, tasks):
@@ -1106,15 +1119,17 @@ def section_provenance(out, results):
     particles = collections.Counter(r["params"].get("particles") for r in results)
     target = collections.Counter(r["params"].get("target_error", 0) for r in results)
     odd = []
-    if any(n != CAMPAIGN_PARTICLES for n in particles):
+    if any(n not in CAMPAIGN.particles() for n in particles):
         odd.append("N = " + ", ".join(f"{n} ({k} task(s))" for n, k in sorted(particles.items(),
                                                                             key=str)))
-    if any(t != CAMPAIGN_TARGET_ERROR for t in target):
+    if any(t not in CAMPAIGN.target_errors() for t in target):
         odd.append("target error of mu " + ", ".join(
             f"{t:g} ({k} task(s))" if t else f"none, fixed strains ({k} task(s))"
             for t, k in sorted(target.items())))
     if odd:
-        out.append("**Not the campaign's protocol** (N = 500, target error 0.003): "
+        out.append("**Not the campaign's protocol** (N = "
+                   + ", ".join(str(n) for n in CAMPAIGN.particles()) + ", target error "
+                   + ", ".join(f"{t:g}" for t in CAMPAIGN.target_errors()) + "): "
                    + "; ".join(odd) + ".")
     out.append("")
 
@@ -1144,8 +1159,8 @@ def section_results(out, results):
 
 def window_points(points, q, fits):
     rows = [f for qty in QUANTITIES for f in fits[qty].values()]
-    i_min = min((f["i_min"] for f in rows), default=FIT_I_MIN)
-    i_max = max((f["i_max"] for f in rows), default=FIT_I_MAX)
+    i_min = min((f["i_min"] for f in rows), default=CAMPAIGN.fit.get("i-min", 0.0))
+    i_max = max((f["i_max"] for f in rows), default=CAMPAIGN.fit.get("i-max", math.inf))
     return sum(1 for p in points if qkey(p["q"]) == qkey(q)
                and i_min * (1 - 1e-9) <= p["i"] <= i_max * (1 + 1e-9))
 
@@ -1251,7 +1266,7 @@ def section_quasistatic(out, points, fits, results=()):
     out.append("")
     if stale:
         out += [f"The fits of Q = {join_qs(stale)} have fewer points than the results now hold: "
-                "`rodflow aggregate` has not run since (`scripts/paper_campaign.sh report` runs "
+                "`rodflow aggregate` has not run since (`scripts/campaign_data.sh report` runs "
                 "it).", ""]
 
 
@@ -1339,12 +1354,12 @@ def calibration_rows(q, li):
     """The rows of the calibration check a held-out point (Q, log10 I) counts in: its
     Q, its group, I = 10^-3.5 where it lies there, and all; (None, None): the pooled
     rows in table order."""
-    lowest = f"I = 10^{PASS6_LOG10_I:g} only"
+    lowest = f"I = 10^{LOWEST_LOG10_I:g} only"
     near, rods = f"Q <= {fmt_q(NEAR_SPHERE_Q_MAX)}", f"Q > {fmt_q(NEAR_SPHERE_Q_MAX)}"
     if q is None:
         return [near, rods, lowest, "all"]
     return ([fmt_q(q), near if q <= NEAR_SPHERE_Q_MAX else rods]
-            + ([lowest] if li == PASS6_LOG10_I else []) + ["all"])
+            + ([lowest] if li == LOWEST_LOG10_I else []) + ["all"])
 
 
 def section_calibration_check(out, by_point):
@@ -1395,7 +1410,8 @@ def section_calibration_check(out, by_point):
             "Q's other points with 3 seeds (not the point itself; where above 1 and on at least "
             f"{MIN_CALIBRATION_DOF} dof), pooled over the points of a row (1 when right; the last "
             f"column is the row's uncertainty). {held} point(s); those at I = 10^"
-            f"{PASS6_LOG10_I:g} (pass 6), the lowest I of the fits and furthest from the points "
+            f"{LOWEST_LOG10_I:g} (pass {', '.join(CAMPAIGN.optional_names())}), the lowest I of the "
+            "fits and furthest from the points "
             "that calibrate them, have a row of their own once they have 3 seeds.", "",
             "| Q | " + " | ".join(names.get(c, c) for c in QUANTITIES) + " | uncertainty |",
             "|---|" + "---|" * (len(QUANTITIES) + 1)] + rows + [""]
@@ -1475,7 +1491,7 @@ def section_figures(out, a):
     out += ["## Figures", ""]
     if not present:
         out += [f"No figure in `{a.figures_rel}/` beside this file yet "
-                "(`scripts/paper_campaign.sh report` draws them).", ""]
+                f"(`scripts/campaign_data.sh report {a.campaign_rel}` draws them).", ""]
         return
     for name, what in present:
         out += [f"![{what}]({a.figures_rel}/{name})", ""]
@@ -1483,6 +1499,19 @@ def section_figures(out, a):
     absent = [name for name, _ in FIGURES if name not in drawn]
     if absent:
         out += ["Not drawn yet: " + ", ".join(f"`{n}`" for n in absent) + ".", ""]
+
+
+def use_campaign(c):
+    """The grid's globals from the campaign file c."""
+    global CAMPAIGN, LOWEST_LOG10_I
+    CAMPAIGN = c
+    CAMPAIGN_QS[:] = c.full_qs()
+    CAMPAIGN_LOG10_I[:] = c.log10_is()
+    EXTRA_POINTS[:] = c.extra_points()
+    OPTIONAL_TASKS.clear()
+    OPTIONAL_TASKS.update(c.optional_tasks())
+    OPTIONAL_QS[:] = list(dict.fromkeys(q for q, _, _ in c.optional_tasks()))
+    LOWEST_LOG10_I = min(CAMPAIGN_LOG10_I)
 
 
 def main():
@@ -1494,18 +1523,24 @@ def main():
     ap.add_argument("--maps-data", default=None,
                     help="JSON file of the maps' rings: read where a task's output.h5 is not "
                          "here, written again with the maps read here "
-                         "(scripts/paper_campaign.sh: docs/data/paper-campaign-maps.json)")
+                         "(scripts/campaign_data.sh: the campaign's data file with -maps.json, "
+                         "docs/data/paper-campaign-maps.json)")
     ap.add_argument("--maps-only", action="store_true",
                     help="only bring --maps-data up to date with the HDF5 files here (what "
-                         "`paper_campaign.sh run` does after each task)")
+                         "`campaign_data.sh run` does after each task)")
     ap.add_argument("--remaining", default=None,
                     help="the `remaining:` line of `rodflow status` (what is queued, in CPU-hours)")
     ap.add_argument("--figures-rel", default="figures/paper",
                     help="the figures' folder, relative to the output file's folder")
     ap.add_argument("--planned-tasks", type=int,
-                    help="tasks of the whole campaign (default: passes 1-5, and pass 6 where the "
-                         "database has its tasks)")
+                    help="tasks of the whole campaign (default: those of the campaign file's "
+                         "passes that are not optional, and of the optional ones where the "
+                         "database has their tasks)")
+    ap.add_argument("--campaign", default=str(REPO / "config/campaigns/nagy2017.toml"),
+                    help="the campaign file whose grid this is (default: %(default)s)")
     a = ap.parse_args()
+    use_campaign(Campaign(a.campaign))
+    a.campaign_rel = os.path.relpath(os.path.abspath(a.campaign), REPO)
     if a.maps_only and not a.maps_data:
         ap.error("--maps-only needs --maps-data")
     if not a.maps_only and not a.out:
@@ -1519,11 +1554,10 @@ def main():
     except vocabulary.OldDatabase as e:
         sys.exit(f"campaign_report: {e}")
     tasks = read_tasks(con)
-    a.pass6 = any(t["seed"] in PASS6_SEEDS and qkey(t["q"]) in PASS6_QS
-                  and ikey(t["i"]) == PASS6_LOG10_I and t["state"] != "cancelled" for t in tasks)
+    a.pass6 = any((qkey(t["q"]), ikey(t["i"]), t["seed"]) in OPTIONAL_TASKS
+                  and t["state"] != "cancelled" for t in tasks)
     if a.planned_tasks is None:
-        a.planned_tasks = (40 + len(EXTRA_POINTS) + PASS5_TASKS
-                           + (PASS6_TASKS if a.pass6 else 0))
+        a.planned_tasks = len(CAMPAIGN.tasks()) + (len(OPTIONAL_TASKS) if a.pass6 else 0)
     results = read_results(con)
     try:
         if a.maps_only:
