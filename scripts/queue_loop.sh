@@ -1,5 +1,5 @@
 # Sourced by the campaign scripts that run a queue one task at a time and
-# commit its finished results as data (scripts/paper_campaign.sh,
+# commit its finished results as data (scripts/campaign_data.sh,
 # scripts/systematics.sh): the pieces of their loop that are the same.
 # Each function takes the rodflow binary R and the database DB from the caller.
 

@@ -20,7 +20,7 @@ R="$(realpath "$1")"
 SRC="$(cd "$(dirname "$0")/../.." && pwd)"
 TMP="$(mktemp -d)"
 trap '[ -n "${KEEP:-}" ] || rm -rf "$TMP"' EXIT
-cd "$TMP"
+cd "$TMP" || exit 1
 
 # --- stop at the first failure, a command after each task -------------------
 cat > fail.toml << 'EOF'
