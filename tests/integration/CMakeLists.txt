@@ -61,3 +61,7 @@ rodflow_cli_test(friction_study LABEL integration TIMEOUT 300)
 # A chain's child whose parent's state is missing recomputes it, never a
 # fresh packing (issue 28, floor 2c).
 rodflow_cli_test(recompute_parent LABEL integration TIMEOUT 300)
+# `campaign run --stop-on-failure / --after-task`, and the campaign file's
+# name, axes and protocol at the top of `campaign report`'s page (headless
+# Chromium where installed).
+rodflow_cli_test(campaign_run_report LABEL integration TIMEOUT 300)
