@@ -106,6 +106,12 @@ std::vector<PlannedTask> expand_submission(const SubmitRequest& o) {
   if (!(o.strain_equilibrate_warm >= 0.0))
     usage("--strain-equilibrate-warm = " + number_text(o.strain_equilibrate_warm) +
           ": must be >= 0");
+  if (!(o.strain_steady_min_warm >= 0.0 && std::isfinite(o.strain_steady_min_warm)))
+    usage("--strain-steady-min-warm = " + number_text(o.strain_steady_min_warm) +
+          ": must be a finite number >= 0");
+  if (o.strain_steady_min_warm > 0.0 && !o.warm_start)
+    usage("--strain-steady-min-warm = " + number_text(o.strain_steady_min_warm) +
+          " needs --warm-start (it applies to the chained tasks)");
   const bool max_warm = o.strain_max_warm >= 0.0;
   if (max_warm && !o.warm_start)
     usage("--strain-max-warm = " + number_text(o.strain_max_warm) +
@@ -130,8 +136,9 @@ std::vector<PlannedTask> expand_submission(const SubmitRequest& o) {
           if (child) p.strain_equilibrate = o.strain_equilibrate_warm;
           if (child && max_warm) p.strain_max = o.strain_max_warm;
           // A chained task starts from its parent's steady state: no fresh
-          // packing's transient to wait out.
-          if (child) p.strain_steady_min = 0.0;
+          // packing's transient to wait out, only the response to the step
+          // in I (--strain-steady-min-warm, 0 unless given).
+          if (child) p.strain_steady_min = o.strain_steady_min_warm;
           validate(p);
           plan.push_back({p, child, fresh});
         }

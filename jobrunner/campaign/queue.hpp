@@ -25,7 +25,11 @@ struct SubmitRequest {
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
   double strain_max_warm = -1.0;          // the chained tasks' strain_max (< 0: --strain-max)
-  bool dry_run = false;                   // print the plan and its expected cost; write nothing
+  // The chained tasks' strain_steady_min: their averages begin no earlier
+  // than this strain after the step in I (0: as soon as the steady state
+  // is found; docs/step-response.md measures the relaxation).
+  double strain_steady_min_warm = 0.0;
+  bool dry_run = false;  // print the plan and its expected cost; write nothing
 };
 // Validates every task before writing any; prints what it added (or, dry
 // run, the plan with its expected cost). Exit code.

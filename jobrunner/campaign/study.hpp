@@ -35,6 +35,7 @@ struct RepairRule {
 struct StudyFloors {
   double strain_average_rods = 0, strain_average_spheres = 0;
   double steady_min_rods = 0, steady_min_spheres = 0;
+  double steady_min_warm = 0;  // a chained task's averages after the step in I
 };
 
 struct StudyPass {

@@ -167,7 +167,10 @@ std::string floors_text(const Study& s) {
          number_text(f.strain_average_spheres) +
          " (spheres); a fresh packing's averages begin at strain " +
          number_text(f.steady_min_rods) + " at the earliest (rods), " +
-         number_text(f.steady_min_spheres) + " (spheres)";
+         number_text(f.steady_min_spheres) + " (spheres)" +
+         (f.steady_min_warm > 0
+              ? "; a warm start's at strain " + number_text(f.steady_min_warm) + " after the step"
+              : std::string());
 }
 
 std::string repair_text(const Study& s) {

@@ -59,6 +59,9 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
        "with warm-start: the chained tasks' strain-equilibrate"},
       {"block", "strain-max-warm", "a number in [0, 1e6] (default: strain-max)",
        "with warm-start and target-error: the chained tasks' strain-max"},
+      {"block", "strain-steady-min-warm", "a number >= 0 (0)",
+       "with warm-start and target-error: the chained tasks' averages never begin before "
+       "this strain after the step in I"},
       {"fit", "i-min", "a number in (0, 10] (0.000316)", "smallest I of the fits"},
       {"fit", "i-max", "a number in (0, 10] (0.01)", "largest I of the fits"},
       {"fit", "alpha", "a number in (0, 5] (0.4)", "fixed exponent for mu, N1, N2, phi"},
@@ -78,6 +81,10 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
        "its run: its strain-steady-min (automatic stopping) or strain-equilibrate (fixed "
        "protocol) is at least this"},
       {"floors", "strain-steady-min-spheres", "a number >= 0", "the same for Q = 1"},
+      {"floors", "strain-steady-min-warm", "a number >= 0",
+       "a chained task (a warm start) never averages before this strain after the step in I: "
+       "its strain-steady-min (automatic stopping) or strain-equilibrate (fixed protocol) is "
+       "at least this"},
   };
   return keys;
 }
@@ -407,6 +414,8 @@ class Reader {
     warm_strain(b, d, where, "strain-equilibrate-warm", "strain_equilibrate",
                 r.strain_equilibrate_warm);
     warm_strain(b, d, where, "strain-max-warm", "strain_max", r.strain_max_warm);
+    warm_strain(b, d, where, "strain-steady-min-warm", "strain_steady_min",
+                r.strain_steady_min_warm);
     check_block_tasks(r, b, where);
     return r;
   }
@@ -427,6 +436,7 @@ class Reader {
     field("strain-average-spheres", f.strain_average_spheres);
     field("strain-steady-min-rods", f.steady_min_rods);
     field("strain-steady-min-spheres", f.steady_min_spheres);
+    field("strain-steady-min-warm", f.steady_min_warm);
     return f;
   }
 
@@ -441,9 +451,18 @@ class Reader {
       fail(where, "strain-average", number_text(p.strain_average), b.line,
            "at least " + number_text(average) + " for " + task + " ([floors] strain-average-" +
                (rod ? "rods" : "spheres") + ")");
-    if (t.has_parent) return;  // a chained task starts from its parent's steady state
-    const double wait = rod ? floors_.steady_min_rods : floors_.steady_min_spheres;
     const bool automatic = p.target_error > 0;
+    if (t.has_parent) {  // a chained task starts from its parent's steady state
+      const double begins = automatic ? p.strain_steady_min : p.strain_equilibrate;
+      if (begins < floors_.steady_min_warm)
+        fail(where, automatic ? "strain-steady-min-warm" : "strain-equilibrate-warm",
+             number_text(begins), b.line,
+             "at least " + number_text(floors_.steady_min_warm) + " for " + task +
+                 ", a chained task (the response to the step in I; [floors] "
+                 "strain-steady-min-warm)");
+      return;
+    }
+    const double wait = rod ? floors_.steady_min_rods : floors_.steady_min_spheres;
     const double begins = automatic ? p.strain_steady_min : p.strain_equilibrate;
     if (begins < wait)
       fail(where, automatic ? "strain-steady-min" : "strain-equilibrate", number_text(begins),

@@ -23,6 +23,7 @@ struct SubmitOptions {
   bool warm_start = false;
   double strain_equilibrate_warm = 10.0;  // for the chained tasks of --warm-start
   double strain_max_warm = -1.0;          // the chained tasks' strain_max (< 0: --strain-max)
+  double strain_steady_min_warm = 0.0;    // the chained tasks' strain_steady_min
   bool dry_run = false;                   // print the plan and its expected cost; write nothing
 };
 
@@ -75,6 +76,7 @@ int submit_command(const SubmitOptions& o, const CLI::App& app) {
   r.warm_start = o.warm_start;
   r.strain_equilibrate_warm = o.strain_equilibrate_warm;
   r.strain_max_warm = o.strain_max_warm;
+  r.strain_steady_min_warm = o.strain_steady_min_warm;
   r.dry_run = o.dry_run;
   return submit(r);
 }
@@ -123,6 +125,12 @@ void add_submit_command(Commands& commands) {
                   "with --warm-start and --target-error: the chained tasks' --strain-max (they "
                   "start from a steady state; default: --strain-max)")
       ->check(range_of("strain_max"));
+  app->add_option("--strain-steady-min-warm", o->strain_steady_min_warm,
+                  "with --warm-start and --target-error: the chained tasks' averages never "
+                  "begin before this strain after the step in I (the response to the step, "
+                  "docs/step-response.md)")
+      ->capture_default_str()
+      ->check(range_of("strain_steady_min"));
   app->option_defaults()->group("Options");
   app->add_flag("--dry-run", o->dry_run,
                 "print the tasks and their expected CPU time (cost model calibrated on the "

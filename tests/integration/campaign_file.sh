@@ -117,6 +117,28 @@ log10-inertial = [-1]
 particles = 200
 target-error = 0.01
 strain-steady-min = 5" "key 'strain-steady-min' = 5" "a chain's first task" "[floors] strain-steady-min-rods"
+refused "a warm start averaged too soon after the step in I" "name = \"x\"
+[floors]
+strain-steady-min-warm = 2
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = [2]
+log10-inertial = [-1, -1.5]
+particles = 200
+warm-start = true
+target-error = 0.01" "key 'strain-steady-min-warm' = 0" "a chained task" "[floors] strain-steady-min-warm"
+# The warm starts' floor met: the chained tasks (only they) wait strain 2.
+printf '%s\n' 'name = "w"' '[floors]' 'strain-steady-min-warm = 2' '[[pass]]' 'name = "p"' \
+  '[[pass.block]]' 'q = [2]' 'log10-inertial = [-1, -1.5]' 'particles = 200' 'warm-start = true' \
+  'target-error = 0.01' 'strain-steady-min-warm = 2' > "$TMP/warm.toml"
+"$R" campaign submit "$TMP/warm.toml" --db "$TMP/warm.db" > /dev/null
+check "strain-steady-min-warm: the child waits strain 2 after the step, its parent does not" test \
+  "$(sqlite3 "$TMP/warm.db" "select group_concat(coalesce(json_extract(params_json, '$.strain_steady_min'), 0) || ':' || (parent_id is not null)) from (select * from tasks order by id)")" = "0:0,2:1"
+"$R" submit --db "$TMP/warm2.db" --q 2 --inertial 0.1 --particles 200 --strain-steady-min-warm 2 \
+  > /dev/null 2> "$TMP/warm2.err"
+check "submit --strain-steady-min-warm without --warm-start is refused" \
+  grep -q "needs --warm-start" "$TMP/warm2.err"
 refused "a switch given a number" "$(cat "$TMP/good-head.toml")
 warm-start = 1
 $PASS" "key 'warm-start' = 1" "true or false"
