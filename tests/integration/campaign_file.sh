@@ -128,6 +128,16 @@ log10-inertial = [-1, -1.5]
 particles = 200
 warm-start = true
 target-error = 0.01" "key 'strain-steady-min-warm' = 0" "a chained task" "[floors] strain-steady-min-warm"
+# The campaign files in config/ are all accepted (floors met) and plan what
+# their comments say.
+for f in "$SRC"/config/campaigns/*.toml; do
+  "$R" campaign plan "$f" --db "$TMP/plan-$(basename "$f").db" > "$TMP/plan.out" 2> "$TMP/plan.err"
+  check "config/campaigns/$(basename "$f") is accepted" test $? -eq 0
+done
+"$R" campaign plan "$SRC/config/campaigns/nagy2017-defended.toml" --db "$TMP/def.db" > "$TMP/def.out"
+check "nagy2017-defended.toml: 120 tasks, 3 seeds at each of the 40 points" \
+  grep -q "^120 task(s) in the plan" "$TMP/def.out"
+
 # The warm starts' floor met: the chained tasks (only they) wait strain 2.
 printf '%s\n' 'name = "w"' '[floors]' 'strain-steady-min-warm = 2' '[[pass]]' 'name = "p"' \
   '[[pass.block]]' 'q = [2]' 'log10-inertial = [-1, -1.5]' 'particles = 200' 'warm-start = true' \
