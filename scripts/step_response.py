@@ -118,6 +118,20 @@ def main():
             g, mean, se, single = seed_mean(children)
             table[q] = {"g": g, "mean": mean, "se": se, "single": single, "seeds": len(children)}
     if not table:
+        # The page says where the measurement stands, and nothing else.
+        state = "no database yet"
+        if os.path.exists(a.db):
+            con = sqlite3.connect(f"file:{a.db}?mode=ro", uri=True)
+            counts = dict(con.execute("select state, count(*) from tasks group by state").fetchall())
+            state = ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+        with open(a.out + ".new", "w") as f:
+            f.write("# The response to a step in I: relaxation strains (issue 28, floor 2a)\n\n"
+                    "Written by `scripts/step_response.sh` (`scripts/step_response.py`); do not edit "
+                    "by hand.\n\nNot measured yet: no step-response child has finished "
+                    f"(tasks: {state}). `scripts/step_response.sh run --commit` runs the chains "
+                    "(about 1.5 CPU-hours for Q = 2, 1, 1.05, 3 with 3 seeds) and writes the "
+                    "relaxation strains here.\n")
+        os.replace(a.out + ".new", a.out)
         print("step_response.py: no finished child with its output.h5 yet", file=sys.stderr)
         return 0
     write_series(a.series, table)

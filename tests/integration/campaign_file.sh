@@ -3,7 +3,7 @@
 # - config/campaigns/nagy2017.toml: after importing the committed
 #   docs/data/paper-campaign.csv (the file's data key), `campaign plan`
 #   finds every committed point done (the task hashes of the file are those
-#   that scripts/paper_campaign.sh queued before this file replaced it) and
+#   that the former paper-campaign shell script queued before this file replaced it) and
 #   nothing else in the database;
 # - bad campaign files refused (exit 2) naming the file, the key, the value
 #   and what is allowed, with no database written;
