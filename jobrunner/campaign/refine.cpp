@@ -85,7 +85,7 @@ bool fitted(const std::string& name) {
   return q != nullptr && observe::is_fitted(*q) && q->column == q->name;
 }
 
-bool in_range(double i, const RefineOptions& o) { return in_fit_window({o.i_min, o.i_max}, i); }
+bool in_range(double i, const RefineOptions& o) { return in_fit_window(o.window, i); }
 
 // The parameters of a new seed from those of a done task at its point
 // (`tmpl`, parameters `p`): a fresh packing, so a warm-started template's
@@ -109,16 +109,17 @@ RunParams new_seed_params(const db::Task& tmpl, RunParams p,
 }
 
 void check_refine_options(const RefineOptions& o) {
-  if (!(o.target_error > 0) || !std::isfinite(o.target_error))
-    throw ParameterError("--target-error-quasistatic = " + std::to_string(o.target_error) +
-                         " is not allowed: the error wanted on the quasi-static value, > 0");
+  if (!(o.target_error_quasistatic > 0) || !std::isfinite(o.target_error_quasistatic))
+    throw ParameterError(
+        "--target-error-quasistatic = " + std::to_string(o.target_error_quasistatic) +
+        " is not allowed: the error wanted on the quasi-static value, > 0");
   if (!fitted(o.quantity))
     throw ParameterError("--quantity '" + o.quantity + "' is not allowed: one of " +
                          observe::joined_names(observe::is_fitted));
   if (!(o.cpu_budget_hours >= 0) || !std::isfinite(o.cpu_budget_hours))
     throw ParameterError("--cpu-budget-hours = " + std::to_string(o.cpu_budget_hours) +
                          " is not allowed: >= 0 (0: no limit)");
-  check_fit_window({o.i_min, o.i_max});
+  check_fit_window(o.window);
   if (o.strain_steady_min && !(*o.strain_steady_min >= 0.0 && std::isfinite(*o.strain_steady_min)))
     throw ParameterError("--strain-steady-min = " + std::to_string(*o.strain_steady_min) +
                          " is not allowed: a shear strain >= 0 (left out: the chain's own)");
@@ -249,10 +250,10 @@ std::pair<int, int> carry_out(db::Store& store, const RefineOptions& o, const Re
                               const Curves& cv, KnownTasks& known) {
   int added = 0, reached = 0;
   for (std::size_t c = 0; c < cv.curves.size(); ++c) {
-    const bool ok_now = plan.error_before[c] <= o.target_error;
+    const bool ok_now = plan.error_before[c] <= o.target_error_quasistatic;
     reached += ok_now ? 1 : 0;
     std::printf("Q = %g: error of %s_c %.3g now (target %.3g)%s", cv.info[c].q, o.quantity.c_str(),
-                plan.error_before[c], o.target_error, ok_now ? ": reached\n" : "");
+                plan.error_before[c], o.target_error_quasistatic, ok_now ? ": reached\n" : "");
     if (ok_now) continue;
     std::printf(", %.3g predicted after:", plan.error_after[c]);
     for (std::size_t p = 0; p < cv.curves[c].points.size(); ++p) {
@@ -275,8 +276,8 @@ int refine(const RefineOptions& o) {
   check_refine_options(o);
   // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
   const double alpha = observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ
-                           ? o.alpha_z
-                           : o.alpha;
+                           ? o.window.alpha_z
+                           : o.window.alpha;
 
   db::Store store = open_store(o.db);
   const auto counts = store.counts();
@@ -290,7 +291,7 @@ int refine(const RefineOptions& o) {
   }
   SeedCalibrations calibrations;
   const ResultGrid grid = result_grid(store, nullptr, &calibrations);
-  require_points_in_window(grid, {o.i_min, o.i_max, o.alpha, o.alpha_z});
+  require_points_in_window(grid, o.window);
   for (const auto& line : seed_calibration_lines(grid, calibrations))
     std::printf("%s\n", line.c_str());
   const CostModel model(finished_tasks(store));
@@ -305,8 +306,8 @@ int refine(const RefineOptions& o) {
     return 0;
   }
   const RefinePlan plan =
-      plan_refinement(cv.curves, alpha, o.target_error, o.cpu_budget_hours > 0 ? budget : 0.0,
-                      o.max_seeds_per_point);
+      plan_refinement(cv.curves, alpha, o.target_error_quasistatic,
+                      o.cpu_budget_hours > 0 ? budget : 0.0, o.max_seeds_per_point);
   const auto [added, reached] = carry_out(store, o, plan, cv, known);
   int planned = 0;
   for (const auto& v : plan.new_seeds)

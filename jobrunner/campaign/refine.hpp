@@ -18,16 +18,18 @@
 #include <string>
 #include <vector>
 
+#include "campaign/result_grid.hpp"
+
 namespace rodflow::jobrunner {
 
 struct RefineOptions {
   std::string db;
-  double target_error = 0.0;      // --target-error-quasistatic: on y_c, > 0
+  // --target-error-quasistatic: the error wanted on y_c, > 0 (not a run's
+  // RunParams::target_error, the error of its averages).
+  double target_error_quasistatic = 0.0;
   std::string quantity = "mu";    // mu, n1, n2, phi, z
   double cpu_budget_hours = 0.0;  // total CPU of the campaign, spent + planned; 0: no limit
-  double i_min = 3.1622776601683795e-4, i_max = 1e-2;
-  double alpha = 0.4;    // of mu, n1, n2, phi
-  double alpha_z = 0.5;  // of z
+  FitWindow window;               // the fits' I range and exponents (aggregate's defaults)
   int max_seeds_per_point = 16;
   // The new seeds' strain_steady_min (automatic stopping); unset: that of
   // the chain's first task (a new seed is a fresh packing).

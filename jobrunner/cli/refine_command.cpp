@@ -15,7 +15,7 @@ void add_refine_command(Commands& commands) {
       "refine",
       "add seeds where they most reduce the error of a quasi-static value per CPU second");
   app->add_option("--db", o->db, "SQLite database file")->required()->check(existing_database());
-  app->add_option("--target-error-quasistatic", o->target_error,
+  app->add_option("--target-error-quasistatic", o->target_error_quasistatic,
                   "error wanted on the quasi-static value (I -> 0) of every Q")
       ->required()
       ->check(real_in(0, 1e6, true));
@@ -27,8 +27,8 @@ void add_refine_command(Commands& commands) {
                   "CPU-hours of the whole campaign, spent and planned (0: no limit)")
       ->capture_default_str()
       ->check(real_in(0, 1e9));
-  add_fit_range(*app, o->i_min, o->i_max);
-  app->add_option("--alpha", o->alpha,
+  add_fit_range(*app, o->window.i_min, o->window.i_max);
+  app->add_option("--alpha", o->window.alpha,
                   "fixed exponent of mu, N1, N2, phi (Z: the campaign's alpha-z)")
       ->capture_default_str()
       ->check(fit_exponent());
@@ -41,15 +41,7 @@ void add_refine_command(Commands& commands) {
   app->add_flag("--dry-run", o->dry_run, "print the plan, submit nothing");
   commands.add({app,
                 [o, app] {
-                  FitWindow given;
-                  given.i_min = o->i_min;
-                  given.i_max = o->i_max;
-                  given.alpha = o->alpha;
-                  const FitWindow w = command_fit_window(*app, given, o->db);
-                  o->i_min = w.i_min;
-                  o->i_max = w.i_max;
-                  o->alpha = w.alpha;
-                  o->alpha_z = w.alpha_z;
+                  o->window = command_fit_window(*app, o->window, o->db);
                   return refine(*o);
                 },
                 &o->db,
