@@ -70,6 +70,33 @@ double get_number(const RunParams& p, const ParamInfo& info) {
       info.member);
 }
 
+std::string path_text(const RunParams& p) { return p.path == PathChoice::Rod ? "rod" : "auto"; }
+bool set_path(RunParams& p, std::string_view v) {
+  if (v != "rod" && v != "auto") return false;
+  p.path = v == "rod" ? PathChoice::Rod : PathChoice::Auto;
+  return true;
+}
+std::string path_choices() { return "auto, rod"; }
+
+std::string dissipation_map_text(const RunParams& p) {
+  return p.dissipation_map == DissipationMapMode::On ? "1" : "0";
+}
+bool set_dissipation_map(RunParams& p, std::string_view v) {
+  if (v != "0" && v != "1") return false;
+  p.dissipation_map = v == "1" ? DissipationMapMode::On : DissipationMapMode::Off;
+  return true;
+}
+std::string switch_choices() { return "0, 1"; }
+
+std::string target_quantity_text(const RunParams& p) { return p.target_quantity; }
+bool set_target_quantity(RunParams& p, std::string_view v) {
+  const auto* q = observe::find_quantity(v);
+  if (q == nullptr || !observe::is_target(*q)) return false;
+  p.target_quantity = std::string(v);
+  return true;
+}
+std::string target_quantity_choices() { return observe::joined_names(observe::is_target); }
+
 long long get_integer(const RunParams& p, const ParamInfo& info) {
   return std::visit(
       [&](auto m) -> long long {

@@ -136,6 +136,19 @@ static_assert(std::is_same_v<std::size_t, std::uint64_t>);
 using ParamMember =
     std::variant<std::monostate, double RunParams::*, int RunParams::*, std::uint64_t RunParams::*>;
 
+// The Choice and Switch parameters through text, for the table below: the
+// value ("auto", "rod"; a Switch "0" or "1"), setting it (false: a name not
+// allowed), and the allowed names for messages.
+std::string path_text(const RunParams& p);
+bool set_path(RunParams& p, std::string_view v);
+std::string path_choices();
+std::string dissipation_map_text(const RunParams& p);
+bool set_dissipation_map(RunParams& p, std::string_view v);
+std::string switch_choices();
+std::string target_quantity_text(const RunParams& p);
+bool set_target_quantity(RunParams& p, std::string_view v);
+std::string target_quantity_choices();
+
 struct ParamInfo {
   std::string_view key;    // JSON and TOML key; command-line option --key with '_' -> '-'
   std::string_view label;  // how messages name it ("aspect ratio q")
@@ -149,6 +162,13 @@ struct ParamInfo {
   // Value meant when the key is missing from stored JSON (tasks written
   // before the parameter existed); NaN: the default.
   double legacy_default = std::numeric_limits<double>::quiet_NaN();
+  // Choice and Switch: the value as text and back, and the allowed names
+  // (the functions above); flag: the command-line flag when it is not
+  // --key (--rod-path).
+  std::string (*get_text)(const RunParams&) = nullptr;
+  bool (*set_text)(RunParams&, std::string_view) = nullptr;
+  std::string (*choices)() = nullptr;
+  std::string_view flag{};
 };
 
 // clang-format off
@@ -195,10 +215,13 @@ inline constexpr std::array<ParamInfo, 30> kParameters = {{
     {"profile_bins", "profile-bins", "1", "bins of the velocity profile", ParamKind::Integer,
      &RunParams::profile_bins, {1.0}, {1000.0}},
     {"path", "path", "1", "contact path: auto (sphere path for Q = 1) or rod (--rod-path)",
-     ParamKind::Choice, std::monostate{}, {}, {}, "auto or rod"},
+     ParamKind::Choice, std::monostate{}, {}, {}, "auto or rod", InHash::Always,
+     std::numeric_limits<double>::quiet_NaN(), path_text, set_path, path_choices, "--rod-path"},
     {"dissipation_map", "dissipation-map", "1",
      "accumulate the dissipation map on the particle surface (Q > 1)", ParamKind::Switch,
-     std::monostate{}, {0.0}, {1.0}, "0: off, 1: on"},
+     std::monostate{}, {0.0}, {1.0}, "0: off, 1: on", InHash::Always,
+     std::numeric_limits<double>::quiet_NaN(), dissipation_map_text, set_dissipation_map,
+     switch_choices},
     {"map_band_rings", "map-band-rings", "1", "dissipation map rings over half the band",
      ParamKind::Integer, &RunParams::map_band_rings, {1.0}, {1000.0}},
     {"map_cap_rings", "map-cap-rings", "1", "dissipation map rings over a cap",
@@ -208,7 +231,9 @@ inline constexpr std::array<ParamInfo, 30> kParameters = {{
      "is at most this", ParamKind::Real, &RunParams::target_error, {0.0}, {kInf},
      "0: fixed strains", InHash::WithTargetError},
     {"target_quantity", "target-quantity", "1", "quantity of --target-error",
-     ParamKind::Choice, std::monostate{}, {}, {}, "", InHash::WithTargetError},
+     ParamKind::Choice, std::monostate{}, {}, {}, "", InHash::WithTargetError,
+     std::numeric_limits<double>::quiet_NaN(), target_quantity_text, set_target_quantity,
+     target_quantity_choices},
     {"strain_max", "strain-max", "1", "with --target-error: stop at this total shear strain in any case",
      ParamKind::Real, &RunParams::strain_max, {0.0}, {1e6}, "and >= strain-average",
      InHash::WithTargetError},

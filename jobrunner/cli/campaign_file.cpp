@@ -273,15 +273,16 @@ class Reader {
     } catch (const CLI::ParseError& e) {
       fail(at, k, v->source_text(), v->line, "by the option --" + k + " (" + e.what() + ")");
     }
-    if (k == "target-quantity") {
-      const auto* q = observe::find_quantity(v->text);
-      if (q == nullptr || !observe::is_target(*q))
-        fail(at, k, v->source_text(), v->line, observe::joined_names(observe::is_target));
-    }
-    // The parameter's own range, here, where the key and its line are known.
+    // The parameter's own range or names, here, where the key and its line
+    // are known.
     std::string json_key = k;
     std::replace(json_key.begin(), json_key.end(), '-', '_');
     const ParamInfo* info = find_parameter(json_key);
+    if (info != nullptr && info->kind == ParamKind::Choice) {
+      RunParams probe_params;
+      if (!info->set_text(probe_params, v->text))
+        fail(at, k, v->source_text(), v->line, info->choices());
+    }
     if (info != nullptr && (info->kind == ParamKind::Real || info->kind == ParamKind::Integer)) {
       try {
         check_range(*info, get_number(probe.o.params, *info));

@@ -74,16 +74,14 @@ std::string default_text(const ParamInfo& info) {
     case ParamKind::Integer:
       return std::to_string(get_integer(d, info));
     case ParamKind::Switch:
-      return d.dissipation_map == DissipationMapMode::On ? "1" : "0";
     case ParamKind::Choice:
-      return info.key == "path" ? "auto" : d.target_quantity;
+      return info.get_text(d);
   }
   return "";
 }
 
 std::string allowed_text(const ParamInfo& info) {
-  if (info.key == "target_quantity") return observe::joined_names(observe::is_target);
-  if (info.kind == ParamKind::Choice) return std::string(info.note);  // names, no range
+  if (info.kind == ParamKind::Choice) return info.choices();  // names, no range
   return range_text(info);
 }
 
@@ -102,9 +100,7 @@ const char* hash_text(const ParamInfo& info) {
 }
 
 std::string option_text(const ParamInfo& info) {
-  if (info.key == "path") return "--rod-path";
-  if (info.key == "dissipation_map") return "--dissipation-map";
-  return option_name(info);
+  return info.flag.empty() ? option_name(info) : std::string(info.flag);
 }
 
 // `rodflow parameters`: the run parameters (key, option, unit, default,

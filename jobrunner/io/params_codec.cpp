@@ -30,15 +30,11 @@ std::string to_json(const RunParams& p) {
       case ParamKind::Integer:
         j.integer(key, get_integer(p, info));
         break;
-      case ParamKind::Switch:  // dissipation_map
-        j.integer(key, p.dissipation_map == DissipationMapMode::On ? 1 : 0);
+      case ParamKind::Switch:  // 0 or 1
+        j.integer(key, info.get_text(p) == "1" ? 1 : 0);
         break;
       case ParamKind::Choice:
-        if (info.key == "path") {
-          j.string(key, p.path == PathChoice::Rod ? "rod" : "auto");
-        } else {  // target_quantity
-          j.string(key, p.target_quantity);
-        }
+        j.string(key, info.get_text(p));
         break;
     }
   }
@@ -202,9 +198,9 @@ RunParams params_from_json(const std::string& text) {
           },
           info.member);
     } else if (info.kind == ParamKind::Switch) {
-      int map = 0;
-      integer(key.c_str(), map, 0, 1);
-      p.dissipation_map = map != 0 ? DissipationMapMode::On : DissipationMapMode::Off;
+      int on = 0;
+      integer(key.c_str(), on, 0, 1);
+      info.set_text(p, on != 0 ? "1" : "0");
     }
   }
   auto text_of = [&](const char* key) -> std::optional<std::string> {
@@ -215,11 +211,11 @@ RunParams params_from_json(const std::string& text) {
                            " is not a string");
     return it->get<std::string>();
   };
-  if (auto v = text_of("target_quantity")) p.target_quantity = *v;
-  if (auto v = text_of("path")) {
-    if (*v != "rod" && *v != "auto")
-      throw ParameterError("task parameter path = '" + *v + "': allowed auto, rod");
-    p.path = *v == "rod" ? PathChoice::Rod : PathChoice::Auto;
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Choice) continue;
+    const std::string key(info.key);
+    if (auto v = text_of(key.c_str()); v && !info.set_text(p, *v))
+      throw ParameterError("task parameter " + key + " = '" + *v + "': allowed " + info.choices());
   }
   validate(p);
   return p;
