@@ -1,5 +1,6 @@
 #include "campaign/aggregate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -16,16 +17,19 @@ namespace rodflow::jobrunner {
 namespace {
 
 // The table of one friction coefficient's fits (all of them when the
-// campaign is frictionless); counts its messages and flags.
+// campaign is frictionless); counts its messages and flags. The quantity
+// column is 5 wide, wider where a measure of friction's name needs it.
 void print_fits(const std::vector<QuantityFit>& fits, const FitWindow& w, int& messages,
                 int& flagged) {
-  std::printf("%-6s %-5s %-24s %-10s %-20s %-6s %-3s %-9s %-5s | %-22s %-16s\n", "Q", "qty",
+  int width = 5;
+  for (const auto& f : fits) width = std::max(width, static_cast<int>(f.quantity.size()));
+  std::printf("%-6s %-*s %-24s %-10s %-20s %-6s %-3s %-9s %-5s | %-22s %-16s\n", "Q", width, "qty",
               "value (I->0)", "form sys", "coefficient", "alpha", "n", "chi2/dof", "err x",
               "free alpha", "free value");
   for (const auto& f : fits) {
     if (!f.fixed) {
-      std::printf("%-6g %-5s no fit over I in [%g, %g]: %s\n", f.q, f.quantity.c_str(), w.i_min,
-                  w.i_max, f.error.c_str());
+      std::printf("%-6g %-*s no fit over I in [%g, %g]: %s\n", f.q, width, f.quantity.c_str(),
+                  w.i_min, w.i_max, f.error.c_str());
       ++messages;
       continue;
     }
@@ -47,7 +51,7 @@ void print_fits(const std::vector<QuantityFit>& fits, const FitWindow& w, int& m
     const bool bad_form = fixed.reduced_chi2 > kFlagReducedChi2;
     flagged += bad_form ? 1 : 0;
     std::snprintf(chi2, sizeof chi2, "%.3g%s", fixed.reduced_chi2, bad_form ? " !" : "");
-    std::printf("%-6g %-5s %-24s %-10s %-20s %-6g %-3d %-9s %-5.3g | %-22s %-16s\n", f.q,
+    std::printf("%-6g %-*s %-24s %-10s %-20s %-6g %-3d %-9s %-5.3g | %-22s %-16s\n", f.q, width,
                 f.quantity.c_str(), value, form, coef, f.alpha, fixed.points, chi2,
                 fixed.error_scale, free_text.c_str(), free_value.c_str());
   }

@@ -16,20 +16,26 @@ namespace rodflow::jobrunner {
 
 namespace {
 
-// The quantities with a quasi-static fit, from the vocabulary.
+// The quantities fitted in a grid of friction coefficient mu_p, from the
+// vocabulary: those with a QuasiStaticFit, then (mu_p > 0) the measures of
+// friction (fitted_with_friction).
 struct Quantity {
   std::string name;  // results column
   bool use_z_alpha;
 };
-const std::vector<Quantity>& fitted_quantities() {
-  static const std::vector<Quantity> list = [] {
+const std::vector<Quantity>& fitted_quantities(double friction) {
+  static const auto list = [](bool frictional) {
     std::vector<Quantity> out;
     for (const auto& q : observe::kQuantities)
       if (observe::is_fitted(q))
         out.push_back({std::string(q.column), q.fit == observe::QuasiStaticFit::AlphaZ});
+    if (frictional)
+      for (const auto& q : observe::kQuantities)
+        if (fitted_with_friction(q)) out.push_back({std::string(q.column), false});
     return out;
-  }();
-  return list;
+  };
+  static const std::vector<Quantity> frictionless = list(false), frictional = list(true);
+  return friction > 0 ? frictional : frictionless;
 }
 
 // The seeds' sample variance, (sum x^2 - (sum x)^2 / n) / (n - 1); n >= 2.
@@ -146,7 +152,7 @@ ResultGrid result_grid(const std::vector<db::Store::ResultRecord>& results,
       }
       continue;
     }
-    for (const auto& q : fitted_quantities()) {
+    for (const auto& q : fitted_quantities(friction)) {
       const double v = r.value(q.name), e = r.value(q.name + "_err");
       if (!std::isfinite(v) || !std::isfinite(e)) continue;
       auto& p = grid[r.q][r.inertial][q.name];
@@ -171,7 +177,7 @@ void check_fit_window(const FitWindow& w) {
 std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w, double friction) {
   std::vector<QuantityFit> out;
   for (const auto& [q, by_i] : grid) {
-    for (const auto& qty : fitted_quantities()) {
+    for (const auto& qty : fitted_quantities(friction)) {
       std::vector<observe::FitPoint> pts;
       for (const auto& [inertial, by_name] : by_i) {
         if (!in_fit_window(w, inertial)) continue;

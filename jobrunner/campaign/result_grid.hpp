@@ -1,7 +1,8 @@
 // The results of a campaign as the quasi-static curves see them
 // (docs/physics.md#quasi-static-fits): per Q, seeds of the same (Q, I) combined (with the seed
 // calibration of their errors), then y(I) = y_c + y_1 I^alpha fitted over
-// an I range for mu, N1/p_y, N2/p_y, phi (alpha 0.4) and Z (alpha 0.5),
+// an I range for mu, N1/p_y, N2/p_y, phi (alpha 0.4) and Z (alpha 0.5), and
+// where mu_p > 0 the sliding fraction and the mobilisation (alpha 0.4),
 // plus a free-alpha check. What aggregate, refine and report share.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "observe/power_law_fit.hpp"
+#include "observe/quantities.hpp"
 #include "store.hpp"
 
 namespace rodflow::jobrunner {
@@ -91,13 +93,26 @@ inline bool in_fit_window(const FitWindow& w, double inertial) {
   return !(inertial < w.i_min * (1 - 1e-9) || inertial > w.i_max * (1 + 1e-9));
 }
 
+// The measures of friction that aggregate fits in the grids of mu_p > 0
+// only (after the quantities with a QuasiStaticFit, with --alpha): the
+// vocabulary's Applies::Friction quantities with a results column
+// (sliding_fraction, mobilisation). They are chosen here, not by a
+// QuasiStaticFit in the vocabulary, because that fit is a property of every
+// database (its `quantities` table, the reference docs, refine's
+// --quantity, the scripts' fitted()): a frictionless campaign's files and
+// outputs stay as they were.
+constexpr bool fitted_with_friction(const observe::QuantityInfo& q) noexcept {
+  return q.applies == observe::Applies::Friction && !q.column.empty() &&
+         q.sampling == observe::Sampling::Average && !observe::is_fitted(q);
+}
+
 // One quantity of one Q fitted over the window: the fixed-alpha fit (absent
 // when impossible: `error` says why, e.g. too few points) and the free-alpha
 // check (absent with fewer than 4 points).
 struct QuantityFit {
   double q = 0.0;
   double friction = 0.0;  // mu_p of the grid's runs (fit_curves' argument)
-  std::string quantity;   // mu, n1, n2, phi, z
+  std::string quantity;   // mu, n1, n2, phi, z (sliding_fraction, mobilisation: mu_p > 0)
   double alpha = 0.0;     // the fixed exponent used
   std::optional<observe::PowerLawFit> fixed, free;
   std::string error;
@@ -113,8 +128,9 @@ inline constexpr double kFormAlphaStep = 0.1;
 // chi2/dof above this is flagged where a fit is shown (aggregate, report,
 // figures): the form y_c + y_1 I^alpha does not describe the points.
 inline constexpr double kFlagReducedChi2 = 3.0;
-// Per Q (ascending), per quantity in the order mu, n1, n2, phi, z: the points
-// of the grid inside the window fitted. Precondition: check_fit_window(w).
+// Per Q (ascending), per quantity in the order mu, n1, n2, phi, z (then, for
+// friction > 0, sliding_fraction, mobilisation): the points of the grid
+// inside the window fitted. Precondition: check_fit_window(w).
 std::vector<QuantityFit> fit_curves(const ResultGrid& grid, const FitWindow& w,
                                     double friction = 0.0);
 // The rows of table `curves` for these fits (fixed, then free where present).
