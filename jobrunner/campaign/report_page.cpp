@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <map>
 #include <string_view>
 #include <vector>
 
 #include "io/html.hpp"
 #include "io/text.hpp"
+#include "observe/quantities.hpp"
 #include "version.hpp"
 
 namespace rodflow::jobrunner {
@@ -153,6 +155,36 @@ CurvesTable curves_table(const std::vector<QuantityFit>& fits) {
   return t;
 }
 
+// The measures of friction at I -> 0 (fitted for mu_p > 0 only): one row per
+// (Q, mu_p), one column per quantity; nothing for a frictionless campaign.
+void friction_table(Html& h, const std::vector<QuantityFit>& fits) {
+  std::vector<std::string> names;  // in the order of the fits (the vocabulary's)
+  std::map<std::pair<double, double>, std::map<std::string, std::string>> cells;
+  for (const auto& f : fits) {
+    const observe::QuantityInfo* info = observe::find_quantity(f.quantity);
+    if (!f.fixed || info == nullptr || !fitted_with_friction(*info)) continue;
+    if (std::find(names.begin(), names.end(), f.quantity) == names.end())
+      names.push_back(f.quantity);
+    cells[{f.friction, f.q}][f.quantity] = plus_minus(f.fixed->c, f.fixed->c_error) +
+                                           (f.fixed->reduced_chi2 > kFlagReducedChi2 ? " !" : "");
+  }
+  if (cells.empty()) return;
+  std::vector<std::string> head = {"mu_p", "Q"};
+  for (const auto& n : names) head.push_back(n + " (I\u21920)");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [key, by_name] : cells) {
+    std::vector<std::string> row = {fmt("%g", key.first), fmt("%g", key.second)};
+    for (const auto& n : names) row.push_back(by_name.count(n) ? by_name.at(n) : "\u2013");
+    rows.push_back(std::move(row));
+  }
+  h.element("h3", "Friction at I \u2192 0");
+  h.element("p",
+            "The quasi-static sliding fraction (contacts at the Coulomb limit) and mobilisation "
+            "(mean |F_t| / (mu_p F_n)) per mu_p > 0, from the fits above (alpha as for mu).",
+            "class=\"note\"");
+  h.table("friction-curves", head, rows);
+}
+
 // Curves: as `rodflow aggregate`, over the same window.
 void curves_section(Html& h, const ReportOptions& o, const ReportData& c, bool done) {
   h.element("h2", "Quasi-static curves");
@@ -193,6 +225,7 @@ void curves_section(Html& h, const ReportOptions& o, const ReportData& c, bool d
                                      "the value with its form systematic."
                                : std::string()),
             "class=\"note\" id=\"form-systematic\"");
+  friction_table(h, c.fits);
   if (!t.notes.empty() || !c.excluded.empty() || !c.calibrated.empty()) {
     h.raw("<ul class=\"note\" id=\"curve-notes\">\n");
     for (const auto& n : t.notes) h.element("li", n);
