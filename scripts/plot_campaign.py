@@ -7,6 +7,8 @@ HDF5 files for the orientation distributions. Writes PNG and SVG files:
 
   rheology_vs_I.*     mu, N1/p_y, N2/p_y, phi and Z against I per Q, with the fits
   quasistatic_vs_Q.*  mu_c, N1_c, N2_c, phi_c, Z_c against Q
+  friction_vs_Q.*     the quasi-static sliding fraction and mobilisation against Q
+                      per mu_p > 0 (campaigns with friction only)
   orientation.*       theta_av and S against Q (lowest I of each Q), and the
                       theta distributions when --workdir is given
   dissipation_maps.*  the dissipation maps of tasks run with --dissipation-map,
@@ -206,6 +208,46 @@ def plot_quasistatic(fits, out, label):
     save(fig, out, "quasistatic_vs_Q")
 
 
+def plot_friction(con, fits, out):
+    """The measures of friction at I -> 0 (aggregate fits them for mu_p > 0 only: the
+    vocabulary's friction quantities with a results column) against Q, per mu_p."""
+    measures = [q for q in vocabulary.result_quantities(con) if q["applies"] == "friction"
+                and any(f["quantity"] == q["column"] and f["friction"] > 0 for f in fits)]
+    if not measures:
+        return
+    fig, axes = plt.subplots(1, len(measures), figsize=(4.5 * len(measures), 3.6), squeeze=False)
+    frictions = sorted({f["friction"] for f in fits if f["friction"] > 0})
+    for ax, m in zip(axes[0], measures):
+        for k, mu_p in enumerate(frictions):
+            sel = [f for f in fits if f["quantity"] == m["column"] and f["friction"] == mu_p]
+            if not sel:
+                continue
+            # As quasistatic_vs_Q: thin bars with the form systematic, thick the
+            # statistical error alone; open markers: chi2/dof > 3.
+            qs = [f["q"] for f in sel]
+            values = [f["value"] for f in sel]
+            total = [np.hypot(f["error"], f["form"] or 0.0) for f in sel]
+            line = ax.errorbar(qs, values, yerr=total, fmt="-", lw=1, elinewidth=0.7, capsize=3,
+                               label=f"$\\mu_p$ = {mu_p:g}")
+            color = line[0].get_color()
+            ax.errorbar(qs, values, yerr=[f["error"] for f in sel], fmt="none", elinewidth=2.2,
+                        capsize=0, color=color)
+            good = [f for f in sel if not (f["chi2"] or 0) > 3]
+            bad = [f for f in sel if (f["chi2"] or 0) > 3]
+            marker = MARKERS[k % len(MARKERS)]
+            ax.plot([f["q"] for f in good], [f["value"] for f in good], marker, ms=4,
+                    color=color)
+            ax.plot([f["q"] for f in bad], [f["value"] for f in bad], marker, ms=5, mfc="white",
+                    color=color)
+        ax.set_xlabel(r"aspect ratio $Q$")
+        ax.set_ylabel(f"${m['symbol']}$ ($I \\to 0$)")
+        ax.legend(fontsize=7)
+    fig.suptitle("friction at $I \\to 0$ (fits $y_c + y_1 I^\\alpha$); open: $\\chi^2$/dof > 3",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    save(fig, out, "friction_vs_Q")
+
+
 def theta_distribution(workdir, task_id, task_hash, h5py, committed):
     """(bins, pdf) of one task: from its output.h5 where that is here and holds one, else
     from the committed data; None when neither has it."""
@@ -380,6 +422,7 @@ def main():
     fits = curves(con)
     plot_rheology(pts, fits, a.out, label)
     plot_quasistatic(fits, a.out, qs_label)
+    plot_friction(con, fits, a.out)
     try:
         committed = load_maps_data(a.maps_data)
     except MapsDataError as e:
