@@ -199,6 +199,8 @@ if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
     check "figure $f.png non-empty" test -s "figs/$f.png"
     check "figure $f.svg non-empty" test -s "figs/$f.svg"
   done
+  check "no figure of the measures of friction for a frictionless campaign" \
+    test ! -e figs/friction_vs_Q.png
 else
   echo "SKIP: python3-matplotlib not installed, plot not tested"
 fi

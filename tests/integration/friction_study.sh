@@ -2,7 +2,9 @@
 # Friction downstream (issue 29, item 6): submit sweeps mu_p like Q, results
 # and aggregate are per (Q, mu_p), the curves table and views carry the
 # friction, export and import keep it (task hashes), plot and report show it;
-# a frictionless campaign's tasks keep their hashes.
+# a frictionless campaign's tasks keep their hashes. The measures of friction
+# (sliding fraction, mobilisation) are fitted, reported and drawn for
+# mu_p > 0 only.
 # Usage: friction_study.sh path/to/rodflow
 set -uo pipefail
 source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
@@ -41,6 +43,22 @@ check "aggregate exits 0" test $? -eq 0
 check "... a table per mu_p" test "$(grep -c '^friction mu_p = ' agg.out)" = 2
 check "curves per (Q, mu_p)" \
   test "$(sql f.db "select count(distinct friction) from curves_fixed where quantity = 'mu'")" = 2
+for qty in sliding_fraction mobilisation; do
+  check "curves: $qty fitted for mu_p = 0.5 only (alpha as mu's)" \
+    test "$(sql f.db "select group_concat(friction || ' ' || alpha) from curves_fixed where quantity = '$qty'")" = "0.5 0.4"
+  check "... no message about it for mu_p = 0" \
+    bash -c "! sed -n '/^friction mu_p = 0:/,/^friction mu_p = 0.5:/p' agg.out | grep -q '$qty'"
+  check "... in aggregate's mu_p = 0.5 table" \
+    bash -c "sed -n '/^friction mu_p = 0.5:/,\$p' agg.out | grep -q '^1 *$qty *[0-9]'"
+done
+# Physics: a fraction and a ratio to the Coulomb limit; a sliding contact is
+# fully mobilised (|F_t| = mu_p F_n), so per run mobilisation >= sliding_fraction.
+f_c=$(sql f.db "select value from curves_fixed where quantity = 'sliding_fraction'")
+m_c=$(sql f.db "select value from curves_fixed where quantity = 'mobilisation'")
+check "0 <= sliding_fraction_c $f_c <= 1, 0 <= mobilisation_c $m_c <= 1" \
+  /usr/bin/python3 -c "import sys; sys.exit(0 if 0 <= $f_c <= 1 and 0 <= $m_c <= 1 else 1)"
+check "every frictional run: 0 < sliding_fraction <= mobilisation < 1" \
+  test "$(sql f.db "select count(*) from results_full where friction = 0.5 and sliding_fraction > 0 and mobilisation >= sliding_fraction - 1e-9 and mobilisation < 1")" = 3
 mu0=$(sql f.db "select value from curves_fixed where quantity = 'mu' and friction = 0")
 mu5=$(sql f.db "select value from curves_fixed where quantity = 'mu' and friction = 0.5")
 check "friction raises mu_c (mu_c(0.5) $mu5 > mu_c(0) $mu0)" \
@@ -51,7 +69,21 @@ check "export and import keep friction (hashes checked on import)" \
   test "$(sql again.db "select count(*) from results_full where friction = 0.5")" = 3
 "$R" report --db f.db --out r.html > /dev/null 2>&1
 check "the report's curves have a mu_p column" grep -q "<th>mu_p</th>" r.html
-"$R" plot --db f.db --out figs > /dev/null 2>&1
+check "... and the measures of friction's rows" \
+  test "$(grep -o '<td>0.5</td><td>\(sliding_fraction\|mobilisation\)</td>' r.html | wc -l)" = 2
+check "... none for mu_p = 0" \
+  bash -c "! grep -q '<td>0</td><td>\(sliding_fraction\|mobilisation\)</td>' r.html"
+check "... and their table, one row per (mu_p > 0, Q), a value in each cell" \
+  /usr/bin/python3 -c '
+import re, sys
+t = re.search(r"<table id=\"friction-curves\">(.*?)</table>", open("r.html").read(), re.S).group(1)
+rows = re.findall(r"<tr>(.*?)</tr>", t.split("<tbody>")[1], re.S)
+cells = [re.findall(r"<td>(.*?)</td>", r) for r in rows]
+sys.exit(0 if len(cells) == 1 and cells[0][:2] == ["0.5", "1"] and len(cells[0]) == 4
+         and all("\u00b1" in c for c in cells[0][2:]) else 1)'
+check "... its figure on the page" grep -q 'alt="friction_vs_Q"' r.html
+"$R" plot --db f.db --out figs > plot.out 2>&1
 check "plot draws the frictional campaign" test -s figs/quasistatic_vs_Q.png
+check "plot draws the quasi-static measures of friction" test -s figs/friction_vs_Q.png
 echo "$pass passed, $fails failed"
 test $fails -eq 0
