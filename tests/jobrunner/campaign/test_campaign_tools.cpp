@@ -5,6 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "campaign/cost_model.hpp"
 #include "campaign/refine.hpp"
@@ -344,6 +348,59 @@ TEST(FormSystematic, WithoutAFreeFitTheAllowedFixedFormsGiveIt) {
   EXPECT_FALSE(f->free.has_value());
   EXPECT_EQ(f->form_source, "alpha 0.15");
   EXPECT_TRUE(std::isfinite(f->form_systematic));
+}
+
+// The measures of friction (fitted_with_friction) are fitted in a grid of
+// mu_p > 0, with alpha as mu's, and not at all in a frictionless one: the
+// runs of one (Q, I) with sliding_fraction = 0.2 + 0.5 I^0.4 and
+// mobilisation = 0.6 + 0.3 I^0.4 give back 0.2 and 0.6.
+TEST(FrictionFits, SlidingFractionAndMobilisationForMuPAboveZeroOnly) {
+  std::vector<db::Store::ResultRecord> runs;
+  for (const double mu_p : {0.0, 0.5}) {
+    for (const double li : {-2.0, -2.5, -3.0, -3.5}) {
+      db::Store::ResultRecord r;
+      r.task_id = static_cast<std::int64_t>(runs.size()) + 1;
+      r.q = 1.0;
+      r.inertial = std::pow(10.0, li);
+      r.friction = mu_p;
+      const double x = std::pow(r.inertial, 0.4);
+      r.values = {{"mu", 0.1 + x}, {"mu_err", 1e-3}};
+      // A frictionless run's measures of friction are NULL; values here
+      // would still be left out of its grid.
+      for (const auto& [name, y] : {std::pair{"sliding_fraction", 0.2 + 0.5 * x},
+                                    std::pair{"mobilisation", 0.6 + 0.3 * x}}) {
+        r.values.emplace_back(name, y);
+        r.values.emplace_back(std::string(name) + "_err", 1e-3);
+      }
+      runs.push_back(r);
+    }
+  }
+  FitWindow w;
+  w.i_min = 1e-4;
+  w.i_max = 2e-2;
+  w.alpha_z = 0.7;  // not theirs
+  const auto names = [](const std::vector<QuantityFit>& fits) {
+    std::string out;
+    for (const auto& f : fits) out += (out.empty() ? "" : " ") + f.quantity;
+    return out;
+  };
+  const std::vector<QuantityFit> plain = fit_curves(result_grid(runs, nullptr, nullptr, 0.0), w);
+  EXPECT_EQ(names(plain), "mu n1 n2 phi z");  // n1...z: no points, no fit
+  EXPECT_EQ(std::count_if(plain.begin(), plain.end(), [](const auto& f) { return f.fixed; }), 1);
+  const std::vector<QuantityFit> fric =
+      fit_curves(result_grid(runs, nullptr, nullptr, 0.5), w, 0.5);
+  EXPECT_EQ(names(fric), "mu n1 n2 phi z sliding_fraction mobilisation");
+  for (const auto& [name, c] :
+       {std::pair{"sliding_fraction", 0.2}, std::pair{"mobilisation", 0.6}}) {
+    const auto f = std::find_if(fric.begin(), fric.end(),
+                                [&](const QuantityFit& x) { return x.quantity == name; });
+    ASSERT_NE(f, fric.end());
+    ASSERT_TRUE(f->fixed.has_value()) << name;
+    EXPECT_EQ(f->alpha, w.alpha) << name;
+    EXPECT_EQ(f->friction, 0.5) << name;
+    EXPECT_NEAR(f->fixed->c, c, 1e-9) << name;
+    EXPECT_EQ(f->fixed->points, 4) << name;
+  }
 }
 
 }  // namespace
