@@ -22,7 +22,9 @@ void add_fit_range(CLI::App& cmd, double& i_min, double& i_max) {
 
 void add_fit_window(CLI::App& cmd, FitWindow& w) {
   add_fit_range(cmd, w.i_min, w.i_max);
-  cmd.add_option("--alpha", w.alpha, "fixed exponent for mu, N1, N2, phi")
+  cmd.add_option("--alpha", w.alpha,
+                 "fixed exponent for mu, N1, N2, phi (and, for mu_p > 0, the sliding fraction "
+                 "and mobilisation)")
       ->capture_default_str()
       ->check(fit_exponent());
   cmd.add_option("--alpha-z", w.alpha_z, "fixed exponent for Z")
