@@ -61,7 +61,9 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
        "with warm-start and target-error: the chained tasks' strain-max"},
       {"fit", "i-min", "a number in (0, 10] (0.000316)", "smallest I of the fits"},
       {"fit", "i-max", "a number in (0, 10] (0.01)", "largest I of the fits"},
-      {"fit", "alpha", "a number in (0, 5] (0.4)", "fixed exponent for mu, N1, N2, phi"},
+      {"fit", "alpha", "a number in (0, 5] (0.4)",
+       "fixed exponent for mu, N1, N2, phi (and, for mu_p > 0, the sliding fraction and "
+       "mobilisation)"},
       {"fit", "alpha-z", "a number in (0, 5] (0.5)", "fixed exponent for Z"},
       {"repair", "stop-reason", "max_strain_not_steady or max_strain",
        "the stop reason of the results to run again", true},
