@@ -70,7 +70,15 @@ run_case() {  # run_case NAME OPTIONS...
     done
     [ "$(physics_json "$T/ref.json")" = "$(physics_json "$T/new.json")" ] ||
       fail "$name, $threads thread(s): run --json"
-    h5diff "$T/ref.h5" "$T/new.h5" > "$T/h5diff.txt" 2>&1 || {
+    # final/angular_velocities (frictional runs, since 57d8950) is a dataset an
+    # older reference binary does not write; where it lacks it, every other
+    # dataset and attribute is compared (the state it derives from is).
+    local skip=()
+    if h5ls "$T/new.h5/final/angular_velocities" > /dev/null 2>&1 &&
+      ! h5ls "$T/ref.h5/final/angular_velocities" > /dev/null 2>&1; then
+      skip=(--exclude-path /final/angular_velocities)
+    fi
+    h5diff "${skip[@]}" "$T/ref.h5" "$T/new.h5" > "$T/h5diff.txt" 2>&1 || {
       head -20 "$T/h5diff.txt" >&2; fail "$name, $threads thread(s): output.h5"; }
     pass "$name, $threads thread(s): run --json and output.h5"
   done
