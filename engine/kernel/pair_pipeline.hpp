@@ -5,9 +5,10 @@
 // compiled for different instruction sets. The lane vectors are in
 // kernel/lanes.hpp.
 //
-// Each expression repeats the scalar reference (Simulation::force_kernel,
-// geometry::closest_points, ShearedBox::minimum_image) operation for
-// operation, so that every lane gives the reference's bits:
+// Each expression repeats the scalar reference (kernel/reference_pair.hpp,
+// chained by Simulation::force_kernel; geometry::closest_points,
+// ShearedBox::minimum_image) operation for operation, so that every lane
+// gives the reference's bits:
 //   std::max(a, b) is B::max(a, b) ((a < b) ? b : a), std::min likewise;
 //   dot products sum (x + y) + z; cross products as Eigen's.
 #pragma once

@@ -9,9 +9,11 @@
 
 #include "geometry/segment_distance.hpp"
 #include "integrate/free_rotation.hpp"
+#include "kernel/block_sum.hpp"
 #include "kernel/dispatch.hpp"
 #include "kernel/drift_kernel.hpp"
 #include "kernel/load_balance.hpp"
+#include "kernel/reference_pair.hpp"
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -19,30 +21,10 @@
 
 namespace rodflow {
 
-namespace {
-// Sums over pairs or particles are taken in blocks of this many terms, in
-// order, then the block sums in order: the same bits for any thread count.
-constexpr std::size_t kSumBlock = 512;
-
-// Within a block, term m goes to partial sum m mod 8 (in order), and the
-// eight partials are added in a fixed tree: the same bits in the reference
-// loop, the SIMD kernel and every thread count, with eight independent
-// addition chains instead of one (the serial chain of 512 additions per
-// block was 8 % of a sphere step). Blocks start at multiples of 8.
-double lane_tree(const double (&a)[8]) {
-  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-}
-
-// The block sum of x[m0, m1) (m0 a multiple of 8) in that order.
-double block_lane_sum(const double* x, std::size_t m0, std::size_t m1) {
-  double a[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  std::size_t m = m0;
-  for (; m + 8 <= m1; m += 8)
-    for (std::size_t l = 0; l < 8; ++l) a[l] += x[m + l];
-  for (; m < m1; ++m) a[m & 7] += x[m];
-  return lane_tree(a);
-}
-}  // namespace
+using kernel::block_lane_sum;
+using kernel::kSumBlock;
+using kernel::lane_tree;
+namespace reference = kernel::reference;
 
 Simulation::Simulation(Particles particles, geometry::ShearedBox box,
                        contact::NormalContactParams contact, StepSettings settings, ShapePath path)
@@ -135,11 +117,101 @@ void Simulation::rebuild_neighbors() {
 // ---------------------------------------------------------------------------
 // Forces. One kernel, specialised at compile time for spheres / rods and for
 // ordinary / sample steps, so that nothing unused is computed in the loop.
+// The pair's steps are kernel/reference_pair.hpp's; here they are chained
+// and their results scattered and summed.
+
+// One pass's sums (sample steps: all of them), in the order of
+// kernel/block_sum.hpp.
+struct Simulation::ReferenceSums {
+  double vyy = 0.0;
+  // The current block's r_y F_y terms, zero off contact, summed as the
+  // pair kernel sums its per-pair results (block_lane_sum).
+  std::array<double, kSumBlock> terms{};
+  std::size_t block = 0;
+  Mat3 vir = Mat3::Zero();
+  std::uint64_t count = 0;
+  double diss = 0.0;
+  FrictionSample fs{};  // the tangential law's measurements
+  double lost = 0.0;    // sum of |xi|^2 of the pairs that separate
+
+  // Pair m's r_y F_y. Summed in blocks of kSumBlock pairs (lanes of 8 within
+  // a block), then the block sums in order: the order the threaded kernel
+  // keeps (pair_kernel_forces, block_lane_sum).
+  void add_ryfy(std::size_t m, double term) {
+    if (m / kSumBlock != block) {
+      vyy += block_lane_sum(terms.data(), 0, kSumBlock);
+      terms.fill(0.0);
+      block = m / kSumBlock;
+    }
+    terms[m % kSumBlock] = term;
+  }
+  double virial_yy() const { return vyy + block_lane_sum(terms.data(), 0, kSumBlock); }
+};
+
+namespace {
+// A sample step's tally of one frictional contact (FrictionSample) given
+// its normal force fn; returns its tangential dissipation.
+double tally_friction(const reference::Tangential& t, double fn,
+                      const contact::TangentialContactParams& law, double dt, FrictionSample& fs) {
+  const double power = reference::tangential_power(t, law.stiffness, dt);
+  fs.dissipation += power;
+  if (fn > 0.0) {
+    ++fs.loaded;
+    if (t.slip) ++fs.sliding;
+    fs.mobilisation_sum += std::sqrt((t.ft[0] * t.ft[0] + t.ft[1] * t.ft[1]) + t.ft[2] * t.ft[2]) /
+                           (law.friction * fn);
+  }
+  return power;
+}
+}  // namespace
+
 template <bool Rod, bool Sample, bool Friction>
 void Simulation::force_kernel() {
   // Rod: the segment geometry; Friction: tangential forces, and torques on
   // spheres too (ShapePath::SpinningSphere).
   constexpr bool Torques = Rod || Friction;
+  begin_reference_pass<Torques, Sample>();
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  const double image_speed = s_.gamma_dot * box_.ly;
+  [[maybe_unused]] const reference::TangentialLaw tangential{-t_.stiffness, t_.damping, t_.friction,
+                                                             s_.dt};
+  ReferenceSums sums;
+  for (std::size_t m = 0; m < first.size(); ++m) {
+    const std::uint32_t i = first[m], j = second[m];
+    const reference::Body bi = body(i), bj = body(j);
+    reference::PairGeometry g;
+    if (!reference::pair_geometry<Rod>(box_, bi, bj, g)) {
+      if constexpr (Friction) lose_history<Sample>(m, sums.lost);
+      continue;
+    }
+    const reference::Contact c = reference::contact_of<Rod, Friction>(g, bi, bj, image_speed);
+    if (reference::overlap_too_large(c.delta, bi.radius, bj.radius, s_.overlap_limit))
+      bad_overlap_ = true;
+    const double fn = reference::normal_force(c, c_.stiffness, c_.damping);
+    Vec3 force = fn * c.nrm;
+    [[maybe_unused]] double tangential_power = 0.0;  // sample steps: this contact's D_t
+    if constexpr (Friction) {
+      // The tangential law on the history of pair m; the total force on i
+      // (normal plus tangential) then takes the normal force's place in the
+      // torques and the virial.
+      reference::Tangential t;
+      t.xi[0] = xi_.x[m], t.xi[1] = xi_.y[m], t.xi[2] = xi_.z[m];
+      reference::tangential_force(c, fn, tangential, t);
+      if constexpr (Sample) tangential_power = tally_friction(t, fn, t_, s_.dt, sums.fs);
+      xi_.x[m] = t.xi[0], xi_.y[m] = t.xi[1], xi_.z[m] = t.xi[2];
+      force = reference::with_tangential(force, t);
+    }
+    scatter_pair<Torques>(i, j, force, c);
+    sums.add_ryfy(m, g.r.y() * force.y());
+    if constexpr (Sample) sample_contact<Rod, Friction>(i, j, g, c, force, tangential_power, sums);
+  }
+  end_reference_pass<Sample, Friction>(sums);
+}
+
+// Zero forces (and torques), and on sample steps the measurements.
+template <bool Torques, bool Sample>
+void Simulation::begin_reference_pass() {
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) p_.f[i].setZero();
   if constexpr (Torques) {
@@ -151,174 +223,70 @@ void Simulation::force_kernel() {
     contact_total_ = 0;
     dissipation_ = 0.0;
   }
-  const auto& first = list_.first();
-  const auto& second = list_.second();
-  const double k = c_.stiffness, b = c_.damping;
-  [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
-  const double image_speed = s_.gamma_dot * box_.ly;
-  const double limit = s_.overlap_limit;
-  // Friction: each pair's history, zeroed when it does not touch.
-  [[maybe_unused]] double* const hx = Friction ? xi_.x.data() : nullptr;
-  [[maybe_unused]] double* const hy = Friction ? xi_.y.data() : nullptr;
-  [[maybe_unused]] double* const hz = Friction ? xi_.z.data() : nullptr;
-  [[maybe_unused]] const double neg_kt = -t_.stiffness, gt = t_.damping, mu = t_.friction;
-  [[maybe_unused]] const double dt = s_.dt;
-  // Sample steps of frictional runs: the tangential law's measurements
-  // (FrictionSample); lost: sum of |xi|^2 of the pairs that separate.
-  [[maybe_unused]] FrictionSample fs{};
-  [[maybe_unused]] double lost = 0.0;
-  [[maybe_unused]] const auto lose = [&](std::size_t m) {
-    if constexpr (Friction) {
-      if constexpr (Sample) lost += (hx[m] * hx[m] + hy[m] * hy[m]) + hz[m] * hz[m];
-      hx[m] = hy[m] = hz[m] = 0.0;
-    }
-  };
-  double vyy = 0.0;
-  // The current block's r_y F_y terms, zero off contact, summed as the
-  // pair kernel sums its per-pair results (block_lane_sum).
-  std::array<double, kSumBlock> terms{};
-  std::size_t block = 0;
-  Mat3 vir = Mat3::Zero();
-  std::uint64_t count = 0;
-  double diss = 0.0;
+}
 
-  for (std::size_t m = 0; m < first.size(); ++m) {
-    const std::uint32_t i = first[m], j = second[m];
-    Vec3 r = p_.x[i] - p_.x[j];
-    const int image = box_.minimum_image(r);
-    const double ri = p_.radius[i], rj = p_.radius[j];
-    const double sum_r = ri + rj;
-    Vec3 d;
-    double dist2;
-    [[maybe_unused]] double s = 0.0, t = 0.0;
-    if constexpr (Rod) {
-      const double hi = p_.half_length[i], hj = p_.half_length[j];
-      const double reach = sum_r + hi + hj;
-      if (r.squaredNorm() >= reach * reach) {
-        lose(m);
-        continue;
-      }
-      const auto cp = geometry::closest_points(r, p_.u[i], hi, p_.u[j], hj);
-      if (cp.dist2 >= sum_r * sum_r) {
-        lose(m);
-        continue;
-      }
-      d = cp.d;
-      dist2 = cp.dist2;
-      s = cp.s;
-      t = cp.t;
-    } else {
-      d = r;
-      dist2 = r.squaredNorm();
-      if (dist2 >= sum_r * sum_r) {
-        lose(m);
-        continue;
-      }
-    }
-    const double dist = std::sqrt(dist2);
-    const double delta = sum_r - dist;
-    if (!(delta <= limit * std::min(ri, rj))) bad_overlap_ = true;
-    // Coincident axes have no defined normal: push along y (never happens in
-    // a sane state; the overlap guard reports it).
-    const Vec3 nrm = dist > 0.0 ? Vec3(d * (1.0 / dist)) : Vec3::UnitY();
-    Vec3 vrel = p_.v[i] - p_.v[j];
-    vrel.x() -= image * image_speed;
-    [[maybe_unused]] Vec3 arm_i, arm_j;
-    if constexpr (Rod) {
-      // Contact point midway through the overlap, measured from each centre.
-      arm_i = s * p_.u[i] - (ri - 0.5 * delta) * nrm;
-      arm_j = t * p_.u[j] + (rj - 0.5 * delta) * nrm;
-      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
-    } else if constexpr (Friction) {
-      // A spinning sphere: the contact point on the line of centres.
-      const double ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
-      arm_i = (-ci) * nrm;
-      arm_j = cj * nrm;
-      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
-    }
-    const double vn = vrel.dot(nrm);
-    const double fmag = contact::NormalContactEvaluator::force(delta, vn, k, b);
-    Vec3 force = fmag * nrm;
-    [[maybe_unused]] double tangential_power = 0.0;  // sample steps: this contact's D_t
-    if constexpr (Friction) {
-      // The tangential law on the history of pair m; the total force on i
-      // (normal plus tangential) then takes the normal force's place in the
-      // torques and the virial. The operations of kernel/pair_pipeline.hpp.
-      double xi[3] = {hx[m], hy[m], hz[m]};
-      const double n3[3] = {nrm.x(), nrm.y(), nrm.z()};
-      const double vt[3] = {vrel.x() - vn * nrm.x(), vrel.y() - vn * nrm.y(),
-                            vrel.z() - vn * nrm.z()};
-      [[maybe_unused]] const double old2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
-      double ft[3];
-      [[maybe_unused]] const auto slip =
-          contact::TangentialContactEvaluator::force<contact::ScalarOps>(xi, n3, vt, fmag, neg_kt,
-                                                                         gt, mu, dt, ft);
-      if constexpr (Sample) {
-        // The work of F_t on the relative motion of the surfaces, less what
-        // the spring stored meanwhile (docs/physics.md#friction).
-        const double new2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
-        tangential_power = -((ft[0] * vt[0] + ft[1] * vt[1]) + ft[2] * vt[2]) -
-                           0.5 * t_.stiffness * (new2 - old2) / dt;
-        fs.dissipation += tangential_power;
-        if (fmag > 0.0) {
-          ++fs.loaded;
-          if (slip) ++fs.sliding;
-          fs.mobilisation_sum +=
-              std::sqrt((ft[0] * ft[0] + ft[1] * ft[1]) + ft[2] * ft[2]) / (mu * fmag);
-        }
-      }
-      hx[m] = xi[0];
-      hy[m] = xi[1];
-      hz[m] = xi[2];
-      force = Vec3(force.x() + ft[0], force.y() + ft[1], force.z() + ft[2]);
-    }
-    p_.f[i] += force;
-    p_.f[j] -= force;
-    if constexpr (Torques) {
-      p_.torque[i] += arm_i.cross(force);
-      p_.torque[j] -= arm_j.cross(force);
-    }
-    // Summed in blocks of kSumBlock pairs (lanes of 8 within a block), then
-    // the block sums in order: the order the threaded kernel keeps
-    // (pair_kernel_forces, block_lane_sum).
-    if (m / kSumBlock != block) {
-      vyy += block_lane_sum(terms.data(), 0, kSumBlock);
-      terms.fill(0.0);
-      block = m / kSumBlock;
-    }
-    terms[m % kSumBlock] = r.y() * force.y();
-    if constexpr (Sample) {
-      vir += r * force.transpose();
-      ++contacts_[i];
-      ++contacts_[j];
-      ++count;
-      const double power = law.dissipation(vn);
-      diss += power;
-      if constexpr (Rod) {
-        if (map_ != nullptr) {
-          // Half of the power to each particle, at its own surface point
-          // (outward normal -n on i, +n on j).
-          const double half = 0.5 * power;
-          map_->add(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half);
-          map_->add(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half);
-          if constexpr (Friction) {  // the tangential part at the same points
-            const double half_t = 0.5 * tangential_power;
-            map_->add_tangential(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half_t);
-            map_->add_tangential(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half_t);
-          }
-        }
+// A listed pair m that does not touch loses its tangential history (sample
+// steps count the energy its spring held: lost += |xi|^2).
+template <bool Sample>
+void Simulation::lose_history(std::size_t m, double& lost) {
+  double &hx = xi_.x[m], &hy = xi_.y[m], &hz = xi_.z[m];
+  if constexpr (Sample) lost += (hx * hx + hy * hy) + hz * hz;
+  hx = hy = hz = 0.0;
+}
+
+// The force on i (-force on j), and with Torques the torques of the lever arms.
+template <bool Torques>
+void Simulation::scatter_pair(std::uint32_t i, std::uint32_t j, const Vec3& force,
+                              const reference::Contact& c) {
+  p_.f[i] += force;
+  p_.f[j] -= force;
+  if constexpr (Torques) {
+    p_.torque[i] += c.arm_i.cross(force);
+    p_.torque[j] -= c.arm_j.cross(force);
+  }
+}
+
+// A sample step's measurements of one contact: the virial, the contact
+// counts, the dashpot's dissipation, and the dissipation map (rods).
+template <bool Rod, bool Friction>
+void Simulation::sample_contact(std::uint32_t i, std::uint32_t j, const reference::PairGeometry& g,
+                                const reference::Contact& c, const Vec3& force,
+                                double tangential_power, ReferenceSums& sums) {
+  sums.vir += g.r * force.transpose();
+  ++contacts_[i];
+  ++contacts_[j];
+  ++sums.count;
+  const double power = contact::NormalContactEvaluator(c_).dissipation(c.vn);
+  sums.diss += power;
+  if constexpr (Rod) {
+    if (map_ != nullptr) {
+      // Half of the power to each particle, at its own surface point
+      // (outward normal -n on i, +n on j).
+      const double half = 0.5 * power;
+      map_->add(map_->ring_of(g.s, p_.half_length[i], p_.u[i], -c.nrm), half);
+      map_->add(map_->ring_of(g.t, p_.half_length[j], p_.u[j], c.nrm), half);
+      if constexpr (Friction) {  // the tangential part at the same points
+        const double half_t = 0.5 * tangential_power;
+        map_->add_tangential(map_->ring_of(g.s, p_.half_length[i], p_.u[i], -c.nrm), half_t);
+        map_->add_tangential(map_->ring_of(g.t, p_.half_length[j], p_.u[j], c.nrm), half_t);
       }
     }
   }
-  virial_yy_ = vyy + block_lane_sum(terms.data(), 0, kSumBlock);
+}
+
+// The pass's sums into the step's measurements.
+template <bool Sample, bool Friction>
+void Simulation::end_reference_pass(const ReferenceSums& sums) {
+  virial_yy_ = sums.virial_yy();
   if constexpr (Sample) {
-    virial_ = vir;
-    contact_total_ = count;
-    dissipation_ = diss;
+    virial_ = sums.vir;
+    contact_total_ = sums.count;
+    dissipation_ = sums.diss;
     if constexpr (Friction) {
-      fs.dissipation += 0.5 * t_.stiffness * lost / dt;
+      FrictionSample fs = sums.fs;
+      fs.dissipation += 0.5 * t_.stiffness * sums.lost / s_.dt;
       friction_sample_ = fs;
-      dissipation_ = diss + fs.dissipation;
+      dissipation_ = sums.diss + fs.dissipation;
     }
   }
 }

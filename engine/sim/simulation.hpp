@@ -17,6 +17,7 @@
 #include "kernel/backend.hpp"
 #include "kernel/drift_kernel.hpp"
 #include "kernel/pair_kernel.hpp"
+#include "kernel/reference_pair.hpp"
 #include "neighbor/contact_history.hpp"
 #include "neighbor/verlet_list.hpp"
 #include "observe/dissipation_map.hpp"
@@ -226,8 +227,28 @@ class Simulation {
   void checkpoint(Archive& ar);
 
  private:
+  // The reference loop (kernel/reference_pair.hpp for each pair) and its
+  // parts: zeroing, a separated pair's history, the scatter of one pair, a
+  // sample step's measurements of one contact, the pass's sums.
   template <bool Rod, bool Sample, bool Friction = false>
   void force_kernel();
+  struct ReferenceSums;
+  template <bool Torques, bool Sample>
+  void begin_reference_pass();
+  template <bool Sample>
+  void lose_history(std::size_t m, double& lost);
+  template <bool Torques>
+  void scatter_pair(std::uint32_t i, std::uint32_t j, const Vec3& force,
+                    const kernel::reference::Contact& c);
+  template <bool Rod, bool Friction>
+  void sample_contact(std::uint32_t i, std::uint32_t j, const kernel::reference::PairGeometry& g,
+                      const kernel::reference::Contact& c, const Vec3& force,
+                      double tangential_power, ReferenceSums& sums);
+  template <bool Sample, bool Friction>
+  void end_reference_pass(const ReferenceSums& sums);
+  kernel::reference::Body body(std::size_t i) const {
+    return {p_.x[i], p_.v[i], p_.omega[i], p_.u[i], p_.radius[i], p_.half_length[i]};
+  }
   // The pair kernel's forces alone (compute_forces); fused_step runs the
   // same pass with the closing half kick.
   void pair_kernel_forces();
