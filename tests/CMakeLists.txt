@@ -149,3 +149,6 @@ set_tests_properties(friction_study PROPERTIES LABELS integration TIMEOUT 300)
 # fresh packing (issue 28, floor 2c).
 add_test(NAME recompute_parent COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/recompute_parent.sh $<TARGET_FILE:rodflow>)
 set_tests_properties(recompute_parent PROPERTIES LABELS integration TIMEOUT 300)
+
+# The box control in y (integrate/box_control.hpp): its feedback law and state.
+rodflow_unit_test(test_box_control)

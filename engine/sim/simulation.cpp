@@ -789,7 +789,7 @@ template <bool Rod, bool Spin>
 void Simulation::drift() {
   const std::size_t n = p_.size();
   const double dt = s_.dt, hdt = 0.5 * s_.dt;
-  const double scale = 1.0 + box_rate_ * dt;  // L_y' = scale * L_y
+  const double scale = control_.scale(dt);  // L_y' = scale * L_y
   const double ly_old = box_.ly;
   const double gd = s_.gamma_dot;
   box_.ly *= scale;
@@ -863,7 +863,7 @@ void Simulation::drift_setup() {
   in = kernel::DriftInput{};
   in.dt = s_.dt;
   in.hdt = 0.5 * s_.dt;
-  in.scale = 1.0 + box_rate_ * in.dt;
+  in.scale = control_.scale(in.dt);
   in.ly_old = box_.ly;
   in.gamma_dot = s_.gamma_dot;
   box_.ly *= in.scale;
@@ -1095,15 +1095,18 @@ Simulation::RebuildTest Simulation::rebuild_test() const {
 
 void Simulation::update_box_rate() {
   pressure_yy_ = (virial_yy_ + kinetic_yy_) / box_.volume();
-  if (s_.control != ShearControl::Stress) {
-    box_rate_ = s_.imposed_box_rate;
-    return;
-  }
-  // Integral feedback: L_y grows when P_yy exceeds p_y (see StepSettings).
-  const double elastic = 1.0 / (c_.stiffness * s_.controller_time);
-  const double strain_based = s_.controller_gain * s_.gamma_dot / s_.target_pressure;
-  const double rate = (pressure_yy_ - s_.target_pressure) * std::max(elastic, strain_based);
-  box_rate_ = std::clamp(rate, -s_.max_box_rate, s_.max_box_rate);
+  control_.update(s_.control, pressure_yy_, box_feedback(), s_.imposed_box_rate);
+}
+
+integrate::BoxFeedback Simulation::box_feedback() const noexcept {
+  integrate::BoxFeedback f;
+  f.target_pressure = s_.target_pressure;
+  f.controller_time = s_.controller_time;
+  f.controller_gain = s_.controller_gain;
+  f.max_box_rate = s_.max_box_rate;
+  f.stiffness = c_.stiffness;
+  f.gamma_dot = s_.gamma_dot;
+  return f;
 }
 
 void Simulation::step(bool sample) {

@@ -14,6 +14,7 @@
 #include "contact/normal_contact.hpp"
 #include "contact/tangential_contact.hpp"
 #include "geometry/sheared_box.hpp"
+#include "integrate/box_control.hpp"
 #include "kernel/backend.hpp"
 #include "kernel/drift_kernel.hpp"
 #include "kernel/pair_kernel.hpp"
@@ -25,12 +26,6 @@
 #include "system/particles.hpp"
 
 namespace rodflow {
-
-// How L_y evolves.
-enum class ShearControl {
-  Stress,  // L_y follows a feedback loop on sigma_yy = -p_y
-  Volume,  // L_y fixed
-};
 
 // Which kernels run: spheres need no rotation and use the point distance;
 // frictional spheres spin (torques from the tangential force) but need no
@@ -166,7 +161,7 @@ class Simulation {
   double strain() const noexcept { return strain_; }
   std::uint64_t steps() const noexcept { return steps_; }
   std::uint64_t neighbor_builds() const noexcept { return list_.builds(); }
-  double box_rate() const noexcept { return box_rate_; }
+  double box_rate() const noexcept { return control_.rate(); }
   const neighbor::VerletList& neighbor_list() const noexcept { return list_; }
   // Particles whose pairs several threads held in the last threaded force
   // pass (their sums gathered after it; the others' scattered at once).
@@ -218,7 +213,7 @@ class Simulation {
     strain_ = strain;
     steps_ = steps;
   }
-  void set_box_rate(double rate) { box_rate_ = rate; }
+  void set_box_rate(double rate) { control_.set_rate(rate); }
 
   // Everything the future of the trajectory depends on, including the
   // forces of the last step (the next half kick uses them), the neighbour
@@ -298,7 +293,8 @@ class Simulation {
   void kick();
   void check_neighbors();
   void refresh_derived();  // inverse moments of inertia
-  void update_box_rate();
+  void update_box_rate();  // P_yy of this step, then the rate of the next (control_)
+  integrate::BoxFeedback box_feedback() const noexcept;
   [[noreturn]] void report_overlap() const;
   [[noreturn]] void report_speed() const;
 
@@ -311,7 +307,7 @@ class Simulation {
 
   double time_ = 0.0, strain_ = 0.0;
   std::uint64_t steps_ = 0;
-  double box_rate_ = 0.0;  // d ln L_y / dt applied in the next drift
+  integrate::BoxControl control_;  // d ln L_y / dt applied in the next drift
 
   // Neighbour-list validity tracking.
   std::vector<Vec3> disp_;   // displacement since the last build
@@ -443,7 +439,7 @@ void Simulation::checkpoint(Archive& ar) {
   ar.io("clock/time", time_);
   ar.io("clock/strain", strain_);
   ar.io("clock/steps", steps_);
-  ar.io("control/box_rate", box_rate_);
+  control_.checkpoint(ar);
   ar.io("control/virial_yy", virial_yy_);
   ar.io("control/kinetic_yy", kinetic_yy_);
   ar.io("control/pressure_yy", pressure_yy_);
