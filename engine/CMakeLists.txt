@@ -4,6 +4,7 @@ add_library(rodflow_engine
   neighbor/verlet_list.cpp
   sim/simulation.cpp
   kernel/dispatch.cpp
+  kernel/pair_team.cpp
   kernel/avx512.cpp
   sim/packing.cpp
   sim/shear_run.cpp

@@ -4,7 +4,7 @@
 // cumulative shares; after a stretch of steps the shares follow the time each
 // thread measured for its share (a thread's speed is share / seconds). The
 // splits change no result: the pair kernel's sums keep list order for any
-// split (Simulation::partition_pairs), so this decides time only.
+// split (kernel::PairTeam::partition), so this decides time only.
 #include <algorithm>
 #include <cstddef>
 #include <vector>

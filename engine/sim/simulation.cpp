@@ -12,7 +12,7 @@
 #include "kernel/block_sum.hpp"
 #include "kernel/dispatch.hpp"
 #include "kernel/drift_kernel.hpp"
-#include "kernel/load_balance.hpp"
+#include "kernel/pair_team.hpp"
 #include "kernel/reference_pair.hpp"
 
 #if defined(_OPENMP)
@@ -311,188 +311,25 @@ void Simulation::set_force_backend(ForceBackend backend) {
 namespace {
 // First particle of thread t's range of `team` (multiples of 8: whole SIMD
 // blocks); range_begin(n, team, team) = n: the equal ranges of the separate
-// drift and kick (the pair kernel's step balances its own, partition_pairs).
+// drift and kick (the pair kernel's step balances its own, kernel::PairTeam).
 std::size_t range_begin(std::size_t n, std::size_t t, std::size_t team) {
   return t == team ? n : (n * t / team) & ~std::size_t{7};
 }
 
-// body(tid, size) on a team of `threads` (one parallel region), or called
-// directly on one thread: entering an OpenMP region costs even when it runs
-// serially.
-template <class Body>
-void run_team(int threads, Body&& body) {
-  if (threads > 1) {
-#pragma omp parallel num_threads(threads)
-    {
-#if defined(_OPENMP)
-      body(static_cast<std::size_t>(omp_get_thread_num()),
-           static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      body(0, 1);
-#endif
-    }
-  } else {
-    body(0, 1);
-  }
-}
-
-// The closing part's cost of one contribution that a shared particle
-// gathers, against the kick of one particle (measured on AVX-512: 0.3 for
-// rods, 0.6 for spheres); the measured times correct the rest.
-constexpr double kGatherCost = 0.5;
-// Steps of measured time before the shares move (at the next list build).
-constexpr std::uint64_t kBalanceSteps = 4;
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-double* align64(double* p) {
-  const auto a = reinterpret_cast<std::uintptr_t>(p);
-  return reinterpret_cast<double*>((a + 63) & ~std::uintptr_t{63});
-}
+using kernel::Clock;
+using kernel::run_team;
+using kernel::seconds_since;
 }  // namespace
 
 void Simulation::index_pairs() {
-  // Rows of the half list (it is sorted by first) and its transpose, each in
-  // list order: the gather then adds a particle's contributions in exactly
-  // the order of the scatter loop (as second, then as first).
-  const std::size_t n = p_.size(), np = list_.size();
-  const auto& first = list_.first();
-  const auto& second = list_.second();
-  row_start_.assign(n + 1, 0);
-  trans_start_.assign(n + 1, 0);
-  for (std::size_t m = 0; m < np; ++m) {
-    if (first[m] >= n || second[m] >= n || first[m] >= second[m])
-      throw CheckpointError("neighbour list pair " + std::to_string(m) + " (" +
-                            std::to_string(first[m]) + ", " + std::to_string(second[m]) +
-                            ") is not a pair i < j of the " + std::to_string(n) + " particles");
-    if (m > 0 && first[m] < first[m - 1])
-      throw CheckpointError("neighbour list is not sorted by its first index");
-    ++row_start_[first[m] + 1];
-    ++trans_start_[second[m] + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    row_start_[i + 1] += row_start_[i];
-    trans_start_[i + 1] += trans_start_[i];
-  }
-  trans_pair_.resize(np);
-  std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
-  for (std::size_t m = 0; m < np; ++m)
-    trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
-  for (auto& a : pair_d_) a.resize(np);
-  rec_.resize(16 * n + 8);  // the kernel's packed records (record_base)
-  partition_team_ = 0;
-}
-
-void Simulation::partition_pairs(std::size_t team) {
-  const std::size_t n = p_.size(), np = list_.size();
-  const auto& first = list_.first();
-  const auto& second = list_.second();
-  update_balance(team);
-  // Split at rows (a particle's own pairs stay on one thread), at the pair
-  // shares of the threads.
-  const std::vector<double>& pair_share = share_[kPairPart];
-  pair_split_.assign(team + 1, np);
-  pair_split_[0] = 0;
-  for (std::size_t t = 1; t < team; ++t) {
-    const double at = balance::share_before(pair_share, t) * static_cast<double>(np);
-    const auto row = std::lower_bound(row_start_.begin(), row_start_.end(),
-                                      static_cast<std::uint32_t>(std::min(at, double(np))));
-    pair_split_[t] = row == row_start_.end() ? np : *row;
-  }
-  shared_.clear();
-  defer_.clear();
-  if (team > 1 || gather_all_) {
-    // reach_[k]: the first thread whose pairs reach k, team when several do.
-    const auto none = static_cast<std::uint32_t>(team + 1);
-    const auto several = static_cast<std::uint32_t>(team);
-    reach_.assign(n, none);
-    for (std::size_t t = 0; t < team; ++t) {
-      for (std::size_t m = pair_split_[t]; m < pair_split_[t + 1]; ++m) {
-        for (const std::uint32_t k : {first[m], second[m]}) {
-          if (reach_[k] == none && !gather_all_)
-            reach_[k] = static_cast<std::uint32_t>(t);
-          else if (reach_[k] != t)
-            reach_[k] = several;
-        }
-      }
-    }
-    defer_.resize(np);
-    for (std::size_t m = 0; m < np; ++m)
-      defer_[m] = static_cast<std::uint8_t>((reach_[first[m]] == several ? 1u : 0u) |
-                                            (reach_[second[m]] == several ? 2u : 0u));
-    for (std::size_t k = 0; k < n; ++k)
-      if (reach_[k] == several) shared_.push_back(static_cast<std::uint32_t>(k));
-  }
-  // The particles' ranges: the drift's by count, the closing part's by its
-  // cost (a kick per particle, and the gather of each shared particle's
-  // contributions).
-  split_.resize(team + 1);
-  close_split_.resize(team + 1);
-  for (std::size_t t = 0; t <= team; ++t) split_[t] = balance::cut(n, share_[kDriftPart], t);
-  if (team > 1) {
-    close_cost_.resize(n + 1);
-    close_cost_[0] = 0.0;
-    auto next_shared = shared_.begin();
-    for (std::size_t k = 0; k < n; ++k) {
-      double cost = 1.0;
-      if (next_shared != shared_.end() && *next_shared == k) {
-        cost += kGatherCost * static_cast<double>(trans_start_[k + 1] - trans_start_[k] +
-                                                  row_start_[k + 1] - row_start_[k]);
-        ++next_shared;
-      }
-      close_cost_[k + 1] = close_cost_[k] + cost;
-    }
-    for (std::size_t t = 0; t <= team; ++t)
-      close_split_[t] = balance::weighted_cut(close_cost_, share_[kClosePart], t);
-  } else {
-    close_split_[0] = 0;
-    close_split_[1] = n;
-  }
-  partition_team_ = team;
+  team_.index(list_.first().data(), list_.second().data(), list_.size(), p_.size());
 }
 
 void Simulation::set_thread_shares(const std::vector<double>& shares) {
-  if (!shares.empty() && shares.size() != static_cast<std::size_t>(threads_))
-    throw std::invalid_argument(std::to_string(shares.size()) +
-                                " thread shares are not allowed for " + std::to_string(threads_) +
-                                " threads: give one share per thread");
-  double sum = 0.0;
-  for (std::size_t t = 0; t < shares.size(); ++t) {
-    if (!(shares[t] > 0.0) || !std::isfinite(shares[t]))
-      throw std::invalid_argument("thread share " + std::to_string(t) + " = " +
-                                  std::to_string(shares[t]) +
-                                  " is not allowed: must be finite and > 0");
-    sum += shares[t];
-  }
-  fixed_shares_ = shares;
-  for (double& s : fixed_shares_) s /= sum;
-  balance_team_ = 0;
-  partition_team_ = 0;
+  team_.set_shares(shares, static_cast<std::size_t>(threads_));
 }
 
-void Simulation::update_balance(std::size_t team) {
-  if (fixed_shares_.size() != team) fixed_shares_.clear();  // (set_threads changed the team)
-  if (balance_team_ != team) {
-    for (auto& s : share_) s = fixed_shares_.empty() ? balance::equal_shares(team) : fixed_shares_;
-    part_clock_.assign(team, PartClock{});
-    balance_team_ = team;
-    timed_steps_ = 0;
-    return;
-  }
-  if (team < 2 || timed_steps_ < kBalanceSteps || !fixed_shares_.empty()) return;
-  part_seconds_.resize(team);  // (allocates once per team, not per update)
-  for (int part = 0; part < kParts; ++part) {
-    for (std::size_t t = 0; t < team; ++t) part_seconds_[t] = part_clock_[t].seconds[part];
-    balance::rebalance(share_[part], part_seconds_);
-  }
-  part_clock_.assign(team, PartClock{});
-  timed_steps_ = 0;
-}
-
-double* Simulation::record_base() { return align64(rec_.data()); }
+double* Simulation::record_base() { return team_.records(); }
 
 void Simulation::pair_kernel_forces() {
   force_pass_setup(false);
@@ -507,7 +344,6 @@ void Simulation::force_pass_setup(bool kick) {
   fp.kick = kick;
   fp.records_written = false;
   const std::size_t n = p_.size(), np = list_.size();
-  fp.np = np;
   kernel::PairInput& in = fp.in;
   // Packed records (pair_kernel.hpp), rewritten every step from the store.
   in.rec_pos = record_base();
@@ -524,17 +360,9 @@ void Simulation::force_pass_setup(bool kick) {
   in.overlap_limit = s_.overlap_limit;
   const std::size_t team = static_cast<std::size_t>(threads_);
   fp.team = team;
-  if (partition_team_ != team || split_.size() != team + 1 || split_[team] != n)
-    partition_pairs(team);
+  if (!team_.partitioned(team, n)) team_.partition(team, in.first, in.second);
   kernel::PairForces& out = fp.out;
-  double* d[10];
-  for (int k = 0; k < 10; ++k) d[k] = pair_d_[k].data();
-  out.fx = d[0], out.fy = d[1], out.fz = d[2];
-  out.tix = d[3], out.tiy = d[4], out.tiz = d[5];
-  out.tjx = d[6], out.tjy = d[7], out.tjz = d[8], out.ryfy = d[9];
-  out.f = n > 0 ? p_.f[0].data() : nullptr;
-  out.torque = n > 0 ? p_.torque[0].data() : nullptr;
-  out.defer = defer_.empty() ? nullptr : defer_.data();
+  out = team_.outputs(n > 0 ? p_.f[0].data() : nullptr, n > 0 ? p_.torque[0].data() : nullptr);
   fp.chunk = kernel::chunk_function(lane_backend(), fp.rod, friction_);
   if (friction_) {
     in.friction = t_.friction;
@@ -546,15 +374,11 @@ void Simulation::force_pass_setup(bool kick) {
     out.xiz = xi_.z.data();
   }
 
-  // The r_y F_y sum in blocks of kSumBlock pairs (a block that two threads'
-  // pairs share is summed in force_pass_finish).
-  fp.blocks = (np + kSumBlock - 1) / kSumBlock;
-  block_sums_.assign(fp.blocks, 0.0);
-  chunk_bad_.assign(team, 0);
+  team_.begin_pass(team, np);  // (the r_y F_y blocks, the overlap flags)
 
-  // Thread t drifts and packs the particles [split_[t], split_[t+1]), holds
-  // the rows [pair_split_[t], pair_split_[t+1]) of the list and closes the
-  // particles [close_split_[t], close_split_[t+1]) (partition_pairs).
+  // Thread t drifts and packs the particles [split[t], split[t+1]), holds
+  // the rows [pair_split[t], pair_split[t+1]) of the list and closes the
+  // particles [close_split[t], close_split[t+1]) (kernel::PairTeam).
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
@@ -617,47 +441,6 @@ void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) p_.torque[i].setZero();
 }
 
-// The shared particles' force and torque, from their pairs in list order (as
-// second, then as first: the order of the scatter loop).
-void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
-  const kernel::PairForces& out = pass_.out;
-  const bool rod = pass_.spin;  // (torques: rods and spinning spheres)
-  Vec3* const f = p_.f.data();
-  Vec3* const torque = p_.torque.data();
-  const std::uint32_t* const rows = row_start_.data();
-  const std::uint32_t* const tstart = trans_start_.data();
-  const std::uint32_t* const tpair = trans_pair_.data();
-  const auto lo = std::lower_bound(shared_.begin(), shared_.end(), i0);
-  const auto hi = std::lower_bound(lo, shared_.end(), i1);
-  for (auto it = lo; it != hi; ++it) {
-    const std::uint32_t k = *it;
-    double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-    for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
-      const std::uint32_t m = tpair[q];
-      fx -= out.fx[m];
-      fy -= out.fy[m];
-      fz -= out.fz[m];
-      if (rod) {
-        tx -= out.tjx[m];
-        ty -= out.tjy[m];
-        tz -= out.tjz[m];
-      }
-    }
-    for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
-      fx += out.fx[m];
-      fy += out.fy[m];
-      fz += out.fz[m];
-      if (rod) {
-        tx += out.tix[m];
-        ty += out.tiy[m];
-        tz += out.tiz[m];
-      }
-    }
-    f[k] = Vec3(fx, fy, fz);
-    if (rod) torque[k] = Vec3(tx, ty, tz);
-  }
-}
-
 // One thread's part of the pass (tid of size threads; on one thread called
 // directly, where the barriers do nothing): records and zero sums (unless
 // the drift did them), the thread's rows of pairs (scattered at once, shared
@@ -666,7 +449,7 @@ void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
 void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   const ForcePass& fp = pass_;
   const std::size_t team = fp.team;
-  const std::size_t* const ps = split_.data();
+  const std::size_t* const ps = team_.split().data();
   if (!fp.records_written) {
     for (std::size_t t = tid; t < team; t += size) {
       write_records(ps[t], ps[t + 1]);
@@ -674,44 +457,28 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
     }
 #pragma omp barrier
   }
-  const kernel::PairForces& out = fp.out;
-  double* const sums = block_sums_.data();
-  const bool timed = team > 1;  // for the load balance (update_balance)
-  for (std::size_t t = tid; t < team; t += size) {
-    const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
-    const std::size_t end = pair_split_[t + 1];
-    bool bad = false;
-    for (std::size_t m0 = pair_split_[t]; m0 < end;) {
-      // Up to the end of m0's block of the r_y F_y sum.
-      const std::size_t b0 = m0 / kSumBlock * kSumBlock;
-      const std::size_t b1 = std::min(fp.np, b0 + kSumBlock);
-      const std::size_t m1 = std::min(end, b1);
-      fp.chunk(fp.in, out, m0, m1, &bad);
-      if (m0 == b0 && m1 == b1) sums[b0 / kSumBlock] = block_lane_sum(out.ryfy, b0, b1);
-      m0 = m1;
-    }
-    chunk_bad_[t] = bad;
-    if (timed) part_clock_[t].seconds[kPairPart] += seconds_since(t0);
-  }
+  for (std::size_t t = tid; t < team; t += size) team_.pair_rows(t, fp.chunk, fp.in, fp.out);
 #pragma omp barrier
   // Block by block of the m v_y^2 sum (while the block's velocities are in
   // cache): the shared particles' sums, the kick, and the block's sum when it
   // lies within the thread's particles (the others in force_pass_finish).
   const std::size_t n = p_.size();
-  const std::size_t* const cs = close_split_.data();
+  const std::size_t* const cs = team_.close_split().data();
+  const bool timed = team > 1;  // for the load balance
   for (std::size_t t = tid; t < team; t += size) {
     const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
     for (std::size_t lo = cs[t]; lo < cs[t + 1];) {
       const std::size_t q = lo / kSumBlock;
       const std::size_t block_end = std::min(n, (q + 1) * kSumBlock);
       const std::size_t hi = std::min(cs[t + 1], block_end);
-      if (!shared_.empty()) gather_shared(lo, hi);
+      if (team_.has_shared())
+        team_.gather_shared(fp.out, fp.spin, p_.f.data(), p_.torque.data(), lo, hi);
       if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, lo, hi)) kick_bad_[t] = 1;
       if (fp.kick && lo == q * kSumBlock && hi == block_end)
         kinetic_sums_[q] = kinetic_block_sum(q);
       lo = hi;
     }
-    if (timed) part_clock_[t].seconds[kClosePart] += seconds_since(t0);
+    if (timed) team_.add_time(t, kernel::PairTeam::kClosePart, seconds_since(t0));
   }
 }
 
@@ -719,7 +486,7 @@ void Simulation::force_pass_finish() {
   if (pass_.kick) {
     // The m v_y^2 blocks that two threads' closing ranges share.
     const std::size_t n = p_.size();
-    const std::size_t* const cs = close_split_.data();
+    const std::size_t* const cs = team_.close_split().data();
     for (std::size_t t = 1; t < pass_.team; ++t) {
       const std::size_t q = cs[t] / kSumBlock;
       if (cs[t] % kSumBlock != 0 && cs[t] < n) kinetic_sums_[q] = kinetic_block_sum(q);
@@ -731,19 +498,9 @@ void Simulation::force_pass_finish() {
     for (char b : kick_bad_)
       if (b) bad_speed_ = true;
   }
-  // The blocks of the r_y F_y sum that two threads' pairs share.
-  for (std::size_t t = 1; t < pass_.team; ++t) {
-    const std::size_t m = pair_split_[t], q = m / kSumBlock;
-    if (m % kSumBlock != 0 && m < pass_.np)
-      block_sums_[q] =
-          block_lane_sum(pass_.out.ryfy, q * kSumBlock, std::min(pass_.np, (q + 1) * kSumBlock));
-  }
-  double vyy = 0.0;
-  for (std::size_t q = 0; q < pass_.blocks; ++q) vyy += block_sums_[q];
-  virial_yy_ = vyy;
-  for (char b : chunk_bad_)
-    if (b) bad_overlap_ = true;
-  if (pass_.team > 1) ++timed_steps_;
+  bool bad = false;
+  virial_yy_ = team_.finish_pass(pass_.out, &bad);
+  if (bad) bad_overlap_ = true;
 }
 
 void Simulation::compute_forces(bool sample) {
@@ -947,7 +704,7 @@ void Simulation::fused_step() {
     // time (the largest move is a max: exact in any grouping).
     for (std::size_t t = tid; t < team && n > 0; t += size) {
       const Clock::time_point t0 = team > 1 ? Clock::now() : Clock::time_point{};
-      const std::size_t i0 = split_[t], i1 = split_[t + 1];
+      const std::size_t i0 = team_.split()[t], i1 = team_.split()[t + 1];
       double m2 = 0.0;
       for (std::size_t lo = i0; lo < i1; lo += kSumBlock) {
         const std::size_t hi = std::min(i1, lo + kSumBlock);
@@ -956,7 +713,7 @@ void Simulation::fused_step() {
         clear_sums(lo, hi);
       }
       thread_max_[t] = m2;
-      if (team > 1) part_clock_[t].seconds[kDriftPart] += seconds_since(t0);
+      if (team > 1) team_.add_time(t, kernel::PairTeam::kDriftPart, seconds_since(t0));
     }
 #pragma omp barrier
     // Every thread takes the same decision from the same numbers.

@@ -18,6 +18,7 @@
 #include "kernel/backend.hpp"
 #include "kernel/drift_kernel.hpp"
 #include "kernel/pair_kernel.hpp"
+#include "kernel/pair_team.hpp"
 #include "kernel/reference_pair.hpp"
 #include "neighbor/contact_history.hpp"
 #include "neighbor/verlet_list.hpp"
@@ -165,14 +166,11 @@ class Simulation {
   const neighbor::VerletList& neighbor_list() const noexcept { return list_; }
   // Particles whose pairs several threads held in the last threaded force
   // pass (their sums gathered after it; the others' scattered at once).
-  std::size_t shared_particles() const noexcept { return shared_.size(); }
+  std::size_t shared_particles() const noexcept { return team_.shared_count(); }
   // Gather every particle's sums from stored per-pair results, as if all
   // were shared (the scheme before the direct scatter; same bits): for
   // benchmarks (rodflow_bench --production --scatter).
-  void set_gather_all(bool on) {
-    gather_all_ = on;
-    partition_team_ = 0;
-  }
+  void set_gather_all(bool on) { team_.set_gather_all(on); }
 
   // Fixed shares of the threads' work (one per thread of threads(),
   // positive; the same for the drift, the pairs and the closing part)
@@ -254,10 +252,7 @@ class Simulation {
   void force_pass_finish();
   void write_records(std::size_t i0, std::size_t i1);  // packed records of [i0, i1)
   void clear_sums(std::size_t i0, std::size_t i1);     // zero force (and torque) of [i0, i1)
-  void partition_pairs(std::size_t team);  // pair ranges of the threads, deferred shares
-  void update_balance(std::size_t team);   // the shares from the measured times (load_balance.hpp)
-  void gather_shared(std::size_t i0, std::size_t i1);  // sums of the shared particles in [i0, i1)
-  double* record_base();  // rec_, 64-byte aligned: positions, then velocities
+  double* record_base();  // the team's records, 64-byte aligned: positions, then velocities
   // An ordinary step of the pair kernel, fused block by block, on several
   // threads in one parallel region: drift, list check (every thread; a
   // rebuild on one), force pass with the kick.
@@ -271,7 +266,7 @@ class Simulation {
     }
   };
   RebuildTest rebuild_test() const;
-  void index_pairs();  // per-particle views of the list (after each build)
+  void index_pairs();  // the team's per-particle views of the list (after each build)
   template <bool Rod, bool Spin = Rod>
   void drift();
   void drift_kernel();  // the same, through integrate/drift_kernel.hpp
@@ -342,48 +337,18 @@ class Simulation {
   ForceBackend backend_ = ForceBackend::Auto;
   bool use_pair_kernel_ = false;
   bool simd_ = false;
-  std::vector<std::uint32_t> row_start_;    // pairs of i as first: [row_start_[i], row_start_[i+1])
-  std::vector<std::uint32_t> trans_start_;  // pairs of j as second, in list order:
-  std::vector<std::uint32_t> trans_pair_;   //   trans_pair_[trans_start_[j] ...]
-  std::vector<double> pair_d_[10];          // per-pair results (kernel::PairForces)
-  std::vector<double> block_sums_, kinetic_sums_;
-  std::vector<char> kick_bad_;
-  std::vector<std::size_t> split_;        // per-thread particle ranges of the drift and records
-  std::vector<std::size_t> close_split_;  // per-thread particle ranges of the closing sums and kick
-  std::vector<double> rec_;      // packed records (+ alignment slack; index_pairs sizes it)
-  std::vector<char> chunk_bad_;  // per thread: an overlap beyond the limit
-  // Thread t's pairs are the rows [pair_split_[t], pair_split_[t+1]) of the
-  // list (at the measured pair shares, update_balance); a particle that two
-  // threads' pairs reach is shared: its shares are stored per pair (defer_)
-  // and gathered in list order after the pass, the others scattered at once
-  // (kernel::PairForces).
-  std::vector<std::size_t> pair_split_;
-  std::vector<std::uint8_t> defer_;
-  std::vector<std::uint32_t> shared_;  // ascending
-  std::vector<std::uint32_t> reach_;   // partition_pairs' scratch
-  std::size_t partition_team_ = 0;     // team of the partition; 0: none for this list
-  // Load balance (load_balance.hpp): each part's shares of the work per
-  // thread, and the time each thread took for its share since the last
-  // update (padded: each thread writes its own line every step).
-  enum Part { kDriftPart = 0, kPairPart = 1, kClosePart = 2, kParts = 3 };
-  struct alignas(64) PartClock {
-    double seconds[kParts] = {0.0, 0.0, 0.0};
-  };
-  std::vector<double> share_[kParts];
-  std::vector<PartClock> part_clock_;
-  std::size_t balance_team_ = 0;      // team of share_; 0: none yet
-  std::vector<double> fixed_shares_;  // set_thread_shares; empty: measured
-  std::uint64_t timed_steps_ = 0;     // steps in part_clock_
-  std::vector<double> part_seconds_;  // update_balance's scratch: one part's times
-  std::vector<double> close_cost_;    // partition_pairs' scratch: cumulative closing cost
-  bool gather_all_ = false;           // set_gather_all
+  // The threads' pairs and particles, the load balance, the per-pair
+  // results and the packed records (kernel/pair_team.hpp).
+  kernel::PairTeam team_;
+  std::vector<double> kinetic_sums_;  // the blocks of the m v_y^2 sum
+  std::vector<char> kick_bad_;        // per thread: a speed beyond the limit
   struct ForcePass {                  // one pass of the pair kernel (force_pass_setup)
     kernel::PairInput in;
     kernel::PairForces out;
     kernel::ChunkFunction chunk = nullptr;
     kernel::DriftInput kin;
     kernel::KickFunction kick_fn = nullptr;
-    std::size_t np = 0, blocks = 0, team = 1;
+    std::size_t team = 1;
     bool rod = false, spin = false, kick = false;
     bool records_written = false;  // by the drift (fused_step)
   } pass_;
