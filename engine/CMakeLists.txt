@@ -8,6 +8,9 @@ add_library(rodflow_engine
   kernel/avx512.cpp
   sim/packing.cpp
   sim/shear_run.cpp
+  sim/preparation.cpp
+  sim/stopping_rule.cpp
+  sim/run_observers.cpp
   sim/run_parameters.cpp
   observe/block_average.cpp
   observe/window_check.cpp
