@@ -4,9 +4,13 @@ add_library(rodflow_engine
   neighbor/verlet_list.cpp
   sim/simulation.cpp
   kernel/dispatch.cpp
+  kernel/pair_team.cpp
   kernel/avx512.cpp
   sim/packing.cpp
   sim/shear_run.cpp
+  sim/preparation.cpp
+  sim/stopping_rule.cpp
+  sim/run_observers.cpp
   sim/run_parameters.cpp
   observe/block_average.cpp
   observe/window_check.cpp

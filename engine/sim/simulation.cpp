@@ -9,9 +9,11 @@
 
 #include "geometry/segment_distance.hpp"
 #include "integrate/free_rotation.hpp"
+#include "kernel/block_sum.hpp"
 #include "kernel/dispatch.hpp"
 #include "kernel/drift_kernel.hpp"
-#include "kernel/load_balance.hpp"
+#include "kernel/pair_team.hpp"
+#include "kernel/reference_pair.hpp"
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -19,30 +21,10 @@
 
 namespace rodflow {
 
-namespace {
-// Sums over pairs or particles are taken in blocks of this many terms, in
-// order, then the block sums in order: the same bits for any thread count.
-constexpr std::size_t kSumBlock = 512;
-
-// Within a block, term m goes to partial sum m mod 8 (in order), and the
-// eight partials are added in a fixed tree: the same bits in the reference
-// loop, the SIMD kernel and every thread count, with eight independent
-// addition chains instead of one (the serial chain of 512 additions per
-// block was 8 % of a sphere step). Blocks start at multiples of 8.
-double lane_tree(const double (&a)[8]) {
-  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-}
-
-// The block sum of x[m0, m1) (m0 a multiple of 8) in that order.
-double block_lane_sum(const double* x, std::size_t m0, std::size_t m1) {
-  double a[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  std::size_t m = m0;
-  for (; m + 8 <= m1; m += 8)
-    for (std::size_t l = 0; l < 8; ++l) a[l] += x[m + l];
-  for (; m < m1; ++m) a[m & 7] += x[m];
-  return lane_tree(a);
-}
-}  // namespace
+using kernel::block_lane_sum;
+using kernel::kSumBlock;
+using kernel::lane_tree;
+namespace reference = kernel::reference;
 
 Simulation::Simulation(Particles particles, geometry::ShearedBox box,
                        contact::NormalContactParams contact, StepSettings settings, ShapePath path)
@@ -135,11 +117,101 @@ void Simulation::rebuild_neighbors() {
 // ---------------------------------------------------------------------------
 // Forces. One kernel, specialised at compile time for spheres / rods and for
 // ordinary / sample steps, so that nothing unused is computed in the loop.
+// The pair's steps are kernel/reference_pair.hpp's; here they are chained
+// and their results scattered and summed.
+
+// One pass's sums (sample steps: all of them), in the order of
+// kernel/block_sum.hpp.
+struct Simulation::ReferenceSums {
+  double vyy = 0.0;
+  // The current block's r_y F_y terms, zero off contact, summed as the
+  // pair kernel sums its per-pair results (block_lane_sum).
+  std::array<double, kSumBlock> terms{};
+  std::size_t block = 0;
+  Mat3 vir = Mat3::Zero();
+  std::uint64_t count = 0;
+  double diss = 0.0;
+  FrictionSample fs{};  // the tangential law's measurements
+  double lost = 0.0;    // sum of |xi|^2 of the pairs that separate
+
+  // Pair m's r_y F_y. Summed in blocks of kSumBlock pairs (lanes of 8 within
+  // a block), then the block sums in order: the order the threaded kernel
+  // keeps (pair_kernel_forces, block_lane_sum).
+  void add_ryfy(std::size_t m, double term) {
+    if (m / kSumBlock != block) {
+      vyy += block_lane_sum(terms.data(), 0, kSumBlock);
+      terms.fill(0.0);
+      block = m / kSumBlock;
+    }
+    terms[m % kSumBlock] = term;
+  }
+  double virial_yy() const { return vyy + block_lane_sum(terms.data(), 0, kSumBlock); }
+};
+
+namespace {
+// A sample step's tally of one frictional contact (FrictionSample) given
+// its normal force fn; returns its tangential dissipation.
+double tally_friction(const reference::Tangential& t, double fn,
+                      const contact::TangentialContactParams& law, double dt, FrictionSample& fs) {
+  const double power = reference::tangential_power(t, law.stiffness, dt);
+  fs.dissipation += power;
+  if (fn > 0.0) {
+    ++fs.loaded;
+    if (t.slip) ++fs.sliding;
+    fs.mobilisation_sum += std::sqrt((t.ft[0] * t.ft[0] + t.ft[1] * t.ft[1]) + t.ft[2] * t.ft[2]) /
+                           (law.friction * fn);
+  }
+  return power;
+}
+}  // namespace
+
 template <bool Rod, bool Sample, bool Friction>
 void Simulation::force_kernel() {
   // Rod: the segment geometry; Friction: tangential forces, and torques on
   // spheres too (ShapePath::SpinningSphere).
   constexpr bool Torques = Rod || Friction;
+  begin_reference_pass<Torques, Sample>();
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  const double image_speed = s_.gamma_dot * box_.ly;
+  [[maybe_unused]] const reference::TangentialLaw tangential{-t_.stiffness, t_.damping, t_.friction,
+                                                             s_.dt};
+  ReferenceSums sums;
+  for (std::size_t m = 0; m < first.size(); ++m) {
+    const std::uint32_t i = first[m], j = second[m];
+    const reference::Body bi = body(i), bj = body(j);
+    reference::PairGeometry g;
+    if (!reference::pair_geometry<Rod>(box_, bi, bj, g)) {
+      if constexpr (Friction) lose_history<Sample>(m, sums.lost);
+      continue;
+    }
+    const reference::Contact c = reference::contact_of<Rod, Friction>(g, bi, bj, image_speed);
+    if (reference::overlap_too_large(c.delta, bi.radius, bj.radius, s_.overlap_limit))
+      bad_overlap_ = true;
+    const double fn = reference::normal_force(c, c_.stiffness, c_.damping);
+    Vec3 force = fn * c.nrm;
+    [[maybe_unused]] double tangential_power = 0.0;  // sample steps: this contact's D_t
+    if constexpr (Friction) {
+      // The tangential law on the history of pair m; the total force on i
+      // (normal plus tangential) then takes the normal force's place in the
+      // torques and the virial.
+      reference::Tangential t;
+      t.xi[0] = xi_.x[m], t.xi[1] = xi_.y[m], t.xi[2] = xi_.z[m];
+      reference::tangential_force(c, fn, tangential, t);
+      if constexpr (Sample) tangential_power = tally_friction(t, fn, t_, s_.dt, sums.fs);
+      xi_.x[m] = t.xi[0], xi_.y[m] = t.xi[1], xi_.z[m] = t.xi[2];
+      force = reference::with_tangential(force, t);
+    }
+    scatter_pair<Torques>(i, j, force, c);
+    sums.add_ryfy(m, g.r.y() * force.y());
+    if constexpr (Sample) sample_contact<Rod, Friction>(i, j, g, c, force, tangential_power, sums);
+  }
+  end_reference_pass<Sample, Friction>(sums);
+}
+
+// Zero forces (and torques), and on sample steps the measurements.
+template <bool Torques, bool Sample>
+void Simulation::begin_reference_pass() {
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) p_.f[i].setZero();
   if constexpr (Torques) {
@@ -151,174 +223,70 @@ void Simulation::force_kernel() {
     contact_total_ = 0;
     dissipation_ = 0.0;
   }
-  const auto& first = list_.first();
-  const auto& second = list_.second();
-  const double k = c_.stiffness, b = c_.damping;
-  [[maybe_unused]] const contact::NormalContactEvaluator law(c_);
-  const double image_speed = s_.gamma_dot * box_.ly;
-  const double limit = s_.overlap_limit;
-  // Friction: each pair's history, zeroed when it does not touch.
-  [[maybe_unused]] double* const hx = Friction ? xi_.x.data() : nullptr;
-  [[maybe_unused]] double* const hy = Friction ? xi_.y.data() : nullptr;
-  [[maybe_unused]] double* const hz = Friction ? xi_.z.data() : nullptr;
-  [[maybe_unused]] const double neg_kt = -t_.stiffness, gt = t_.damping, mu = t_.friction;
-  [[maybe_unused]] const double dt = s_.dt;
-  // Sample steps of frictional runs: the tangential law's measurements
-  // (FrictionSample); lost: sum of |xi|^2 of the pairs that separate.
-  [[maybe_unused]] FrictionSample fs{};
-  [[maybe_unused]] double lost = 0.0;
-  [[maybe_unused]] const auto lose = [&](std::size_t m) {
-    if constexpr (Friction) {
-      if constexpr (Sample) lost += (hx[m] * hx[m] + hy[m] * hy[m]) + hz[m] * hz[m];
-      hx[m] = hy[m] = hz[m] = 0.0;
-    }
-  };
-  double vyy = 0.0;
-  // The current block's r_y F_y terms, zero off contact, summed as the
-  // pair kernel sums its per-pair results (block_lane_sum).
-  std::array<double, kSumBlock> terms{};
-  std::size_t block = 0;
-  Mat3 vir = Mat3::Zero();
-  std::uint64_t count = 0;
-  double diss = 0.0;
+}
 
-  for (std::size_t m = 0; m < first.size(); ++m) {
-    const std::uint32_t i = first[m], j = second[m];
-    Vec3 r = p_.x[i] - p_.x[j];
-    const int image = box_.minimum_image(r);
-    const double ri = p_.radius[i], rj = p_.radius[j];
-    const double sum_r = ri + rj;
-    Vec3 d;
-    double dist2;
-    [[maybe_unused]] double s = 0.0, t = 0.0;
-    if constexpr (Rod) {
-      const double hi = p_.half_length[i], hj = p_.half_length[j];
-      const double reach = sum_r + hi + hj;
-      if (r.squaredNorm() >= reach * reach) {
-        lose(m);
-        continue;
-      }
-      const auto cp = geometry::closest_points(r, p_.u[i], hi, p_.u[j], hj);
-      if (cp.dist2 >= sum_r * sum_r) {
-        lose(m);
-        continue;
-      }
-      d = cp.d;
-      dist2 = cp.dist2;
-      s = cp.s;
-      t = cp.t;
-    } else {
-      d = r;
-      dist2 = r.squaredNorm();
-      if (dist2 >= sum_r * sum_r) {
-        lose(m);
-        continue;
-      }
-    }
-    const double dist = std::sqrt(dist2);
-    const double delta = sum_r - dist;
-    if (!(delta <= limit * std::min(ri, rj))) bad_overlap_ = true;
-    // Coincident axes have no defined normal: push along y (never happens in
-    // a sane state; the overlap guard reports it).
-    const Vec3 nrm = dist > 0.0 ? Vec3(d * (1.0 / dist)) : Vec3::UnitY();
-    Vec3 vrel = p_.v[i] - p_.v[j];
-    vrel.x() -= image * image_speed;
-    [[maybe_unused]] Vec3 arm_i, arm_j;
-    if constexpr (Rod) {
-      // Contact point midway through the overlap, measured from each centre.
-      arm_i = s * p_.u[i] - (ri - 0.5 * delta) * nrm;
-      arm_j = t * p_.u[j] + (rj - 0.5 * delta) * nrm;
-      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
-    } else if constexpr (Friction) {
-      // A spinning sphere: the contact point on the line of centres.
-      const double ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
-      arm_i = (-ci) * nrm;
-      arm_j = cj * nrm;
-      vrel += p_.omega[i].cross(arm_i) - p_.omega[j].cross(arm_j);
-    }
-    const double vn = vrel.dot(nrm);
-    const double fmag = contact::NormalContactEvaluator::force(delta, vn, k, b);
-    Vec3 force = fmag * nrm;
-    [[maybe_unused]] double tangential_power = 0.0;  // sample steps: this contact's D_t
-    if constexpr (Friction) {
-      // The tangential law on the history of pair m; the total force on i
-      // (normal plus tangential) then takes the normal force's place in the
-      // torques and the virial. The operations of kernel/pair_pipeline.hpp.
-      double xi[3] = {hx[m], hy[m], hz[m]};
-      const double n3[3] = {nrm.x(), nrm.y(), nrm.z()};
-      const double vt[3] = {vrel.x() - vn * nrm.x(), vrel.y() - vn * nrm.y(),
-                            vrel.z() - vn * nrm.z()};
-      [[maybe_unused]] const double old2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
-      double ft[3];
-      [[maybe_unused]] const auto slip =
-          contact::TangentialContactEvaluator::force<contact::ScalarOps>(xi, n3, vt, fmag, neg_kt,
-                                                                         gt, mu, dt, ft);
-      if constexpr (Sample) {
-        // The work of F_t on the relative motion of the surfaces, less what
-        // the spring stored meanwhile (docs/physics.md#friction).
-        const double new2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
-        tangential_power = -((ft[0] * vt[0] + ft[1] * vt[1]) + ft[2] * vt[2]) -
-                           0.5 * t_.stiffness * (new2 - old2) / dt;
-        fs.dissipation += tangential_power;
-        if (fmag > 0.0) {
-          ++fs.loaded;
-          if (slip) ++fs.sliding;
-          fs.mobilisation_sum +=
-              std::sqrt((ft[0] * ft[0] + ft[1] * ft[1]) + ft[2] * ft[2]) / (mu * fmag);
-        }
-      }
-      hx[m] = xi[0];
-      hy[m] = xi[1];
-      hz[m] = xi[2];
-      force = Vec3(force.x() + ft[0], force.y() + ft[1], force.z() + ft[2]);
-    }
-    p_.f[i] += force;
-    p_.f[j] -= force;
-    if constexpr (Torques) {
-      p_.torque[i] += arm_i.cross(force);
-      p_.torque[j] -= arm_j.cross(force);
-    }
-    // Summed in blocks of kSumBlock pairs (lanes of 8 within a block), then
-    // the block sums in order: the order the threaded kernel keeps
-    // (pair_kernel_forces, block_lane_sum).
-    if (m / kSumBlock != block) {
-      vyy += block_lane_sum(terms.data(), 0, kSumBlock);
-      terms.fill(0.0);
-      block = m / kSumBlock;
-    }
-    terms[m % kSumBlock] = r.y() * force.y();
-    if constexpr (Sample) {
-      vir += r * force.transpose();
-      ++contacts_[i];
-      ++contacts_[j];
-      ++count;
-      const double power = law.dissipation(vn);
-      diss += power;
-      if constexpr (Rod) {
-        if (map_ != nullptr) {
-          // Half of the power to each particle, at its own surface point
-          // (outward normal -n on i, +n on j).
-          const double half = 0.5 * power;
-          map_->add(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half);
-          map_->add(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half);
-          if constexpr (Friction) {  // the tangential part at the same points
-            const double half_t = 0.5 * tangential_power;
-            map_->add_tangential(map_->ring_of(s, p_.half_length[i], p_.u[i], -nrm), half_t);
-            map_->add_tangential(map_->ring_of(t, p_.half_length[j], p_.u[j], nrm), half_t);
-          }
-        }
+// A listed pair m that does not touch loses its tangential history (sample
+// steps count the energy its spring held: lost += |xi|^2).
+template <bool Sample>
+void Simulation::lose_history(std::size_t m, double& lost) {
+  double &hx = xi_.x[m], &hy = xi_.y[m], &hz = xi_.z[m];
+  if constexpr (Sample) lost += (hx * hx + hy * hy) + hz * hz;
+  hx = hy = hz = 0.0;
+}
+
+// The force on i (-force on j), and with Torques the torques of the lever arms.
+template <bool Torques>
+void Simulation::scatter_pair(std::uint32_t i, std::uint32_t j, const Vec3& force,
+                              const reference::Contact& c) {
+  p_.f[i] += force;
+  p_.f[j] -= force;
+  if constexpr (Torques) {
+    p_.torque[i] += c.arm_i.cross(force);
+    p_.torque[j] -= c.arm_j.cross(force);
+  }
+}
+
+// A sample step's measurements of one contact: the virial, the contact
+// counts, the dashpot's dissipation, and the dissipation map (rods).
+template <bool Rod, bool Friction>
+void Simulation::sample_contact(std::uint32_t i, std::uint32_t j, const reference::PairGeometry& g,
+                                const reference::Contact& c, const Vec3& force,
+                                double tangential_power, ReferenceSums& sums) {
+  sums.vir += g.r * force.transpose();
+  ++contacts_[i];
+  ++contacts_[j];
+  ++sums.count;
+  const double power = contact::NormalContactEvaluator(c_).dissipation(c.vn);
+  sums.diss += power;
+  if constexpr (Rod) {
+    if (map_ != nullptr) {
+      // Half of the power to each particle, at its own surface point
+      // (outward normal -n on i, +n on j).
+      const double half = 0.5 * power;
+      map_->add(map_->ring_of(g.s, p_.half_length[i], p_.u[i], -c.nrm), half);
+      map_->add(map_->ring_of(g.t, p_.half_length[j], p_.u[j], c.nrm), half);
+      if constexpr (Friction) {  // the tangential part at the same points
+        const double half_t = 0.5 * tangential_power;
+        map_->add_tangential(map_->ring_of(g.s, p_.half_length[i], p_.u[i], -c.nrm), half_t);
+        map_->add_tangential(map_->ring_of(g.t, p_.half_length[j], p_.u[j], c.nrm), half_t);
       }
     }
   }
-  virial_yy_ = vyy + block_lane_sum(terms.data(), 0, kSumBlock);
+}
+
+// The pass's sums into the step's measurements.
+template <bool Sample, bool Friction>
+void Simulation::end_reference_pass(const ReferenceSums& sums) {
+  virial_yy_ = sums.virial_yy();
   if constexpr (Sample) {
-    virial_ = vir;
-    contact_total_ = count;
-    dissipation_ = diss;
+    virial_ = sums.vir;
+    contact_total_ = sums.count;
+    dissipation_ = sums.diss;
     if constexpr (Friction) {
-      fs.dissipation += 0.5 * t_.stiffness * lost / dt;
+      FrictionSample fs = sums.fs;
+      fs.dissipation += 0.5 * t_.stiffness * sums.lost / s_.dt;
       friction_sample_ = fs;
-      dissipation_ = diss + fs.dissipation;
+      dissipation_ = sums.diss + fs.dissipation;
     }
   }
 }
@@ -343,188 +311,25 @@ void Simulation::set_force_backend(ForceBackend backend) {
 namespace {
 // First particle of thread t's range of `team` (multiples of 8: whole SIMD
 // blocks); range_begin(n, team, team) = n: the equal ranges of the separate
-// drift and kick (the pair kernel's step balances its own, partition_pairs).
+// drift and kick (the pair kernel's step balances its own, kernel::PairTeam).
 std::size_t range_begin(std::size_t n, std::size_t t, std::size_t team) {
   return t == team ? n : (n * t / team) & ~std::size_t{7};
 }
 
-// body(tid, size) on a team of `threads` (one parallel region), or called
-// directly on one thread: entering an OpenMP region costs even when it runs
-// serially.
-template <class Body>
-void run_team(int threads, Body&& body) {
-  if (threads > 1) {
-#pragma omp parallel num_threads(threads)
-    {
-#if defined(_OPENMP)
-      body(static_cast<std::size_t>(omp_get_thread_num()),
-           static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      body(0, 1);
-#endif
-    }
-  } else {
-    body(0, 1);
-  }
-}
-
-// The closing part's cost of one contribution that a shared particle
-// gathers, against the kick of one particle (measured on AVX-512: 0.3 for
-// rods, 0.6 for spheres); the measured times correct the rest.
-constexpr double kGatherCost = 0.5;
-// Steps of measured time before the shares move (at the next list build).
-constexpr std::uint64_t kBalanceSteps = 4;
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-double* align64(double* p) {
-  const auto a = reinterpret_cast<std::uintptr_t>(p);
-  return reinterpret_cast<double*>((a + 63) & ~std::uintptr_t{63});
-}
+using kernel::Clock;
+using kernel::run_team;
+using kernel::seconds_since;
 }  // namespace
 
 void Simulation::index_pairs() {
-  // Rows of the half list (it is sorted by first) and its transpose, each in
-  // list order: the gather then adds a particle's contributions in exactly
-  // the order of the scatter loop (as second, then as first).
-  const std::size_t n = p_.size(), np = list_.size();
-  const auto& first = list_.first();
-  const auto& second = list_.second();
-  row_start_.assign(n + 1, 0);
-  trans_start_.assign(n + 1, 0);
-  for (std::size_t m = 0; m < np; ++m) {
-    if (first[m] >= n || second[m] >= n || first[m] >= second[m])
-      throw CheckpointError("neighbour list pair " + std::to_string(m) + " (" +
-                            std::to_string(first[m]) + ", " + std::to_string(second[m]) +
-                            ") is not a pair i < j of the " + std::to_string(n) + " particles");
-    if (m > 0 && first[m] < first[m - 1])
-      throw CheckpointError("neighbour list is not sorted by its first index");
-    ++row_start_[first[m] + 1];
-    ++trans_start_[second[m] + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    row_start_[i + 1] += row_start_[i];
-    trans_start_[i + 1] += trans_start_[i];
-  }
-  trans_pair_.resize(np);
-  std::vector<std::uint32_t> fill(trans_start_.begin(), trans_start_.end() - 1);
-  for (std::size_t m = 0; m < np; ++m)
-    trans_pair_[fill[second[m]]++] = static_cast<std::uint32_t>(m);
-  for (auto& a : pair_d_) a.resize(np);
-  rec_.resize(16 * n + 8);  // the kernel's packed records (record_base)
-  partition_team_ = 0;
-}
-
-void Simulation::partition_pairs(std::size_t team) {
-  const std::size_t n = p_.size(), np = list_.size();
-  const auto& first = list_.first();
-  const auto& second = list_.second();
-  update_balance(team);
-  // Split at rows (a particle's own pairs stay on one thread), at the pair
-  // shares of the threads.
-  const std::vector<double>& pair_share = share_[kPairPart];
-  pair_split_.assign(team + 1, np);
-  pair_split_[0] = 0;
-  for (std::size_t t = 1; t < team; ++t) {
-    const double at = balance::share_before(pair_share, t) * static_cast<double>(np);
-    const auto row = std::lower_bound(row_start_.begin(), row_start_.end(),
-                                      static_cast<std::uint32_t>(std::min(at, double(np))));
-    pair_split_[t] = row == row_start_.end() ? np : *row;
-  }
-  shared_.clear();
-  defer_.clear();
-  if (team > 1 || gather_all_) {
-    // reach_[k]: the first thread whose pairs reach k, team when several do.
-    const auto none = static_cast<std::uint32_t>(team + 1);
-    const auto several = static_cast<std::uint32_t>(team);
-    reach_.assign(n, none);
-    for (std::size_t t = 0; t < team; ++t) {
-      for (std::size_t m = pair_split_[t]; m < pair_split_[t + 1]; ++m) {
-        for (const std::uint32_t k : {first[m], second[m]}) {
-          if (reach_[k] == none && !gather_all_)
-            reach_[k] = static_cast<std::uint32_t>(t);
-          else if (reach_[k] != t)
-            reach_[k] = several;
-        }
-      }
-    }
-    defer_.resize(np);
-    for (std::size_t m = 0; m < np; ++m)
-      defer_[m] = static_cast<std::uint8_t>((reach_[first[m]] == several ? 1u : 0u) |
-                                            (reach_[second[m]] == several ? 2u : 0u));
-    for (std::size_t k = 0; k < n; ++k)
-      if (reach_[k] == several) shared_.push_back(static_cast<std::uint32_t>(k));
-  }
-  // The particles' ranges: the drift's by count, the closing part's by its
-  // cost (a kick per particle, and the gather of each shared particle's
-  // contributions).
-  split_.resize(team + 1);
-  close_split_.resize(team + 1);
-  for (std::size_t t = 0; t <= team; ++t) split_[t] = balance::cut(n, share_[kDriftPart], t);
-  if (team > 1) {
-    close_cost_.resize(n + 1);
-    close_cost_[0] = 0.0;
-    auto next_shared = shared_.begin();
-    for (std::size_t k = 0; k < n; ++k) {
-      double cost = 1.0;
-      if (next_shared != shared_.end() && *next_shared == k) {
-        cost += kGatherCost * static_cast<double>(trans_start_[k + 1] - trans_start_[k] +
-                                                  row_start_[k + 1] - row_start_[k]);
-        ++next_shared;
-      }
-      close_cost_[k + 1] = close_cost_[k] + cost;
-    }
-    for (std::size_t t = 0; t <= team; ++t)
-      close_split_[t] = balance::weighted_cut(close_cost_, share_[kClosePart], t);
-  } else {
-    close_split_[0] = 0;
-    close_split_[1] = n;
-  }
-  partition_team_ = team;
+  team_.index(list_.first().data(), list_.second().data(), list_.size(), p_.size());
 }
 
 void Simulation::set_thread_shares(const std::vector<double>& shares) {
-  if (!shares.empty() && shares.size() != static_cast<std::size_t>(threads_))
-    throw std::invalid_argument(std::to_string(shares.size()) +
-                                " thread shares are not allowed for " + std::to_string(threads_) +
-                                " threads: give one share per thread");
-  double sum = 0.0;
-  for (std::size_t t = 0; t < shares.size(); ++t) {
-    if (!(shares[t] > 0.0) || !std::isfinite(shares[t]))
-      throw std::invalid_argument("thread share " + std::to_string(t) + " = " +
-                                  std::to_string(shares[t]) +
-                                  " is not allowed: must be finite and > 0");
-    sum += shares[t];
-  }
-  fixed_shares_ = shares;
-  for (double& s : fixed_shares_) s /= sum;
-  balance_team_ = 0;
-  partition_team_ = 0;
+  team_.set_shares(shares, static_cast<std::size_t>(threads_));
 }
 
-void Simulation::update_balance(std::size_t team) {
-  if (fixed_shares_.size() != team) fixed_shares_.clear();  // (set_threads changed the team)
-  if (balance_team_ != team) {
-    for (auto& s : share_) s = fixed_shares_.empty() ? balance::equal_shares(team) : fixed_shares_;
-    part_clock_.assign(team, PartClock{});
-    balance_team_ = team;
-    timed_steps_ = 0;
-    return;
-  }
-  if (team < 2 || timed_steps_ < kBalanceSteps || !fixed_shares_.empty()) return;
-  part_seconds_.resize(team);  // (allocates once per team, not per update)
-  for (int part = 0; part < kParts; ++part) {
-    for (std::size_t t = 0; t < team; ++t) part_seconds_[t] = part_clock_[t].seconds[part];
-    balance::rebalance(share_[part], part_seconds_);
-  }
-  part_clock_.assign(team, PartClock{});
-  timed_steps_ = 0;
-}
-
-double* Simulation::record_base() { return align64(rec_.data()); }
+double* Simulation::record_base() { return team_.records(); }
 
 void Simulation::pair_kernel_forces() {
   force_pass_setup(false);
@@ -539,7 +344,6 @@ void Simulation::force_pass_setup(bool kick) {
   fp.kick = kick;
   fp.records_written = false;
   const std::size_t n = p_.size(), np = list_.size();
-  fp.np = np;
   kernel::PairInput& in = fp.in;
   // Packed records (pair_kernel.hpp), rewritten every step from the store.
   in.rec_pos = record_base();
@@ -556,17 +360,9 @@ void Simulation::force_pass_setup(bool kick) {
   in.overlap_limit = s_.overlap_limit;
   const std::size_t team = static_cast<std::size_t>(threads_);
   fp.team = team;
-  if (partition_team_ != team || split_.size() != team + 1 || split_[team] != n)
-    partition_pairs(team);
+  if (!team_.partitioned(team, n)) team_.partition(team, in.first, in.second);
   kernel::PairForces& out = fp.out;
-  double* d[10];
-  for (int k = 0; k < 10; ++k) d[k] = pair_d_[k].data();
-  out.fx = d[0], out.fy = d[1], out.fz = d[2];
-  out.tix = d[3], out.tiy = d[4], out.tiz = d[5];
-  out.tjx = d[6], out.tjy = d[7], out.tjz = d[8], out.ryfy = d[9];
-  out.f = n > 0 ? p_.f[0].data() : nullptr;
-  out.torque = n > 0 ? p_.torque[0].data() : nullptr;
-  out.defer = defer_.empty() ? nullptr : defer_.data();
+  out = team_.outputs(n > 0 ? p_.f[0].data() : nullptr, n > 0 ? p_.torque[0].data() : nullptr);
   fp.chunk = kernel::chunk_function(lane_backend(), fp.rod, friction_);
   if (friction_) {
     in.friction = t_.friction;
@@ -578,15 +374,11 @@ void Simulation::force_pass_setup(bool kick) {
     out.xiz = xi_.z.data();
   }
 
-  // The r_y F_y sum in blocks of kSumBlock pairs (a block that two threads'
-  // pairs share is summed in force_pass_finish).
-  fp.blocks = (np + kSumBlock - 1) / kSumBlock;
-  block_sums_.assign(fp.blocks, 0.0);
-  chunk_bad_.assign(team, 0);
+  team_.begin_pass(team, np);  // (the r_y F_y blocks, the overlap flags)
 
-  // Thread t drifts and packs the particles [split_[t], split_[t+1]), holds
-  // the rows [pair_split_[t], pair_split_[t+1]) of the list and closes the
-  // particles [close_split_[t], close_split_[t+1]) (partition_pairs).
+  // Thread t drifts and packs the particles [split[t], split[t+1]), holds
+  // the rows [pair_split[t], pair_split[t+1]) of the list and closes the
+  // particles [close_split[t], close_split[t+1]) (kernel::PairTeam).
   fp.kick_fn = nullptr;
   if (kick && n > 0) {
     fp.kin = kick_input();
@@ -649,47 +441,6 @@ void Simulation::clear_sums(std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) p_.torque[i].setZero();
 }
 
-// The shared particles' force and torque, from their pairs in list order (as
-// second, then as first: the order of the scatter loop).
-void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
-  const kernel::PairForces& out = pass_.out;
-  const bool rod = pass_.spin;  // (torques: rods and spinning spheres)
-  Vec3* const f = p_.f.data();
-  Vec3* const torque = p_.torque.data();
-  const std::uint32_t* const rows = row_start_.data();
-  const std::uint32_t* const tstart = trans_start_.data();
-  const std::uint32_t* const tpair = trans_pair_.data();
-  const auto lo = std::lower_bound(shared_.begin(), shared_.end(), i0);
-  const auto hi = std::lower_bound(lo, shared_.end(), i1);
-  for (auto it = lo; it != hi; ++it) {
-    const std::uint32_t k = *it;
-    double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-    for (std::uint32_t q = tstart[k]; q < tstart[k + 1]; ++q) {
-      const std::uint32_t m = tpair[q];
-      fx -= out.fx[m];
-      fy -= out.fy[m];
-      fz -= out.fz[m];
-      if (rod) {
-        tx -= out.tjx[m];
-        ty -= out.tjy[m];
-        tz -= out.tjz[m];
-      }
-    }
-    for (std::uint32_t m = rows[k]; m < rows[k + 1]; ++m) {
-      fx += out.fx[m];
-      fy += out.fy[m];
-      fz += out.fz[m];
-      if (rod) {
-        tx += out.tix[m];
-        ty += out.tiy[m];
-        tz += out.tiz[m];
-      }
-    }
-    f[k] = Vec3(fx, fy, fz);
-    if (rod) torque[k] = Vec3(tx, ty, tz);
-  }
-}
-
 // One thread's part of the pass (tid of size threads; on one thread called
 // directly, where the barriers do nothing): records and zero sums (unless
 // the drift did them), the thread's rows of pairs (scattered at once, shared
@@ -698,7 +449,7 @@ void Simulation::gather_shared(std::size_t i0, std::size_t i1) {
 void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
   const ForcePass& fp = pass_;
   const std::size_t team = fp.team;
-  const std::size_t* const ps = split_.data();
+  const std::size_t* const ps = team_.split().data();
   if (!fp.records_written) {
     for (std::size_t t = tid; t < team; t += size) {
       write_records(ps[t], ps[t + 1]);
@@ -706,44 +457,28 @@ void Simulation::force_pass_body(std::size_t tid, std::size_t size) {
     }
 #pragma omp barrier
   }
-  const kernel::PairForces& out = fp.out;
-  double* const sums = block_sums_.data();
-  const bool timed = team > 1;  // for the load balance (update_balance)
-  for (std::size_t t = tid; t < team; t += size) {
-    const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
-    const std::size_t end = pair_split_[t + 1];
-    bool bad = false;
-    for (std::size_t m0 = pair_split_[t]; m0 < end;) {
-      // Up to the end of m0's block of the r_y F_y sum.
-      const std::size_t b0 = m0 / kSumBlock * kSumBlock;
-      const std::size_t b1 = std::min(fp.np, b0 + kSumBlock);
-      const std::size_t m1 = std::min(end, b1);
-      fp.chunk(fp.in, out, m0, m1, &bad);
-      if (m0 == b0 && m1 == b1) sums[b0 / kSumBlock] = block_lane_sum(out.ryfy, b0, b1);
-      m0 = m1;
-    }
-    chunk_bad_[t] = bad;
-    if (timed) part_clock_[t].seconds[kPairPart] += seconds_since(t0);
-  }
+  for (std::size_t t = tid; t < team; t += size) team_.pair_rows(t, fp.chunk, fp.in, fp.out);
 #pragma omp barrier
   // Block by block of the m v_y^2 sum (while the block's velocities are in
   // cache): the shared particles' sums, the kick, and the block's sum when it
   // lies within the thread's particles (the others in force_pass_finish).
   const std::size_t n = p_.size();
-  const std::size_t* const cs = close_split_.data();
+  const std::size_t* const cs = team_.close_split().data();
+  const bool timed = team > 1;  // for the load balance
   for (std::size_t t = tid; t < team; t += size) {
     const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
     for (std::size_t lo = cs[t]; lo < cs[t + 1];) {
       const std::size_t q = lo / kSumBlock;
       const std::size_t block_end = std::min(n, (q + 1) * kSumBlock);
       const std::size_t hi = std::min(cs[t + 1], block_end);
-      if (!shared_.empty()) gather_shared(lo, hi);
+      if (team_.has_shared())
+        team_.gather_shared(fp.out, fp.spin, p_.f.data(), p_.torque.data(), lo, hi);
       if (fp.kick_fn != nullptr && fp.kick_fn(fp.kin, lo, hi)) kick_bad_[t] = 1;
       if (fp.kick && lo == q * kSumBlock && hi == block_end)
         kinetic_sums_[q] = kinetic_block_sum(q);
       lo = hi;
     }
-    if (timed) part_clock_[t].seconds[kClosePart] += seconds_since(t0);
+    if (timed) team_.add_time(t, kernel::PairTeam::kClosePart, seconds_since(t0));
   }
 }
 
@@ -751,7 +486,7 @@ void Simulation::force_pass_finish() {
   if (pass_.kick) {
     // The m v_y^2 blocks that two threads' closing ranges share.
     const std::size_t n = p_.size();
-    const std::size_t* const cs = close_split_.data();
+    const std::size_t* const cs = team_.close_split().data();
     for (std::size_t t = 1; t < pass_.team; ++t) {
       const std::size_t q = cs[t] / kSumBlock;
       if (cs[t] % kSumBlock != 0 && cs[t] < n) kinetic_sums_[q] = kinetic_block_sum(q);
@@ -763,19 +498,9 @@ void Simulation::force_pass_finish() {
     for (char b : kick_bad_)
       if (b) bad_speed_ = true;
   }
-  // The blocks of the r_y F_y sum that two threads' pairs share.
-  for (std::size_t t = 1; t < pass_.team; ++t) {
-    const std::size_t m = pair_split_[t], q = m / kSumBlock;
-    if (m % kSumBlock != 0 && m < pass_.np)
-      block_sums_[q] =
-          block_lane_sum(pass_.out.ryfy, q * kSumBlock, std::min(pass_.np, (q + 1) * kSumBlock));
-  }
-  double vyy = 0.0;
-  for (std::size_t q = 0; q < pass_.blocks; ++q) vyy += block_sums_[q];
-  virial_yy_ = vyy;
-  for (char b : chunk_bad_)
-    if (b) bad_overlap_ = true;
-  if (pass_.team > 1) ++timed_steps_;
+  bool bad = false;
+  virial_yy_ = team_.finish_pass(pass_.out, &bad);
+  if (bad) bad_overlap_ = true;
 }
 
 void Simulation::compute_forces(bool sample) {
@@ -821,7 +546,7 @@ template <bool Rod, bool Spin>
 void Simulation::drift() {
   const std::size_t n = p_.size();
   const double dt = s_.dt, hdt = 0.5 * s_.dt;
-  const double scale = 1.0 + box_rate_ * dt;  // L_y' = scale * L_y
+  const double scale = control_.scale(dt);  // L_y' = scale * L_y
   const double ly_old = box_.ly;
   const double gd = s_.gamma_dot;
   box_.ly *= scale;
@@ -895,7 +620,7 @@ void Simulation::drift_setup() {
   in = kernel::DriftInput{};
   in.dt = s_.dt;
   in.hdt = 0.5 * s_.dt;
-  in.scale = 1.0 + box_rate_ * in.dt;
+  in.scale = control_.scale(in.dt);
   in.ly_old = box_.ly;
   in.gamma_dot = s_.gamma_dot;
   box_.ly *= in.scale;
@@ -979,7 +704,7 @@ void Simulation::fused_step() {
     // time (the largest move is a max: exact in any grouping).
     for (std::size_t t = tid; t < team && n > 0; t += size) {
       const Clock::time_point t0 = team > 1 ? Clock::now() : Clock::time_point{};
-      const std::size_t i0 = split_[t], i1 = split_[t + 1];
+      const std::size_t i0 = team_.split()[t], i1 = team_.split()[t + 1];
       double m2 = 0.0;
       for (std::size_t lo = i0; lo < i1; lo += kSumBlock) {
         const std::size_t hi = std::min(i1, lo + kSumBlock);
@@ -988,7 +713,7 @@ void Simulation::fused_step() {
         clear_sums(lo, hi);
       }
       thread_max_[t] = m2;
-      if (team > 1) part_clock_[t].seconds[kDriftPart] += seconds_since(t0);
+      if (team > 1) team_.add_time(t, kernel::PairTeam::kDriftPart, seconds_since(t0));
     }
 #pragma omp barrier
     // Every thread takes the same decision from the same numbers.
@@ -1127,15 +852,18 @@ Simulation::RebuildTest Simulation::rebuild_test() const {
 
 void Simulation::update_box_rate() {
   pressure_yy_ = (virial_yy_ + kinetic_yy_) / box_.volume();
-  if (s_.control != ShearControl::Stress) {
-    box_rate_ = s_.imposed_box_rate;
-    return;
-  }
-  // Integral feedback: L_y grows when P_yy exceeds p_y (see StepSettings).
-  const double elastic = 1.0 / (c_.stiffness * s_.controller_time);
-  const double strain_based = s_.controller_gain * s_.gamma_dot / s_.target_pressure;
-  const double rate = (pressure_yy_ - s_.target_pressure) * std::max(elastic, strain_based);
-  box_rate_ = std::clamp(rate, -s_.max_box_rate, s_.max_box_rate);
+  control_.update(s_.control, pressure_yy_, box_feedback(), s_.imposed_box_rate);
+}
+
+integrate::BoxFeedback Simulation::box_feedback() const noexcept {
+  integrate::BoxFeedback f;
+  f.target_pressure = s_.target_pressure;
+  f.controller_time = s_.controller_time;
+  f.controller_gain = s_.controller_gain;
+  f.max_box_rate = s_.max_box_rate;
+  f.stiffness = c_.stiffness;
+  f.gamma_dot = s_.gamma_dot;
+  return f;
 }
 
 void Simulation::step(bool sample) {

@@ -13,6 +13,8 @@ rodflow_engine_test(contact/test_tangential_contact)
 
 # integrate: conservation laws and exact solutions of the time stepper.
 rodflow_engine_test(integrate/test_conservation)
+# The box control in y (integrate/box_control.hpp): its feedback law and state.
+rodflow_engine_test(integrate/test_box_control)
 
 # kernel: the production pair kernels against the reference loop, the
 # threads' load balance.
