@@ -135,7 +135,7 @@ std::string results_csv(const db::Store& store, int* row_count) {
   // Likewise a value column of a quantity of frictional runs only
   // (observe::Applies::Friction) that no result holds: the export of
   // frictionless results stays as it was before friction existed.
-  const std::vector<std::string> value_columns = store.result_value_columns();
+  const std::vector<std::string>& value_columns = store.result_value_columns();
   std::vector<bool> value_written;
   for (std::size_t k = 0; k < value_columns.size(); ++k) {
     const std::string& c = value_columns[k];
