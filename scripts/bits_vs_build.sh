@@ -163,6 +163,9 @@ fi
 
 # The committed data: every hash checked on import, exported byte-identical.
 for data in docs/data/*.csv; do
+  # Results exports only (their header begins with the task hash); the
+  # step-response series are a table of the fit, not tasks.
+  head -c 11 "$data" | grep -q '^params_hash' || continue
   "$NEW" import-results --db "$T/import.db" "$data" > /dev/null
   "$NEW" export-results --db "$T/import.db" --out "$T/export.csv"
   cmp -s "$data" "$T/export.csv" || fail "$data: import (hashes checked) and export"
