@@ -6,7 +6,7 @@
 // close_split(t+1)). A particle that two threads' pairs reach is shared: its
 // shares are stored per pair (PairForces::defer) and gathered in list order
 // after the pass, the others scattered at once. Nothing here decides a
-// result: the sums keep list order for any split (tests/unit/test_pair_kernel.cpp).
+// result: the sums keep list order for any split (tests/engine/kernel/test_pair_kernel.cpp).
 #pragma once
 
 #include <chrono>

@@ -3,7 +3,7 @@
 // calls them: the pair's geometry, the contact point and relative motion,
 // the contact law (engine/contact/: normal, and with friction tangential).
 // kernel/pair_pipeline.hpp repeats every expression operation for operation
-// (tests/unit/test_pair_kernel.cpp compares the two bit for bit): change one,
+// (tests/engine/kernel/test_pair_kernel.cpp compares the two bit for bit): change one,
 // change both. Units as contact/normal_contact.hpp.
 #pragma once
 
