@@ -24,16 +24,14 @@ namespace {
 // x as short_number does where that reads back as x, else with as many
 // digits as it takes (up to 17): a refused value never reads as a bound.
 std::string exact_number(double x) {
-  for (int digits = 6; digits < 17; ++digits) {
+  std::string text = short_number(x);
+  for (int digits = 7; digits <= 17 && std::strtod(text.c_str(), nullptr) != x; ++digits) {
     std::ostringstream os;
     os.precision(digits);
     os << x;
-    if (std::strtod(os.str().c_str(), nullptr) == x) return os.str();
+    text = os.str();
   }
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
+  return text;
 }
 
 // A value of this parameter as text: integers whole, reals short_number.

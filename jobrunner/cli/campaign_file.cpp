@@ -454,9 +454,11 @@ class Reader {
       fail(where, "strain-average", number_text(p.strain_average), b.line,
            "at least " + number_text(average) + " for " + task + " ([floors] strain-average-" +
                (rod ? "rods" : "spheres") + ")");
+    // Where the task's averages may begin: its strain-steady-min (automatic
+    // stopping) or strain-equilibrate (fixed protocol).
     const bool automatic = p.target_error > 0;
+    const double begins = automatic ? p.strain_steady_min : p.strain_equilibrate;
     if (t.has_parent) {  // a chained task starts from its parent's steady state
-      const double begins = automatic ? p.strain_steady_min : p.strain_equilibrate;
       if (begins < floors_.steady_min_warm)
         fail(where, automatic ? "strain-steady-min-warm" : "strain-equilibrate-warm",
              number_text(begins), b.line,
@@ -466,7 +468,6 @@ class Reader {
       return;
     }
     const double wait = rod ? floors_.steady_min_rods : floors_.steady_min_spheres;
-    const double begins = automatic ? p.strain_steady_min : p.strain_equilibrate;
     if (begins < wait)
       fail(where, automatic ? "strain-steady-min" : "strain-equilibrate", number_text(begins),
            b.line,
