@@ -90,6 +90,15 @@ struct Avx512 {
   }
   static V load(const double* p, M valid) { return _mm512_maskz_loadu_pd(valid, p); }
   static void store(double* p, V v, M valid) { _mm512_mask_storeu_pd(p, valid, v); }
+  // The lanes of m, packed to p[0, popcount(m)), p[popcount(m), 8) written
+  // too. The compress in a register and a whole store: the compress to
+  // memory is microcoded on some cores (AMD Zen 4: tens of cycles).
+  static void compress_store(double* p, M m, V v) {
+    _mm512_storeu_pd(p, _mm512_maskz_compress_pd(m, v));
+  }
+  static void compress_store_idx(std::uint32_t* p, M m, I v) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_maskz_compress_epi32(m, v));
+  }
   static std::size_t popcount(M m) { return static_cast<std::size_t>(__builtin_popcount(m)); }
   static unsigned bits(M m) { return m; }
   static bool any(M m) { return m != 0; }

@@ -31,6 +31,13 @@ struct Scalar {
   static void store(double* p, V v, M valid) {
     if (valid) *p = v;
   }
+  // The lanes of m, packed to p (here at most one).
+  static void compress_store(double* p, M m, V v) {
+    if (m) *p = v;
+  }
+  static void compress_store_idx(std::uint32_t* p, M m, I v) {
+    if (m) *p = v;
+  }
   static std::size_t popcount(M m) { return m ? 1 : 0; }
   static unsigned bits(M m) { return m ? 1u : 0u; }  // lane l in contact: bit l
   static bool any(M m) { return m; }

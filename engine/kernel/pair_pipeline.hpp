@@ -47,6 +47,35 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   [[maybe_unused]] const V gt = B::set1(in.tangential_damping), step = B::set1(in.dt);
   M bad = B::first_n(0);
   std::size_t contacts = 0;
+
+  // The chunk goes in batches of kBatch pairs, each in three passes:
+  //   1. the geometry of every pair (minimum image, closest points, overlap
+  //      test); the pairs in contact are packed, in list order, into the
+  //      batch's columns below with what the force needs (W lanes at a time,
+  //      compressed), the others get their zeros (r_y F_y, history, shares);
+  //   2. the force and torques of the packed contacts, W at a time: every
+  //      lane is a contact, where the list's groups hold about 40 % of them;
+  //   3. the scatter, contact by contact in list order.
+  // Each lane still performs the reference's operations on the same values,
+  // so the bits are those of the one-pair-at-a-time loop.
+  constexpr std::size_t kBatch = 128;
+  constexpr std::size_t kCap = kBatch + W;  // a compressed store writes W lanes
+  enum Column : int {
+    cDX, cDY, cDZ, cD2, cRY, cIMG, cRI, cRJ,  // every shape
+    cS, cT, cUIX, cUIY, cUIZ, cUJX, cUJY, cUJZ  // rods
+  };
+  constexpr int kColumns = Rod ? 16 : 8;
+  constexpr int kHistory = Friction ? 3 : 1;
+  // Per contact: force on i (3), torques on i (3) and j (3), r_y F_y.
+  enum Result : int { rFX, rFY, rFZ, rTIX, rTIY, rTIZ, rTJX, rTJY, rTJZ, rRYFY };
+  struct Packed {
+    alignas(64) double col[kColumns][kCap];
+    alignas(64) double xi[kHistory][kCap];
+    alignas(64) double res[10][kCap];
+    alignas(64) std::uint32_t m[kCap], i[kCap], j[kCap];
+  };
+  Packed pk;
+
   // The sums of the row's particle i (3 i: its offset in f), held while the
   // chunk's contacts stay in its row: the same additions on f_i in the same
   // order. (j > i in every pair, so no j is the held particle.)
@@ -60,18 +89,10 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       for (int c = 0; c < 3; ++c) out.torque[row + c] = acc[3 + c];
     }
   };
-  // One group's forces and torques, lane by lane, with the mask of its
-  // contacts, waiting for the scatter.
-  struct Group {
-    alignas(64) double lane[9][W];
-    unsigned bits = 0;
-    std::size_t m = 0;
-  };
-  // The group of pairs [m, m + W): its forces into g (g.bits = 0 when no
-  // pair touches), the per-pair outputs stored.
-  const auto compute = [&](std::size_t m, Group& g) {
-    g.m = m;
-    g.bits = 0;
+
+  // Pass 1 over the pairs [m, m + W) of the batch: returns how many of them
+  // touch, packed from pk's position n on.
+  const auto sift = [&](std::size_t m, std::size_t n) -> std::size_t {
     const int lanes = m1 - m < W ? static_cast<int>(m1 - m) : W;
     const M valid = B::first_n(lanes);
     const I ii = B::load_idx(in.first + m, valid);
@@ -99,8 +120,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     const M gz = B::gt(rz, hlz), sz = B::mandnot(gz, B::lt(rz, -hlz));
     rz = B::select(gz, rz - lz, B::select(sz, rz + lz, rz));
 
-    const V ri = pi[3], rj = pj[3];
-    const V sum_r = ri + rj;
+    const V sum_r = pi[3] + pj[3];
     const Vec<B> r{rx, ry, rz};
     V dx = rx, dy = ry, dz = rz, dist2;
     [[maybe_unused]] V s, t;
@@ -135,37 +155,70 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       dist2 = (dx * dx + dy * dy) + dz * dz;
       contact = B::mand(valid, B::mnot(B::ge(dist2, sum_r * sum_r)));
     }
-    // Whether a share of this group's pairs is deferred (PairForces): then
-    // the group's per-pair results are stored for the gather.
-    bool keep = false;
-    if (out.defer != nullptr)
-      for (int l = 0; l < lanes; ++l) keep = keep || out.defer[m + l] != 0;
-    if (!B::any(contact)) {
-      // No force: zeros, which leave every sum of the gather unchanged.
-      B::store(out.ryfy + m, zero, valid);
-      if constexpr (Friction) {  // no contact, no history
-        B::store(out.xix + m, zero, valid);
-        B::store(out.xiy + m, zero, valid);
-        B::store(out.xiz + m, zero, valid);
-      }
-      if (keep) {
-        B::store(out.fx + m, zero, valid);
-        B::store(out.fy + m, zero, valid);
-        B::store(out.fz + m, zero, valid);
-        if constexpr (Torques) {
-          B::store(out.tix + m, zero, valid);
-          B::store(out.tiy + m, zero, valid);
-          B::store(out.tiz + m, zero, valid);
-          B::store(out.tjx + m, zero, valid);
-          B::store(out.tjy + m, zero, valid);
-          B::store(out.tjz + m, zero, valid);
-        }
-      }
-      return;
+    // The pairs not in contact: no force, which leaves every sum unchanged
+    // (zeros for the r_y F_y blocks and the gather), and no history.
+    const M apart = B::mandnot(contact, valid);
+    B::store(out.ryfy + m, zero, apart);
+    if constexpr (Friction) {
+      B::store(out.xix + m, zero, apart);
+      B::store(out.xiy + m, zero, apart);
+      B::store(out.xiz + m, zero, apart);
     }
-    contacts += B::popcount(contact);
+    if (out.defer != nullptr) {
+      B::store(out.fx + m, zero, apart);
+      B::store(out.fy + m, zero, apart);
+      B::store(out.fz + m, zero, apart);
+      if constexpr (Torques) {
+        B::store(out.tix + m, zero, apart);
+        B::store(out.tiy + m, zero, apart);
+        B::store(out.tiz + m, zero, apart);
+        B::store(out.tjx + m, zero, apart);
+        B::store(out.tjy + m, zero, apart);
+        B::store(out.tjz + m, zero, apart);
+      }
+    }
+    if (!B::any(contact)) return 0;
+    B::compress_store(pk.col[cDX] + n, contact, dx);
+    B::compress_store(pk.col[cDY] + n, contact, dy);
+    B::compress_store(pk.col[cDZ] + n, contact, dz);
+    B::compress_store(pk.col[cD2] + n, contact, dist2);
+    B::compress_store(pk.col[cRY] + n, contact, ry);
+    B::compress_store(pk.col[cIMG] + n, contact, image);
+    B::compress_store(pk.col[cRI] + n, contact, pi[3]);
+    B::compress_store(pk.col[cRJ] + n, contact, pj[3]);
+    if constexpr (Rod) {
+      B::compress_store(pk.col[cS] + n, contact, s);
+      B::compress_store(pk.col[cT] + n, contact, t);
+      B::compress_store(pk.col[cUIX] + n, contact, ui.x);
+      B::compress_store(pk.col[cUIY] + n, contact, ui.y);
+      B::compress_store(pk.col[cUIZ] + n, contact, ui.z);
+      B::compress_store(pk.col[cUJX] + n, contact, uj.x);
+      B::compress_store(pk.col[cUJY] + n, contact, uj.y);
+      B::compress_store(pk.col[cUJZ] + n, contact, uj.z);
+    }
+    if constexpr (Friction) {
+      B::compress_store(pk.xi[0] + n, contact, B::load(out.xix + m, contact));
+      B::compress_store(pk.xi[1] + n, contact, B::load(out.xiy + m, contact));
+      B::compress_store(pk.xi[2] + n, contact, B::load(out.xiz + m, contact));
+    }
+    B::compress_store_idx(pk.m + n, contact, B::iota_masked(static_cast<std::uint32_t>(m), valid));
+    B::compress_store_idx(pk.i + n, contact, ii);
+    B::compress_store_idx(pk.j + n, contact, jj);
+    return B::popcount(contact);
+  };
 
-    // Force and torques (Simulation::force_kernel), kept on contact lanes.
+  // Pass 2 over the packed contacts [q, q + W) (fewer at the end): force and
+  // torques (Simulation::force_kernel) into pk.res, the new history into pk.xi.
+  const auto force = [&](std::size_t q, std::size_t n) {
+    const int lanes = n - q < W ? static_cast<int>(n - q) : W;
+    const M contact = B::first_n(lanes);
+    const V dx = B::load(pk.col[cDX] + q, contact), dy = B::load(pk.col[cDY] + q, contact);
+    const V dz = B::load(pk.col[cDZ] + q, contact), dist2 = B::load(pk.col[cD2] + q, contact);
+    const V ry = B::load(pk.col[cRY] + q, contact), image = B::load(pk.col[cIMG] + q, contact);
+    const V ri = B::load(pk.col[cRI] + q, contact), rj = B::load(pk.col[cRJ] + q, contact);
+    const I ii = B::load_idx(pk.i + q, contact);
+    const I jj = B::load_idx(pk.j + q, contact);
+    const V sum_r = ri + rj;
     const V dist = B::sqrt(dist2);
     const V delta = sum_r - dist;
     bad = B::mor(bad, B::mand(contact, B::mnot(B::le(delta, limit * B::min(ri, rj)))));
@@ -185,6 +238,11 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     vrel.x = vrel.x - image * speed;
     [[maybe_unused]] Vec<B> arm_i, arm_j;
     if constexpr (Rod) {
+      const V s = B::load(pk.col[cS] + q, contact), t = B::load(pk.col[cT] + q, contact);
+      const Vec<B> ui{B::load(pk.col[cUIX] + q, contact), B::load(pk.col[cUIY] + q, contact),
+                      B::load(pk.col[cUIZ] + q, contact)};
+      const Vec<B> uj{B::load(pk.col[cUJX] + q, contact), B::load(pk.col[cUJY] + q, contact),
+                      B::load(pk.col[cUJZ] + q, contact)};
       const V ci = ri - half * delta, cj = rj - half * delta;
       arm_i = {s * ui.x - ci * nrm.x, s * ui.y - ci * nrm.y, s * ui.z - ci * nrm.z};
       arm_j = {t * uj.x + cj * nrm.x, t * uj.y + cj * nrm.y, t * uj.z + cj * nrm.z};
@@ -202,66 +260,64 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     }
     const V vn = dot<B>(vrel, nrm);
     const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
-    Vec<B> force{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
+    Vec<B> f{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
     if constexpr (Friction) {
-      // The tangential law (Simulation::force_kernel), its history kept on
-      // contact lanes and zeroed on the others.
-      V xi[3] = {B::load(out.xix + m, valid), B::load(out.xiy + m, valid),
-                 B::load(out.xiz + m, valid)};
+      // The tangential law (Simulation::force_kernel) with the pair's history.
+      V xi[3] = {B::load(pk.xi[0] + q, contact), B::load(pk.xi[1] + q, contact),
+                 B::load(pk.xi[2] + q, contact)};
       const V n3[3] = {nrm.x, nrm.y, nrm.z};
       const V vt[3] = {vrel.x - vn * nrm.x, vrel.y - vn * nrm.y, vrel.z - vn * nrm.z};
       V ft[3];
       contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, gt, mu, step, ft);
-      B::store(out.xix + m, B::select(contact, xi[0], zero), valid);
-      B::store(out.xiy + m, B::select(contact, xi[1], zero), valid);
-      B::store(out.xiz + m, B::select(contact, xi[2], zero), valid);
-      force = {force.x + ft[0], force.y + ft[1], force.z + ft[2]};
+      for (int c = 0; c < 3; ++c) B::store(pk.xi[c] + q, xi[c], contact);
+      f = {f.x + ft[0], f.y + ft[1], f.z + ft[2]};
     }
-    B::store(out.ryfy + m, B::select(contact, ry * force.y, zero), valid);
-    [[maybe_unused]] Vec<B> ti, tj;
+    B::store(pk.res[rFX] + q, f.x, contact);
+    B::store(pk.res[rFY] + q, f.y, contact);
+    B::store(pk.res[rFZ] + q, f.z, contact);
+    B::store(pk.res[rRYFY] + q, ry * f.y, contact);
     if constexpr (Torques) {
-      ti = cross<B>(arm_i, force);
-      tj = cross<B>(arm_j, force);
+      const Vec<B> ti = cross<B>(arm_i, f);
+      const Vec<B> tj = cross<B>(arm_j, f);
+      B::store(pk.res[rTIX] + q, ti.x, contact);
+      B::store(pk.res[rTIY] + q, ti.y, contact);
+      B::store(pk.res[rTIZ] + q, ti.z, contact);
+      B::store(pk.res[rTJX] + q, tj.x, contact);
+      B::store(pk.res[rTJY] + q, tj.y, contact);
+      B::store(pk.res[rTJZ] + q, tj.z, contact);
     }
-    if (keep) {
-      B::store(out.fx + m, B::select(contact, force.x, zero), valid);
-      B::store(out.fy + m, B::select(contact, force.y, zero), valid);
-      B::store(out.fz + m, B::select(contact, force.z, zero), valid);
-      if constexpr (Torques) {
-        B::store(out.tix + m, B::select(contact, ti.x, zero), valid);
-        B::store(out.tiy + m, B::select(contact, ti.y, zero), valid);
-        B::store(out.tiz + m, B::select(contact, ti.z, zero), valid);
-        B::store(out.tjx + m, B::select(contact, tj.x, zero), valid);
-        B::store(out.tjy + m, B::select(contact, tj.y, zero), valid);
-        B::store(out.tjz + m, B::select(contact, tj.z, zero), valid);
-      }
-    }
-    double(&lane)[9][W] = g.lane;
-    const M all = B::first_n(W);
-    B::store(lane[0], force.x, all);
-    B::store(lane[1], force.y, all);
-    B::store(lane[2], force.z, all);
-    if constexpr (Torques) {
-      B::store(lane[3], ti.x, all);
-      B::store(lane[4], ti.y, all);
-      B::store(lane[5], ti.z, all);
-      B::store(lane[6], tj.x, all);
-      B::store(lane[7], tj.y, all);
-      B::store(lane[8], tj.z, all);
-    }
-    g.bits = B::bits(contact);
   };
-  // The scatter of a computed group, contact by contact in list order
-  // (Simulation::force_kernel: f_i += F, f_j -= F, torque_i += arm_i x F,
-  // torque_j -= arm_j x F).
-  const auto scatter = [&](const Group& g) {
-    const std::size_t m = g.m;
-    const double(&lane)[9][W] = g.lane;
-    for (unsigned bits = g.bits; bits != 0; bits &= bits - 1) {
-      const int l = __builtin_ctz(bits);
-      const std::size_t i = 3 * static_cast<std::size_t>(in.first[m + l]);
-      const std::size_t j = 3 * static_cast<std::size_t>(in.second[m + l]);
-      const unsigned share = out.defer != nullptr ? out.defer[m + l] : 0u;
+
+  // Pass 3: the packed contacts [0, n) in list order: their per-pair outputs
+  // at their list positions, and the scatter (Simulation::force_kernel:
+  // f_i += F, f_j -= F, torque_i += arm_i x F, torque_j -= arm_j x F).
+  const auto scatter = [&](std::size_t n) {
+    for (std::size_t q = 0; q < n; ++q) {
+      const std::size_t m = pk.m[q];
+      const std::size_t i = 3 * static_cast<std::size_t>(pk.i[q]);
+      const std::size_t j = 3 * static_cast<std::size_t>(pk.j[q]);
+      double lane[9];
+      for (int c = 0; c < 9; ++c) lane[c] = pk.res[c][q];
+      out.ryfy[m] = pk.res[rRYFY][q];
+      if constexpr (Friction) {
+        out.xix[m] = pk.xi[0][q];
+        out.xiy[m] = pk.xi[1][q];
+        out.xiz[m] = pk.xi[2][q];
+      }
+      const unsigned share = out.defer != nullptr ? out.defer[m] : 0u;
+      if (share != 0) {  // read by the gather (kernel::PairTeam::gather_shared)
+        out.fx[m] = lane[rFX];
+        out.fy[m] = lane[rFY];
+        out.fz[m] = lane[rFZ];
+        if constexpr (Torques) {
+          out.tix[m] = lane[rTIX];
+          out.tiy[m] = lane[rTIY];
+          out.tiz[m] = lane[rTIZ];
+          out.tjx[m] = lane[rTJX];
+          out.tjy[m] = lane[rTJY];
+          out.tjz[m] = lane[rTJZ];
+        }
+      }
       if ((share & 1u) == 0) {
         if (i != row) {
           flush();
@@ -271,33 +327,28 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
             for (int c = 0; c < 3; ++c) acc[3 + c] = out.torque[i + c];
           }
         }
-        for (int c = 0; c < 3; ++c) acc[c] += lane[c][l];
+        for (int c = 0; c < 3; ++c) acc[c] += lane[c];
         if constexpr (Torques) {
-          for (int c = 0; c < 3; ++c) acc[3 + c] += lane[3 + c][l];
+          for (int c = 0; c < 3; ++c) acc[3 + c] += lane[3 + c];
         }
       }
       if ((share & 2u) == 0) {
-        for (int c = 0; c < 3; ++c) out.f[j + c] -= lane[c][l];
+        for (int c = 0; c < 3; ++c) out.f[j + c] -= lane[c];
         if constexpr (Torques) {
-          for (int c = 0; c < 3; ++c) out.torque[j + c] -= lane[6 + c][l];
+          for (int c = 0; c < 3; ++c) out.torque[j + c] -= lane[6 + c];
         }
       }
     }
   };
-  // Software pipelined: group n + 1 is computed before group n is scattered,
-  // so that its arithmetic (a chain of square roots and divisions with
-  // friction) is issued ahead of the scatter's data-dependent branches and
-  // overlaps them. The scatter keeps list order, so the sums are the same.
-  Group groups[2];
-  int cur = 0;
-  bool pending = false;
-  for (std::size_t m = m0; m < m1; m += W) {
-    compute(m, groups[cur]);
-    if (pending) scatter(groups[cur ^ 1]);
-    pending = true;
-    cur ^= 1;
+
+  for (std::size_t b0 = m0; b0 < m1; b0 += kBatch) {
+    const std::size_t b1 = m1 - b0 < kBatch ? m1 : b0 + kBatch;
+    std::size_t n = 0;
+    for (std::size_t m = b0; m < b1; m += W) n += sift(m, n);
+    contacts += n;
+    for (std::size_t q = 0; q < n; q += W) force(q, n);
+    scatter(n);
   }
-  if (pending) scatter(groups[cur ^ 1]);
   flush();
   if (B::any(bad)) *bad_overlap = true;
   return contacts;
