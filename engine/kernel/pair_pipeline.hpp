@@ -61,8 +61,22 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   constexpr std::size_t kBatch = 128;
   constexpr std::size_t kCap = kBatch + W;  // a compressed store writes W lanes
   enum Column : int {
-    cDX, cDY, cDZ, cD2, cRY, cIMG, cRI, cRJ,  // every shape
-    cS, cT, cUIX, cUIY, cUIZ, cUJX, cUJY, cUJZ  // rods
+    cDX,
+    cDY,
+    cDZ,
+    cD2,
+    cRY,
+    cIMG,
+    cRI,
+    cRJ,  // every shape
+    cS,
+    cT,
+    cUIX,
+    cUIY,
+    cUIZ,
+    cUJX,
+    cUJY,
+    cUJZ  // rods
   };
   constexpr int kColumns = Rod ? 16 : 8;
   constexpr int kHistory = Friction ? 3 : 1;
