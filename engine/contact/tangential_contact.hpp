@@ -5,8 +5,8 @@
 // Each contact carries xi, the elastic tangential displacement of i's
 // surface relative to j's. Every force evaluation:
 //   1. xi is turned into the current tangent plane (its component along the
-//      normal n removed, its length kept): xi <- (xi - (xi . n) n) |xi| / |xi_p|
-//      (xi <- 0 when the projection vanishes);
+//      normal n removed, its length kept): xi <- xi_p sqrt(|xi|^2 / |xi_p|^2),
+//      xi_p = xi - (xi . n) n (xi <- 0 when the projection vanishes);
 //   2. xi += v_t dt, v_t = v_c - (v_c . n) n the tangential part of the
 //      relative velocity of the surfaces at the contact point;
 //   3. F_t = -k_t xi - gamma_t v_t, gamma_t = x_gt b (b the normal dashpot);
@@ -71,20 +71,23 @@ class TangentialContactEvaluator {
   // One contact: xi (in/out, the history), n the unit normal, vt the
   // tangential relative velocity, fn the normal force (with damping,
   // positive repulsive), dt the time step; writes the tangential force on i
-  // into ft. neg_kt = -k_t, gt = gamma_t, mu = mu_p. Returns the mask of the
-  // contacts that slide (step 4: ft capped at the Coulomb limit).
+  // into ft. neg_kt = -k_t, inv_neg_kt = 1 / -k_t (the slip reset multiplies
+  // by it: no division per contact), gt = gamma_t, mu = mu_p. Returns the
+  // mask of the contacts that slide (step 4: ft capped at the Coulomb limit).
+  // Two square roots and two divisions per contact: the length kept in step
+  // 1 is one root of the ratio of the squared lengths.
   template <class Ops, class T>
-  static auto force(T (&xi)[3], const T (&n)[3], const T (&vt)[3], T fn, T neg_kt, T gt, T mu, T dt,
-                    T (&ft)[3]) {
+  static auto force(T (&xi)[3], const T (&n)[3], const T (&vt)[3], T fn, T neg_kt, T inv_neg_kt,
+                    T gt, T mu, T dt, T (&ft)[3]) {
     const T zero = Ops::set1(0.0), one = Ops::set1(1.0);
-    // 1. Into the tangent plane, length kept.
+    // 1. Into the tangent plane, length kept: scale = sqrt(|xi|^2 / |p|^2).
     const T along = (xi[0] * n[0] + xi[1] * n[1]) + xi[2] * n[2];
-    const T old_len = Ops::sqrt((xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2]);
+    const T old2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
     T p[3];
     for (int c = 0; c < 3; ++c) p[c] = xi[c] - along * n[c];
-    const T p_len = Ops::sqrt((p[0] * p[0] + p[1] * p[1]) + p[2] * p[2]);
-    const auto some = Ops::gt(p_len, zero);
-    const T scale = Ops::select(some, old_len / Ops::select(some, p_len, one), zero);
+    const T p2 = (p[0] * p[0] + p[1] * p[1]) + p[2] * p[2];
+    const auto some = Ops::gt(p2, zero);
+    const T scale = Ops::select(some, Ops::sqrt(old2 / Ops::select(some, p2, one)), zero);
     // 2. The new displacement; 3. the force of spring and dashpot.
     for (int c = 0; c < 3; ++c) {
       xi[c] = p[c] * scale + vt[c] * dt;
@@ -97,7 +100,7 @@ class TangentialContactEvaluator {
     const T ratio = limit / Ops::select(slip, mag, one);
     for (int c = 0; c < 3; ++c) {
       const T capped = ft[c] * ratio;
-      xi[c] = Ops::select(slip, (capped + gt * vt[c]) / neg_kt, xi[c]);
+      xi[c] = Ops::select(slip, (capped + gt * vt[c]) * inv_neg_kt, xi[c]);
       ft[c] = Ops::select(slip, capped, ft[c]);
     }
     return slip;

@@ -46,8 +46,9 @@ struct PairInput {
   double stiffness = 0, damping = 0;
   double overlap_limit = 0;  // fraction of the smaller radius
   // Friction (rods and spinning spheres, contact/tangential_contact.hpp):
-  // mu_p, -k_t, gamma_t and the time step of the history.
-  double friction = 0, neg_tangential_stiffness = 0, tangential_damping = 0, dt = 0;
+  // mu_p, -k_t, 1 / -k_t, gamma_t and the time step of the history.
+  double friction = 0, neg_tangential_stiffness = 0, inv_neg_tangential_stiffness = 0;
+  double tangential_damping = 0, dt = 0;
 };
 
 // What the kernel does with each pair's results.

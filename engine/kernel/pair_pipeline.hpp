@@ -45,6 +45,7 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   const V limit = B::set1(in.overlap_limit), speed = B::set1(in.image_speed);
   [[maybe_unused]] const V mu = B::set1(in.friction), neg_kt = B::set1(in.neg_tangential_stiffness);
   [[maybe_unused]] const V gt = B::set1(in.tangential_damping), step = B::set1(in.dt);
+  [[maybe_unused]] const V inv_neg_kt = B::set1(in.inv_neg_tangential_stiffness);
   M bad = B::first_n(0);
   std::size_t contacts = 0;
 
@@ -282,7 +283,8 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       const V n3[3] = {nrm.x, nrm.y, nrm.z};
       const V vt[3] = {vrel.x - vn * nrm.x, vrel.y - vn * nrm.y, vrel.z - vn * nrm.z};
       V ft[3];
-      contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, gt, mu, step, ft);
+      contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt, mu,
+                                                    step, ft);
       for (int c = 0; c < 3; ++c) B::store(pk.xi[c] + q, xi[c], contact);
       f = {f.x + ft[0], f.y + ft[1], f.z + ft[2]};
     }

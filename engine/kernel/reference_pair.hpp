@@ -117,9 +117,9 @@ inline double normal_force(const Contact& c, double k, double b) {
 }
 
 // The tangential law's constants (contact::TangentialContactParams, the
-// stiffness negated as the law takes it) and the time step.
+// stiffness negated as the law takes it, and its reciprocal) and the time step.
 struct TangentialLaw {
-  double neg_kt = 0.0, gt = 0.0, mu = 0.0, dt = 0.0;
+  double neg_kt = 0.0, inv_neg_kt = 0.0, gt = 0.0, mu = 0.0, dt = 0.0;
 };
 
 // One contact of the tangential law: the history xi in (before this step) and
@@ -142,7 +142,7 @@ inline void tangential_force(const Contact& c, double fn, const TangentialLaw& l
   t.vt[2] = c.vrel.z() - c.vn * c.nrm.z();
   t.old2 = (xi[0] * xi[0] + xi[1] * xi[1]) + xi[2] * xi[2];
   t.slip = contact::TangentialContactEvaluator::force<contact::ScalarOps>(
-      t.xi, n3, t.vt, fn, law.neg_kt, law.gt, law.mu, law.dt, t.ft);
+      t.xi, n3, t.vt, fn, law.neg_kt, law.inv_neg_kt, law.gt, law.mu, law.dt, t.ft);
 }
 
 // The tangential dissipation of one contact (sample steps): the work of F_t

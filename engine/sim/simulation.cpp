@@ -174,8 +174,8 @@ void Simulation::force_kernel() {
   const auto& first = list_.first();
   const auto& second = list_.second();
   const double image_speed = s_.gamma_dot * box_.ly;
-  [[maybe_unused]] const reference::TangentialLaw tangential{-t_.stiffness, t_.damping, t_.friction,
-                                                             s_.dt};
+  [[maybe_unused]] const reference::TangentialLaw tangential{-t_.stiffness, 1.0 / -t_.stiffness,
+                                                             t_.damping, t_.friction, s_.dt};
   ReferenceSums sums;
   for (std::size_t m = 0; m < first.size(); ++m) {
     const std::uint32_t i = first[m], j = second[m];
@@ -367,6 +367,7 @@ void Simulation::force_pass_setup(bool kick) {
   if (friction_) {
     in.friction = t_.friction;
     in.neg_tangential_stiffness = -t_.stiffness;
+    in.inv_neg_tangential_stiffness = 1.0 / -t_.stiffness;
     in.tangential_damping = t_.damping;
     in.dt = s_.dt;
     out.xix = xi_.x.data();

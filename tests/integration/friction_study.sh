@@ -59,10 +59,11 @@ check "0 <= sliding_fraction_c $f_c <= 1, 0 <= mobilisation_c $m_c <= 1" \
   /usr/bin/python3 -c "import sys; sys.exit(0 if 0 <= $f_c <= 1 and 0 <= $m_c <= 1 else 1)"
 check "every frictional run: 0 < sliding_fraction <= mobilisation < 1" \
   test "$(sql f.db "select count(*) from results_full where friction = 0.5 and sliding_fraction > 0 and mobilisation >= sliding_fraction - 1e-9 and mobilisation < 1")" = 3
-mu0=$(sql f.db "select value from curves_fixed where quantity = 'mu' and friction = 0")
-mu5=$(sql f.db "select value from curves_fixed where quantity = 'mu' and friction = 0.5")
-check "friction raises mu_c (mu_c(0.5) $mu5 > mu_c(0) $mu0)" \
-  /usr/bin/python3 -c "import sys; sys.exit(0 if $mu5 > $mu0 + 0.05 else 1)"
+# Friction raises mu at every I (point by point: the I -> 0 fit of three
+# runs of 150 grains over strain 0.3 has an error larger than the effect).
+raised=$(sql f.db "select count(*) from results_full a join results_full b
+  on a.inertial = b.inertial and a.friction = 0.5 and b.friction = 0 where a.mu > b.mu + 0.05")
+check "friction raises mu at each of the 3 I by more than 0.05" test "$raised" = 3
 "$R" export-results --db f.db --out f.csv > /dev/null
 "$R" import-results --db again.db f.csv > /dev/null 2>&1
 check "export and import keep friction (hashes checked on import)" \

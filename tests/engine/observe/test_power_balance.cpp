@@ -232,7 +232,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"rods_q2_dense", 2.0, 0.6, 0.1, 1.0, 2.0, -1.0},
                       Case{"spheres_dilute", 1.0, 0.3, 0.5, 2.0, 3.0, 0.1},
                       Case{"rods_q2_dilute", 2.0, 0.3, 0.5, 2.0, 3.0, 0.1},
-                      Case{"spheres_dense_friction", 1.0, 0.55, 0.1, 1.0, 2.0, -1.0, 0.5},
+                      Case{"spheres_dense_friction", 1.0, 0.55, 0.1, 1.0, 4.0, -1.0, 0.5},
                       Case{"rods_q2_dense_friction", 2.0, 0.55, 0.1, 1.0, 2.0, -1.0, 0.5}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
