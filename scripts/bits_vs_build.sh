@@ -11,7 +11,9 @@
 # byte-identical.
 #
 # Usage: scripts/bits_vs_build.sh REF_BINARY [NEW_BINARY]
-#   NEW_BINARY defaults to build/jobrunner/rodflow. Prints one line per check
+#   NEW_BINARY defaults to build/jobrunner/rodflow. FRICTION=0 leaves the
+#   frictional checks out (for a reference older than 42b7509, whose
+#   frictional bits differ on purpose). Prints one line per check
 #   and "bits_vs_build: all N checks equal"; exits 1 at the first difference.
 #   Takes about 1-2 CPU-minutes.
 set -euo pipefail
@@ -95,7 +97,13 @@ run_case "Q = 1.05, volume control" --q 1.05 --seed 6 --volume-fraction 0.6 "${S
 
 # Friction (where the reference binary has it): the tangential law with its
 # contact history, spheres (spinning path) and rods, 1 and 2 threads.
-if "$REF" run --help 2>/dev/null | grep -q -- '--friction'; then
+# Frictional bits changed on purpose at 42b7509 (the tangential law's
+# arithmetic, docs/physics.md#friction): against an older reference, run with
+# FRICTION=0 to leave the frictional checks out.
+if [ "${FRICTION:-1}" = 0 ]; then
+  echo "note: FRICTION=0: the frictional checks are left out"
+  FRICTION_REF=0
+elif "$REF" run --help 2>/dev/null | grep -q -- '--friction'; then
   run_case "frictional spheres, mu_p = 0.5" --q 1 --seed 8 --friction 0.5 "${SHORT[@]}"
   run_case "frictional Q = 2, mu_p = 0.1, dissipation map" --q 2 --seed 9 --friction 0.1 \
     --dissipation-map "${SHORT[@]}"
