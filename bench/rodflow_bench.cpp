@@ -30,9 +30,9 @@ namespace {
 Simulation prepared(double q, std::size_t n, PathChoice path) {
   RunParams p;
   p.path = path;
-  p.aspect_ratio = q;
+  p.q = q;
   p.particles = n;
-  p.inertial_number = 1e-2;
+  p.inertial = 1e-2;
   p.volume_fraction = 0.58;
   ShearRun prep(p);
   while (prep.phase() == Phase::Prepare) prep.advance(10000);
@@ -168,9 +168,9 @@ ShearRun production_start(double q, std::size_t n, double warm, int threads,
                           double friction = 0.0) {
   RunParams p;
   p.friction = friction;
-  p.aspect_ratio = q;
+  p.q = q;
   p.particles = n;
-  p.inertial_number = 1e-2;
+  p.inertial = 1e-2;
   p.seed = 3;
   p.strain_equilibrate = 0.5 * warm;
   p.strain_average = 1e6;

@@ -114,7 +114,7 @@ Where where_of(const Filter& f, std::string_view table) {
     w.values.emplace_back(v);
   };
   if (f.q) near(t + "q", *f.q);
-  if (f.inertial) near(t + "inertial_number", *f.inertial);
+  if (f.inertial) near(t + "inertial", *f.inertial);
   if (!f.ids.empty()) {
     w.sql += " AND " + t + "id IN (";
     for (std::size_t i = 0; i < f.ids.size(); ++i) {

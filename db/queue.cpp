@@ -33,7 +33,7 @@ std::pair<std::int64_t, bool> Store::submit(const TaskSpec& spec) {
     }
   }
   Statement ins(db,
-                "INSERT INTO tasks (q, inertial_number, seed, params_json, params_hash, state, "
+                "INSERT INTO tasks (q, inertial, seed, params_json, params_hash, state, "
                 "attempts, parent_id, submitted_at, updated_at) "
                 "VALUES (?, ?, ?, ?, ?, 'queued', 0, ?, ?, ?) "
                 "ON CONFLICT (params_hash) DO NOTHING",

@@ -103,7 +103,7 @@ std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec, 
   }
   if (outcome == ImportOutcome::Inserted) {
     Statement ins(db,
-                  "INSERT INTO tasks (q, inertial_number, seed, params_json, params_hash, state, "
+                  "INSERT INTO tasks (q, inertial, seed, params_json, params_hash, state, "
                   "attempts, parent_id, submitted_at, updated_at) "
                   "VALUES (?, ?, ?, ?, ?, 'done', 0, ?, ?, ?)",
                   w);
@@ -126,7 +126,7 @@ std::pair<std::int64_t, ImportOutcome> Store::import_done(const TaskSpec& spec, 
 std::vector<Store::ResultRecord> Store::results(const Filter& f) const {
   const Where where = where_of(f, "t.");
   std::string sql =
-      "SELECT r.task_id, t.q, t.inertial_number, t.seed, "
+      "SELECT r.task_id, t.q, t.inertial, t.seed, "
       "COALESCE(json_extract(t.params_json, '$.friction'), 0)";
   for (const auto& c : value_columns_) sql += ", r." + c;
   for (const auto c : kTextColumns) sql += ", r." + std::string(c);

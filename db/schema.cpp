@@ -1,4 +1,4 @@
-// The store's schema: versions 1-8 (frozen texts; a new version is a new
+// The store's schema: versions 1-9 (frozen texts; a new version is a new
 // migration step), the migration of an older database, and the declared
 // quantities with the views over the results.
 #include <signal.h>
@@ -21,7 +21,7 @@ namespace rodflow::db {
 
 namespace {
 
-constexpr int kSchemaVersion = 8;
+constexpr int kSchemaVersion = 9;
 
 // Version 1 of the schema. Frozen: a later version adds a migration step in
 // Store::migrate instead of editing this text.
@@ -235,6 +235,39 @@ CREATE VIEW results_by_point AS
   GROUP BY t.q, friction, t.inertial_number;
 )sql";
 
+// Version 9: one name per concept. The tasks column of the inertial number
+// is `inertial`, the name of the parameter vocabulary, the params JSON and
+// the views (it was inertial_number). results_full is recreated over it; the
+// views over the quantities (results_by_point, results_long) are rebuilt in
+// Store::migrate. The views keep their columns.
+constexpr std::string_view kSchemaV9 = R"sql(
+ALTER TABLE tasks RENAME COLUMN inertial_number TO inertial;
+DROP VIEW results_full;
+CREATE VIEW results_full AS
+  SELECT t.id AS task_id, t.q AS q, t.inertial AS inertial,
+    COALESCE(json_extract(t.params_json, '$.friction'), 0) AS friction, t.seed AS seed, r.*
+  FROM results r JOIN tasks t ON t.id = r.task_id;
+)sql";
+
+// kResultsByPointV8 over the column of version 9, for a file whose
+// vocabulary (table quantities) is still empty.
+constexpr std::string_view kResultsByPointV9 = R"sql(
+DROP VIEW IF EXISTS results_by_point;
+CREATE VIEW results_by_point AS
+  SELECT t.q AS q, t.inertial AS inertial,
+    COALESCE(json_extract(t.params_json, '$.friction'), 0) AS friction, count(*) AS seeds,
+    avg(r.mu) AS mu, sqrt(sum(r.mu_err * r.mu_err)) / count(*) AS mu_err,
+    avg(r.n1) AS n1, sqrt(sum(r.n1_err * r.n1_err)) / count(*) AS n1_err,
+    avg(r.n2) AS n2, sqrt(sum(r.n2_err * r.n2_err)) / count(*) AS n2_err,
+    avg(r.phi) AS phi, sqrt(sum(r.phi_err * r.phi_err)) / count(*) AS phi_err,
+    avg(r.z) AS z, sqrt(sum(r.z_err * r.z_err)) / count(*) AS z_err,
+    avg(r.z_nr) AS z_nr, sqrt(sum(r.z_nr_err * r.z_nr_err)) / count(*) AS z_nr_err,
+    avg(r.theta_av) AS theta_av, sqrt(sum(r.theta_av_err * r.theta_av_err)) / count(*) AS theta_av_err,
+    avg(r.s) AS s, sqrt(sum(r.s_err * r.s_err)) / count(*) AS s_err
+  FROM results r JOIN tasks t ON t.id = r.task_id
+  GROUP BY t.q, friction, t.inertial;
+)sql";
+
 }  // namespace
 
 void Store::read_value_columns() {
@@ -286,7 +319,7 @@ std::string sql_literal(const std::string& text) {
 // all the same, so that a keyword is a column too.
 void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const std::string& w) {
   std::string point =
-      "CREATE VIEW results_by_point AS\n  SELECT t.q AS q, t.inertial_number AS inertial, "
+      "CREATE VIEW results_by_point AS\n  SELECT t.q AS q, t.inertial AS inertial, "
       "COALESCE(json_extract(t.params_json, '$.friction'), 0) AS friction, count(*) AS seeds";
   std::string long_view;
   for (const auto& q : all) {
@@ -295,7 +328,7 @@ void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const st
     point += ",\n    avg(r." + c + ") AS " + c + ", sqrt(sum(r." + e + " * r." + e +
              ")) / count(r." + c + ") AS " + e;
     long_view += std::string(long_view.empty() ? "" : "\n  UNION ALL") +
-                 "\n  SELECT t.id AS task_id, t.q AS q, t.inertial_number AS inertial, t.seed AS "
+                 "\n  SELECT t.id AS task_id, t.q AS q, t.inertial AS inertial, t.seed AS "
                  "seed, " +
                  sql_literal(q.name) + " AS quantity, " + sql_literal(q.unit) + " AS unit, r." + c +
                  " AS mean, r." + e +
@@ -305,7 +338,7 @@ void rebuild_views(sqlite3* db, const std::vector<QuantityColumn>& all, const st
   }
   point +=
       "\n  FROM results r JOIN tasks t ON t.id = r.task_id\n  GROUP BY t.q, friction, "
-      "t.inertial_number;";
+      "t.inertial;";
   exec(db, "DROP VIEW IF EXISTS results_by_point", w);
   exec(db, "DROP VIEW IF EXISTS results_long", w);
   exec(db, point, w);
@@ -420,13 +453,22 @@ void Store::migrate() {
   if (version < 7) exec(db_.get(), kSchemaV7, w + " (migrate to version 7)");
   if (version < 8) {
     exec(db_.get(), kSchemaV8, w + " (migrate to version 8)");
-    // results_by_point groups by friction now: rebuilt over the file's
-    // quantities, or, in a file without a vocabulary yet, over schema 2's.
+    // results_by_point groups by friction now: in a file without a
+    // vocabulary yet, schema 2's view with friction; over the file's
+    // quantities, rebuilt by version 9 below (rebuild_views writes the
+    // column name of version 9).
+    if (read_quantities(db_.get(), w).empty())
+      exec(db_.get(), kResultsByPointV8, w + " (migrate to version 8)");
+  }
+  if (version < 9) {
+    // RENAME COLUMN also rewrites the views that name the column; they are
+    // recreated all the same, so that their text is the current one.
+    exec(db_.get(), kSchemaV9, w + " (migrate to version 9)");
     const auto declared = read_quantities(db_.get(), w);
     if (!declared.empty()) {
       rebuild_views(db_.get(), declared, w);
     } else {
-      exec(db_.get(), kResultsByPointV8, w + " (migrate to version 8)");
+      exec(db_.get(), kResultsByPointV9, w + " (migrate to version 9)");
     }
   }
   if (version != kSchemaVersion) {

@@ -99,10 +99,18 @@ ReadOnly::ReadOnly(const std::string& path) : db_(open_db(path, SQLITE_OPEN_READ
 ReadOnly::~ReadOnly() = default;
 
 Rows ReadOnly::done_results() const {
-  return run_query(db_.get(),
-                   "SELECT t.id AS task, t.q AS q, t.inertial_number AS inertial, "
-                   "t.seed AS seed, r.* FROM results r JOIN tasks t ON t.id = r.task_id "
-                   "WHERE t.state = 'done' ORDER BY t.id");
+  // A read-only file is not migrated: one written before schema 9 names the
+  // inertial number inertial_number.
+  const Rows columns = run_query(db_.get(), "SELECT name FROM pragma_table_info('tasks')");
+  bool old_name = false;
+  for (const auto& row : columns.rows) old_name = old_name || row[0].text == "inertial_number";
+  return run_query(db_.get(), old_name
+                                  ? "SELECT t.id AS task, t.q AS q, t.inertial_number AS inertial, "
+                                    "t.seed AS seed, r.* FROM results r JOIN tasks t ON t.id = "
+                                    "r.task_id WHERE t.state = 'done' ORDER BY t.id"
+                                  : "SELECT t.id AS task, t.q AS q, t.inertial AS inertial, "
+                                    "t.seed AS seed, r.* FROM results r JOIN tasks t ON t.id = "
+                                    "r.task_id WHERE t.state = 'done' ORDER BY t.id");
 }
 
 }  // namespace rodflow::db

@@ -33,7 +33,7 @@ inline constexpr std::array<std::string_view, 5> kStateNames = {"queued", "runni
 
 // The columns read into a Task, in the order read_task expects.
 inline constexpr std::string_view kTaskColumns =
-    "id, q, inertial_number, seed, params_json, params_hash, state, attempts, lease_owner, "
+    "id, q, inertial, seed, params_json, params_hash, state, attempts, lease_owner, "
     "lease_token, lease_expiry, heartbeat, progress, progress_text, checkpoint_path, "
     "checkpoint_step, last_error, parent_id, submitted_at, slurm_job, slurm_index, task_dir";
 
@@ -63,7 +63,7 @@ struct Where {
 Where where_of(const Filter& f, std::string_view table);
 // Binds w's values from parameter `first` on; returns the next index.
 int bind_where(Statement& s, int first, const Where& w);
-// Binds a task's columns to "INSERT INTO tasks (q, inertial_number, seed,
+// Binds a task's columns to "INSERT INTO tasks (q, inertial, seed,
 // params_json, params_hash, state, attempts, parent_id, submitted_at,
 // updated_at) VALUES (?, ?, ?, ?, ?, <state>, 0, ?, ?, ?)".
 void bind_task_insert(Statement& ins, const TaskSpec& spec, const std::string& now);

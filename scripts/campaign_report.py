@@ -128,8 +128,8 @@ def table_exists(con, name):
 
 
 def read_tasks(con):
-    rows = con.execute("select id, q, inertial_number, seed, params_json, state, parent_id "
-                       "from tasks order by id").fetchall()
+    rows = con.execute(f"select id, q, {vocabulary.tasks_inertial(con)}, seed, params_json, "
+                       "state, parent_id from tasks order by id").fetchall()
     tasks = []
     for tid, q, inertial, seed, params_json, state, parent in rows:
         try:
@@ -153,11 +153,12 @@ def value_cols(con):
 def read_results(con):
     """Done tasks joined with their results, by task id."""
     RESULT_COLS = value_cols(con) + RUN_COLS
+    inertial = vocabulary.tasks_inertial(con)
     rows = con.execute(
-        "select t.id, t.q, t.inertial_number, t.seed, t.parent_id, t.params_json, t.params_hash, "
+        f"select t.id, t.q, t.{inertial}, t.seed, t.parent_id, t.params_json, t.params_hash, "
         + ", ".join("r." + c for c in RESULT_COLS)
         + " from results r join tasks t on t.id = r.task_id where t.state = 'done' "
-          "order by t.q, t.inertial_number desc, t.seed, t.id").fetchall()
+          f"order by t.q, t.{inertial} desc, t.seed, t.id").fetchall()
     out = []
     for row in rows:
         d = dict(zip(["id", "q", "i", "seed", "parent", "params_json", "hash"] + RESULT_COLS, row))
@@ -180,11 +181,12 @@ def read_points(con):
     # As the results_by_point view, without the runs that never found a
     # steady state (aggregate leaves them out too).
     agg = ", ".join(f"avg(r.{c}), sqrt(sum(r.{c}_err * r.{c}_err)) / count(r.{c})" for c in names)
+    inertial = vocabulary.tasks_inertial(con)
     rows = con.execute(
-        f"select t.q, t.inertial_number, count(*), {agg} from results r "
+        f"select t.q, t.{inertial}, count(*), {agg} from results r "
         "join tasks t on t.id = r.task_id "
         "where coalesce(r.stop_reason, '') != 'max_strain_not_steady' "
-        "group by t.q, t.inertial_number order by t.q, t.inertial_number").fetchall()
+        f"group by t.q, t.{inertial} order by t.q, t.{inertial}").fetchall()
     return [dict(zip(cols, r)) for r in rows]
 
 

@@ -297,10 +297,11 @@ def plot_orientation(con, pts, workdir, out, committed):
                 # The lowest I of this Q whose file holds a distribution: a run
                 # that stopped right after its histograms were restarted (before
                 # 31fcff4) wrote an empty one; then the next I up is shown.
+                inertial = vocabulary.tasks_inertial(con)
                 rows = con.execute(
-                    "select id, params_hash, inertial_number from tasks where state = 'done' "
-                    "and abs(q - ?) < 1e-9 and inertial_number >= ? * (1 - 1e-12) "
-                    "order by inertial_number, id", (p["q"], p["i"])).fetchall()
+                    f"select id, params_hash, {inertial} from tasks where state = 'done' "
+                    f"and abs(q - ?) < 1e-9 and {inertial} >= ? * (1 - 1e-12) "
+                    f"order by {inertial}, id", (p["q"], p["i"])).fetchall()
                 for task_id, task_hash, inertial in rows:
                     theta = theta_distribution(workdir, task_id, task_hash, h5py, committed)
                     if theta is None:
@@ -334,9 +335,10 @@ def plot_dissipation(con, workdir, out, committed):
     except ImportError:
         return
     found, absent = {}, []
+    column = vocabulary.tasks_inertial(con)
     for tid, q, inertial, task_hash, params in con.execute(
-            "select id, q, inertial_number, params_hash, params_json from tasks "
-            "where state = 'done' and q > 1 order by q, inertial_number, id"):
+            f"select id, q, {column}, params_hash, params_json from tasks "
+            f"where state = 'done' and q > 1 order by q, {column}, id"):
         if q in found:
             continue
         f = open_task_output(workdir, tid, task_hash, h5py)

@@ -61,8 +61,8 @@ evaluate() {  # evaluate DB K
     select c.value, c.error, c.error / max(1.0, sqrt(c.reduced_chi2)), c.reduced_chi2,
            (select sum(cpu_seconds) from results),
            (select group_concat(n || ' at I = ' || printf('%.3g', i), ', ') from
-              (select t.inertial_number as i, count(*) as n from results r join tasks t
-                 on t.id = r.task_id group by t.inertial_number order by t.inertial_number desc))
+              (select t.inertial as i, count(*) as n from results r join tasks t
+                 on t.id = r.task_id group by t.inertial order by t.inertial desc))
     from curves c where c.quantity = 'mu' and c.fit = 'fixed' and abs(c.q - $Q) < 1e-9")
   if [ -z "$row" ]; then
     echo "refine_vs_fixed.sh: no fit of mu for Q = $Q in $1 with seeds <= $2 (above)" >&2

@@ -35,6 +35,7 @@ import sys
 # and its error by the report's rule.
 from campaign_report import comb, fmt_pm, fmt_q, qkey
 from campaign_report import seed_mean as report_seed_mean
+import vocabulary
 
 BASE = {"particles": 500, "restitution": 0.5, "dt_fraction": 0.01, "controller_gain": 1,
         "controller_time": 2}
@@ -70,7 +71,8 @@ def read_tasks(con):
         sys.exit("systematics_table: the results table has no column " + ", ".join(lacking))
     stop = "r.stop_reason" if "stop_reason" in have else "null"
     rows = con.execute(
-        "select t.id, t.q, t.inertial_number, t.seed, t.state, t.params_json, " + stop + ", "
+        f"select t.id, t.q, t.{vocabulary.tasks_inertial(con)}, t.seed, t.state, t.params_json, "
+        + stop + ", "
         + ", ".join(f"r.{c}, r.{c}_err" for c in cols)
         + " from tasks t left join results r on r.task_id = t.id order by t.id").fetchall()
     tasks = []

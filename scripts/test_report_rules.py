@@ -94,10 +94,12 @@ BASE_PARAMS = {"inertial": 10 ** -2.5, "particles": 500, "restitution": 0.5, "pr
                "target_error": 0.003, "strain_max": 120}
 
 
-def make_db(path, tasks):
-    """tasks: [(q, seed, extra params, state, results or None, stop_reason)]."""
+def make_db(path, tasks, inertial_column="inertial"):
+    """tasks: [(q, seed, extra params, state, results or None, stop_reason)];
+    inertial_column: the tasks column of the inertial number (inertial_number
+    before schema 9)."""
     con = sqlite3.connect(path)
-    con.execute("create table tasks (id integer primary key, q real, inertial_number real, "
+    con.execute(f"create table tasks (id integer primary key, q real, {inertial_column} real, "
                 "seed integer, state text, params_json text, parent_id integer)")
     cols = [x for col, _ in st.COLUMNS for x in (col, col + "_err")]
     con.execute("create table results (task_id integer primary key, "
@@ -118,10 +120,10 @@ def res(mu, err=0.002, phi=0.64, z=5.6, n1=0.01, n2=-0.015):
             "n1": n1, "n1_err": 0.003, "n2": n2, "n2_err": 0.003}
 
 
-def table(tasks):
+def table(tasks, inertial_column="inertial"):
     with tempfile.TemporaryDirectory() as tmp:
         db = os.path.join(tmp, "s.db")
-        make_db(db, tasks)
+        make_db(db, tasks, inertial_column)
         con = sqlite3.connect(db)
         return st.report(db, st.read_tasks(con))
 
@@ -158,6 +160,14 @@ check("systematics: a queued condition listed, not in the shifts",
       "### controller_gain 2" in text and row(text, "controller_gain 2") == "")
 check("systematics: strain_steady_min (set by Q) does not split the base",
       text.count("### base") == 1 and "### strain_steady_min" not in text)
+check("systematics: a file before schema 9 (tasks.inertial_number) gives the same table",
+      table(full, "inertial_number").splitlines()[3:] == text.splitlines()[3:])
+try:
+    table(full, "inertia")
+    check("systematics: a tasks table without the inertial number is refused", False)
+except c.vocabulary.OldDatabase as e:
+    check("systematics: a tasks table without the inertial number is refused",
+          "no column inertial" in str(e))
 text = table([t for t in full if t[2]])
 check("systematics: without the base, says so and names the others",
       "The base condition has no task yet" in text and "### restitution 0.3" in text)

@@ -42,12 +42,25 @@ def fitted(con):
     return [q for q in quantities(con) if q["fit"] != "none"]
 
 
-def defined_for(q, aspect_ratio, friction=0.0):
-    """Whether quantity q is defined for a run of this aspect ratio and friction
+def tasks_inertial(con):
+    """The column of table tasks that holds the inertial number: `inertial` (the
+    parameter's name) from schema 9 on; `inertial_number` in a file written
+    before and not opened by rodflow since (a read-only open does not migrate)."""
+    columns = {r[1] for r in con.execute("pragma table_info(tasks)")}
+    if "inertial" in columns:
+        return "inertial"
+    if "inertial_number" in columns:
+        return "inertial_number"
+    raise OldDatabase("this database's table tasks has no column inertial (nor the "
+                      "inertial_number of schemas before 9): not a rodflow database?")
+
+
+def defined_for(quantity, q, friction=0.0):
+    """Whether `quantity` is defined for a run of aspect ratio q and friction
     coefficient mu_p (orientation is not, for spheres; the measures of friction
     are not, for mu_p = 0)."""
-    if q["applies"] == "rods":
-        return aspect_ratio > 1.0
-    if q["applies"] == "friction":
+    if quantity["applies"] == "rods":
+        return q > 1.0
+    if quantity["applies"] == "friction":
         return friction > 0.0
     return True

@@ -10,12 +10,11 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 }
 
-DissipationMap::DissipationMap(double aspect_ratio, int band_rings, int cap_rings,
-                               DissipationParts parts)
-    : band_rings_(aspect_ratio > 1.0 ? band_rings : 0),
+DissipationMap::DissipationMap(double q, int band_rings, int cap_rings, DissipationParts parts)
+    : band_rings_(q > 1.0 ? band_rings : 0),
       cap_rings_(cap_rings),
       radius_(0.5),
-      half_length_(0.5 * (aspect_ratio - 1.0)),
+      half_length_(0.5 * (q - 1.0)),
       parts_(parts) {
   power_.assign(static_cast<std::size_t>(rings()), 0.0);
   contacts_.assign(static_cast<std::size_t>(rings()), 0.0);

@@ -45,7 +45,7 @@ class DissipationMap {
   DissipationMap() = default;
   // Rings: band_rings over |z| in [0, h] (none for h = 0), cap_rings over
   // the cap latitude. h and R of the mean particle.
-  DissipationMap(double aspect_ratio, int band_rings, int cap_rings,
+  DissipationMap(double q, int band_rings, int cap_rings,
                  DissipationParts parts = DissipationParts::Normal);
 
   int rings() const noexcept { return band_rings_ + cap_rings_; }

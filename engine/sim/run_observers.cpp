@@ -9,7 +9,7 @@ namespace rodflow {
 
 RunObservers::RunObservers(const RunParams& params)
     : map_on_(params.dissipation_map == DissipationMapMode::On),
-      aspect_ratio_(params.aspect_ratio),
+      q_(params.q),
       band_rings_(params.map_band_rings),
       cap_rings_(params.map_cap_rings),
       // With friction, the tangential part apart.
@@ -23,7 +23,7 @@ RunObservers::RunObservers(const RunParams& params)
 }
 
 observe::DissipationMap RunObservers::fresh_map() const {
-  return observe::DissipationMap(aspect_ratio_, band_rings_, cap_rings_, parts_);
+  return observe::DissipationMap(q_, band_rings_, cap_rings_, parts_);
 }
 
 void RunObservers::attach(Simulation& sim) { sim.set_dissipation_map(map_on_ ? &map_ : nullptr); }
@@ -35,7 +35,7 @@ void RunObservers::on_step(const Simulation& sim) {
 RunObservers::Orientation RunObservers::on_sample(const Simulation& sim) {
   const auto& p = sim.particles();
   Orientation o;
-  if (sim.path() == ShapePath::Rod && aspect_ratio_ > 1.0) {
+  if (sim.path() == ShapePath::Rod && q_ > 1.0) {
     const auto s = observe::orientation_sample(p.u, theta_hist_);
     o.theta_av = s.theta_mean_deg;
     o.order_s = s.order_s;

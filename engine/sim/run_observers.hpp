@@ -100,7 +100,7 @@ class RunObservers {
   observe::DissipationMap fresh_map() const;
 
   bool map_on_ = false;  // RunParams::dissipation_map
-  double aspect_ratio_ = 1.0;
+  double q_ = 1.0;
   int band_rings_ = 0, cap_rings_ = 0;
   observe::DissipationParts parts_ = observe::DissipationParts::Normal;
   double snapshot_strain_ = 0.0;  // 0: no snapshots

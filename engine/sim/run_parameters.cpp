@@ -177,11 +177,11 @@ namespace {
 }  // namespace
 
 double longest_particle(const RunParams& p) {
-  return p.aspect_ratio * (1.0 + p.polydispersity * std::sqrt(3.0));
+  return p.q * (1.0 + p.polydispersity * std::sqrt(3.0));
 }
 
 double box_side(const RunParams& p) {
-  const double vmean = shape::volume(0.5, shape::half_length(0.5, p.aspect_ratio));
+  const double vmean = shape::volume(0.5, shape::half_length(0.5, p.q));
   // Mean volume over the uniform radius distribution scales as <r^3>.
   const double a = p.polydispersity * std::sqrt(3.0);
   const double r3 = (std::pow(1 + a, 4) - std::pow(1 - a, 4)) / (8 * a);  // <(r/R)^3>
@@ -203,14 +203,14 @@ void validate(const RunParams& p) {
   if (p.sample_strain > p.strain_average)
     bad("sample-strain", p.sample_strain,
         "must be > 0 and <= strain-average (" + short_number(p.strain_average) + ")");
-  if (p.dissipation_map == DissipationMapMode::On && p.aspect_ratio <= 1.0)
-    bad("aspect ratio q", p.aspect_ratio, "the dissipation map needs Q > 1 (a sphere has no axis)");
+  if (p.dissipation_map == DissipationMapMode::On && p.q <= 1.0)
+    bad("aspect ratio q", p.q, "the dissipation map needs Q > 1 (a sphere has no axis)");
   if (p.target_error > 0.0) {
     const observe::QuantityInfo* target = observe::find_quantity(p.target_quantity);
     if (target == nullptr || !target->target)
       throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed: one of " +
                            observe::joined_names(observe::is_target));
-    if (!observe::applies_to(*target, p.aspect_ratio, p.friction))
+    if (!observe::applies_to(*target, p.q, p.friction))
       throw ParameterError("target-quantity = '" + p.target_quantity + "' is not allowed " +
                            (target->applies == observe::Applies::Friction
                                 ? std::string("without friction (friction = 0): no tangential "
@@ -252,8 +252,7 @@ void validate(const RunParams& p) {
   // test and collapsed after the preparation). Longer rods pack loosely in
   // flow (Q = 6: 0.54 at I = 0.1), and there is too little data to bound
   // them: the cube test only, and the collapse check after the preparation.
-  const double phi_dense =
-      p.aspect_ratio == 1.0 ? 0.66 : (p.aspect_ratio <= 3.0 ? 0.75 : kPackingGuess);
+  const double phi_dense = p.q == 1.0 ? 0.66 : (p.q <= 3.0 ? 0.75 : kPackingGuess);
   const double side = box_side(p), lmax = longest_particle(p) + p.skin;
   const double smallest =
       p.volume_fraction > 0.0 ? side : side * std::min(1.0, kPackingGuess / phi_dense);
@@ -267,17 +266,15 @@ void validate(const RunParams& p) {
         " smaller than twice the longest particle plus skin (" + short_number(lmax) +
         "): too few particles for the box, use at least " +
         std::to_string(static_cast<long long>(std::ceil(need))) +
-        " particles for Q = " + short_number(p.aspect_ratio));
+        " particles for Q = " + short_number(p.q));
   }
 }
 
-double reference_mass(double aspect_ratio) {
-  return shape::volume(0.5, shape::half_length(0.5, aspect_ratio));
-}
+double reference_mass(double q) { return shape::volume(0.5, shape::half_length(0.5, q)); }
 
 contact::NormalContactParams contact_for(const RunParams& p) {
   return contact::NormalContactParams::from_restitution(1.0, p.restitution,
-                                                        0.5 * reference_mass(p.aspect_ratio));
+                                                        0.5 * reference_mass(p.q));
 }
 
 contact::TangentialContactParams friction_for(const RunParams& p) {

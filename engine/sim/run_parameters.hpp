@@ -43,8 +43,8 @@ enum class PathChoice {
 enum class DissipationMapMode { Off, On };
 
 struct RunParams {
-  double aspect_ratio = 1.0;      // Q = l / 2R >= 1
-  double inertial_number = 1e-2;  // I = gamma_dot d / sqrt(p_y / rho) > 0
+  double q = 1.0;          // Q = l / 2R >= 1
+  double inertial = 1e-2;  // I = gamma_dot d / sqrt(p_y / rho) > 0
   std::uint64_t seed = 1;
   std::size_t particles = 1000;
   double restitution = 0.5;  // e in (0, 1]
@@ -97,7 +97,7 @@ struct RunParams {
 void validate(const RunParams& p);
 
 // Mean particle (radius 0.5) mass, and the contact law derived from it.
-double reference_mass(double aspect_ratio);
+double reference_mass(double q);
 contact::NormalContactParams contact_for(const RunParams& p);
 // The tangential law of p (friction 0: off) on the normal law contact_for(p).
 contact::TangentialContactParams friction_for(const RunParams& p);
@@ -174,9 +174,9 @@ struct ParamInfo {
 // clang-format off
 inline constexpr std::array<ParamInfo, 30> kParameters = {{
     {"q", "aspect ratio q", "1", "aspect ratio Q = l / 2R (1: spheres)", ParamKind::Real,
-     &RunParams::aspect_ratio, {1.0}, {20.0}, "1 is a sphere"},
+     &RunParams::q, {1.0}, {20.0}, "1 is a sphere"},
     {"inertial", "inertial number I", "1", "inertial number I = gamma_dot d / sqrt(p_y / rho)",
-     ParamKind::Real, &RunParams::inertial_number, {0.0, true}, {1.0}},
+     ParamKind::Real, &RunParams::inertial, {0.0, true}, {1.0}},
     {"seed", "seed", "1", "random seed (radii, positions and orientations of the initial packing)", ParamKind::Integer,
      &RunParams::seed, {0.0}, {kInf}, "up to 2^63 - 1"},
     {"particles", "particles", "1", "number of particles", ParamKind::Integer,

@@ -42,11 +42,10 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   validate(params_);
   const auto contact = contact_for(params_);
   dt_ = params_.dt_fraction * contact.collision_time;
-  gamma_dot_ = params_.inertial_number * std::sqrt(params_.pressure);
+  gamma_dot_ = params_.inertial * std::sqrt(params_.pressure);
   l_max_ = longest_particle(params_) + params_.skin;
 
-  Particles p =
-      make_particles(params_.particles, params_.aspect_ratio, params_.polydispersity, rng_);
+  Particles p = make_particles(params_.particles, params_.q, params_.polydispersity, rng_);
   const double side = box_side(params_);
   geometry::ShearedBox box;
   box.lx = box.lz = side;
@@ -73,7 +72,7 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
   s.controller_time = params_.controller_time * side;
   // Frictional spheres spin: the spinning-sphere path (docs/physics.md#friction).
   const bool frictional = params_.friction > 0.0;
-  const bool sphere = params_.aspect_ratio == 1.0 && params_.path == PathChoice::Auto;
+  const bool sphere = params_.q == 1.0 && params_.path == PathChoice::Auto;
   const ShapePath path = !sphere      ? ShapePath::Rod
                          : frictional ? ShapePath::SpinningSphere
                                       : ShapePath::Sphere;
@@ -99,15 +98,15 @@ void ShearRun::set_threads(int threads) {
 }
 
 void ShearRun::warm_start_from(const ShearRun& parent) {
-  const RunParams& q = parent.params_;
-  if (q.particles != params_.particles || q.aspect_ratio != params_.aspect_ratio ||
-      q.pressure != params_.pressure || q.volume_fraction != params_.volume_fraction ||
-      q.polydispersity != params_.polydispersity || q.restitution != params_.restitution) {
+  const RunParams& from = parent.params_;
+  if (from.particles != params_.particles || from.q != params_.q ||
+      from.pressure != params_.pressure || from.volume_fraction != params_.volume_fraction ||
+      from.polydispersity != params_.polydispersity || from.restitution != params_.restitution) {
     throw ParameterError(
         "warm start needs a parent of the same Q, N, p_y, e, polydispersity "
         "and control: parent has Q = " +
-        short_number(q.aspect_ratio) + ", N = " + std::to_string(q.particles) + ", this task Q = " +
-        short_number(params_.aspect_ratio) + ", N = " + std::to_string(params_.particles));
+        short_number(from.q) + ", N = " + std::to_string(from.particles) + ", this task Q = " +
+        short_number(params_.q) + ", N = " + std::to_string(params_.particles));
   }
   if (parent.phase_ == Phase::Prepare) {
     throw ParameterError("warm start from a run that is still in preparation");

@@ -54,7 +54,7 @@ StoppingRule::Decision StoppingRule::check(const RunParams& params, const TimeSe
   // The transient ends where the slowest of these has settled.
   std::vector<std::string> watched;
   for (const auto& q : observe::kQuantities)
-    if (q.watched && observe::applies_to(q, params.aspect_ratio, params.friction))
+    if (q.watched && observe::applies_to(q, params.q, params.friction))
       watched.emplace_back(q.name);
   if (std::find(watched.begin(), watched.end(), params.target_quantity) == watched.end())
     watched.push_back(params.target_quantity);

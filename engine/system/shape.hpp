@@ -10,9 +10,7 @@
 namespace rodflow::shape {
 
 // Half length of the cylindrical part for radius R and aspect ratio Q >= 1.
-constexpr double half_length(double radius, double aspect_ratio) noexcept {
-  return radius * (aspect_ratio - 1.0);
-}
+constexpr double half_length(double radius, double q) noexcept { return radius * (q - 1.0); }
 
 // Volume pi R^2 (2h) + 4/3 pi R^3.
 constexpr double volume(double radius, double h) noexcept {

@@ -74,7 +74,7 @@ CostModel::CostModel(std::vector<FinishedTask> finished) : finished_(std::move(f
 
 double CostModel::steps_for_strain(const RunParams& p, double strain) {
   const double dt = p.dt_fraction * contact_for(p).collision_time;
-  const double gamma_dot = p.inertial_number * std::sqrt(p.pressure);  // d = rho = 1
+  const double gamma_dot = p.inertial * std::sqrt(p.pressure);  // d = rho = 1
   return strain / (gamma_dot * dt);
 }
 
@@ -107,8 +107,7 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
   if (!warm) {
     std::vector<double> prep;
     for (const auto& t : finished_)
-      if (t.preparation_steps > 0 && near_q(t.q, p.aspect_ratio))
-        prep.push_back(t.preparation_steps);
+      if (t.preparation_steps > 0 && near_q(t.q, p.q)) prep.push_back(t.preparation_steps);
     preparation = prep.empty() ? kDefaultPreparationSteps : median(prep);
   }
   if (p.target_error <= 0.0) {
@@ -121,8 +120,8 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
     std::vector<double> steady, density, total;
     double best = INFINITY;
     for (const auto& t : finished_) {
-      if (!t.target || !near_q(t.q, p.aspect_ratio) || !(t.error_density > 0)) continue;
-      const double d = std::abs(std::log(t.inertial / p.inertial_number));
+      if (!t.target || !near_q(t.q, p.q) || !(t.error_density > 0)) continue;
+      const double d = std::abs(std::log(t.inertial / p.inertial));
       if (d < best - 1e-9) {
         best = d;
         steady.clear();
@@ -152,12 +151,11 @@ TaskCost CostModel::estimate(const RunParams& p, bool warm) const {
       c.strain = std::min(p.strain_max, std::max(by_error, found));
       char buf[160];
       std::snprintf(buf, sizeof buf, "target error, from %zu finished run(s) at Q = %g%s",
-                    density.size(), p.aspect_ratio,
-                    found > by_error ? " (their stopping strain)" : "");
+                    density.size(), p.q, found > by_error ? " (their stopping strain)" : "");
       c.strain_from = buf;
     }
   }
-  const auto [sps, from] = seconds_per_particle_step(p.aspect_ratio);
+  const auto [sps, from] = seconds_per_particle_step(p.q);
   c.speed_from = from;
   const double n = static_cast<double>(p.particles);
   c.steps = preparation + steps_for_strain(p, c.strain);

@@ -59,7 +59,7 @@ FitWindow resolve_fit_window(const db::Store& store, const FitWindow& given,
   return w;
 }
 
-std::vector<double> grid_inertial_numbers(const ResultGrid& grid) {
+std::vector<double> grid_inertials(const ResultGrid& grid) {
   std::vector<double> out;
   for (const auto& [q, by_i] : grid)
     for (const auto& [inertial, by_name] : by_i) out.push_back(inertial);
@@ -71,7 +71,7 @@ std::vector<double> grid_inertial_numbers(const ResultGrid& grid) {
 }
 
 void require_points_in_window(const ResultGrid& grid, const FitWindow& w) {
-  const std::vector<double> is = grid_inertial_numbers(grid);
+  const std::vector<double> is = grid_inertials(grid);
   for (double i : is)
     if (in_fit_window(w, i)) return;
   std::string have;

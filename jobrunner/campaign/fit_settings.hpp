@@ -31,7 +31,7 @@ FitWindow resolve_fit_window(const db::Store& store, const FitWindow& given,
                              const FitOverride& which);
 
 // The I of the grid's points, ascending (any Q).
-std::vector<double> grid_inertial_numbers(const ResultGrid& grid);
+std::vector<double> grid_inertials(const ResultGrid& grid);
 // ParameterError when no point of the grid lies in the window: names the
 // window and the I the data have (or that there are no results yet).
 void require_points_in_window(const ResultGrid& grid, const FitWindow& w);

@@ -52,19 +52,17 @@ TaskCost print_plan_row(const RunParams& p, bool warm, std::optional<db::TaskSta
   // A frictional task says its mu_p at the end of its row.
   const std::string mu_p = p.friction > 0 ? "; mu_p = " + number_text(p.friction) : "";
   if (state == db::TaskState::Done) {
-    std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)%s\n", p.aspect_ratio,
-                p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles,
-                mu_p.c_str());
+    std::printf("%-6g %-9.3g %-5llu %-6zu (already in the database)%s\n", p.q, p.inertial,
+                static_cast<unsigned long long>(p.seed), p.particles, mu_p.c_str());
     return {};
   }
   const TaskCost c = model.estimate(p, warm);
   const std::string where =
       (state ? " [" + std::string(db::state_name(*state)) + " in the database]" : "") + mu_p;
-  std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.aspect_ratio,
-              p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles, c.strain,
-              c.steps, format_duration(c.cpu_seconds).c_str(),
-              format_duration(c.cpu_seconds_max).c_str(), c.speed_from.c_str(),
-              (c.strain_from + where).c_str());
+  std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.q, p.inertial,
+              static_cast<unsigned long long>(p.seed), p.particles, c.strain, c.steps,
+              format_duration(c.cpu_seconds).c_str(), format_duration(c.cpu_seconds_max).c_str(),
+              c.speed_from.c_str(), (c.strain_from + where).c_str());
   return c;
 }
 
@@ -127,9 +125,9 @@ std::vector<PlannedTask> expand_submission(const SubmitRequest& o) {
       for (auto seed : seeds)
         for (std::size_t k = 0; k < is.size(); ++k) {
           RunParams p = base;
-          p.aspect_ratio = q;
+          p.q = q;
           p.friction = mu_p;
-          p.inertial_number = is[k];
+          p.inertial = is[k];
           p.seed = seed;
           const RunParams fresh = p;
           const bool child = o.warm_start && k > 0;
@@ -151,8 +149,8 @@ std::pair<int, int> queue_tasks(db::Store& store, const std::vector<PlannedTask>
   std::optional<std::int64_t> parent;
   for (const auto& t : plan) {
     db::TaskSpec spec;
-    spec.q = t.p.aspect_ratio;
-    spec.inertial = t.p.inertial_number;
+    spec.q = t.p.q;
+    spec.inertial = t.p.inertial;
     spec.seed = t.p.seed;
     spec.params_json = to_json(t.p);
     spec.hash = params_hash(t.p);

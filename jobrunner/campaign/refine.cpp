@@ -232,8 +232,8 @@ int submit_seeds(db::Store& store, const std::vector<db::Task>& existing, const 
       p.seed = ++seed;
     } while (hashes.count(params_hash(p)));
     db::TaskSpec spec;
-    spec.q = p.aspect_ratio;
-    spec.inertial = p.inertial_number;
+    spec.q = p.q;
+    spec.inertial = p.inertial;
     spec.seed = p.seed;
     spec.params_json = to_json(p);
     spec.hash = params_hash(p);

@@ -296,7 +296,7 @@ int submit_study(const Study& s, const StudyOptions& o) {
     const auto [a, p] = queue_tasks(store, {{r.p, false, r.fresh}}, o.list_tasks);
     if (a > 0)
       std::printf("repair: Q = %g, I = %g, seed %llu again from a fresh packing, strain-max %s\n",
-                  r.p.aspect_ratio, r.p.inertial_number, static_cast<unsigned long long>(r.p.seed),
+                  r.p.q, r.p.inertial, static_cast<unsigned long long>(r.p.seed),
                   number_text(r.p.strain_max).c_str());
     added += a;
     present += p;

@@ -218,10 +218,10 @@ std::vector<std::pair<std::string, std::string>> study_summary(const Study& s) {
   std::string axes =
       "Q = " +
       axis_text<double>(
-          tasks, [](const RunParams& p) { return p.aspect_ratio; }, number_of) +
+          tasks, [](const RunParams& p) { return p.q; }, number_of) +
       "; I = " +
       axis_text<double, double (*)(const RunParams&), std::greater<double>>(
-          tasks, [](const RunParams& p) { return p.inertial_number; }, inertial_text) +
+          tasks, [](const RunParams& p) { return p.inertial; }, inertial_text) +
       "; seeds " +
       axis_text<std::uint64_t>(
           tasks, [](const RunParams& p) { return p.seed; }, integer_of) +

@@ -445,9 +445,9 @@ class Reader {
 
   void check_floors(const PlannedTask& t, const TomlValue& b, const std::string& where) const {
     const RunParams& p = t.p;
-    const bool rod = p.aspect_ratio > 1.0;
-    const std::string task = "the task Q = " + number_text(p.aspect_ratio) +
-                             ", I = " + number_text(p.inertial_number, "%.4g") + ", seed " +
+    const bool rod = p.q > 1.0;
+    const std::string task = "the task Q = " + number_text(p.q) +
+                             ", I = " + number_text(p.inertial, "%.4g") + ", seed " +
                              std::to_string(p.seed);
     const double average = rod ? floors_.strain_average_rods : floors_.strain_average_spheres;
     if (p.strain_average < average)

@@ -54,13 +54,13 @@ std::vector<double> parse_list(const std::string& option, const std::string& tex
 int submit_command(const SubmitOptions& o, const CLI::App& app) {
   // Validate everything before writing anything.
   SubmitRequest r;
-  r.q = app.count("--q") ? parse_list("--q", o.q) : std::vector<double>{o.run.params.aspect_ratio};
+  r.q = app.count("--q") ? parse_list("--q", o.q) : std::vector<double>{o.run.params.q};
   std::vector<double>& is = r.inertial;
   if (app.count("--inertial")) is = parse_list("--inertial", o.inertial);
   if (app.count("--log10-inertial"))
     for (double l : parse_list("--log10-inertial", o.log10_inertial))
       is.push_back(std::pow(10.0, l));
-  if (is.empty()) is.push_back(o.run.params.inertial_number);
+  if (is.empty()) is.push_back(o.run.params.inertial);
   if (app.count("--seeds")) {
     for (double s : parse_list("--seeds", o.seeds)) {
       if (s < 0 || s != std::floor(s) || s > 9e15)

@@ -200,7 +200,7 @@ std::vector<std::string> expand_config(const std::vector<std::string>& args, con
 
 RunParams finalize(const RunOptions& o, bool check) {
   RunParams p = o.params;
-  if (o.log10_inertial) p.inertial_number = std::pow(10.0, *o.log10_inertial);
+  if (o.log10_inertial) p.inertial = std::pow(10.0, *o.log10_inertial);
   if (o.force_rod_path) p.path = PathChoice::Rod;
   if (o.dissipation_map) p.dissipation_map = DissipationMapMode::On;
   if (check) validate(p);

@@ -17,9 +17,7 @@ namespace {
 std::string result_json(const RunParams& p, const RunResult& r, double wall, double shear_wall,
                         const observe::DissipationMap* map, int threads, const char* kernel) {
   JsonObject j;
-  j.number("q", p.aspect_ratio)
-      .number("inertial", p.inertial_number)
-      .integer("seed", static_cast<long long>(p.seed));
+  j.number("q", p.q).number("inertial", p.inertial).integer("seed", static_cast<long long>(p.seed));
   j.integer("particles", static_cast<long long>(p.particles));
   j.string("control", p.volume_fraction > 0 ? "volume" : "stress");
   // Each quantity under its results column's name: the measured I is
@@ -51,7 +49,7 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
   j.number("gamma_dot", r.gamma_dot).number("lx", r.lx).number("lz", r.lz);
   j.array("velocity_profile_y", r.profile_y).array("velocity_profile_vx", r.profile_vx);
   j.number("velocity_profile_max_deviation", r.profile_max_deviation);
-  if (p.aspect_ratio > 1.0) {
+  if (p.q > 1.0) {
     j.array("theta_bins_deg", r.theta_bin_centres_deg).array("theta_pdf", r.theta_pdf);
   }
   if (map != nullptr) {
@@ -79,15 +77,15 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
 }
 
 void print_table(const RunParams& p, const RunResult& r, double wall) {
-  std::printf("rodflow run: Q = %g, I = %g, seed %llu, N = %zu, %s control\n", p.aspect_ratio,
-              p.inertial_number, static_cast<unsigned long long>(p.seed), p.particles,
+  std::printf("rodflow run: Q = %g, I = %g, seed %llu, N = %zu, %s control\n", p.q, p.inertial,
+              static_cast<unsigned long long>(p.seed), p.particles,
               p.volume_fraction > 0 ? "volume" : "stress");
   std::printf("steady state from strain %.3g, averaged over strain %.3g, %llu samples (%s)\n",
               r.strain_steady, r.strain_averaged, static_cast<unsigned long long>(r.samples),
               stop_reason_name(r.stop_reason));
   for (const auto& e : r.estimates) {
     const observe::QuantityInfo* q = observe::find_quantity(e.name);
-    if (q != nullptr && !observe::applies_to(*q, p.aspect_ratio, p.friction)) continue;
+    if (q != nullptr && !observe::applies_to(*q, p.q, p.friction)) continue;
     std::printf("  %-12s %14.6g +- %-12.3g%s\n", e.name.c_str(), e.value.mean, e.value.error,
                 e.value.converged ? "" : " (error not converged: average longer)");
   }

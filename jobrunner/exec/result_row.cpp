@@ -27,7 +27,7 @@ db::ResultRow result_row(const TaskRecord& rec, const std::string& host) {
   // Every quantity with a results column; one undefined for this run
   // (orientation of spheres, friction of a frictionless run) stays NULL.
   for (const auto& q : observe::kQuantities) {
-    if (q.column.empty() || !observe::applies_to(q, p.aspect_ratio, p.friction)) continue;
+    if (q.column.empty() || !observe::applies_to(q, p.q, p.friction)) continue;
     put(std::string(q.column), std::string(q.name));
   }
   row.values.push_back({"strain_averaged", r.strain_averaged});

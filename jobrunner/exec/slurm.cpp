@@ -285,8 +285,7 @@ std::vector<Report> survey(const Squeue& q, const std::vector<Element>& elements
 void print_report(const Report& r) {
   if (r.task) {
     std::printf("task %lld (Q = %g, I = %g, seed %llu) element %s: %s: %s\n",
-                static_cast<long long>(r.task_id), r.task->params.aspect_ratio,
-                r.task->params.inertial_number,
+                static_cast<long long>(r.task_id), r.task->params.q, r.task->params.inertial,
                 static_cast<unsigned long long>(r.task->params.seed), r.element.c_str(),
                 kind_name(r.kind), r.detail.c_str());
   } else {

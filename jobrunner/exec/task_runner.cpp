@@ -240,8 +240,8 @@ std::vector<std::string> stability_warnings(const RunParams& p) {
     w.push_back("restitution " + std::to_string(p.restitution) +
                 " dissipates (almost) nothing: frictionless grains then heat up under shear "
                 "without reaching a steady state");
-  if (p.inertial_number > 0.3)
-    w.push_back("inertial number " + std::to_string(p.inertial_number) +
+  if (p.inertial > 0.3)
+    w.push_back("inertial number " + std::to_string(p.inertial) +
                 " is in the collisional regime, beyond the dense-flow range");
   return w;
 }

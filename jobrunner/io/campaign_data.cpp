@@ -241,8 +241,8 @@ std::vector<ImportRow> read_results_csv(const std::string& file,
     } catch (const std::exception& e) {
       throw ParameterError(where + ": bad params_json: " + e.what());
     }
-    r.spec.q = p.aspect_ratio;
-    r.spec.inertial = p.inertial_number;
+    r.spec.q = p.q;
+    r.spec.inertial = p.inertial;
     r.spec.seed = p.seed;
     r.spec.params_json = to_json(p);
     r.spec.hash = params_hash(p);

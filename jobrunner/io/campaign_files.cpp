@@ -117,7 +117,7 @@ void write_task_files(const std::string& dir, const TaskFile& t) {
   write_file_atomic(dir + "/params.json", to_json(t.params) + "\n");
   JsonObject j;
   j.string("format", kTaskFormat).integer("task_id", t.task_id).string("hash", t.hash);
-  j.number("q", t.params.aspect_ratio).number("inertial", t.params.inertial_number);
+  j.number("q", t.params.q).number("inertial", t.params.inertial);
   j.string("seed", std::to_string(t.params.seed));
   if (t.parent_id) j.integer("parent_id", *t.parent_id).string("parent_dir", t.parent_dir);
   write_file_atomic(dir + "/task.json", j.str() + "\n");

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "snapshot.hpp"
 #include "store.hpp"
 
 namespace rodflow::db {
@@ -83,6 +84,29 @@ double value_of(const Store::ResultRecord& r, std::string_view name) {
   return std::nan("");
 }
 
+// The rows of `sql` on the file at `path`, columns joined by '|' (NULL as
+// "NULL"); a statement that does not prepare fails the test.
+std::vector<std::string> rows_of(const std::string& path, const std::string& sql) {
+  sqlite3* raw = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(raw, sql.c_str(), -1, &st, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(raw) << " in " << sql;
+  std::vector<std::string> out;
+  while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
+    std::string line;
+    for (int k = 0; k < sqlite3_column_count(st); ++k) {
+      const auto* t = sqlite3_column_text(st, k);
+      if (k) line += '|';
+      line += t ? reinterpret_cast<const char*>(t) : "NULL";
+    }
+    out.push_back(line);
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(raw);
+  return out;
+}
+
 TEST(TaskStateNames, RoundTrip) {
   for (auto s : {TaskState::Queued, TaskState::Running, TaskState::Done, TaskState::Failed,
                  TaskState::Cancelled}) {
@@ -105,7 +129,7 @@ TEST_F(StoreTest, OpensInWalModeAndRecordsTheSchemaVersion) {
     return v;
   };
   EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");  // persistent in the file
-  EXPECT_EQ(scalar("PRAGMA user_version"), "8");
+  EXPECT_EQ(scalar("PRAGMA user_version"), "9");
   // A schema newer than the code is refused rather than misread.
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -124,6 +148,10 @@ constexpr const char* kCurvesV2 =
 constexpr const char* kCurvesFixedV2 =
     "CREATE VIEW curves_fixed AS SELECT q, quantity, value, error, coefficient, alpha, points, "
     "reduced_chi2 FROM curves WHERE fit = 'fixed'";
+// The tasks column of the inertial number in schemas 1-8 (RENAME COLUMN
+// rewrites the views that name it).
+constexpr const char* kInertialBeforeV9 =
+    "ALTER TABLE tasks RENAME COLUMN inertial TO inertial_number";
 constexpr const char* kResultsFullV2 =
     "CREATE VIEW results_full AS SELECT t.id AS task_id, t.q AS q, t.inertial_number AS "
     "inertial, t.seed AS seed, r.* FROM results r JOIN tasks t ON t.id = r.task_id";
@@ -140,7 +168,7 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
   for (const char* sql :
-       {"ALTER TABLE results DROP COLUMN strain_steady",
+       {kInertialBeforeV9, "ALTER TABLE results DROP COLUMN strain_steady",
         "ALTER TABLE results DROP COLUMN strain_total",
         "ALTER TABLE results DROP COLUMN stop_reason",
         "ALTER TABLE results DROP COLUMN cpu_seconds", "ALTER TABLE tasks DROP COLUMN slurm_job",
@@ -150,11 +178,101 @@ TEST_F(StoreTest, MigratesAVersion2DatabaseKeepingItsResults) {
         kCurvesFixedV2, "DROP VIEW results_full", kResultsFullV2, "PRAGMA user_version = 2"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
+  ASSERT_EQ(rows_of(path_, "SELECT inertial_number FROM tasks"), std::vector<std::string>{"0.01"});
   Store s = open();
   const auto res = s.results({});
   ASSERT_EQ(res.size(), 1u);
   EXPECT_EQ(res[0].value("mu"), 0.25);
+  EXPECT_EQ(res[0].inertial, 1e-2);
   EXPECT_TRUE(std::isnan(res[0].value("strain_steady")));
+  // Schema 9's column name; the views (schema 2's results_by_point, as the
+  // file has no vocabulary) give the same columns as before.
+  EXPECT_EQ(rows_of(path_, "SELECT inertial FROM tasks"), std::vector<std::string>{"0.01"});
+  EXPECT_EQ(rows_of(path_, "SELECT q, inertial, friction, seed, mu FROM results_full"),
+            std::vector<std::string>{"2.0|0.01|0|7|0.25"});
+  EXPECT_EQ(rows_of(path_, "SELECT q, inertial, friction, seeds, mu, s_err FROM results_by_point"),
+            std::vector<std::string>{"2.0|0.01|0|1|0.25|NULL"});
+}
+
+// A version-8 database (the inertial number in tasks.inertial_number, a
+// declared vocabulary) is migrated on open: the column is `inertial`, every
+// row reads back by it, and the views give the columns they gave before.
+TEST_F(StoreTest, MigratesAVersion8DatabaseRenamingTheInertialColumn) {
+  const std::vector<QuantityColumn> vocabulary = {
+      {"mu", "mu", "1", "\\mu", "friction", "all", "alpha", true}};
+  {
+    Store s = open();
+    s.declare_quantities(vocabulary);
+    const auto id = s.submit(spec(2.0, 1e-2, 7)).first;
+    s.submit(spec(2.0, 3e-2, 7));
+    const auto c = *s.claim("h", self(), kLease);
+    ASSERT_EQ(c.task.id, id);
+    ResultRow r;
+    r.values = {{"mu", 0.25}, {"mu_err", 0.5}};
+    ASSERT_TRUE(s.complete(id, c.token, c.attempt_id, r));
+  }
+  const std::string views = "SELECT name, sql FROM sqlite_master WHERE type = 'view' ORDER BY name";
+  const auto views_v9 = rows_of(path_, views);
+  const std::vector<std::string> full = {"1|2.0|0.01|0|7|0.25|0.5"};
+  const std::vector<std::string> point = {"2.0|0.01|0|1|0.25|0.5"};
+  const std::vector<std::string> long_rows = {"1|2.0|0.01|7|mu|1|0.25|0.5"};
+  const std::string full_sql =
+      "SELECT task_id, q, inertial, friction, seed, mu, mu_err FROM results_full";
+  const std::string point_sql =
+      "SELECT q, inertial, friction, seeds, mu, mu_err FROM results_by_point";
+  const std::string long_sql =
+      "SELECT task_id, q, inertial, seed, quantity, unit, mean, error FROM results_long";
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+  for (const char* sql : {kInertialBeforeV9, "PRAGMA user_version = 8"})
+    ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+  sqlite3_close(raw);
+  // The file is one of schema 8: the old column, views over it.
+  ASSERT_EQ(rows_of(path_, "SELECT id, inertial_number FROM tasks ORDER BY id"),
+            (std::vector<std::string>{"1|0.01", "2|0.03"}));
+  ASSERT_EQ(rows_of(path_, full_sql), full);
+  // A read-only open (no migration) reads the old column by the new name.
+  {
+    const Rows old = ReadOnly(path_).done_results();
+    ASSERT_GE(old.names.size(), 4u);
+    EXPECT_EQ(old.names[2], "inertial");
+    ASSERT_EQ(old.rows.size(), 1u);
+    EXPECT_EQ(old.rows[0][2].real, 1e-2);
+  }
+  Store s = open();
+  EXPECT_EQ(rows_of(path_, "PRAGMA user_version"), std::vector<std::string>{"9"});
+  EXPECT_EQ(rows_of(path_,
+                    "SELECT count(*) FROM pragma_table_info('tasks') WHERE name = "
+                    "'inertial_number'"),
+            std::vector<std::string>{"0"});
+  EXPECT_EQ(rows_of(path_, "SELECT id, inertial FROM tasks ORDER BY id"),
+            (std::vector<std::string>{"1|0.01", "2|0.03"}));
+  EXPECT_EQ(s.task(1)->inertial, 1e-2);
+  EXPECT_EQ(s.task(2)->inertial, 3e-2);
+  const auto res = s.results({});
+  ASSERT_EQ(res.size(), 1u);
+  EXPECT_EQ(res[0].inertial, 1e-2);
+  Filter fi;
+  fi.inertial = 3e-2;
+  ASSERT_EQ(s.tasks(fi).size(), 1u);
+  EXPECT_EQ(s.tasks(fi)[0].id, 2);
+  // The views: the same columns and rows as before, and the same text as a
+  // file created at schema 9.
+  EXPECT_EQ(rows_of(path_, full_sql), full);
+  EXPECT_EQ(rows_of(path_, point_sql), point);
+  EXPECT_EQ(rows_of(path_, long_sql), long_rows);
+  EXPECT_EQ(rows_of(path_, views), views_v9);
+  {
+    const Rows now = ReadOnly(path_).done_results();
+    ASSERT_GE(now.names.size(), 4u);
+    EXPECT_EQ(now.names[2], "inertial");
+    ASSERT_EQ(now.rows.size(), 1u);
+    EXPECT_EQ(now.rows[0][2].real, 1e-2);
+  }
+  // New tasks go into the renamed column.
+  s.submit(spec(1.0, 5e-2, 1));
+  EXPECT_EQ(rows_of(path_, "SELECT inertial FROM tasks WHERE id = 3"),
+            std::vector<std::string>{"0.05"});
 }
 
 TEST_F(StoreTest, ReopeningKeepsTheTasks) {
@@ -376,11 +494,11 @@ TEST_F(StoreTest, MigratesAVersion3DatabaseKeepingItsTasks) {
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
   for (const char* sql :
-       {"ALTER TABLE tasks DROP COLUMN slurm_job", "ALTER TABLE tasks DROP COLUMN slurm_index",
-        "ALTER TABLE tasks DROP COLUMN task_dir", "DROP TABLE quantities",
-        "ALTER TABLE results DROP COLUMN errors_not_converged", "DROP TABLE settings",
-        "DROP VIEW curves_fixed", "DROP TABLE curves", kCurvesV2, kCurvesFixedV2,
-        "DROP VIEW results_full", kResultsFullV2, "PRAGMA user_version = 3"})
+       {kInertialBeforeV9, "ALTER TABLE tasks DROP COLUMN slurm_job",
+        "ALTER TABLE tasks DROP COLUMN slurm_index", "ALTER TABLE tasks DROP COLUMN task_dir",
+        "DROP TABLE quantities", "ALTER TABLE results DROP COLUMN errors_not_converged",
+        "DROP TABLE settings", "DROP VIEW curves_fixed", "DROP TABLE curves", kCurvesV2,
+        kCurvesFixedV2, "DROP VIEW results_full", kResultsFullV2, "PRAGMA user_version = 3"})
     ASSERT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
   sqlite3_close(raw);
   Store s = open();

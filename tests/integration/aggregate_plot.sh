@@ -149,7 +149,7 @@ check "refine submits new seeds ($n_new)" test "$n_new" -gt 0
 check "refine: new seeds only, cold starts" test \
   "$(sql c.db "select count(*) from tasks where state = 'queued' and (seed < 2 or parent_id is not null)")" = 0
 check "refine: at most 3 seeds per point" test \
-  "$(sql c.db "select max(c) from (select count(*) c from tasks group by q, inertial_number)")" -le 3
+  "$(sql c.db "select max(c) from (select count(*) c from tasks group by q, inertial)")" -le 3
 "$RODFLOW" refine --db c.db --target-error-quasistatic 1e-4 --i-min 0.02 --i-max 0.3 > refine2.out
 check "refine waits for queued tasks" grep -q "still queued or running" refine2.out
 "$RODFLOW" refine --db c.db --target-error-quasistatic 0 > refine_bad.out 2>&1
@@ -173,10 +173,10 @@ for q in 1 1.5; do
     from (select count(*) n, (sum(r.mu * r.mu) - sum(r.mu) * sum(r.mu) / count(*)) / (count(*) - 1) var,
                  sum(r.mu_err * r.mu_err) / count(*) rms2
           from results r join tasks t on t.id = r.task_id where t.q = $q and $STEADY
-          group by t.inertial_number having count(*) >= 3)")
+          group by t.inertial having count(*) >= 3)")
   ratio=${want%|*} dof=${want#*|}
   few=$(sql cal.db "select count(*) from (select 1 from results r join tasks t on t.id = r.task_id
-          where t.q = $q and $STEADY group by t.inertial_number having count(*) < 3)")
+          where t.q = $q and $STEADY group by t.inertial having count(*) < 3)")
   check "calibration Q = $q: at least 4 dof from the seeds ($dof)" test "${dof:-0}" -ge 4
   shown=$(printf '%.2f' "$ratio")
   if [ "$few" -gt 0 ] && awk "BEGIN { exit !($ratio > 1 && \"$shown\" + 0 > 1) }"; then
@@ -188,7 +188,7 @@ for q in 1 1.5; do
   fi
 done
 check "calibration: Q = 1 keeps a point with fewer than 3 seeds" \
-  test "$(sql cal.db "select count(*) from tasks where q = 1 and inertial_number = 0.025 and state = 'done'")" = 1
+  test "$(sql cal.db "select count(*) from tasks where q = 1 and inertial = 0.025 and state = 'done'")" = 1
 "$RODFLOW" cancel --db c.db --state queued > /dev/null
 
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
@@ -239,7 +239,7 @@ print(c.early_fresh_rods(rows))")
   check "report without files or data: says why" grep -q "the HDF5 files are not readable here" rep3.md
   # An empty map (a run stopped right after its map was restarted) is named and left out.
   cp -r w wempty
-  tid=$(sql c.db "select id from tasks where q = 2 and inertial_number = 0.2")
+  tid=$(sql c.db "select id from tasks where q = 2 and inertial = 0.2")
   /usr/bin/python3 -c "import h5py; f = h5py.File('wempty/task-$tid/output.h5', 'r+'); f['dissipation/power_density'][...] = 0"
   "${REPORT[@]}" --out rep4.md --workdir wempty > /dev/null 2> rep4.err
   check "empty map named" grep -q "empty maps left out .*task $tid (Q = 2" rep4.md

@@ -255,7 +255,7 @@ check "kill: then 4 tasks done" \
   test "$(sql "$TMP/killed.db" "select count(*) from tasks where state = 'done'")" = 4
 check "kill: a task resumed from its checkpoint" \
   test "$(sql "$TMP/killed.db" "select count(*) from attempts")" -gt 4
-results() { sql "$1" "select t.q, t.inertial_number, r.mu, r.phi, r.z, r.n1, r.steps from results r join tasks t on t.id = r.task_id order by t.q, t.inertial_number"; }
+results() { sql "$1" "select t.q, t.inertial, r.mu, r.phi, r.z, r.n1, r.steps from results r join tasks t on t.id = r.task_id order by t.q, t.inertial"; }
 check "kill: the results are the calm run's, bit for bit" \
   test "$(results "$TMP/killed.db")" = "$(results "$TMP/calm.db")"
 "$R" campaign status "$TMP/killed.toml" --db "$TMP/killed.db" > "$TMP/status-end" 2>&1

@@ -182,7 +182,7 @@ check "status shows the failure" grep -q "numerical blow-up" fstatus.out
 # --- warm start chain -------------------------------------------------------
 "$RODFLOW" submit --db warm.db --q 1 --inertial 0.05,0.1 --seeds 1 "${SMALL[@]}" --warm-start > warm.out
 check "warm: chain recorded" test "$(sql warm.db "select parent_id from tasks where id=2")" = 1
-check "warm: highest I first" test "$(sql warm.db "select inertial_number from tasks where id=1")" = 0.1
+check "warm: highest I first" test "$(sql warm.db "select inertial from tasks where id=1")" = 0.1
 "$RODFLOW" worker --db warm.db --workdir warm --until-empty --quiet
 check "warm: both done" test "$(sql warm.db "select count(*) from tasks where state='done'")" = 2
 check "warm: child started from the parent" grep -q "warm-started from the final state of task 1" warm/logs/*.log

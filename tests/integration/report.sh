@@ -80,10 +80,10 @@ check "campaign done" test "$(sql c.db "select count(*) from tasks where state='
 "$RODFLOW" submit --db c.db --q 1 --inertial 0.4,0.3,0.025 --seeds 1 "${SMALL[@]}" > /dev/null
 sql c.db "update tasks set state = 'failed', attempts = 3,
             last_error = 'blow-up <script>alert(1)</script> & \"x\" < y' || char(10) || 'line 2'
-          where inertial_number = 0.4;
+          where inertial = 0.4;
           update tasks set state = 'running', lease_owner = 'vm:<b>7</b>', lease_token = 't',
             lease_expiry = 1e12, heartbeat = strftime('%s', 'now'), progress = 0.25,
-            progress_text = 'shear <i>25 %</i>' where inertial_number = 0.3"
+            progress_text = 'shear <i>25 %</i>' where inertial = 0.3"
 WINDOW=(--i-min 0.02 --i-max 0.3)
 start=$(date +%s%N)
 "$RODFLOW" report --db c.db --out report.html --workdir w "${WINDOW[@]}" > report.out 2> report.err

@@ -5,7 +5,8 @@
 #   migrates to the current schema, keeps its results bit for bit, gains the
 #   quantities table, the vocabulary's columns and the results_long view; its
 #   task hashes are the ones this build computes (a resubmission adds nothing);
-#   its queued task runs and stores every result quantity.
+#   its queued task runs and stores every result quantity; its column
+#   tasks.inertial_number is tasks.inertial (schema 9), values and views kept.
 # - docs/reference/quantities.md and parameters.md hold `rodflow quantities`
 #   and `rodflow parameters --format markdown`, and scripts/reference_docs.sh
 #   --check finds every generated reference page up to date; every parameter
@@ -27,12 +28,24 @@ sqlite3 v3.db < "$SRC/tests/data/schema-v3.sql"
 check "fixture is schema 3" test "$(sql v3.db 'pragma user_version')" = 3
 before="$(sql v3.db "select task_id, quote(mu), quote(mu_err), quote(phi), quote(theta_av), quote(s), quote(z) from results order by task_id")"
 hashes_before="$(sql v3.db "select params_hash from tasks order by id")"
+inertial_before="$(sql v3.db "select id, quote(inertial_number) from tasks order by id")"
+full_before="$(sql v3.db "select task_id, quote(q), quote(inertial), seed, quote(mu) from results_full order by task_id")"
 
 "$RODFLOW" status --db v3.db > status.out 2>&1
 check "status reads the old file" grep -q "done 3" status.out
 check "migrated to the current schema" test "$(sql v3.db 'pragma user_version')" -ge 5
 after="$(sql v3.db "select task_id, quote(mu), quote(mu_err), quote(phi), quote(theta_av), quote(s), quote(z) from results order by task_id")"
 check "old results unchanged, bit for bit" test "$before" = "$after"
+# Schema 9: tasks.inertial_number is tasks.inertial, the parameter's name;
+# the views give the columns and rows they gave.
+check "tasks.inertial_number is now tasks.inertial, bit for bit" test \
+  "$inertial_before" = "$(sql v3.db "select id, quote(inertial) from tasks order by id")"
+check "no column inertial_number left" test \
+  "$(sql v3.db "select count(*) from pragma_table_info('tasks') where name = 'inertial_number'")" = 0
+check "results_full gives the same q, inertial, seed and mu" test \
+  "$full_before" = "$(sql v3.db "select task_id, quote(q), quote(inertial), seed, quote(mu) from results_full order by task_id")"
+check "results_by_point names the inertial number inertial" test \
+  "$(sql v3.db "select count(*) from results_by_point where inertial > 0")" -ge 1
 check "quantities table from the vocabulary" test \
   "$(sql v3.db "select unit from quantities where name = 'theta_av'")" = degree
 check "every results column of the vocabulary is described" test \

@@ -16,9 +16,9 @@ inline Simulation prepared_packing(double q, std::size_t particles, double inert
                                    std::uint64_t seed = 1, double friction = 0.0) {
   RunParams p;
   p.friction = friction;
-  p.aspect_ratio = q;
+  p.q = q;
   p.particles = particles;
-  p.inertial_number = inertial;
+  p.inertial = inertial;
   p.volume_fraction = phi;
   p.seed = seed;
   ShearRun run(p);

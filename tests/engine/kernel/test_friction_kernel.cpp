@@ -29,9 +29,9 @@ namespace {
 
 RunParams frictional(double q, double mu) {
   RunParams p;
-  p.aspect_ratio = q;
+  p.q = q;
   p.particles = 300;
-  p.inertial_number = 0.1;
+  p.inertial = 0.1;
   p.volume_fraction = 0.6;
   p.friction = mu;
   return p;
@@ -198,8 +198,8 @@ TEST(FrictionHistory, SurvivesRebuildsAndRenumberingAtEveryStep) {
 // Checkpoints.
 RunParams small_run(double q) {
   RunParams p;
-  p.aspect_ratio = q;
-  p.inertial_number = 0.1;
+  p.q = q;
+  p.inertial = 0.1;
   p.particles = 150;
   p.strain_equilibrate = 0.3;
   p.strain_average = 0.3;

@@ -66,8 +66,8 @@ TEST(DissipationMap, PointsLandInTheirRings) {
 
 TEST(DissipationMap, OnOrOffTheDynamicsAreIdenticalAndTheMapHoldsAllTheDissipation) {
   RunParams p;
-  p.aspect_ratio = 1.5;
-  p.inertial_number = 0.1;
+  p.q = 1.5;
+  p.inertial = 0.1;
   p.particles = 150;
   p.strain_equilibrate = 0.2;
   p.strain_average = 0.4;

@@ -74,9 +74,9 @@ TEST(Quantities, LookupByName) {
 // (record_sample fills each one: a forgotten computation would be NaN).
 void expect_sampled(double q, double friction = 0.0) {
   RunParams p;
-  p.aspect_ratio = q;
+  p.q = q;
   p.friction = friction;
-  p.inertial_number = 0.1;
+  p.inertial = 0.1;
   p.particles = 150;
   p.strain_equilibrate = 0.2;
   p.strain_average = 0.2;
@@ -128,7 +128,7 @@ TEST(Quantities, TargetQuantitiesComeFromTheTable) {
   p.friction = 0.5;
   for (const auto& q : kQuantities) {
     p.target_quantity = std::string(q.name);
-    p.aspect_ratio = 1.5;
+    p.q = 1.5;
     bool ok = true;
     try {
       validate(p);

@@ -123,7 +123,7 @@ TEST(RunParameters, DefaultsLieInsideTheirRanges) {
   const observe::QuantityInfo* target = observe::find_quantity(d.target_quantity);
   ASSERT_NE(target, nullptr);
   EXPECT_TRUE(target->target);
-  EXPECT_TRUE(observe::applies_to(*target, d.aspect_ratio, d.friction));
+  EXPECT_TRUE(observe::applies_to(*target, d.q, d.friction));
   EXPECT_EQ(error_of(d), "");
 }
 

@@ -12,8 +12,8 @@ namespace {
 
 RunParams small_run() {
   RunParams p;
-  p.aspect_ratio = 1.0;
-  p.inertial_number = 0.1;
+  p.q = 1.0;
+  p.inertial = 0.1;
   p.particles = 150;
   p.strain_equilibrate = 0.5;
   p.strain_average = 0.5;
@@ -35,13 +35,13 @@ TEST(Validate, AcceptsTheDefaults) { EXPECT_EQ(error_of(RunParams{}), ""); }
 
 TEST(Validate, RejectsBadValuesNamingThem) {
   RunParams p;
-  p.aspect_ratio = 0.9;
+  p.q = 0.9;
   EXPECT_NE(error_of(p).find("aspect ratio q = 0.9"), std::string::npos) << error_of(p);
   p = RunParams{};
-  p.inertial_number = 0.0;
+  p.inertial = 0.0;
   EXPECT_NE(error_of(p).find("inertial number I = 0"), std::string::npos);
   p = RunParams{};
-  p.inertial_number = -1e-3;
+  p.inertial = -1e-3;
   EXPECT_NE(error_of(p).find("inertial number I = -0.001 is not allowed: must be in (0, 1]"),
             std::string::npos)
       << error_of(p);
@@ -51,7 +51,7 @@ TEST(Validate, RejectsBadValuesNamingThem) {
   p.restitution = 1.2;
   EXPECT_NE(error_of(p).find("(0, 1]"), std::string::npos);
   p = RunParams{};
-  p.aspect_ratio = NAN;
+  p.q = NAN;
   EXPECT_NE(error_of(p), "");
   p = RunParams{};
   p.dt_fraction = 0.0;
@@ -62,7 +62,7 @@ TEST(Validate, RejectsBadValuesNamingThem) {
 
 TEST(Validate, RejectsABoxSmallerThanTwiceTheLongestParticle) {
   RunParams p;
-  p.aspect_ratio = 3.0;
+  p.q = 3.0;
   p.particles = 50;
   const std::string msg = error_of(p);
   EXPECT_NE(msg.find("twice the longest particle"), std::string::npos) << msg;
@@ -158,7 +158,7 @@ TEST(ShearRun, StrainBasedControllerHoldsSigmaYyAtHighIAndLowPressure) {
   for (const Case c : {Case{0.3, 1e-3}, Case{0.1, 1e-5}}) {
     RunParams p = small_run();
     p.particles = 200;
-    p.inertial_number = c.inertial;
+    p.inertial = c.inertial;
     p.pressure = c.pressure;
     p.strain_equilibrate = 1.0;
     p.strain_average = 1.0;
@@ -217,7 +217,7 @@ TEST(AutomaticStopping, TheDissipationMapHoldsTheAveragingStrainAtTheStop) {
   // comes only when the map's samples (reset with the steady start) span
   // the averaging strain, so the map is never empty.
   RunParams p = small_run();
-  p.aspect_ratio = 1.5;
+  p.q = 1.5;
   p.particles = 200;
   p.dissipation_map = DissipationMapMode::On;
   p.target_error = 0.02;
@@ -310,7 +310,7 @@ TEST(ShearRun, VolumeControlKeepsTheVolumeFraction) {
 
 TEST(ShearRun, RodsReportOrientation) {
   RunParams p = small_run();
-  p.aspect_ratio = 2.0;
+  p.q = 2.0;
   p.particles = 200;
   ShearRun run(p);
   while (!run.done()) run.advance(10000);

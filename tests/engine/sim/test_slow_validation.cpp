@@ -20,8 +20,8 @@ double mean_of(const std::vector<double>& v) {
 // state, for spheres and for rods.
 void check_controller(double q, std::size_t n) {
   RunParams p;
-  p.aspect_ratio = q;
-  p.inertial_number = 0.05;
+  p.q = q;
+  p.inertial = 0.05;
   p.particles = n;
   p.strain_equilibrate = 3.0;
   p.strain_average = 20.0;

@@ -31,7 +31,7 @@ struct Case {
 
 RunParams base() {
   RunParams p;
-  p.inertial_number = 0.1;
+  p.inertial = 0.1;
   p.particles = 200;
   p.strain_equilibrate = 1.5;
   p.strain_average = 1.0;
@@ -85,34 +85,34 @@ TEST_P(Corners, StableOrReported) { check_case(GetParam()); }
 
 // clang-format off
 INSTANTIATE_TEST_SUITE_P(Stress, Corners, ::testing::Values(
-    make("spheres I = 0.3", Expect::Stable, [](RunParams& p) { p.inertial_number = 0.3; }),
+    make("spheres I = 0.3", Expect::Stable, [](RunParams& p) { p.inertial = 0.3; }),
     make("rods Q = 2, I = 0.3", Expect::Stable, [](RunParams& p) {
-      p.aspect_ratio = 2; p.inertial_number = 0.3; p.particles = 300; }),
+      p.q = 2; p.inertial = 0.3; p.particles = 300; }),
     make("spheres I = 1e-3", Expect::Stable, [](RunParams& p) {
-      p.inertial_number = 1e-3; p.strain_equilibrate = 0.5; p.strain_average = 0.3; }),
+      p.inertial = 1e-3; p.strain_equilibrate = 0.5; p.strain_average = 0.3; }),
     make("dt = t_c/5", Expect::Stable, [](RunParams& p) { p.dt_fraction = 0.2; }),
     make("dt = t_c/4", Expect::Stable, [](RunParams& p) { p.dt_fraction = 0.25; }),
     make("rods Q = 2, dt = t_c/5", Expect::Stable, [](RunParams& p) {
-      p.aspect_ratio = 2; p.particles = 300; p.dt_fraction = 0.2; }),
+      p.q = 2; p.particles = 300; p.dt_fraction = 0.2; }),
     make("dt = t_c/3 refused", Expect::Refused, [](RunParams& p) { p.dt_fraction = 1.0 / 3; }),
     make("e = 0.05", Expect::Stable, [](RunParams& p) { p.restitution = 0.05; }),
     make("e = 1 (no damping)", Expect::Stable, [](RunParams& p) { p.restitution = 1.0; }),
     make("rods Q = 2, e = 1", Expect::Stable, [](RunParams& p) {
-      p.aspect_ratio = 2; p.particles = 300; p.restitution = 1.0; }),
+      p.q = 2; p.particles = 300; p.restitution = 1.0; }),
     make("p_y = 1e-5", Expect::Stable, [](RunParams& p) { p.pressure = 1e-5; }),
     make("p_y = 1e-1", Expect::Stable, [](RunParams& p) { p.pressure = 1e-1; }),
     make("p_y = 0.5, dt = t_c/4", Expect::BlowUp, [](RunParams& p) {
       p.pressure = 0.5; p.dt_fraction = 0.25; }),
-    make("Q = 6", Expect::Stable, [](RunParams& p) { p.aspect_ratio = 6; p.particles = 500; }),
+    make("Q = 6", Expect::Stable, [](RunParams& p) { p.q = 6; p.particles = 500; }),
     make("N = 50 spheres", Expect::Stable, [](RunParams& p) { p.particles = 50; }),
     make("N = 20000 spheres", Expect::Stable, [](RunParams& p) {
       p.particles = 20000; p.strain_equilibrate = 0.3; p.strain_average = 0.2; }),
     make("box barely larger (Q = 3, N = 250)", Expect::Stable, [](RunParams& p) {
-      p.aspect_ratio = 3; p.particles = 250; }),
+      p.q = 3; p.particles = 250; }),
     make("box too small after compression (Q = 3, N = 130)", Expect::Refused, [](RunParams& p) {
-      p.aspect_ratio = 3; p.particles = 130; }),
+      p.q = 3; p.particles = 130; }),
     make("box too small (Q = 3, N = 100)", Expect::Refused, [](RunParams& p) {
-      p.aspect_ratio = 3; p.particles = 100; }),
+      p.q = 3; p.particles = 100; }),
     make("overcompressed, phi = 0.85 (volume control)", Expect::StableOrBlowUp,
          [](RunParams& p) { p.volume_fraction = 0.85; })),
     [](const ::testing::TestParamInfo<Case>& info) {

@@ -20,8 +20,8 @@ using testing::MemoryArchive;
 
 RunParams params(double q) {
   RunParams p;
-  p.aspect_ratio = q;
-  p.inertial_number = 0.1;
+  p.q = q;
+  p.inertial = 0.1;
   p.particles = 150;
   p.strain_equilibrate = 0.3;
   p.strain_average = 0.4;

@@ -41,8 +41,7 @@ TEST(QueueSubmission, ExpandsToEveryCombinationOnceEachValid) {
   std::set<std::string> hashes;
   for (const auto& t : plan) {
     EXPECT_NO_THROW(validate(t.p));
-    EXPECT_TRUE(
-        points.insert({t.p.aspect_ratio, t.p.inertial_number, t.p.seed, t.p.friction}).second);
+    EXPECT_TRUE(points.insert({t.p.q, t.p.inertial, t.p.seed, t.p.friction}).second);
     EXPECT_TRUE(hashes.insert(params_hash(t.p)).second);
     EXPECT_FALSE(t.has_parent);  // no --warm-start
     EXPECT_EQ(t.p.particles, r.base.particles);
@@ -58,13 +57,12 @@ TEST(QueueSubmission, WarmStartChainsRunDownInI) {
   ASSERT_EQ(plan.size(), r.q.size() * r.inertial.size() * r.seeds.size());
   for (std::size_t k = 0; k < plan.size(); ++k) {
     const auto& t = plan[k];
-    const bool first =
-        k == 0 || plan[k - 1].p.aspect_ratio != t.p.aspect_ratio || plan[k - 1].p.seed != t.p.seed;
+    const bool first = k == 0 || plan[k - 1].p.q != t.p.q || plan[k - 1].p.seed != t.p.seed;
     EXPECT_EQ(t.has_parent, !first) << k;
     if (first) {
-      EXPECT_EQ(t.p.inertial_number, 1e-2) << k;
+      EXPECT_EQ(t.p.inertial, 1e-2) << k;
     } else {
-      EXPECT_LT(t.p.inertial_number, plan[k - 1].p.inertial_number) << k;
+      EXPECT_LT(t.p.inertial, plan[k - 1].p.inertial) << k;
       EXPECT_EQ(t.p.strain_equilibrate, r.strain_equilibrate_warm) << k;
     }
   }

@@ -22,8 +22,8 @@ namespace {
 
 RunParams small(double q, double inertial) {
   RunParams p;
-  p.aspect_ratio = q;
-  p.inertial_number = inertial;
+  p.q = q;
+  p.inertial = inertial;
   p.particles = 60;
   p.strain_equilibrate = 0.02;
   p.strain_average = 0.02;

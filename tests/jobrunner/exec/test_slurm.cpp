@@ -151,11 +151,11 @@ class SlurmSubmit : public ::testing::Test {
     std::vector<std::int64_t> ids;
     for (int k = 0; k < n; ++k) {
       RunParams p;
-      p.aspect_ratio = 2.0;
+      p.q = 2.0;
       p.seed = next_seed_++;
       db::TaskSpec s;
-      s.q = p.aspect_ratio;
-      s.inertial = p.inertial_number;
+      s.q = p.q;
+      s.inertial = p.inertial;
       s.seed = p.seed;
       s.params_json = to_json(p);
       s.hash = params_hash(p);

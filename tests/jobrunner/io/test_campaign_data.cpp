@@ -104,8 +104,8 @@ class ResultsCsv : public ::testing::Test {
   }
   static db::TaskSpec spec(const RunParams& p, std::optional<std::int64_t> parent = std::nullopt) {
     db::TaskSpec t;
-    t.q = p.aspect_ratio;
-    t.inertial = p.inertial_number;
+    t.q = p.q;
+    t.inertial = p.inertial;
     t.seed = p.seed;
     t.params_json = to_json(p);
     t.hash = params_hash(p);
@@ -114,8 +114,8 @@ class ResultsCsv : public ::testing::Test {
   }
   static RunParams params(double q, double inertial, std::uint64_t seed) {
     RunParams p;
-    p.aspect_ratio = q;
-    p.inertial_number = inertial;
+    p.q = q;
+    p.inertial = inertial;
     p.seed = seed;
     return p;
   }

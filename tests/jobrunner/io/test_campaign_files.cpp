@@ -33,8 +33,8 @@ class CampaignFilesTest : public ::testing::Test {
   static TaskFile task(std::uint64_t seed) {
     TaskFile t;
     t.task_id = 12;
-    t.params.aspect_ratio = 2.0;
-    t.params.inertial_number = 0.05;
+    t.params.q = 2.0;
+    t.params.inertial = 0.05;
     t.params.seed = seed;
     t.params.particles = 200;
     t.hash = params_hash(t.params);

@@ -44,8 +44,8 @@ class FrictionTaskFiles : public ::testing::TestWithParam<double> {
 
 TEST_P(FrictionTaskFiles, ResumeThroughHdf5IsBitIdentical) {
   RunParams p;
-  p.aspect_ratio = GetParam();
-  p.inertial_number = 0.1;
+  p.q = GetParam();
+  p.inertial = 0.1;
   p.particles = 150;
   p.strain_equilibrate = 0.3;
   p.strain_average = 0.3;
@@ -53,7 +53,7 @@ TEST_P(FrictionTaskFiles, ResumeThroughHdf5IsBitIdentical) {
   p.friction = 0.4;
   p.tangential_stiffness = 0.3;  // not the defaults: they must come back too
   p.tangential_damping = 0.7;
-  if (p.aspect_ratio > 1.0) p.dissipation_map = DissipationMapMode::On;
+  if (p.q > 1.0) p.dissipation_map = DissipationMapMode::On;
   ShearRun whole(p);
   finish(whole);
 
@@ -87,7 +87,7 @@ TEST_P(FrictionTaskFiles, ResumeThroughHdf5IsBitIdentical) {
   for (std::size_t k = 0; k < ra.estimates.size(); ++k)
     EXPECT_EQ(ra.estimates[k].value.mean, rb.estimates[k].value.mean) << ra.estimates[k].name;
   EXPECT_GT(ra.get("mobilisation").mean, 0.0);
-  if (p.aspect_ratio > 1.0) {
+  if (p.q > 1.0) {
     ASSERT_TRUE(whole.dissipation_map().tangential());
     EXPECT_TRUE(same_bits(whole.dissipation_map().normal_power_density(),
                           resumed.dissipation_map().normal_power_density()));

@@ -17,15 +17,15 @@ namespace {
 
 RunParams rods_slow() {
   RunParams p;
-  p.aspect_ratio = 2.0;
-  p.inertial_number = 3.1622776601683794e-3;
+  p.q = 2.0;
+  p.inertial = 3.1622776601683794e-3;
   p.seed = 7;
   p.particles = 250;
   return p;
 }
 RunParams with_target() {
   RunParams p;
-  p.aspect_ratio = 1.05;
+  p.q = 1.05;
   p.target_error = 0.002;
   p.target_quantity = "phi";
   p.strain_max = 60;
@@ -33,7 +33,7 @@ RunParams with_target() {
 }
 RunParams with_map() {
   RunParams p;
-  p.aspect_ratio = 3.0;
+  p.q = 3.0;
   p.dissipation_map = DissipationMapMode::On;
   p.map_band_rings = 6;
   p.map_cap_rings = 4;
@@ -64,8 +64,8 @@ TEST(ParamsCodec, SnapshotsEnterTheCanonicalFormOnlyWhenOn) {
 
 void expect_equal(const RunParams& a, const RunParams& b) {
   EXPECT_EQ(to_json(a), to_json(b));
-  EXPECT_EQ(a.aspect_ratio, b.aspect_ratio);
-  EXPECT_EQ(a.inertial_number, b.inertial_number);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.inertial, b.inertial);
   EXPECT_EQ(a.seed, b.seed);
   EXPECT_EQ(a.particles, b.particles);
   EXPECT_EQ(a.polydispersity, b.polydispersity);
@@ -154,7 +154,7 @@ TEST(ParamsCodec, RandomValidParametersRoundTripWithTheirHash) {
     }
     p.seed = rng() >> 1;  // any seed up to 2^63 - 1
     p.particles = 2000;
-    p.aspect_ratio = 1.0 + 2.0 * u(rng);
+    p.q = 1.0 + 2.0 * u(rng);
     p.sample_strain = p.strain_average * u(rng) / 120.0;
     p.target_error = u(rng) < 0.5 ? 0.0 : 0.001 + u(rng);
     p.strain_max = p.strain_average + 200.0 * u(rng) + 1.0;
@@ -199,7 +199,7 @@ TEST(ParamsCodec, OldJsonWithoutControllerGainMeansGainZero) {
   // Flat, compact, other key order: still JSON, still read.
   const RunParams q = params_from_json(R"({"seed":3,"q":2,"particles":500})");
   EXPECT_EQ(q.seed, 3u);
-  EXPECT_EQ(q.aspect_ratio, 2.0);
+  EXPECT_EQ(q.q, 2.0);
   EXPECT_EQ(q.particles, 500u);
 }
 

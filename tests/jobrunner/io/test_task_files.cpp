@@ -40,8 +40,8 @@ class TaskFiles : public ::testing::Test {
 
 RunParams rods(std::uint64_t seed = 1) {
   RunParams p;
-  p.aspect_ratio = 2.0;
-  p.inertial_number = 0.1;
+  p.q = 2.0;
+  p.inertial = 0.1;
   p.seed = seed;
   p.particles = 150;
   p.strain_equilibrate = 0.3;
@@ -204,7 +204,7 @@ TEST_F(TaskFiles, UnboundCheckpointLoadsOnlyIntoTheTaskItFits) {
   EXPECT_NE(other.problems.find("run/rng_0"), std::string::npos) << other.problems;
 
   RunParams faster = rods(1);  // another shear rate: same packing, other run
-  faster.inertial_number = 0.05;
+  faster.inertial = 0.05;
   Restored rate = load_checkpoint(paths, faster);
   EXPECT_FALSE(rate.run);
   EXPECT_NE(rate.problems.find("run/gamma_dot"), std::string::npos) << rate.problems;
