@@ -28,6 +28,20 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 n=0
 pass() { n=$((n + 1)); echo "equal: $*"; }
+# Kills worker PID once its task has written a second checkpoint under DIR
+# (mid-run, whatever the machine's speed); fails if it finished first.
+kill_mid_run() {
+  local pid=$1 dir=$2 t=0
+  until compgen -G "$dir/task-*/checkpoint.prev.h5" > /dev/null; do
+    kill -0 "$pid" 2>/dev/null || fail "the reference worker finished before its second checkpoint"
+    sleep 0.05
+    t=$((t + 1))
+    [ "$t" -lt 2400 ] || fail "no second checkpoint after 120 s"
+  done
+  sleep 0.3
+  kill -KILL "$pid" 2>/dev/null || fail "the reference worker finished before it was killed"
+  wait "$pid" 2>/dev/null || true
+}
 fail() { echo "bits_vs_build: DIFFERENT: $*" >&2; exit 1; }
 
 # run --json without the fields that measure the machine, not the physics.
@@ -136,15 +150,14 @@ cp "$T/resume.db" "$T/whole.db"
 "$REF" worker --db "$T/resume.db" --workdir "$T/resume-work" --until-empty --quiet \
   --checkpoint-minutes 0.005 --lease-seconds 1 --heartbeat-seconds 0.2 &
 pid=$!
-sleep 3.5  # the preparation takes about 2 s of the run's 7
-kill -KILL "$pid"; wait "$pid" 2>/dev/null || true
+kill_mid_run "$pid" "$T/resume-work"
 sleep 1.5  # the killed worker's lease runs out
 "$NEW" worker --db "$T/resume.db" --workdir "$T/resume-work" --until-empty --quiet
 "$NEW" export-results --db "$T/resume.db" --out "$T/resume.csv"
 grep -h "resumed from" "$T"/resume-work/logs/*.log || fail "this build did not resume from a checkpoint"
 [ "$(physics_csv "$T/whole.csv")" = "$(physics_csv "$T/resume.csv")" ] ||
   fail "a reference checkpoint resumed by this build"
-pass "a reference checkpoint (killed at 3.5 s) resumed by this build"
+pass "a reference checkpoint (killed after its second checkpoint) resumed by this build"
 
 # A frictional checkpoint (contact history included) of the reference, resumed
 # by this build.
@@ -157,8 +170,7 @@ if [ "$FRICTION_REF" = 1 ]; then
   "$REF" worker --db "$T/fresume.db" --workdir "$T/fresume-work" --until-empty --quiet \
     --checkpoint-minutes 0.005 --lease-seconds 1 --heartbeat-seconds 0.2 &
   pid=$!
-  sleep 3.5
-  kill -KILL "$pid"; wait "$pid" 2>/dev/null || true
+  kill_mid_run "$pid" "$T/fresume-work"
   sleep 1.5
   "$NEW" worker --db "$T/fresume.db" --workdir "$T/fresume-work" --until-empty --quiet
   "$NEW" export-results --db "$T/fresume.db" --out "$T/fresume.csv"
@@ -166,7 +178,7 @@ if [ "$FRICTION_REF" = 1 ]; then
     fail "this build did not resume from the frictional checkpoint"
   [ "$(physics_csv "$T/fwhole.csv")" = "$(physics_csv "$T/fresume.csv")" ] ||
     fail "a frictional reference checkpoint resumed by this build"
-  pass "a frictional reference checkpoint (killed at 3.5 s) resumed by this build"
+  pass "a frictional reference checkpoint (killed after its second checkpoint) resumed by this build"
 fi
 
 # The committed data: every hash checked on import, exported byte-identical.
