@@ -29,6 +29,7 @@ add_library(rodflow_jobrunner
   campaign/report_data.cpp
   campaign/report_page.cpp
   campaign/study.cpp
+  campaign/study_refine.cpp
   campaign/study_summary.cpp
   # exec/: running tasks and programs (runner, run, worker, run-task, Slurm,
   # the plot script, child processes, signals).

@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "campaign/cost_model.hpp"
 #include "campaign/eta.hpp"
@@ -13,6 +14,7 @@
 #include "campaign/result_grid.hpp"
 #include "campaign/vocabulary.hpp"
 #include "io/params_codec.hpp"
+#include "io/text.hpp"
 #include "observe/power_law_fit.hpp"
 #include "observe/quantities.hpp"
 #include "sim/run_parameters.hpp"
@@ -126,51 +128,59 @@ void check_refine_options(const RefineOptions& o) {
 }
 
 // The campaign's tasks as refine needs them.
+using PointKey = std::tuple<double, double, double>;  // Q, I, mu_p
 struct KnownTasks {
-  // Done tasks by (q, I): the templates of new seeds, and the seeds in use.
-  std::map<std::pair<double, double>, std::vector<db::Task>> done_at;
+  // Done tasks by (Q, I, mu_p): the templates of new seeds, and the seeds in use.
+  std::map<PointKey, std::vector<db::Task>> done_at;
   std::map<std::int64_t, db::Task> by_id;
   std::set<std::string> hashes;
 };
 
-KnownTasks known_tasks(const db::Store& store) {
+KnownTasks known_tasks(const db::Store& store,
+                       const std::vector<db::Store::ResultRecord>& results) {
+  std::map<std::int64_t, double> friction_of;
+  for (const auto& r : results) friction_of.emplace(r.task_id, r.friction);
   KnownTasks k;
   for (const auto& t : store.tasks({})) {
     k.hashes.insert(t.hash);
     k.by_id.emplace(t.id, t);
-    if (t.state == db::TaskState::Done) k.done_at[{t.q, t.inertial}].push_back(t);
+    const auto f = friction_of.find(t.id);
+    if (t.state == db::TaskState::Done && f != friction_of.end())
+      k.done_at[{t.q, t.inertial, f->second}].push_back(t);
   }
   return k;
 }
 
 // CPU seconds the done tasks spent.
-double cpu_spent(const db::Store& store) {
+double cpu_spent(const std::vector<db::Store::ResultRecord>& results) {
   double spent = 0.0;
-  for (const auto& r : store.results({}))
+  for (const auto& r : results)
     if (std::isfinite(r.value("cpu_seconds"))) spent += r.value("cpu_seconds");
   return spent;
 }
 
-// What the plan's curve needs besides the planner's view: its Q, and per
-// point its I and the parameters of a new seed there.
+// What the plan's curve needs besides the planner's view: per point its I
+// and the parameters of a new seed there.
 struct CurveInfo {
-  double q;
   std::vector<double> inertial;
   std::vector<RunParams> new_seed;  // per point
 };
-struct Curves {
-  std::vector<RefineCurve> curves;
-  std::vector<CurveInfo> info;
-};
+
+std::string curve_label(double q, double friction) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "Q = %g", q);
+  return friction > 0 ? std::string(buf) + ", mu_p = " + number_text(friction) : buf;
+}
 
 // The parameters of one more seed at a point (`tmpl`: a done task there)
 // and its expected CPU seconds; infinite cost (a point that gets none) when
-// its new seed would be refused (its chain's settings).
+// its new seed would be refused (its chain's settings), said in `notes`.
 std::pair<RunParams, double> next_seed(const db::Task& tmpl, const RunParams& tmpl_params,
                                        const KnownTasks& known, const CostModel& model,
-                                       const RefineOptions& o, double q, double inertial) {
+                                       const RefineOptions& o, const std::string& label,
+                                       double inertial, std::vector<std::string>& notes) {
   if (o.strain_steady_min && tmpl_params.target_error <= 0)
-    throw ParameterError("--strain-steady-min is not allowed: the tasks at Q = " + short_number(q) +
+    throw ParameterError("--strain-steady-min is not allowed: the tasks at " + label +
                          ", I = " + short_number(inertial) +
                          " use the fixed protocol (strain-equilibrate), not automatic stopping");
   // One more seed: a fresh packing.
@@ -180,43 +190,34 @@ std::pair<RunParams, double> next_seed(const db::Task& tmpl, const RunParams& tm
     p = new_seed_params(tmpl, tmpl_params, known.by_id, o);
     cpu = model.estimate(p, false).cpu_seconds;
   } catch (const ParameterError& e) {
-    std::printf("Q = %g, I = %.3g: no new seeds here, they would be refused: %s\n", q, inertial,
-                e.what());
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ", I = %.3g", inertial);
+    notes.push_back(label + buf + ": no new seeds here, they would be refused: " + e.what());
   }
   return {p, cpu};
 }
 
-// One curve per Q with at least 3 points of the quantity in the I range.
-Curves refine_curves(const ResultGrid& grid, const KnownTasks& known, const CostModel& model,
-                     const RefineOptions& o, double alpha) {
-  Curves out;
-  for (const auto& [q, by_i] : grid) {
-    RefineCurve c;
-    CurveInfo ci{q, {}, {}};
-    std::vector<observe::FitPoint> fit_points;
-    for (const auto& [inertial, by_name] : by_i) {
-      if (!in_range(inertial, o)) continue;
-      const auto it = by_name.find(o.quantity);
-      if (it == by_name.end()) continue;
-      const SeedStats& s = it->second;
-      const db::Task& tmpl = known.done_at.at({q, inertial}).front();
-      const RunParams tmpl_params = params_from_json(tmpl.params_json);
-      const auto [p, cpu] = next_seed(tmpl, tmpl_params, known, model, o, q, inertial);
-      c.points.push_back({inertial, s.error(), s.n, cpu});
-      ci.inertial.push_back(inertial);
-      ci.new_seed.push_back(p);
-      fit_points.push_back({inertial, s.mean(), s.error()});
-    }
-    if (c.points.size() < 3) {
-      std::printf("Q = %g: %zu point(s) in the I range, a fit needs 3: run the first pass there\n",
-                  q, c.points.size());
-      continue;
-    }
-    c.error_scale = observe::fit_fixed_alpha(fit_points, alpha).error_scale;
-    out.curves.push_back(std::move(c));
-    out.info.push_back(std::move(ci));
+// The curve of (Q, mu_p) in the grid of its mu_p: its points in the window
+// (none when the grid has no Q there).
+void curve_points(const ResultGrid& grid, const KnownTasks& known, const CostModel& model,
+                  const RefineOptions& o, double q, double friction, RefineCurve& c, CurveInfo& ci,
+                  std::vector<observe::FitPoint>& fit_points, std::vector<std::string>& notes) {
+  const auto by_q = grid.find(q);
+  if (by_q == grid.end()) return;
+  for (const auto& [inertial, by_name] : by_q->second) {
+    if (!in_range(inertial, o)) continue;
+    const auto it = by_name.find(o.quantity);
+    if (it == by_name.end()) continue;
+    const SeedStats& s = it->second;
+    const db::Task& tmpl = known.done_at.at({q, inertial, friction}).front();
+    const RunParams tmpl_params = params_from_json(tmpl.params_json);
+    const auto [p, cpu] =
+        next_seed(tmpl, tmpl_params, known, model, o, curve_label(q, friction), inertial, notes);
+    c.points.push_back({inertial, s.error(), s.n, cpu});
+    ci.inertial.push_back(inertial);
+    ci.new_seed.push_back(p);
+    fit_points.push_back({inertial, s.mean(), s.error()});
   }
-  return out;
 }
 
 // Submits k new seeds of parameters p0 (seeds above those in `existing`,
@@ -243,42 +244,143 @@ int submit_seeds(db::Store& store, const std::vector<db::Task>& existing, const 
   return added;
 }
 
-// Prints each curve's error now and after the plan, and (unless a dry run)
-// submits the plan's new seeds; the tasks added and the curves already at
-// the target.
-std::pair<int, int> carry_out(db::Store& store, const RefineOptions& o, const RefinePlan& plan,
-                              const Curves& cv, KnownTasks& known) {
-  int added = 0, reached = 0;
-  for (std::size_t c = 0; c < cv.curves.size(); ++c) {
-    const bool ok_now = plan.error_before[c] <= o.target_error_quasistatic;
-    reached += ok_now ? 1 : 0;
-    std::printf("Q = %g: error of %s_c %.3g now (target %.3g)%s", cv.info[c].q, o.quantity.c_str(),
-                plan.error_before[c], o.target_error_quasistatic, ok_now ? ": reached\n" : "");
-    if (ok_now) continue;
-    std::printf(", %.3g predicted after:", plan.error_after[c]);
-    for (std::size_t p = 0; p < cv.curves[c].points.size(); ++p) {
-      const int k = plan.new_seeds[c][p];
-      if (k == 0) continue;
-      std::printf(" I = %.3g +%d seed(s) (%s each)", cv.info[c].inertial[p], k,
-                  format_duration(cv.curves[c].points[p].cpu_per_seed).c_str());
-      if (o.dry_run) continue;
-      added += submit_seeds(store, known.done_at.at({cv.info[c].q, cv.info[c].inertial[p]}),
-                            cv.info[c].new_seed[p], k, known.hashes);
-    }
-    std::printf("\n");
-  }
-  return {added, reached};
-}
-
 }  // namespace
 
-int refine(const RefineOptions& o) {
+bool refine_quantity_allowed(const std::string& name) { return fitted(name); }
+
+std::string refine_quantities() { return observe::joined_names(observe::is_fitted); }
+
+int RefineRound::reached() const {
+  int n = 0;
+  for (const auto& c : curves) n += c.reached ? 1 : 0;
+  return n;
+}
+
+RefineRound refine_round(db::Store& store, const RefineOptions& o, const RefineScope& scope,
+                         bool submit) {
   check_refine_options(o);
   // The quantity's own exponent (the vocabulary's fit kind), as aggregate.
   const double alpha = observe::find_quantity(o.quantity)->fit == observe::QuasiStaticFit::AlphaZ
                            ? o.window.alpha_z
                            : o.window.alpha;
+  RefineRound round;
+  const std::vector<db::Store::ResultRecord> results = store.results({});
+  // A grid per mu_p: the results' and the scope's.
+  std::vector<double> frictions = result_frictions(results);
+  for (const auto& [q, f] : scope.curves)
+    if (std::find(frictions.begin(), frictions.end(), f) == frictions.end()) frictions.push_back(f);
+  std::sort(frictions.begin(), frictions.end());
+  std::map<double, ResultGrid> grids;
+  ResultGrid all_points;  // every grid's (Q, I), for the window check
+  for (double f : frictions) {
+    SeedCalibrations calibrations;
+    ResultGrid& grid = grids[f] = result_grid(results, nullptr, &calibrations, f);
+    for (const auto& line : seed_calibration_lines(grid, calibrations))
+      round.notes.push_back(f > 0 ? "mu_p = " + number_text(f) + ": " + line : line);
+    for (const auto& [q, by_i] : grid)
+      for (const auto& [inertial, stats] : by_i) all_points[q][inertial] = stats;
+  }
+  std::vector<std::pair<double, double>> curves = scope.curves;
+  if (curves.empty()) {
+    require_points_in_window(all_points, o.window);
+    for (const auto& [f, grid] : grids)
+      for (const auto& [q, by_i] : grid) curves.emplace_back(q, f);
+  }
+  const CostModel model(finished_tasks(store));
+  KnownTasks known = known_tasks(store, results);
+  round.spent_seconds = scope.spent_seconds.value_or(cpu_spent(results));
+  round.budget_seconds = o.cpu_budget_hours * 3600.0;
 
+  // The curves: those with 3 points or more go to the planner.
+  std::vector<RefineCurve> to_plan;
+  std::vector<CurveInfo> info;
+  std::vector<std::size_t> state_of;  // per planned curve, its index in round.curves
+  for (const auto& [q, f] : curves) {
+    RefineCurveState st;
+    st.q = q;
+    st.friction = f;
+    RefineCurve c;
+    CurveInfo ci;
+    std::vector<observe::FitPoint> fit_points;
+    curve_points(grids.at(f), known, model, o, q, f, c, ci, fit_points, round.notes);
+    st.points = static_cast<int>(c.points.size());
+    st.fittable = c.points.size() >= 3;
+    if (st.fittable) {
+      c.error_scale = observe::fit_fixed_alpha(fit_points, alpha).error_scale;
+      state_of.push_back(round.curves.size());
+      to_plan.push_back(std::move(c));
+      info.push_back(std::move(ci));
+    }
+    round.curves.push_back(st);
+  }
+  const double left = round.budget_seconds - round.spent_seconds;
+  round.budget_spent = round.budget_seconds > 0 && left <= 0;
+  round.planned_round = scope.plan && !round.budget_spent;
+  // No plan: the errors now, nothing planned (an unlimited plan of no curve).
+  const bool no_plan = !round.planned_round;
+  const RefinePlan plan = plan_refinement(
+      no_plan ? std::vector<RefineCurve>{} : to_plan, alpha, o.target_error_quasistatic,
+      round.budget_seconds > 0 ? left : 0.0, o.max_seeds_per_point);
+  for (std::size_t c = 0; c < to_plan.size(); ++c) {
+    RefineCurveState& st = round.curves[state_of[c]];
+    st.error_now = st.error_after =
+        no_plan ? quasistatic_error(to_plan[c].points, {}, alpha, to_plan[c].error_scale)
+                : plan.error_before[c];
+    st.reached = st.error_now <= o.target_error_quasistatic;
+    if (no_plan || st.reached) continue;
+    st.error_after = plan.error_after[c];
+    for (std::size_t p = 0; p < to_plan[c].points.size(); ++p) {
+      const int k = plan.new_seeds[c][p];
+      if (k == 0) continue;
+      st.additions.push_back({info[c].inertial[p], k, to_plan[c].points[p].cpu_per_seed});
+      round.planned += k;
+      if (submit)
+        round.added +=
+            submit_seeds(store, known.done_at.at({st.q, info[c].inertial[p], st.friction}),
+                         info[c].new_seed[p], k, known.hashes);
+    }
+  }
+  round.planned_seconds = no_plan ? 0.0 : plan.cpu_seconds;
+  return round;
+}
+
+std::vector<std::string> refine_curve_lines(const RefineRound& r, const RefineOptions& o) {
+  std::vector<std::string> out;
+  char buf[256];
+  for (const auto& c : r.curves) {
+    const std::string label = curve_label(c.q, c.friction);
+    if (!c.fittable) {
+      std::snprintf(buf, sizeof buf,
+                    ": %d point(s) in the I range, a fit needs 3: not yet fittable", c.points);
+      out.push_back(label + buf);
+      continue;
+    }
+    std::snprintf(buf, sizeof buf, ": error of %s_c %.3g now (target %.3g)", o.quantity.c_str(),
+                  c.error_now, o.target_error_quasistatic);
+    std::string line = label + buf;
+    if (c.reached) {
+      out.push_back(line + ": reached");
+      continue;
+    }
+    if (!r.planned_round) {
+      out.push_back(line + (r.budget_spent ? ": the CPU budget is spent" : ": above it"));
+      continue;
+    }
+    std::snprintf(buf, sizeof buf, ", %.3g predicted after:", c.error_after);
+    line += buf;
+    for (const auto& a : c.additions) {
+      std::snprintf(buf, sizeof buf, " I = %.3g +%d seed(s) (%s each)", a.inertial, a.seeds,
+                    format_duration(a.cpu_per_seed).c_str());
+      line += buf;
+    }
+    if (c.additions.empty()) line += " no seed within the CPU budget and the seeds per point";
+    out.push_back(line);
+  }
+  return out;
+}
+
+int refine(const RefineOptions& o) {
+  check_refine_options(o);
   db::Store store = open_store(o.db);
   const auto counts = store.counts();
   const int pending = counts.at("queued") + counts.at("running");
@@ -289,38 +391,25 @@ int refine(const RefineOptions& o) {
         pending);
     return 0;
   }
-  SeedCalibrations calibrations;
-  const ResultGrid grid = result_grid(store, nullptr, &calibrations);
-  require_points_in_window(grid, o.window);
-  for (const auto& line : seed_calibration_lines(grid, calibrations))
-    std::printf("%s\n", line.c_str());
-  const CostModel model(finished_tasks(store));
-  KnownTasks known = known_tasks(store);
-  const double spent = cpu_spent(store);
-
-  const Curves cv = refine_curves(grid, known, model, o, alpha);
-  const double budget = o.cpu_budget_hours > 0 ? o.cpu_budget_hours * 3600.0 - spent : 0.0;
-  if (o.cpu_budget_hours > 0 && budget <= 0) {
-    std::printf("CPU budget spent: %.3g of %.3g CPU-hours; nothing submitted\n", spent / 3600.0,
-                o.cpu_budget_hours);
+  const RefineRound r = refine_round(store, o, {}, !o.dry_run);
+  for (const auto& line : r.notes) std::printf("%s\n", line.c_str());
+  if (r.budget_spent) {
+    std::printf("CPU budget spent: %.3g of %.3g CPU-hours; nothing submitted\n",
+                r.spent_seconds / 3600.0, o.cpu_budget_hours);
     return 0;
   }
-  const RefinePlan plan =
-      plan_refinement(cv.curves, alpha, o.target_error_quasistatic,
-                      o.cpu_budget_hours > 0 ? budget : 0.0, o.max_seeds_per_point);
-  const auto [added, reached] = carry_out(store, o, plan, cv, known);
-  int planned = 0;
-  for (const auto& v : plan.new_seeds)
-    for (int k : v) planned += k;
+  for (const auto& line : refine_curve_lines(r, o)) std::printf("%s\n", line.c_str());
+  int fittable = 0;
+  for (const auto& c : r.curves) fittable += c.fittable ? 1 : 0;
   std::printf(
-      "%s%d new task(s), %.3g CPU-hours planned; %.3g CPU-hours spent so far%s; %d of %zu "
+      "%s%d new task(s), %.3g CPU-hours planned; %.3g CPU-hours spent so far%s; %d of %d "
       "Q at the target\n",
-      o.dry_run ? "dry run, would submit " : "submitted ", o.dry_run ? planned : added,
-      plan.cpu_seconds / 3600.0, spent / 3600.0,
+      o.dry_run ? "dry run, would submit " : "submitted ", o.dry_run ? r.planned : r.added,
+      r.planned_seconds / 3600.0, r.spent_seconds / 3600.0,
       o.cpu_budget_hours > 0
           ? (" of a budget of " + std::to_string(o.cpu_budget_hours) + " h").c_str()
           : "",
-      reached, cv.curves.size());
+      r.reached(), fittable);
   return 0;
 }
 

@@ -10,6 +10,7 @@
 #include "campaign/cost_model.hpp"
 #include "campaign/eta.hpp"
 #include "campaign/exchange.hpp"
+#include "campaign/study_refine.hpp"
 #include "campaign/vocabulary.hpp"
 #include "io/params_codec.hpp"
 #include "io/text.hpp"
@@ -276,6 +277,16 @@ int plan_study(const Study& s, const StudyOptions& o) {
       tasks.size(), done, to_run, total / 3600.0, total_max / 3600.0,
       format_duration(wall_seconds(cpu, parent, o.workers)).c_str(), o.workers,
       model.calibration_tasks());
+  if (s.refine) {
+    std::optional<db::Store> store;
+    if (std::filesystem::exists(o.db)) store.emplace(open_store(o.db));
+    db::Store* at = store ? &*store : nullptr;
+    print_refinement(s, study_refine_options(s, at), study_refine_round(s, at, tasks, false),
+                     at ? refinement_tally(s, *at) : RefinementTally{},
+                     to_run > 0 ? "planned from the tasks done so far; campaign run runs the "
+                                  "rounds once the passes' tasks are done"
+                                : "campaign run submits and runs it");
+  }
   return 0;
 }
 
@@ -412,6 +423,18 @@ int study_status(const Study& s, const StudyOptions& o) {
           std::printf("  failed %lld (Q = %g, I = %g, seed %llu): %s\n",
                       static_cast<long long>(t.id), t.q, t.inertial,
                       static_cast<unsigned long long>(t.seed), t.last_error.c_str());
+  if (s.refine) {
+    db::Store rw = open_store(o.db);
+    const RefinementTally t = refinement_tally(s, rw);
+    const bool running = t.queued + t.running > 0;
+    print_refinement(s, study_refine_options(s, &rw),
+                     study_refine_round(s, &rw, tasks, false, !running), t,
+                     running ? "a round's tasks are queued or running: the next round is planned "
+                               "once they are done"
+                     : all.done < all.tasks ? "campaign run runs the rounds once the passes' "
+                                              "tasks are done"
+                                            : "campaign run submits and runs it");
+  }
   return 0;
 }
 

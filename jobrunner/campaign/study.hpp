@@ -38,6 +38,20 @@ struct StudyFloors {
   double steady_min_warm = 0;  // a chained task's averages after the step in I
 };
 
+// The refinement of a study ([refine]): after its passes, rounds of
+// `refine` (campaign/refine.hpp: new seeds where they most reduce the error
+// of the quasi-static value per CPU second) until the error of y_c of
+// every (Q, mu_p) of the study is at most target_error or the refinement
+// has spent cpu_budget_hours (its own tasks' CPU: the passes' and the
+// repairs' are not counted). Fits over the study's [fit] window.
+struct StudyRefine {
+  std::string quantity;                     // mu, n1, n2, phi, z
+  double target_error = 0.0;                // on y_c, > 0
+  double cpu_budget_hours = 0.0;            // > 0
+  int max_seeds = 16;                       // per point
+  std::optional<double> strain_steady_min;  // the new seeds' (unset: their chain's first task's)
+};
+
 struct StudyPass {
   std::string name;
   std::string description;
@@ -54,6 +68,7 @@ struct Study {
   std::optional<FitWindow> fit;
   std::optional<RepairRule> repair;
   std::optional<StudyFloors> floors;
+  std::optional<StudyRefine> refine;
 };
 
 // One task of a study: its parameters, the parameters it would have as a
@@ -118,7 +133,7 @@ int study_status(const Study& s, const StudyOptions& o);
 // `campaign report`'s page): the file and its passes; the axes (the values
 // of Q, I, seed, N and mu_p over every pass's tasks); the parameters that
 // every task shares; and the protocol (stopping, target error, strain caps,
-// warm-start chains, floors, repair rule, fit window). Derived from the
+// warm-start chains, floors, repair rule, refinement, fit window). Derived from the
 // tasks' canonical parameters, so it states what runs, not what the file
 // spells.
 std::vector<std::pair<std::string, std::string>> study_summary(const Study& s);

@@ -179,6 +179,15 @@ std::string repair_text(const Study& s) {
          " runs again from a fresh packing with strain-max " + number_text(s.repair->strain_max);
 }
 
+std::string refine_text(const Study& s) {
+  if (!s.refine) return "none";
+  const StudyRefine& r = *s.refine;
+  return "seeds added after the passes until the error of " + r.quantity + "_c is at most " +
+         number_text(r.target_error) + " for every (Q, mu_p), within " +
+         number_text(r.cpu_budget_hours) + " CPU-hours of refinement (at most " +
+         std::to_string(r.max_seeds) + " seeds per point)";
+}
+
 std::string fit_text(const Study& s) {
   if (!s.fit) return "none in the file (the campaign's stored window)";
   return "y(I) = y_c + y_1 I^alpha over " + number_text(s.fit->i_min) +
@@ -253,6 +262,7 @@ std::vector<std::pair<std::string, std::string>> study_summary(const Study& s) {
       {"by block", per_block.empty() ? "none" : per_block},
       {"floors", floors_text(s)},
       {"repair", repair_text(s)},
+      {"refine", refine_text(s)},
       {"fit window", fit_text(s)},
   };
 }

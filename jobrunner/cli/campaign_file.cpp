@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 
+#include "campaign/refine.hpp"
 #include "cli/run_options.hpp"
 #include "cli/spelling.hpp"
 #include "io/text.hpp"
@@ -36,6 +37,10 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
       {"", "floors", "a table",
        "protocol floors every task must meet (optional): a block that breaks one is refused, "
        "naming the task and the floor"},
+      {"", "refine", "a table",
+       "a target error on a quasi-static value with a CPU budget (optional): after the "
+       "passes, `campaign run` runs rounds of `rodflow refine` until every (Q, mu_p) is at "
+       "the target or the budget is spent"},
       {"pass", "name", "a string (letters, digits, - and _)",
        "the pass's name (campaign plan --passes NAME,...)", true},
       {"pass", "description", "a string", "what the pass is for"},
@@ -87,6 +92,25 @@ const std::vector<CampaignFileKey>& campaign_file_keys() {
        "a chained task (a warm start) never averages before this strain after the step in I: "
        "its strain-steady-min (automatic stopping) or strain-equilibrate (fixed protocol) is "
        "at least this"},
+      {"refine", "quantity", "one of mu, n1, n2, phi, z",
+       "the quantity whose quasi-static value y_c (the I -> 0 fit y = y_c + a I^alpha over "
+       "[fit]'s window and exponents) has the target error",
+       true},
+      {"refine", "target-error-quasistatic", "a number in (0, 1e6]",
+       "the error wanted on y_c of every curve (Q, mu_p) of the study (refine "
+       "--target-error-quasistatic)",
+       true},
+      {"refine", "cpu-budget-hours", "a number in (0, 1e9]",
+       "CPU-hours the refinement may spend: the CPU of its new seeds (the tasks of the database "
+       "outside the passes and the repairs), done and planned; the passes' own CPU is not "
+       "counted",
+       true},
+      {"refine", "max-seeds", "an integer in [1, 1000] (16)",
+       "seeds per (Q, I, mu_p) point at most (refine --max-seeds)"},
+      {"refine", "strain-steady-min",
+       "a number >= 0 (default: that of the point's chain's first task)",
+       "with automatic stopping: the new seeds' averages never begin before this strain (refine "
+       "--strain-steady-min; held to [floors] strain-steady-min-rods and -spheres)"},
   };
   return keys;
 }
@@ -157,6 +181,7 @@ class Reader {
       s.passes.push_back(pass(passes->items[k], k, defaults ? *defaults : empty, s.passes));
     if (const TomlValue* fit = root.find("fit")) s.fit = fit_window(*fit);
     if (const TomlValue* repair = root.find("repair")) s.repair = repair_rule(*repair);
+    if (const TomlValue* refine = root.find("refine")) s.refine = refine_rule(*refine, s);
     return s;
   }
 
@@ -553,6 +578,60 @@ class Reader {
     return r;
   }
 
+  // [refine]: refine's target, budget and options (the fit: [fit]).
+  StudyRefine refine_rule(const TomlValue& t, const Study& s) const {
+    require_kind(t, TomlValue::Kind::Table, "refine", "");
+    check_keys(t, "refine", "[refine]", keys_of("refine"));
+    StudyRefine r;
+    r.quantity = string_of(t, "quantity", "[refine]", true);
+    if (!refine_quantity_allowed(r.quantity))
+      fail("[refine]", "quantity", "\"" + printable(r.quantity) + "\"", t.find("quantity")->line,
+           "one of " + refine_quantities() + " (a quantity with a quasi-static fit)");
+    const auto required_number = [&](const char* key, double hi, const char* hi_text) {
+      const TomlValue* v = t.find(key);
+      if (v == nullptr) fail("[refine]", key, "(none)", t.line, "a number: it is required");
+      const double x = number_of(*v, key, "[refine]");
+      if (!(x > 0 && x <= hi))
+        fail("[refine]", key, v->source_text(), v->line,
+             "a number in (0, " + std::string(hi_text) + "]");
+      return x;
+    };
+    r.target_error = required_number("target-error-quasistatic", 1e6, "1e6");
+    r.cpu_budget_hours = required_number("cpu-budget-hours", 1e9, "1e9");
+    if (const TomlValue* v = t.find("max-seeds")) {
+      const double n = number_of(*v, "max-seeds", "[refine]");
+      if (v->kind != TomlValue::Kind::Integer || n < 1 || n > 1000)
+        fail("[refine]", "max-seeds", v->source_text(), v->line, "an integer in [1, 1000]");
+      r.max_seeds = static_cast<int>(n);
+    }
+    if (const TomlValue* v = t.find("strain-steady-min")) {
+      const double x = number_of(*v, "strain-steady-min", "[refine]");
+      if (!(x >= 0 && std::isfinite(x)))
+        fail("[refine]", "strain-steady-min", v->source_text(), v->line, "a shear strain >= 0");
+      // The new seeds are fresh packings: the floors of a chain's first task.
+      bool rods = false, spheres = false;
+      for (const auto& p : s.passes)
+        for (const auto& b : p.blocks)
+          for (double q : b.q) (q > 1.0 ? rods : spheres) = true;
+      double floor = 0.0;
+      std::string which;
+      if (rods && floors_.steady_min_rods > floor) {
+        floor = floors_.steady_min_rods;
+        which = "rods";
+      }
+      if (spheres && floors_.steady_min_spheres > floor) {
+        floor = floors_.steady_min_spheres;
+        which = "spheres";
+      }
+      if (x < floor)
+        fail("[refine]", "strain-steady-min", v->source_text(), v->line,
+             "at least " + number_text(floor) +
+                 ": the new seeds are fresh packings ([floors] strain-steady-min-" + which + ")");
+      r.strain_steady_min = x;
+    }
+    return r;
+  }
+
   std::string file_;
 };
 
@@ -575,7 +654,8 @@ std::string campaign_schema_markdown() {
       "A campaign file states a study in TOML: its name, the run parameters every task starts "
       "from (`[defaults]`), the order of work as passes of blocks (`[[pass]]`, "
       "`[[pass.block]]`: each block is one `rodflow submit`, so the same parameters give the "
-      "same task hashes), the fit window (`[fit]`) and a repair rule (`[repair]`). `rodflow "
+      "same task hashes), the fit window (`[fit]`), a repair rule (`[repair]`), protocol floors "
+      "(`[floors]`) and a target error on a quasi-static value (`[refine]`). `rodflow "
       "campaign plan|submit|run|status|report|export|import FILE --db DB` work on it "
       "([the guide](../guide/campaign-files.md)). Every key is checked: an unknown key, a value "
       "of the wrong kind or out of range is refused (exit 2) with the file, the line, the key, "
@@ -610,6 +690,17 @@ std::string campaign_schema_markdown() {
   out += "\n## `[[pass]]`\n\n" + section("pass");
   out += "\n## `[fit]`\n\n" + section("fit");
   out += "\n## `[repair]`\n\n" + section("repair");
+  out += "\n## `[floors]`\n\n" + section("floors");
+  out +=
+      "\n## `[refine]`\n\n"
+      "What `rodflow refine` does, as part of the plan: once every task of the passes (and "
+      "the repairs) is done, `campaign run` fits each curve (Q, mu_p) of the study over "
+      "[fit]'s window, and where the error of y_c is above the target adds seeds (fresh "
+      "packings with a task's parameters at its point) where they reduce it most per CPU "
+      "second, runs them, fits again, until every curve is at the target, the budget is spent "
+      "or no seed fits it. `campaign plan` and `campaign status` show each curve's error and "
+      "the next round.\n\n" +
+      section("refine");
   return out;
 }
 

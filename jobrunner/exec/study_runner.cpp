@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "campaign/study_refine.hpp"
 #include "campaign/vocabulary.hpp"
 #include "exec/signals.hpp"
 #include "io/text.hpp"
@@ -96,6 +97,48 @@ void stop_workers(const std::set<pid_t>& children) {
   for (pid_t c : children) waitpid(c, nullptr, 0);
 }
 
+// After the queue is empty: one round of the study's [refine] when every
+// task of the selected passes and the repairs is done, nothing else is
+// queued or running and no task failed during this run (failed_before: the
+// failed tasks when it began). Returns the tasks it queued; 0 ends the run,
+// and what ended the rounds is printed.
+int refine_step(const Study& s, const StudyRunOptions& o, int failed_before, int& rounds) {
+  if (!s.refine) return 0;
+  db::Store store = open_store(o.study.db);
+  std::vector<StudyTask> tasks = study_tasks(s, selected_passes(s, o.study.passes));
+  for (auto& r : repair_tasks(s, tasks, store)) tasks.push_back(r);
+  std::map<std::string, db::TaskState> state;
+  for (const auto& t : store.tasks({})) state.emplace(t.hash, t.state);
+  int not_done = 0;
+  for (const auto& t : tasks) {
+    const auto it = state.find(t.hash);
+    not_done += it == state.end() || it->second != db::TaskState::Done ? 1 : 0;
+  }
+  const auto c = store.counts();
+  if (not_done > 0 || count(c, "queued") + count(c, "running") > 0 ||
+      count(c, "failed") > failed_before) {
+    std::printf("\ncampaign run: no refine round: %s\n",
+                not_done > 0 ? (std::to_string(not_done) +
+                                " task(s) of the passes not done (failed or cancelled: rodflow "
+                                "retry, then campaign run)")
+                                   .c_str()
+                : count(c, "failed") > failed_before
+                    ? (std::to_string(count(c, "failed") - failed_before) +
+                       " task(s) failed in this run (rodflow retry, then campaign run)")
+                          .c_str()
+                    : "tasks are queued or running outside this run");
+    return 0;
+  }
+  const RefineRound r = study_refine_round(s, &store, tasks, true);
+  ++rounds;
+  std::printf("\ncampaign run: refine round %d\n", rounds);
+  print_refinement(s, study_refine_options(s, &store), r, refinement_tally(s, store),
+                   r.added > 0 ? "queued: " + std::to_string(r.added) + " task(s)"
+                               : "a curve is fitted once the passes give it 3 points");
+  std::fflush(stdout);
+  return r.added;
+}
+
 int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet) {
   SlurmSubmitOptions submit = *o.slurm;
   submit.db = o.study.db;
@@ -103,6 +146,8 @@ int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet)
   submit.cpus_per_task = o.threads;
   const IngestOptions ingest_options{o.study.db, submit.dir};
   const auto counts = [&] { return open_store(o.study.db).counts(); };
+  const int failed_before = count(counts(), "failed");
+  int rounds = 0;
   while (true) {
     if (std::filesystem::is_directory(submit.dir)) {
       ingest(ingest_options);
@@ -122,7 +167,10 @@ int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet)
     std::printf("campaign run: done %d, running %d, queued %d, failed %d\n", count(c, "done"),
                 count(c, "running"), count(c, "queued"), count(c, "failed"));
     std::fflush(stdout);
-    if (count(c, "queued") == 0 && count(c, "running") == 0) break;
+    if (count(c, "queued") == 0 && count(c, "running") == 0) {
+      if (refine_step(s, o, failed_before, rounds) > 0) continue;  // to Slurm at the top
+      break;
+    }
     sleep_interruptible(o.poll_seconds);
     if (const int sig = stop_signal().load(); sig != 0) {
       std::printf(
@@ -179,6 +227,7 @@ int run_study(const Study& s, const StudyRunOptions& o) {
   const auto counts = [&] { return open_store(o.study.db).counts(); };
   // Failed tasks from before this run do not stop it (retry requeues them).
   const int failed_before = count(counts(), "failed");
+  int rounds = 0;
   while (true) {
     if (const int sig = stop_signal().load(); sig != 0) {
       std::printf("campaign run: stopped by signal %d: stopping %zu worker(s)\n", sig,
@@ -226,7 +275,10 @@ int run_study(const Study& s, const StudyRunOptions& o) {
     }
     const auto c = counts();
     const int queued = count(c, "queued"), running = count(c, "running");
-    if (queued == 0 && children.empty()) break;
+    if (queued == 0 && children.empty()) {
+      if (refine_step(s, o, failed_before, rounds) > 0) continue;  // its tasks to the workers
+      break;
+    }
     const std::size_t target =
         static_cast<std::size_t>(std::min(o.study.workers, queued + running));
     if (children.size() < target) {

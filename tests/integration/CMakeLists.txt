@@ -65,3 +65,7 @@ rodflow_cli_test(recompute_parent LABEL integration TIMEOUT 300)
 # name, axes and protocol at the top of `campaign report`'s page (headless
 # Chromium where installed).
 rodflow_cli_test(campaign_run_report LABEL integration TIMEOUT 300)
+# A campaign file's [refine]: plan shows each curve's error of mu_c, run
+# runs refine rounds after the passes until the target or the budget (killed
+# and resumed: nothing submitted twice), status shows them.
+rodflow_cli_test(campaign_refine LABEL integration TIMEOUT 300)

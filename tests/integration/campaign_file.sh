@@ -186,6 +186,60 @@ optinal = true
 [[pass.block]]
 q = [1]
 log10-inertial = [-1]" "unknown key 'optinal'" "did you mean 'optional'?"
+REFINE='[refine]
+quantity = "mu"
+target-error-quasistatic = 0.01'
+refused "an unknown key of [refine]" "$(cat "$TMP/good-head.toml")
+$PASS
+$REFINE
+cpu-budget-hour = 2" "[refine]: unknown key 'cpu-budget-hour'" "did you mean 'cpu-budget-hours'?" \
+  "allowed keys of [refine]: quantity, target-error-quasistatic, cpu-budget-hours, max-seeds, strain-steady-min"
+refused "[refine] without its budget" "$(cat "$TMP/good-head.toml")
+$PASS
+$REFINE" "[refine]: key 'cpu-budget-hours' = (none)" "it is required"
+refused "[refine] on a quantity without a quasi-static fit" "$(cat "$TMP/good-head.toml")
+$PASS
+[refine]
+quantity = \"tau\"
+target-error-quasistatic = 0.01
+cpu-budget-hours = 2" "key 'quantity' = \"tau\"" "one of mu, n1, n2, phi, z"
+refused "[refine] without a quantity" "$(cat "$TMP/good-head.toml")
+$PASS
+[refine]
+target-error-quasistatic = 0.01
+cpu-budget-hours = 2" "key 'quantity' = (none)" "a string: it is required"
+refused "[refine] with a target error of 0" "$(cat "$TMP/good-head.toml")
+$PASS
+[refine]
+quantity = \"mu\"
+target-error-quasistatic = 0
+cpu-budget-hours = 2" "key 'target-error-quasistatic' = 0" "a number in (0, 1e6]"
+refused "[refine] with a negative budget" "$(cat "$TMP/good-head.toml")
+$PASS
+$REFINE
+cpu-budget-hours = -3" "key 'cpu-budget-hours' = -3" "a number in (0, 1e9]"
+refused "[refine] with a fraction of a seed" "$(cat "$TMP/good-head.toml")
+$PASS
+$REFINE
+cpu-budget-hours = 2
+max-seeds = 2.5" "key 'max-seeds' = 2.5" "an integer in [1, 1000]"
+refused "[refine]'s new seeds under the floor of a fresh packing" "name = \"x\"
+[floors]
+strain-steady-min-rods = 20
+[[pass]]
+name = \"p\"
+[[pass.block]]
+q = [2]
+log10-inertial = [-1]
+particles = 200
+target-error = 0.01
+strain-steady-min = 20
+$REFINE
+cpu-budget-hours = 2
+strain-steady-min = 5" "key 'strain-steady-min' = 5" "at least 20: the new seeds are fresh packings ([floors] strain-steady-min-rods)"
+refused "[refine] as a value" "refine = 3
+$(cat "$TMP/good-head.toml")
+$PASS" "key 'refine' = 3" "a table"
 "$R" campaign plan "$SRC/config/campaigns/tiny.toml" --db "$TMP/none.db" --passes coarse,nope \
   > /dev/null 2> "$TMP/bad.err"
 check "refused: an unknown pass name (exit 2, the passes listed)" \

@@ -111,7 +111,7 @@ print(c.repair["stop-reason"])' "$NAGY")
 check "report: the block is at the top, before the figures" \
   /usr/bin/python3 -c 'import sys; s = open(sys.argv[1]).read(); sys.exit(not 0 < s.find("id=\"campaign\"") < s.find("<h2>Figures"))' paper.html
 check "report: the block's rows" test "$(cut -f1 block.txt | tr '\n' ',')" = \
-  "campaign,passes,axes,fixed,stopping,chains,by block,floors,repair,fit window,"
+  "campaign,passes,axes,fixed,stopping,chains,by block,floors,repair,refine,fit window,"
 check "report: the campaign file's name and path" \
   bash -c "row() { awk -F'\t' -v l=\"\$1\" '\$1 == l {print \$2}' block.txt; }; row campaign | grep -qF 'nagy2017 ($NAGY)'"
 while IFS= read -r want; do
@@ -128,6 +128,7 @@ check "report: the strain caps (40 and 120)" bash -c 'grep -qE "strain-max 40 \(
 check "report: the fixed parameters (e, p_y, dt)" \
   bash -c 'grep -qF "restitution 0.5, pressure 0.001 k / d" <<< "$1" && grep -qF "dt-fraction 0.01" <<< "$1"' _ "$(row fixed)"
 check "report: no floors in nagy2017" test "$(row floors)" = none
+check "report: no refinement in nagy2017" test "$(row refine)" = none
 check "report: the file's fit window" \
   bash -c 'grep -qF "0.00031 <= I <= 0.0101, alpha = 0.4 (0.5 for z)" <<< "$1"' _ "$(row 'fit window')"
 check "report: the optional pass named" bash -c 'grep -qF "6 (optional, 10)" <<< "$1"' _ "$(row passes)"
