@@ -267,9 +267,10 @@ int plan_study(const Study& s, const StudyOptions& o) {
     other_done += t.state == db::TaskState::Done ? 1 : 0;
   }
   if (other > 0)
-    std::printf("the database holds %d other task(s) (%d done), not in the selected passes%s\n",
+    std::printf("the database holds %d other task(s) (%d done), not in the selected passes%s%s\n",
                 other, other_done,
-                passes.size() < s.passes.size() ? " (--passes all plans the optional ones)" : "");
+                passes.size() < s.passes.size() ? " (--passes all plans the optional ones)" : "",
+                s.refine ? " (the refine rounds' seeds among them)" : "");
   std::printf(
       "\n%zu task(s) in the plan: %d done, %d to run: expected %.3g CPU-hours (at most %.3g), "
       "wall time about %s on %d worker(s) (cost model, %zu finished task(s) calibrating it). "

@@ -115,17 +115,19 @@ void print_refinement(const Study& s, const RefineOptions& o, const RefineRound&
   }
   const std::string left = hours(r.budget_seconds - r.spent_seconds);
   if (r.planned == 0 && r.reached() == static_cast<int>(r.curves.size())) {
-    std::printf("; every curve at the target: the refinement is done (%s CPU-hours of the budget "
-                "left)\n",
-                left.c_str());
+    std::printf(
+        "; every curve at the target: the refinement is done (%s CPU-hours of the budget "
+        "left)\n",
+        left.c_str());
   } else if (r.planned == 0 && r.reached() + unfittable < static_cast<int>(r.curves.size())) {
-    std::printf("; no seed fits the budget left (%s CPU-hours) or max-seeds (%d): the refinement "
-                "ends here\n",
-                left.c_str(), f.max_seeds);
+    std::printf(
+        "; no seed fits the budget left (%s CPU-hours) or max-seeds (%d): the refinement "
+        "ends here\n",
+        left.c_str(), f.max_seeds);
   } else {
     std::printf("; the next round: %d new task(s), expected %s CPU-hours of the %s left%s%s\n",
-                r.planned, hours(r.planned_seconds).c_str(), left.c_str(),
-                next.empty() ? "" : "; ", next.c_str());
+                r.planned, hours(r.planned_seconds).c_str(), left.c_str(), next.empty() ? "" : "; ",
+                next.c_str());
   }
 }
 

@@ -38,8 +38,7 @@ RefinementTally refinement_tally(const Study& s, const db::Store& store);
 // store (no database yet): every curve without points, nothing planned.
 // plan false: the curves' errors only (status while a round's tasks run).
 RefineRound study_refine_round(const Study& s, db::Store* store,
-                               const std::vector<StudyTask>& tasks, bool submit,
-                               bool plan = true);
+                               const std::vector<StudyTask>& tasks, bool submit, bool plan = true);
 
 // The round as plan, run and status print it: a head line (quantity,
 // target, window, budget, spent), a line per curve, a summary ending with

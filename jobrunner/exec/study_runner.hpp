@@ -6,6 +6,12 @@
 // the repairs the new results call for. Resumable at any point: a second run
 // adds nothing and runs what is left; a killed run's workers get SIGTERM
 // (they checkpoint and hand their task back) and the next run resumes them.
+// With a [refine] table, once every task of the passes and the repairs is
+// done and the queue is empty, a round of refine (campaign/study_refine.hpp)
+// queues new seeds and the workers run them, round after round, until every
+// curve is at the target or the refinement's budget is spent (a round is
+// planned only with the queue empty, so a resumed run finishes the last
+// round's tasks first; no round after a task failed in this run).
 // Optionally, after each finished task (once the data are exported) a shell
 // command runs (a script's own step: more data brought up to date, a git
 // commit), and the run stops at the first task that fails.

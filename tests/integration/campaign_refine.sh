@@ -23,35 +23,11 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# After the passes the error of mu_c is 0.026 at Q = 1 and 0.011 at Q = 2
-# (the runs are deterministic): Q = 2 is at the target, Q = 1 needs seeds.
-# The budget (7.2 CPU seconds) is a few of them, not the grid's CPU.
-cat > "$TMP/study.toml" << 'EOF'
-name = "tiny-refine"
-description = "two aspect ratios at three inertial numbers, mu_c refined to 0.015"
-
-[defaults]
-particles = 150
-strain-equilibrate = 1
-strain-average = 1
-warm-start = true
-strain-equilibrate-warm = 0.5
-
-[fit]
-i-min = 0.01
-i-max = 0.2
-
-[refine]
-quantity = "mu"
-target-error-quasistatic = 0.015
-cpu-budget-hours = 0.002
-
-[[pass]]
-name = "grid"
-[[pass.block]]
-q = [1, 2]
-log10-inertial-range = [-1, -2, 3]
-EOF
+# config/campaigns/tiny-refine.toml: after the passes the error of mu_c is
+# 0.026 at Q = 1 and 0.011 at Q = 2 (the runs are deterministic), so Q = 2
+# is at the target 0.015 and Q = 1 needs seeds; the budget (7.2 CPU seconds)
+# is a few of them, not the grid's CPU.
+cp "$(cd "$(dirname "$0")/../.." && pwd)/config/campaigns/tiny-refine.toml" "$TMP/study.toml"
 DB="$TMP/study.db"
 
 # --- plan on an empty database ---------------------------------------------
@@ -137,6 +113,21 @@ check "plan after: the refinement's tasks counted" \
   grep -qF "by its $((total - 6)) task(s) ($((total - 6)) done)" "$TMP/plan1"
 check "plan after: no round left to run" \
   grep -qE "^refine: [0-2] of 2 curve\(s\) at the target; (the budget is spent|every curve at the target|no seed fits)" "$TMP/plan1"
+
+# --- a curve per (Q, mu_p): the frictional runs refined on their own -------
+sed -e 's/^q = \[1, 2\]/q = [1]/' -e 's/^warm-start = true/warm-start = true\nfriction = [0.4]/' \
+  -e 's/^cpu-budget-hours = 0.002/cpu-budget-hours = 0.0005/' "$TMP/study.toml" > "$TMP/friction.toml"
+"$R" campaign plan "$TMP/friction.toml" --db "$TMP/f.db" > "$TMP/fplan" 2>&1
+check "friction: plan names the curve by Q and mu_p" \
+  grep -q "^  Q = 1, mu_p = 0.4: 0 point(s) in the I range, a fit needs 3: not yet fittable" "$TMP/fplan"
+"$R" campaign run "$TMP/friction.toml" --db "$TMP/f.db" --workers 1 > "$TMP/frun" 2>&1
+check "friction: run exits 0" test $? -eq 0
+check "friction: the curve of mu_p = 0.4 fitted and refined" \
+  grep -qE "^  Q = 1, mu_p = 0.4: error of mu_c 0\.[0-9]+ now \(target 0\.015\), .* predicted after: I = " "$TMP/frun"
+check "friction: the new seeds keep mu_p = 0.4" \
+  test "$(sql "$TMP/f.db" "select count(*) from tasks where id > 3 and json_extract(params_json, '$.friction') = 0.4 and seed > 1")" -ge 1
+check "friction: the new seeds are all of mu_p = 0.4" \
+  test "$(sql "$TMP/f.db" "select count(*) from tasks where coalesce(json_extract(params_json, '$.friction'), 0) != 0.4")" = 0
 
 echo "$pass passed, $fails failed"
 [ "$fails" -eq 0 ]

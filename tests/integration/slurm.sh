@@ -7,7 +7,8 @@
 # one element is preempted mid-run and resumes from its checkpoint; the
 # results are ingested twice and compared, bit for bit, with `rodflow worker`
 # on the same tasks. Then config/campaigns/tiny.toml through `campaign run
-# --slurm` (slurm submit and ingest), twice = once, against local workers.
+# --slurm` (slurm submit and ingest), twice = once, against local workers,
+# and config/campaigns/tiny-refine.toml's refine rounds through Slurm.
 # Exit 77 (ctest SKIP_RETURN_CODE): Slurm cannot run here (not root, no packages).
 # Usage: slurm.sh path/to/rodflow
 set -uo pipefail
@@ -238,6 +239,23 @@ check "campaign run --slurm twice: nothing submitted" bash -c "! grep -q 'task(s
 "$RODFLOW" campaign run "$TINY" --db tiny-w.db --workers 2 > tiny-workers.out 2>&1
 check "campaign run --slurm: the bits of campaign run with local workers" \
   diff <(physics tiny-w.db) <(physics tiny.db)
+
+# --- refine rounds through Slurm: [refine] with campaign run --slurm --------
+echo "[${SECONDS} s] campaign run --slurm with refine rounds"
+TR="$ROOT/config/campaigns/tiny-refine.toml"
+"$RODFLOW" campaign run "$TR" --db tr.db --slurm --slurm-dir trcamp --poll-seconds 0.5 \
+  > tr-slurm.out 2>&1
+check "refine --slurm: exits 0" test $? -eq 0
+check "refine --slurm: a round queued seeds" grep -qE "^refine: .*; queued: [1-9][0-9]* task\(s\)" tr-slurm.out
+check "refine --slurm: the round's seeds went to Slurm and were ingested" \
+  test "$(sql tr.db "select count(*) from tasks where id > 6 and state = 'done' and coalesce(slurm_job, '') != ''")" -ge 1
+check "refine --slurm: every task done" test "$(sql tr.db "select count(*) from tasks where state != 'done'")" = 0
+check "refine --slurm: the rounds end at the target or the budget" \
+  grep -qE "^refine: .*(every curve at the target|the budget is spent|no seed fits)" tr-slurm.out
+"$RODFLOW" campaign run "$TR" --db tr.db --slurm --slurm-dir trcamp --poll-seconds 0.5 \
+  > tr-slurm2.out 2>&1
+check "refine --slurm twice = once: nothing submitted" \
+  bash -c "! grep -q 'task(s) submitted to Slurm' tr-slurm2.out && ! grep -q 'queued: [1-9]' tr-slurm2.out"
 
 echo "$pass passed, $fails failed"
 test $fails -eq 0
