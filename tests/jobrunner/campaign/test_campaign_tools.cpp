@@ -13,9 +13,13 @@
 #include "campaign/cost_model.hpp"
 #include "campaign/refine.hpp"
 #include "campaign/result_grid.hpp"
+#include "campaign/vocabulary.hpp"
 #include "io/campaign_data.hpp"
+#include "io/params_codec.hpp"
 #include "observe/power_law_fit.hpp"
 #include "sim/shear_run.hpp"
+#include "store.hpp"
+#include "support/temp_dir.hpp"
 
 namespace rodflow::jobrunner {
 namespace {
@@ -200,6 +204,98 @@ TEST(Refine, StopsAtTheBudgetAndLeavesCurvesAtTheTargetAlone) {
   // At most max_seeds per point.
   const RefinePlan capped = plan_refinement({{loose, 1.0}}, 0.4, 1e-6, 0.0, 3);
   for (int k : capped.new_seeds[0]) EXPECT_LE(k, 2);
+}
+
+// A done task at (q, I, mu_p) of mu = 0.3 + 0.5 I^0.4 + shift, error err,
+// imported into the store as committed data are.
+void import_point(db::Store& store, double q, double inertial, double friction, std::uint64_t seed,
+                  double shift, double err) {
+  RunParams p = small(q, inertial);
+  p.particles = 200;
+  p.friction = friction;
+  p.seed = seed;
+  validate(p);
+  const db::TaskSpec spec{q, inertial, seed, to_json(p), params_hash(p), {}};
+  db::ResultRow r;
+  r.values = {
+      {"mu", 0.3 + 0.5 * std::pow(inertial, 0.4) + shift}, {"mu_err", err}, {"cpu_seconds", 10.0}};
+  store.import_done(spec, r, "");
+}
+
+// Two curves of the same Q, frictionless (errors 0.01) and mu_p = 0.4
+// (errors 0.0005), with a third Q that has no data yet.
+struct TwoFrictions {
+  support::TempDir dir{"rodflow_refine_"};
+  db::Store store = open_store(dir / "c.db");
+  RefineOptions o;
+  RefineScope scope;
+  TwoFrictions() {
+    const double is[] = {0.01, 0.0316, 0.1};
+    const double shifts[] = {1, -1, 1};
+    for (int k = 0; k < 3; ++k) {
+      import_point(store, 2, is[k], 0.0, 1, 0.5 * shifts[k] * 0.01, 0.01);
+      import_point(store, 2, is[k], 0.4, 1, 0.5 * shifts[k] * 0.0005, 0.0005);
+    }
+    o.target_error_quasistatic = 0.005;
+    o.window.i_min = 0.005;
+    o.window.i_max = 0.2;
+    o.max_seeds_per_point = 4;
+    scope.curves = {{2, 0.0}, {2, 0.4}, {3, 0.0}};
+  }
+};
+
+TEST(RefineRound, FitsEachFrictionOnItsOwnAndItsSeedsKeepIt) {
+  TwoFrictions c;
+  const RefineRound r = refine_round(c.store, c.o, c.scope, true);
+  ASSERT_EQ(r.curves.size(), 3u);
+  const RefineCurveState &free = r.curves[0], &rough = r.curves[1], &none = r.curves[2];
+  EXPECT_EQ(free.friction, 0.0);
+  EXPECT_EQ(rough.friction, 0.4);
+  EXPECT_TRUE(free.fittable && rough.fittable);
+  EXPECT_FALSE(none.fittable);
+  EXPECT_EQ(none.points, 0);
+  // Each curve's error from its own points: 20 times apart as their errors.
+  EXPECT_GT(free.error_now, c.o.target_error_quasistatic);
+  EXPECT_FALSE(free.reached);
+  EXPECT_TRUE(rough.reached);
+  EXPECT_NEAR(free.error_now / rough.error_now, 20.0, 1e-6);
+  EXPECT_TRUE(rough.additions.empty());
+  ASSERT_FALSE(free.additions.empty());
+  EXPECT_LT(free.error_after, free.error_now);
+  EXPECT_EQ(r.reached(), 1);
+  // Every planned seed queued: frictionless ones, new seeds, cold starts.
+  EXPECT_GT(r.planned, 0);
+  EXPECT_EQ(r.added, r.planned);
+  int queued = 0;
+  for (const auto& t : c.store.tasks({})) {
+    if (t.state != db::TaskState::Queued) continue;
+    ++queued;
+    EXPECT_EQ(params_from_json(t.params_json).friction, 0.0);
+    EXPECT_EQ(t.q, 2.0);
+    EXPECT_GT(t.seed, 1u);
+    EXPECT_FALSE(t.parent_id.has_value());
+  }
+  EXPECT_EQ(queued, r.added);
+  EXPECT_EQ(refine_curve_lines(r, c.o)[1].rfind("Q = 2, mu_p = 0.4: error of mu_c", 0), 0u);
+  EXPECT_EQ(refine_curve_lines(r, c.o)[2],
+            "Q = 3: 0 point(s) in the I range, a fit needs 3: not yet fittable");
+}
+
+TEST(RefineRound, ASpentBudgetPlansNothingAndStillGivesTheErrors) {
+  TwoFrictions c;
+  c.o.cpu_budget_hours = 1.0;
+  c.scope.spent_seconds = 3600.0;  // the refinement's own CPU, not the store's 60 s
+  const RefineRound r = refine_round(c.store, c.o, c.scope, true);
+  EXPECT_TRUE(r.budget_spent);
+  EXPECT_EQ(r.planned, 0);
+  EXPECT_EQ(r.added, 0);
+  EXPECT_GT(r.curves[0].error_now, c.o.target_error_quasistatic);
+  EXPECT_TRUE(r.curves[1].reached);
+  EXPECT_EQ(c.store.tasks({}).size(), 6u);
+  // Unset, the budget counts every done task's CPU (refine's own budget).
+  c.scope.spent_seconds.reset();
+  c.o.cpu_budget_hours = 60.0 / 3600.0;
+  EXPECT_TRUE(refine_round(c.store, c.o, c.scope, false).budget_spent);
 }
 
 TEST(CostModel, DurationsAreReadable) {
