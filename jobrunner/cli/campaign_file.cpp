@@ -608,6 +608,13 @@ class Reader {
       const double x = number_of(*v, "strain-steady-min", "[refine]");
       if (!(x >= 0 && std::isfinite(x)))
         fail("[refine]", "strain-steady-min", v->source_text(), v->line, "a shear strain >= 0");
+      // A wait of automatic stopping: the fixed protocol has none.
+      for (std::size_t k = 0; k < s.passes.size(); ++k)
+        for (std::size_t j = 0; j < s.passes[k].blocks.size(); ++j)
+          if (!(s.passes[k].blocks[j].base.target_error > 0))
+            fail("[refine]", "strain-steady-min", v->source_text(), v->line,
+                 "only where every task stops automatically (target-error > 0); " +
+                     s.passes[k].block_names[j] + " has the fixed protocol");
       // The new seeds are fresh packings: the floors of a chain's first task.
       bool rods = false, spheres = false;
       for (const auto& p : s.passes)

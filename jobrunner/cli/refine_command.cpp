@@ -16,7 +16,7 @@ void add_refine_command(Commands& commands) {
       "add seeds where they most reduce the error of a quasi-static value per CPU second");
   app->add_option("--db", o->db, "SQLite database file")->required()->check(existing_database());
   app->add_option("--target-error-quasistatic", o->target_error_quasistatic,
-                  "error wanted on the quasi-static value (I -> 0) of every Q")
+                  "error wanted on the quasi-static value (I -> 0) of every Q (and mu_p)")
       ->required()
       ->check(real_in(0, 1e6, true));
   app->add_option("--quantity", o->quantity,

@@ -237,6 +237,12 @@ strain-steady-min = 20
 $REFINE
 cpu-budget-hours = 2
 strain-steady-min = 5" "key 'strain-steady-min' = 5" "at least 20: the new seeds are fresh packings ([floors] strain-steady-min-rods)"
+refused "[refine]'s wait for tasks of the fixed protocol" "$(cat "$TMP/good-head.toml")
+$PASS
+$REFINE
+cpu-budget-hours = 2
+strain-steady-min = 5" "key 'strain-steady-min' = 5" "only where every task stops automatically" \
+  "pass 'p' block 1 (line 7) has the fixed protocol"
 refused "[refine] as a value" "refine = 3
 $(cat "$TMP/good-head.toml")
 $PASS" "key 'refine' = 3" "a table"
