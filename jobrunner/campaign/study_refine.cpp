@@ -25,7 +25,7 @@ RefineOptions study_refine_options(const Study& s, const db::Store* store) {
 
 std::vector<std::pair<double, double>> study_curves(const std::vector<StudyTask>& tasks) {
   std::set<std::pair<double, double>> by_friction;  // (mu_p, Q)
-  for (const auto& t : tasks) by_friction.emplace(t.p.friction, t.p.aspect_ratio);
+  for (const auto& t : tasks) by_friction.emplace(t.p.friction, t.p.q);
   std::vector<std::pair<double, double>> out;
   for (const auto& [f, q] : by_friction) out.emplace_back(q, f);
   return out;

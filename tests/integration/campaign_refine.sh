@@ -96,7 +96,7 @@ check "resume: the rounds end at the target or at the budget" \
 check "resume: every task done" \
   test "$(sql "$DB" "select count(*) from tasks where state != 'done'")" = 0
 check "resume: no (Q, I, seed) twice" \
-  test "$(sql "$DB" "select count(*) from (select q, inertial_number, seed from tasks group by 1, 2, 3 having count(*) > 1)")" = 0
+  test "$(sql "$DB" "select count(*) from (select q, inertial, seed from tasks group by 1, 2, 3 having count(*) > 1)")" = 0
 total=$(sql "$DB" "select count(*) from tasks")
 attempts=$(sql "$DB" "select count(*) from attempts")
 
