@@ -12,6 +12,12 @@
 # rods overshoots in mu while it aligns, docs/notes/accuracy.md), spheres not
 # before strain 5; at most strain 120.
 #
+# The study is also config/campaigns/systematics.toml, task for task (the
+# same hashes, in this script's submit order; tests/integration/campaign_file.sh
+# checks it): `rodflow campaign plan|run|status FILE --db DB`
+# (docs/guide/campaign-files.md#the-systematics). This script stays for the
+# run in progress and is to be retired once it has finished.
+#
 # Usage: scripts/systematics.sh submit            queue every condition's tasks (in the order below)
 #        scripts/systematics.sh run [--commit]    run them (one core, nice), export after each task
 #                                                 (--commit, or `touch $OUT/commit` later: git commit the CSV)
