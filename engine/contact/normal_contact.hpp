@@ -9,6 +9,10 @@
 // m_eff x'' = -k x - b x'):
 //   b   = -2 ln(e) sqrt(k m_eff) / sqrt(pi^2 + ln^2 e)
 //   t_c = sqrt(pi^2 + ln^2 e) sqrt(m_eff / k)
+// With the option damping_mass = pair (PairDampingParams below) every
+// contact has its own b_ij, the same formula at the pair's reduced mass
+// m_ij = m_i m_j / (m_i + m_j), so that every head-on binary collision has
+// the restitution e (docs/physics.md#damping-and-collision-time).
 // Units: k = 1, masses in rho d^3, times in sqrt(rho d^3 / k).
 #pragma once
 
@@ -36,8 +40,59 @@ struct NormalContactParams {
     }
     const double ln_e = std::log(restitution);
     const double root = std::sqrt(std::numbers::pi * std::numbers::pi + ln_e * ln_e);
-    return {stiffness, -2.0 * ln_e * std::sqrt(stiffness * reduced_mass) / root,
+    return {stiffness, damping_of(-2.0 * ln_e, root, stiffness, reduced_mass),
             root * std::sqrt(reduced_mass / stiffness)};
+  }
+
+  // b = (-2 ln e) sqrt(k m_eff) / sqrt(pi^2 + ln^2 e), given -2 ln e and the
+  // root: the expression of every b, the mean particles' (above) and each
+  // pair's (PairDampingParams), so that equal masses give equal bits.
+  template <class Ops, class T>
+  static T damping_of(T neg_two_ln_e, T root, T stiffness, T reduced_mass) {
+    return (neg_two_ln_e * Ops::sqrt(stiffness * reduced_mass)) / root;
+  }
+  static double damping_of(double neg_two_ln_e, double root, double stiffness,
+                           double reduced_mass) {
+    struct Std {
+      static double sqrt(double a) { return std::sqrt(a); }
+    };
+    return damping_of<Std, double>(neg_two_ln_e, root, stiffness, reduced_mass);
+  }
+};
+
+// The dashpot from each pair's reduced mass (run parameter damping_mass =
+// pair): b_ij = (-2 ln e) sqrt(k m_ij) / sqrt(pi^2 + ln^2 e) with
+// m_ij = m_i / (1 + m_i / m_j) (= m_i m_j / (m_i + m_j); this form gives
+// exactly m / 2 for equal masses, so a pair of two mean particles gets the
+// bits of NormalContactParams::damping), and the tangential dashpot
+// gamma_t,ij = x_gt b_ij. on = false: the one b of NormalContactParams (and
+// gamma_t of TangentialContactParams) for every pair, as before the option.
+struct PairDampingParams {
+  bool on = false;
+  double neg_two_ln_e = 0.0;      // -2 ln e
+  double root = 0.0;              // sqrt(pi^2 + ln^2 e)
+  double tangential_ratio = 0.0;  // x_gt = gamma_t / b (with friction)
+
+  static PairDampingParams from_restitution(double restitution, double tangential_ratio) {
+    if (!(restitution > 0.0 && restitution <= 1.0)) {
+      throw std::invalid_argument("restitution coefficient e = " + std::to_string(restitution) +
+                                  " is outside the allowed range (0, 1]");
+    }
+    if (!(tangential_ratio >= 0.0) || !std::isfinite(tangential_ratio))
+      throw std::invalid_argument("tangential damping x_gt = " + std::to_string(tangential_ratio) +
+                                  " is not allowed: must be finite and >= 0");
+    const double ln_e = std::log(restitution);
+    return {true, -2.0 * ln_e, std::sqrt(std::numbers::pi * std::numbers::pi + ln_e * ln_e),
+            tangential_ratio};
+  }
+
+  // b_ij of particles of masses mi, mj, for any number type T with its
+  // operations Ops (contact::ScalarOps, or a backend of the kernel layer):
+  // the same IEEE operations in the reference loop and in every lane.
+  template <class Ops, class T>
+  static T damping(T mi, T mj, T stiffness, T neg_two_ln_e, T root) {
+    const T reduced = mi / (Ops::set1(1.0) + mi / mj);
+    return NormalContactParams::damping_of<Ops>(neg_two_ln_e, root, stiffness, reduced);
   }
 };
 
@@ -64,7 +119,9 @@ class NormalContactEvaluator {
   double force(double delta, double v_n) const noexcept {
     return force<double>(delta, v_n, k_, b_);
   }
-  double dissipation(double v_n) const noexcept { return b_ * v_n * v_n; }
+  double dissipation(double v_n) const noexcept { return dissipation(v_n, b_); }
+  // The same for a pair's own b (PairDampingParams).
+  static double dissipation(double v_n, double b) noexcept { return b * v_n * v_n; }
   double energy(double delta) const noexcept { return 0.5 * k_ * delta * delta; }
 
  private:

@@ -211,7 +211,14 @@ struct Avx512 {
 
 namespace detail {
 // The instantiations on the local lane type have internal linkage.
-ChunkFunction avx512_chunk_function(bool rod, bool friction) noexcept {
+ChunkFunction avx512_chunk_function(bool rod, bool friction, bool pair_damping) noexcept {
+  if (pair_damping) {
+    if (friction)
+      return rod ? pipeline::pair_chunk<Avx512, true, true, true>
+                 : pipeline::pair_chunk<Avx512, false, true, true>;
+    return rod ? pipeline::pair_chunk<Avx512, true, false, true>
+               : pipeline::pair_chunk<Avx512, false, false, true>;
+  }
   if (friction)
     return rod ? pipeline::pair_chunk<Avx512, true, true>
                : pipeline::pair_chunk<Avx512, false, true>;
@@ -229,7 +236,7 @@ KickFunction avx512_kick_function(bool rod) noexcept {
 
 #else
 namespace rodflow::kernel::detail {
-ChunkFunction avx512_chunk_function(bool, bool) noexcept { return nullptr; }
+ChunkFunction avx512_chunk_function(bool, bool, bool) noexcept { return nullptr; }
 DriftFunction avx512_drift_function(bool, bool) noexcept { return nullptr; }
 KickFunction avx512_kick_function(bool) noexcept { return nullptr; }
 }  // namespace rodflow::kernel::detail

@@ -7,7 +7,7 @@
 
 namespace rodflow::kernel::detail {
 
-ChunkFunction avx512_chunk_function(bool rod, bool friction) noexcept;
+ChunkFunction avx512_chunk_function(bool rod, bool friction, bool pair_damping) noexcept;
 DriftFunction avx512_drift_function(bool rod, bool spin) noexcept;
 KickFunction avx512_kick_function(bool rod) noexcept;
 

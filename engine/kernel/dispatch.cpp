@@ -103,7 +103,7 @@ bool available(Backend b) noexcept {
     case Backend::Scalar:
       return true;
     case Backend::Avx512:
-      return detail::avx512_chunk_function(true, false) != nullptr && cpu_has_avx512();
+      return detail::avx512_chunk_function(true, false, false) != nullptr && cpu_has_avx512();
   }
   return false;
 }
@@ -122,8 +122,16 @@ const char* backend_name(Backend b) noexcept {
   return "?";
 }
 
-ChunkFunction chunk_function(Backend b, bool rod, bool friction) noexcept {
-  if (b == Backend::Avx512 && available(b)) return detail::avx512_chunk_function(rod, friction);
+ChunkFunction chunk_function(Backend b, bool rod, bool friction, bool pair_damping) noexcept {
+  if (b == Backend::Avx512 && available(b))
+    return detail::avx512_chunk_function(rod, friction, pair_damping);
+  if (pair_damping) {
+    if (friction)
+      return rod ? pipeline::pair_chunk<Scalar, true, true, true>
+                 : pipeline::pair_chunk<Scalar, false, true, true>;
+    return rod ? pipeline::pair_chunk<Scalar, true, false, true>
+               : pipeline::pair_chunk<Scalar, false, false, true>;
+  }
   if (friction)
     return rod ? pipeline::pair_chunk<Scalar, true, true>
                : pipeline::pair_chunk<Scalar, false, true>;

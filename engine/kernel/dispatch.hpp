@@ -18,8 +18,10 @@ bool available(Backend b) noexcept;
 Backend best_backend() noexcept;
 const char* backend_name(Backend b) noexcept;
 
-// friction: the frictional variant (rod path only; kernel/pair_pipeline.hpp).
-ChunkFunction chunk_function(Backend b, bool rod, bool friction = false) noexcept;
+// friction: the frictional variant (rod path only; kernel/pair_pipeline.hpp);
+// pair_damping: each pair's dashpot from its reduced mass (PairInput).
+ChunkFunction chunk_function(Backend b, bool rod, bool friction = false,
+                             bool pair_damping = false) noexcept;
 // spin (with rod false): spinning spheres (angular momentum, no orientation).
 DriftFunction drift_function(Backend b, bool rod, bool spin = false) noexcept;
 KickFunction kick_function(Backend b, bool rod) noexcept;

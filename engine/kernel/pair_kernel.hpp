@@ -26,7 +26,10 @@ namespace rodflow::kernel {
 // Rods: 8 doubles (one cache line) per particle and record; spheres: 4 (half
 // a line: a sphere needs no axis, length or spin, and the records of a large
 // system then take half the cache). Slots a kernel does not use (rec_vel 6,
-// 7 of a rod, 3 of a sphere) are loaded with the record but never used.
+// 7 of a rod, 3 of a sphere) are loaded with the record; with the pair
+// damping (PairInput::pair_damping) the velocity record's slot 6 (rods,
+// spinning spheres) or 3 (spheres) holds the particle's mass, else they are
+// never used.
 inline constexpr std::size_t record_width(bool rod) noexcept { return rod ? 8 : 4; }
 // Spinning spheres (friction) have a sphere's position records and a rod's
 // velocity records (vx vy vz wx wy wz - -), the latter 64-byte aligned.
@@ -49,7 +52,13 @@ struct PairInput {
   // mu_p, -k_t, 1 / -k_t, gamma_t and the time step of the history.
   double friction = 0, neg_tangential_stiffness = 0, inv_neg_tangential_stiffness = 0;
   double tangential_damping = 0, dt = 0;
+  // The dashpot from each pair's reduced mass (contact::PairDampingParams;
+  // the kernels of chunk_function(..., pair_damping = true)): -2 ln e,
+  // sqrt(pi^2 + ln^2 e) and x_gt; the masses in the velocity records.
+  double neg_two_ln_e = 0, damping_root = 0, tangential_damping_ratio = 0;
 };
+// The slot of the velocity record that holds the mass (pair damping).
+inline constexpr std::size_t mass_slot(bool rod_or_spin) noexcept { return rod_or_spin ? 6 : 3; }
 
 // What the kernel does with each pair's results.
 // Scatter: the force and torques of each contact are added to the

@@ -95,6 +95,16 @@ bool set_target_quantity(RunParams& p, std::string_view v) {
 }
 std::string target_quantity_choices() { return observe::joined_names(observe::is_target); }
 
+std::string damping_mass_text(const RunParams& p) {
+  return p.damping_mass == DampingMass::Pair ? "pair" : "mean";
+}
+bool set_damping_mass(RunParams& p, std::string_view v) {
+  if (v != "mean" && v != "pair") return false;
+  p.damping_mass = v == "pair" ? DampingMass::Pair : DampingMass::Mean;
+  return true;
+}
+std::string damping_mass_choices() { return "mean, pair"; }
+
 long long get_integer(const RunParams& p, const ParamInfo& info) {
   return std::visit(
       [&](auto m) -> long long {
@@ -164,6 +174,11 @@ bool in_canonical_json(const ParamInfo& info, const RunParams& p) {
       return get_number(p, info) > 0.0;
     case InHash::WithFriction:
       return p.friction > 0.0;
+    case InHash::UnlessDefault: {
+      static const RunParams defaults{};
+      if (info.get_text != nullptr) return info.get_text(p) != info.get_text(defaults);
+      return get_number(p, info) != get_number(defaults, info);
+    }
   }
   return true;
 }
@@ -275,6 +290,11 @@ double reference_mass(double q) { return shape::volume(0.5, shape::half_length(0
 contact::NormalContactParams contact_for(const RunParams& p) {
   return contact::NormalContactParams::from_restitution(1.0, p.restitution,
                                                         0.5 * reference_mass(p.q));
+}
+
+contact::PairDampingParams pair_damping_for(const RunParams& p) {
+  if (p.damping_mass != DampingMass::Pair) return {};
+  return contact::PairDampingParams::from_restitution(p.restitution, p.tangential_damping);
 }
 
 contact::TangentialContactParams friction_for(const RunParams& p) {

@@ -42,6 +42,13 @@ enum class PathChoice {
 // Whether a run accumulates the dissipation map (costs nothing when off).
 enum class DissipationMapMode { Off, On };
 
+// Which mass the normal dashpot b is derived from
+// (docs/physics.md#damping-and-collision-time).
+enum class DampingMass {
+  Mean,  // two mean particles (m_eff = m / 2): one b for every pair (the default)
+  Pair,  // each pair's reduced mass m_i m_j / (m_i + m_j): every binary collision has e
+};
+
 struct RunParams {
   double q = 1.0;          // Q = l / 2R >= 1
   double inertial = 1e-2;  // I = gamma_dot d / sqrt(p_y / rho) > 0
@@ -90,6 +97,8 @@ struct RunParams {
   double friction = 0.0;
   double tangential_stiffness = 2.0 / 7.0;
   double tangential_damping = 0.5;
+  // The mass of the dashpot: the mean particles' (one b) or each pair's.
+  DampingMass damping_mass = DampingMass::Mean;
 };
 
 // Checks every parameter against its entry of kParameters below, then what
@@ -101,6 +110,8 @@ double reference_mass(double q);
 contact::NormalContactParams contact_for(const RunParams& p);
 // The tangential law of p (friction 0: off) on the normal law contact_for(p).
 contact::TangentialContactParams friction_for(const RunParams& p);
+// The pair damping of p (damping_mass = mean: off).
+contact::PairDampingParams pair_damping_for(const RunParams& p);
 
 // The box the parameters imply: the volume fraction that sets L_x = L_z
 // under stress control, the cube side that holds the particles at it (or at
@@ -122,6 +133,7 @@ enum class InHash {
   WithTargetError,  // only with automatic stopping (target_error > 0)
   WhenPositive,     // only when its value is > 0 (off by default)
   WithFriction,     // only with friction (friction > 0)
+  UnlessDefault,    // only when its value is not the default (RunParams{})
 };
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -148,6 +160,9 @@ std::string switch_choices();
 std::string target_quantity_text(const RunParams& p);
 bool set_target_quantity(RunParams& p, std::string_view v);
 std::string target_quantity_choices();
+std::string damping_mass_text(const RunParams& p);
+bool set_damping_mass(RunParams& p, std::string_view v);
+std::string damping_mass_choices();
 
 struct ParamInfo {
   std::string_view key;    // JSON and TOML key; command-line option --key with '_' -> '-'
@@ -172,7 +187,7 @@ struct ParamInfo {
 };
 
 // clang-format off
-inline constexpr std::array<ParamInfo, 30> kParameters = {{
+inline constexpr std::array<ParamInfo, 31> kParameters = {{
     {"q", "aspect ratio q", "1", "aspect ratio Q = l / 2R (1: spheres)", ParamKind::Real,
      &RunParams::q, {1.0}, {20.0}, "1 is a sphere"},
     {"inertial", "inertial number I", "1", "inertial number I = gamma_dot d / sqrt(p_y / rho)",
@@ -258,6 +273,12 @@ inline constexpr std::array<ParamInfo, 30> kParameters = {{
     {"tangential_damping", "tangential-damping", "1",
      "with --friction: tangential dashpot x_gt = gamma_t / b (b the normal dashpot)",
      ParamKind::Real, &RunParams::tangential_damping, {0.0}, {10.0}, "", InHash::WithFriction},
+    {"damping_mass", "damping-mass", "1",
+     "mass of the normal dashpot b (and so of gamma_t): mean, from two mean particles (one b "
+     "for every pair, e for their head-on collision), or pair, from each pair's reduced mass "
+     "(every head-on binary collision has e)", ParamKind::Choice, std::monostate{}, {}, {},
+     "mean or pair", InHash::UnlessDefault, std::numeric_limits<double>::quiet_NaN(),
+     damping_mass_text, set_damping_mass, damping_mass_choices},
 }};
 // clang-format on
 

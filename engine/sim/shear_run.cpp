@@ -78,6 +78,7 @@ ShearRun::ShearRun(const RunParams& params) : params_(params), rng_(params.seed)
                                       : ShapePath::Sphere;
   sim_.emplace(std::move(p), box, contact, s, path);
   if (params_.friction > 0.0) sim_->set_friction(friction_for(params_));
+  sim_->set_pair_damping(pair_damping_for(params_));
   prep_ = Preparation(
       std::max<std::uint64_t>(1000, static_cast<std::uint64_t>(2.0 * s.controller_time / dt_)));
 
@@ -113,6 +114,7 @@ void ShearRun::warm_start_from(const ShearRun& parent) {
   }
   sim_ = parent.sim_;
   sim_->set_threads(threads_);
+  sim_->set_pair_damping(pair_damping_for(params_));  // this task's dashpot
   prep_.clear_steps();
   start_shear();
 }

@@ -188,7 +188,15 @@ void Simulation::force_kernel() {
     const reference::Contact c = reference::contact_of<Rod, Friction>(g, bi, bj, image_speed);
     if (reference::overlap_too_large(c.delta, bi.radius, bj.radius, s_.overlap_limit))
       bad_overlap_ = true;
-    const double fn = reference::normal_force(c, c_.stiffness, c_.damping);
+    // The pair's dashpot: its reduced mass (set_pair_damping), or the one b.
+    double b = c_.damping;
+    [[maybe_unused]] reference::TangentialLaw law = tangential;
+    if (pd_.on) {
+      b = contact::PairDampingParams::damping<contact::ScalarOps>(
+          p_.mass[i], p_.mass[j], c_.stiffness, pd_.neg_two_ln_e, pd_.root);
+      law.gt = pd_.tangential_ratio * b;
+    }
+    const double fn = reference::normal_force(c, c_.stiffness, b);
     Vec3 force = fn * c.nrm;
     [[maybe_unused]] double tangential_power = 0.0;  // sample steps: this contact's D_t
     if constexpr (Friction) {
@@ -197,14 +205,15 @@ void Simulation::force_kernel() {
       // torques and the virial.
       reference::Tangential t;
       t.xi[0] = xi_.x[m], t.xi[1] = xi_.y[m], t.xi[2] = xi_.z[m];
-      reference::tangential_force(c, fn, tangential, t);
+      reference::tangential_force(c, fn, law, t);
       if constexpr (Sample) tangential_power = tally_friction(t, fn, t_, s_.dt, sums.fs);
       xi_.x[m] = t.xi[0], xi_.y[m] = t.xi[1], xi_.z[m] = t.xi[2];
       force = reference::with_tangential(force, t);
     }
     scatter_pair<Torques>(i, j, force, c);
     sums.add_ryfy(m, g.r.y() * force.y());
-    if constexpr (Sample) sample_contact<Rod, Friction>(i, j, g, c, force, tangential_power, sums);
+    if constexpr (Sample)
+      sample_contact<Rod, Friction>(i, j, g, c, b, force, tangential_power, sums);
   }
   end_reference_pass<Sample, Friction>(sums);
 }
@@ -250,13 +259,13 @@ void Simulation::scatter_pair(std::uint32_t i, std::uint32_t j, const Vec3& forc
 // counts, the dashpot's dissipation, and the dissipation map (rods).
 template <bool Rod, bool Friction>
 void Simulation::sample_contact(std::uint32_t i, std::uint32_t j, const reference::PairGeometry& g,
-                                const reference::Contact& c, const Vec3& force,
+                                const reference::Contact& c, double b, const Vec3& force,
                                 double tangential_power, ReferenceSums& sums) {
   sums.vir += g.r * force.transpose();
   ++contacts_[i];
   ++contacts_[j];
   ++sums.count;
-  const double power = contact::NormalContactEvaluator(c_).dissipation(c.vn);
+  const double power = contact::NormalContactEvaluator::dissipation(c.vn, b);  // the pair's b
   sums.diss += power;
   if constexpr (Rod) {
     if (map_ != nullptr) {
@@ -363,7 +372,12 @@ void Simulation::force_pass_setup(bool kick) {
   if (!team_.partitioned(team, n)) team_.partition(team, in.first, in.second);
   kernel::PairForces& out = fp.out;
   out = team_.outputs(n > 0 ? p_.f[0].data() : nullptr, n > 0 ? p_.torque[0].data() : nullptr);
-  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod, friction_);
+  fp.chunk = kernel::chunk_function(lane_backend(), fp.rod, friction_, pd_.on);
+  if (pd_.on) {
+    in.neg_two_ln_e = pd_.neg_two_ln_e;
+    in.damping_root = pd_.root;
+    in.tangential_damping_ratio = pd_.tangential_ratio;
+  }
   if (friction_) {
     in.friction = t_.friction;
     in.neg_tangential_stiffness = -t_.stiffness;
@@ -432,6 +446,10 @@ void Simulation::write_records(std::size_t i0, std::size_t i1) {
       a[0] = x.x(), a[1] = x.y(), a[2] = x.z(), a[3] = p_.radius[i];
       b[0] = v.x(), b[1] = v.y(), b[2] = v.z(), b[3] = 0.0;
     }
+  }
+  if (pd_.on) {  // the masses of the pair damping (kernel::mass_slot)
+    const std::size_t vw = spins() ? 8 : width, slot = kernel::mass_slot(spins());
+    for (std::size_t i = i0; i < i1; ++i) rec_vel[vw * i + slot] = p_.mass[i];
   }
 }
 

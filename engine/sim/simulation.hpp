@@ -149,6 +149,13 @@ class Simulation {
   // SpinningSphere); throws std::invalid_argument otherwise.
   void set_friction(const contact::TangentialContactParams& t);
   bool frictional() const noexcept { return friction_; }
+  // The dashpot of each pair from its reduced mass (run parameter
+  // damping_mass = pair; contact::PairDampingParams), from the next force
+  // evaluation on; on = false: the one b of contact_params() (and gamma_t
+  // of friction_params()) for every pair. Part of the parameters, not of the
+  // checkpoint (set it before loading, as set_friction).
+  void set_pair_damping(const contact::PairDampingParams& d) noexcept { pd_ = d; }
+  const contact::PairDampingParams& pair_damping() const noexcept { return pd_; }
   const contact::TangentialContactParams& friction_params() const noexcept { return t_; }
   // The tangential displacement of each listed pair (i relative to j),
   // indexed like neighbor_list(); zero for pairs not in contact. Empty
@@ -235,7 +242,7 @@ class Simulation {
                     const kernel::reference::Contact& c);
   template <bool Rod, bool Friction>
   void sample_contact(std::uint32_t i, std::uint32_t j, const kernel::reference::PairGeometry& g,
-                      const kernel::reference::Contact& c, const Vec3& force,
+                      const kernel::reference::Contact& c, double b, const Vec3& force,
                       double tangential_power, ReferenceSums& sums);
   template <bool Sample, bool Friction>
   void end_reference_pass(const ReferenceSums& sums);
@@ -329,6 +336,7 @@ class Simulation {
   // carried across list rebuilds (neighbor/contact_history.hpp).
   contact::TangentialContactParams t_{};
   bool friction_ = false;
+  contact::PairDampingParams pd_{};  // set_pair_damping
   neighbor::PairHistory xi_, xi_old_;
   std::vector<std::uint32_t> old_first_, old_second_, sort_order_, carry_scratch_;
 

@@ -198,8 +198,13 @@ std::vector<std::pair<std::string, std::string>> study_summary(const Study& s) {
     const auto json = parse_flat_json(to_json(t.p));
     for (const ParamInfo& info : kParameters) {
       const auto it = json.find(std::string(info.key));
-      // A key written only when positive is 0 where absent; others are not used.
-      const std::string absent = info.hash == InHash::WhenPositive ? "0" : "";
+      // A key written only when positive is 0 where absent, one written only
+      // when not the default is the default; others are not used.
+      static const RunParams defaults{};
+      const std::string absent = info.hash == InHash::WhenPositive ? "0"
+                                 : info.hash == InHash::UnlessDefault && info.get_text != nullptr
+                                     ? info.get_text(defaults)
+                                     : "";
       count_value(census[std::string(info.key)], it == json.end() ? absent : it->second);
     }
   }

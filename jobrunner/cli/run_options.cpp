@@ -65,6 +65,25 @@ void add_run_options(CLI::App& app, RunOptions& o, bool task_keys) {
   app.add_option("--target-quantity", p.target_quantity,
                  "quantity of --target-error: " + observe::joined_names(observe::is_target))
       ->capture_default_str();
+  // The Choice parameters without an option of their own above (path:
+  // --rod-path; target_quantity): --key NAME, a name not allowed refused with
+  // the allowed ones.
+  for (const auto& info : kParameters) {
+    if (info.kind != ParamKind::Choice || !info.flag.empty() || info.key == "target_quantity")
+      continue;
+    const ParamInfo* entry = &info;
+    app.add_option(option_name(info), o.choices[std::string(info.key)],
+                   std::string(info.meaning) + " (allowed " + info.choices() + "; default " +
+                       info.get_text(RunParams{}) + ")")
+        ->check(CLI::Validator(
+            [entry](std::string& v) -> std::string {
+              RunParams probe;
+              if (entry->set_text(probe, v)) return "";
+              return std::string(entry->label) + " = '" + v + "' is not allowed: one of " +
+                     entry->choices();
+            },
+            "NAME"));
+  }
   app.add_flag("--dissipation-map", o.dissipation_map,
                "accumulate the dissipation map on the particle surface (Q > 1)");
   app.add_flag("--rod-path", o.force_rod_path,
@@ -203,6 +222,13 @@ RunParams finalize(const RunOptions& o, bool check) {
   if (o.log10_inertial) p.inertial = std::pow(10.0, *o.log10_inertial);
   if (o.force_rod_path) p.path = PathChoice::Rod;
   if (o.dissipation_map) p.dissipation_map = DissipationMapMode::On;
+  for (const auto& [key, name] : o.choices) {
+    if (name.empty()) continue;
+    const ParamInfo* info = find_parameter(key);
+    if (info == nullptr || !info->set_text(p, name))
+      throw ParameterError(key + " = '" + name + "' is not allowed: one of " +
+                           (info != nullptr ? info->choices() : std::string("(unknown key)")));
+  }
   if (check) validate(p);
   return p;
 }

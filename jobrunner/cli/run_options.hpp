@@ -5,6 +5,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,9 @@ struct RunOptions {
   std::optional<double> log10_inertial;
   bool force_rod_path = false;
   bool dissipation_map = false;
+  // The Choice parameters set by their own --key option (damping_mass), by
+  // key: the name given ("" when not given).
+  std::map<std::string, std::string> choices;
   std::string config_file;  // consumed by expand_config before parsing
 };
 

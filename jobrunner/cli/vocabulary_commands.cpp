@@ -95,6 +95,8 @@ const char* hash_text(const ParamInfo& info) {
       return "when > 0";
     case InHash::WithFriction:
       return "with friction > 0";
+    case InHash::UnlessDefault:
+      return "when not the default";
   }
   return "";
 }

@@ -10,6 +10,8 @@ rodflow_engine_test(geometry/test_segment_distance)
 # contact: the normal and tangential laws through the full time stepper.
 rodflow_engine_test(contact/test_collisions)
 rodflow_engine_test(contact/test_tangential_contact)
+# The dashpot from each pair's reduced mass (damping_mass = pair) against the mean particles'.
+rodflow_engine_test(contact/test_pair_damping)
 
 # integrate: conservation laws and exact solutions of the time stepper.
 rodflow_engine_test(integrate/test_conservation)

@@ -68,14 +68,33 @@ struct Case {
   double q;
   ForceBackend backend;
   int threads;
+  bool pair_damping = false;  // each pair's b from its reduced mass (damping_mass = pair)
 };
+
+// The pair damping of the default restitution and x_gt (run parameter
+// damping_mass = pair).
+contact::PairDampingParams pair_damping() {
+  return contact::PairDampingParams::from_restitution(RunParams{}.restitution,
+                                                      RunParams{}.tangential_damping);
+}
+
+// One step of sim with the pair damping changes its forces: the particles'
+// masses differ (polydisperse), so the option is on in the comparison.
+bool pair_damping_changes_forces(const Simulation& start) {
+  Simulation mean = start, pair = start;
+  pair.set_pair_damping(pair_damping());
+  mean.step(false);
+  pair.step(false);
+  return !same_bits(mean.particles().f, pair.particles().f);
+}
 
 std::string name_of(const ::testing::TestParamInfo<Case>& info) {
   const std::string q = info.param.q == 1.0  ? "spheres"
                         : info.param.q < 0.0 ? "spheres_rodpath"
                                              : "q2";
   const char* b = info.param.backend == ForceBackend::Scalar ? "scalar" : "avx512";
-  return q + "_" + b + "_" + std::to_string(info.param.threads) + "threads";
+  return q + "_" + b + "_" + std::to_string(info.param.threads) + "threads" +
+         (info.param.pair_damping ? "_pair_damping" : "");
 }
 
 // Listed pairs with a history (those in contact at the last step).
@@ -95,6 +114,11 @@ TEST_P(FrictionKernel, TrajectoryEqualsTheReferenceBitForBit) {
   Simulation ref = sheared(c.q), fast = sheared(c.q);
   fast.set_force_backend(c.backend);
   fast.set_threads(c.threads);
+  if (c.pair_damping) {
+    EXPECT_TRUE(pair_damping_changes_forces(ref));
+    ref.set_pair_damping(pair_damping());
+    fast.set_pair_damping(pair_damping());
+  }
   const auto builds0 = ref.neighbor_builds();
   EXPECT_GT(touching(ref), ref.particles().size() / 2) << "a frictional dense packing";
   for (int k = 0; k < 1500; ++k) {
@@ -128,6 +152,12 @@ std::vector<Case> cases() {
       for (int t : {1, 2}) out.push_back({q, b, t});
   out.push_back({-1.0, ForceBackend::Avx512, 1});
   out.push_back({-1.0, ForceBackend::Scalar, 2});
+  // Each pair's b and gamma_t = x_gt b from its reduced mass (spinning
+  // spheres and rods: the mass in slot 6 of the velocity records).
+  for (double q : {1.0, 2.0})
+    for (ForceBackend b : {ForceBackend::Scalar, ForceBackend::Avx512})
+      out.push_back({q, b, q == 1.0 ? 2 : 1, true});
+  out.push_back({-1.0, ForceBackend::Avx512, 2, true});
   return out;
 }
 INSTANTIATE_TEST_SUITE_P(Backends, FrictionKernel, ::testing::ValuesIn(cases()), name_of);

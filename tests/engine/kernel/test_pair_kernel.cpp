@@ -41,12 +41,31 @@ struct Case {
   double q;
   ForceBackend backend;
   int threads;
+  bool pair_damping = false;  // each pair's b from its reduced mass (damping_mass = pair)
 };
+
+// The pair damping of the default restitution and x_gt (run parameter
+// damping_mass = pair).
+contact::PairDampingParams pair_damping() {
+  return contact::PairDampingParams::from_restitution(RunParams{}.restitution,
+                                                      RunParams{}.tangential_damping);
+}
+
+// One step of sim with the pair damping changes its forces: the particles'
+// masses differ (polydisperse), so the option is on in the comparison.
+bool pair_damping_changes_forces(const Simulation& start) {
+  Simulation mean = start, pair = start;
+  pair.set_pair_damping(pair_damping());
+  mean.step(false);
+  pair.step(false);
+  return !same_bits(mean.particles().f, pair.particles().f);
+}
 
 std::string name_of(const ::testing::TestParamInfo<Case>& info) {
   std::string q = info.param.q == 1.0 ? "spheres" : (info.param.q < 1.5 ? "q1_05" : "q2");
   const char* b = info.param.backend == ForceBackend::Scalar ? "scalar" : "avx512";
-  return q + "_" + b + "_" + std::to_string(info.param.threads) + "threads";
+  return q + "_" + b + "_" + std::to_string(info.param.threads) + "threads" +
+         (info.param.pair_damping ? "_pair_damping" : "");
 }
 
 class PairKernel : public ::testing::TestWithParam<Case> {};
@@ -58,6 +77,11 @@ TEST_P(PairKernel, TrajectoryEqualsTheReferenceBitForBit) {
   Simulation ref = sheared(c.q), fast = sheared(c.q);
   fast.set_force_backend(c.backend);
   fast.set_threads(c.threads);
+  if (c.pair_damping) {
+    EXPECT_TRUE(pair_damping_changes_forces(ref));
+    ref.set_pair_damping(pair_damping());
+    fast.set_pair_damping(pair_damping());
+  }
   const auto builds0 = ref.neighbor_builds();
   for (int k = 0; k < 3000; ++k) {
     const bool sample = k % 500 == 0;
@@ -88,6 +112,11 @@ std::vector<Case> cases() {
   for (double q : {1.0, 1.05, 2.0})
     for (ForceBackend b : {ForceBackend::Scalar, ForceBackend::Avx512})
       for (int t : {1, 2, 3}) out.push_back({q, b, t});
+  // Each pair's dashpot from its reduced mass: the masses travel in the
+  // velocity records (spheres' slot 3, rods' slot 6).
+  for (double q : {1.0, 2.0})
+    for (ForceBackend b : {ForceBackend::Scalar, ForceBackend::Avx512})
+      for (int t : {1, 2}) out.push_back({q, b, t, true});
   return out;
 }
 INSTANTIATE_TEST_SUITE_P(Backends, PairKernel, ::testing::ValuesIn(cases()), name_of);

@@ -107,8 +107,9 @@ struct Case {
   const char* name;
   double q, phi, inertial;
   double warm_strain, measure_strain;
-  double min_kinetic_share;  // least share of the kinetic stress in the power in (-1: none)
-  double friction = 0.0;     // mu_p
+  double min_kinetic_share;   // least share of the kinetic stress in the power in (-1: none)
+  double friction = 0.0;      // mu_p
+  bool pair_damping = false;  // each pair's b from its reduced mass (damping_mass = pair)
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -188,7 +189,10 @@ class PowerBalance : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PowerBalance, ShearWorkEqualsDissipationPlusEnergyChange) {
   const Case c = GetParam();
-  const Simulation start = testing::prepared_packing(c.q, 300, c.inertial, c.phi, 2, c.friction);
+  Simulation start = testing::prepared_packing(c.q, 300, c.inertial, c.phi, 2, c.friction);
+  if (c.pair_damping)  // the dissipation then sums each contact's own b v_n^2
+    start.set_pair_damping(contact::PairDampingParams::from_restitution(
+        RunParams{}.restitution, RunParams{}.tangential_damping));
   ASSERT_EQ(start.frictional(), c.friction > 0.0);
   ASSERT_EQ(start.settings().control, ShearControl::Volume);
   ASSERT_EQ(start.settings().imposed_box_rate, 0.0);
@@ -233,7 +237,10 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"spheres_dilute", 1.0, 0.3, 0.5, 2.0, 3.0, 0.1},
                       Case{"rods_q2_dilute", 2.0, 0.3, 0.5, 2.0, 3.0, 0.1},
                       Case{"spheres_dense_friction", 1.0, 0.55, 0.1, 1.0, 4.0, -1.0, 0.5},
-                      Case{"rods_q2_dense_friction", 2.0, 0.55, 0.1, 1.0, 2.0, -1.0, 0.5}),
+                      Case{"rods_q2_dense_friction", 2.0, 0.55, 0.1, 1.0, 2.0, -1.0, 0.5},
+                      Case{"rods_q2_dense_pair_damping", 2.0, 0.6, 0.1, 1.0, 2.0, -1.0, 0.0, true},
+                      Case{"spheres_dense_friction_pair_damping", 1.0, 0.55, 0.1, 1.0, 4.0, -1.0,
+                           0.5, true}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -212,5 +212,31 @@ TEST(RunParameters, HashRules) {
   EXPECT_TRUE(in_canonical_json(*find_parameter("snapshot_strain"), p));
 }
 
+// damping_mass enters the canonical JSON (and so the task hash) only when it
+// is not the default: every task of "mean" keeps its hash.
+TEST(RunParameters, DampingMassEntersTheHashOnlyWhenNotTheDefault) {
+  const ParamInfo& info = *find_parameter("damping_mass");
+  EXPECT_EQ(info.kind, ParamKind::Choice);
+  EXPECT_EQ(info.hash, InHash::UnlessDefault);
+  EXPECT_EQ(&info, &kParameters.back()) << "a new key goes at the end";
+  RunParams p;
+  EXPECT_EQ(info.get_text(p), "mean");
+  EXPECT_FALSE(in_canonical_json(info, p));
+  EXPECT_FALSE(pair_damping_for(p).on);
+  ASSERT_TRUE(info.set_text(p, "pair"));
+  EXPECT_EQ(p.damping_mass, DampingMass::Pair);
+  EXPECT_TRUE(in_canonical_json(info, p));
+  EXPECT_TRUE(pair_damping_for(p).on);
+  EXPECT_NO_THROW(validate(p));
+  ASSERT_TRUE(info.set_text(p, "mean"));
+  EXPECT_FALSE(in_canonical_json(info, p));
+  // A name not allowed is refused and leaves the value.
+  p.damping_mass = DampingMass::Pair;
+  EXPECT_FALSE(info.set_text(p, "reduced"));
+  EXPECT_FALSE(info.set_text(p, ""));
+  EXPECT_EQ(p.damping_mass, DampingMass::Pair);
+  EXPECT_EQ(info.choices(), "mean, pair");
+}
+
 }  // namespace
 }  // namespace rodflow

@@ -62,6 +62,34 @@ TEST(ParamsCodec, SnapshotsEnterTheCanonicalFormOnlyWhenOn) {
   EXPECT_EQ(params_from_json(to_json(p)).snapshot_strain, 0.5);
 }
 
+// damping_mass = pair enters the canonical form (a task of its own); the
+// default "mean" leaves every hash as it was.
+TEST(ParamsCodec, PairDampingEntersTheCanonicalFormOnlyWhenChosen) {
+  RunParams p = rods_slow();
+  p.damping_mass = DampingMass::Mean;
+  EXPECT_EQ(params_hash(p), "4b2c3ad4abf1686b");
+  p.damping_mass = DampingMass::Pair;
+  EXPECT_NE(to_json(p).find("\"damping_mass\": \"pair\""), std::string::npos) << to_json(p);
+  EXPECT_NE(params_hash(p), "4b2c3ad4abf1686b");
+  EXPECT_EQ(params_from_json(to_json(p)).damping_mass, DampingMass::Pair);
+  EXPECT_EQ(params_hash(params_from_json(to_json(p))), params_hash(p));
+  // Stored JSON naming the default reads as the default.
+  std::string with_mean = to_json(rods_slow());
+  with_mean.insert(with_mean.size() - 1, ", \"damping_mass\": \"mean\"");
+  EXPECT_EQ(params_hash(params_from_json(with_mean)), "4b2c3ad4abf1686b");
+  // A name not allowed is refused naming it and the allowed ones.
+  std::string bad = to_json(rods_slow());
+  bad.insert(bad.size() - 1, ", \"damping_mass\": \"reduced\"");
+  try {
+    params_from_json(bad);
+    ADD_FAILURE() << "accepted damping_mass = reduced";
+  } catch (const ParameterError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("damping_mass = 'reduced'"), std::string::npos) << what;
+    EXPECT_NE(what.find("mean, pair"), std::string::npos) << what;
+  }
+}
+
 void expect_equal(const RunParams& a, const RunParams& b) {
   EXPECT_EQ(to_json(a), to_json(b));
   EXPECT_EQ(a.q, b.q);
@@ -79,6 +107,7 @@ void expect_equal(const RunParams& a, const RunParams& b) {
   EXPECT_EQ(a.map_band_rings, b.map_band_rings);
   EXPECT_EQ(a.map_cap_rings, b.map_cap_rings);
   EXPECT_EQ(a.snapshot_strain, b.snapshot_strain);
+  EXPECT_EQ(a.damping_mass, b.damping_mass);
 }
 
 // The canonical form is the vocabulary's: its keys in table order, those
@@ -88,6 +117,7 @@ TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
   p.snapshot_strain = 0.5;
   p.strain_steady_min = 2.0;
   p.friction = 0.3;  // (and with it the tangential law's parameters)
+  p.damping_mass = DampingMass::Pair;
   const std::string json = to_json(p);
   std::size_t at = 0;
   for (const auto& info : kParameters) {
@@ -102,7 +132,7 @@ TEST(ParamsCodec, CanonicalKeysFollowTheVocabulary) {
   const std::string plain = to_json(RunParams{});
   for (const char* off :
        {"target_error", "target_quantity", "strain_max", "snapshot_strain", "strain_steady_min",
-        "friction", "tangential_stiffness", "tangential_damping"})
+        "friction", "tangential_stiffness", "tangential_damping", "damping_mass"})
     EXPECT_EQ(plain.find(off), std::string::npos) << off;
   // Every number survives the round trip at a value other than its default.
   for (const auto& info : kParameters) {
@@ -163,6 +193,7 @@ TEST(ParamsCodec, RandomValidParametersRoundTripWithTheirHash) {
     p.snapshot_strain = u(rng) < 0.7 ? 0.0 : 1.0 + u(rng);
     p.dissipation_map = u(rng) < 0.5 ? DissipationMapMode::On : DissipationMapMode::Off;
     p.path = u(rng) < 0.5 ? PathChoice::Rod : PathChoice::Auto;
+    p.damping_mass = u(rng) < 0.5 ? DampingMass::Pair : DampingMass::Mean;
     try {
       validate(p);
     } catch (const ParameterError&) {
