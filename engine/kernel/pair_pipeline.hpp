@@ -48,9 +48,6 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   [[maybe_unused]] const V mu = B::set1(in.friction), neg_kt = B::set1(in.neg_tangential_stiffness);
   [[maybe_unused]] const V gt = B::set1(in.tangential_damping), step = B::set1(in.dt);
   [[maybe_unused]] const V inv_neg_kt = B::set1(in.inv_neg_tangential_stiffness);
-  [[maybe_unused]] const V neg_two_ln_e = B::set1(in.neg_two_ln_e);
-  [[maybe_unused]] const V damping_root = B::set1(in.damping_root);
-  [[maybe_unused]] const V xgt = B::set1(in.tangential_damping_ratio);
   M bad = B::first_n(0);
   std::size_t contacts = 0;
 
@@ -280,16 +277,19 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     }
     const V vn = dot<B>(vrel, nrm);
     // The pair's dashpot (Simulation::force_kernel): its reduced mass, or the
-    // one b.
-    V b_pair = b;
-    [[maybe_unused]] V gt_pair = gt;
+    // one b (the instantiations without PairDamping are the code they were
+    // before it existed: nothing of it is compiled into them).
+    V fmag;
+    [[maybe_unused]] V gt_pair;
     if constexpr (PairDamping) {
       constexpr int slot = static_cast<int>(mass_slot(Torques));
-      b_pair =
-          contact::PairDampingParams::damping<B>(vi[slot], vj[slot], k, neg_two_ln_e, damping_root);
-      gt_pair = xgt * b_pair;
+      const V b_pair = contact::PairDampingParams::damping<B>(
+          vi[slot], vj[slot], k, B::set1(in.neg_two_ln_e), B::set1(in.damping_root));
+      gt_pair = B::set1(in.tangential_damping_ratio) * b_pair;
+      fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b_pair);
+    } else {
+      fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
     }
-    const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b_pair);
     Vec<B> f{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
     if constexpr (Friction) {
       // The tangential law (Simulation::force_kernel) with the pair's history.
@@ -298,8 +298,13 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       const V n3[3] = {nrm.x, nrm.y, nrm.z};
       const V vt[3] = {vrel.x - vn * nrm.x, vrel.y - vn * nrm.y, vrel.z - vn * nrm.z};
       V ft[3];
-      contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt_pair,
-                                                    mu, step, ft);
+      if constexpr (PairDamping) {
+        contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt_pair,
+                                                      mu, step, ft);
+      } else {
+        contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt, mu,
+                                                      step, ft);
+      }
       for (int c = 0; c < 3; ++c) B::store(pk.xi[c] + q, xi[c], contact);
       f = {f.x + ft[0], f.y + ft[1], f.z + ft[2]};
     }

@@ -30,8 +30,8 @@ namespace rodflow {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kBox = 20.0;  // images never interact
-constexpr double kE = 0.5;     // the default restitution
+constexpr double kBox = 20.0;      // images never interact
+constexpr double kE = 0.5;         // the default restitution
 constexpr double kSteps = 1000.0;  // steps per collision time of the mean particles
 
 // Two particles of radii r0, r1 and the shape of Q, side by side along x with
@@ -218,8 +218,8 @@ TEST(PairDamping, DampingIsTheFormulaAtTheReducedMass) {
   const contact::PairDampingParams d = contact::PairDampingParams::from_restitution(kE, 0.5);
   EXPECT_TRUE(d.on);
   const double m0 = 0.7, m1 = 0.3, m_ij = m0 * m1 / (m0 + m1);
-  const double b = contact::PairDampingParams::damping<contact::ScalarOps>(m0, m1, 1.0,
-                                                                           d.neg_two_ln_e, d.root);
+  const double b =
+      contact::PairDampingParams::damping<contact::ScalarOps>(m0, m1, 1.0, d.neg_two_ln_e, d.root);
   EXPECT_NEAR(b, contact::NormalContactParams::from_restitution(1.0, kE, m_ij).damping, 1e-15);
   EXPECT_THROW(contact::PairDampingParams::from_restitution(0.0, 0.5), std::invalid_argument);
   EXPECT_THROW(contact::PairDampingParams::from_restitution(0.5, -1.0), std::invalid_argument);
