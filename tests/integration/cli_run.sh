@@ -50,6 +50,18 @@ TOML
 "$RODFLOW" run --config "$TMP/run.toml" --json --quiet > "$TMP/c.json" 2>/dev/null
 check "config file equals options" diff <(strip "$TMP/a.json") <(strip "$TMP/c.json")
 
+# The dashpot's mass (docs/physics.md#damping-and-collision-time): "mean"
+# is the default run bit for bit; "pair" (each pair's reduced mass) changes
+# the polydisperse run; the TOML key is the option's.
+"$RODFLOW" run "${SMALL[@]}" --damping-mass mean --json --quiet > "$TMP/dm.json" 2>/dev/null
+check "damping-mass mean: the default's bits" diff <(strip "$TMP/a.json") <(strip "$TMP/dm.json")
+"$RODFLOW" run "${SMALL[@]}" --damping-mass pair --json --quiet > "$TMP/dp.json" 2>/dev/null
+check "damping-mass pair exits 0" test $? -eq 0
+check "damping-mass pair: another run" bash -c "! diff -q <(grep '\"mu\":' '$TMP/a.json') <(grep '\"mu\":' '$TMP/dp.json') > /dev/null"
+printf 'damping-mass = "pair"\n' >> "$TMP/run.toml"
+"$RODFLOW" run --config "$TMP/run.toml" --json --quiet > "$TMP/dc.json" 2>/dev/null
+check "damping-mass from a config file" diff <(strip "$TMP/dp.json") <(strip "$TMP/dc.json")
+
 # Automatic stopping: the JSON says why the run stopped and where the
 # averages began; --out writes the HDF5 file with the same record.
 "$RODFLOW" run --q 1 --inertial 0.1 --particles 150 --target-error 0.02 --strain-average 0.5 \
@@ -80,6 +92,7 @@ bad "too few particles" "too few particles for the box" --q 3 --particles 40
 bad "unknown target quantity" "target-quantity = 'eta'" --target-error 0.01 --target-quantity eta
 bad "max strain below the averaging" "strain-max = 1" --target-error 0.01 --strain-max 1
 bad "negative controller gain" "controller-gain = -1" --controller-gain=-1
+bad "unknown damping mass" "damping-mass = 'heavy' is not allowed: one of mean, pair" --damping-mass heavy
 printf 'q = 1\nbogus = 3\n' > "$TMP/bad.toml"
 bad "unknown config key" "unknown key 'bogus'" --config "$TMP/bad.toml"
 bad "missing config" "cannot read config file" --config "$TMP/none.toml"
