@@ -344,10 +344,10 @@ TEST(SphereHeadOn, RestitutionErrorIsFirstOrderInTheTimeStep) {
 // collisions: the contact point is on the line of centres, so they collide
 // like spheres of the rods' mass, and no rotation is produced.
 
-Body rod(double radius, double aspect_ratio, const Vec3& axis_direction) {
+Body rod(double radius, double q, const Vec3& axis_direction) {
   Body b;
   b.radius = radius;
-  b.h = shape::half_length(radius, aspect_ratio);
+  b.h = shape::half_length(radius, q);
   b.q = along(axis_direction);
   return b;
 }
