@@ -279,17 +279,15 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
     // The pair's dashpot (Simulation::force_kernel): its reduced mass, or the
     // one b (the instantiations without PairDamping are the code they were
     // before it existed: nothing of it is compiled into them).
-    V fmag;
-    [[maybe_unused]] V gt_pair;
+    V b_pair = b;
+    [[maybe_unused]] V gt_pair = gt;
     if constexpr (PairDamping) {
       constexpr int slot = static_cast<int>(mass_slot(Torques));
-      const V b_pair = contact::PairDampingParams::damping<B>(
+      b_pair = contact::PairDampingParams::damping<B>(
           vi[slot], vj[slot], k, B::set1(in.neg_two_ln_e), B::set1(in.damping_root));
       gt_pair = B::set1(in.tangential_damping_ratio) * b_pair;
-      fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b_pair);
-    } else {
-      fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b);
     }
+    const V fmag = contact::NormalContactEvaluator::force<V>(delta, vn, k, b_pair);
     Vec<B> f{fmag * nrm.x, fmag * nrm.y, fmag * nrm.z};
     if constexpr (Friction) {
       // The tangential law (Simulation::force_kernel) with the pair's history.
@@ -298,13 +296,8 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
       const V n3[3] = {nrm.x, nrm.y, nrm.z};
       const V vt[3] = {vrel.x - vn * nrm.x, vrel.y - vn * nrm.y, vrel.z - vn * nrm.z};
       V ft[3];
-      if constexpr (PairDamping) {
-        contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt_pair,
-                                                      mu, step, ft);
-      } else {
-        contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt, mu,
-                                                      step, ft);
-      }
+      contact::TangentialContactEvaluator::force<B>(xi, n3, vt, fmag, neg_kt, inv_neg_kt, gt_pair,
+                                                    mu, step, ft);
       for (int c = 0; c < 3; ++c) B::store(pk.xi[c] + q, xi[c], contact);
       f = {f.x + ft[0], f.y + ft[1], f.z + ft[2]};
     }
