@@ -212,17 +212,7 @@ struct Avx512 {
 namespace detail {
 // The instantiations on the local lane type have internal linkage.
 ChunkFunction avx512_chunk_function(bool rod, bool friction, bool pair_damping) noexcept {
-  if (pair_damping) {
-    if (friction)
-      return rod ? pipeline::pair_chunk<Avx512, true, true, true>
-                 : pipeline::pair_chunk<Avx512, false, true, true>;
-    return rod ? pipeline::pair_chunk<Avx512, true, false, true>
-               : pipeline::pair_chunk<Avx512, false, false, true>;
-  }
-  if (friction)
-    return rod ? pipeline::pair_chunk<Avx512, true, true>
-               : pipeline::pair_chunk<Avx512, false, true>;
-  return rod ? pipeline::pair_chunk<Avx512, true> : pipeline::pair_chunk<Avx512, false>;
+  return pipeline::chunk_for<Avx512>(rod, friction, pair_damping);
 }
 DriftFunction avx512_drift_function(bool rod, bool spin) noexcept {
   if (spin && !rod) return pipeline::drift_range<Avx512, false, true>;

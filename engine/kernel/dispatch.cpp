@@ -125,17 +125,7 @@ const char* backend_name(Backend b) noexcept {
 ChunkFunction chunk_function(Backend b, bool rod, bool friction, bool pair_damping) noexcept {
   if (b == Backend::Avx512 && available(b))
     return detail::avx512_chunk_function(rod, friction, pair_damping);
-  if (pair_damping) {
-    if (friction)
-      return rod ? pipeline::pair_chunk<Scalar, true, true, true>
-                 : pipeline::pair_chunk<Scalar, false, true, true>;
-    return rod ? pipeline::pair_chunk<Scalar, true, false, true>
-               : pipeline::pair_chunk<Scalar, false, false, true>;
-  }
-  if (friction)
-    return rod ? pipeline::pair_chunk<Scalar, true, true>
-               : pipeline::pair_chunk<Scalar, false, true>;
-  return rod ? pipeline::pair_chunk<Scalar, true> : pipeline::pair_chunk<Scalar, false>;
+  return pipeline::chunk_for<Scalar>(rod, friction, pair_damping);
 }
 
 DriftFunction drift_function(Backend b, bool rod, bool spin) noexcept {

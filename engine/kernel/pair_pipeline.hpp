@@ -383,4 +383,16 @@ std::size_t pair_chunk(const PairInput& in, const PairForces& out, std::size_t m
   return contacts;
 }
 
+// The instantiation of pair_chunk on backend B for a scene: rods or spheres,
+// friction, pair damping (kernel::chunk_function and each backend's file).
+template <class B>
+ChunkFunction chunk_for(bool rod, bool friction, bool pair_damping) noexcept {
+  if (pair_damping) {
+    if (friction) return rod ? pair_chunk<B, true, true, true> : pair_chunk<B, false, true, true>;
+    return rod ? pair_chunk<B, true, false, true> : pair_chunk<B, false, false, true>;
+  }
+  if (friction) return rod ? pair_chunk<B, true, true> : pair_chunk<B, false, true>;
+  return rod ? pair_chunk<B, true> : pair_chunk<B, false>;
+}
+
 }  // namespace rodflow::kernel::pipeline
