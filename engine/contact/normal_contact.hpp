@@ -23,6 +23,17 @@
 
 namespace rodflow::contact {
 
+// The arithmetic of the contact laws (this file's dashpot, the tangential
+// law of contact/tangential_contact.hpp) for double: the kernel layer's lane
+// types (kernel/pair_pipeline.hpp) provide the same operations.
+struct ScalarOps {
+  static double set1(double a) { return a; }
+  static double sqrt(double a) { return std::sqrt(a); }
+  static bool gt(double a, double b) { return a > b; }
+  static double select(bool m, double a, double b) { return m ? a : b; }
+  static double max(double a, double b) { return (a < b) ? b : a; }  // std::max
+};
+
 struct NormalContactParams {
   double stiffness;  // k, force per length
   double damping;    // b, force per velocity
@@ -53,10 +64,7 @@ struct NormalContactParams {
   }
   static double damping_of(double neg_two_ln_e, double root, double stiffness,
                            double reduced_mass) {
-    struct Std {
-      static double sqrt(double a) { return std::sqrt(a); }
-    };
-    return damping_of<Std, double>(neg_two_ln_e, root, stiffness, reduced_mass);
+    return damping_of<ScalarOps, double>(neg_two_ln_e, root, stiffness, reduced_mass);
   }
 };
 

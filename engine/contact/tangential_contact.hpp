@@ -50,20 +50,10 @@ struct TangentialContactParams {
   }
 };
 
-// The arithmetic of the steps above for double: the kernel layer's lane
-// types (kernel/pair_pipeline.hpp) provide the same operations.
-struct ScalarOps {
-  static double set1(double a) { return a; }
-  static double sqrt(double a) { return std::sqrt(a); }
-  static bool gt(double a, double b) { return a > b; }
-  static double select(bool m, double a, double b) { return m ? a : b; }
-  static double max(double a, double b) { return (a < b) ? b : a; }  // std::max
-};
-
 // The law as an evaluator, templated on the number type T and its
-// operations Ops (ScalarOps, or a backend of the kernel layer), so that the
-// reference loop (Simulation::force_kernel) and every SIMD lane perform the
-// same IEEE operations in the same order: the same bits.
+// operations Ops (ScalarOps of contact/normal_contact.hpp, or a backend of the kernel layer), so
+// that the reference loop (Simulation::force_kernel) and every SIMD lane perform the same IEEE
+// operations in the same order: the same bits.
 class TangentialContactEvaluator {
  public:
   using param_type = TangentialContactParams;
