@@ -282,8 +282,8 @@ int plan_study(const Study& s, const StudyOptions& o) {
     std::optional<db::Store> store;
     if (std::filesystem::exists(o.db)) store.emplace(open_store(o.db));
     db::Store* at = store ? &*store : nullptr;
-    print_refinement(s, study_refine_options(s, at), study_refine_round(s, at, tasks, false),
-                     at ? refinement_tally(s, *at) : RefinementTally{},
+    const RefinementTally t = at ? refinement_tally(s, *at) : RefinementTally{};
+    print_refinement(s, study_refine_options(s, at), study_refine_round(s, at, tasks, t, false), t,
                      to_run > 0 ? "planned from the tasks done so far; campaign run runs the "
                                   "rounds once the passes' tasks are done"
                                 : "campaign run submits and runs it");
@@ -429,7 +429,7 @@ int study_status(const Study& s, const StudyOptions& o) {
     const RefinementTally t = refinement_tally(s, rw);
     const bool running = t.queued + t.running > 0;
     print_refinement(s, study_refine_options(s, &rw),
-                     study_refine_round(s, &rw, tasks, false, !running), t,
+                     study_refine_round(s, &rw, tasks, t, false, !running), t,
                      running ? "a round's tasks are queued or running: the next round is planned "
                                "once they are done"
                      : all.done < all.tasks ? "campaign run runs the rounds once the passes' "

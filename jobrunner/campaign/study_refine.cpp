@@ -64,13 +64,14 @@ RefinementTally refinement_tally(const Study& s, const db::Store& store) {
 }
 
 RefineRound study_refine_round(const Study& s, db::Store* store,
-                               const std::vector<StudyTask>& tasks, bool submit, bool plan) {
+                               const std::vector<StudyTask>& tasks, const RefinementTally& tally,
+                               bool submit, bool plan) {
   const RefineOptions o = study_refine_options(s, store);
   RefineScope scope;
   scope.plan = plan;
   scope.curves = study_curves(tasks);
   if (store != nullptr) {
-    scope.spent_seconds = refinement_tally(s, *store).spent_seconds;
+    scope.spent_seconds = tally.spent_seconds;
     return refine_round(*store, o, scope, submit);
   }
   RefineRound r;

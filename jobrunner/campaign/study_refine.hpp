@@ -34,11 +34,13 @@ struct RefinementTally {
 RefinementTally refinement_tally(const Study& s, const db::Store& store);
 
 // The next round over the curves of `tasks` (study_tasks of the selected
-// passes): planned from the done tasks, submitted when `submit`. A null
-// store (no database yet): every curve without points, nothing planned.
+// passes): planned from the done tasks, submitted when `submit`, within the
+// budget less what `tally` (refinement_tally of the store) says was spent. A
+// null store (no database yet): every curve without points, nothing planned.
 // plan false: the curves' errors only (status while a round's tasks run).
 RefineRound study_refine_round(const Study& s, db::Store* store,
-                               const std::vector<StudyTask>& tasks, bool submit, bool plan = true);
+                               const std::vector<StudyTask>& tasks, const RefinementTally& tally,
+                               bool submit, bool plan = true);
 
 // The round as plan, run and status print it: a head line (quantity,
 // target, window, budget, spent), a line per curve, a summary ending with

@@ -129,9 +129,10 @@ int refine_step(const Study& s, const StudyRunOptions& o, int failed_before, int
                     : "tasks are queued or running outside this run");
     return 0;
   }
-  const RefineRound r = study_refine_round(s, &store, tasks, true);
+  const RefineRound r = study_refine_round(s, &store, tasks, refinement_tally(s, store), true);
   ++rounds;
   std::printf("\ncampaign run: refine round %d\n", rounds);
+  // The tally again: the round's submission changed the database.
   print_refinement(s, study_refine_options(s, &store), r, refinement_tally(s, store),
                    r.added > 0 ? "queued: " + std::to_string(r.added) + " task(s)"
                                : "a curve is fitted once the passes give it 3 points");
