@@ -22,10 +22,15 @@
 #include "geometry/segment_distance.hpp"
 #include "kernel/dispatch.hpp"
 #include "sim/shear_run.hpp"
+#include "support/bit_compare.hpp"
 #include "support/memory_archive.hpp"
 
 namespace rodflow {
 namespace {
+
+using testing::pair_damping;
+using testing::pair_damping_changes_forces;
+using testing::same_bits;
 
 RunParams frictional(double q, double mu) {
   RunParams p;
@@ -59,34 +64,12 @@ const Simulation& sheared(double q) {
   return cache.emplace(q, std::move(sim)).first->second;
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
 struct Case {
   double q;
   ForceBackend backend;
   int threads;
   bool pair_damping = false;  // each pair's b from its reduced mass (damping_mass = pair)
 };
-
-// The pair damping of the default restitution and x_gt (run parameter
-// damping_mass = pair).
-contact::PairDampingParams pair_damping() {
-  return contact::PairDampingParams::from_restitution(RunParams{}.restitution,
-                                                      RunParams{}.tangential_damping);
-}
-
-// One step of sim with the pair damping changes its forces: the particles'
-// masses differ (polydisperse), so the option is on in the comparison.
-bool pair_damping_changes_forces(const Simulation& start) {
-  Simulation mean = start, pair = start;
-  pair.set_pair_damping(pair_damping());
-  mean.step(false);
-  pair.step(false);
-  return !same_bits(mean.particles().f, pair.particles().f);
-}
 
 std::string name_of(const ::testing::TestParamInfo<Case>& info) {
   const std::string q = info.param.q == 1.0  ? "spheres"
