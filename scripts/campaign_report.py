@@ -212,45 +212,40 @@ def read_curves(con):
     return fits
 
 
-def ring_areas(lower, upper, cap_start, q):
-    """Areas of the map's rings on the mean particle (R = 1/2, h = (Q - 1)/2), as in
-    engine/observe/dissipation_map.cpp: band rings span |z|/h, cap rings the latitude."""
-    r, h = 0.5, 0.5 * (q - 1.0)
-    areas = []
-    for k, (lo, up) in enumerate(zip(lower, upper)):
-        if k < cap_start:
-            areas.append(2.0 * 2.0 * math.pi * r * h * (up - lo))
-        else:
-            areas.append(2.0 * 2.0 * math.pi * r * r * (math.sin(up) - math.sin(lo)))
-    return np.array(areas)
-
-
-RING_KEYS = ("power_density", "ring_lower", "ring_upper")
+# ring_area: each ring's area on the mean particle, as rodflow writes it (dissipation/ring_area
+# in output.h5; the committed rows carry it too), so that no formula is repeated here.
+RING_KEYS = ("power_density", "ring_lower", "ring_upper", "ring_area")
 THETA_KEYS = ("theta_bins", "theta_pdf")
 
 
 def read_ring_data(f):
     """The rings of one task's dissipation map from its open output.h5: {"power_density",
-    "ring_lower", "ring_upper"} (and "theta_bins", "theta_pdf") as lists, or None when the
+    "ring_lower", "ring_upper", "ring_area"} (and "theta_bins", "theta_pdf") as lists, or None when the
     file has no map."""
     if "dissipation" not in f:
         return None
-    rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS}
+    # (files written before ring_area existed lack it: the committed row then gives it)
+    rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS
+             if f"dissipation/{k}" in f}
     if "orientation" in f:  # for scripts/plot_campaign.py's theta distributions
         rings.update({k: [float(v) for v in f[f"orientation/{k}"][:]] for k in THETA_KEYS})
     return rings
 
 
-def band_and_cap(rings, q):
+def band_and_cap(rings):
     """Mean dissipated power per unit area over the band rings and over the cap rings, or
-    None when the map has no band rings; {"empty": True} for a map that holds nothing."""
+    None when the map has no band rings or no ring areas (a file from before ring_area
+    with no committed row: read_maps names it); {"empty": True} for a map that holds
+    nothing."""
+    if "ring_area" not in rings:
+        return None
     dens = np.array(rings["power_density"])
-    lower, upper = rings["ring_lower"], rings["ring_upper"]
+    lower = rings["ring_lower"]
     # Band rings first (lower bounds 0, 1/n, ...), then cap rings (0, pi/2n, ...):
     # the cap rings start at the last lower bound equal to zero.
     zeros = [k for k, v in enumerate(lower) if v == 0.0]
     cap_start = zeros[-1] if zeros else 0
-    areas = ring_areas(lower, upper, cap_start, q)
+    areas = np.array(rings["ring_area"])
     if cap_start == 0 or areas[:cap_start].sum() <= 0:
         return None
     if not dens.sum() > 0:
@@ -328,9 +323,11 @@ def read_maps(results, workdir, maps_data_path=None):
     if maps_data_path:
         update_maps_data(maps_data_path, pairs, committed)
     acc = collections.defaultdict(list)
-    empty, unread = [], []
+    empty, unread, no_area = [], [], []
     for r, rings in pairs:
-        m = band_and_cap(rings, r["q"]) if rings is not None else None
+        m = band_and_cap(rings) if rings is not None else None
+        if rings is not None and "ring_area" not in rings:
+            no_area.append(r)
         if rings is None and r["params"].get("dissipation_map") and ikey(r["i"]) == MAP_LOG10_I:
             unread.append(r)
         if m is None:
@@ -355,6 +352,12 @@ def read_maps(results, workdir, maps_data_path=None):
         notes.append("maps at I = 10^-3.5 neither in an HDF5 file here nor in the data file: "
                      + ", ".join(f"task {r['id']} (Q = {fmt_q(r['q'])}, seed {r['seed']})"
                                  for r in unread))
+    if no_area:
+        notes.append("maps left out because their output.h5 predates dissipation/ring_area "
+                     "and the data file has no row for them (rerun the task, or the report "
+                     "where its row was written): " + ", ".join(
+                         f"task {r['id']} (Q = {fmt_q(r['q'])}, I = {i_label(r['i'])}, "
+                         f"seed {r['seed']})" for r in no_area))
     if empty:
         notes.append("empty maps left out (runs stopped right after their map was restarted, "
                      "before 31fcff4): " + ", ".join(

@@ -89,6 +89,12 @@ std::vector<double> DissipationMap::ring_upper() const {
   return out;
 }
 
+std::vector<double> DissipationMap::ring_areas() const {
+  std::vector<double> out;
+  for (int k = 0; k < rings(); ++k) out.push_back(ring_area(k));
+  return out;
+}
+
 DissipationMesh DissipationMap::mesh(int azimuths) const {
   // The meridian as a polyline from the bottom pole to the top pole; each
   // consecutive pair of circles is joined by 2 triangles per azimuth step.

@@ -78,6 +78,9 @@ class DissipationMap {
   // of the latitude beta (radians).
   std::vector<double> ring_lower() const;
   std::vector<double> ring_upper() const;
+  // ring_area(k) for every ring, for output (d^2): what turns a density back
+  // into a total, so that readers of output.h5 need not know the formula.
+  std::vector<double> ring_areas() const;
   DissipationMesh mesh(int azimuths) const;
 
   template <class Archive>

@@ -55,6 +55,7 @@ std::string result_json(const RunParams& p, const RunResult& r, double wall, dou
   if (map != nullptr) {
     j.array("dissipation_ring_lower", map->ring_lower());
     j.array("dissipation_ring_upper", map->ring_upper());
+    j.array("dissipation_ring_area", map->ring_areas());
     j.array("dissipation_power_density", map->power_density());
     if (map->tangential()) {
       j.array("dissipation_normal_power_density", map->normal_power_density());

@@ -340,6 +340,8 @@ void write_output(const std::string& path, const ShearRun& run, const RunResult&
                    "band rings: |z|/h; cap rings: latitude (radian)");
       write_vector(f, "dissipation/ring_upper", m.ring_upper(),
                    "band rings: |z|/h; cap rings: latitude (radian)");
+      write_vector(f, "dissipation/ring_area", m.ring_areas(),
+                   "d^2: each ring's area on the mean particle (both halves)");
       write_vector(f, "dissipation/power_density", m.power_density(),
                    "k d^2 / sqrt(rho d^3 / k) per d^2 per particle");
       if (m.tangential()) {  // friction: the two parts of power_density

@@ -232,6 +232,30 @@ print(c.early_fresh_rods(rows))")
   check "maps data: theta distributions kept" test \
     "$(/usr/bin/python3 -c "import json; print(sum('theta_pdf' in r for r in json.load(open('maps.json'))['maps']))")" = 2
   check "report: the maps' band/cap ratios" grep -q "Q = 2, I = 10^-1: " rep1.md
+  check "maps data: each row's ring areas are its output.h5's dissipation/ring_area" \
+    /usr/bin/python3 -c "
+import json, h5py, sqlite3, sys
+rows = json.load(open('maps.json'))['maps']
+ids = dict(sqlite3.connect('c.db').execute('select params_hash, id from tasks'))
+for r in rows:
+    with h5py.File(f'w/task-{ids[r[\"params_hash\"]]}/output.h5', 'r') as f:
+        if list(f['dissipation/ring_area'][:]) != r['ring_area'] or len(r['ring_area']) != 16: sys.exit(1)
+"
+  # A file from before dissipation/ring_area: its committed row gives the areas;
+  # without a row it is named and left out, never weighted by a guess.
+  cp -r w wold
+  /usr/bin/python3 -c "
+import glob, h5py
+for p in glob.glob('wold/task-*/output.h5'):
+    with h5py.File(p, 'r+') as f:
+        if 'dissipation/ring_area' in f: del f['dissipation/ring_area']"
+  cp maps.json maps_old.json
+  "${REPORT[@]}" --out rep1o.md --workdir wold --maps-data maps_old.json > /dev/null 2> rep1o.err
+  check "old files without ring areas: the committed rows' areas give the same maps" \
+    test "$(row14 rep1.md)" = "$(row14 rep1o.md)"
+  "${REPORT[@]}" --out rep1n.md --workdir wold > /dev/null 2> rep1n.err
+  check "old files without ring areas and no data row: named and left out" \
+    grep -q "maps left out because their output.h5 predates dissipation/ring_area" rep1n.md
   "${REPORT[@]}" --out rep2.md --workdir nowhere --maps-data maps.json > /dev/null 2> rep2.err
   check "report: the dissipation row is there" test -n "$(row14 rep1.md)"
   check "report without the HDF5 files: same maps from the data" test "$(row14 rep1.md)" = "$(row14 rep2.md)"
