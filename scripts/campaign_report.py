@@ -71,7 +71,8 @@ NOT_YET_RUN = "not yet run"
 FIGURES = [("quasistatic_vs_Q.png", "quasi-static values against Q"),
            ("rheology_vs_I.png", "mu, N1/p_y, N2/p_y against I, with the fits"),
            ("orientation.png", "orientation: theta_av and S against Q"),
-           ("dissipation_maps.png", "dissipation maps on the particle surface")]
+           ("dissipation_maps.png", "dissipation maps on the particle surface"),
+           ("dissipation_rings.png", "dissipation maps ring by ring, with the seeds' spread")]
 
 
 # ---------------------------------------------------------------- formatting

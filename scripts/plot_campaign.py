@@ -13,6 +13,9 @@ HDF5 files for the orientation distributions. Writes PNG and SVG files:
                       theta distributions when --workdir is given
   dissipation_maps.*  the dissipation maps of tasks run with --dissipation-map,
                       rendered on the particle surface (with --workdir)
+  dissipation_rings.* the same maps ring by ring, from the middle of the band to the
+                      pole, relative to the particle's mean: the seeds' mean with its
+                      standard error and each seed (from the files, else --maps-data)
 
 Usage: plot_campaign.py --db campaign.db --out DIR [--workdir WORK] [--maps-data FILE]
 Needs Debian's python3-matplotlib and python3-numpy (python3-h5py for
@@ -398,6 +401,92 @@ def plot_dissipation(con, workdir, out, committed):
     save(fig, out, "dissipation_maps")
 
 
+def map_rings(con, workdir, committed):
+    """Every done task's map rings, {(q, inertial): [rings]}, rings with "power_density",
+    "ring_lower" and "ring_area": from the task's output.h5 where it is here (the
+    committed row filling what an older file lacks), else from the committed data."""
+    try:
+        import h5py
+    except ImportError:
+        h5py = None
+    column = vocabulary.tasks_inertial(con)
+    found = {}
+    for tid, q, inertial, task_hash in con.execute(
+            f"select id, q, {column}, params_hash from tasks "
+            f"where state = 'done' and q > 1 order by q, {column}, id"):
+        rings = dict(committed.get(task_hash, {}))
+        f = open_task_output(workdir, tid, task_hash, h5py) if workdir else None
+        if f is not None:
+            with f:
+                for k in ("power_density", "ring_lower", "ring_area"):
+                    if f"dissipation/{k}" in f:
+                        rings[k] = [float(v) for v in f[f"dissipation/{k}"][:]]
+        if not all(k in rings for k in ("power_density", "ring_lower", "ring_area")):
+            continue
+        if not sum(rings["power_density"]) > 0:  # an empty map (before 31fcff4)
+            continue
+        found.setdefault((q, inertial), []).append(rings)
+    return found
+
+
+def ring_profile(rings):
+    """One map as (x, y): x the ring's middle on one axis from the middle of the band (0)
+    to its end (1) and over the cap to the pole (2); y its power per area over the
+    particle's mean power per area (the area-weighted mean of the rings)."""
+    dens, area = np.array(rings["power_density"]), np.array(rings["ring_area"])
+    lower = rings["ring_lower"]
+    zeros = [k for k, v in enumerate(lower) if v == 0.0]
+    cap = zeros[-1] if zeros else 0  # the cap rings start at the last zero bound
+    nb, nc = cap, len(dens) - cap
+    x = np.concatenate([(np.arange(nb) + 0.5) / nb, 1.0 + (np.arange(nc) + 0.5) / nc])
+    mean = (dens * area).sum() / area.sum()
+    return x, dens / mean
+
+
+def plot_dissipation_rings(con, workdir, out, committed):
+    """The dissipation maps ring by ring, the lowest I of each Q with maps: the seeds'
+    mean with its standard error (sd / sqrt(n), n >= 2) and each seed's map."""
+    found = map_rings(con, workdir, committed)
+    lowest = {}
+    for (q, inertial), maps in found.items():
+        if q not in lowest or inertial < lowest[q][0]:
+            lowest[q] = (inertial, maps)
+    if not lowest:
+        print("no task with a dissipation map: skipping dissipation_rings")
+        return
+    qs = sorted(lowest)
+    cols = min(4, len(qs))
+    rows = (len(qs) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.3 * cols, 2.8 * rows), squeeze=False)
+    for k, q in enumerate(qs):
+        ax = axes[k // cols][k % cols]
+        inertial, maps = lowest[q]
+        profiles = [ring_profile(r) for r in maps]
+        x = profiles[0][0]
+        ys = np.array([y for _, y in profiles])
+        for y in ys:
+            ax.plot(x, y, color="0.6", lw=0.6)
+        mean = ys.mean(axis=0)
+        if len(ys) >= 2:
+            err = ys.std(axis=0, ddof=1) / np.sqrt(len(ys))
+            ax.errorbar(x, mean, yerr=err, fmt="o-", ms=3, lw=1, capsize=2, color="C0")
+        else:
+            ax.plot(x, mean, "o-", ms=3, lw=1, color="C0")
+        ax.axvline(1.0, color="k", lw=0.5, ls=":")
+        ax.axhline(1.0, color="k", lw=0.5)
+        ax.set_title(f"Q = {q:g}, I = {inertial:.2g}, {len(ys)} map{'s' if len(ys) > 1 else ''}",
+                     fontsize=9)
+        ax.set_xlim(0, 2)
+        ax.set_xticks([0, 0.5, 1, 1.5, 2])
+        ax.set_xticklabels(["mid", "", "band end", "", "pole"], fontsize=8)
+        if k % cols == 0:
+            ax.set_ylabel("power per area / mean")
+    for k in range(len(qs), rows * cols):
+        axes[k // cols][k % cols].set_axis_off()
+    fig.tight_layout()
+    save(fig, out, "dissipation_rings")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--db", required=True)
@@ -431,6 +520,7 @@ def main():
         sys.exit(f"plot: {e}")
     plot_orientation(con, pts, a.workdir, a.out, committed)
     plot_dissipation(con, a.workdir, a.out, committed)
+    plot_dissipation_rings(con, a.workdir, a.out, committed)
 
 
 if __name__ == "__main__":

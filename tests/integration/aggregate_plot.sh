@@ -276,6 +276,7 @@ for p in glob.glob('wold/task-*/output.h5'):
     --maps-data maps.json > plot2.out 2>&1
   check "plot from the data exits 0" test $? -eq 0
   check "orientation figure drawn from the data" test -s figs2/orientation.png
+  check "ring-by-ring maps with the seeds' spread drawn from the data" test -s figs2/dissipation_rings.png
   check "theta distributions from the data" grep -q "theta distribution from the committed maps data" plot2.out
   check "maps not redrawn without their files" grep -q "are not here (their HDF5 files are on another machine)" plot2.out
   check "committed maps figure kept" cmp -s figs/dissipation_maps.png figs2/dissipation_maps.png
