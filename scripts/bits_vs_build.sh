@@ -84,16 +84,23 @@ run_case() {  # run_case NAME OPTIONS...
       "$bin" run "$@" --threads "$threads" --json --quiet --output "$T/$which.h5" > "$T/$which.json" \
         2> >(grep -v "older name of '--out'" >&2)
     done
+    # dissipation_ring_area (since 6f2ae68) is a key an older reference does
+    # not write: it depends on Q and the ring counts only, not on the run.
+    if ! grep -q '"dissipation_ring_area"' "$T/ref.json"; then
+      /usr/bin/python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); d.pop("dissipation_ring_area", None); json.dump(d, open(sys.argv[1], "w"))' "$T/new.json"
+    fi
     [ "$(physics_json "$T/ref.json")" = "$(physics_json "$T/new.json")" ] ||
       fail "$name, $threads thread(s): run --json"
-    # final/angular_velocities (frictional runs, since 57d8950) is a dataset an
-    # older reference binary does not write; where it lacks it, every other
-    # dataset and attribute is compared (the state it derives from is).
+    # Datasets an older reference binary does not write: final/angular_velocities
+    # (frictional runs, since 57d8950) and dissipation/ring_area (since 6f2ae68,
+    # from Q and the ring counts alone). Where the reference lacks one, every
+    # other dataset and attribute is compared (the state they derive from is).
     local skip=()
-    if h5ls "$T/new.h5/final/angular_velocities" > /dev/null 2>&1 &&
-      ! h5ls "$T/ref.h5/final/angular_velocities" > /dev/null 2>&1; then
-      skip=(--exclude-path /final/angular_velocities)
-    fi
+    for path in /final/angular_velocities /dissipation/ring_area; do
+      if h5ls "$T/new.h5$path" > /dev/null 2>&1 && ! h5ls "$T/ref.h5$path" > /dev/null 2>&1; then
+        skip+=(--exclude-path "$path")
+      fi
+    done
     h5diff "${skip[@]}" "$T/ref.h5" "$T/new.h5" > "$T/h5diff.txt" 2>&1 || {
       head -20 "$T/h5diff.txt" >&2; fail "$name, $threads thread(s): output.h5"; }
     pass "$name, $threads thread(s): run --json and output.h5"
