@@ -229,17 +229,29 @@ def report(db, tasks):
                 "Δphi(1) | ΔZ(1) | ΔN1(2)/p_y |",
                 "|---|---|---|---|---|---|---|"]
         others = [(n, k) for n, k, _ in done_conds if k != base]
+        q2_only = False
         for name, key in others:
             shifts = [diff(get(means[key]), get(bm)) for _, get in COMPARED]
             d = shifts[0]
+            mark = ""
+            if d is None and value(means[key], 1, "mu") is None:
+                # Run at Q = 2 only (the time step, the controller): its shift of
+                # mu(2), mu(1) taken as the base's.
+                d = diff(value(means[key], 2, "mu"), value(bm, 2, "mu"))
+                mark = " (a)" if d else ""
+                q2_only = q2_only or bool(d)
             moves = ("—" if not d else
                      f"{'yes' if abs(d[0]) > 2 * d[1] else 'no'} ({abs(d[0]) / d[1]:.1f}σ)"
                      if d[1] > 0 else ("yes" if d[0] else "no"))
-            out.append(f"| {name} | {pm(shifts[0])} | {moves} | "
+            out.append(f"| {name} | {pm(d)}{mark} | {moves} | "
                        + " | ".join(pm(s) for s in shifts[1:]) + " |")
         if not others:
             out.append("| (no other condition done yet) | — | — | — | — | — | — |")
         out.append("")
+        if q2_only:
+            out += ["(a) The condition runs at Q = 2 only (as the issue asks for the time step "
+                    "and the controller): the shift of mu(2), with mu(1) taken as the base's, "
+                    "i.e. assuming the condition leaves the spheres' mu as it is.", ""]
 
     out += ["## Per condition and Q", ""]
     if not done_conds:

@@ -150,8 +150,13 @@ r03 = row(text, "restitution 0.3")
 # base: mu(2) - mu(1) = 0.121 - 0.131 = -0.010; restitution 0.3: 0.122 - 0.141 = -0.019.
 check("systematics: restitution 0.3 named and shifted by -0.009", "-0.009" in r03.split("|")[2])
 check("systematics: restitution 0.3 moves mu(2) - mu(1) by > 2 sigma", "| yes (" in r03)
-check("systematics: a condition without Q = 1 has — for the differences",
-      row(text, "dt_fraction 0.005").split("|")[2].strip() == "—")
+# dt_fraction runs at Q = 2 only: its shift of mu(2) (0.121 - 0.121), marked, with the note.
+dt_cell = row(text, "dt_fraction 0.005").split("|")[2].strip()
+check(f"systematics: a condition at Q = 2 only shifts mu(2), marked (a) ({dt_cell})",
+      dt_cell.startswith("0.000") and dt_cell.endswith("(a)")
+      and "(a) The condition runs at Q = 2 only" in text)
+check("systematics: ... and has — for what needs Q = 1",
+      row(text, "dt_fraction 0.005").split("|")[5].strip() == "—")
 check("systematics: the base's Q = 1.05 and the conditions lacking it",
       "mu(1.05) - mu(1) = 0.019" in text and r03.split("|")[4].strip() == "—")
 check("systematics: a run without a steady state left out and named",
