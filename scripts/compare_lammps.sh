@@ -37,6 +37,12 @@
 # (rodflow's output holds no angular velocities), so the first
 # --strain-transient of the segment (default 1 with friction, 0 without) is
 # run in both and dropped from both series.
+# --speed-only R: speed alone, side by side: after the start state, R rounds
+# of LAMMPS's faster style (gran/hooke, or gran/hooke/history with friction)
+# over --speed-strain S (default 0.5) from the start state, then rodflow over
+# the same start and S (its shear phase: the start's shear plus S), one after
+# the other on the pinned core; prints each round, the medians and their
+# ratio (no physics table; the machine's noise shows in the rounds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -54,6 +60,8 @@ MU=0
 KT=0.2857142857142857   # 2/7, rodflow's default
 XGT=0.5
 TRANSIENT=""
+SPEED_REPS=0
+SPEED_STRAIN=0.5
 while (($#)); do
   case "$1" in
     --build-dir) BUILD_DIR="$2"; shift 2 ;;
@@ -69,7 +77,9 @@ while (($#)); do
     --tangential-stiffness) KT="$2"; shift 2 ;;
     --tangential-damping) XGT="$2"; shift 2 ;;
     --strain-transient) TRANSIENT="$2"; shift 2 ;;
-    -h|--help) sed -n '2,39p' "$0"; exit 0 ;;
+    --speed-only) SPEED_REPS="$2"; shift 2 ;;
+    --speed-strain) SPEED_STRAIN="$2"; shift 2 ;;
+    -h|--help) sed -n '2,45p' "$0"; exit 0 ;;
     *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -136,6 +146,42 @@ for t in "${COLL[@]}"; do
   (cd "$WORK/collision" && "$LMP" -in "$t.in" -log "$t.log" -screen none -nocite)
 done
 "$PY" "$HELPER" collision-check "$WORK/collision" --b "$B" --e 0.5 >&2
+
+# Speed alone (--speed-only R): R rounds, LAMMPS's faster style then rodflow.
+if [ "$SPEED_REPS" -gt 0 ]; then
+  HOOKE_STYLE=gran/hooke
+  [ "$FRICTIONAL" = 1 ] && HOOKE_STYLE=gran/hooke/history
+  read -r _ _ _ _ SPEED_STEPS _ _ < <("$PY" "$HELPER" plan "$WORK/start.json" "$SPEED_STRAIN")
+  "$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/speed_series.txt" \
+    --input "$WORK/speed.in" --k 1 --b "$B" --dt "$DT" --gamma-dot "$GAMMA_DOT" \
+    --skin "$SKIN" --ly "$LY" --steps "$SPEED_STEPS" --sample "$SAMPLE" --thermo "$SPEED_STEPS" \
+    --first-step "$FIRST_STEP" --style "$HOOKE_STYLE" "${FRIC_PY[@]}"
+  END_STRAIN=$("$PY" -c "import sys; print(repr(float(sys.argv[1]) + float(sys.argv[2])))" "$START_STRAIN" "$SPEED_STRAIN")
+  log "speed: $SPEED_REPS round(s) of $SPEED_STEPS steps (strain $SPEED_STRAIN), $HOOKE_STYLE then rodflow"
+  echo "| round | LAMMPS $HOOKE_STYLE | rodflow | ratio | 1-min load before |"
+  echo "|---|---|---|---|---|"
+  lam=() rod=()
+  for ((k = 1; k <= SPEED_REPS; k++)); do
+    load=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo '?')
+    (cd "$WORK" && "${PIN[@]}" "$LMP" -in speed.in -log "speed_lammps_$k.log" -screen none -nocite)
+    l=$("$PY" -c "
+import sys; sys.path.insert(0, 'scripts'); import compare_lammps as c
+g = c.lammps_log(sys.argv[1]); print(repr(g['steps'] * g['atoms'] / g['loop_s']))" "$WORK/speed_lammps_$k.log")
+    rm -f "$WORK/speed_rodflow.h5"
+    "${PIN[@]}" "$R" "${RUN_ARGS[@]}" --strain-equilibrate "$END_STRAIN" --strain-average 0.01 \
+      --out "$WORK/speed_rodflow.h5" > "$WORK/speed_rodflow_$k.json"
+    r=$("$PY" -c "import json, sys; print(repr(json.load(open(sys.argv[1]))['shear_particle_steps_per_second']))" "$WORK/speed_rodflow_$k.json")
+    lam+=("$l") rod+=("$r")
+    "$PY" -c "import sys; l, r = map(float, sys.argv[1:3]); print(f'| {sys.argv[3]} | {l:.4g} | {r:.4g} | {r / l:.2f} | {sys.argv[4]} |')" "$l" "$r" "$k" "$load"
+  done
+  "$PY" -c "
+import statistics, sys
+n = int(sys.argv[1]); lam = list(map(float, sys.argv[2:2 + n])); rod = list(map(float, sys.argv[2 + n:]))
+ml, mr = statistics.median(lam), statistics.median(rod)
+print(f'| median | {ml:.4g} | {mr:.4g} | {mr / ml:.2f} | |')" "$SPEED_REPS" "${lam[@]}" "${rod[@]}"
+  echo "(particle-steps/s, one core each, pinned: ${PIN[*]:-no}; rodflow's shear phase, its start's shear included; files in $WORK)"
+  exit 0
+fi
 
 # 3. LAMMPS: the measured segment from the start state.
 "$PY" "$HELPER" input --data "$WORK/start.data" --series "$WORK/lammps_series.txt" \
