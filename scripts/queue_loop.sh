@@ -1,7 +1,21 @@
 # Sourced by the campaign scripts that run a queue one task at a time and
 # commit its finished results as data (scripts/campaign_data.sh,
-# scripts/systematics.sh): the pieces of their loop that are the same.
+# scripts/systematics.sh, scripts/step_response.sh): the pieces of their loop
+# that are the same.
 # Each function takes the rodflow binary R and the database DB from the caller.
+
+# parse_commit_option SCRIPT ARG...: the loops' one option, --commit, sets
+# COMMIT=1 (else 0); anything else is refused, naming SCRIPT.
+parse_commit_option() {
+  local script="$1"; shift
+  COMMIT=0
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --commit) COMMIT=1; shift ;;
+      *) echo "$script: unknown argument '$1' (allowed: --commit)" >&2; exit 2 ;;
+    esac
+  done
+}
 
 # The number of tasks still to run (queued or running).
 queue_left() {

@@ -19,13 +19,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 CMD="${1:-fit}"
 shift || true
-COMMIT=0
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --commit) COMMIT=1; shift ;;
-    *) echo "step_response.sh: unknown argument '$1' (allowed: --commit)" >&2; exit 2 ;;
-  esac
-done
+# shellcheck source=scripts/queue_loop.sh
+. scripts/queue_loop.sh
+parse_commit_option step_response.sh "$@"
 R="${RODFLOW:-build/jobrunner/rodflow}"
 OUT="${OUT:-step-response}"
 QS="${QS:-2 1 1.05 3}"
@@ -38,8 +34,6 @@ AVERAGE="${AVERAGE:-8}"
 DB="$OUT/step.db"
 DATA=docs/data/step-response.csv
 mkdir -p "$OUT"
-# shellcheck source=scripts/queue_loop.sh
-. scripts/queue_loop.sh
 TASKSET=()
 [ -n "${CPU:-}" ] && TASKSET=(taskset -c "$CPU")
 

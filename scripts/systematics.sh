@@ -32,13 +32,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 CMD="${1:-table}"
 shift || true
-COMMIT=0
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --commit) COMMIT=1; shift ;;
-    *) echo "systematics.sh: unknown argument '$1' (allowed: --commit)" >&2; exit 2 ;;
-  esac
-done
+# shellcheck source=scripts/queue_loop.sh
+. scripts/queue_loop.sh
+parse_commit_option systematics.sh "$@"
 OUT="${OUT:-systematics}"
 NICE="${NICE:-19}"
 CPU="${CPU:-1}"
@@ -54,8 +50,6 @@ if [ -z "${RODFLOW:-}" ]; then
   RODFLOW="$OUT/bin/rodflow"
 fi
 R="$RODFLOW"
-# shellcheck source=scripts/queue_loop.sh
-. scripts/queue_loop.sh
 LOG10I=-2.5
 SEEDS=1,2
 COMMON=(--particles 500 --target-error 0.003 --target-quantity mu --strain-average 5
