@@ -22,7 +22,9 @@
 #include "cli/vocabulary_commands.hpp"
 #include "cli/worker_command.hpp"
 
-int main(int argc, char** argv) {
+// Commands::main turns every error into an exit code; what is left (bad_alloc,
+// CLI11's errors of a wrongly declared option) may terminate.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace rodflow::jobrunner;
   CLI::App app{
       "rodflow: rheology of dense flows of spherocylinders, frictionless or frictional (DEM)"};

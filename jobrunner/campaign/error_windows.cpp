@@ -80,14 +80,16 @@ int error_windows(const ErrorWindowsOptions& o) {
   const double w_samples = o.window_strain / ds;
   const std::size_t window =
       w_samples < static_cast<double>(n) ? static_cast<std::size_t>(std::llround(w_samples)) : n;
+  const std::size_t widest = n / 2;  // samples of the widest window (2 windows)
   if (window < 4 || n / window < 2)
     throw ParameterError(
         "--window-strain = " + number_text(o.window_strain) + ": the averaged part (strain " +
         number_text(strain[first]) + " to " + number_text(strain.back()) + ", " +
         std::to_string(n) + " samples " + number_text(ds) +
         " apart) must hold at least 2 windows of at least 4 samples: allowed " +
-        number_text(3.5 * ds) + " to " + number_text((static_cast<double>(n / 2) + 0.5) * ds) +
-        " (a window is a whole number of samples, 4 to " + std::to_string(n / 2) + ")");
+        number_text(3.5 * ds) + " to " + number_text((static_cast<double>(widest) + 0.5) * ds) +
+        " (a window is a whole number of samples, 4 to " + std::to_string(widest) + ")");
+  const std::size_t windows = n / window;  // whole windows; the rest of the samples is left out
   const bool csv = o.format == WindowsFormat::Csv;
   if (csv) {
     std::printf(
@@ -98,9 +100,9 @@ int error_windows(const ErrorWindowsOptions& o) {
         "%s: %zu samples from strain %.4g to %.4g, %zu windows of strain %.4g (%zu "
         "samples); ratio = sd of the window means / rms window error (1 within about "
         "%.2f when the errors are right)\n\n",
-        o.output.c_str(), n, strain[first], strain.back(), n / window,
+        o.output.c_str(), n, strain[first], strain.back(), windows,
         static_cast<double>(window) * ds, window,
-        1.0 / std::sqrt(2.0 * static_cast<double>(n / window - 1)));
+        1.0 / std::sqrt(2.0 * static_cast<double>(windows - 1)));
     std::printf(
         "| quantity | mean | error (whole) | correlation time (strain) | windows | sd of "
         "window means | rms window error | ratio |\n|---|---|---|---|---|---|---|---|\n");

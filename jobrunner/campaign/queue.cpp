@@ -56,7 +56,7 @@ TaskCost print_plan_row(const RunParams& p, bool warm, std::optional<db::TaskSta
                 static_cast<unsigned long long>(p.seed), p.particles, mu_p.c_str());
     return {};
   }
-  const TaskCost c = model.estimate(p, warm);
+  TaskCost c = model.estimate(p, warm);  // not const: returned, moved
   const std::string where =
       (state ? " [" + std::string(db::state_name(*state)) + " in the database]" : "") + mu_p;
   std::printf("%-6g %-9.3g %-5llu %-6zu %-9.3g %-12.4g %-10s %-10s %s; %s\n", p.q, p.inertial,

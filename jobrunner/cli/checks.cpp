@@ -18,7 +18,7 @@ CLI::Validator integer_in(long long lo, long long hi) {
       "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   return CLI::Validator(
       [lo, hi, range](std::string& text) -> std::string {
-        const std::string bad = "'" + printable(text) + "' is not allowed: " + range;
+        std::string bad = "'" + printable(text) + "' is not allowed: " + range;
         if (text.empty()) return bad;
         std::size_t k = 0;
         if (text[0] == '-' || text[0] == '+') k = 1;

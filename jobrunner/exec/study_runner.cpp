@@ -140,7 +140,7 @@ int refine_step(const Study& s, const StudyRunOptions& o, int failed_before, int
   return r.added;
 }
 
-int run_with_slurm(const Study& s, const StudyRunOptions& o, StudyOptions quiet) {
+int run_with_slurm(const Study& s, const StudyRunOptions& o, const StudyOptions& quiet) {
   SlurmSubmitOptions submit = *o.slurm;
   submit.db = o.study.db;
   submit.checkpoint_minutes = o.checkpoint_minutes;

@@ -12,6 +12,8 @@
 
 namespace rodflow::jobrunner {
 
+TomlValue::TomlValue() = default;
+
 const TomlValue* TomlValue::find(std::string_view key) const noexcept {
   for (const auto& [k, v] : entries)
     if (k == key) return &v;

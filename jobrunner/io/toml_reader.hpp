@@ -34,6 +34,11 @@ struct TomlValue {
   std::vector<std::pair<std::string, TomlValue>> entries;  // Table, in file order
   int line = 0;                                            // where it was defined (1-based)
 
+  // Declared here, defaulted in the .cpp: the implicit constructor would be
+  // needed while entries' std::pair<std::string, TomlValue> is instantiated,
+  // with TomlValue still incomplete (undefined for std::pair; clang refuses).
+  TomlValue();
+
   // The entry `key` of a table; nullptr when absent.
   const TomlValue* find(std::string_view key) const noexcept;
   // "a string", "an integer", "an array", ... (for messages).
