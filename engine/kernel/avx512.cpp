@@ -44,10 +44,12 @@ struct Avx512 {
     const __m512i lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11);
     const __m512i hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
     V a[8];  // a[2p]: components 0-3 of rows 2p, 2p+1 interleaved; a[2p+1]: 4-7
+    // NOLINTBEGIN(bugprone-implicit-widening-of-multiplication-result): indices below 8
     for (int p = 0; p < 4; ++p) {
       a[2 * p] = _mm512_permutex2var_pd(r[2 * p], lo, r[2 * p + 1]);
       a[2 * p + 1] = _mm512_permutex2var_pd(r[2 * p], hi, r[2 * p + 1]);
     }
+    // NOLINTEND(bugprone-implicit-widening-of-multiplication-result)
     const __m512i lo2 = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
     const __m512i hi2 = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
     // b[4h + 2g + e]: rows 4g..4g+3, components 4h + 2e, 4h + 2e + 1
@@ -168,12 +170,14 @@ struct Avx512 {
     }
     double* p = base + 4 * i;
     const __m512i mix = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+    // NOLINTBEGIN(bugprone-implicit-widening-of-multiplication-result): k < 4, offsets below 32
     for (int k = 0; k < 4; ++k) {
       const __m512i idx = _mm512_setr_epi64(2 * k, 8 + 2 * k, 0, 0, 2 * k + 1, 9 + 2 * k, 0, 0);
       const V xy = _mm512_permutex2var_pd(q.x, idx, q.y);
       const V zw = _mm512_permutex2var_pd(q.z, idx, q.w);
       _mm512_storeu_pd(p + 8 * k, _mm512_permutex2var_pd(xy, mix, zw));
     }
+    // NOLINTEND(bugprone-implicit-widening-of-multiplication-result)
   }
   static void store3(double* base, std::size_t i, const pipeline::Vec<Avx512>& v, M valid, I i3) {
     if (valid != 0xFF) {

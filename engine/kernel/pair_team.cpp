@@ -21,6 +21,7 @@ constexpr std::uint64_t kBalanceSteps = 4;
 
 double* align64(double* p) {
   const auto a = reinterpret_cast<std::uintptr_t>(p);
+  // NOLINTNEXTLINE(performance-no-int-to-ptr): rounding the address up to 64 bytes is the point
   return reinterpret_cast<double*>((a + 63) & ~std::uintptr_t{63});
 }
 }  // namespace
@@ -200,7 +201,7 @@ void PairTeam::pair_rows(std::size_t t, ChunkFunction chunk, const PairInput& in
     if (m0 == b0 && m1 == b1) sums[b0 / kSumBlock] = block_lane_sum(out.ryfy, b0, b1);
     m0 = m1;
   }
-  chunk_bad_[t] = bad;
+  chunk_bad_[t] = bad;  // NOLINT(bugprone-narrowing-conversions): a bool, 0 or 1, fits a char
   if (timed) part_clock_[t].seconds[kPairPart] += seconds_since(t0);
 }
 

@@ -48,6 +48,7 @@ inline double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// NOLINTNEXTLINE(bugprone-reserved-identifier): '__i0' is clang's, in the implicit copy
 class PairTeam {
  public:
   // The parts of a threaded step, each with its own shares of the work.

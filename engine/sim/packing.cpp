@@ -89,6 +89,7 @@ void place_randomly(Particles& p, const geometry::ShearedBox& box, Random& rng) 
           }
           for (int dx = -1; dx <= 1 && !clash; ++dx)
             for (int dz = -1; dz <= 1 && !clash; ++dz)
+              // NOLINTNEXTLINE(bugprone-misplaced-widening-cast): a cell index, < nx ny nz cells
               clash = clashes_in(static_cast<std::size_t>(
                   (wrap(cy + dy, ny) * nz + wrap(cz + dz, nz)) * nx + wrap(cx_row + dx, nx)));
         }
@@ -97,6 +98,7 @@ void place_randomly(Particles& p, const geometry::ShearedBox& box, Random& rng) 
       p.x[i] = x;
       p.q[i] = q;
       p.u[i] = u;
+      // NOLINTNEXTLINE(bugprone-misplaced-widening-cast): a cell index, < nx ny nz cells
       cells[static_cast<std::size_t>((cy * nz + cz) * nx + cx)].push_back(
           static_cast<std::uint32_t>(i));
       placed = true;

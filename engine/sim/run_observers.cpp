@@ -44,6 +44,7 @@ RunObservers::Orientation RunObservers::on_sample(const Simulation& sim) {
   const double ly = sim.box().ly;
   const auto bins = profile_sum_.size();
   for (std::size_t i = 0; i < p.size(); ++i) {
+    // NOLINTNEXTLINE(bugprone-narrowing-conversions): bins (a few hundred) is exact as a double
     const auto b = std::min(bins - 1, static_cast<std::size_t>(p.x[i].y() / ly * bins));
     profile_sum_[b] += p.v[i].x();
     profile_count_[b] += 1.0;
