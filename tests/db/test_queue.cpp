@@ -240,7 +240,7 @@ TEST_F(QueueTest, RandomOperationsFollowTheReferenceModel) {
           if (holds) m.tasks.at(h.id).expiry = now_ + kLease;
           what = "heartbeat";
         } else if (kind == 1) {
-          const std::int64_t at = 100 * (step + 1);
+          const std::int64_t at = std::int64_t{100} * (step + 1);
           ok = s.record_checkpoint(h.id, h.token, "ck.h5", at);
           if (holds) m.tasks.at(h.id).step = at;
           what = "checkpoint";

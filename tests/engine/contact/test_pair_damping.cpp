@@ -194,6 +194,7 @@ void expect_equal_pair_identical(double q) {
   const Outcome mean = collide(0.5, 0.5, q, false);
   EXPECT_EQ(pair.contacts, 1);
   EXPECT_NEAR(pair.restitution, kE, kTolerance * kE);
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
   EXPECT_EQ(std::memcmp(&pair.restitution, &mean.restitution, sizeof(double)), 0);
   const auto& a = pair.sim.particles();
   const auto& b = mean.sim.particles();
@@ -206,6 +207,7 @@ void expect_equal_pair_identical(double q) {
   const double b_pair =
       contact::PairDampingParams::damping<contact::ScalarOps>(m, m, 1.0, d.neg_two_ln_e, d.root);
   const double b_mean = mean_law(q).damping;
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
   EXPECT_EQ(std::memcmp(&b_pair, &b_mean, sizeof(double)), 0);
 }
 

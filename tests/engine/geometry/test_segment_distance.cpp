@@ -162,7 +162,8 @@ TEST(SegmentDistance, ParallelShiftedGivesMidpointOfOverlap) {
 
 TEST(SegmentDistance, ParallelAxialShiftSweepFollowsOverlapMidpoint) {
   const double h_i = 1.3, h_j = 0.6, lateral = 0.9;
-  for (double z = -3.0; z <= 3.0; z += 0.01) {
+  for (int k = -300; k <= 300; ++k) {  // z from -3 to 3 in steps of 0.01, both ends
+    const double z = 0.01 * k;
     // Axial intervals in the frame of c_j: i is [z - h_i, z + h_i], j is [-h_j, h_j].
     const double lo = std::max(z - h_i, -h_j), hi = std::min(z + h_i, h_j);
     double t, gap;

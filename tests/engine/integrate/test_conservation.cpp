@@ -370,7 +370,7 @@ TEST(AngularMomentumConservation, DampedRodClusterKeepsTotalAngularMomentum) {
   // Contacts did act: at least as many pair-steps in contact as three full
   // collisions (100 steps each) per particle, and energy was dissipated.
   record("contact_pair_steps", static_cast<double>(contact_steps));
-  EXPECT_GT(contact_steps, 3 * 100 * n / 2);
+  EXPECT_GT(contact_steps, n * 3 * 100 / 2);
   EXPECT_LT(sim.kinetic_energy(), 0.9 * k0);
 }
 

@@ -124,6 +124,7 @@ TEST_P(FrictionKernel, TrajectoryEqualsTheReferenceBitForBit) {
   EXPECT_TRUE(same_bits(ref.contact_history().x, fast.contact_history().x));
   EXPECT_TRUE(same_bits(ref.contact_history().y, fast.contact_history().y));
   EXPECT_TRUE(same_bits(ref.contact_history().z, fast.contact_history().z));
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
   EXPECT_EQ(std::memcmp(&ref.box().ly, &fast.box().ly, sizeof(double)), 0);
   EXPECT_EQ(ref.neighbor_builds(), fast.neighbor_builds());
 }

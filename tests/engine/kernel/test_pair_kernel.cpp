@@ -85,7 +85,9 @@ TEST_P(PairKernel, TrajectoryEqualsTheReferenceBitForBit) {
   EXPECT_TRUE(same_bits(a.torque, b.torque));
   EXPECT_TRUE(same_bits(a.ang_mom, b.ang_mom));
   EXPECT_TRUE(same_bits(a.q, b.q));
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
   EXPECT_EQ(std::memcmp(&ref.box().ly, &fast.box().ly, sizeof(double)), 0);
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
   EXPECT_EQ(std::memcmp(&ref.box().offset, &fast.box().offset, sizeof(double)), 0);
   EXPECT_EQ(ref.neighbor_builds(), fast.neighbor_builds());
 }
@@ -167,6 +169,7 @@ TEST(PairKernelThreads, AnySplitOfTheWorkKeepsTheBits) {
       EXPECT_TRUE(same_bits(ref.particles().x, fast.particles().x)) << what;
       EXPECT_TRUE(same_bits(ref.particles().v, fast.particles().v)) << what;
       EXPECT_TRUE(same_bits(ref.particles().ang_mom, fast.particles().ang_mom)) << what;
+      // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
       EXPECT_EQ(std::memcmp(&ref.box().ly, &fast.box().ly, sizeof(double)), 0) << what;
     }
   }

@@ -105,9 +105,10 @@ std::pair<double, double> spread_over_reported(double tau, std::size_t n, std::s
     blk2 += e.error_blocking * e.error_blocking;
     if (!e.converged) ++*not_converged;
   }
-  const double m = sum / repeats;
-  const double spread = std::sqrt(sum2 / repeats - m * m);
-  return {spread / std::sqrt(err2 / repeats), spread / std::sqrt(blk2 / repeats)};
+  const auto reps = static_cast<double>(repeats);
+  const double m = sum / reps;
+  const double spread = std::sqrt(sum2 / reps - m * m);
+  return {spread / std::sqrt(err2 / reps), spread / std::sqrt(blk2 / reps)};
 }
 
 TEST(BlockAverage, SlowFluctuationsAreSeenInShortRuns) {
@@ -176,7 +177,7 @@ TEST(WindowCheck, ASlowComponentTheWindowsCannotSeeShowsAsARatioAboveOne) {
   // with the slow part, which no 500-sample window resolves. The spread of
   // the window means is about twice their errors.
   Random rng(31);
-  const std::size_t n = 40 * 500;
+  const std::size_t n = std::size_t{40} * 500;
   const std::vector<double> fast = ar1(std::exp(-1.0 / 5.0), n, rng);
   const std::vector<double> slow = ar1(std::exp(-1.0 / 2000.0), n, rng);
   std::vector<double> x(n);

@@ -147,7 +147,8 @@ Balance measure(Simulation sim, const Case& c, double dt_factor) {
     diss.push_back(sim.last_dissipation());
     const FrictionSample& fs = sim.last_friction_sample();
     diss_t.push_back(fs.dissipation);
-    sliding.push_back(fs.loaded > 0 ? static_cast<double>(fs.sliding) / fs.loaded : 0.0);
+    sliding.push_back(
+        fs.loaded > 0 ? static_cast<double>(fs.sliding) / static_cast<double>(fs.loaded) : 0.0);
     net_xy.push_back(p_xy.back() - diss.back());
     net_yx.push_back(p_yx.back() - diss.back());
   }

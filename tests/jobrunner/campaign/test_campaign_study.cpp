@@ -112,7 +112,7 @@ class CampaignFileTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& text) {
-    const std::string path = (dir_ / "study.toml").string();
+    std::string path = (dir_ / "study.toml").string();
     std::ofstream(path) << text;
     return path;
   }

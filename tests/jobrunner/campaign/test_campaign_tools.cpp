@@ -488,8 +488,9 @@ TEST(FrictionFits, SlidingFractionAndMobilisationForMuPAboveZeroOnly) {
   EXPECT_EQ(names(fric), "mu n1 n2 phi z sliding_fraction mobilisation");
   for (const auto& [name, c] :
        {std::pair{"sliding_fraction", 0.2}, std::pair{"mobilisation", 0.6}}) {
+    // name copied: clang before 16 cannot capture a structured binding (C++20 can).
     const auto f = std::find_if(fric.begin(), fric.end(),
-                                [&](const QuantityFit& x) { return x.quantity == name; });
+                                [name = name](const QuantityFit& x) { return x.quantity == name; });
     ASSERT_NE(f, fric.end());
     ASSERT_TRUE(f->fixed.has_value()) << name;
     EXPECT_EQ(f->alpha, w.alpha) << name;

@@ -377,7 +377,7 @@ TEST_F(SlurmSubmit, ADryRunChangesNothing) {
   for (const auto id : ids) EXPECT_EQ(store.task(id)->state, db::TaskState::Queued);
 }
 
-void expect_refused(SlurmSubmitOptions o, const std::string& words) {
+void expect_refused(const SlurmSubmitOptions& o, const std::string& words) {
   try {
     slurm_submit(o);
     ADD_FAILURE() << "accepted; expected: " << words;

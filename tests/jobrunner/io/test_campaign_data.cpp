@@ -146,7 +146,7 @@ class ResultsCsv : public ::testing::Test {
   }
 
   std::string write(const std::string& name, const std::string& text) {
-    const std::string path = dir_ / name;
+    std::string path = dir_ / name;
     write_results_csv(path, text);
     return path;
   }

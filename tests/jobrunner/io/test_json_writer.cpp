@@ -41,6 +41,7 @@ TEST(JsonWriter, EveryAsciiCharacterAndUtf8RoundTrips) {
 // Bit for bit, but for the sign of zero: -0.0 is written "-0", which
 // nlohmann-json (as most readers) takes for the integer 0.
 bool same_bits(double a, double b) {
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the same bits is the point
   return std::memcmp(&a, &b, sizeof a) == 0 || (a == 0.0 && b == 0.0);
 }
 

@@ -295,7 +295,7 @@ TEST_F(TaskFiles, SnapshotsAreKeptEverySnapshotStrainAndWrittenToOutput) {
   std::vector<double> all(4 * n * 3), frame2(n * 3);
   h5_read(f.id(), "snapshots/positions", H5T_NATIVE_DOUBLE, all.data());
   h5_read(f.id(), "snapshots/frames/2/positions", H5T_NATIVE_DOUBLE, frame2.data());
-  EXPECT_EQ(std::vector<double>(all.begin() + 2 * 3 * n, all.begin() + 3 * 3 * n), s.positions[2]);
+  EXPECT_EQ(std::vector<double>(all.begin() + 2 * n * 3, all.begin() + 3 * n * 3), s.positions[2]);
   EXPECT_EQ(frame2, s.positions[2]);  // the per-frame view is that row
   f.close();
   for (const char* name :
