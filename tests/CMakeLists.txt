@@ -4,9 +4,10 @@ include(GoogleTest)
 # hold one GoogleTest file per component (label "unit"); integration/ holds
 # the shell scripts that drive the CLI end to end (label "integration");
 # support/ the helpers the unit tests share (#include "support/..."), data/
-# their fixed inputs. Long physics validations carry the label "slow" and the
-# stability stress tests "stress": both are left out of the default run
-# (scripts/test.sh); run them with `ctest -L slow`, `ctest -L stress`.
+# their fixed inputs. Long physics validations carry the label "slow", the
+# stability stress tests "stress" and the clang-tidy check "lint": all three
+# are left out of the default run (scripts/test.sh); run them with
+# `ctest -L slow`, `ctest -L stress`, `ctest -L lint`.
 #
 # Wherever its source lives, every test executable is built in and runs
 # from this folder of the build (build/tests/).
@@ -51,3 +52,10 @@ add_subdirectory(integration)
 # (scripts/test_report_rules.py; Debian's python3 with numpy).
 add_test(NAME report_rules COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_report_rules.py)
 set_tests_properties(report_rules PROPERTIES LABELS unit TIMEOUT 120)
+
+# clang-tidy with the checks of .clang-tidy (bugs, not style) over the
+# project's .cpp files, any finding a failure (scripts/check_tidy.sh, on this
+# build's compile_commands.json; Debian's clang-tidy). About 15 minutes on 2
+# cores, so label lint, not in the default run: `ctest -L lint`.
+add_test(NAME clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_tidy.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(clang_tidy PROPERTIES LABELS lint TIMEOUT 3600)
