@@ -5,7 +5,7 @@
 # headers they include), each compiled as the build's compile_commands.json
 # says: configure the build first (scripts/setup.sh). Any finding fails the
 # check (warnings are errors): it exits 1 and names them; 2 when clang-tidy
-# or compile_commands.json is missing. It changes nothing. It takes about 15
+# or compile_commands.json is missing. It changes nothing. It takes 10 to 20
 # minutes on 2 cores, so it is not in scripts/test.sh: `ctest -L lint` runs it.
 # Usage: scripts/check_tidy.sh [build-dir] [-j N]
 #   build-dir: the configured build (default $BUILD_DIR, else build/ of the

@@ -55,7 +55,7 @@ set_tests_properties(report_rules PROPERTIES LABELS unit TIMEOUT 120)
 
 # clang-tidy with the checks of .clang-tidy (bugs, not style) over the
 # project's .cpp files, any finding a failure (scripts/check_tidy.sh, on this
-# build's compile_commands.json; Debian's clang-tidy). About 15 minutes on 2
+# build's compile_commands.json; Debian's clang-tidy). 10 to 20 minutes on 2
 # cores, so label lint, not in the default run: `ctest -L lint`.
 add_test(NAME clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_tidy.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(clang_tidy PROPERTIES LABELS lint TIMEOUT 3600)
