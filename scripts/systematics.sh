@@ -21,8 +21,10 @@
 # Usage: scripts/systematics.sh submit            queue every condition's tasks (in the order below)
 #        scripts/systematics.sh run [--commit]    run them (one core, nice), export after each task
 #                                                 (--commit, or `touch $OUT/commit` later: git commit the CSV)
-#        scripts/systematics.sh table             the shifts against the baseline, from the data,
-#                                                 written to docs/systematics.md
+#        scripts/systematics.sh table             the shifts against the baseline, from the data
+#                                                 (and docs/data/systematics-protocol.csv and
+#                                                 -damping.csv where they exist), written to
+#                                                 docs/systematics.md
 # One condition alone (a row of the table, with the base it is held against):
 #   ONLY="restitution 0.3" scripts/systematics.sh run
 # Environment: RODFLOW (the binary; default: a copy of build/jobrunner/rodflow
@@ -131,7 +133,26 @@ case "$CMD" in
     ;;
   table)
     [ -f "$DATA" ] && "$R" import-results --db "$DB" "$DATA" >/dev/null
-    /usr/bin/python3 scripts/systematics_table.py --db "$DB" --out "$OUT/runs.md"
+    # The conditions of the other systematics files (item 4a's fixed protocol, 4e's
+    # damping) are imported beside this study's, into a copy of its database, so
+    # that the loop's own export stays its own. The import needs a build that knows
+    # their parameters (RODFLOW_IMPORT, default build/jobrunner/rodflow).
+    TABLE_DB="$OUT/table.db"
+    rm -f "$TABLE_DB" "$TABLE_DB-wal" "$TABLE_DB-shm"
+    sqlite3 "$DB" ".backup '$TABLE_DB'"
+    IMPORT_R="${RODFLOW_IMPORT:-build/jobrunner/rodflow}"
+    with=()
+    for f in ${EXTRA_DATA:-docs/data/systematics-protocol.csv docs/data/systematics-damping.csv}; do
+      [ -f "$f" ] || continue
+      if [ ! -x "$IMPORT_R" ]; then
+        echo "systematics.sh: $f not in the table: no build to import it ($IMPORT_R; scripts/setup.sh)" >&2
+        continue
+      fi
+      "$IMPORT_R" import-results --db "$TABLE_DB" "$f" > /dev/null
+      with+=(--with "$f")
+    done
+    /usr/bin/python3 scripts/systematics_table.py --db "$TABLE_DB" --name "$DB" "${with[@]}" \
+      --out "$OUT/runs.md"
     RODFLOW="$R" scripts/fit_systematics.sh --out "$OUT/fits.md"
     { cat "$OUT/runs.md"
       printf '\n## The fit (item 4g): the committed paper campaign under each fit\n\n'

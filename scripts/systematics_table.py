@@ -40,6 +40,9 @@ import vocabulary
 BASE = {"particles": 500, "restitution": 0.5, "dt_fraction": 0.01, "controller_gain": 1,
         "controller_time": 2}
 LOG10_I = -2.5
+# The base's protocol: automatic stopping to this error of mu. A condition with the base's
+# five parameters under another protocol (the paper's fixed strains, item 4a) is not the base.
+BASE_TARGET_ERROR = 0.003
 # Parameters that are not the condition: the point's own, and those systematics.sh sets by Q.
 NOT_CONDITION = ("q", "seed", "strain_steady_min")
 COLUMNS = [("mu", "mu"), ("phi", "phi"), ("z", "Z"), ("n1", "N1/p_y"), ("n2", "N2/p_y")]
@@ -97,6 +100,7 @@ def condition_key(params):
 
 def is_base(params):
     return (all(k in params and params[k] == v for k, v in BASE.items())
+            and abs(params.get("target_error", 0.0) - BASE_TARGET_ERROR) < 1e-12
             and "inertial" in params and abs(math.log10(params["inertial"]) - LOG10_I) < 1e-6)
 
 
@@ -189,12 +193,13 @@ COMPARED = [
 
 # ---------------------------------------------------------------- the report
 
-def report(db, tasks):
+def report(db, tasks, with_data=()):
     conds, base = conditions(tasks)
     done = sum(t["done"] for t in tasks)
     states = collections.Counter(t["state"] for t in tasks)
+    beside = "".join(f" and `{f}`" for f in with_data)
     out = ["# Systematics at I = 10^-2.5 (scripts/systematics.sh)", "",
-           f"From `{db}`: {done} task(s) done of {len(tasks)}"
+           f"From `{db}`{beside}: {done} task(s) done of {len(tasks)}"
            + "".join(f", {states[s]} {s}" for s in ("running", "queued", "failed", "cancelled")
                      if states.get(s)) + ". "
            "Every task at I = 10^-2.5 from a fresh packing. Conditions are told apart by their "
@@ -281,6 +286,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--db", required=True, help="the systematics database (systematics/systematics.db)")
     ap.add_argument("--out", help="the Markdown file to write (default: standard output)")
+    ap.add_argument("--name", help="the database's name in the text (default: --db)")
+    ap.add_argument("--with", dest="with_data", action="append", default=[],
+                    help="a data file imported into --db beside the study's own (named in the text)")
     a = ap.parse_args()
     if not os.path.exists(a.db):
         sys.exit(f"systematics_table: database {a.db} does not exist")
@@ -289,7 +297,7 @@ def main():
         tasks = read_tasks(con)
     except sqlite3.DatabaseError as e:
         sys.exit(f"systematics_table: {a.db}: {e}")
-    text = report(a.db, tasks)
+    text = report(a.name or a.db, tasks, a.with_data)
     if a.out:
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
         with open(a.out, "w") as f:

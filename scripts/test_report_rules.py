@@ -159,6 +159,14 @@ check("systematics: ... and has — for what needs Q = 1",
       row(text, "dt_fraction 0.005").split("|")[5].strip() == "—")
 check("systematics: the base's Q = 1.05 and the conditions lacking it",
       "mu(1.05) - mu(1) = 0.019" in text and r03.split("|")[4].strip() == "—")
+# The paper's fixed protocol (item 4a) on the base's five parameters, with as many done
+# tasks as the base: not the base, and named by its protocol.
+fixed = {"target_error": 0, "strain_max": 40}
+proto = table([t for t in full if not t[2]]
+              + [(q, s, fixed, "done", res(0.125), "fixed") for q in (1.0, 2.0, 1.05)
+                 for s in (1, 2)])
+check("systematics: a fixed-protocol condition is not taken for the base",
+      "mu(2) - mu(1) = -0.010" in proto and row(proto, "strain_max 40, target_error 0") != "")
 check("systematics: a run without a steady state left out and named",
       "Left out, no steady state found: task 12" in text and row(text, "particles 2000") == "")
 check("systematics: a queued condition listed, not in the shifts",
