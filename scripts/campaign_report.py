@@ -38,7 +38,7 @@ import sys
 import numpy as np
 
 from campaign_file import Campaign
-from output_files import MapsDataError, load_maps_data, open_task_output
+from output_files import MAP_KEYS, MapsDataError, first_cap_ring, load_maps_data, task_map
 import vocabulary
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
@@ -213,26 +213,6 @@ def read_curves(con):
     return fits
 
 
-# ring_area: each ring's area on the mean particle, as rodflow writes it (dissipation/ring_area
-# in output.h5; the committed rows carry it too), so that no formula is repeated here.
-RING_KEYS = ("power_density", "ring_lower", "ring_upper", "ring_area")
-THETA_KEYS = ("theta_bins", "theta_pdf")
-
-
-def read_ring_data(f):
-    """The rings of one task's dissipation map from its open output.h5: {"power_density",
-    "ring_lower", "ring_upper", "ring_area"} (and "theta_bins", "theta_pdf") as lists, or None when the
-    file has no map."""
-    if "dissipation" not in f:
-        return None
-    # (files written before ring_area existed lack it: the committed row then gives it)
-    rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS
-             if f"dissipation/{k}" in f}
-    if "orientation" in f:  # for scripts/plot_campaign.py's theta distributions
-        rings.update({k: [float(v) for v in f[f"orientation/{k}"][:]] for k in THETA_KEYS})
-    return rings
-
-
 def band_and_cap(rings):
     """Mean dissipated power per unit area over the band rings and over the cap rings, or
     None when the map has no band rings or no ring areas (a file from before ring_area
@@ -241,21 +221,17 @@ def band_and_cap(rings):
     if "ring_area" not in rings:
         return None
     dens = np.array(rings["power_density"])
-    lower = rings["ring_lower"]
-    # Band rings first (lower bounds 0, 1/n, ...), then cap rings (0, pi/2n, ...):
-    # the cap rings start at the last lower bound equal to zero.
-    zeros = [k for k, v in enumerate(lower) if v == 0.0]
-    cap_start = zeros[-1] if zeros else 0
+    cap = first_cap_ring(rings["ring_lower"])
     areas = np.array(rings["ring_area"])
-    if cap_start == 0 or areas[:cap_start].sum() <= 0:
+    if cap == 0 or areas[:cap].sum() <= 0:
         return None
     if not dens.sum() > 0:
         # A run that stopped right after its map was restarted (before 31fcff4)
         # wrote an empty one.
         return {"empty": True}
-    band = float((dens[:cap_start] * areas[:cap_start]).sum() / areas[:cap_start].sum())
-    cap = float((dens[cap_start:] * areas[cap_start:]).sum() / areas[cap_start:].sum())
-    return {"band": band, "cap": cap}
+    band_mean = float((dens[:cap] * areas[:cap]).sum() / areas[:cap].sum())
+    cap_mean = float((dens[cap:] * areas[cap:]).sum() / areas[cap:].sum())
+    return {"band": band_mean, "cap": cap_mean}
 
 
 def write_maps_data(path, rows):
@@ -275,28 +251,13 @@ def write_maps_data(path, rows):
 
 
 def task_rings(results, workdir, committed):
-    """[(result, rings or None)] for the done tasks with Q > 1. A task's rings come from its
-    output.h5 under workdir where that is here and readable, else from the committed data;
-    a file without an orientation group keeps the committed theta distribution."""
+    """[(result, rings or None)] for the done tasks with Q > 1 (output_files.task_map:
+    the task's output.h5 where it is here, the committed row filling what it lacks)."""
     have_h5 = (bool(workdir) and os.path.isdir(workdir)
                and importlib.util.find_spec("h5py") is not None)
     h5py = importlib.import_module("h5py") if have_h5 else None
-    out = []
-    for r in results:
-        if r["q"] <= 1.0:
-            continue
-        rings = None
-        f = open_task_output(workdir, r["id"], r.get("hash"), h5py)
-        if f is not None:
-            with f:
-                try:
-                    rings = read_ring_data(f)
-                except (OSError, KeyError):  # an older file without the ring bounds
-                    rings = None
-        row = committed.get(r.get("hash"))
-        if rings is not None and row:
-            rings = {**{k: row[k] for k in RING_KEYS + THETA_KEYS if k in row}, **rings}
-        out.append((r, rings if rings is not None else row))
+    out = [(r, task_map(workdir, r["id"], r.get("hash"), h5py, committed))
+           for r in results if r["q"] > 1.0]
     return out, have_h5
 
 
@@ -308,7 +269,7 @@ def update_maps_data(path, pairs, committed):
         if rings is not None:
             rows[r["hash"]] = {"params_hash": r["hash"], "q": r["q"], "inertial": r["i"],
                                "seed": r["seed"],
-                               **{k: rings[k] for k in RING_KEYS + THETA_KEYS if k in rings}}
+                               **{k: rings[k] for k in MAP_KEYS if k in rings}}
     if rows != committed:
         write_maps_data(path, rows.values())
 

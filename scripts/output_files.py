@@ -1,6 +1,7 @@
 """Reading a task's output.h5 from the Python scripts (plot_campaign.py,
-campaign_report.py): the check that a file belongs to its task, and the
-committed stand-in for files on another machine (the maps data)."""
+campaign_report.py): the check that a file belongs to its task, the committed
+stand-in for files on another machine (the maps data), and a task's
+dissipation map from either."""
 import json
 import os
 import sys
@@ -57,3 +58,51 @@ def bound_to_task(f, path, task_hash):
               f"{task_hash}): skipped", file=sys.stderr)
         return False
     return True
+
+
+# A map's rings as rodflow writes them (dissipation/... in output.h5; the committed rows
+# carry the same keys). ring_area: each ring's area on the mean particle, so that no
+# formula is repeated here.
+RING_KEYS = ("power_density", "ring_lower", "ring_upper", "ring_area")
+THETA_KEYS = ("theta_bins", "theta_pdf")
+MAP_KEYS = RING_KEYS + THETA_KEYS
+
+
+def read_ring_data(f):
+    """The rings of one task's dissipation map from its open output.h5: {"power_density",
+    "ring_lower", "ring_upper", "ring_area"} (and "theta_bins", "theta_pdf") as lists, or
+    None when the file has no map."""
+    if "dissipation" not in f:
+        return None
+    # (files written before ring_area existed lack it: the committed row then gives it)
+    rings = {k: [float(v) for v in f[f"dissipation/{k}"][:]] for k in RING_KEYS
+             if f"dissipation/{k}" in f}
+    if "orientation" in f:  # for scripts/plot_campaign.py's theta distributions
+        rings.update({k: [float(v) for v in f[f"orientation/{k}"][:]] for k in THETA_KEYS})
+    return rings
+
+
+def task_map(workdir, task_id, task_hash, h5py, committed):
+    """One task's map: its output.h5's rings under workdir where that is here and
+    readable, the committed row (committed: load_maps_data's) filling the keys the file
+    lacks; the committed row alone without a readable file; None without either."""
+    rings = None
+    f = open_task_output(workdir, task_id, task_hash, h5py)
+    if f is not None:
+        with f:
+            try:
+                rings = read_ring_data(f)
+            except (OSError, KeyError):  # an older file without the ring bounds
+                rings = None
+    row = committed.get(task_hash)
+    if rings is not None and row:
+        rings = {**{k: row[k] for k in MAP_KEYS if k in row}, **rings}
+    return rings if rings is not None else row
+
+
+def first_cap_ring(lower):
+    """The index of a map's first cap ring from its rings' lower bounds: band rings first
+    (0, 1/n, ...), then cap rings (0, pi/2n, ...), so the last bound equal to zero; 0 for
+    a map without band rings."""
+    zeros = [k for k, v in enumerate(lower) if v == 0.0]
+    return zeros[-1] if zeros else 0

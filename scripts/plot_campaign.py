@@ -36,7 +36,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from output_files import MapsDataError, load_maps_data, open_task_output  # noqa: E402
+from output_files import (MapsDataError, first_cap_ring, load_maps_data,  # noqa: E402
+                          open_task_output, task_map)
 import vocabulary  # noqa: E402
 
 def labels(con):
@@ -402,9 +403,9 @@ def plot_dissipation(con, workdir, out, committed):
 
 
 def map_rings(con, workdir, committed):
-    """Every done task's map rings, {(q, inertial): [rings]}, rings with "power_density",
-    "ring_lower" and "ring_area": from the task's output.h5 where it is here (the
-    committed row filling what an older file lacks), else from the committed data."""
+    """Every done task's map rings, {(q, inertial): [rings]}, from its output.h5 where it is
+    here, else from the committed data (output_files.task_map); maps without ring areas or
+    empty (before 31fcff4) left out."""
     try:
         import h5py
     except ImportError:
@@ -414,16 +415,10 @@ def map_rings(con, workdir, committed):
     for tid, q, inertial, task_hash in con.execute(
             f"select id, q, {column}, params_hash from tasks "
             f"where state = 'done' and q > 1 order by q, {column}, id"):
-        rings = dict(committed.get(task_hash, {}))
-        f = open_task_output(workdir, tid, task_hash, h5py) if workdir else None
-        if f is not None:
-            with f:
-                for k in ("power_density", "ring_lower", "ring_area"):
-                    if f"dissipation/{k}" in f:
-                        rings[k] = [float(v) for v in f[f"dissipation/{k}"][:]]
-        if not all(k in rings for k in ("power_density", "ring_lower", "ring_area")):
+        rings = task_map(workdir, tid, task_hash, h5py, committed)
+        if not rings or not all(k in rings for k in ("power_density", "ring_lower", "ring_area")):
             continue
-        if not sum(rings["power_density"]) > 0:  # an empty map (before 31fcff4)
+        if not sum(rings["power_density"]) > 0:
             continue
         found.setdefault((q, inertial), []).append(rings)
     return found
@@ -434,9 +429,7 @@ def ring_profile(rings):
     to its end (1) and over the cap to the pole (2); y its power per area over the
     particle's mean power per area (the area-weighted mean of the rings)."""
     dens, area = np.array(rings["power_density"]), np.array(rings["ring_area"])
-    lower = rings["ring_lower"]
-    zeros = [k for k, v in enumerate(lower) if v == 0.0]
-    cap = zeros[-1] if zeros else 0  # the cap rings start at the last zero bound
+    cap = first_cap_ring(rings["ring_lower"])
     nb, nc = cap, len(dens) - cap
     x = np.concatenate([(np.arange(nb) + 0.5) / nb, 1.0 + (np.arange(nc) + 0.5) / nc])
     mean = (dens * area).sum() / area.sum()
