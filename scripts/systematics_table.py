@@ -1,12 +1,12 @@
 #!/usr/bin/python3
-"""The systematics of the headline curve (scripts/systematics.sh) as a Markdown table.
+"""The systematics of the headline curve (config/campaigns/systematics.toml) as a Markdown table.
 
 Usage: systematics_table.py --db DB [--out FILE.md]
 
-Reads the systematics database that scripts/systematics.sh writes (read only: a
-worker may be writing it). Every task runs at I = 10^-2.5 from a fresh packing;
+Reads a database of the systematics campaign files (scripts/systematics.sh loads the
+committed data into one; read only: a worker may be writing it). Every task runs at I = 10^-2.5 from a fresh packing;
 the conditions are told apart by their parameters: the done tasks are grouped by
-params_json without q, seed and strain_steady_min (which systematics.sh sets by Q,
+params_json without q, seed and strain_steady_min (which the campaign file sets by Q,
 5 for spheres and 20 for rods, within every condition), and each group is named by
 how its parameters differ from the base's (particles 500, restitution 0.5,
 dt_fraction 0.01, controller_gain 1, controller_time 2): "restitution 0.3",
@@ -43,7 +43,7 @@ LOG10_I = -2.5
 # The base's protocol: automatic stopping to this error of mu. A condition with the base's
 # five parameters under another protocol (the paper's fixed strains, item 4a) is not the base.
 BASE_TARGET_ERROR = 0.003
-# Parameters that are not the condition: the point's own, and those systematics.sh sets by Q.
+# Parameters that are not the condition: the point's own, and those the campaign file sets by Q.
 NOT_CONDITION = ("q", "seed", "strain_steady_min")
 COLUMNS = [("mu", "mu"), ("phi", "phi"), ("z", "Z"), ("n1", "N1/p_y"), ("n2", "N2/p_y")]
 NOT_STEADY = "max_strain_not_steady"
@@ -119,7 +119,7 @@ def describe(key, reference):
 
 
 def conditions(tasks):
-    """[(name, key, tasks)] in the order of their first task (systematics.sh's order of
+    """[(name, key, tasks)] in the order of their first task (the campaign file's order of
     work), the base first, and the base's key or None."""
     groups = collections.OrderedDict()
     for t in tasks:
@@ -198,13 +198,13 @@ def report(db, tasks, with_data=()):
     done = sum(t["done"] for t in tasks)
     states = collections.Counter(t["state"] for t in tasks)
     beside = "".join(f" and `{f}`" for f in with_data)
-    out = ["# Systematics at I = 10^-2.5 (scripts/systematics.sh)", "",
+    out = ["# Systematics at I = 10^-2.5 (config/campaigns/systematics.toml)", "",
            f"From `{db}`{beside}: {done} task(s) done of {len(tasks)}"
            + "".join(f", {states[s]} {s}" for s in ("running", "queued", "failed", "cancelled")
                      if states.get(s)) + ". "
            "Every task at I = 10^-2.5 from a fresh packing. Conditions are told apart by their "
            "parameters (params_json without q, seed and strain_steady_min, which "
-           "systematics.sh sets by Q) and named by how they differ from the base ("
+           "the campaign file sets by Q) and named by how they differ from the base ("
            + ", ".join(f"{k} {fmt_value(v)}" for k, v in BASE.items()) + "). Errors: the "
            "seeds' standard error, the larger of their sd/sqrt(n) and the rms of the runs' "
            "own errors over sqrt(n) (n >= 2), or the single run's error; differences and "

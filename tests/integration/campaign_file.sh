@@ -5,10 +5,10 @@
 #   finds every committed point done (the task hashes of the file are those
 #   that the former paper-campaign shell script queued before this file replaced it) and
 #   nothing else in the database;
-# - config/campaigns/systematics.toml: the tasks scripts/systematics.sh
-#   submits (its submit run here, nothing run), hash for hash and in its
-#   order, and with the committed docs/data/systematics.csv imported exactly
-#   the CSV's tasks done;
+# - config/campaigns/systematics.toml: with the committed
+#   docs/data/systematics.csv imported, exactly the CSV's tasks done (hash
+#   for hash: the shell loop that ran them first, scripts/systematics.sh,
+#   is retired to its table), no task of the CSV outside the file;
 # - bad campaign files refused (exit 2) naming the file, the key, the value
 #   and what is allowed, with no database written;
 # - config/campaigns/tiny.toml (2 Q x 2 I x 1 seed, N = 150, longer
@@ -142,27 +142,13 @@ done
 check "nagy2017-defended.toml: 120 tasks, 3 seeds at each of the 40 points" \
   grep -q "^120 task(s) in the plan" "$TMP/def.out"
 
-# --- the systematics: systematics.toml is scripts/systematics.sh, task for task
-# The script's submissions, without the committed CSV (a tree of the script
-# and its helper alone: it imports docs/data/systematics.csv where it finds
-# one), queued only; nothing runs.
-mkdir -p "$TMP/systree/scripts"
-cp "$SRC/scripts/systematics.sh" "$SRC/scripts/queue_loop.sh" "$TMP/systree/scripts/"
-(cd "$TMP/systree" && OUT="$TMP/sys-script" RODFLOW="$R" scripts/systematics.sh submit) \
-  > "$TMP/sys-script.out" 2>&1
-check "systematics: the script's submit exits 0" test $? -eq 0
-sysn=$(sql "$TMP/sys-script/systematics.db" "select count(*) from tasks")
-check "systematics: the script queues tasks ($sysn)" test "$sysn" -gt 0
-hashes() { sql "$1" "select params_hash from tasks order by id"; }
-# The file without its data key: the same tasks, in the same order (the order of work).
-grep -v '^data = ' "$SRC/config/campaigns/systematics.toml" > "$TMP/sys-nodata.toml"
-"$R" campaign plan "$TMP/sys-nodata.toml" --db "$TMP/sys-plan.db" > "$TMP/sys-plan.out" 2>&1
-check "systematics.toml: plans as many tasks as the script submits ($sysn), none done" \
-  grep -q "^$sysn task(s) in the plan: 0 done, $sysn to run" "$TMP/sys-plan.out"
-"$R" campaign submit "$TMP/sys-nodata.toml" --db "$TMP/sys-nodata.db" > /dev/null 2>&1
-check "systematics.toml: the script's task hashes, in the script's submit order" \
-  test "$(hashes "$TMP/sys-nodata.db")" = "$(hashes "$TMP/sys-script/systematics.db")"
-# With the committed CSV imported: exactly its tasks done, the others to run.
+# --- the systematics: systematics.toml's tasks are the committed ones
+# The study ran first as a shell loop (scripts/systematics.sh, now only its
+# table), with the file's hashes: the committed docs/data/systematics.csv is
+# done in the file's plan, hash for hash, and no task of it lies outside.
+sysn=28
+"$R" campaign plan "$SRC/config/campaigns/systematics.toml" --db "$TMP/sys-plan.db" > "$TMP/sys-plan.out" 2>&1
+check "systematics.toml: $sysn tasks in the plan" grep -q "^$sysn task(s) in the plan" "$TMP/sys-plan.out"
 sysrows=$(($(/usr/bin/python3 -c "import csv,sys; print(sum(1 for _ in csv.DictReader(open(sys.argv[1]))))" \
   "$SRC/docs/data/systematics.csv")))
 "$R" import-results --db "$TMP/sys.db" "$SRC/docs/data/systematics.csv" > /dev/null 2>&1
@@ -176,9 +162,12 @@ csvhashes=$(/usr/bin/python3 -c "import csv,sys; print('\n'.join(sorted(r['param
   "$SRC/docs/data/systematics.csv")
 check "systematics.toml: the done tasks are the CSV's, hash for hash" \
   test "$(sql "$TMP/sys.db" "select params_hash from tasks where state = 'done' order by params_hash")" = "$csvhashes"
-check "systematics.toml: with the CSV, the script's tasks and no other" \
-  test "$(sql "$TMP/sys.db" "select params_hash from tasks order by params_hash")" = \
-  "$(sql "$TMP/sys-script/systematics.db" "select params_hash from tasks order by params_hash")"
+check "systematics.toml: with the CSV submitted, $sysn tasks in all" \
+  test "$(sql "$TMP/sys.db" "select count(*) from tasks")" = "$sysn"
+"$SRC/scripts/systematics.sh" run > "$TMP/sys-run.out" 2>&1
+sysrc=$?
+check "systematics.sh: the retired loop's command refused (exit 2), naming campaign run" \
+  bash -c "test $sysrc -eq 2 && grep -q 'campaign run config/campaigns/systematics.toml' '$TMP/sys-run.out'"
 check "systematics.toml: the data file is untouched" \
   git -C "$SRC" diff --quiet -- docs/data/systematics.csv
 
