@@ -9,7 +9,8 @@
 # unless --friction),
 # linear spring k = 1 with one velocity damping b for all pairs (e = 0.5),
 # volume control at phi, Lees-Edwards shear at gamma_dot = I sqrt(p_y),
-# dt = t_c/100, Verlet skin 0.3 in both codes.
+# dt = t_c/100, Verlet skin 0.3 in both codes (--skin S: S in both, in units of
+# the mean diameter; rodflow refuses S outside (0, 2]).
 #
 # Protocol: (1) rodflow prepares the packing and shears it over
 # --strain-prep (run "prep"); its final state is the common start, written as
@@ -24,7 +25,7 @@
 #
 # Usage: scripts/compare_lammps.sh [--build-dir build] [--workdir DIR]
 #          [--particles 2000] [--phi 0.62] [--inertial 1e-2] [--seed 1]
-#          [--strain-prep 2] [--strain-measure 8] [--cpu 0]
+#          [--strain-prep 2] [--strain-measure 8] [--cpu 0] [--skin 0.3]
 #          [--friction MU [--tangential-stiffness 0.2857142857142857 (2/7)]
 #           [--tangential-damping 0.5]
 #           [--strain-transient 1]]
@@ -73,13 +74,14 @@ while (($#)); do
     --strain-prep) STRAIN_PREP="$2"; shift 2 ;;
     --strain-measure) STRAIN_MEASURE="$2"; shift 2 ;;
     --cpu) CPU="$2"; shift 2 ;;
+    --skin) SKIN="$2"; shift 2 ;;
     --friction) MU="$2"; shift 2 ;;
     --tangential-stiffness) KT="$2"; shift 2 ;;
     --tangential-damping) XGT="$2"; shift 2 ;;
     --strain-transient) TRANSIENT="$2"; shift 2 ;;
     --speed-only) SPEED_REPS="$2"; shift 2 ;;
     --speed-strain) SPEED_STRAIN="$2"; shift 2 ;;
-    -h|--help) sed -n '2,45p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,46p' "$0"; exit 0 ;;
     *) echo "compare_lammps: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
