@@ -17,6 +17,7 @@ import tempfile
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_report as c  # noqa: E402
 import systematics_table as st  # noqa: E402
+import friction_report as fr  # noqa: E402
 
 FAILED = []
 
@@ -186,6 +187,38 @@ check("systematics: without the base, says so and names the others",
       "The base condition has no task yet" in text and "### restitution 0.3" in text)
 text = table([])
 check("systematics: an empty database", "No task is done yet." in text)
+
+# ---------------------------------------------------------------- the friction study's shape
+def mus(pairs):  # {Q: (value, sigma, ...)} as friction_report.read_curves gives mu
+    return {q: (v, e, e, None, 1.0, 4) for q, (v, e) in pairs.items()}
+
+
+peak = mus({1.0: (0.10, 0.002), 1.05: (0.13, 0.002), 1.5: (0.12, 0.002), 3.0: (0.09, 0.002)})
+check("friction shape: a peak inside above both ends at 2 sigma is non-monotonic, at its Q",
+      fr.shape(peak)[0] == "non-monotonic, highest at Q = 1.05")
+check("friction shape: its rise and fall", abs(fr.shape(peak)[1]["rise"][0] - 0.03) < 1e-12
+      and abs(fr.shape(peak)[1]["fall"][0] - 0.04) < 1e-12)
+check("friction shape: a peak within 2 sigma of an end is not non-monotonic",
+      fr.shape(mus({1.0: (0.10, 0.002), 1.05: (0.104, 0.002), 3.0: (0.09, 0.002)}))[0]
+      == "falling")
+check("friction shape: the largest value at the last Q is rising",
+      fr.shape(mus({1.0: (0.30, 0.01), 1.5: (0.35, 0.01), 3.0: (0.40, 0.01)}))[0] == "rising")
+check("friction shape: ends equal within 0.010 at 2 sigma and no peak is flat",
+      fr.shape(mus({1.0: (0.30, 0.001), 1.5: (0.301, 0.002), 3.0: (0.302, 0.001)}))[0]
+      == "flat")
+check("friction shape: large errors are not resolved",
+      fr.shape(mus({1.0: (0.30, 0.05), 1.5: (0.35, 0.05), 3.0: (0.32, 0.05)}))[0]
+      == "not resolved")
+check("friction shape: fewer than 3 Q, or no sphere value, not yet fitted",
+      fr.shape(mus({1.0: (0.3, 0.01), 2.0: (0.3, 0.01)}))[0] == "not yet fitted"
+      and fr.shape(mus({1.05: (0.3, 0.01), 1.5: (0.3, 0.01), 2.0: (0.3, 0.01)}))[0]
+      == "not yet fitted")
+t = fr.paper_tests(peak)
+check("friction: the paper's rise at 1.05 (greater) and no Q = 2 without a value",
+      t["rise"][1] == R and "back" not in t)
+t = fr.paper_tests(mus({1.0: (0.10, 0.002), 2.0: (0.095, 0.001)}))
+check("friction: the return at Q = 2 equal within 0.010",
+      t["back"][1] == R and abs(t["back"][0][0] + 0.005) < 1e-12)
 
 print(f"{len(FAILED)} failed" if FAILED else "all passed")
 sys.exit(1 if FAILED else 0)

@@ -9,6 +9,7 @@
 set -uo pipefail
 source "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 R="$(realpath "$1")"
+SRC="$(cd "$(dirname "$0")/../.." && pwd)"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 cd "$TMP"
@@ -86,5 +87,14 @@ check "... its figure on the page" grep -q 'alt="friction_vs_Q"' r.html
 "$R" plot --db f.db --out figs > plot.out 2>&1
 check "plot draws the frictional campaign" test -s figs/quasistatic_vs_Q.png
 check "plot draws the quasi-static measures of friction" test -s figs/friction_vs_Q.png
+# The study's Markdown page (scripts/friction_report.py, docs/friction.md).
+/usr/bin/python3 "$SRC/scripts/friction_report.py" --db f.db --out fr.md > /dev/null 2>&1
+check "friction_report.py: a row of values per (mu_p, Q)" \
+  test "$(grep -c '^| \(0\|0.5\) | 1 | 3 | [0-9-]' fr.md)" = 2
+check "... the measures of friction for mu_p = 0.5 only" \
+  bash -c "grep '^| 0.5 | 1 | 3 | [0-9-]' fr.md | awk -F'|' '{exit !(\$10 ~ /±/ && \$11 ~ /±/)}' &&
+           grep '^| 0 | 1 | 3 | [0-9-]' fr.md | awk -F'|' '{exit !(\$10 ~ /—/ && \$11 ~ /—/)}'"
+check "... one Q: the shape not yet fitted, per mu_p" \
+  test "$(grep -c '| not yet fitted |' fr.md)" = 2
 echo "$pass passed, $fails failed"
 test $fails -eq 0

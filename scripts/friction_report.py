@@ -1,0 +1,248 @@
+#!/usr/bin/python3
+"""The friction study (config/campaigns/friction.toml) as a Markdown page: the
+quasi-static values per (Q, mu_p), what carries the stress, and the shape of
+mu_c(Q) as friction grows, judged by rules fixed before the data existed.
+
+Usage: friction_report.py --db DB [--out FILE.md] [--name TEXT]
+       friction_report.py --campaign FILE [--with CSV ...] [--rodflow R] [--out FILE.md]
+
+--db reads a database on which `rodflow aggregate` has run (read only). --campaign
+builds one in a temporary folder: the file's committed data and every --with CSV
+(e.g. docs/data/paper-campaign-defended.csv, the frictionless curve under the same
+protocol) loaded with `rodflow campaign import`, the file's other tasks queued (so
+that the page counts what is left; nothing runs) and `rodflow aggregate` with the
+file's fit window and exponents.
+
+Every value is the fixed-alpha fit y_c of y(I) = y_c + y_1 I^alpha (rodflow
+aggregate, docs/physics.md#quasi-static-fits), given as y_c ± sigma with sigma the
+fit's statistical error and its form systematic in quadrature (where the curves
+carry one), "!" where chi2/dof > 3. The shape of mu_c(Q) per mu_p, with the tests
+of docs/verdicts.md (greater, equal within: at 2 combined sigma):
+  - Q_max: the Q with the largest central mu_c; "rise": mu_c(Q_max) - mu_c(1);
+    "fall": mu_c(Q_max) - mu_c(Q_last), Q_last the largest Q with a value.
+  - non-monotonic: Q_max lies strictly between 1 and Q_last, and both
+    greater(mu_c(Q_max), mu_c(1)) and greater(mu_c(Q_max), mu_c(Q_last)) hold;
+    rising: not non-monotonic, and greater(mu_c(Q_last), mu_c(1)); falling: not
+    non-monotonic, and greater(mu_c(1), mu_c(Q_last)); flat: none of these, and
+    mu_c(Q_last) - mu_c(1) equal within 0.010 (the tolerance of the paper's
+    statement 2); not resolved otherwise. Fewer than 3 Q with a value: not yet
+    fitted.
+  - the paper's two statements about the shape, per mu_p: the rise above
+    spheres at Q = 1.05, greater(mu_c(1.05), mu_c(1)), and the return near
+    Q = 2, mu_c(2) - mu_c(1) equal within 0.010 (reading A of statement 2).
+"""
+import argparse
+import json
+import pathlib
+import sqlite3
+import subprocess
+import sys
+import tempfile
+
+from campaign_file import Campaign
+from campaign_report import (MU_BACK_TOL, NOT_REPRODUCED, NOT_RESOLVED, REPRODUCED, comb,
+                             equal_within, fmt_pm, fmt_q, greater, qkey)
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+COLUMNS = [("mu", "mu_c"), ("phi", "phi_c"), ("z", "Z_c"), ("n1", "N1_c/p_y"),
+           ("n2", "N2_c/p_y"), ("sliding_fraction", "sliding_c"),
+           ("mobilisation", "mobilisation_c")]
+CHI2_FLAG = 3.0
+SHAPE_MIN_QS = 3
+SHAPE_WORDS = {REPRODUCED: "yes", NOT_REPRODUCED: "no", NOT_RESOLVED: "not resolved"}
+
+
+def read_curves(con):
+    """{mu_p: {qkey: {quantity: (value, sigma, stat, form, chi2, points)}}} of the fixed fits."""
+    out = {}
+    rows = con.execute("select q, friction, quantity, value, error, form_systematic, "
+                       "reduced_chi2, points from curves where fit = 'fixed' "
+                       "order by friction, q").fetchall()
+    for q, mu_p, qty, value, error, form, chi2, points in rows:
+        if value is None or error is None:
+            continue
+        sigma = comb(error, form) if form is not None else error
+        out.setdefault(float(mu_p), {}).setdefault(qkey(q), {})[qty] = (
+            value, sigma, error, form, chi2, points)
+    return out
+
+
+def read_counts(con):
+    """{mu_p: (done, all)} of the tasks, from their parameters (friction absent: 0)."""
+    counts = {}
+    for params, state in con.execute("select params_json, state from tasks"):
+        mu_p = float(json.loads(params).get("friction", 0.0))
+        done, total = counts.get(mu_p, (0, 0))
+        counts[mu_p] = (done + (state == "done"), total + 1)
+    return counts
+
+
+def cell(entry):
+    if entry is None:
+        return "—"
+    value, sigma, _, _, chi2, _ = entry
+    flag = " !" if chi2 is not None and chi2 > CHI2_FLAG else ""
+    return fmt_pm(value, sigma) + flag
+
+
+def shape(mu):
+    """The shape of mu_c(Q) from {qkey: (value, sigma, ...)} by the module's rules:
+    (label, facts) with facts the numbers behind it."""
+    qs = sorted(mu)
+    if len(qs) < SHAPE_MIN_QS or 1.0 not in mu:
+        return "not yet fitted", {}
+    vs = {q: (mu[q][0], mu[q][1]) for q in qs}
+    q_max = max(qs, key=lambda q: vs[q][0])
+    q_last = qs[-1]
+    rise = greater(vs[q_max], vs[1.0])
+    fall = greater(vs[q_max], vs[q_last])
+    facts = {"q_max": q_max, "q_last": q_last,
+             "rise": (vs[q_max][0] - vs[1.0][0], comb(vs[q_max][1], vs[1.0][1])),
+             "fall": (vs[q_max][0] - vs[q_last][0], comb(vs[q_max][1], vs[q_last][1])),
+             "ends": (vs[q_last][0] - vs[1.0][0], comb(vs[q_last][1], vs[1.0][1]))}
+    if 1.0 < q_max < q_last and rise == REPRODUCED and fall == REPRODUCED:
+        return f"non-monotonic, highest at Q = {fmt_q(q_max)}", facts
+    if greater(vs[q_last], vs[1.0]) == REPRODUCED:
+        return "rising", facts
+    if greater(vs[1.0], vs[q_last]) == REPRODUCED:
+        return "falling", facts
+    if equal_within(facts["ends"], MU_BACK_TOL) == REPRODUCED:
+        return "flat", facts
+    return "not resolved", facts
+
+
+def paper_tests(mu):
+    """The paper's rise at Q = 1.05 and return near Q = 2, for one mu_p."""
+    out = {}
+    if 1.0 in mu and 1.05 in mu:
+        a, b = (mu[1.05][0], mu[1.05][1]), (mu[1.0][0], mu[1.0][1])
+        out["rise"] = ((a[0] - b[0], comb(a[1], b[1])), greater(a, b))
+    if 1.0 in mu and 2.0 in mu:
+        d = (mu[2.0][0] - mu[1.0][0], comb(mu[2.0][1], mu[1.0][1]))
+        out["back"] = (d, equal_within(d, MU_BACK_TOL))
+    return out
+
+
+def report(con, name):
+    curves = read_curves(con)
+    counts = read_counts(con)
+    frictions = sorted(set(curves) | set(counts))
+    lines = ["# The friction study: mu_c(Q) as friction grows", "",
+             f"Generated by `scripts/friction_report.py` from `{name}`. The study is "
+             "`config/campaigns/friction.toml` (docs/guide/campaign-files.md); the rules "
+             "of the shape below are in the script's header and in "
+             "[docs/friction.md#rules](friction.md#rules), fixed before its data existed.", ""]
+    lines += ["| mu_p | tasks done | tasks in all (done, queued or imported) |", "|---|---|---|"]
+    for mu_p in frictions:
+        done, total = counts.get(mu_p, (0, 0))
+        lines.append(f"| {mu_p:g} | {done} | {total} |")
+    lines.append("")
+    lines += ["## Quasi-static values", "",
+              "Fixed-alpha fits per (Q, mu_p); points: the I in mu's fit; ± the statistical "
+              "error and the form systematic in quadrature; ! chi2/dof > 3. sliding_c: the fraction of "
+              "contacts at the Coulomb limit; mobilisation_c: the mean |F_t| / (mu_p F_n).",
+              ""]
+    header = "| mu_p | Q | points | " + " | ".join(label for _, label in COLUMNS) + " |"
+    lines += [header, "|" + "---|" * (len(COLUMNS) + 3)]
+    any_row = False
+    for mu_p in frictions:
+        for q in sorted(curves.get(mu_p, {})):
+            row = curves[mu_p][q]
+            cells = [cell(row.get(qty)) if (mu_p > 0 or qty in ("mu", "phi", "z", "n1", "n2"))
+                     else "—" for qty, _ in COLUMNS]
+            points = row["mu"][5] if "mu" in row else "—"
+            lines.append(f"| {mu_p:g} | {fmt_q(q)} | {points} | " + " | ".join(cells) + " |")
+            any_row = True
+    if not any_row:
+        lines.append("| — | — | — | " + " | ".join("not yet fitted" for _ in COLUMNS) + " |")
+    lines.append("")
+    lines += ["## The shape of mu_c(Q)", "",
+              "| mu_p | Q with a value | shape | Q_max | rise mu_c(Q_max) - mu_c(1) | "
+              "fall mu_c(Q_max) - mu_c(Q_last) | rise at 1.05 (greater) | "
+              "mu_c(2) - mu_c(1), back within 0.010 |",
+              "|---|---|---|---|---|---|---|---|"]
+    for mu_p in frictions:
+        mu = {q: v["mu"] for q, v in curves.get(mu_p, {}).items() if "mu" in v}
+        label, facts = shape(mu)
+        tests = paper_tests(mu)
+        rise105 = (f"{fmt_pm(*tests['rise'][0])}: {SHAPE_WORDS[tests['rise'][1]]}"
+                   if "rise" in tests else "—")
+        back = (f"{fmt_pm(*tests['back'][0])}: {SHAPE_WORDS[tests['back'][1]]}"
+                if "back" in tests else "—")
+        qs = ", ".join(fmt_q(q) for q in sorted(mu)) or "none"
+        if facts:
+            lines.append(f"| {mu_p:g} | {qs} | {label} | {fmt_q(facts['q_max'])} | "
+                         f"{fmt_pm(*facts['rise'])} | {fmt_pm(*facts['fall'])} "
+                         f"(Q_last = {fmt_q(facts['q_last'])}) | {rise105} | {back} |")
+        else:
+            lines.append(f"| {mu_p:g} | {qs} | {label} | — | — | — | {rise105} | {back} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def build_db(args, folder):
+    """The --campaign mode's database: the data imported, the rest queued, aggregated."""
+    r = args.rodflow
+    db = str(pathlib.Path(folder) / "friction.db")
+    camp = Campaign(args.campaign)
+    subprocess.run([r, "campaign", "import", args.campaign, *args.with_data, "--db", db],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run([r, "campaign", "submit", args.campaign, "--db", db], check=True,
+                   stdout=subprocess.DEVNULL)
+    fit = camp.fit
+    agg = [r, "aggregate", "--db", db]
+    for key, opt in (("i-min", "--i-min"), ("i-max", "--i-max"), ("alpha", "--alpha"),
+                     ("alpha-z", "--alpha-z")):
+        if key in fit:
+            agg += [opt, str(fit[key])]
+    subprocess.run(agg, check=True, stdout=subprocess.DEVNULL)
+    return db
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    src = ap.add_mutually_exclusive_group(required=True)
+    src.add_argument("--db", help="a database on which rodflow aggregate has run (read only)")
+    src.add_argument("--campaign", help="the study's campaign file: its committed data loaded "
+                     "into a temporary database")
+    ap.add_argument("--with", dest="with_data", action="append", default=[],
+                    help="(--campaign) another results CSV to load beside the file's data")
+    ap.add_argument("--rodflow", default=str(REPO / "build/jobrunner/rodflow"),
+                    help="(--campaign) the rodflow binary (default build/jobrunner/rodflow)")
+    ap.add_argument("--out", help="the Markdown file to write (default: standard output)")
+    ap.add_argument("--name", help="the data's name in the text (default: --db or the files)")
+    args = ap.parse_args()
+    if args.with_data and not args.campaign:
+        ap.error("--with needs --campaign")
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.campaign:
+            for f in [args.campaign, *args.with_data]:
+                if not pathlib.Path(f).is_file():
+                    ap.error(f"'{f}' does not exist")
+            db = build_db(args, tmp)
+            camp = Campaign(args.campaign)
+            name = args.name or ", ".join(
+                str(pathlib.Path(p).resolve().relative_to(REPO)) if
+                pathlib.Path(p).resolve().is_relative_to(REPO) else p
+                for p in [camp.data, *args.with_data] if p)
+        else:
+            if not pathlib.Path(args.db).is_file():
+                ap.error(f"--db '{args.db}' does not exist")
+            db, name = args.db, args.name or args.db
+        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+        try:
+            text = report(con, name)
+        except sqlite3.OperationalError as e:
+            sys.exit(f"friction_report.py: {db} is not an aggregated rodflow database ({e}); "
+                     "run rodflow aggregate on it first")
+        finally:
+            con.close()
+    if args.out:
+        pathlib.Path(args.out).write_text(text + "\n")
+        print(f"friction_report.py: {args.out} written", file=sys.stderr)
+    else:
+        print(text)
+
+
+if __name__ == "__main__":
+    main()
