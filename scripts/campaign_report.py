@@ -209,7 +209,17 @@ def read_curves(con):
         if qty in fits and value is not None and error is not None:
             fits[qty][qkey(q)] = {"q": q, "value": value, "error": error, "alpha": alpha,
                                   "i_min": i_min, "i_max": i_max, "points": points,
-                                  "chi2": chi2, "form": form}
+                                  "chi2": chi2, "form": form, "free": None}
+    # The free-alpha fits' values, for the verdicts' f = |y_c(free) - y_c(fixed)|.
+    for where in ("fit = 'free' and friction = 0", "fit = 'free'"):
+        try:
+            free = con.execute(f"select q, quantity, value from curves where {where}").fetchall()
+            break
+        except sqlite3.OperationalError:
+            free = []
+    for q, qty, value in free:
+        if qty in fits and qkey(q) in fits[qty] and value is not None:
+            fits[qty][qkey(q)]["free"] = value
     return fits
 
 
@@ -330,7 +340,7 @@ def read_maps(results, workdir, maps_data_path=None):
 
 # ---------------------------------------------------------------- statistics
 # The tests of docs/verdicts.md ("Definitions"). A value is (value, sigma); sigma
-# is the fit's statistical error s (the form systematic f is not in the curves yet).
+# is sqrt(s^2 + f^2) (Data.at), or s where no free fit was made.
 
 def comb(*errors):
     return math.sqrt(sum(e * e for e in errors))
@@ -450,6 +460,12 @@ def seed_mean(rows, col):
 GRID_QS = [1.0, 1.01, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0]
 
 
+def form_of(f):
+    """The verdicts' form systematic of a fixed fit, |y_c(alpha free) - y_c(alpha fixed)|,
+    or None without a free fit."""
+    return abs(f["free"] - f["value"]) if f.get("free") is not None else None
+
+
 class Data:
     def __init__(self, fits, points, maps, maps_note, results=()):
         self.fits, self.points, self.maps, self.maps_note = fits, points, maps, maps_note
@@ -460,9 +476,19 @@ class Data:
         return sorted(self.fits[qty])
 
     def at(self, qty, q):
-        """(value, sigma) of a quasi-static value, or None."""
+        """(value, sigma) of a quasi-static value, or None: sigma = sqrt(s^2 + f^2), the
+        fit's statistical error s and the form systematic f = |y_c(alpha free) -
+        y_c(alpha fixed)| (docs/verdicts.md), or s alone where no free fit was made."""
         f = self.fits[qty].get(qkey(q))
-        return (f["value"], f["error"]) if f else None
+        if not f:
+            return None
+        form = form_of(f)
+        return (f["value"], comb(f["error"], form) if form is not None else f["error"])
+
+    def without_form(self):
+        """The (quantity, Q) whose sigma is s alone (no free fit: too few I)."""
+        return [(qty, f["q"]) for qty in self.fits for f in self.fits[qty].values()
+                if form_of(f) is None]
 
     def series(self, qty, lo=-math.inf, hi=math.inf):
         return [(q, self.at(qty, q)) for q in self.qs(qty) if lo - 1e-9 <= q <= hi + 1e-9]
@@ -555,7 +581,9 @@ def v_mu_back(d):
     parts, va, vb = [], NOT_YET_RUN, NOT_YET_RUN
     if mu1 and mu2:
         diff = (mu2[0] - mu1[0], comb(mu1[1], mu2[1]))
-        parts.append(f"mu_c(2) = {pm(mu2)}, mu_c(1) = {pm(mu1)}: mu_c(2) - mu_c(1) = {pm(diff)}")
+        stat = comb(d.fits["mu"][qkey(1.0)]["error"], d.fits["mu"][qkey(2.0)]["error"])
+        parts.append(f"mu_c(2) = {pm(mu2)}, mu_c(1) = {pm(mu1)}: mu_c(2) - mu_c(1) = {pm(diff)}"
+                     + (f" (statistical alone: ± {stat:.2g})" if stat < diff[1] else ""))
         va = equal_within(diff, MU_BACK_TOL)
     else:
         parts.append(missing("mu", [1.0, 2.0], d))
@@ -1411,6 +1439,19 @@ def section_cost(out, results):
             ""]
 
 
+def without_form_text(data):
+    """The values whose sigma lacks f (no free fit), named, or nothing."""
+    lacking = data.without_form()
+    if not lacking:
+        return ""
+    by_qty = collections.defaultdict(list)
+    for qty, q in lacking:
+        by_qty[qty].append(q)
+    return ("; s alone where no free fit was made (fewer I than a free fit needs): " +
+            ", ".join(f"{QTY_LABEL.get(qty, qty)} at Q = {join_qs(sorted(qs))}"
+                      for qty, qs in by_qty.items()))
+
+
 def section_verdicts(out, data):
     out += ["## Against the paper, statement by statement", "",
             "Each row applies the rule that `docs/verdicts.md` fixes for its statement (written "
@@ -1424,9 +1465,11 @@ def section_verdicts(out, data):
             "reproduced, U: not resolved (error too large); \"not yet run\" where the data "
             "lack a Q or I the rule needs. A statement with several conditions is R when "
             "every one is, N when any is, U otherwise.", "",
-            "**The form systematic is not in the curves yet**: a quasi-static value's sigma "
-            "here is the fit's statistical error s alone, not sqrt(s^2 + f^2) with f = "
-            "|y_c(alpha free) - y_c(alpha fixed)| as `docs/verdicts.md` defines it. Values at "
+            "A quasi-static value's sigma here is sqrt(s^2 + f^2), the fit's statistical "
+            "error s and its form systematic f = |y_c(alpha free) - y_c(alpha fixed)|, as "
+            "`docs/verdicts.md` defines it (f from table `curves`' free fit; the brackets of "
+            "the table above are aggregate's wider form systematic, which also tries alpha "
+            "-+ 0.1, and are not used here)" + without_form_text(data) + ". Values at "
             "one I (statement 2's diagnostic, 12, 13) are the seeds' means of the runs that "
             "found a steady state, their error the larger of the seeds' sd/sqrt(n) and the "
             "rms of the runs' own errors over sqrt(n) (one seed: its own error).", "",

@@ -188,6 +188,20 @@ check("systematics: without the base, says so and names the others",
 text = table([])
 check("systematics: an empty database", "No task is done yet." in text)
 
+# ---------------------------------------------------------------- sigma of one value
+def fit(value, error, free):
+    return {"q": 1.0, "value": value, "error": error, "free": free, "form": 0.5}
+
+
+fits = {q: {} for q in c.QUANTITIES}
+fits["mu"] = {c.qkey(1.0): fit(0.10, 0.003, 0.104), c.qkey(2.0): {**fit(0.09, 0.002, None),
+                                                                  "q": 2.0}}
+dd = c.Data(fits, [], [], None)
+check("sigma: s and f = |free - fixed| in quadrature (not aggregate's wider form column)",
+      abs(dd.at("mu", 1.0)[1] - 0.005) < 1e-12)
+check("sigma: s alone without a free fit, and the value named",
+      dd.at("mu", 2.0)[1] == 0.002 and dd.without_form() == [("mu", 2.0)])
+
 # ---------------------------------------------------------------- the friction study's shape
 def mus(pairs):  # {Q: (value, sigma, ...)} as friction_report.read_curves gives mu
     return {q: (v, e, e, None, 1.0, 4) for q, (v, e) in pairs.items()}
