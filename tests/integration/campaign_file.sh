@@ -146,7 +146,7 @@ check "nagy2017-defended.toml: 120 tasks, 3 seeds at each of the 40 points" \
 # The study ran first as a shell loop (scripts/systematics.sh, now only its
 # table), with the file's hashes: the committed docs/data/systematics.csv is
 # done in the file's plan, hash for hash, and no task of it lies outside.
-sysn=28
+sysn=30  # the loop's 28 and pass n2000-q1_05
 "$R" campaign plan "$SRC/config/campaigns/systematics.toml" --db "$TMP/sys-plan.db" > "$TMP/sys-plan.out" 2>&1
 check "systematics.toml: $sysn tasks in the plan" grep -q "^$sysn task(s) in the plan" "$TMP/sys-plan.out"
 sysrows=$(($(/usr/bin/python3 -c "import csv,sys; print(sum(1 for _ in csv.DictReader(open(sys.argv[1]))))" \
