@@ -171,6 +171,29 @@ check "systematics.sh: the retired loop's command refused (exit 2), naming campa
 check "systematics.toml: the data file is untouched" \
   git -C "$SRC" diff --quiet -- docs/data/systematics.csv
 
+# The fit's rows (item 4g) on the committed campaign: the paper's fit is
+# aggregate's, and the shared free exponent is the chi2 minimum of its grid.
+(cd "$SRC" && RODFLOW="$R" scripts/fit_systematics.sh --out "$TMP/fits.md") > /dev/null 2>&1
+check "fit_systematics.sh: 7 fits in the table" \
+  test "$(grep -c '^| alpha' "$TMP/fits.md")" = 7
+"$R" import-results --db "$TMP/fit.db" "$SRC/docs/data/paper-campaign.csv" > /dev/null 2>&1
+"$R" aggregate --db "$TMP/fit.db" --i-min 3.1e-4 --i-max 1.01e-2 > /dev/null 2>&1
+d04=$(/usr/bin/python3 -c "
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+v = dict(c.execute(\"select q, value from curves where fit = 'fixed' and quantity = 'mu' and q in (1, 2)\"))
+print(f'{v[2.0] - v[1.0]:+.4f}')" "$TMP/fit.db")
+check "fit_systematics.sh: the paper's fit gives aggregate's mu_c(2) - mu_c(1) ($d04)" \
+  grep -q "^| alpha 0.4 (Z 0.5), 10^-3.5..10^-2, as the paper | $d04 ± " "$TMP/fits.md"
+check "fit_systematics.sh: the shared exponent inside its grid, its interval around it" \
+  /usr/bin/python3 -c "
+import re, sys
+m = re.search(r'free: ([0-9.]+) \[([0-9.]+), ([0-9.]+)\]', open(sys.argv[1]).read())
+a, lo, hi = map(float, m.groups())
+sys.exit(0 if 0.2 < a < 1.0 and lo <= a <= hi else 1)" "$TMP/fits.md"
+"$SRC/scripts/fit_systematics.sh" --data "$TMP/none.csv" > /dev/null 2> "$TMP/fits.err"
+check "fit_systematics.sh: a missing --data refused, naming it" grep -q "none.csv' does not exist" "$TMP/fits.err"
+
 # The warm starts' floor met: the chained tasks (only they) wait strain 2.
 printf '%s\n' 'name = "w"' '[floors]' 'strain-steady-min-warm = 2' '[[pass]]' 'name = "p"' \
   '[[pass.block]]' 'q = [2]' 'log10-inertial = [-1, -1.5]' 'particles = 200' 'warm-start = true' \
