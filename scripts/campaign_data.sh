@@ -11,10 +11,16 @@
 #          with --commit the data file and the maps data are committed.
 #          More options (--workers 2, --passes all, ...) go to campaign run.
 #        scripts/campaign_data.sh report FILE [--markdown PATH] [--figures DIR]
+#            [--reference CSV]
 #          `rodflow campaign report FILE` (the file's fit window, its page in
 #          OUT/report.html), the figures of scripts/plot_campaign.py (default
 #          docs/figures/paper) and the Markdown report against the paper of
-#          scripts/campaign_report.py (default docs/campaign.md).
+#          scripts/campaign_report.py (default docs/campaign.md). A file with
+#          friction (mu_p > 0 in a block) gets scripts/friction_report.py's
+#          page instead (default docs/friction-study.md, figures
+#          docs/figures/friction), from the committed data and --reference
+#          (a results CSV beside it, e.g. the frictionless
+#          docs/data/paper-campaign-defended.csv).
 # Planning, queueing and progress are `rodflow campaign plan|submit|status FILE
 # --db OUT/campaign.db` (docs/guide/campaign-files.md).
 # Environment: RODFLOW (the binary; default build/jobrunner/rodflow, built),
@@ -25,7 +31,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 usage() {
   echo "usage: scripts/campaign_data.sh run FILE [--commit] [campaign run options...]" >&2
-  echo "       scripts/campaign_data.sh report FILE [--markdown PATH] [--figures DIR]" >&2
+  echo "       scripts/campaign_data.sh report FILE [--markdown PATH] [--figures DIR] [--reference CSV]" >&2
   exit 2
 }
 
@@ -52,12 +58,12 @@ FILE="$2"
 shift 2
 [ -f "$FILE" ] || { echo "campaign_data.sh: campaign file '$FILE' does not exist" >&2; exit 2; }
 # The file's name and data key (relative to the file), as rodflow reads them.
-read -r NAME DATA < <(/usr/bin/python3 -c '
+read -r NAME FRICTIONAL DATA < <(/usr/bin/python3 -c '
 import sys
 sys.path.insert(0, "scripts")
 from campaign_file import Campaign
 c = Campaign(sys.argv[1])
-print(c.name, c.data)' "$FILE")
+print(c.name, int(c.frictional()), c.data)' "$FILE")
 if [ -z "${DATA:-}" ]; then
   echo "campaign_data.sh: campaign file '$FILE' names no data file (its data key)" >&2
   exit 2
@@ -87,11 +93,19 @@ case "$CMD" in
   report)
     MD=docs/campaign.md
     FIGURES=docs/figures/paper
+    if [ "$FRICTIONAL" = 1 ]; then
+      MD=docs/friction-study.md
+      FIGURES=docs/figures/friction
+    fi
+    REFERENCE=()
     while [ $# -gt 0 ]; do
       case "$1" in
         --markdown) MD="$2"; shift 2 ;;
         --figures) FIGURES="$2"; shift 2 ;;
-        *) echo "campaign_data.sh report: unknown argument '$1' (allowed: --markdown, --figures)" >&2
+        --reference)
+          [ -f "$2" ] || { echo "campaign_data.sh report: --reference '$2' does not exist" >&2; exit 2; }
+          REFERENCE+=(--with "$2"); shift 2 ;;
+        *) echo "campaign_data.sh report: unknown argument '$1' (allowed: --markdown, --figures, --reference)" >&2
            exit 2 ;;
       esac
     done
@@ -105,6 +119,11 @@ case "$CMD" in
     # HDF5 files are on another machine.
     /usr/bin/python3 scripts/plot_campaign.py --db "$DB" --out "$FIGURES" \
       --workdir "$OUT/work" --maps-data "$MAPS"
+    if [ "$FRICTIONAL" = 1 ]; then
+      /usr/bin/python3 scripts/friction_report.py --campaign "$FILE" "${REFERENCE[@]}" \
+        --rodflow "$R" --out "$MD"
+      exit 0
+    fi
     remaining=$("$R" status --db "$DB" |
       sed -n 's/^remaining: \(.*\); ETA.*/\1/p; s/^remaining: \([^;]*\)$/\1/p') || remaining=""
     /usr/bin/python3 scripts/campaign_report.py --campaign "$FILE" --db "$DB" --out "$MD" \

@@ -59,6 +59,7 @@ class Block:
         self.seeds = [int(s) for s in _list(get("seeds", DEFAULT_SEEDS))]
         self.particles = int(get("particles", DEFAULT_PARTICLES))
         self.target_error = float(get("target-error", DEFAULT_TARGET_ERROR))
+        self.frictions = [float(m) for m in _list(get("friction", 0.0))]
 
     def points(self):
         """(Q, log10 I, seed) of every task, in the block's order."""
@@ -137,3 +138,7 @@ class Campaign:
 
     def target_errors(self):
         return sorted({b.target_error for b in self.blocks()})
+
+    def frictional(self):
+        """Whether any block has grains with friction (mu_p > 0)."""
+        return any(m > 0 for b in self.blocks() for m in b.frictions)

@@ -55,6 +55,8 @@ SHAPE_WORDS = {REPRODUCED: "yes", NOT_REPRODUCED: "no", NOT_RESOLVED: "not resol
 def read_curves(con):
     """{mu_p: {qkey: {quantity: (value, sigma, stat, form, chi2, points)}}} of the fixed fits."""
     out = {}
+    if con.execute("select 1 from sqlite_master where name = 'curves'").fetchone() is None:
+        return out  # nothing fitted yet
     rows = con.execute("select q, friction, quantity, value, error, form_systematic, "
                        "reduced_chi2, points from curves where fit = 'fixed' "
                        "order by friction, q").fetchall()
@@ -185,8 +187,9 @@ def build_db(args, folder):
     r = args.rodflow
     db = str(pathlib.Path(folder) / "friction.db")
     camp = Campaign(args.campaign)
-    subprocess.run([r, "campaign", "import", args.campaign, *args.with_data, "--db", db],
-                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if args.with_data or (camp.data and pathlib.Path(camp.data).is_file()):
+        subprocess.run([r, "campaign", "import", args.campaign, *args.with_data, "--db", db],
+                       check=True, stdout=subprocess.DEVNULL)
     subprocess.run([r, "campaign", "submit", args.campaign, "--db", db], check=True,
                    stdout=subprocess.DEVNULL)
     fit = camp.fit
@@ -195,7 +198,11 @@ def build_db(args, folder):
                      ("alpha-z", "--alpha-z")):
         if key in fit:
             agg += [opt, str(fit[key])]
-    subprocess.run(agg, check=True, stdout=subprocess.DEVNULL)
+    con = sqlite3.connect(db)
+    done = con.execute("select count(*) from tasks where state = 'done'").fetchone()[0]
+    con.close()
+    if done:  # (aggregate refuses a database without results)
+        subprocess.run(agg, check=True, stdout=subprocess.DEVNULL)
     return db
 
 
