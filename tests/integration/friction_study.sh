@@ -98,29 +98,29 @@ check "... one Q: the shape not yet fitted, per mu_p" \
   test "$(grep -c '| not yet fitted |' fr.md)" = 2
 # A frictional campaign file through scripts/campaign_data.sh: run, then report
 # (the friction page, from the exported data and a frictionless reference).
-mkdir -p ct/config ct/docs
+mkdir -p ct/c ct/d
 cp -r "$SRC/scripts" ct/
-printf '%s\n' 'name = "fc"' 'data = "../docs/fc.csv"' '[defaults]' 'particles = 150' \
+printf '%s\n' 'name = "fc"' 'data = "../d/fc.csv"' '[defaults]' 'particles = 150' \
   'strain-equilibrate = 0.3' 'strain-average = 0.3' 'friction = [0.5]' '[fit]' 'i-min = 0.04' \
   'i-max = 0.2' '[[pass]]' 'name = "p"' '[[pass.block]]' 'q = [1]' \
-  'inertial = [0.1, 0.07, 0.05]' > ct/config/fc.toml
+  'inertial = [0.1, 0.07, 0.05]' > ct/c/fc.toml
 "$R" worker --db plain.db --workdir wp --until-empty --quiet  # the frictionless reference
-"$R" export-results --db plain.db --out ct/docs/plain.csv > /dev/null 2>&1
-(cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh run config/fc.toml) > ct.out 2>&1
+"$R" export-results --db plain.db --out ct/d/plain.csv > /dev/null 2>&1
+(cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh run c/fc.toml) > ct.out 2>&1
 check "campaign_data.sh run: a frictional file's 3 tasks exported" \
-  test "$(($(wc -l < ct/docs/fc.csv) - 1))" = 3
-(cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh report config/fc.toml \
-   --reference docs/plain.csv --markdown docs/fc.md --figures docs/figs) > ctr.out 2>&1
+  test "$(($(wc -l < ct/d/fc.csv) - 1))" = 3
+(cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh report c/fc.toml \
+   --reference d/plain.csv --markdown d/fc.md --figures d/figs) > ctr.out 2>&1
 ctrc=$?
 check "campaign_data.sh report: exit 0" test "$ctrc" -eq 0
-check "... the frictionless reference beside it" grep -q '^| 0 | 1 | 3 | [0-9-]' ct/docs/fc.md
+check "... the frictionless reference beside it" grep -q '^| 0 | 1 | 3 | [0-9-]' ct/d/fc.md
 check "... the friction page, not the paper's statements" \
-  bash -c "grep -q '^# The friction study' ct/docs/fc.md && ! grep -q 'statement by statement' ct/docs/fc.md"
+  bash -c "grep -q '^# The friction study' ct/d/fc.md && ! grep -q 'statement by statement' ct/d/fc.md"
 check "... mu_p = 0.5 fitted, its measures of friction given" \
-  grep -q '^| 0.5 | 1 | 3 | [0-9-].*±.*±' ct/docs/fc.md
-check "... the figures drawn" test -s ct/docs/figs/friction_vs_Q.png
-(cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh report config/fc.toml \
-   --reference docs/none.csv) > ctn.out 2>&1
+  grep -q '^| 0.5 | 1 | 3 | [0-9-].*±.*±' ct/d/fc.md
+check "... the figures drawn" test -s ct/d/figs/friction_vs_Q.png
+(cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh report c/fc.toml \
+   --reference d/none.csv) > ctn.out 2>&1
 ctnrc=$?
 check "campaign_data.sh report: a missing --reference refused (exit 2), naming it" \
   bash -c "test $ctnrc -eq 2 && grep -q \"none.csv' does not exist\" ctn.out"
