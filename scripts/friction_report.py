@@ -15,8 +15,9 @@ file's fit window and exponents.
 
 Every value is the fixed-alpha fit y_c of y(I) = y_c + y_1 I^alpha (rodflow
 aggregate, docs/physics.md#quasi-static-fits), given as y_c ± sigma with sigma the
-fit's statistical error and its form systematic in quadrature (where the curves
-carry one), "!" where chi2/dof > 3. The shape of mu_c(Q) per mu_p, with the tests
+fit's statistical error and its form systematic f = |y_c(alpha free) - y_c(alpha
+fixed)| in quadrature, as docs/verdicts.md defines it (s alone where no free fit
+was made), "!" where chi2/dof > 3. The shape of mu_c(Q) per mu_p, with the tests
 of docs/verdicts.md (greater, equal within: at 2 combined sigma):
   - Q_max: the Q with the largest central mu_c; "rise": mu_c(Q_max) - mu_c(1);
     "fall": mu_c(Q_max) - mu_c(Q_last), Q_last the largest Q with a value.
@@ -41,7 +42,7 @@ import tempfile
 
 from campaign_file import Campaign
 from campaign_report import (MU_BACK_TOL, NOT_REPRODUCED, NOT_RESOLVED, REPRODUCED, comb,
-                             equal_within, fmt_pm, fmt_q, greater, qkey)
+                             equal_within, fmt_pm, fmt_q, form_of, greater, qkey)
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 COLUMNS = [("mu", "mu_c"), ("phi", "phi_c"), ("z", "Z_c"), ("n1", "N1_c/p_y"),
@@ -53,16 +54,20 @@ SHAPE_WORDS = {REPRODUCED: "yes", NOT_REPRODUCED: "no", NOT_RESOLVED: "not resol
 
 
 def read_curves(con):
-    """{mu_p: {qkey: {quantity: (value, sigma, stat, form, chi2, points)}}} of the fixed fits."""
+    """{mu_p: {qkey: {quantity: (value, sigma, stat, form, chi2, points)}}} of the fixed fits,
+    sigma as the report's verdicts take it (campaign_report.form_of: f = |y_c(alpha free) -
+    y_c(alpha fixed)|, docs/verdicts.md; s alone without a free fit)."""
     out = {}
     if con.execute("select 1 from sqlite_master where name = 'curves'").fetchone() is None:
         return out  # nothing fitted yet
-    rows = con.execute("select q, friction, quantity, value, error, form_systematic, "
-                       "reduced_chi2, points from curves where fit = 'fixed' "
-                       "order by friction, q").fetchall()
-    for q, mu_p, qty, value, error, form, chi2, points in rows:
+    free = {(q, mu_p, qty): value for q, mu_p, qty, value in con.execute(
+        "select q, friction, quantity, value from curves where fit = 'free'")}
+    rows = con.execute("select q, friction, quantity, value, error, reduced_chi2, points "
+                       "from curves where fit = 'fixed' order by friction, q").fetchall()
+    for q, mu_p, qty, value, error, chi2, points in rows:
         if value is None or error is None:
             continue
+        form = form_of({"value": value, "free": free.get((q, mu_p, qty))})
         sigma = comb(error, form) if form is not None else error
         out.setdefault(float(mu_p), {}).setdefault(qkey(q), {})[qty] = (
             value, sigma, error, form, chi2, points)
@@ -141,7 +146,9 @@ def report(con, name):
     lines.append("")
     lines += ["## Quasi-static values", "",
               "Fixed-alpha fits per (Q, mu_p); points: the I in mu's fit; ± the statistical "
-              "error and the form systematic in quadrature; ! chi2/dof > 3. sliding_c: the fraction of "
+              "error and the form systematic f = |y_c(alpha free) - y_c(alpha fixed)| in quadrature "
+              "(docs/verdicts.md; s alone where no free fit was made); ! chi2/dof > 3. "
+              "sliding_c: the fraction of "
               "contacts at the Coulomb limit; mobilisation_c: the mean |F_t| / (mu_p F_n).",
               ""]
     header = "| mu_p | Q | points | " + " | ".join(label for _, label in COLUMNS) + " |"
@@ -182,11 +189,10 @@ def report(con, name):
     return "\n".join(lines)
 
 
-def build_db(args, folder):
+def build_db(args, camp, folder):
     """The --campaign mode's database: the data imported, the rest queued, aggregated."""
     r = args.rodflow
     db = str(pathlib.Path(folder) / "friction.db")
-    camp = Campaign(args.campaign)
     if args.with_data or (camp.data and pathlib.Path(camp.data).is_file()):
         subprocess.run([r, "campaign", "import", args.campaign, *args.with_data, "--db", db],
                        check=True, stdout=subprocess.DEVNULL)
@@ -226,8 +232,8 @@ def main():
             for f in [args.campaign, *args.with_data]:
                 if not pathlib.Path(f).is_file():
                     ap.error(f"'{f}' does not exist")
-            db = build_db(args, tmp)
             camp = Campaign(args.campaign)
+            db = build_db(args, camp, tmp)
             name = args.name or ", ".join(
                 str(pathlib.Path(p).resolve().relative_to(REPO)) if
                 pathlib.Path(p).resolve().is_relative_to(REPO) else p
