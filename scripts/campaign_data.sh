@@ -18,8 +18,9 @@
 #          scripts/campaign_report.py (default docs/campaign.md). A file with
 #          friction (mu_p > 0 in a block) gets scripts/friction_report.py's
 #          page instead (default docs/friction-study.md, figures
-#          docs/figures/friction), from the committed data and --reference
-#          (a results CSV beside it, e.g. the frictionless
+#          docs/figures/friction, with the page's own friction_curves.png:
+#          mu_c(Q) per mu_p beside the reference), from the committed data and
+#          --reference (a results CSV beside it, e.g. the frictionless
 #          docs/data/paper-campaign-defended.csv).
 # Planning, queueing and progress are `rodflow campaign plan|submit|status FILE
 # --db OUT/campaign.db` (docs/guide/campaign-files.md).
@@ -121,7 +122,7 @@ case "$CMD" in
       --workdir "$OUT/work" --maps-data "$MAPS"
     if [ "$FRICTIONAL" = 1 ]; then
       /usr/bin/python3 scripts/friction_report.py --campaign "$FILE" "${REFERENCE[@]}" \
-        --rodflow "$R" --out "$MD"
+        --rodflow "$R" --out "$MD" --figure "$FIGURES/friction_curves.png"
       exit 0
     fi
     remaining=$("$R" status --db "$DB" |

@@ -3,8 +3,9 @@
 quasi-static values per (Q, mu_p), what carries the stress, and the shape of
 mu_c(Q) as friction grows, judged by rules fixed before the data existed.
 
-Usage: friction_report.py --db DB [--out FILE.md] [--name TEXT]
+Usage: friction_report.py --db DB [--out FILE.md] [--figure FILE.png] [--name TEXT]
        friction_report.py --campaign FILE [--with CSV ...] [--rodflow R] [--out FILE.md]
+                          [--figure FILE.png]
 
 --db reads a database on which `rodflow aggregate` has run (read only). --campaign
 builds one in a temporary folder: the file's committed data and every --with CSV
@@ -17,7 +18,10 @@ Every value is the fixed-alpha fit y_c of y(I) = y_c + y_1 I^alpha (rodflow
 aggregate, docs/physics.md#quasi-static-fits), given as y_c ± sigma with sigma the
 fit's statistical error and its form systematic f = |y_c(alpha free) - y_c(alpha
 fixed)| in quadrature, as docs/verdicts.md defines it (s alone where no free fit
-was made), "!" where chi2/dof > 3. The shape of mu_c(Q) per mu_p, with the tests
+was made), "!" where chi2/dof > 3. --figure draws the study's figure (PNG and SVG
+beside it; Debian's python3-matplotlib): mu_c(Q) per mu_p, the same less its
+mu_c(1) (the shape the rules judge), phi_c(Q) and Z_c(Q), error bars sigma, open
+markers chi2/dof > 3; the page links it. The shape of mu_c(Q) per mu_p, with the tests
 of docs/verdicts.md (greater, equal within: at 2 combined sigma):
   - Q_max: the Q with the largest central mu_c; "rise": mu_c(Q_max) - mu_c(1);
     "fall": mu_c(Q_max) - mu_c(Q_last), Q_last the largest Q with a value.
@@ -34,6 +38,7 @@ of docs/verdicts.md (greater, equal within: at 2 combined sigma):
 """
 import argparse
 import json
+import os
 import pathlib
 import sqlite3
 import subprocess
@@ -130,7 +135,71 @@ def paper_tests(mu):
     return out
 
 
-def report(con, name):
+FIGURE_PANELS = [("mu", r"$\mu_c$"), ("mu-shape", r"$\mu_c(Q) - \mu_c(1)$"),
+                 ("phi", r"$\phi_c$"), ("z", r"$Z_c$")]
+
+
+def draw_figure(curves, path):
+    """The study's figure from read_curves' {mu_p: {Q: {quantity: entry}}}: one panel per
+    FIGURE_PANELS entry, one series per mu_p; written as PATH (.png) and .svg beside it.
+    Returns the number of series drawn."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, grid = plt.subplots(2, 2, figsize=(9, 7))
+    axes = grid.flatten()
+    drawn = 0
+    for k, mu_p in enumerate(sorted(curves)):
+        for ax, (panel, _) in zip(axes, FIGURE_PANELS):
+            qty = "mu" if panel == "mu-shape" else panel
+            rows = [(q, v[qty]) for q, v in sorted(curves[mu_p].items()) if qty in v]
+            if panel == "mu-shape":
+                if 1.0 not in curves[mu_p] or "mu" not in curves[mu_p][1.0]:
+                    continue
+                ref = curves[mu_p][1.0]["mu"]
+                # The difference's error, as the rules combine it (none at Q = 1).
+                rows = [(q, (e[0] - ref[0], comb(e[1], ref[1]) if q != 1.0 else 0.0) + e[2:])
+                        for q, e in rows]
+            if not rows:
+                continue
+            qs = [q for q, _ in rows]
+            line = ax.errorbar(qs, [e[0] for _, e in rows], yerr=[e[1] for _, e in rows],
+                               fmt="-", lw=1, elinewidth=0.8, capsize=3,
+                               label=f"$\\mu_p$ = {mu_p:g}")
+            color = line[0].get_color()
+            marker = "osD^v"[k % 5]
+            for open_marker in (False, True):
+                sel = [(q, e) for q, e in rows
+                       if (e[4] is not None and e[4] > CHI2_FLAG) == open_marker]
+                ax.plot([q for q, _ in sel], [e[0] for _, e in sel], marker, color=color,
+                        ms=5 if open_marker else 4, mfc="white" if open_marker else color)
+        drawn += 1
+    for ax, (panel, label) in zip(axes, FIGURE_PANELS):
+        ax.set_xlabel(r"aspect ratio $Q$")
+        ax.set_ylabel(label + r" ($I \to 0$)")
+        if panel == "mu-shape":
+            ax.axhline(0, color="gray", lw=0.5)
+            ax.axhspan(-MU_BACK_TOL, MU_BACK_TOL, color="gray", alpha=0.12, lw=0)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("the friction study: quasi-static values against $Q$ per $\\mu_p$\n"
+                 "error bars: statistical and form systematic (of the difference, top right); "
+                 "open: $\\chi^2$/dof > 3;\nband: the rules' $\\pm$0.010 about $\\mu_c(1)$",
+                 fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for out in (path, path.with_suffix(".svg")):
+        fig.savefig(out, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return drawn
+
+
+SIBLINGS = [("rheology_vs_I", "mu, N1, N2, phi, Z against I per (Q, mu_p), with the fits"),
+            ("friction_vs_Q", "the sliding fraction and mobilisation at I -> 0 against Q"),
+            ("quasistatic_vs_Q", "every quasi-static value of the study's own data")]
+
+
+def report(con, name, figure_link=None, siblings=()):
     curves = read_curves(con)
     counts = read_counts(con)
     frictions = sorted(set(curves) | set(counts))
@@ -165,6 +234,12 @@ def report(con, name):
     if not any_row:
         lines.append("| — | — | — | " + " | ".join("not yet fitted" for _ in COLUMNS) + " |")
     lines.append("")
+    if figure_link:
+        lines += [f"![mu_c, mu_c - mu_c(1), phi_c and Z_c against Q per mu_p]({figure_link})", ""]
+        if siblings:
+            lines += ["Beside it, from scripts/plot_campaign.py (the study's data only): " +
+                      "; ".join(f"[{stem}]({link}) ({what})" for stem, link, what in siblings) +
+                      ".", ""]
     lines += ["## The shape of mu_c(Q)", "",
               "| mu_p | Q with a value | shape | Q_max | rise mu_c(Q_max) - mu_c(1) | "
               "fall mu_c(Q_max) - mu_c(Q_last) | rise at 1.05 (greater) | "
@@ -224,7 +299,11 @@ def main():
                     help="(--campaign) the rodflow binary (default build/jobrunner/rodflow)")
     ap.add_argument("--out", help="the Markdown file to write (default: standard output)")
     ap.add_argument("--name", help="the data's name in the text (default: --db or the files)")
+    ap.add_argument("--figure", help="the figure to draw (FILE.png, FILE.svg beside it); "
+                    "the page links it")
     args = ap.parse_args()
+    if args.figure and not args.figure.endswith(".png"):
+        ap.error(f"--figure '{args.figure}' must end in .png (the SVG is written beside it)")
     if args.with_data and not args.campaign:
         ap.error("--with needs --campaign")
     with tempfile.TemporaryDirectory() as tmp:
@@ -243,8 +322,18 @@ def main():
                 ap.error(f"--db '{args.db}' does not exist")
             db, name = args.db, args.name or args.db
         con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+        link = None
+        if args.figure:
+            base = pathlib.Path(args.out).resolve().parent if args.out else pathlib.Path.cwd()
+            link = os.path.relpath(pathlib.Path(args.figure).resolve(), base)
+            folder = pathlib.Path(args.figure).resolve().parent
+            siblings = [(stem, os.path.relpath(folder / f"{stem}.png", base), what)
+                        for stem, what in SIBLINGS if (folder / f"{stem}.png").is_file()]
         try:
-            text = report(con, name)
+            if args.figure:
+                draw_figure(read_curves(con), args.figure)
+                print(f"friction_report.py: {args.figure} drawn", file=sys.stderr)
+            text = report(con, name, link, siblings if args.figure else ())
         except sqlite3.OperationalError as e:
             sys.exit(f"friction_report.py: {db} is not an aggregated rodflow database ({e}); "
                      "run rodflow aggregate on it first")

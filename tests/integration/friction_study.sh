@@ -119,6 +119,16 @@ check "... the friction page, not the paper's statements" \
 check "... mu_p = 0.5 fitted, its measures of friction given" \
   grep -q '^| 0.5 | 1 | 3 | [0-9-].*±.*±' ct/d/fc.md
 check "... the figures drawn" test -s ct/d/figs/friction_vs_Q.png
+check "... the page's figure (mu_c per mu_p with the reference), PNG and SVG" \
+  bash -c "/usr/bin/python3 -c 'import sys; sys.exit(open(sys.argv[1], \"rb\").read(8) != b\"\\x89PNG\\r\\n\\x1a\\n\")' ct/d/figs/friction_curves.png && grep -q '<svg' ct/d/figs/friction_curves.svg"
+check "... linked from the page, relative to it" \
+  grep -q '^!\[mu_c, mu_c - mu_c(1), phi_c and Z_c against Q per mu_p\](figs/friction_curves.png)$' ct/d/fc.md
+check "... and plot_campaign.py's figures beside it" \
+  grep -q '^Beside it.*\[friction_vs_Q\](figs/friction_vs_Q.png)' ct/d/fc.md
+/usr/bin/python3 "$SRC/scripts/friction_report.py" --db f.db --figure fig.jpg > fj.out 2>&1
+fjrc=$?
+check "friction_report.py: a --figure not ending in .png refused (exit 2), naming it" \
+  bash -c "test $fjrc -eq 2 && grep -q \"figure 'fig.jpg' must end in .png\" fj.out && test ! -e fig.jpg"
 (cd ct && OUT=out RODFLOW="$R" scripts/campaign_data.sh report c/fc.toml \
    --reference d/none.csv) > ctn.out 2>&1
 ctnrc=$?
