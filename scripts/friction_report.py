@@ -23,15 +23,17 @@ beside it; Debian's python3-matplotlib): mu_c(Q) per mu_p, the same less its
 mu_c(1) (the shape the rules judge), phi_c(Q) and Z_c(Q), error bars sigma, open
 markers chi2/dof > 3; the page links it. The shape of mu_c(Q) per mu_p, with the tests
 of docs/verdicts.md (greater, equal within: at 2 combined sigma):
-  - Q_max: the Q with the largest central mu_c; "rise": mu_c(Q_max) - mu_c(1);
-    "fall": mu_c(Q_max) - mu_c(Q_last), Q_last the largest Q with a value.
+  - Q_max: the Q with the largest central mu_c (on a tie the smaller Q); "rise":
+    mu_c(Q_max) - mu_c(1) ("—" where Q_max = 1);
+    "fall": mu_c(Q_max) - mu_c(Q_last), Q_last the largest Q with a value ("—" where
+    Q_max = Q_last).
   - non-monotonic: Q_max lies strictly between 1 and Q_last, and both
     greater(mu_c(Q_max), mu_c(1)) and greater(mu_c(Q_max), mu_c(Q_last)) hold;
     rising: not non-monotonic, and greater(mu_c(Q_last), mu_c(1)); falling: not
     non-monotonic, and greater(mu_c(1), mu_c(Q_last)); flat: none of these, and
     mu_c(Q_last) - mu_c(1) equal within 0.010 (the tolerance of the paper's
-    statement 2); not resolved otherwise. Fewer than 3 Q with a value: not yet
-    fitted.
+    statement 2); not resolved otherwise. Fewer than 3 Q with a value: "too few Q
+    (n of 3)"; no value at Q = 1: "no sphere value".
   - the paper's two statements about the shape, per mu_p: the rise above
     spheres at Q = 1.05, greater(mu_c(1.05), mu_c(1)), and the return near
     Q = 2, mu_c(2) - mu_c(1) equal within 0.010 (reading A of statement 2).
@@ -79,6 +81,27 @@ def read_curves(con):
     return out
 
 
+def read_fit_settings(con):
+    """The distinct (alpha, i_min, i_max) of each quantity's fixed fits: {quantity: set}."""
+    out = {}
+    if con.execute("select 1 from sqlite_master where name = 'curves'").fetchone() is None:
+        return out
+    for qty, alpha, i_min, i_max in con.execute(
+            "select distinct quantity, alpha, i_min, i_max from curves where fit = 'fixed'"):
+        out.setdefault(qty, set()).add((alpha, i_min, i_max))
+    return out
+
+
+def fit_settings_text(con):
+    """A sentence naming mu's fit window and exponent, as the rules need them stated."""
+    mu = read_fit_settings(con).get("mu")
+    if not mu:
+        return ""
+    parts = [f"alpha = {a:g} over {lo:.3g} <= I <= {hi:.3g}" for a, lo, hi in sorted(mu)]
+    more = " (more than one setting: the rules assume one)" if len(parts) > 1 else ""
+    return " mu's fits: " + "; ".join(parts) + more + "."
+
+
 def read_counts(con):
     """{mu_p: (done, all)} of the tasks, from their parameters (friction absent: 0)."""
     counts = {}
@@ -92,17 +115,19 @@ def read_counts(con):
 def cell(entry):
     if entry is None:
         return "—"
-    value, sigma, _, _, chi2, _ = entry
+    value, sigma, _, form, chi2, _ = entry
     flag = " !" if chi2 is not None and chi2 > CHI2_FLAG else ""
-    return fmt_pm(value, sigma) + flag
+    return fmt_pm(value, sigma) + (" †" if form is None else "") + flag
 
 
 def shape(mu):
     """The shape of mu_c(Q) from {qkey: (value, sigma, ...)} by the module's rules:
     (label, facts) with facts the numbers behind it."""
     qs = sorted(mu)
-    if len(qs) < SHAPE_MIN_QS or 1.0 not in mu:
-        return "not yet fitted", {}
+    if len(qs) < SHAPE_MIN_QS:
+        return f"too few Q ({len(qs)} of {SHAPE_MIN_QS})", {}
+    if 1.0 not in mu:
+        return "no sphere value", {}
     vs = {q: (mu[q][0], mu[q][1]) for q in qs}
     q_max = max(qs, key=lambda q: vs[q][0])
     q_last = qs[-1]
@@ -142,13 +167,13 @@ FIGURE_PANELS = [("mu", r"$\mu_c$"), ("mu-shape", r"$\mu_c(Q) - \mu_c(1)$"),
 def draw_figure(curves, path):
     """The study's figure from read_curves' {mu_p: {Q: {quantity: entry}}}: one panel per
     FIGURE_PANELS entry, one series per mu_p; written as PATH (.png) and .svg beside it.
-    Returns the number of series drawn."""
+    Returns the number of mu_p with something drawn."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, grid = plt.subplots(2, 2, figsize=(9, 7))
     axes = grid.flatten()
-    drawn = 0
+    drawn = set()
     for k, mu_p in enumerate(sorted(curves)):
         for ax, (panel, _) in zip(axes, FIGURE_PANELS):
             qty = "mu" if panel == "mu-shape" else panel
@@ -163,17 +188,17 @@ def draw_figure(curves, path):
             if not rows:
                 continue
             qs = [q for q, _ in rows]
-            line = ax.errorbar(qs, [e[0] for _, e in rows], yerr=[e[1] for _, e in rows],
-                               fmt="-", lw=1, elinewidth=0.8, capsize=3,
-                               label=f"$\\mu_p$ = {mu_p:g}")
-            color = line[0].get_color()
+            color = f"C{k % 10}"  # one colour per mu_p in every panel, as the legend
+            ax.errorbar(qs, [e[0] for _, e in rows], yerr=[e[1] for _, e in rows],
+                        fmt="-", lw=1, elinewidth=0.8, capsize=3, color=color,
+                        label=f"$\\mu_p$ = {mu_p:g}")
             marker = "osD^v"[k % 5]
             for open_marker in (False, True):
                 sel = [(q, e) for q, e in rows
                        if (e[4] is not None and e[4] > CHI2_FLAG) == open_marker]
                 ax.plot([q for q, _ in sel], [e[0] for _, e in sel], marker, color=color,
                         ms=5 if open_marker else 4, mfc="white" if open_marker else color)
-        drawn += 1
+            drawn.add(mu_p)
     for ax, (panel, label) in zip(axes, FIGURE_PANELS):
         ax.set_xlabel(r"aspect ratio $Q$")
         ax.set_ylabel(label + r" ($I \to 0$)")
@@ -182,8 +207,9 @@ def draw_figure(curves, path):
             ax.axhspan(-MU_BACK_TOL, MU_BACK_TOL, color="gray", alpha=0.12, lw=0)
     axes[0].legend(fontsize=7)
     fig.suptitle("the friction study: quasi-static values against $Q$ per $\\mu_p$\n"
-                 "error bars: statistical and form systematic (of the difference, top right); "
-                 "open: $\\chi^2$/dof > 3;\nband: the rules' $\\pm$0.010 about $\\mu_c(1)$",
+                 "error bars: 1 sigma, statistical and form systematic (of the difference, "
+                 "top right); open: $\\chi^2$/dof > 3;\nband: the rules' $\\pm$0.010 about "
+                 "$\\mu_c(1)$ (the rules test at 2 sigma)",
                  fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     path = pathlib.Path(path)
@@ -191,7 +217,7 @@ def draw_figure(curves, path):
     for out in (path, path.with_suffix(".svg")):
         fig.savefig(out, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return drawn
+    return len(drawn)
 
 
 SIBLINGS = [("rheology_vs_I", "mu, N1, N2, phi, Z against I per (Q, mu_p), with the fits"),
@@ -216,10 +242,11 @@ def report(con, name, figure_link=None, siblings=()):
     lines += ["## Quasi-static values", "",
               "Fixed-alpha fits per (Q, mu_p); points: the I in mu's fit; ± the statistical "
               "error and the form systematic f = |y_c(alpha free) - y_c(alpha fixed)| in quadrature "
-              "(docs/verdicts.md; s alone where no free fit was made); ! chi2/dof > 3. "
+              "(docs/verdicts.md); † the statistical error alone (no free fit was made: "
+              "too few I); ! chi2/dof > 3. "
               "sliding_c: the fraction of "
-              "contacts at the Coulomb limit; mobilisation_c: the mean |F_t| / (mu_p F_n).",
-              ""]
+              "contacts at the Coulomb limit; mobilisation_c: the mean |F_t| / (mu_p F_n)." +
+              fit_settings_text(con), ""]
     header = "| mu_p | Q | points | " + " | ".join(label for _, label in COLUMNS) + " |"
     lines += [header, "|" + "---|" * (len(COLUMNS) + 3)]
     any_row = False
@@ -255,12 +282,24 @@ def report(con, name, figure_link=None, siblings=()):
                 if "back" in tests else "—")
         qs = ", ".join(fmt_q(q) for q in sorted(mu)) or "none"
         if facts:
+            rise = "— (Q_max = 1)" if facts["q_max"] == 1.0 else fmt_pm(*facts["rise"])
+            fall = ("— (Q_max = Q_last" if facts["q_max"] == facts["q_last"]
+                    else fmt_pm(*facts["fall"]) + " (Q_last") + f" = {fmt_q(facts['q_last'])})"
             lines.append(f"| {mu_p:g} | {qs} | {label} | {fmt_q(facts['q_max'])} | "
-                         f"{fmt_pm(*facts['rise'])} | {fmt_pm(*facts['fall'])} "
-                         f"(Q_last = {fmt_q(facts['q_last'])}) | {rise105} | {back} |")
+                         f"{rise} | {fall} | {rise105} | {back} |")
         else:
             lines.append(f"| {mu_p:g} | {qs} | {label} | — | — | — | {rise105} | {back} |")
     lines.append("")
+    own = {mu_p: set(curves.get(mu_p, {})) for mu_p in frictions}
+    study_qs = set().union(*(own[m] for m in frictions if m > 0)) if any(
+        m > 0 for m in frictions) else set()
+    if 0.0 in own and own[0.0] and study_qs and own[0.0] != study_qs:
+        lines += ["mu_p = 0 is the frictionless reference loaded beside the study; its row is "
+                  "judged over its own Q (" + ", ".join(fmt_q(q) for q in sorted(own[0.0])) +
+                  "), the frictional rows over theirs (so far " +
+                  ", ".join(fmt_q(q) for q in sorted(study_qs)) +
+                  " in all), so a shape word compares like with like only over the Q "
+                  "both have: read mu_c itself in the table above.", ""]
     return "\n".join(lines)
 
 

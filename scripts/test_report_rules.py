@@ -223,16 +223,52 @@ check("friction shape: ends equal within 0.010 at 2 sigma and no peak is flat",
 check("friction shape: large errors are not resolved",
       fr.shape(mus({1.0: (0.30, 0.05), 1.5: (0.35, 0.05), 3.0: (0.32, 0.05)}))[0]
       == "not resolved")
-check("friction shape: fewer than 3 Q, or no sphere value, not yet fitted",
-      fr.shape(mus({1.0: (0.3, 0.01), 2.0: (0.3, 0.01)}))[0] == "not yet fitted"
+check("friction shape: fewer than 3 Q named as such, no sphere value named as such",
+      fr.shape(mus({1.0: (0.3, 0.01), 2.0: (0.3, 0.01)}))[0] == "too few Q (2 of 3)"
       and fr.shape(mus({1.05: (0.3, 0.01), 1.5: (0.3, 0.01), 2.0: (0.3, 0.01)}))[0]
-      == "not yet fitted")
+      == "no sphere value")
 t = fr.paper_tests(peak)
 check("friction: the paper's rise at 1.05 (greater) and no Q = 2 without a value",
       t["rise"][1] == R and "back" not in t)
 t = fr.paper_tests(mus({1.0: (0.10, 0.002), 2.0: (0.095, 0.001)}))
 check("friction: the return at Q = 2 equal within 0.010",
       t["back"][1] == R and abs(t["back"][0][0] + 0.005) < 1e-12)
+
+
+
+def friction_page(rows):
+    """friction_report.report on an in-memory database with the fixed (and free) fits of
+    mu given as {(mu_p, Q): (value, error, free or None)}."""
+    con = sqlite3.connect(":memory:")
+    con.execute("create table curves (q, friction, quantity, fit, value, error, alpha, i_min, "
+                "i_max, points, reduced_chi2)")
+    con.execute("create table tasks (params_json, state)")
+    for (mu_p, q), (v, e, free) in rows.items():
+        con.execute("insert into curves values (?, ?, 'mu', 'fixed', ?, ?, 0.4, 3.1e-4, "
+                    "0.0101, 4, 1.0)", (q, mu_p, v, e))
+        if free is not None:
+            con.execute("insert into curves values (?, ?, 'mu', 'free', ?, 0.01, 0.5, 3.1e-4, "
+                        "0.0101, 4, 1.0)", (q, mu_p, free))
+    return fr.report(con, "test")
+
+
+page = friction_page({(0.5, 1.0): (0.40, 0.002, None), (0.5, 1.5): (0.35, 0.002, None),
+                      (0.5, 3.0): (0.30, 0.002, None), (0.0, 1.0): (0.10, 0.002, 0.101),
+                      (0.0, 1.05): (0.13, 0.002, 0.131), (0.0, 2.0): (0.09, 0.002, 0.091)})
+row = [ln for ln in page.splitlines() if ln.startswith("| 0.5 | 1, 1.5, 3 |")]
+check("friction page: the highest value at Q = 1 has no rise, shown as a dash",
+      len(row) == 1 and "| falling | 1 | — (Q_max = 1) | 0.1000 ± 0.0028 (Q_last = 3) |" in row[0])
+check("friction page: a value without a free fit marked † (statistical error alone)",
+      "| 0.5 | 1 | 4 | 0.4000 ± 0.0020 † |" in page
+      and "| 0 | 1 | 4 | 0.1000 ± 0.0022 |" in page)
+check("friction page: mu's fit window and exponent stated",
+      "mu's fits: alpha = 0.4 over 0.00031 <= I <= 0.0101." in page)
+check("friction page: the reference judged over other Q than the study's, said so",
+      "judged over its own Q (1, 1.05, 2), the frictional rows over theirs (so far 1, 1.5, 3 in all)" in page)
+page = friction_page({(0.5, 1.0): (0.40, 0.002, None), (0.5, 3.0): (0.30, 0.002, None),
+                      (0.5, 1.5): (0.45, 0.002, None)})
+check("friction page: no reference, no note about it",
+      "reference loaded beside" not in page and "| 0.5 | 1, 1.5, 3 | non-monotonic" in page)
 
 print(f"{len(FAILED)} failed" if FAILED else "all passed")
 sys.exit(1 if FAILED else 0)

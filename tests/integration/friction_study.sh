@@ -89,13 +89,16 @@ check "plot draws the frictional campaign" test -s figs/quasistatic_vs_Q.png
 check "plot draws the quasi-static measures of friction" test -s figs/friction_vs_Q.png
 # The study's Markdown page (scripts/friction_report.py, docs/friction.md).
 /usr/bin/python3 "$SRC/scripts/friction_report.py" --db f.db --out fr.md > /dev/null 2>&1
+frrc=$?
+check "friction_report.py --db: exit 0" test "$frrc" -eq 0
 check "friction_report.py: a row of values per (mu_p, Q)" \
   test "$(grep -c '^| \(0\|0.5\) | 1 | 3 | [0-9-]' fr.md)" = 2
 check "... the measures of friction for mu_p = 0.5 only" \
-  bash -c "grep '^| 0.5 | 1 | 3 | [0-9-]' fr.md | awk -F'|' '{exit !(\$10 ~ /±/ && \$11 ~ /±/)}' &&
-           grep '^| 0 | 1 | 3 | [0-9-]' fr.md | awk -F'|' '{exit !(\$10 ~ /—/ && \$11 ~ /—/)}'"
-check "... one Q: the shape not yet fitted, per mu_p" \
-  test "$(grep -c '| not yet fitted |' fr.md)" = 2
+  awk -F'|' '/^\| 0\.5 \| 1 \| 3 \| [0-9-]/ { n5++; if (!($10 ~ /±/ && $11 ~ /±/)) bad++ }
+             /^\| 0 \| 1 \| 3 \| [0-9-]/ { n0++; if (!($10 ~ /—/ && $11 ~ /—/)) bad++ }
+             END { exit !(n5 == 1 && n0 == 1 && bad == 0) }' fr.md
+check "... one Q: too few Q for the shape, per mu_p" \
+  test "$(grep -c '| too few Q (1 of 3) |' fr.md)" = 2
 # A frictional campaign file through scripts/campaign_data.sh: run, then report
 # (the friction page, from the exported data and a frictionless reference).
 mkdir -p ct/c ct/d
