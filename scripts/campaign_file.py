@@ -60,6 +60,8 @@ class Block:
         self.particles = int(get("particles", DEFAULT_PARTICLES))
         self.target_error = float(get("target-error", DEFAULT_TARGET_ERROR))
         self.frictions = [float(m) for m in _list(get("friction", 0.0))]
+        # Every key of the block as the run sees it (the defaults', then the block's).
+        self.settings = {**{k: v for k, v in defaults.items() if k not in I_KEYS}, **block}
 
     def points(self):
         """(Q, log10 I, seed) of every task, in the block's order."""
@@ -69,6 +71,7 @@ class Block:
 class Pass:
     def __init__(self, table, defaults):
         self.name = table["name"]
+        self.description = table.get("description", "")
         self.optional = bool(table.get("optional", False))
         self.blocks = [Block(b, defaults) for b in table.get("block", [])]
 
@@ -82,10 +85,13 @@ class Campaign:
         with open(path, "rb") as f:
             t = tomllib.load(f)
         self.name = t["name"]
+        self.description = t.get("description", "")
         data = t.get("data", "")
         self.data = (os.path.normpath(os.path.join(os.path.dirname(path), data))
                      if data and not os.path.isabs(data) else data)
         defaults = t.get("defaults", {})
+        self.defaults = defaults
+        self.floors = t.get("floors", {})
         self.passes = [Pass(p, defaults) for p in t.get("pass", [])]
         self.fit = t.get("fit", {})
         self.repair = t.get("repair")

@@ -988,58 +988,187 @@ def section_header(out, a, results, fits):
         window = "no fit is in table `curves` yet"
     last = max((r["finished_at"] for r in results if r["finished_at"]), default=None)
     out += [
-        "# The paper campaign: Nagy et al. 2017 at the paper's window",
+        f"# The paper campaign `{CAMPAIGN.name}`: Nagy et al. 2017 at the paper's window",
         "",
-        f"Written by `scripts/campaign_report.py` from `{a.db}`"
+        f"Written by `scripts/campaign_report.py` from {db_text(a.db)}"
         + (f" (data up to the last finished task, {last})." if last else "."),
-        f"Do not edit by hand: `scripts/campaign_data.sh report {a.campaign_rel}` writes it again.",
+        f"Do not edit by hand: `{report_command(a)}` writes it again.",
         "",
-        f"The campaign (`{a.campaign_rel}`): frictionless spherocylinders, N = "
-        + ", ".join(str(n) for n in CAMPAIGN.particles()) + ", "
-        "p_y = 1e-3, e = 0.5, dt = t_c/100, seed 1, Q in {"
-        + ", ".join(fmt_q(q) for q in CAMPAIGN_QS) + "}, I = "
-        + ", ".join(f"10^{li:g}" for li in CAMPAIGN_LOG10_I) + ", "
-        + "".join(f"and Q = {fmt_q(q)} at I = {', '.join(f'10^{li:g}' for li in lis)} "
-                  for q, lis in extra_by_q().items())
-        + "(pass 4, for the turn beyond Q ~ 2.5); "
-        "seeds 2 and 3 besides at I = 10^-2, 10^-2.5, 10^-3 (pass 5, Q = 3 and 4 first, then "
-        "2.5, 2, 1.5 and the near-spheres: the single-run errors of long rods are too small, "
-        "about half the truth for the stresses at Q >= 3 in docs/notes/accuracy.md and, at this "
-        "campaign's protocol, up to 3-5x for phi, Z and the order at Q = 3 (section \"Error "
-        "bars against the spread of the seeds\"); with 3 seeds a point's error is at least "
-        "the seeds' spread, sd/sqrt(n), and with fewer the error of mu, N1, N2, phi or Z is "
-        "scaled by its Q's ratio of that section where above 1 and on at least 4 dof)"
-        + (f"; and at I = 10^{LOWEST_LOG10_I:g} for Q = {', '.join(fmt_q(q) for q in OPTIONAL_QS)}"
-           f" (pass {', '.join(CAMPAIGN.optional_names())})" if a.pass6 else "")
-        + "; run "
-        "as warm-start chains from the highest I down, with automatic stopping: the steady "
-        "state found from the time series, averages until the error of mu is at most 0.003 "
-        "(at least strain 2, at most strain 40 in all; 120 for the fresh packings of pass 5, the "
-        "warm starts of its Q = 3 and 4 chains, and the reruns of runs not steady within 40). "
-        "Quasi-static values from "
-        "`rodflow aggregate`: y(I) = y_c + y_1 I^alpha over 10^-3.5 <= I <= 10^-2 with alpha "
-        f"= 0.4 (0.5 for Z), weighted by the error bars, at least {FIT_MIN_POINTS} I per Q; "
-        f"{window}.",
+        f"The campaign (`{a.campaign_rel}`" + (f": {CAMPAIGN.description}" if
+                                                CAMPAIGN.description else "") + "). "
+        + describe_campaign(CAMPAIGN)
+        + f" Quasi-static values from `rodflow aggregate`: {fit_text(CAMPAIGN)}, weighted by "
+        f"the error bars, at least {FIT_MIN_POINTS} I per Q; {window}.",
         "",
         "To rerun or continue it (resumable: done results are imported from "
         f"`{os.path.relpath(CAMPAIGN.data, REPO)}`):",
         "",
         "```",
-        f"rodflow campaign plan {a.campaign_rel} --db {a.db}  # expected CPU-hours of what is left",
+        f"rodflow campaign plan {a.campaign_rel} --db OUT/campaign.db  # expected CPU-hours of "
+        "what is left",
         f"scripts/campaign_data.sh run {a.campaign_rel}     # run it (one core, nice), export after "
         "each task",
-        f"scripts/campaign_data.sh report {a.campaign_rel}  # aggregate, figures, this file",
+        f"{report_command(a)}  # aggregate, figures, this file",
         "```",
+        "",
+        "(OUT: the folder of the database and the workers' files, not in git; "
+        "`scripts/campaign_data.sh` takes it from the environment, by default the data "
+        "file's name.)",
         "",
     ]
 
 
-def extra_by_q():
-    """EXTRA_POINTS as Q -> its log10 I, from the highest down."""
-    by_q = {}
-    for q, li in EXTRA_POINTS:
-        by_q.setdefault(q, []).append(li)
-    return by_q
+# RunParams{}'s values of the run parameters the description names (docs/reference/
+# parameters.md), for a file that does not set them.
+PARAM_DEFAULTS = {"pressure": 1e-3, "restitution": 0.5, "dt-fraction": 0.01,
+                  "polydispersity": 0.1, "friction": 0.0, "strain-equilibrate": 25.0,
+                  "strain-average": 5.0, "strain-max": 100.0, "target-error": 0.0,
+                  "target-quantity": "mu", "strain-steady-min": 0.0}
+
+
+def _values(c, key):
+    """The distinct values of run parameter key over the file's blocks, as the runs see
+    them (a list: a key may take a list, e.g. friction)."""
+    out = []
+    for b in c.blocks():
+        v = b.settings.get(key, PARAM_DEFAULTS.get(key))
+        for x in (v if isinstance(v, list) else [v]):
+            if x not in out:
+                out.append(x)
+    return out
+
+
+def _by_value(c, key):
+    """{value: [Q, ...]} of run parameter key over the file's blocks, in file order."""
+    out = {}
+    for b in c.blocks():
+        v = b.settings.get(key, PARAM_DEFAULTS.get(key))
+        qs = out.setdefault(json.dumps(v), [])
+        qs += [q for q in b.qs if q not in qs]
+    return {json.loads(k): v for k, v in out.items()}
+
+
+def _pass_overrides(c, key):
+    """{value: [pass name, ...]} of the passes with a block that sets key to another value
+    than the defaults'."""
+    out = {}
+    for p in c.passes:
+        for b in p.blocks:
+            if key in b.settings and b.settings[key] != c.defaults.get(key):
+                names = out.setdefault(b.settings[key], [])
+                if p.name not in names:
+                    names.append(p.name)
+    return out
+
+
+def _log10_list(lis):
+    return ", ".join(f"10^{li:g}" for li in lis)
+
+
+def describe_campaign(c):
+    """The study of campaign file c in words, from the file alone: the run parameters,
+    every pass's blocks and the protocol (stopping, floors, repair)."""
+    def one(key, fmt):
+        return ", ".join(fmt(v) for v in _values(c, key))
+    mu_p = [m for m in _values(c, "friction") if m]
+    text = ("Spherocylinders" + (f" with friction mu_p = {', '.join(f'{m:g}' for m in mu_p)}"
+                                  if mu_p else ", frictionless"))
+    text += (f", N = {', '.join(str(n) for n in c.particles())}, p_y = "
+             f"{one('pressure', lambda v: f'{v:g}')}, e = {one('restitution', lambda v: f'{v:g}')}, "
+             f"dt = t_c x {one('dt-fraction', lambda v: f'{v:g}')}, radii polydispersity "
+             f"{one('polydispersity', lambda v: f'{v:g}')}.")
+    passes = []
+    for p in c.passes:
+        blocks = "; ".join(
+            f"Q = {', '.join(fmt_q(q) for q in b.qs)} at I = {_log10_list(b.log10_is)}, seed"
+            f"{'s' if len(b.seeds) > 1 else ''} {', '.join(str(x) for x in b.seeds)}"
+            for b in p.blocks)
+        about = "; ".join(x for x in ("optional" if p.optional else "", p.description) if x)
+        passes.append(f"`{p.name}`" + (f" ({about})" if about else "") + f": {blocks}")
+    text += " Passes, in the order of work: " + "; then ".join(passes) + "."
+    # The protocol.
+    warm = any(b.settings.get("warm-start") for b in c.blocks())
+    targets = [t for t in _values(c, "target-error") if t]
+    proto = []
+    if warm:
+        proto.append("warm-start chains from the highest I down (each task starts from its "
+                     "parent's final state at the next higher I)")
+    if targets:
+        stop = (f"automatic stopping: the steady state found from the time series, averages "
+                f"until the error of {one('target-quantity', str)} is at most "
+                f"{', '.join(f'{t:g}' for t in targets)}, over at least strain "
+                f"{one('strain-average', lambda v: f'{v:g}')}, at most strain")
+        stop += f" {c.defaults.get('strain-max', PARAM_DEFAULTS['strain-max']):g} in all"
+        if "strain-max-warm" in c.defaults:
+            stop += f", a warm start {c.defaults['strain-max-warm']:g}"
+        for key, what in (("strain-max", "at most strain"),
+                          ("strain-max-warm", "a warm start at most")):
+            for value, names in _pass_overrides(c, key).items():
+                stop += (f"; {what} {value:g} in pass{'es' if len(names) > 1 else ''} "
+                         + ", ".join(f"`{n}`" for n in names))
+        proto.append(stop)
+    else:
+        proto.append(f"fixed strains: strain {one('strain-equilibrate', lambda v: f'{v:g}')} "
+                     f"before the averages, averages over strain "
+                     f"{one('strain-average', lambda v: f'{v:g}')}")
+    steady = {m: qs for m, qs in _by_value(c, "strain-steady-min").items() if m}
+    if steady:
+        proto.append("no average before strain " + " or ".join(
+            f"{m:g} (Q = {', '.join(fmt_q(q) for q in qs)})" for m, qs in steady.items())
+            + " of a fresh packing")
+    if c.defaults.get("strain-steady-min-warm"):
+        proto.append(f"a warm start's averages from strain {c.defaults['strain-steady-min-warm']:g} "
+                     "after the step in I")
+    maps = [q for q, v in ((q, b.settings.get("dissipation-map")) for b in c.blocks()
+                           for q in b.qs) if v]
+    if maps:
+        proto.append("dissipation maps at Q = " + ", ".join(fmt_q(q) for q in dict.fromkeys(maps)))
+    if c.floors:
+        proto.append("the floors `[floors]` enforced (" + ", ".join(
+            f"{k} {v:g}" for k, v in c.floors.items()) + "; docs/verdicts.md)")
+    if c.repair:
+        proto.append(f"a run that stops with {c.repair.get('stop-reason', '?')} is run again "
+                     f"from a fresh packing with strain-max {c.repair.get('strain-max', '?'):g}")
+    text += " Protocol: " + "; ".join(proto) + "."
+    text += (" A point's error is at least its seeds' spread, sd/sqrt(n), where it has 3 "
+             "seeds; with fewer, the error of mu, N1, N2, phi or Z is scaled by its Q's ratio "
+             "of section \"Error bars against the spread of the seeds\", where above 1 and on "
+             f"at least {MIN_CALIBRATION_DOF} dof.")
+    return text
+
+
+def fit_text(c):
+    """The file's fit ([fit]) in words."""
+    f = c.fit
+    alpha = f.get("alpha", 0.4)
+    text = (f"y(I) = y_c + y_1 I^alpha over {f.get('i-min', 0):.3g} <= I <= "
+            f"{f.get('i-max', 1):.3g} with alpha = {alpha:g}")
+    if "alpha-z" in f:
+        text += f" ({f['alpha-z']:g} for Z)"
+    return text
+
+
+def db_text(db):
+    """The database named on the page: its path in the repository, else its file name
+    (a copy elsewhere is no address a reader can use)."""
+    path = pathlib.Path(db).resolve()
+    if path.is_relative_to(REPO):
+        return f"`{path.relative_to(REPO)}`"
+    return f"a copy of the campaign's database (`{path.name}`)"
+
+
+def report_command(a):
+    """The command that writes this page again, with its --markdown and --figures where
+    they are not campaign_data.sh's defaults."""
+    cmd = f"scripts/campaign_data.sh report {a.campaign_rel}"
+    if a.out:
+        md = os.path.relpath(os.path.abspath(a.out), REPO)
+        figures = os.path.normpath(os.path.join(os.path.dirname(md), a.figures_rel))
+        if md != "docs/campaign.md":
+            cmd += f" --markdown {md}"
+        if figures != "docs/figures/paper":
+            cmd += f" --figures {figures}"
+    return cmd
 
 
 def section_progress(out, a, tasks):
@@ -1309,7 +1438,7 @@ def steady_points(results):
 
 def section_seed_errors(out, results):
     """The reported errors against the spread of the seeds, pooled per Q over the
-    points with 3 or more steady seeds (passes 5 and 6): ratio^2 = sum (n - 1) sd^2 / rms^2
+    points with 3 or more steady seeds: ratio^2 = sum (n - 1) sd^2 / rms^2
     over sum (n - 1), sd the seeds' standard deviation, rms the rms reported error. Then
     the calibration that aggregate takes from it, tested on points it was not taken from
     (section_calibration_check)."""
@@ -1326,10 +1455,9 @@ def section_seed_errors(out, results):
                         + " | ".join(f"{r:.2f}" if dof else "—" for r, dof in ratios)
                         + f" | ±{1 / math.sqrt(2 * dof_all):.2f} |")
     if not rows:
-        out += ["Not yet run: no (Q, I) point has 3 steady seeds (pass 5).", ""]
+        out += ["Not yet run: no (Q, I) point has 3 steady seeds.", ""]
         return
-    out += ["Per Q, over its points with 3 or more steady seeds (pass 5: seeds 2 and 3 at "
-            "I = 10^-2, 10^-2.5, 10^-3; pass 6 at 10^-3.5): the standard deviation of the seeds' "
+    out += ["Per Q, over its points with 3 or more steady seeds: the standard deviation of the seeds' "
             "means over their rms reported error, pooled over the points (1 when the errors are "
             "right; the last column is the ratio's own relative uncertainty, 1/sqrt(2 dof)). "
             "Where it is above 1, a single-seed point's error is too small by about that factor: "

@@ -235,6 +235,52 @@ check("friction: the return at Q = 2 equal within 0.010",
       t["back"][1] == R and abs(t["back"][0][0] + 0.005) < 1e-12)
 
 
+# ---------------------------------------------------------------- the page's description
+with tempfile.TemporaryDirectory() as tmp:
+    path = os.path.join(tmp, "study.toml")
+    with open(path, "w") as f:
+        f.write('name = "study"\ndescription = "two passes"\n[defaults]\nparticles = 300\n'
+                'seeds = [1, 2]\nwarm-start = true\ntarget-error = 0.004\nstrain-average = 3\n'
+                'strain-max = 50\nrestitution = 0.7\n[floors]\nstrain-average-rods = 3\n'
+                '[repair]\nstop-reason = "max_strain_not_steady"\nstrain-max = 90\n'
+                '[[pass]]\nname = "first"\ndescription = "spheres"\n[[pass.block]]\nq = 1\n'
+                'log10-inertial = [-2, -3]\nstrain-steady-min = 5\n'
+                '[[pass]]\nname = "second"\noptional = true\n[[pass.block]]\nq = [2, 3]\n'
+                'log10-inertial = [-2]\nseeds = [4]\nstrain-max = 80\nstrain-steady-min = 20\n'
+                'dissipation-map = true\n')
+    camp = c.Campaign(path)
+    text = c.describe_campaign(camp)
+    for what, piece in [
+            ("the run parameters, a set one among them", "N = 300, p_y = 0.001, e = 0.7,"),
+            ("each pass's blocks with their seeds",
+             "`first` (spheres): Q = 1 at I = 10^-2, 10^-3, seeds 1, 2; then `second` "
+             "(optional): Q = 2, 3 at I = 10^-2, seed 4."),
+            ("the stopping rule and a pass's own strain-max",
+             "error of mu is at most 0.004, over at least strain 3, at most strain 50 in all; "
+             "at most strain 80 in pass `second`"),
+            ("the steady-state floors per Q",
+             "no average before strain 5 (Q = 1) or 20 (Q = 2, 3) of a fresh packing"),
+            ("maps, floors and repair", "dissipation maps at Q = 2, 3; the floors `[floors]` "
+             "enforced (strain-average-rods 3; docs/verdicts.md); a run that stops with "
+             "max_strain_not_steady is run again from a fresh packing with strain-max 90")]:
+        check(f"campaign description: {what}", piece in text)
+    check("campaign description: nothing of the paper campaign's own wording",
+          "pass 5" not in text and "seed 1," not in text and "Q = 4" not in text)
+
+    class Args:
+        campaign_rel = "my/study.toml"
+        out = str(c.REPO / "pages/study.md")
+        figures_rel = "figs"
+    check("report command: --markdown and --figures where not the defaults",
+          c.report_command(Args) == "scripts/campaign_data.sh report my/study.toml"
+          " --markdown pages/study.md --figures pages/figs")
+    Args.out, Args.figures_rel = str(c.REPO / "docs/campaign.md"), "figures/paper"
+    check("report command: neither at the defaults",
+          c.report_command(Args) == "scripts/campaign_data.sh report my/study.toml")
+    check("the database named by its path in the repository, a copy elsewhere by its name",
+          c.db_text(str(c.REPO / "x/campaign.db")) == "`x/campaign.db`"
+          and c.db_text(os.path.join(tmp, "c.db")) == "a copy of the campaign's database (`c.db`)")
+
 
 def friction_page(rows):
     """friction_report.report on an in-memory database with the fixed (and free) fits of
