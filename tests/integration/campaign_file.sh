@@ -139,8 +139,8 @@ for f in "$SRC"/config/campaigns/*.toml; do
   check "config/campaigns/$(basename "$f") is accepted" test $? -eq 0
 done
 "$R" campaign plan "$SRC/config/campaigns/nagy2017-defended.toml" --db "$TMP/def.db" > "$TMP/def.out"
-check "nagy2017-defended.toml: 120 tasks, 3 seeds at each of the 40 points" \
-  grep -q "^120 task(s) in the plan" "$TMP/def.out"
+check "nagy2017-defended.toml: 129 tasks, 3 seeds at each of the 43 points (Q = 4 at 3 I)" \
+  grep -q "^129 task(s) in the plan" "$TMP/def.out"
 
 # --- the systematics: systematics.toml's tasks are the committed ones
 # The study ran first as a shell loop (scripts/systematics.sh, now only its
