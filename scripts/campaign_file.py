@@ -11,11 +11,12 @@ import math
 import os
 import tomllib
 
-# RunParams{}'s values of the keys read here (engine/sim/shear_run.hpp), for a file
-# that does not set them.
-DEFAULT_PARTICLES = 1000
-DEFAULT_TARGET_ERROR = 0.0
-DEFAULT_SEEDS = [1]
+# RunParams{}'s values (engine/sim/shear_run.hpp; docs/reference/parameters.md) of the
+# run parameters the scripts read, for a file that does not set them.
+RUN_DEFAULTS = {"particles": 1000, "target-error": 0.0, "seeds": [1], "pressure": 1e-3,
+                "restitution": 0.5, "dt-fraction": 0.01, "polydispersity": 0.1,
+                "friction": 0.0, "strain-equilibrate": 25.0, "strain-average": 5.0,
+                "strain-max": 100.0, "target-quantity": "mu", "strain-steady-min": 0.0}
 I_KEYS = ("inertial", "log10-inertial", "log10-inertial-range")
 
 
@@ -47,8 +48,9 @@ def _log10_inertials(table):
 
 class Block:
     def __init__(self, block, defaults):
-        def get(key, default):
-            return block.get(key, defaults.get(key, default))
+        # Every key of the block as the run sees it (the defaults', then the block's).
+        self.settings = {**{k: v for k, v in defaults.items() if k not in I_KEYS}, **block}
+        get = self.setting
         self.qs = [qkey(q) for q in _list(get("q", 1.0))]
         lis = _log10_inertials(block)
         if lis is None:
@@ -56,12 +58,15 @@ class Block:
         if lis is None:
             lis = [-2.0]  # RunParams{}'s I = 10^-2
         self.log10_is = [ikey_log10(li) for li in lis]
-        self.seeds = [int(s) for s in _list(get("seeds", DEFAULT_SEEDS))]
-        self.particles = int(get("particles", DEFAULT_PARTICLES))
-        self.target_error = float(get("target-error", DEFAULT_TARGET_ERROR))
-        self.frictions = [float(m) for m in _list(get("friction", 0.0))]
-        # Every key of the block as the run sees it (the defaults', then the block's).
-        self.settings = {**{k: v for k, v in defaults.items() if k not in I_KEYS}, **block}
+        self.seeds = [int(s) for s in _list(get("seeds"))]
+        self.particles = int(get("particles"))
+        self.target_error = float(get("target-error"))
+        self.frictions = [float(m) for m in _list(get("friction"))]
+
+    def setting(self, key, default=None):
+        """Run parameter key as this block's runs see it: the block's, the defaults',
+        else RunParams{}'s (RUN_DEFAULTS), else default."""
+        return self.settings.get(key, RUN_DEFAULTS.get(key, default))
 
     def points(self):
         """(Q, log10 I, seed) of every task, in the block's order."""

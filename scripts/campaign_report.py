@@ -37,7 +37,7 @@ import sys
 
 import numpy as np
 
-from campaign_file import Campaign
+from campaign_file import RUN_DEFAULTS, Campaign
 from output_files import MAP_KEYS, MapsDataError, first_cap_ring, load_maps_data, task_map
 import vocabulary
 
@@ -1018,20 +1018,12 @@ def section_header(out, a, results, fits):
     ]
 
 
-# RunParams{}'s values of the run parameters the description names (docs/reference/
-# parameters.md), for a file that does not set them.
-PARAM_DEFAULTS = {"pressure": 1e-3, "restitution": 0.5, "dt-fraction": 0.01,
-                  "polydispersity": 0.1, "friction": 0.0, "strain-equilibrate": 25.0,
-                  "strain-average": 5.0, "strain-max": 100.0, "target-error": 0.0,
-                  "target-quantity": "mu", "strain-steady-min": 0.0}
-
-
 def _values(c, key):
     """The distinct values of run parameter key over the file's blocks, as the runs see
     them (a list: a key may take a list, e.g. friction)."""
     out = []
     for b in c.blocks():
-        v = b.settings.get(key, PARAM_DEFAULTS.get(key))
+        v = b.setting(key)
         for x in (v if isinstance(v, list) else [v]):
             if x not in out:
                 out.append(x)
@@ -1042,7 +1034,7 @@ def _by_value(c, key):
     """{value: [Q, ...]} of run parameter key over the file's blocks, in file order."""
     out = {}
     for b in c.blocks():
-        v = b.settings.get(key, PARAM_DEFAULTS.get(key))
+        v = b.setting(key)
         qs = out.setdefault(json.dumps(v), [])
         qs += [q for q in b.qs if q not in qs]
     return {json.loads(k): v for k, v in out.items()}
@@ -1068,15 +1060,15 @@ def _log10_list(lis):
 def describe_campaign(c):
     """The study of campaign file c in words, from the file alone: the run parameters,
     every pass's blocks and the protocol (stopping, floors, repair)."""
-    def one(key, fmt):
+    def one(key, fmt=lambda v: f"{v:g}"):
         return ", ".join(fmt(v) for v in _values(c, key))
     mu_p = [m for m in _values(c, "friction") if m]
     text = ("Spherocylinders" + (f" with friction mu_p = {', '.join(f'{m:g}' for m in mu_p)}"
                                   if mu_p else ", frictionless"))
     text += (f", N = {', '.join(str(n) for n in c.particles())}, p_y = "
-             f"{one('pressure', lambda v: f'{v:g}')}, e = {one('restitution', lambda v: f'{v:g}')}, "
-             f"dt = t_c x {one('dt-fraction', lambda v: f'{v:g}')}, radii polydispersity "
-             f"{one('polydispersity', lambda v: f'{v:g}')}.")
+             f"{one('pressure')}, e = {one('restitution')}, "
+             f"dt = t_c x {one('dt-fraction')}, radii polydispersity "
+             f"{one('polydispersity')}.")
     passes = []
     for p in c.passes:
         blocks = "; ".join(
@@ -1087,7 +1079,7 @@ def describe_campaign(c):
         passes.append(f"`{p.name}`" + (f" ({about})" if about else "") + f": {blocks}")
     text += " Passes, in the order of work: " + "; then ".join(passes) + "."
     # The protocol.
-    warm = any(b.settings.get("warm-start") for b in c.blocks())
+    warm = any(b.setting("warm-start") for b in c.blocks())
     targets = [t for t in _values(c, "target-error") if t]
     proto = []
     if warm:
@@ -1097,8 +1089,8 @@ def describe_campaign(c):
         stop = (f"automatic stopping: the steady state found from the time series, averages "
                 f"until the error of {one('target-quantity', str)} is at most "
                 f"{', '.join(f'{t:g}' for t in targets)}, over at least strain "
-                f"{one('strain-average', lambda v: f'{v:g}')}, at most strain")
-        stop += f" {c.defaults.get('strain-max', PARAM_DEFAULTS['strain-max']):g} in all"
+                f"{one('strain-average')}, at most strain")
+        stop += f" {c.defaults.get('strain-max', RUN_DEFAULTS['strain-max']):g} in all"
         if "strain-max-warm" in c.defaults:
             stop += f", a warm start {c.defaults['strain-max-warm']:g}"
         for key, what in (("strain-max", "at most strain"),
@@ -1108,9 +1100,9 @@ def describe_campaign(c):
                          + ", ".join(f"`{n}`" for n in names))
         proto.append(stop)
     else:
-        proto.append(f"fixed strains: strain {one('strain-equilibrate', lambda v: f'{v:g}')} "
+        proto.append(f"fixed strains: strain {one('strain-equilibrate')} "
                      f"before the averages, averages over strain "
-                     f"{one('strain-average', lambda v: f'{v:g}')}")
+                     f"{one('strain-average')}")
     steady = {m: qs for m, qs in _by_value(c, "strain-steady-min").items() if m}
     if steady:
         proto.append("no average before strain " + " or ".join(
@@ -1119,7 +1111,7 @@ def describe_campaign(c):
     if c.defaults.get("strain-steady-min-warm"):
         proto.append(f"a warm start's averages from strain {c.defaults['strain-steady-min-warm']:g} "
                      "after the step in I")
-    maps = [q for q, v in ((q, b.settings.get("dissipation-map")) for b in c.blocks()
+    maps = [q for q, v in ((q, b.setting("dissipation-map")) for b in c.blocks()
                            for q in b.qs) if v]
     if maps:
         proto.append("dissipation maps at Q = " + ", ".join(fmt_q(q) for q in dict.fromkeys(maps)))

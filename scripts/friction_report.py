@@ -60,12 +60,16 @@ SHAPE_MIN_QS = 3
 SHAPE_WORDS = {REPRODUCED: "yes", NOT_REPRODUCED: "no", NOT_RESOLVED: "not resolved"}
 
 
+def has_curves(con):
+    return con.execute("select 1 from sqlite_master where name = 'curves'").fetchone() is not None
+
+
 def read_curves(con):
     """{mu_p: {qkey: {quantity: (value, sigma, stat, form, chi2, points)}}} of the fixed fits,
     sigma as the report's verdicts take it (campaign_report.form_of: f = |y_c(alpha free) -
     y_c(alpha fixed)|, docs/verdicts.md; s alone without a free fit)."""
     out = {}
-    if con.execute("select 1 from sqlite_master where name = 'curves'").fetchone() is None:
+    if not has_curves(con):
         return out  # nothing fitted yet
     free = {(q, mu_p, qty): value for q, mu_p, qty, value in con.execute(
         "select q, friction, quantity, value from curves where fit = 'free'")}
@@ -81,20 +85,10 @@ def read_curves(con):
     return out
 
 
-def read_fit_settings(con):
-    """The distinct (alpha, i_min, i_max) of each quantity's fixed fits: {quantity: set}."""
-    out = {}
-    if con.execute("select 1 from sqlite_master where name = 'curves'").fetchone() is None:
-        return out
-    for qty, alpha, i_min, i_max in con.execute(
-            "select distinct quantity, alpha, i_min, i_max from curves where fit = 'fixed'"):
-        out.setdefault(qty, set()).add((alpha, i_min, i_max))
-    return out
-
-
 def fit_settings_text(con):
     """A sentence naming mu's fit window and exponent, as the rules need them stated."""
-    mu = read_fit_settings(con).get("mu")
+    mu = con.execute("select distinct alpha, i_min, i_max from curves where fit = 'fixed' "
+                     "and quantity = 'mu'").fetchall() if has_curves(con) else []
     if not mu:
         return ""
     parts = [f"alpha = {a:g} over {lo:.3g} <= I <= {hi:.3g}" for a, lo, hi in sorted(mu)]
@@ -166,14 +160,12 @@ FIGURE_PANELS = [("mu", r"$\mu_c$"), ("mu-shape", r"$\mu_c(Q) - \mu_c(1)$"),
 
 def draw_figure(curves, path):
     """The study's figure from read_curves' {mu_p: {Q: {quantity: entry}}}: one panel per
-    FIGURE_PANELS entry, one series per mu_p; written as PATH (.png) and .svg beside it.
-    Returns the number of mu_p with something drawn."""
+    FIGURE_PANELS entry, one series per mu_p; written as PATH (.png) and .svg beside it."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, grid = plt.subplots(2, 2, figsize=(9, 7))
     axes = grid.flatten()
-    drawn = set()
     for k, mu_p in enumerate(sorted(curves)):
         for ax, (panel, _) in zip(axes, FIGURE_PANELS):
             qty = "mu" if panel == "mu-shape" else panel
@@ -198,7 +190,6 @@ def draw_figure(curves, path):
                        if (e[4] is not None and e[4] > CHI2_FLAG) == open_marker]
                 ax.plot([q for q, _ in sel], [e[0] for _, e in sel], marker, color=color,
                         ms=5 if open_marker else 4, mfc="white" if open_marker else color)
-            drawn.add(mu_p)
     for ax, (panel, label) in zip(axes, FIGURE_PANELS):
         ax.set_xlabel(r"aspect ratio $Q$")
         ax.set_ylabel(label + r" ($I \to 0$)")
@@ -217,7 +208,6 @@ def draw_figure(curves, path):
     for out in (path, path.with_suffix(".svg")):
         fig.savefig(out, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return len(drawn)
 
 
 SIBLINGS = [("rheology_vs_I", "mu, N1, N2, phi, Z against I per (Q, mu_p), with the fits"),
@@ -225,8 +215,10 @@ SIBLINGS = [("rheology_vs_I", "mu, N1, N2, phi, Z against I per (Q, mu_p), with 
             ("quasistatic_vs_Q", "every quasi-static value of the study's own data")]
 
 
-def report(con, name, figure_link=None, siblings=()):
-    curves = read_curves(con)
+def report(con, name, figure_link=None, siblings=(), curves=None):
+    """The page's Markdown; curves: read_curves(con), read here when not given."""
+    if curves is None:
+        curves = read_curves(con)
     counts = read_counts(con)
     frictions = sorted(set(curves) | set(counts))
     lines = ["# The friction study: mu_c(Q) as friction grows", "",
@@ -361,7 +353,7 @@ def main():
                 ap.error(f"--db '{args.db}' does not exist")
             db, name = args.db, args.name or args.db
         con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-        link = None
+        link, siblings = None, []
         if args.figure:
             base = pathlib.Path(args.out).resolve().parent if args.out else pathlib.Path.cwd()
             link = os.path.relpath(pathlib.Path(args.figure).resolve(), base)
@@ -369,10 +361,11 @@ def main():
             siblings = [(stem, os.path.relpath(folder / f"{stem}.png", base), what)
                         for stem, what in SIBLINGS if (folder / f"{stem}.png").is_file()]
         try:
+            curves = read_curves(con)
             if args.figure:
-                draw_figure(read_curves(con), args.figure)
+                draw_figure(curves, args.figure)
                 print(f"friction_report.py: {args.figure} drawn", file=sys.stderr)
-            text = report(con, name, link, siblings if args.figure else ())
+            text = report(con, name, link, siblings, curves)
         except sqlite3.OperationalError as e:
             sys.exit(f"friction_report.py: {db} is not an aggregated rodflow database ({e}); "
                      "run rodflow aggregate on it first")
